@@ -1,0 +1,244 @@
+"""Modal analysis: natural frequencies, damping ratios and mode shapes, named by motion.
+
+Two views of the same model:
+
+* *undamped* modes from the generalised eigenproblem ``K φ = ω² M φ`` (real shapes,
+  zero damping), and
+* *damped* modes from the eigenvalues λ of the state matrix: natural frequency
+  ``|λ|``, damping ratio ``-Re λ / |λ|``, damped frequency ``Im λ``.  An overdamped
+  pair shows as real eigenvalues; each is listed with damping ratio 1 and its
+  frequency ``|λ|`` (a time constant, not an oscillation).
+
+Each mode is named by the group of DOFs holding most of its kinetic energy
+(``M_ii |φ_i|²``): ``heave``, ``pitch``, ``roll``, ``wheel hop`` (any wheel or axle DOF),
+``seat`` or ``absorber``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import control
+import numpy as np
+import scipy.linalg
+
+from ..plants import SecondOrderModel, mechanics
+
+__all__ = ["Mode", "ModalAnalysis", "modes", "mode_group"]
+
+
+def mode_group(dof: str) -> str:
+    """Motion group of a DOF name (``wheel_fl`` -> ``"wheel hop"``)."""
+    if dof in ("heave", "pitch", "roll", "seat", "absorber"):
+        return dof
+    if dof.startswith("wheel") or dof.startswith("axle"):
+        return "wheel hop"
+    return dof
+
+
+@dataclass(frozen=True)
+class Mode:
+    """One vibration mode.
+
+    Attributes
+    ----------
+    name : str
+        Dominant motion: heave, pitch, roll, wheel hop, seat or absorber.
+    frequency_hz : float
+        Natural frequency [Hz] (``|λ|/2π`` for damped modes, ``ω/2π`` undamped).
+    omega : float
+        Natural frequency [rad/s].
+    damping_ratio : float
+        Damping ratio [-] (0 for undamped modes; 1 for a real eigenvalue).
+    damped_frequency_hz : float
+        Frequency of the decaying oscillation ``Im λ / 2π`` [Hz] (0 if real).
+    dominant_dof : str
+        The single DOF with most kinetic energy.
+    shape : dict
+        Mode shape by DOF, scaled so the largest entry has magnitude 1 [m or rad].
+    energy : dict
+        Share of kinetic energy by DOF (sums to 1).
+    eigenvalue : complex
+        λ (damped) or ``jω`` (undamped) [1/s].
+    """
+
+    name: str
+    frequency_hz: float
+    omega: float
+    damping_ratio: float
+    damped_frequency_hz: float
+    dominant_dof: str
+    shape: dict
+    energy: dict
+    eigenvalue: complex
+
+    @property
+    def oscillatory(self) -> bool:
+        return self.damped_frequency_hz > 0
+
+
+@dataclass(frozen=True)
+class ModalAnalysis:
+    """Damped and undamped modes of one model, each sorted by frequency."""
+
+    damped: tuple
+    undamped: tuple
+    dofs: tuple = field(default=())
+
+    def __iter__(self):
+        return iter(self.damped)
+
+    def __len__(self):
+        return len(self.damped)
+
+    def find(self, name: str, which: str = "damped", index: int = 0) -> Mode:
+        """The ``index``-th (by frequency) mode called ``name``."""
+        pool = self.damped if which == "damped" else self.undamped
+        matches = [m for m in pool if m.name == name]
+        if len(matches) <= index:
+            have = sorted({m.name for m in pool})
+            raise KeyError(f"no {which} mode #{index} named {name!r}; modes: {have}")
+        return matches[index]
+
+    def undamped_partner(self, mode: Mode) -> Mode | None:
+        """The undamped mode with the same name and rank as a damped one."""
+        same = [m for m in self.damped if m.name == mode.name]
+        rank = same.index(mode)
+        partners = [m for m in self.undamped if m.name == mode.name]
+        return partners[rank] if rank < len(partners) else None
+
+    def rows(self) -> list[dict]:
+        """One dict per damped mode: name, f_n, zeta, f_d, undamped f, dominant DOF."""
+        out = []
+        for m in self.damped:
+            partner = self.undamped_partner(m)
+            out.append(
+                {
+                    "mode": m.name,
+                    "dominant_dof": m.dominant_dof,
+                    "f_n_hz": m.frequency_hz,
+                    "omega_rad_s": m.omega,
+                    "zeta": m.damping_ratio,
+                    "f_d_hz": m.damped_frequency_hz,
+                    "f_undamped_hz": partner.frequency_hz if partner else float("nan"),
+                }
+            )
+        return out
+
+    def table(self) -> str:
+        """Plain-text table of the damped modes."""
+        head = (f"{'mode':<11}{'dominant':<13}{'f_n [Hz]':>10}{'zeta [-]':>10}"
+                f"{'f_d [Hz]':>10}{'undamped [Hz]':>15}")
+        lines = [head, "-" * len(head)]
+        for r in self.rows():
+            lines.append(
+                f"{r['mode']:<11}{r['dominant_dof']:<13}{r['f_n_hz']:>10.3f}"
+                f"{r['zeta']:>10.3f}{r['f_d_hz']:>10.3f}{r['f_undamped_hz']:>15.3f}"
+            )
+        return "\n".join(lines)
+
+    def __str__(self) -> str:
+        return self.table()
+
+
+def _name_shape(shape: np.ndarray, masses: np.ndarray, dofs) -> tuple[str, str, dict, dict]:
+    energy = masses * np.abs(shape) ** 2
+    total = energy.sum()
+    share = energy / total if total > 0 else energy
+    groups: dict[str, float] = {}
+    for dof, e in zip(dofs, share):
+        g = mode_group(dof)
+        groups[g] = groups.get(g, 0.0) + e
+    name = max(groups, key=groups.get)
+    dominant = dofs[int(np.argmax(share))]
+    k = int(np.argmax(np.abs(shape)))
+    scaled = shape / shape[k] if abs(shape[k]) > 0 else shape
+    return name, dominant, dict(zip(dofs, scaled)), dict(zip(dofs, share))
+
+
+def _undamped(model: SecondOrderModel) -> tuple:
+    w2, phi = scipy.linalg.eigh(model.stiffness, model.mass)
+    masses = np.diag(model.mass)
+    out = []
+    for k in np.argsort(w2):
+        omega = float(np.sqrt(max(w2[k], 0.0)))
+        name, dom, shape, energy = _name_shape(phi[:, k], masses, model.dofs)
+        out.append(
+            Mode(name, omega / (2 * np.pi), omega, 0.0, omega / (2 * np.pi), dom,
+                 {d: float(np.real(v)) for d, v in shape.items()}, energy, 1j * omega)
+        )
+    return tuple(out)
+
+
+def _damped(A: np.ndarray, position_index: list[int], masses: np.ndarray, dofs) -> tuple:
+    lam, vec = np.linalg.eig(A)
+    out = []
+    for k in range(len(lam)):
+        l = lam[k]
+        if l.imag < -1e-9 * max(1.0, abs(l)):
+            continue  # keep one of each complex pair
+        wn = abs(l)
+        if wn < 1e-12:
+            zeta = float("nan")
+        elif abs(l.imag) <= 1e-9 * max(1.0, wn):
+            zeta = 1.0
+        else:
+            zeta = float(-l.real / wn)
+        shape = vec[position_index, k]
+        name, dom, sh, energy = _name_shape(shape, masses, dofs)
+        out.append(
+            Mode(name, wn / (2 * np.pi), wn, zeta, abs(l.imag) / (2 * np.pi), dom, sh,
+                 energy, complex(l))
+        )
+    out.sort(key=lambda m: (m.frequency_hz, m.name))
+    return tuple(out)
+
+
+def modes(system, mechanics_model: SecondOrderModel | None = None) -> ModalAnalysis:
+    """Modal analysis of a parameter set, a second-order model or a state space.
+
+    Parameters
+    ----------
+    system : params object, SecondOrderModel or control.StateSpace
+        A parameter set (``QuarterCar`` ...) or its second-order form gives both
+        damped and undamped modes.  A state space (e.g. a closed loop) gives damped
+        modes; its states are matched to DOFs by name (``heave``, ``plant_heave``...)
+        and weighted by the masses of ``mechanics_model`` when given (else by 1).
+    mechanics_model : SecondOrderModel, optional
+        Masses and DOF names for naming the modes of a state space.
+
+    Returns
+    -------
+    ModalAnalysis
+    """
+    if isinstance(system, control.StateSpace):
+        A = np.asarray(system.A)
+        names = [s.rsplit(".", 1)[-1] for s in system.state_labels]
+        if mechanics_model is not None:
+            dofs = list(mechanics_model.dofs)
+            masses = np.diag(mechanics_model.mass)
+            undamped = _undamped(mechanics_model)
+        else:
+            dofs = [s for s in names if mode_group(s) in
+                    ("heave", "pitch", "roll", "seat", "absorber", "wheel hop")]
+            masses = np.ones(len(dofs))
+            undamped = ()
+        idx = []
+        for d in dofs:
+            hits = [i for i, s in enumerate(names) if s == d] or [
+                i for i, s in enumerate(names) if s.endswith("_" + d)
+            ]
+            if not hits:
+                raise ValueError(
+                    f"state space has no state for DOF {d!r}; states: {names}"
+                )
+            idx.append(hits[0])
+        return ModalAnalysis(_damped(A, idx, masses, dofs), undamped, tuple(dofs))
+    model = system if isinstance(system, SecondOrderModel) else mechanics(system)
+    A = np.asarray(model.state_space("displacement").A)
+    n = len(model.dofs)
+    return ModalAnalysis(
+        _damped(A, list(range(n)), np.diag(model.mass), model.dofs),
+        _undamped(model),
+        model.dofs,
+    )

@@ -1,0 +1,50 @@
+"""Exceptions raised by suspctl, each naming the cause and what would fix it."""
+
+from __future__ import annotations
+
+__all__ = [
+    "UnknownNameError",
+    "UnstableSystemError",
+    "SpecNotMetError",
+    "InfeasibleDesignError",
+    "SolverError",
+    "NormMismatchError",
+    "MissingDependencyError",
+]
+
+
+class UnknownNameError(KeyError, ValueError):
+    """A name (preset, signal, study, field) that does not exist; lists valid ones."""
+
+    def __str__(self) -> str:  # KeyError would quote the whole message
+        return str(self.args[0]) if self.args else ""
+
+
+def unknown(kind: str, name, valid) -> UnknownNameError:
+    """An :class:`UnknownNameError` for ``name`` listing the ``valid`` choices."""
+    valid = list(valid)
+    return UnknownNameError(f"unknown {kind} {name!r}; valid: {', '.join(map(str, valid))}")
+
+
+class UnstableSystemError(ValueError):
+    """A closed loop (or plant) that must be stable is not."""
+
+
+class SpecNotMetError(ValueError):
+    """No design meets a required specification; names the spec and the best value."""
+
+
+class InfeasibleDesignError(ValueError):
+    """An optimisation problem (LMI, constrained tuning) has no feasible point."""
+
+
+class SolverError(RuntimeError):
+    """A numerical solver did not return a trustworthy solution."""
+
+
+class NormMismatchError(RuntimeError):
+    """An independently computed norm disagrees with the one a design claims."""
+
+
+class MissingDependencyError(ImportError):
+    """An optional package is needed; the message says which extra installs it."""

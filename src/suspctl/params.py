@@ -1,0 +1,405 @@
+"""Validated, frozen parameter sets for every suspension model.
+
+All values are SI: masses in kg, inertias in kg·m², stiffnesses in N/m, damping
+coefficients in N·s/m, lengths in m.  Every class validates itself on construction
+(``__post_init__``): masses, inertias and stiffnesses must be finite and > 0, damping
+coefficients finite and >= 0, lengths finite and > 0, positions finite.  A violation
+raises :class:`ValueError` naming the field, the value and the rule, so a wrong number
+never reaches a model.
+
+Use :func:`dataclasses.replace` to derive a variant, e.g.
+``replace(car, damping=2000.0)``; the variant is validated again.
+
+Geometry convention (ISO 8855, used by every model): x forward, y to the left, z up.
+Pitch is positive nose down and roll is positive right side down, so a body point at
+(x, y) moves vertically by ``heave - x * pitch + y * roll``.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, fields
+from numbers import Real
+from typing import Literal
+
+__all__ = [
+    "Corner",
+    "QuarterCar",
+    "HalfCarPitch",
+    "HalfCarRoll",
+    "Seat",
+    "Absorber",
+    "FullCar",
+    "CORNERS_FULL",
+]
+
+#: Corner suffixes of the full car, in input/output order.
+CORNERS_FULL = ("fl", "fr", "rl", "rr")
+
+# rule name -> (predicate, human-readable rule)
+_RULES = {
+    "positive": (lambda v: math.isfinite(v) and v > 0, "must be finite and > 0"),
+    "nonnegative": (lambda v: math.isfinite(v) and v >= 0, "must be finite and >= 0"),
+    "finite": (math.isfinite, "must be finite"),
+}
+
+
+def _param(unit: str, rule: str, default=None):
+    """A dataclass field carrying its SI unit and validation rule as metadata."""
+    metadata = {"unit": unit, "rule": rule}
+    if default is None:
+        return field(metadata=metadata)
+    return field(default=default, metadata=metadata)
+
+
+def _check_number(owner: str, name: str, value, rule: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, Real):
+        raise ValueError(
+            f"{owner}.{name} = {value!r}: must be a real number ({_RULES[rule][1]})"
+        )
+    predicate, text = _RULES[rule]
+    if not predicate(float(value)):
+        raise ValueError(f"{owner}.{name} = {value!r}: {text}")
+    return float(value)
+
+
+def _validate(obj) -> None:
+    """Validate (and coerce to float) every field that carries a rule."""
+    owner = type(obj).__name__
+    for f in fields(obj):
+        rule = f.metadata.get("rule")
+        if rule is None:
+            continue
+        value = getattr(obj, f.name)
+        object.__setattr__(obj, f.name, _check_number(owner, f.name, value, rule))
+
+
+def units(params) -> dict[str, str]:
+    """SI unit of every numeric field of a parameter object, by field name."""
+    return {f.name: f.metadata["unit"] for f in fields(params) if "unit" in f.metadata}
+
+
+@dataclass(frozen=True)
+class Corner:
+    """One suspension corner: unsprung mass, suspension strut and tyre.
+
+    The actuator of an active suspension acts in parallel with this strut.
+    """
+
+    unsprung_mass: float = _param("kg", "positive")
+    """Unsprung mass of the corner (wheel, hub, brake, part of the links) [kg]."""
+    spring_stiffness: float = _param("N/m", "positive")
+    """Suspension spring stiffness, at the wheel [N/m]."""
+    damping: float = _param("N·s/m", "nonnegative")
+    """Suspension damper coefficient, at the wheel [N·s/m]."""
+    tyre_stiffness: float = _param("N/m", "positive")
+    """Vertical tyre stiffness [N/m]."""
+    tyre_damping: float = _param("N·s/m", "nonnegative", default=0.0)
+    """Vertical tyre damping [N·s/m]; 0 for the usual undamped-tyre model."""
+
+    def __post_init__(self):
+        _validate(self)
+
+
+def _check_corner(owner: str, name: str, value) -> None:
+    if not isinstance(value, Corner):
+        raise ValueError(
+            f"{owner}.{name} = {value!r}: must be a suspctl.params.Corner"
+        )
+
+
+@dataclass(frozen=True)
+class QuarterCar:
+    """Two-mass quarter car: sprung (body) mass on a spring-damper strut, unsprung
+    (wheel) mass on a tyre spring (and optional tyre damper).
+
+    The field names are a contract relied on by other code.
+    """
+
+    sprung_mass: float = _param("kg", "positive")
+    """Body mass carried by this corner [kg]."""
+    unsprung_mass: float = _param("kg", "positive")
+    """Wheel (unsprung) mass [kg]."""
+    spring_stiffness: float = _param("N/m", "positive")
+    """Suspension spring stiffness [N/m]."""
+    damping: float = _param("N·s/m", "nonnegative")
+    """Suspension damper coefficient [N·s/m]."""
+    tyre_stiffness: float = _param("N/m", "positive")
+    """Vertical tyre stiffness [N/m]."""
+    tyre_damping: float = _param("N·s/m", "nonnegative", default=0.0)
+    """Vertical tyre damping [N·s/m] (default 0)."""
+
+    def __post_init__(self):
+        _validate(self)
+
+    @property
+    def corner(self) -> Corner:
+        """The strut and tyre of this quarter car as a :class:`Corner`."""
+        return Corner(
+            unsprung_mass=self.unsprung_mass,
+            spring_stiffness=self.spring_stiffness,
+            damping=self.damping,
+            tyre_stiffness=self.tyre_stiffness,
+            tyre_damping=self.tyre_damping,
+        )
+
+    @property
+    def static_wheel_load(self) -> float:
+        """Static tyre load (sprung + unsprung weight) [N], with g = 9.81 m/s²."""
+        return GRAVITY * (self.sprung_mass + self.unsprung_mass)
+
+
+#: Standard gravity used for static loads [m/s²].
+GRAVITY = 9.81
+
+
+@dataclass(frozen=True)
+class HalfCarPitch:
+    """Four-DOF pitch-plane half car: body heave and pitch, front and rear wheel hop.
+
+    ``front`` and ``rear`` are the corners of one side of the car (a "bicycle" model):
+    give the per-wheel values of one side with half the body mass and half the pitch
+    inertia, or the axle totals with the whole body -- the model is the same.
+    """
+
+    sprung_mass: float = _param("kg", "positive")
+    """Body (sprung) mass [kg]."""
+    pitch_inertia: float = _param("kg·m²", "positive")
+    """Body pitch moment of inertia about its centre of gravity [kg·m²]."""
+    front_distance: float = _param("m", "positive")
+    """Distance from the centre of gravity forward to the front axle [m]."""
+    rear_distance: float = _param("m", "positive")
+    """Distance from the centre of gravity back to the rear axle [m]."""
+    front: Corner = field(default=None)
+    """Front corner (unsprung mass, strut, tyre)."""
+    rear: Corner = field(default=None)
+    """Rear corner (unsprung mass, strut, tyre)."""
+
+    def __post_init__(self):
+        _validate(self)
+        _check_corner("HalfCarPitch", "front", self.front)
+        _check_corner("HalfCarPitch", "rear", self.rear)
+
+    @property
+    def wheelbase(self) -> float:
+        """Front-to-rear axle distance [m]."""
+        return self.front_distance + self.rear_distance
+
+    @property
+    def corners(self) -> dict[str, Corner]:
+        return {"front": self.front, "rear": self.rear}
+
+    def static_wheel_loads(self) -> dict[str, float]:
+        """Static tyre load of each corner [N] (body weight split by lever rule)."""
+        L = self.wheelbase
+        w = GRAVITY * self.sprung_mass
+        return {
+            "front": w * self.rear_distance / L + GRAVITY * self.front.unsprung_mass,
+            "rear": w * self.front_distance / L + GRAVITY * self.rear.unsprung_mass,
+        }
+
+
+@dataclass(frozen=True)
+class HalfCarRoll:
+    """Four-DOF roll-plane half car: body heave and roll, and either two independent
+    wheels or one rigid (beam) axle with heave and roll.
+
+    For a beam axle the axle mass is ``2 * corner.unsprung_mass`` (each corner carries
+    half the axle) and ``axle_roll_inertia`` its roll inertia about its centre.
+    ``pitch_arm`` optionally turns the body's heave at the axle into a pitch angle about
+    a pivot that far ahead of the axle (the spherical-joint half car of study 004):
+    the dynamics are unchanged, the model only gains ``pitch*`` outputs.
+    """
+
+    sprung_mass: float = _param("kg", "positive")
+    """Body (sprung) mass carried by this axle [kg]."""
+    roll_inertia: float = _param("kg·m²", "positive")
+    """Body roll moment of inertia about its centre of gravity [kg·m²]."""
+    track_width: float = _param("m", "positive")
+    """Lateral distance between the left and right tyre contact points [m]."""
+    left: Corner = field(default=None)
+    """Left corner (unsprung mass per side, strut, tyre)."""
+    right: Corner = field(default=None)
+    """Right corner (unsprung mass per side, strut, tyre)."""
+    axle: Literal["independent", "beam"] = "independent"
+    """``"independent"`` wheels, or a rigid ``"beam"`` axle."""
+    axle_roll_inertia: float | None = None
+    """Roll inertia of a beam axle about its centre [kg·m²]; required for ``"beam"``."""
+    spring_track: float | None = None
+    """Lateral distance between the left and right struts [m]; default: the track."""
+    pitch_arm: float | None = None
+    """Distance from a body pitch pivot forward of the axle to the axle [m], or None."""
+
+    def __post_init__(self):
+        _validate(self)
+        _check_corner("HalfCarRoll", "left", self.left)
+        _check_corner("HalfCarRoll", "right", self.right)
+        if self.axle not in ("independent", "beam"):
+            raise ValueError(
+                f"HalfCarRoll.axle = {self.axle!r}: must be 'independent' or 'beam'"
+            )
+        for name, rule in (
+            ("axle_roll_inertia", "positive"),
+            ("spring_track", "positive"),
+            ("pitch_arm", "positive"),
+        ):
+            value = getattr(self, name)
+            if value is not None:
+                object.__setattr__(
+                    self, name, _check_number("HalfCarRoll", name, value, rule)
+                )
+        if self.axle == "beam" and self.axle_roll_inertia is None:
+            raise ValueError(
+                "HalfCarRoll.axle_roll_inertia = None: a beam axle needs its roll "
+                "inertia (finite and > 0) [kg·m²]"
+            )
+
+    @property
+    def strut_track(self) -> float:
+        """Lateral distance between the struts [m] (``spring_track`` or the track)."""
+        return self.track_width if self.spring_track is None else self.spring_track
+
+    @property
+    def corners(self) -> dict[str, Corner]:
+        return {"left": self.left, "right": self.right}
+
+    def static_wheel_loads(self) -> dict[str, float]:
+        """Static tyre load of each side [N] (body centred between the wheels)."""
+        return {
+            side: GRAVITY * (0.5 * self.sprung_mass + c.unsprung_mass)
+            for side, c in self.corners.items()
+        }
+
+
+@dataclass(frozen=True)
+class Seat:
+    """Driver/passenger seat: a mass on a spring-damper, mounted on the body floor."""
+
+    mass: float = _param("kg", "positive")
+    """Seat plus occupant mass [kg]."""
+    stiffness: float = _param("N/m", "positive")
+    """Seat (cushion/suspension) stiffness [N/m]."""
+    damping: float = _param("N·s/m", "nonnegative")
+    """Seat damping coefficient [N·s/m]."""
+    x: float = _param("m", "finite")
+    """Longitudinal position of the mount relative to the body CG, forward + [m]."""
+    y: float = _param("m", "finite")
+    """Lateral position of the mount relative to the body CG, left + [m]."""
+
+    def __post_init__(self):
+        _validate(self)
+
+
+@dataclass(frozen=True)
+class Absorber:
+    """Tuned vibration absorber: a vertical mass on a spring-damper fixed to the body.
+
+    Its tuning frequency is ``sqrt(stiffness / mass)``.  A vertical absorber acts on
+    roll only through its lever arm ``y`` and on pitch only through ``x``.
+    """
+
+    mass: float = _param("kg", "positive")
+    """Absorber mass [kg]."""
+    stiffness: float = _param("N/m", "positive")
+    """Absorber spring stiffness [N/m]."""
+    damping: float = _param("N·s/m", "nonnegative")
+    """Absorber damping coefficient [N·s/m]."""
+    x: float = _param("m", "finite")
+    """Longitudinal position of the attachment relative to the body CG, forward + [m]."""
+    y: float = _param("m", "finite")
+    """Lateral position of the attachment relative to the body CG, left + [m]."""
+
+    def __post_init__(self):
+        _validate(self)
+
+    @property
+    def tuning_frequency_hz(self) -> float:
+        """Natural frequency of the absorber on a fixed base, sqrt(k/m)/(2π) [Hz]."""
+        return math.sqrt(self.stiffness / self.mass) / (2 * math.pi)
+
+
+@dataclass(frozen=True)
+class FullCar:
+    """Seven-DOF full car (heave, pitch, roll, four wheels), optionally with a seat
+    (8 DOF) and a tuned vibration absorber (one more DOF).
+
+    Corners: ``fl`` front left, ``fr`` front right, ``rl`` rear left, ``rr`` rear right.
+    """
+
+    sprung_mass: float = _param("kg", "positive")
+    """Body (sprung) mass [kg]."""
+    pitch_inertia: float = _param("kg·m²", "positive")
+    """Body pitch moment of inertia about its CG [kg·m²]."""
+    roll_inertia: float = _param("kg·m²", "positive")
+    """Body roll moment of inertia about its CG [kg·m²]."""
+    front_distance: float = _param("m", "positive")
+    """CG to front axle [m]."""
+    rear_distance: float = _param("m", "positive")
+    """CG to rear axle [m]."""
+    left_distance: float = _param("m", "positive")
+    """CG to the left wheels' contact line [m]."""
+    right_distance: float = _param("m", "positive")
+    """CG to the right wheels' contact line [m]."""
+    fl: Corner = field(default=None)
+    """Front-left corner."""
+    fr: Corner = field(default=None)
+    """Front-right corner."""
+    rl: Corner = field(default=None)
+    """Rear-left corner."""
+    rr: Corner = field(default=None)
+    """Rear-right corner."""
+    seat: Seat | None = None
+    """Optional seat (adds the ``seat`` DOF)."""
+    absorber: Absorber | None = None
+    """Optional tuned vibration absorber (adds the ``absorber`` DOF)."""
+
+    def __post_init__(self):
+        _validate(self)
+        for name in CORNERS_FULL:
+            _check_corner("FullCar", name, getattr(self, name))
+        if self.seat is not None and not isinstance(self.seat, Seat):
+            raise ValueError(f"FullCar.seat = {self.seat!r}: must be a Seat or None")
+        if self.absorber is not None and not isinstance(self.absorber, Absorber):
+            raise ValueError(
+                f"FullCar.absorber = {self.absorber!r}: must be an Absorber or None"
+            )
+
+    @property
+    def wheelbase(self) -> float:
+        """Front-to-rear axle distance [m]."""
+        return self.front_distance + self.rear_distance
+
+    @property
+    def track_width(self) -> float:
+        """Left-to-right contact line distance [m]."""
+        return self.left_distance + self.right_distance
+
+    @property
+    def corners(self) -> dict[str, Corner]:
+        return {name: getattr(self, name) for name in CORNERS_FULL}
+
+    def corner_position(self, corner: str) -> tuple[float, float]:
+        """(x, y) of a corner relative to the CG [m] (x forward, y left)."""
+        x = self.front_distance if corner[0] == "f" else -self.rear_distance
+        y = self.left_distance if corner[1] == "l" else -self.right_distance
+        return x, y
+
+    def static_wheel_loads(self) -> dict[str, float]:
+        """Static tyre load of each corner [N]: body weight split by the lever rule in
+        both directions (the statically determinate split of a rigid body on four
+        equal-compliance supports is not unique; this is the usual approximation),
+        plus seat/absorber weight carried the same way, plus the unsprung weight."""
+        L, T = self.wheelbase, self.track_width
+        loads = {}
+        carried = [(self.sprung_mass, 0.0, 0.0)]
+        for extra in (self.seat, self.absorber):
+            if extra is not None:
+                carried.append((extra.mass, extra.x, extra.y))
+        for name in CORNERS_FULL:
+            total = 0.0
+            for m, x, y in carried:
+                fx = (self.rear_distance + x) / L if name[0] == "f" else (self.front_distance - x) / L
+                fy = (self.right_distance + y) / T if name[1] == "l" else (self.left_distance - y) / T
+                total += m * fx * fy
+            loads[name] = GRAVITY * (total + self.corners[name].unsprung_mass)
+        return loads

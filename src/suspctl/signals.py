@@ -1,0 +1,108 @@
+"""The signal-name vocabulary shared by every model, design, analysis and report.
+
+Corner suffixes: none for the quarter car; ``front``/``rear`` (pitch-plane half car);
+``left``/``right`` (roll-plane half car); ``fl``/``fr``/``rl``/``rr`` (full car).
+
+============================  =======  ==============================================
+name                          unit     meaning
+============================  =======  ==============================================
+``road_<c>``                  m        road displacement under corner c (input)
+``road_vel_<c>``              m/s      road vertical velocity (input, velocity form)
+``force_<c>``                 N        actuator force, + pushes body up, wheel down
+``heave``/``_vel``/``_acc``   m, m/s, m/s²   body vertical motion at the CG, up +
+``pitch``/``_rate``/``_acc``  rad, rad/s, rad/s²   body pitch, nose down +
+``roll``/``_rate``/``_acc``   rad, rad/s, rad/s²   body roll, right side down +
+``travel_<c>``                m        suspension deflection, body minus wheel (+ ext.)
+``travel_vel_<c>``            m/s      its rate
+``tyre_defl_<c>``             m        wheel minus road
+``tyre_force_<c>``            N        dynamic tyre force, compression +
+``wheel_<c>``/``_vel``/``_acc``  m, m/s, m/s²  wheel (unsprung) vertical motion
+``seat``/``seat_vel``/``seat_acc``  m, m/s, m/s²  seat mass
+``absorber``/... ``absorber_defl``  m ...   vibration absorber mass
+============================  =======  ==============================================
+"""
+
+from __future__ import annotations
+
+import re
+
+__all__ = ["unit", "label", "CORNER_SETS", "corner_of", "base_of"]
+
+#: Corner suffixes of each model family.
+CORNER_SETS = {
+    "quarter": ("",),
+    "pitch": ("front", "rear"),
+    "roll": ("left", "right"),
+    "full": ("fl", "fr", "rl", "rr"),
+}
+
+_ALL_CORNERS = ("front", "rear", "left", "right", "fl", "fr", "rl", "rr")
+
+_UNITS = {
+    "road": "m", "road_vel": "m/s", "force": "N",
+    "heave": "m", "heave_vel": "m/s", "heave_acc": "m/s²",
+    "pitch": "rad", "pitch_rate": "rad/s", "pitch_acc": "rad/s²",
+    "roll": "rad", "roll_rate": "rad/s", "roll_acc": "rad/s²",
+    "travel": "m", "travel_vel": "m/s", "tyre_defl": "m", "tyre_force": "N",
+    "wheel": "m", "wheel_vel": "m/s", "wheel_acc": "m/s²",
+    "seat": "m", "seat_vel": "m/s", "seat_acc": "m/s²", "seat_defl": "m",
+    "absorber": "m", "absorber_vel": "m/s", "absorber_acc": "m/s²", "absorber_defl": "m",
+    "axle_heave": "m", "axle_heave_vel": "m/s", "axle_roll": "rad", "axle_roll_rate": "rad/s",
+    "tyre_load_ratio": "-",
+}
+
+_LABELS = {
+    "road": "road displacement", "road_vel": "road velocity", "force": "actuator force",
+    "heave": "body heave", "heave_vel": "body heave velocity",
+    "heave_acc": "body heave acceleration",
+    "pitch": "body pitch", "pitch_rate": "body pitch rate",
+    "pitch_acc": "body pitch acceleration",
+    "roll": "body roll", "roll_rate": "body roll rate", "roll_acc": "body roll acceleration",
+    "travel": "suspension travel", "travel_vel": "suspension travel rate",
+    "tyre_defl": "tyre deflection", "tyre_force": "dynamic tyre force",
+    "wheel": "wheel displacement", "wheel_vel": "wheel velocity",
+    "wheel_acc": "wheel acceleration",
+    "seat": "seat displacement", "seat_vel": "seat velocity", "seat_acc": "seat acceleration",
+    "seat_defl": "seat deflection",
+    "absorber": "absorber displacement", "absorber_vel": "absorber velocity",
+    "absorber_acc": "absorber acceleration", "absorber_defl": "absorber deflection",
+    "tyre_load_ratio": "dynamic tyre-load ratio",
+}
+
+
+def base_of(name: str) -> str:
+    """Signal name without its corner suffix and any ``sys.`` prefix."""
+    name = name.rsplit(".", 1)[-1]
+    for c in _ALL_CORNERS:
+        if name.endswith("_" + c):
+            return name[: -len(c) - 1]
+    return name
+
+
+def corner_of(name: str) -> str:
+    """Corner suffix of a signal name (``""`` if none)."""
+    name = name.rsplit(".", 1)[-1]
+    for c in _ALL_CORNERS:
+        if name.endswith("_" + c):
+            return c
+    return ""
+
+
+def unit(name: str) -> str:
+    """SI unit of a signal (``"?"`` if the name is not in the vocabulary).
+
+    Shifted states (``*_shifted``) have the unit of the signal they shift.
+    """
+    base = base_of(re.sub(r"_shifted$", "", name))
+    return _UNITS.get(base, "?")
+
+
+def label(name: str, with_unit: bool = True) -> str:
+    """Human-readable axis label, e.g. ``"body heave acceleration (fl) [m/s²]"``."""
+    base, corner = base_of(name), corner_of(name)
+    text = _LABELS.get(base, name)
+    if corner:
+        text += f" ({corner})"
+    if with_unit:
+        text += f" [{unit(name)}]"
+    return text
