@@ -1,6 +1,7 @@
 """Plant models as named :class:`control.StateSpace` systems (see :mod:`.models`)."""
 
-from ._assembly import SecondOrderModel
+from ._assembly import SecondOrderModel, StateMatrices
+from .batch import PlantBatch, plant_batch, replace_field
 from .models import (
     full_car,
     full_car_mechanics,
@@ -16,6 +17,10 @@ from .models import (
 
 __all__ = [
     "SecondOrderModel",
+    "StateMatrices",
+    "PlantBatch",
+    "plant_batch",
+    "replace_field",
     "quarter_car",
     "half_car_pitch",
     "half_car_roll",

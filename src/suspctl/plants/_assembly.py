@@ -17,18 +17,20 @@ the equations to disagree with.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import control
 import numpy as np
 
-__all__ = ["SecondOrderModel", "Assembly", "OutputDef"]
+__all__ = ["SecondOrderModel", "StateMatrices", "Assembly", "OutputDef"]
 
 
 @dataclass(frozen=True)
 class OutputDef:
     """An output as a linear combination of positions q, velocities q', accelerations
-    q'', road displacements r and road velocities r'."""
+    q'', road displacements r and road velocities r', plus optionally ``scale`` times
+    the force of element ``element`` (``k e + c e'``), so that outputs such as the
+    tyre force follow the element's stiffness and damping in batched models."""
 
     name: str
     q: np.ndarray
@@ -36,6 +38,8 @@ class OutputDef:
     a: np.ndarray
     r: np.ndarray
     rv: np.ndarray
+    element: int | None = None
+    scale: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -101,6 +105,11 @@ class SecondOrderModel:
         return [_velocity_name(d) for d in self.dofs]
 
     # ----------------------------------------------------------- state space
+    @property
+    def batch_shape(self) -> tuple:
+        """Leading batch dimensions (``()`` for a single model)."""
+        return self.mass.shape[:-2]
+
     def state_space(self, road: str = "displacement") -> control.StateSpace:
         """The model as a named :class:`control.StateSpace`.
 
@@ -120,6 +129,17 @@ class SecondOrderModel:
         depend on the road *velocity* directly (wheel acceleration, tyre force) are
         improper and left out; use ``road="velocity"`` for them.
         """
+        if self.batch_shape:
+            raise ValueError(
+                "a batched model has no single StateSpace; use "
+                "suspctl.plants.PlantBatch / model.matrices(road) instead"
+            )
+        m = self.matrices(road)
+        return control.ss(m.A, m.B, m.C, m.D, states=list(m.states),
+                          inputs=list(m.inputs), outputs=list(m.outputs), name=self.name)
+
+    def matrices(self, road: str = "displacement") -> "StateMatrices":
+        """State-space matrices (batched when the model is) and signal names."""
         if road == "displacement":
             return self._displacement_form()
         if road == "velocity":
@@ -129,100 +149,162 @@ class SecondOrderModel:
             "'velocity' (inputs road_vel_<c> [m/s])"
         )
 
-    def _displacement_form(self) -> control.StateSpace:
+    def _resolve(self, o: OutputDef):
+        """Effective (q, v, a, r, rv) coefficients of an output (batched if the model is)."""
+        if o.element is None:
+            return o.q, o.v, o.a, o.r, o.rv
+        e = o.element
+        k = o.scale * self.element_stiffness[..., e, None]
+        c = o.scale * self.element_damping[..., e, None]
+        Dm, E = self.deflection_map[e], self.road_map[e]
+        return o.q + k * Dm, o.v + c * Dm, o.a + 0 * k, o.r - k * E, o.rv - c * E
+
+    def _displacement_form(self) -> "StateMatrices":
         n = len(self.dofs)
+        bs = self.batch_shape
         Minv = np.linalg.inv(self.mass)
         G = Minv @ self.road_damping  # velocity shift per unit road displacement
-        shifted = np.any(np.abs(G) > 0, axis=1)
-        A = np.block(
+        shifted = np.any(np.abs(G) > 0, axis=tuple(range(len(bs))) + (-1,)) if bs else \
+            np.any(np.abs(G) > 0, axis=-1)
+        zeros = np.zeros(bs + (n, n))
+        A = np.concatenate(
             [
-                [np.zeros((n, n)), np.eye(n)],
-                [-Minv @ self.stiffness, -Minv @ self.damping],
-            ]
+                np.concatenate([zeros, np.broadcast_to(np.eye(n), bs + (n, n))], axis=-1),
+                np.concatenate([-Minv @ self.stiffness, -Minv @ self.damping], axis=-1),
+            ],
+            axis=-2,
         )
-        Br = np.vstack([G, Minv @ (self.road_stiffness - self.damping @ G)])
-        Bu = np.vstack([np.zeros_like(self.force_input), Minv @ self.force_input])
-        B = np.hstack([Br, Bu])
-        n_in = B.shape[1]
-        n_road = Br.shape[1]
+        Br = np.concatenate([G, Minv @ (self.road_stiffness - self.damping @ G)], axis=-2)
+        Bu = np.concatenate([np.zeros_like(Minv @ self.force_input),
+                             Minv @ self.force_input], axis=-2)
+        B = np.concatenate([Br, Bu], axis=-1)
         rows_c, rows_d, names = [], [], []
         for o in self.outputs:
-            # y = q.q + v.(x_v + G r) + a.Minv(-K q - C(x_v + G r) + (B_r) r + B_u u)
-            #     + (a.G + rv) r' + r.r
-            improper = o.a @ G + o.rv
-            if np.any(np.abs(improper) > 1e-12 * max(1.0, np.abs(improper).max())):
+            # y = q.q + v.(x_v + G r) + a.Minv(-K q - C(x_v + G r) + B_r r + B_u u)
+            #     + (a.G + rv) r' + r.r ; the r' term makes an output improper
+            oq, ov, oa, orr, orv = self._resolve(o)
+            improper = _vm(oa, G) + orv
+            if np.any(np.abs(improper) > 1e-12 * max(1.0, float(np.abs(improper).max()))):
                 continue
-            cq = o.q - o.a @ Minv @ self.stiffness
-            cv = o.v - o.a @ Minv @ self.damping
-            d_road = o.v @ G + o.a @ Minv @ (self.road_stiffness - self.damping @ G) + o.r
-            d_force = o.a @ Minv @ self.force_input
-            rows_c.append(np.concatenate([cq, cv]))
-            rows_d.append(np.concatenate([d_road, d_force]))
+            cq = oq - _vm(oa, Minv, self.stiffness)
+            cv = ov - _vm(oa, Minv, self.damping)
+            d_road = (_vm(ov, G) + _vm(oa, Minv, self.road_stiffness - self.damping @ G)
+                      + orr)
+            d_force = _vm(oa, Minv, self.force_input)
+            rows_c.append(np.concatenate([np.broadcast_to(cq, bs + (n,)),
+                                          np.broadcast_to(cv, bs + (n,))], axis=-1))
+            rows_d.append(np.concatenate([np.broadcast_to(d_road, bs + (len(self.corners),)),
+                                          np.broadcast_to(d_force, bs + (len(self.corners),))],
+                                         axis=-1))
             names.append(o.name)
-        C = np.array(rows_c).reshape(len(names), 2 * n)
-        D = np.array(rows_d).reshape(len(names), n_in)
+        C = np.stack(rows_c, axis=-2)
+        D = np.stack(rows_d, axis=-2)
         states = list(self.dofs) + [
             v + ("_shifted" if s else "") for v, s in zip(self.velocity_names, shifted)
         ]
-        assert n_road == len(self.corners)
-        return control.ss(
-            A,
-            B,
-            C,
-            D,
-            states=states,
-            inputs=self.road_inputs + self.force_inputs,
-            outputs=names,
-            name=self.name,
-        )
+        return StateMatrices(A + 0.0, B + 0.0, C + 0.0, D + 0.0, tuple(states),
+                             tuple(self.road_inputs + self.force_inputs), tuple(names))
 
-    def _velocity_form(self) -> control.StateSpace:
+    def _velocity_form(self) -> "StateMatrices":
         n = len(self.dofs)
         ne = len(self.elements)
+        bs = self.batch_shape
         Dm, E = self.deflection_map, self.road_map
         Minv = np.linalg.inv(self.mass)
-        Ke, Ce = np.diag(self.element_stiffness), np.diag(self.element_damping)
+        Ke = self.element_stiffness[..., :, None] * np.eye(ne)
         # e' = D q' - E r';  M q'' = -D^T Ke e - C q' + B_rv r' + B_u u
-        A = np.block(
+        A = np.concatenate(
             [
-                [np.zeros((ne, ne)), Dm],
-                [-Minv @ Dm.T @ Ke, -Minv @ self.damping],
-            ]
+                np.concatenate([np.zeros(bs + (ne, ne)), np.broadcast_to(Dm, bs + (ne, n))],
+                               axis=-1),
+                np.concatenate([-Minv @ Dm.T @ Ke, -Minv @ self.damping], axis=-1),
+            ],
+            axis=-2,
         )
-        Brv = np.vstack([-E, Minv @ self.road_damping])
-        Bu = np.vstack([np.zeros((ne, self.force_input.shape[1])), Minv @ self.force_input])
-        B = np.hstack([Brv, Bu])
+        Brv = np.concatenate([np.broadcast_to(-E, bs + E.shape), Minv @ self.road_damping],
+                             axis=-2)
+        Bu = np.concatenate([np.zeros(bs + (ne, len(self.corners))),
+                             Minv @ self.force_input], axis=-2)
+        B = np.concatenate([Brv, Bu], axis=-1)
         rows_c, rows_d, names = [], [], []
-        pinv = np.linalg.pinv(np.hstack([Dm, -E]).T)
+        structure = np.hstack([Dm, -E]).T
+        pinv = np.linalg.pinv(structure)
         for o in self.outputs:
             # position part must be a combination L of the deflections:
-            # o.q q + o.r r = L (D q - E r)
-            target = np.concatenate([o.q, o.r])
-            L = pinv @ target
-            L[np.abs(L) < 1e-9 * max(1.0, np.abs(L).max())] = 0.0
-            if not np.allclose(np.hstack([Dm, -E]).T @ L, target, atol=1e-10):
+            # q.q + r.r = L (D q - E r)
+            oq, ov, oa, orr, orv = self._resolve(o)
+            lead = np.broadcast_shapes(np.shape(oq)[:-1], np.shape(orr)[:-1])
+            target = np.concatenate([np.broadcast_to(oq, lead + np.shape(oq)[-1:]),
+                                     np.broadcast_to(orr, lead + np.shape(orr)[-1:])], axis=-1)
+            L = target @ pinv.T
+            scale = max(1.0, float(np.abs(L).max()))
+            L = np.where(np.abs(L) < 1e-9 * scale, 0.0, L)
+            if not np.allclose(L @ structure.T, target, atol=1e-10 * scale):
                 continue  # an absolute position: not a function of the state
-            acc_e = -o.a @ Minv @ Dm.T @ Ke
-            acc_v = -o.a @ Minv @ self.damping
-            ce = L + acc_e
-            cv = o.v + acc_v
-            d_road = o.rv + o.a @ Minv @ self.road_damping
-            d_force = o.a @ Minv @ self.force_input
-            rows_c.append(np.concatenate([ce, cv]))
-            rows_d.append(np.concatenate([d_road, d_force]))
+            ce = L - _vm(oa, Minv, Dm.T @ Ke)
+            cv = ov - _vm(oa, Minv, self.damping)
+            d_road = orv + _vm(oa, Minv, self.road_damping)
+            d_force = _vm(oa, Minv, self.force_input)
+            rows_c.append(np.concatenate([np.broadcast_to(ce, bs + (ne,)),
+                                          np.broadcast_to(cv, bs + (n,))], axis=-1))
+            rows_d.append(np.concatenate([np.broadcast_to(d_road, bs + (len(self.corners),)),
+                                          np.broadcast_to(d_force, bs + (len(self.corners),))],
+                                         axis=-1))
             names.append(o.name)
-        C = np.array(rows_c).reshape(len(names), ne + n)
-        D = np.array(rows_d).reshape(len(names), B.shape[1])
-        return control.ss(
-            A + 0.0,
-            B + 0.0,
-            C + 0.0,
-            D + 0.0,
-            states=list(self.elements) + self.velocity_names,
-            inputs=self.road_velocity_inputs + self.force_inputs,
-            outputs=names,
-            name=self.name,
+        C = np.stack(rows_c, axis=-2)
+        D = np.stack(rows_d, axis=-2)
+        return StateMatrices(A + 0.0, B + 0.0, C + 0.0, D + 0.0,
+                             tuple(self.elements) + tuple(self.velocity_names),
+                             tuple(self.road_velocity_inputs + self.force_inputs), tuple(names))
+
+    # --------------------------------------------------------------- batching
+    @staticmethod
+    def stack(models: "list[SecondOrderModel]") -> "SecondOrderModel":
+        """Stack models of identical structure into one batched model (leading axis)."""
+        if not models:
+            raise ValueError("stack needs at least one model")
+        first = models[0]
+        for m in models[1:]:
+            if (m.dofs != first.dofs or m.elements != first.elements
+                    or m.corners != first.corners
+                    or [o.name for o in m.outputs] != [o.name for o in first.outputs]
+                    or not np.array_equal(m.deflection_map, first.deflection_map)
+                    or not np.array_equal(m.road_map, first.road_map)):
+                raise ValueError(
+                    f"cannot batch {m.name!r} with {first.name!r}: the models differ in "
+                    "structure (DOFs, elements, geometry or outputs)"
+                )
+        return replace(
+            first,
+            mass=np.stack([m.mass for m in models]),
+            damping=np.stack([m.damping for m in models]),
+            stiffness=np.stack([m.stiffness for m in models]),
+            road_stiffness=np.stack([m.road_stiffness for m in models]),
+            road_damping=np.stack([m.road_damping for m in models]),
+            element_stiffness=np.stack([m.element_stiffness for m in models]),
+            element_damping=np.stack([m.element_damping for m in models]),
         )
+
+
+@dataclass(frozen=True)
+class StateMatrices:
+    """A, B, C, D (with any leading batch dimensions) and the signal names."""
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    states: tuple
+    inputs: tuple
+    outputs: tuple
+
+
+def _vm(v: np.ndarray, *mats: np.ndarray) -> np.ndarray:
+    """Row vector times matrices, batched over any leading dimensions of the matrices."""
+    r = v[..., None, :]
+    for m in mats:
+        r = r @ m
+    return r[..., 0, :]
 
 
 def _suffixed(base: str, corner: str) -> str:
@@ -276,10 +358,13 @@ class Assembly:
         """Actuator of ``corner``: +F on the body point, -F on the wheel point."""
         self._forces[corner] = (dict(on_body), dict(on_wheel))
 
-    def output(self, name, q=None, v=None, a=None, r=None, rv=None) -> None:
+    def output(self, name, q=None, v=None, a=None, r=None, rv=None,
+               element_force: tuple[str, float] | None = None) -> None:
         """Output as combination of positions/velocities/accelerations (DOF dicts) and
-        road displacement/velocity (corner dicts)."""
-        self._outputs.append((name, q or {}, v or {}, a or {}, r or {}, rv or {}))
+        road displacement/velocity (corner dicts), plus ``scale`` times the force of a
+        named element when ``element_force = (element_name, scale)``."""
+        self._outputs.append((name, q or {}, v or {}, a or {}, r or {}, rv or {},
+                              element_force))
 
     # ------------------------------------------------------------------ result
     def _vec(self, coeffs: dict) -> np.ndarray:
@@ -306,6 +391,7 @@ class Assembly:
         for j, corner in enumerate(self.corners):
             body, wheel = self._forces[corner]
             Bu[:, j] = self._vec(body) - self._vec(wheel)
+        element_names = [e[0] for e in self._elements]
         outputs = tuple(
             OutputDef(
                 name=o[0],
@@ -314,6 +400,8 @@ class Assembly:
                 a=self._vec(o[3]),
                 r=self._road_vec(o[4]),
                 rv=self._road_vec(o[5]),
+                element=None if o[6] is None else element_names.index(o[6][0]),
+                scale=0.0 if o[6] is None else float(o[6][1]),
             )
             for o in self._outputs
         )

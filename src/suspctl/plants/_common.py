@@ -38,17 +38,11 @@ def add_corner(asm: Assembly, corner: str, params: Corner, body_point: dict,
     rel = dict(body_point)
     for k, v in strut_wheel.items():
         rel[k] = rel.get(k, 0.0) - v
-    kt, ct = params.tyre_stiffness, params.tyre_damping
     asm.output(travel, q=rel)
     asm.output(_suffixed("travel_vel", corner), v=rel)
     asm.output(tyre, q=wheel_point, r={corner: -1.0})
-    asm.output(
-        _suffixed("tyre_force", corner),
-        q={k: -kt * v for k, v in wheel_point.items()},
-        r={corner: kt},
-        v={k: -ct * v for k, v in wheel_point.items()},
-        rv={corner: ct},
-    )
+    # dynamic tyre force, compression positive: -(kt * tyre_defl + ct * tyre_defl')
+    asm.output(_suffixed("tyre_force", corner), element_force=(tyre, -1.0))
     asm.output(_suffixed("wheel", corner), q=wheel_point)
     asm.output(_suffixed("wheel_vel", corner), v=wheel_point)
     asm.output(_suffixed("wheel_acc", corner), a=wheel_point)

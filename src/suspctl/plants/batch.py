@@ -1,0 +1,223 @@
+"""Batches of plants of identical structure, as stacked state-space arrays.
+
+Optimisers evaluate whole populations of designs at once.  A :class:`PlantBatch`
+holds ``A (N, n, n)``, ``B (N, n, m)``, ``C (N, p, n)``, ``D (N, p, m)`` and the signal
+names shared by all members; :func:`suspctl.simulate_batch` and the closed-form RMS
+functions take it directly.
+
+Build one from
+
+* a list of ``control.StateSpace`` systems with the same signal names
+  (:meth:`PlantBatch.from_systems`),
+* a list of parameter sets (:func:`plant_batch`), or
+* a template parameter set and arrays of values for some of its mass, stiffness and
+  damping fields (:func:`plant_batch` with ``fields=``).  These enter M, K and C
+  linearly, so the batch is assembled as ``template + Σ Δθ · ∂(M, K, C)/∂θ`` in a few
+  vectorised operations -- exact, and without building N models in Python.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+
+import control
+import numpy as np
+
+from ..errors import unknown
+from ._assembly import SecondOrderModel
+from .models import mechanics
+
+__all__ = ["PlantBatch", "plant_batch", "replace_field"]
+
+_LINEAR_UNITS = {"kg", "kg·m²", "N/m", "N·s/m"}
+
+
+@dataclass(frozen=True)
+class PlantBatch:
+    """N linear systems of identical structure.
+
+    Attributes
+    ----------
+    A, B, C, D : ndarray
+        Shapes (N, n, n), (N, n, m), (N, p, n), (N, p, m).
+    states, inputs, outputs : tuple of str
+    name : str
+    """
+
+    A: np.ndarray
+    B: np.ndarray
+    C: np.ndarray
+    D: np.ndarray
+    states: tuple
+    inputs: tuple
+    outputs: tuple
+    name: str = "batch"
+
+    def __post_init__(self):
+        A, B, C, D = (np.asarray(x, dtype=float) for x in (self.A, self.B, self.C, self.D))
+        if A.ndim != 3 or A.shape[1] != A.shape[2]:
+            raise ValueError(f"PlantBatch.A must have shape (N, n, n), got {A.shape}")
+        N, n = A.shape[:2]
+        for label, X, shape in (("B", B, (N, n, len(self.inputs))),
+                                ("C", C, (N, len(self.outputs), n)),
+                                ("D", D, (N, len(self.outputs), len(self.inputs)))):
+            if X.shape != shape:
+                raise ValueError(f"PlantBatch.{label} must have shape {shape}, got {X.shape}")
+        if len(self.states) != n:
+            raise ValueError(f"PlantBatch has {n} states but {len(self.states)} state names")
+        for label, X in (("A", A), ("B", B), ("C", C), ("D", D)):
+            if not np.all(np.isfinite(X)):
+                raise ValueError(f"PlantBatch.{label} contains NaN or infinite entries")
+            object.__setattr__(self, label, X)
+
+    def __len__(self) -> int:
+        return self.A.shape[0]
+
+    @property
+    def nstates(self) -> int:
+        return self.A.shape[1]
+
+    @classmethod
+    def from_systems(cls, systems) -> "PlantBatch":
+        """Stack ``control.StateSpace`` systems with identical signal names."""
+        systems = list(systems)
+        if not systems:
+            raise ValueError("a PlantBatch needs at least one system")
+        first = systems[0]
+        for k, s in enumerate(systems):
+            if not isinstance(s, control.StateSpace):
+                raise TypeError(f"systems[{k}] is {type(s).__name__}, not a control.StateSpace")
+            if not s.isctime():
+                raise ValueError(f"systems[{k}] is discrete-time; suspctl simulates "
+                                 "continuous-time plants")
+            if (s.input_labels != first.input_labels or s.output_labels != first.output_labels
+                    or s.nstates != first.nstates):
+                raise ValueError(
+                    f"systems[{k}] ({s.name}) differs in structure from systems[0] "
+                    f"({first.name}): same inputs, outputs and state count are required"
+                )
+        return cls(
+            A=np.stack([np.asarray(s.A) for s in systems]),
+            B=np.stack([np.asarray(s.B) for s in systems]),
+            C=np.stack([np.asarray(s.C) for s in systems]),
+            D=np.stack([np.asarray(s.D) for s in systems]),
+            states=tuple(first.state_labels),
+            inputs=tuple(first.input_labels),
+            outputs=tuple(first.output_labels),
+            name=first.name,
+        )
+
+    @classmethod
+    def from_model(cls, model: SecondOrderModel, road: str = "displacement") -> "PlantBatch":
+        """A batched :class:`SecondOrderModel` (or a single one, as a batch of 1)."""
+        if not model.batch_shape:
+            model = SecondOrderModel.stack([model])
+        m = model.matrices(road)
+        return cls(m.A, m.B, m.C, m.D, m.states, m.inputs, m.outputs, model.name)
+
+    def system(self, index: int) -> control.StateSpace:
+        """Member ``index`` as a ``control.StateSpace``."""
+        return control.ss(self.A[index], self.B[index], self.C[index], self.D[index],
+                          states=list(self.states), inputs=list(self.inputs),
+                          outputs=list(self.outputs), name=f"{self.name}[{index}]")
+
+    def output_index(self, name: str) -> int:
+        try:
+            return self.outputs.index(name)
+        except ValueError:
+            raise unknown("output", name, self.outputs) from None
+
+    def input_index(self, name: str) -> int:
+        try:
+            return self.inputs.index(name)
+        except ValueError:
+            raise unknown("input", name, self.inputs) from None
+
+
+def replace_field(params, path: str, value):
+    """``dataclasses.replace`` along a dotted path (``"front.damping"``), validated."""
+    head, _, rest = path.partition(".")
+    if not dataclasses.is_dataclass(params) or head not in {f.name for f in dataclasses.fields(params)}:
+        valid = [f.name for f in dataclasses.fields(params)] if dataclasses.is_dataclass(params) else []
+        raise unknown(f"field of {type(params).__name__}", path, valid)
+    if rest:
+        inner = getattr(params, head)
+        if inner is None:
+            raise ValueError(f"{type(params).__name__}.{head} is None; cannot set {path!r}")
+        value = replace_field(inner, rest, value)
+    return dataclasses.replace(params, **{head: value})
+
+
+def _field_unit(params, path: str) -> str:
+    obj = params
+    parts = path.split(".")
+    for part in parts[:-1]:
+        obj = getattr(obj, part)
+    for f in dataclasses.fields(obj):
+        if f.name == parts[-1]:
+            return f.metadata.get("unit", "")
+    raise unknown(f"field of {type(obj).__name__}", parts[-1], [f.name for f in dataclasses.fields(obj)])
+
+
+def plant_batch(params, road: str = "displacement", fields: dict | None = None) -> PlantBatch:
+    """Batch of plants from parameter sets.
+
+    Parameters
+    ----------
+    params : parameter set or list of parameter sets
+        A list builds one member per set (any fields may differ, not the structure).
+        A single set is the template for ``fields``.
+    road : {"displacement", "velocity"}
+    fields : dict, optional
+        ``{field_path: values}`` with 1-D arrays of equal length N, e.g.
+        ``{"unsprung_mass": m2, "spring_stiffness": k1}``; paths may be dotted
+        (``"front.damping"``, ``"absorber.mass"``).  Only mass, inertia, stiffness and
+        damping fields (which enter the model linearly) are allowed; every value is
+        validated like the parameter field itself.
+
+    Returns
+    -------
+    PlantBatch
+    """
+    if fields is None:
+        models = [mechanics(p) for p in params]
+        return PlantBatch.from_model(SecondOrderModel.stack(models), road)
+    template = params
+    base = mechanics(template)
+    values = {k: np.asarray(v, dtype=float).reshape(-1) for k, v in fields.items()}
+    sizes = {len(v) for v in values.values()}
+    if len(sizes) != 1:
+        raise ValueError(f"fields must all have the same length, got {sorted(sizes)}")
+    N = sizes.pop()
+    arrays = {name: np.broadcast_to(getattr(base, name), (N,) + getattr(base, name).shape).copy()
+              for name in ("mass", "damping", "stiffness", "road_stiffness", "road_damping",
+                           "element_stiffness", "element_damping")}
+    for path, v in values.items():
+        unit = _field_unit(template, path)
+        if unit not in _LINEAR_UNITS:
+            raise ValueError(
+                f"field {path!r} [{unit}] does not enter the model linearly; build the "
+                "batch from a list of parameter sets instead"
+            )
+        # validate every value through the parameter class (rule and message)
+        bad = ~np.isfinite(v)
+        if bad.any():
+            replace_field(template, path, float(v[bad][0]))  # raises, naming the field
+        replace_field(template, path, float(v.min()))  # the rules are monotonic bounds
+        replace_field(template, path, float(v.max()))
+        current = _get(template, path)
+        bumped = mechanics(replace_field(template, path, current + 1.0))
+        delta = v - current
+        for name, arr in arrays.items():
+            d = getattr(bumped, name) - getattr(base, name)
+            arr += delta.reshape((N,) + (1,) * d.ndim) * d
+    model = dataclasses.replace(base, **arrays)
+    return PlantBatch.from_model(model, road)
+
+
+def _get(params, path: str) -> float:
+    obj = params
+    for part in path.split("."):
+        obj = getattr(obj, part)
+    return float(obj)

@@ -1,0 +1,241 @@
+"""Closed-form RMS responses: stationary random roads through the Lyapunov equation.
+
+For white-noise inputs ``w`` with two-sided intensity ``W`` (``E[w(t) w(s)^T] = W δ(t-s)``)
+the stationary state covariance of ``x' = A x + B w`` solves
+
+    A P + P A^T + B W B^T = 0,
+
+and the output covariance is ``C P C^T`` (outputs with direct feedthrough of white
+noise have infinite variance and are rejected).  This is the H2 route: exact, and for a
+population of designs one batched linear solve instead of a long simulation each.
+
+An ISO 8608 road of waviness 2 has a road *velocity* that is white: its one-sided PSD
+at vehicle speed v is ``G_v = 4π² Gd(n0) n0² v`` [(m/s)²/Hz] for all frequencies, so
+velocity-input plants (``road_vel_<c>``) take it directly
+(:func:`iso8608_velocity_intensity`).  Front/rear wheels see the same road delayed by
+wheelbase / speed; :func:`iso8608_rms` models that delay with a Padé approximant.
+"""
+
+from __future__ import annotations
+
+import control
+import numpy as np
+import scipy.linalg
+
+from .errors import unknown
+from .plants.batch import PlantBatch
+from .roads import ISO8608_CLASSES
+
+__all__ = [
+    "lyapunov_covariance",
+    "white_noise_rms",
+    "iso8608_velocity_intensity",
+    "iso8608_rms",
+]
+
+
+def lyapunov_covariance(A, B, W) -> np.ndarray:
+    """Stationary covariance P of ``x' = A x + B w`` (batched over leading axes).
+
+    Parameters
+    ----------
+    A : ndarray, shape (..., n, n)
+        Must be Hurwitz (all eigenvalues with negative real part).
+    B : ndarray, shape (..., n, k)
+    W : ndarray, shape (k, k)
+        Two-sided white-noise intensity.
+
+    Raises
+    ------
+    suspctl.errors.UnstableSystemError
+        If some A is not Hurwitz (the variance would be infinite).
+    """
+    from .errors import UnstableSystemError
+
+    A = np.asarray(A, dtype=float)
+    B = np.asarray(B, dtype=float)
+    W = np.asarray(W, dtype=float)
+    single = A.ndim == 2
+    if single:
+        A, B = A[None], B[None]
+    eig_max = np.linalg.eigvals(A).real.max(axis=-1)
+    if np.any(eig_max >= 0):
+        bad = int(np.argmax(eig_max))
+        raise UnstableSystemError(
+            f"system {bad} has an eigenvalue with real part {eig_max[bad]:.3g} >= 0: "
+            "a stationary variance exists only for asymptotically stable systems "
+            "(for the full car in velocity form, remove the road-warp integrator first)"
+        )
+    Q = B @ W @ np.swapaxes(B, -1, -2)
+    N, n = A.shape[:2]
+    if n <= 12:
+        # vec(A P + P A^T) = (I ⊗ A + A ⊗ I) vec(P): one batched solve
+        I = np.eye(n)
+        Kr = np.einsum("ij,nkl->nikjl", I, A).reshape(N, n * n, n * n) + np.einsum(
+            "nij,kl->nikjl", A, I).reshape(N, n * n, n * n)
+        P = np.linalg.solve(Kr, -Q.reshape(N, n * n, 1)).reshape(N, n, n)
+    else:
+        P = np.stack([scipy.linalg.solve_continuous_lyapunov(A[i], -Q[i]) for i in range(N)])
+    P = 0.5 * (P + np.swapaxes(P, -1, -2))
+    return P[0] if single else P
+
+
+def _batch(plants) -> PlantBatch:
+    if isinstance(plants, PlantBatch):
+        return plants
+    if isinstance(plants, control.StateSpace):
+        return PlantBatch.from_systems([plants])
+    return PlantBatch.from_systems(list(plants))
+
+
+def white_noise_rms(plants, intensity: dict, outputs: list[str] | None = None) -> dict:
+    """Stationary RMS of outputs for independent white-noise inputs.
+
+    Parameters
+    ----------
+    plants : control.StateSpace, list of them, or PlantBatch
+    intensity : dict
+        ``{input_name: two-sided intensity}``; other inputs are zero.  Inputs meant
+        to be one shared noise (e.g. identical tracks) may be given as a tuple key
+        ``("road_vel_left", "road_vel_right"): q``.
+    outputs : list of str, optional
+        Default: every output without feedthrough from the noise.
+
+    Returns
+    -------
+    dict
+        ``{output_name: rms}`` -- floats for one system, arrays of shape (N,) for many.
+    """
+    single = isinstance(plants, control.StateSpace)
+    b = _batch(plants)
+    columns, weights = [], []
+    for key, q in intensity.items():
+        names = key if isinstance(key, tuple) else (key,)
+        col = np.zeros(len(b.inputs))
+        for name in names:
+            col[b.input_index(name)] = 1.0
+        if not (np.isfinite(q) and q >= 0):
+            raise ValueError(f"intensity[{key!r}] = {q!r}: must be finite and >= 0")
+        columns.append(col)
+        weights.append(float(q))
+    S = np.array(columns).T  # (m, k) input selection
+    Bw = b.B @ S
+    Dw = b.D @ S
+    names = list(b.outputs) if outputs is None else list(outputs)
+    idx = [b.output_index(o) for o in names]
+    feed = np.abs(Dw[:, idx]).max(axis=(0, 2)) > 0
+    if outputs is None:
+        keep = [i for i, f in zip(idx, feed) if not f]
+        names = [b.outputs[i] for i in keep]
+        idx = keep
+    elif np.any(feed):
+        bad = [n for n, f in zip(names, feed) if f]
+        raise ValueError(
+            f"outputs {bad} feed white noise straight through (infinite variance); "
+            "use a displacement/velocity form in which they are strictly proper"
+        )
+    P = lyapunov_covariance(b.A, Bw, np.diag(weights))
+    Cs = b.C[:, idx]
+    var = np.einsum("npi,nij,npj->np", Cs, P, Cs)
+    rms = np.sqrt(np.maximum(var, 0.0))
+    return {n: (float(rms[0, k]) if single else rms[:, k]) for k, n in enumerate(names)}
+
+
+def iso8608_velocity_intensity(road_class: str, speed: float, n0: float = 0.1) -> float:
+    """Two-sided white-noise intensity of the road velocity of an ISO 8608 road
+    (waviness 2) at ``speed`` [m/s]: ``q = 2π² Gd(n0) n0² v`` [m²/s]."""
+    if road_class not in ISO8608_CLASSES:
+        raise unknown("ISO 8608 road class", road_class, ISO8608_CLASSES)
+    if not (np.isfinite(speed) and speed > 0):
+        raise ValueError(f"speed = {speed!r}: must be finite and > 0 [m/s]")
+    return 2.0 * np.pi**2 * ISO8608_CLASSES[road_class] * n0**2 * float(speed)
+
+
+def iso8608_rms(plant: control.StateSpace, road_class: str, speed: float,
+                outputs: list[str] | None = None, tracks: str = "identical",
+                wheelbase: float | None = None, pade_order: int = 6) -> dict:
+    """Stationary RMS of a velocity-input plant on an ISO 8608 road.
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        With ``road_vel_<c>`` inputs (``road="velocity"``), asymptotically stable.
+    road_class : str
+        "A" ... "H".
+    speed : float
+        Vehicle speed [m/s].
+    outputs : list of str, optional
+    tracks : {"identical", "independent"}
+        Left and right wheels on the same profile, or on independent profiles of the
+        same class.
+    wheelbase : float, optional
+        Needed when the plant has rear wheels: they see the front track
+        ``wheelbase / speed`` later (a Padé approximant of ``pade_order``).
+
+    Returns
+    -------
+    dict
+        ``{output: rms}`` in SI units.
+    """
+    q = iso8608_velocity_intensity(road_class, speed)
+    roads = [n for n in plant.input_labels if n.startswith("road_vel")]
+    if not roads:
+        raise ValueError("iso8608_rms needs a velocity-input plant (road='velocity'); "
+                         f"inputs are {plant.input_labels}")
+    if tracks not in ("identical", "independent"):
+        raise ValueError(f"tracks = {tracks!r}: must be 'identical' or 'independent'")
+    corner = {n: n[len("road_vel"):].lstrip("_") for n in roads}
+    rear = [n for n in roads if corner[n] in ("rear", "rl", "rr")]
+    sources: dict[str, list[str]] = {}
+    for n in roads:
+        c = corner[n]
+        side = "right" if (tracks == "independent" and c in ("right", "fr", "rr")) else "left"
+        sources.setdefault(side, []).append(n)
+    sys = plant
+    if rear:
+        if wheelbase is None:
+            raise ValueError("the plant has rear wheels: give the wheelbase [m] for the "
+                             "front-to-rear delay")
+        sys = _delay_rear_inputs(plant, rear, float(wheelbase) / float(speed), pade_order)
+        sources = {k: [n for n in v if n not in rear] for k, v in sources.items()}
+    intensity = {tuple(v): q for v in sources.values() if v}
+    return white_noise_rms(sys, intensity, outputs)
+
+
+def _front_of(name: str) -> str:
+    for rear, front in (("_rear", "_front"), ("_rl", "_fl"), ("_rr", "_fr")):
+        if name.endswith(rear):
+            return name[: -len(rear)] + front
+    raise ValueError(f"{name!r} is not a rear input")
+
+
+def _delay_rear_inputs(plant: control.StateSpace, rear: list[str], delay: float,
+                       order: int) -> control.StateSpace:
+    """The plant with each rear input driven by its front input through a Padé delay."""
+    num, den = control.pade(delay, order)
+    d = control.ss(control.tf(num, den))
+    Ad, Bd, Cd, Dd = (np.asarray(x) for x in (d.A, d.B, d.C, d.D))
+    A, B, C, D = (np.asarray(x) for x in (plant.A, plant.B, plant.C, plant.D))
+    names = list(plant.input_labels)
+    keep = [k for k, n in enumerate(names) if n not in rear]
+    nd = Ad.shape[0]
+    A_aug, B_aug, C_aug, D_aug = A, B[:, keep].copy(), C, D[:, keep].copy()
+    states = list(plant.state_labels)
+    for n in rear:
+        j, i = names.index(n), names.index(_front_of(n))
+        col = keep.index(i)
+        n0 = A_aug.shape[0]
+        A_new = np.zeros((n0 + nd, n0 + nd))
+        A_new[:n0, :n0] = A_aug
+        A_new[:n0, n0:] = np.vstack([B[:, [j]], np.zeros((n0 - A.shape[0], 1))]) @ Cd
+        A_new[n0:, n0:] = Ad
+        B_new = np.vstack([B_aug, np.zeros((nd, len(keep)))])
+        B_new[:A.shape[0], col] += B[:, j] * Dd[0, 0]
+        B_new[n0:, col] = Bd[:, 0]
+        C_new = np.hstack([C_aug, D[:, [j]] @ Cd])
+        D_aug[:, col] += D[:, j] * Dd[0, 0]
+        A_aug, B_aug, C_aug = A_new, B_new, C_new
+        states += [f"delay_{n}_{k}" for k in range(nd)]
+    return control.ss(A_aug, B_aug, C_aug, D_aug, states=states,
+                      inputs=[names[k] for k in keep], outputs=list(plant.output_labels),
+                      name=f"{plant.name}_delayed")

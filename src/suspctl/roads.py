@@ -1,0 +1,591 @@
+"""Road profiles and their mapping onto a plant's road inputs.
+
+A profile is a height [m] as a function of distance along the road [m]
+(``domain="space"``, driven at a vehicle speed) or of time [s] (``domain="time"``,
+e.g. a shaker-rig signal).  :func:`road_inputs` samples a profile at the times of a
+simulation for every road input of a plant -- rear wheels see it ``wheelbase / speed``
+later, the right track may be the same profile, an independent one, or flat -- and in
+velocity form when the plant takes ``road_vel_<c>`` inputs.
+
+Profiles: :class:`Step`, :class:`HalfSineBump`, :class:`CubicStepBump` (the ADAMS
+``STEP`` bump of study 004), :class:`Sine`, :class:`PulseTrain`, :class:`Square`,
+:class:`Triangle`, :class:`GaussianPulse` and :class:`ISO8608` random roads (classes
+A-H).  Heights, lengths and speeds are validated: a bad value raises ``ValueError``
+naming it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import Literal
+
+import numpy as np
+
+from .errors import unknown
+
+__all__ = [
+    "kmh",
+    "to_kmh",
+    "Profile",
+    "Flat",
+    "Step",
+    "HalfSineBump",
+    "CubicStepBump",
+    "Sine",
+    "PulseTrain",
+    "Square",
+    "Triangle",
+    "GaussianPulse",
+    "ISO8608",
+    "ISO8608_CLASSES",
+    "adams_step",
+    "road_inputs",
+    "rear_delay",
+]
+
+
+def kmh(speed_kmh: float) -> float:
+    """Speed in m/s from km/h."""
+    return _positive("speed [km/h]", speed_kmh) / 3.6
+
+
+def to_kmh(speed_ms: float) -> float:
+    """Speed in km/h from m/s."""
+    return float(speed_ms) * 3.6
+
+
+def _positive(name: str, value) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise ValueError(f"{name} = {value!r}: must be a real number > 0")
+    v = float(value)
+    if not (math.isfinite(v) and v > 0):
+        raise ValueError(f"{name} = {value!r}: must be finite and > 0")
+    return v
+
+
+def _finite(name: str, value) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise ValueError(f"{name} = {value!r}: must be a real number")
+    v = float(value)
+    if not math.isfinite(v):
+        raise ValueError(f"{name} = {value!r}: must be finite")
+    return v
+
+
+def _check_domain(owner: str, domain: str) -> None:
+    if domain not in ("space", "time"):
+        raise ValueError(f"{owner}.domain = {domain!r}: must be 'space' or 'time'")
+
+
+class Profile:
+    """Base class: ``height(s)`` [m] and ``slope(s)`` [m per unit of s] at positions
+    (``domain="space"``, s in m) or times (``domain="time"``, s in s)."""
+
+    domain: str = "space"
+    smooth: bool = True  # False: the slope has Dirac jumps (no velocity form)
+
+    def height(self, s) -> np.ndarray:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    def slope(self, s) -> np.ndarray:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+    @property
+    def unit_of_s(self) -> str:
+        return "m" if self.domain == "space" else "s"
+
+
+@dataclass(frozen=True)
+class Flat(Profile):
+    """A flat road (height 0)."""
+
+    domain: str = "space"
+
+    def height(self, s):
+        return np.zeros_like(np.asarray(s, dtype=float))
+
+    def slope(self, s):
+        return np.zeros_like(np.asarray(s, dtype=float))
+
+
+@dataclass(frozen=True)
+class Step(Profile):
+    """Step up of ``height`` [m] at ``at`` (m or s)."""
+
+    height_m: float
+    at: float = 0.0
+    domain: str = "space"
+    smooth = False
+
+    def __post_init__(self):
+        object.__setattr__(self, "height_m", _positive("Step.height_m [m]", self.height_m))
+        object.__setattr__(self, "at", _finite("Step.at", self.at))
+        _check_domain("Step", self.domain)
+
+    def height(self, s):
+        return np.where(np.asarray(s, dtype=float) >= self.at, self.height_m, 0.0)
+
+    def slope(self, s):
+        raise ValueError("a Step has no finite slope (its velocity is a Dirac impulse); "
+                         "use a displacement-input plant, or CubicStepBump for a ramp")
+
+
+@dataclass(frozen=True)
+class HalfSineBump(Profile):
+    """Half-sine bump ``h sin(π (s - at) / length)`` on ``at <= s <= at + length``."""
+
+    height_m: float
+    length: float
+    at: float = 0.0
+    domain: str = "space"
+
+    def __post_init__(self):
+        object.__setattr__(self, "height_m", _positive("HalfSineBump.height_m [m]", self.height_m))
+        object.__setattr__(self, "length", _positive("HalfSineBump.length", self.length))
+        object.__setattr__(self, "at", _finite("HalfSineBump.at", self.at))
+        _check_domain("HalfSineBump", self.domain)
+
+    def _inside(self, s):
+        s = np.asarray(s, dtype=float)
+        return s, (s >= self.at) & (s <= self.at + self.length)
+
+    def height(self, s):
+        s, inside = self._inside(s)
+        return np.where(inside, self.height_m * np.sin(np.pi * (s - self.at) / self.length), 0.0)
+
+    def slope(self, s):
+        s, inside = self._inside(s)
+        w = np.pi / self.length
+        return np.where(inside, self.height_m * w * np.cos(w * (s - self.at)), 0.0)
+
+
+def adams_step(s, s0: float, h0: float, s1: float, h1: float) -> np.ndarray:
+    """ADAMS ``STEP(x, x0, h0, x1, h1)``: h0 before x0, h1 after x1 and the cubic
+    ``h0 + (h1 - h0) Δ² (3 - 2Δ)``, ``Δ = (x - x0)/(x1 - x0)``, in between."""
+    s = np.asarray(s, dtype=float)
+    d = np.clip((s - s0) / (s1 - s0), 0.0, 1.0)
+    return h0 + (h1 - h0) * d * d * (3.0 - 2.0 * d)
+
+
+def _adams_step_slope(s, s0, h0, s1, h1):
+    s = np.asarray(s, dtype=float)
+    d = (s - s0) / (s1 - s0)
+    inside = (d > 0) & (d < 1)
+    return np.where(inside, (h1 - h0) * 6.0 * d * (1.0 - d) / (s1 - s0), 0.0)
+
+
+@dataclass(frozen=True)
+class CubicStepBump(Profile):
+    """Smooth up-and-down bump from two ADAMS cubic STEPs (study 004):
+    ``STEP(s, at, 0, at + rise, h) + STEP(s, at + rise, 0, at + rise + fall, -h)``."""
+
+    height_m: float
+    rise: float
+    fall: float | None = None
+    at: float = 0.0
+    domain: str = "time"
+
+    def __post_init__(self):
+        object.__setattr__(self, "height_m", _positive("CubicStepBump.height_m [m]", self.height_m))
+        object.__setattr__(self, "rise", _positive("CubicStepBump.rise", self.rise))
+        fall = self.rise if self.fall is None else self.fall
+        object.__setattr__(self, "fall", _positive("CubicStepBump.fall", fall))
+        object.__setattr__(self, "at", _finite("CubicStepBump.at", self.at))
+        _check_domain("CubicStepBump", self.domain)
+
+    def height(self, s):
+        a, r, f, h = self.at, self.rise, self.fall, self.height_m
+        return adams_step(s, a, 0.0, a + r, h) + adams_step(s, a + r, 0.0, a + r + f, -h)
+
+    def slope(self, s):
+        a, r, f, h = self.at, self.rise, self.fall, self.height_m
+        return _adams_step_slope(s, a, 0.0, a + r, h) + _adams_step_slope(s, a + r, 0.0, a + r + f, -h)
+
+
+@dataclass(frozen=True)
+class Sine(Profile):
+    """``amplitude * sin(2π (s - start) / period)`` for s >= start (0 before), and for
+    at most ``cycles`` periods when given.  ``period`` is a wavelength [m] in space or a
+    period [s] in time (``frequency = 1 / period``)."""
+
+    amplitude: float
+    period: float
+    start: float = 0.0
+    cycles: float | None = None
+    domain: str = "space"
+
+    def __post_init__(self):
+        object.__setattr__(self, "amplitude", _positive("Sine.amplitude [m]", self.amplitude))
+        object.__setattr__(self, "period", _positive("Sine.period", self.period))
+        object.__setattr__(self, "start", _finite("Sine.start", self.start))
+        if self.cycles is not None:
+            object.__setattr__(self, "cycles", _positive("Sine.cycles", self.cycles))
+        _check_domain("Sine", self.domain)
+
+    def _active(self, s):
+        s = np.asarray(s, dtype=float)
+        on = s >= self.start
+        if self.cycles is not None:
+            on &= s <= self.start + self.cycles * self.period
+        return s, on
+
+    def height(self, s):
+        s, on = self._active(s)
+        return np.where(on, self.amplitude * np.sin(2 * np.pi * (s - self.start) / self.period), 0.0)
+
+    def slope(self, s):
+        s, on = self._active(s)
+        w = 2 * np.pi / self.period
+        return np.where(on, self.amplitude * w * np.cos(w * (s - self.start)), 0.0)
+
+
+@dataclass(frozen=True)
+class PulseTrain(Profile):
+    """Rectangular pulses of ``height_m`` and ``width``, every ``period``, from
+    ``start`` (``count`` pulses, or unlimited)."""
+
+    height_m: float
+    width: float
+    period: float
+    start: float = 0.0
+    count: int | None = None
+    domain: str = "space"
+    smooth = False
+
+    def __post_init__(self):
+        object.__setattr__(self, "height_m", _positive("PulseTrain.height_m [m]", self.height_m))
+        object.__setattr__(self, "width", _positive("PulseTrain.width", self.width))
+        object.__setattr__(self, "period", _positive("PulseTrain.period", self.period))
+        if self.width > self.period:
+            raise ValueError(f"PulseTrain.width = {self.width}: must not exceed the period "
+                             f"{self.period}")
+        object.__setattr__(self, "start", _finite("PulseTrain.start", self.start))
+        if self.count is not None and (not isinstance(self.count, int) or self.count < 1):
+            raise ValueError(f"PulseTrain.count = {self.count!r}: must be an integer >= 1")
+        _check_domain("PulseTrain", self.domain)
+
+    def height(self, s):
+        s = np.asarray(s, dtype=float)
+        rel = s - self.start
+        k = np.floor(rel / self.period)
+        on = (rel >= 0) & (rel - k * self.period < self.width)
+        if self.count is not None:
+            on &= k < self.count
+        return np.where(on, self.height_m, 0.0)
+
+    def slope(self, s):
+        raise ValueError("a PulseTrain has no finite slope; use a displacement-input plant")
+
+
+@dataclass(frozen=True)
+class Square(Profile):
+    """Square wave between +amplitude and -amplitude of the given period (from start)."""
+
+    amplitude: float
+    period: float
+    start: float = 0.0
+    domain: str = "space"
+    smooth = False
+
+    def __post_init__(self):
+        object.__setattr__(self, "amplitude", _positive("Square.amplitude [m]", self.amplitude))
+        object.__setattr__(self, "period", _positive("Square.period", self.period))
+        object.__setattr__(self, "start", _finite("Square.start", self.start))
+        _check_domain("Square", self.domain)
+
+    def height(self, s):
+        s = np.asarray(s, dtype=float)
+        rel = s - self.start
+        phase = np.mod(rel, self.period) / self.period
+        return np.where(rel >= 0, np.where(phase < 0.5, self.amplitude, -self.amplitude), 0.0)
+
+    def slope(self, s):
+        raise ValueError("a Square wave has no finite slope; use a displacement-input plant")
+
+
+@dataclass(frozen=True)
+class Triangle(Profile):
+    """Triangle wave of amplitude ``amplitude`` and the given period, starting at 0
+    and rising (from start)."""
+
+    amplitude: float
+    period: float
+    start: float = 0.0
+    domain: str = "space"
+
+    def __post_init__(self):
+        object.__setattr__(self, "amplitude", _positive("Triangle.amplitude [m]", self.amplitude))
+        object.__setattr__(self, "period", _positive("Triangle.period", self.period))
+        object.__setattr__(self, "start", _finite("Triangle.start", self.start))
+        _check_domain("Triangle", self.domain)
+
+    def height(self, s):
+        s = np.asarray(s, dtype=float)
+        rel = s - self.start
+        p = np.mod(rel / self.period + 0.25, 1.0)  # p = 0.25 at rel = 0 (zero, rising)
+        tri = 4.0 * np.abs(p - 0.5) - 1.0  # +1 at p=0, -1 at p=0.5
+        return np.where(rel >= 0, -self.amplitude * tri, 0.0)
+
+    def slope(self, s):
+        s = np.asarray(s, dtype=float)
+        rel = s - self.start
+        p = np.mod(rel / self.period + 0.25, 1.0)
+        return np.where(rel >= 0, -self.amplitude * 4.0 * np.sign(p - 0.5) / self.period, 0.0)
+
+
+@dataclass(frozen=True)
+class GaussianPulse(Profile):
+    """``height_m * exp(-(s - at)² / (2 width²))``: a smooth bump of standard
+    deviation ``width``."""
+
+    height_m: float
+    width: float
+    at: float = 0.0
+    domain: str = "space"
+
+    def __post_init__(self):
+        object.__setattr__(self, "height_m", _positive("GaussianPulse.height_m [m]", self.height_m))
+        object.__setattr__(self, "width", _positive("GaussianPulse.width", self.width))
+        object.__setattr__(self, "at", _finite("GaussianPulse.at", self.at))
+        _check_domain("GaussianPulse", self.domain)
+
+    def height(self, s):
+        s = np.asarray(s, dtype=float)
+        return self.height_m * np.exp(-0.5 * ((s - self.at) / self.width) ** 2)
+
+    def slope(self, s):
+        s = np.asarray(s, dtype=float)
+        return -self.height(s) * (s - self.at) / self.width**2
+
+
+#: ISO 8608 geometric-mean displacement PSD Gd(n0) at n0 = 0.1 cycles/m [m³].
+ISO8608_CLASSES = {
+    "A": 16e-6, "B": 64e-6, "C": 256e-6, "D": 1024e-6,
+    "E": 4096e-6, "F": 16384e-6, "G": 65536e-6, "H": 262144e-6,
+}
+
+
+@dataclass(frozen=True)
+class ISO8608(Profile):
+    """ISO 8608 random road of class A-H, by harmonic superposition.
+
+    ``h(x) = Σ_i sqrt(2 Gd(n_i) Δn) cos(2π n_i x + φ_i)`` with
+    ``Gd(n) = Gd(n0) (n / n0)^-w``, n0 = 0.1 cycles/m, waviness ``w`` = 2, the class's
+    geometric-mean Gd(n0) (:data:`ISO8608_CLASSES`), spatial frequencies n_i evenly
+    spaced by Δn over [n_min, n_max] and phases φ_i uniform in [0, 2π) drawn from
+    ``numpy.random.default_rng(seed)`` -- the same seed gives the same road.  The
+    one-sided PSD of the profile is Gd(n) over the band; the profile repeats every
+    1/Δn metres.
+
+    Attributes
+    ----------
+    road_class : str
+        "A" ... "H".
+    seed : int
+    n_min, n_max : float
+        Spatial frequency band [cycles/m] (default 0.011 - 2.83, the standard's band).
+    dn : float
+        Spacing of the harmonics [cycles/m] (default 0.002: repeats after 500 m).
+    waviness : float
+        Exponent w (2 in the standard).
+    fade_in : float
+        Length [m] over which the profile rises from 0 with a raised-cosine window
+        (0: none).  The road is 0 before x = 0 when ``fade_in > 0``, so a simulation
+        starting at rest sees no initial step.
+    """
+
+    road_class: str
+    seed: int = 0
+    n_min: float = 0.011
+    n_max: float = 2.83
+    dn: float = 0.002
+    waviness: float = 2.0
+    fade_in: float = 0.0
+    _n: np.ndarray = field(init=False, repr=False, compare=False)
+    _amp: np.ndarray = field(init=False, repr=False, compare=False)
+    _phase: np.ndarray = field(init=False, repr=False, compare=False)
+    domain = "space"
+
+    def __post_init__(self):
+        if self.road_class not in ISO8608_CLASSES:
+            raise unknown("ISO 8608 road class", self.road_class, ISO8608_CLASSES)
+        if isinstance(self.seed, bool) or not isinstance(self.seed, (int, np.integer)):
+            raise ValueError(f"ISO8608.seed = {self.seed!r}: must be an integer")
+        n_min = _positive("ISO8608.n_min [cycles/m]", self.n_min)
+        n_max = _positive("ISO8608.n_max [cycles/m]", self.n_max)
+        dn = _positive("ISO8608.dn [cycles/m]", self.dn)
+        if n_max <= n_min:
+            raise ValueError(f"ISO8608.n_max = {n_max}: must exceed n_min = {n_min}")
+        _positive("ISO8608.waviness", self.waviness)
+        fade = _finite("ISO8608.fade_in [m]", self.fade_in)
+        if fade < 0:
+            raise ValueError(f"ISO8608.fade_in = {self.fade_in!r}: must be >= 0 [m]")
+        n = np.arange(n_min + 0.5 * dn, n_max, dn)
+        amp = np.sqrt(2.0 * self.psd(n) * dn)
+        phase = np.random.default_rng(int(self.seed)).uniform(0.0, 2 * np.pi, n.size)
+        object.__setattr__(self, "_n", n)
+        object.__setattr__(self, "_amp", amp)
+        object.__setattr__(self, "_phase", phase)
+
+    @property
+    def gd_n0(self) -> float:
+        """Gd(n0) of the class [m³]."""
+        return ISO8608_CLASSES[self.road_class]
+
+    def psd(self, n) -> np.ndarray:
+        """One-sided displacement PSD Gd(n) [m³] at spatial frequencies n [cycles/m]."""
+        return self.gd_n0 * (np.asarray(n, dtype=float) / 0.1) ** (-self.waviness)
+
+    def _sum(self, s, derivative: bool):
+        s = np.asarray(s, dtype=float)
+        out = np.zeros(s.shape)
+        flat = s.reshape(-1)
+        res = out.reshape(-1)
+        w = 2 * np.pi * self._n
+        for start in range(0, flat.size, 2048):  # bounded memory: 2048 x n_harmonics
+            chunk = flat[start:start + 2048, None]
+            arg = w * chunk + self._phase
+            if derivative:
+                res[start:start + 2048] = -(self._amp * w * np.sin(arg)).sum(axis=1)
+            else:
+                res[start:start + 2048] = (self._amp * np.cos(arg)).sum(axis=1)
+        return out
+
+    def _window(self, s):
+        """Fade-in window w(x) and its derivative."""
+        s = np.asarray(s, dtype=float)
+        if self.fade_in <= 0:
+            return np.ones(s.shape), np.zeros(s.shape)
+        u = np.clip(s / self.fade_in, 0.0, 1.0)
+        w = 0.5 - 0.5 * np.cos(np.pi * u)
+        dw = np.where((s > 0) & (s < self.fade_in),
+                      0.5 * np.pi / self.fade_in * np.sin(np.pi * u), 0.0)
+        return w, dw
+
+    def height(self, s):
+        w, _ = self._window(s)
+        return w * self._sum(s, derivative=False)
+
+    def slope(self, s):
+        w, dw = self._window(s)
+        if self.fade_in <= 0:
+            return self._sum(s, derivative=True)
+        return w * self._sum(s, derivative=True) + dw * self._sum(s, derivative=False)
+
+
+# ---------------------------------------------------------------- road inputs
+def rear_delay(wheelbase: float, speed: float) -> float:
+    """Time for the rear axle to reach where the front axle was [s]."""
+    return _positive("wheelbase [m]", wheelbase) / _positive("speed [m/s]", speed)
+
+
+def _sample(profile: Profile, t: np.ndarray, speed: float | None, delay: float,
+            velocity: bool) -> np.ndarray:
+    """Profile under a wheel that reaches each point ``delay`` seconds after the front
+    axle (the road behind the start is the profile at negative positions/times)."""
+    if profile.domain == "space":
+        if speed is None:
+            raise ValueError(
+                f"{type(profile).__name__} is defined along the road (domain='space'): "
+                "give the vehicle speed [m/s] (e.g. speed=suspctl.roads.kmh(40))"
+            )
+        x = speed * (t - delay)
+        return profile.slope(x) * speed if velocity else profile.height(x)
+    s = t - delay
+    return profile.slope(s) if velocity else profile.height(s)
+
+
+def road_inputs(inputs, t, left: Profile, *, speed: float | None = None,
+                wheelbase: float | None = None, right: Profile | None | str = "same",
+                delay: float | None = None) -> dict[str, np.ndarray]:
+    """Road signals for every road input of a plant.
+
+    Parameters
+    ----------
+    inputs : control.StateSpace, PlantBatch or list of str
+        The plant (or its input names).  Road inputs are ``road_<c>`` (displacement
+        [m]) or ``road_vel_<c>`` (velocity [m/s]); other inputs are ignored.
+    t : array_like
+        Sample times [s].
+    left : Profile
+        The profile under the left wheels -- or under all wheels of a single-track
+        model (quarter car, pitch-plane half car).
+    speed : float, optional
+        Vehicle speed [m/s] (:func:`kmh` converts).  Needed for space profiles and for
+        the rear delay.
+    wheelbase : float, optional
+        Front-to-rear distance [m]; with ``speed`` it sets the rear delay.  Required
+        when the plant has rear corners (unless ``delay`` is given).
+    right : Profile, "same" or None
+        Right-track profile: ``"same"`` (identical tracks), another profile
+        (e.g. an independent :class:`ISO8608` with another seed), or ``None`` for a
+        flat right track (one-sided excitation, as study 004's left-wheel bump).
+    delay : float, optional
+        Rear delay [s], overriding ``wheelbase / speed`` (0 drives all axles at once).
+
+    Returns
+    -------
+    dict
+        ``{input_name: samples}`` for every road input.
+    """
+    names = _input_names(inputs)
+    t = np.asarray(t, dtype=float)
+    road_names = [n for n in names if n == "road" or n == "road_vel" or n.startswith("road_")]
+    if not road_names:
+        raise ValueError(f"the plant has no road inputs (inputs: {names})")
+    if not isinstance(left, Profile):
+        raise TypeError(f"left must be a suspctl.roads.Profile, got {type(left).__name__}")
+    if speed is not None:
+        speed = _positive("speed [m/s]", speed)
+    has_rear = any(_corner(n) in ("rear", "rl", "rr") for n in road_names)
+    if delay is None:
+        if has_rear:
+            if wheelbase is None or speed is None:
+                raise ValueError(
+                    "the plant has rear wheels: give wheelbase [m] and speed [m/s] for the "
+                    "rear delay, or delay=0.0 to drive all axles at once"
+                )
+            delay = rear_delay(wheelbase, speed)
+        else:
+            delay = 0.0
+    else:
+        delay = float(delay)
+        if not math.isfinite(delay) or delay < 0:
+            raise ValueError(f"delay = {delay!r}: must be finite and >= 0 [s]")
+    if right == "same":
+        right_profile = left
+    elif right is None:
+        right_profile = Flat(domain=left.domain)
+    elif isinstance(right, Profile):
+        right_profile = right
+    else:
+        raise ValueError(f"right = {right!r}: must be 'same', None or a Profile")
+    out = {}
+    for n in road_names:
+        velocity = n.startswith("road_vel")
+        c = _corner(n)
+        profile = right_profile if c in ("right", "fr", "rr") else left
+        if velocity and not profile.smooth:
+            raise ValueError(
+                f"{type(profile).__name__} has no finite slope, so it cannot drive the "
+                f"velocity input {n!r}; use a displacement-input plant or a smooth profile"
+            )
+        d = delay if c in ("rear", "rl", "rr") else 0.0
+        out[n] = _sample(profile, t, speed, d, velocity)
+    return out
+
+
+def _corner(name: str) -> str:
+    for prefix in ("road_vel_", "road_"):
+        if name.startswith(prefix):
+            return name[len(prefix):]
+    return ""
+
+
+def _input_names(inputs) -> list[str]:
+    if hasattr(inputs, "input_labels"):
+        return list(inputs.input_labels)
+    if hasattr(inputs, "inputs") and not isinstance(inputs, (list, tuple)):
+        return list(inputs.inputs)
+    return list(inputs)
