@@ -12,6 +12,7 @@ name                          unit     meaning
 ``heave``/``_vel``/``_acc``   m, m/s, m/s²   body vertical motion at the CG, up +
 ``pitch``/``_rate``/``_acc``  rad, rad/s, rad/s²   body pitch, nose down +
 ``roll``/``_rate``/``_acc``   rad, rad/s, rad/s²   body roll, right side down +
+``body_vel_<c>``              m/s      body vertical velocity above corner c (not quarter car)
 ``travel_<c>``                m        suspension deflection, body minus wheel (+ ext.)
 ``travel_vel_<c>``            m/s      its rate
 ``tyre_defl_<c>``             m        wheel minus road
@@ -48,7 +49,7 @@ _UNITS = {
     "seat": "m", "seat_vel": "m/s", "seat_acc": "m/s²", "seat_defl": "m",
     "absorber": "m", "absorber_vel": "m/s", "absorber_acc": "m/s²", "absorber_defl": "m",
     "axle_heave": "m", "axle_heave_vel": "m/s", "axle_roll": "rad", "axle_roll_rate": "rad/s",
-    "tyre_load_ratio": "-",
+    "tyre_load_ratio": "-", "body_vel": "m/s",
 }
 
 _LABELS = {
@@ -66,7 +67,7 @@ _LABELS = {
     "seat_defl": "seat deflection",
     "absorber": "absorber displacement", "absorber_vel": "absorber velocity",
     "absorber_acc": "absorber acceleration", "absorber_defl": "absorber deflection",
-    "tyre_load_ratio": "dynamic tyre-load ratio",
+    "tyre_load_ratio": "dynamic tyre-load ratio", "body_vel": "body corner velocity",
 }
 
 

@@ -38,6 +38,8 @@ def add_corner(asm: Assembly, corner: str, params: Corner, body_point: dict,
     rel = dict(body_point)
     for k, v in strut_wheel.items():
         rel[k] = rel.get(k, 0.0) - v
+    if corner:  # body corner motion (the skyhook sensor); the quarter car has heave_*
+        asm.output(_suffixed("body_vel", corner), v=body_point)
     asm.output(travel, q=rel)
     asm.output(_suffixed("travel_vel", corner), v=rel)
     asm.output(tyre, q=wheel_point, r={corner: -1.0})

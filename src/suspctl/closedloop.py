@@ -1,0 +1,237 @@
+"""Closing the loop between a plant and a controller, by signal name.
+
+The controller's inputs are plant outputs (its sensors, e.g. ``travel_left``,
+``roll_rate``) and its outputs are plant force inputs (``force_left`` ...).
+:func:`close_loop` connects them with :func:`control.interconnect` by name; the closed
+loop keeps the plant's road inputs as its inputs and has every plant output plus the
+actuator forces as outputs.
+
+:func:`closed_loop_batch` computes the same closed loop for many controllers at once
+(stacked matrices, with any algebraic loop through sensor feedthrough solved exactly);
+tuners and optimisers use it, and a test holds it equal to :func:`close_loop`.
+"""
+
+from __future__ import annotations
+
+import control
+import numpy as np
+
+from .errors import UnstableSystemError, unknown
+from .plants.batch import PlantBatch
+
+__all__ = [
+    "close_loop",
+    "closed_loop_batch",
+    "with_state_outputs",
+    "is_stable",
+    "require_stable",
+    "loop_transfer",
+]
+
+
+def _check_names(plant: control.StateSpace, controller) -> None:
+    for name in controller.input_labels:
+        if name not in plant.output_labels:
+            raise unknown("sensor (plant output)", name, plant.output_labels)
+    for name in controller.output_labels:
+        if name not in plant.input_labels or not name.startswith("force"):
+            forces = [n for n in plant.input_labels if n.startswith("force")]
+            raise unknown("actuator (plant force input)", name, forces)
+
+
+def close_loop(plant: control.StateSpace, controller, name: str | None = None,
+               keep_unused_forces: bool = False) -> control.StateSpace:
+    """Closed loop of ``plant`` and ``controller`` connected by signal name.
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        Named plant (from :mod:`suspctl.plants`).
+    controller : control.StateSpace or TransferFunction
+        Inputs named after plant outputs, outputs named after plant force inputs.
+        Force inputs it does not drive stay zero.
+    name : str, optional
+
+    Returns
+    -------
+    control.StateSpace
+        Inputs: the plant's road inputs.  Outputs: every plant output, then the
+        actuator forces the controller drives.
+    """
+    if not isinstance(plant, control.StateSpace):
+        raise TypeError(f"plant must be a control.StateSpace, got {type(plant).__name__}")
+    controller = control.ss(controller) if not isinstance(controller, control.StateSpace) else controller
+    _check_names(plant, controller)
+    roads = [n for n in plant.input_labels if n.startswith("road")]
+    forces = list(controller.output_labels)
+    undriven = [n for n in plant.input_labels if n.startswith("force") and n not in forces]
+    inplist = roads + (undriven if keep_unused_forces else [])
+    outlist = list(plant.output_labels) + forces
+    if _has_algebraic_loop(plant, controller) and not keep_unused_forces:
+        # interconnect cannot resolve a loop through feedthrough (e.g. acceleration
+        # feedback); the explicit linear-fractional form solves it exactly
+        c = controller
+        b = closed_loop_batch(plant, np.asarray(c.A)[None], np.asarray(c.B)[None],
+                              np.asarray(c.C)[None], np.asarray(c.D)[None],
+                              list(c.input_labels), list(c.output_labels))
+        return control.ss(b.A[0], b.B[0], b.C[0], b.D[0],
+                          states=list(plant.state_labels) + [f"{c.name}_{s}" for s in c.state_labels],
+                          inputs=list(b.inputs), outputs=list(b.outputs),
+                          name=name or f"{plant.name}_closed")
+    loop = control.interconnect(
+        [plant, controller],
+        inplist=inplist,
+        outlist=outlist,
+        inputs=inplist,
+        outputs=outlist,
+        name=name or f"{plant.name}_closed",
+        check_unused=False,  # undriven force inputs stay zero
+    )
+    return loop
+
+
+def _has_algebraic_loop(plant, controller) -> bool:
+    D = np.asarray(plant.D)
+    Dc = np.asarray(controller.D)
+    iy = [plant.output_labels.index(n) for n in controller.input_labels]
+    ia = [plant.input_labels.index(n) for n in controller.output_labels]
+    return bool(np.any(np.abs(Dc @ D[np.ix_(iy, ia)]) > 0))
+
+
+def with_state_outputs(plant: control.StateSpace) -> control.StateSpace:
+    """The plant with every state also available as an output.
+
+    A state that already equals an output of the same name keeps that name; any other
+    state (e.g. ``wheel_vel_fl_shifted``, ``axle_roll``) is added as an output named
+    ``state_<name>``.  Returns the plant and leaves its dynamics unchanged.
+    """
+    A, B, C, D = (np.asarray(x) for x in (plant.A, plant.B, plant.C, plant.D))
+    n = A.shape[0]
+    rows_c, rows_d, names = [C], [D], list(plant.output_labels)
+    for k, s in enumerate(plant.state_labels):
+        e = np.zeros(n)
+        e[k] = 1.0
+        if s in plant.output_labels:
+            i = plant.output_labels.index(s)
+            if np.allclose(C[i], e) and np.allclose(D[i], 0.0):
+                continue
+        rows_c.append(e[None])
+        rows_d.append(np.zeros((1, B.shape[1])))
+        names.append(f"state_{s}")
+    return control.ss(A, B, np.vstack(rows_c), np.vstack(rows_d), states=list(plant.state_labels),
+                      inputs=list(plant.input_labels), outputs=names, name=plant.name)
+
+
+def state_signal_names(plant: control.StateSpace) -> list[str]:
+    """Output name under which each state of ``with_state_outputs(plant)`` appears."""
+    full = with_state_outputs(plant)
+    out = []
+    C = np.asarray(full.C)
+    for k, s in enumerate(plant.state_labels):
+        e = np.zeros(C.shape[1])
+        e[k] = 1.0
+        hits = [i for i, row in enumerate(C) if np.allclose(row, e) and
+                np.allclose(np.asarray(full.D)[i], 0.0)]
+        out.append(full.output_labels[hits[0]])
+    return out
+
+
+def is_stable(system, margin: float = 0.0) -> bool:
+    """All eigenvalues of A with real part < -margin [1/s]."""
+    A = np.asarray(system.A)
+    return A.size == 0 or bool(np.linalg.eigvals(A).real.max() < -margin)
+
+
+def require_stable(system, what: str = "closed loop") -> None:
+    """Raise :class:`UnstableSystemError` naming the unstable modes if not stable."""
+    A = np.asarray(system.A)
+    if A.size == 0:
+        return
+    lam = np.linalg.eigvals(A)
+    bad = lam[lam.real >= 0]
+    if bad.size:
+        shown = ", ".join(f"{z:.3g}" for z in bad[:4])
+        raise UnstableSystemError(
+            f"the {what} is unstable: eigenvalues {shown} have real part >= 0; lower the "
+            "gains or check the sign convention (force_<c> pushes the body up)"
+        )
+
+
+def closed_loop_batch(plant: control.StateSpace, Ac, Bc, Cc, Dc, sensors: list[str],
+                      actuators: list[str]) -> PlantBatch:
+    """Closed loops of one plant with N controllers given as stacked matrices.
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+    Ac, Bc, Cc, Dc : ndarray
+        Controller matrices of shapes (N, q, q), (N, q, s), (N, a, q), (N, a, s) with
+        ``s = len(sensors)`` inputs and ``a = len(actuators)`` outputs (q may be 0).
+    sensors, actuators : list of str
+        Plant output / force-input names.
+
+    Returns
+    -------
+    PlantBatch
+        Inputs: the plant's road inputs; outputs: plant outputs + actuator forces;
+        states: plant states + ``ctrl_0 ...``.
+    """
+    A, B, C, D = (np.asarray(x, dtype=float) for x in (plant.A, plant.B, plant.C, plant.D))
+    roads = [i for i, n in enumerate(plant.input_labels) if n.startswith("road")]
+    ia = [plant.input_labels.index(a) for a in actuators]
+    iy = [plant.output_labels.index(s) for s in sensors]
+    Ac, Bc, Cc, Dc = (np.asarray(x, dtype=float) for x in (Ac, Bc, Cc, Dc))
+    N, q = Ac.shape[0], Ac.shape[1]
+    n = A.shape[0]
+    Bw, Bu = B[:, roads], B[:, ia]
+    Cs, Dsw, Dsu = C[iy], D[iy][:, roads], D[iy][:, ia]
+    # u = Cc xc + Dc (Cs x + Dsw w + Dsu u)  ->  (I - Dc Dsu) u = Cc xc + Dc Cs x + Dc Dsw w
+    M = np.eye(len(ia)) - Dc @ Dsu
+    Mi = np.linalg.inv(M)
+    Ku_x = Mi @ Dc @ Cs  # (N, a, n)
+    Ku_c = Mi @ Cc  # (N, a, q)
+    Ku_w = Mi @ Dc @ Dsw  # (N, a, w)
+    ys_x = Cs + Dsu @ Ku_x  # sensor values given the loop
+    ys_c = Dsu @ Ku_c
+    ys_w = Dsw + Dsu @ Ku_w
+    Acl = np.zeros((N, n + q, n + q))
+    Acl[:, :n, :n] = A + Bu @ Ku_x
+    Acl[:, :n, n:] = Bu @ Ku_c
+    Acl[:, n:, :n] = Bc @ ys_x
+    Acl[:, n:, n:] = Ac + Bc @ ys_c
+    Bcl = np.concatenate([Bw + Bu @ Ku_w, Bc @ ys_w], axis=1)
+    Dfull_u = D[:, ia]
+    Ccl = np.concatenate([
+        np.concatenate([np.broadcast_to(C, (N,) + C.shape) + Dfull_u @ Ku_x, Dfull_u @ Ku_c], axis=2),
+        np.concatenate([Ku_x, Ku_c], axis=2),
+    ], axis=1)
+    Dcl = np.concatenate([D[:, roads] + Dfull_u @ Ku_w, Ku_w], axis=1)
+    return PlantBatch(Acl, Bcl, Ccl, Dcl,
+                      states=tuple(plant.state_labels) + tuple(f"ctrl_{k}" for k in range(q)),
+                      inputs=tuple(plant.input_labels[i] for i in roads),
+                      outputs=tuple(plant.output_labels) + tuple(actuators),
+                      name=f"{plant.name}_closed")
+
+
+def loop_transfer(plant: control.StateSpace, controller: control.StateSpace,
+                  actuator: str) -> control.StateSpace:
+    """Loop transfer ``L(s)`` broken at one actuator, the other loops closed.
+
+    The loop is cut at the plant input ``actuator``: ``L`` maps a signal injected
+    there to minus the controller's command for it, so that ``1 + L`` is the return
+    difference and :func:`control.stability_margins` applies (negative feedback).
+    """
+    if actuator not in controller.output_labels:
+        raise unknown("actuator", actuator, controller.output_labels)
+    ctrl_cut = control.ss(controller.A, controller.B, np.asarray(controller.C),
+                          np.asarray(controller.D), inputs=list(controller.input_labels),
+                          outputs=[f"{n}_cmd" if n == actuator else n
+                                   for n in controller.output_labels],
+                          states=list(controller.state_labels), name="ctrl_cut")
+    loop = control.interconnect(
+        [plant, ctrl_cut], inplist=[actuator], outlist=[f"{actuator}_cmd"],
+        inputs=["inject"], outputs=["command"], check_unused=False,
+        name=f"loop_{actuator}",
+    )
+    return control.ss(loop.A, loop.B, -np.asarray(loop.C), -np.asarray(loop.D),
+                      inputs=["inject"], outputs=["loop"], name=f"L_{actuator}")

@@ -1,0 +1,18 @@
+"""Controller designs; each returns a :class:`DesignResult` (controller, closed loop,
+gains, sensors, info)."""
+
+from .idt import IDT, idt_for, idt_full, idt_pitch, idt_roll
+from .lqr import lqr_design, lqr_weights
+from .pid import PidStudy, pid_controller, pid_sweep, tune_pd
+from .result import DesignResult, combine_controllers, static_controller
+from .sas import GAINS_003, SasGains, pd_cascade, sas_controller, sas_design
+from .skyhook import SemiActiveSkyhook, clipped_skyhook, skyhook_design
+
+__all__ = [
+    "DesignResult", "static_controller", "combine_controllers",
+    "IDT", "idt_for", "idt_full", "idt_pitch", "idt_roll",
+    "pid_controller", "pid_sweep", "tune_pd", "PidStudy",
+    "SasGains", "GAINS_003", "sas_controller", "sas_design", "pd_cascade",
+    "skyhook_design", "clipped_skyhook", "SemiActiveSkyhook",
+    "lqr_design", "lqr_weights",
+]

@@ -1,0 +1,110 @@
+"""The result object every design function returns."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import control
+import numpy as np
+
+from ..closedloop import close_loop, loop_transfer, require_stable
+
+__all__ = ["DesignResult", "static_controller", "combine_controllers", "finish"]
+
+
+@dataclass(frozen=True)
+class DesignResult:
+    """A controller, its closed loop and how it was obtained.
+
+    Attributes
+    ----------
+    name : str
+        Design family and variant (e.g. ``"sas_both"``).
+    plant : control.StateSpace
+        The plant the controller was designed for (named signals).
+    controller : control.StateSpace
+        Inputs: the sensors (plant output names); outputs: actuator forces.
+    closed_loop : control.StateSpace
+        Built with :func:`control.interconnect` by signal name: inputs are the roads,
+        outputs every plant output plus the actuator forces.
+    gains : dict
+        The design's parameters by name, SI units (e.g. ``{"kp": ..., "kd": ...}``).
+    sensors, actuators : tuple of str
+    info : dict
+        Method-specific details (tuning history, weights, notes on measurability).
+    """
+
+    name: str
+    plant: control.StateSpace
+    controller: control.StateSpace
+    closed_loop: control.StateSpace
+    gains: dict
+    sensors: tuple
+    actuators: tuple
+    info: dict = field(default_factory=dict)
+
+    def loop(self, actuator: str) -> control.StateSpace:
+        """Loop transfer broken at ``actuator`` (others closed), for margins."""
+        return loop_transfer(self.plant, self.controller, actuator)
+
+    def poles(self) -> np.ndarray:
+        return np.linalg.eigvals(np.asarray(self.closed_loop.A))
+
+    def simulate(self, road, t, **road_kwargs):
+        """Closed-loop response on a road (see :func:`suspctl.simulate`)."""
+        from ..sim import simulate
+
+        return simulate(self.closed_loop, road, t, **road_kwargs)
+
+
+def static_controller(gain: np.ndarray, sensors: list[str], actuators: list[str],
+                      name: str) -> control.StateSpace:
+    """A memoryless controller ``force = gain @ sensors`` with named signals."""
+    gain = np.atleast_2d(np.asarray(gain, dtype=float))
+    if gain.shape != (len(actuators), len(sensors)):
+        raise ValueError(f"gain has shape {gain.shape}, expected "
+                         f"({len(actuators)}, {len(sensors)}) for actuators {actuators} "
+                         f"and sensors {sensors}")
+    if not np.all(np.isfinite(gain)):
+        raise ValueError("controller gain contains NaN or infinite entries")
+    return control.ss(np.zeros((0, 0)), np.zeros((0, len(sensors))),
+                      np.zeros((len(actuators), 0)), gain, inputs=list(sensors),
+                      outputs=list(actuators), name=name)
+
+
+def combine_controllers(controllers, name: str = "combined") -> control.StateSpace:
+    """Controllers acting in parallel: inputs are the union of their sensors (shared
+    by name), outputs the union of their actuators, forces on the same actuator add."""
+    controllers = [c if isinstance(c, control.StateSpace) else control.ss(c) for c in controllers]
+    inputs, outputs, states = [], [], []
+    for c in controllers:
+        inputs += [i for i in c.input_labels if i not in inputs]
+        outputs += [o for o in c.output_labels if o not in outputs]
+        states += [f"{c.name}_{s}" for s in c.state_labels]
+    n = len(states)
+    A = np.zeros((n, n))
+    B = np.zeros((n, len(inputs)))
+    C = np.zeros((len(outputs), n))
+    D = np.zeros((len(outputs), len(inputs)))
+    k = 0
+    for c in controllers:
+        q = c.nstates
+        ii = [inputs.index(i) for i in c.input_labels]
+        oo = [outputs.index(o) for o in c.output_labels]
+        A[k:k + q, k:k + q] = np.asarray(c.A)
+        B[k:k + q, ii] += np.asarray(c.B)
+        C[np.ix_(oo, range(k, k + q))] += np.asarray(c.C)
+        D[np.ix_(oo, ii)] += np.asarray(c.D)
+        k += q
+    return control.ss(A, B, C, D, inputs=inputs, outputs=outputs, states=states, name=name)
+
+
+def finish(name: str, plant, controller, gains: dict, info: dict | None = None,
+           check_stable: bool = True) -> DesignResult:
+    """Close the loop by name, check stability and wrap everything in a result."""
+    loop = close_loop(plant, controller, name=f"{name}_closed")
+    if check_stable:
+        require_stable(loop, f"{name} closed loop")
+    return DesignResult(name=name, plant=plant, controller=controller, closed_loop=loop,
+                        gains=dict(gains), sensors=tuple(controller.input_labels),
+                        actuators=tuple(controller.output_labels), info=dict(info or {}))

@@ -1,0 +1,209 @@
+"""Cascade stability-augmentation system (SAS) with input decoupling (studies 003, 004).
+
+Outer (attitude) loop: for each modal coordinate m of the body (heave, pitch, roll) a
+spring and a skyhook damper on the body's absolute motion give the demanded modal
+force or torque
+
+    f_m = -(K_s,m q_m + K_sky,m q_m'),
+
+which the input-decoupling transformation (:mod:`.idt`) turns into corner forces.
+Inner (ride) loop: per corner a spring and a damper on the suspension travel,
+
+    F_ride,c = -(K_s,c travel_c + C_s,c travel_vel_c).
+
+The actuator force of each corner is the sum.  Variants: ``"attitude"`` (outer only),
+``"ride"`` (inner only), ``"both"``.  Gains are positive for stabilising action (a
+spring or damper), in N/m, N·s/m (heave, travel) and N·m/rad, N·m·s/rad (pitch,
+roll).  Study 003's tables 4.1/4.3/4.5/4.7 are available as :data:`GAINS_003`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import unknown
+from .idt import IDT, idt_for
+from .result import DesignResult, combine_controllers, finish, static_controller
+
+__all__ = ["SasGains", "GAINS_003", "sas_controller", "sas_design", "pd_cascade"]
+
+_RATE = {"heave": "heave_vel", "pitch": "pitch_rate", "roll": "roll_rate"}
+
+
+@dataclass(frozen=True)
+class SasGains:
+    """Gains of a cascade SAS.
+
+    Attributes
+    ----------
+    attitude : dict
+        ``{mode: (spring, skyhook)}`` for modes heave [N/m, N·s/m], pitch and roll
+        [N·m/rad, N·m·s/rad].
+    ride : dict
+        ``{corner: (spring [N/m], damper [N·s/m])}`` on the suspension travel.
+    source : str
+        Where the numbers come from.
+    """
+
+    attitude: dict = field(default_factory=dict)
+    ride: dict = field(default_factory=dict)
+    source: str = ""
+
+    def __post_init__(self):
+        for group in (self.attitude, self.ride):
+            for key, pair in group.items():
+                if len(pair) != 2 or not all(np.isfinite(v) and v >= 0 for v in pair):
+                    raise ValueError(f"SAS gain {key!r} = {pair!r}: need (spring, damper), "
+                                     "each finite and >= 0")
+
+
+def _table(ksz, kst, kskz, kskt, ksf, csf, ksr, csr, source):
+    return SasGains(attitude={"heave": (ksz, kskz), "pitch": (kst, kskt)},
+                    ride={"front": (ksf, csf), "rear": (ksr, csr)}, source=source)
+
+
+def _gains_003() -> dict:
+    """Tables 4.1, 4.3, 4.5, 4.7 of study 003, per variant (K_sz, K_sθ, K_skyz,
+    K_skyθ, K_sf, C_sf, K_sr, C_sr)."""
+    rows = {
+        "step40": ("4.1", (130, 700, 11000, 10), (10, 10, 6000, 600), (130, 700, 11000, 10, 10, 80, 900, 20)),
+        "step100": ("4.3", (130, 10000, 11000, 100), (10, 10, 20, 700), (130, 10000, 11000, 100, 10, 10, 3000, 10)),
+        "sine40": ("4.5", (2000, 1800, 40000, 50), (10, 7000, 50, 10), (2000, 1800, 40000, 50, 20, 20, 10, 20)),
+        "sine100": ("4.7", (7000, 2000, 40000, 200), (20, 3000, 10, 10), (7000, 2000, 40000, 200, 20, 10, 20, 10)),
+    }
+    out = {}
+    for test, (table, att, ride, both) in rows.items():
+        src = f"study 003, table {table}"
+        out[test] = {
+            "attitude": _table(*att, 0, 0, 0, 0, src + " (attitude)"),
+            "ride": _table(0, 0, 0, 0, *ride, src + " (ride)"),
+            "both": _table(*both, src + " (attitude + ride)"),
+        }
+    return out
+
+
+#: Study 003's gain tables: ``GAINS_003[test][variant]`` with test in step40, step100,
+#: sine40, sine100 and variant in attitude, ride, both.  Reading notes: the ride rows
+#: of tables 4.3 and 4.5 carry a stray number (14, 10) under K_skyz; a ride controller
+#: has no skyhook term, so it is ignored.
+GAINS_003 = _gains_003()
+
+
+def sas_controller(params, gains: SasGains, variant: str = "both", plant=None,
+                   idt: IDT | None = None):
+    """The SAS as a static gain from its sensors to the corner forces.
+
+    Parameters
+    ----------
+    params : HalfCarPitch, HalfCarRoll or FullCar
+        Geometry for the IDT.
+    gains : SasGains
+    variant : {"attitude", "ride", "both"}
+    plant : control.StateSpace, optional
+        If given, the sensors are checked against its outputs.
+    idt : IDT, optional
+        Override the model's IDT.
+
+    Returns
+    -------
+    control.StateSpace
+        Inputs: modal positions/rates and per-corner travel/travel rate (only those
+        with non-zero gains); outputs: ``force_<c>`` for every corner.
+    """
+    if variant not in ("attitude", "ride", "both"):
+        raise ValueError(f"variant = {variant!r}: must be 'attitude', 'ride' or 'both'")
+    idt = idt_for(params) if idt is None else idt
+    actuators = idt.actuators
+    sensors, columns = [], []
+    if variant in ("attitude", "both"):
+        for mode, (ks, ksky) in gains.attitude.items():
+            if mode not in idt.modes:
+                raise unknown("SAS attitude mode", mode, idt.modes)
+            col = idt.T[:, idt.modes.index(mode)]
+            for signal, k in ((mode, ks), (_RATE[mode], ksky)):
+                if k:
+                    sensors.append(signal)
+                    columns.append(-k * col)
+    if variant in ("ride", "both"):
+        for corner, (ks, cs) in gains.ride.items():
+            if corner not in idt.corners:
+                raise unknown("SAS ride corner", corner, idt.corners)
+            col = np.zeros(len(actuators))
+            col[idt.corners.index(corner)] = 1.0
+            for signal, k in ((f"travel_{corner}", ks), (f"travel_vel_{corner}", cs)):
+                if k:
+                    sensors.append(signal)
+                    columns.append(-k * col)
+    if not sensors:
+        raise ValueError(f"the {variant!r} SAS has no non-zero gains")
+    # merge repeated sensors
+    merged: dict[str, np.ndarray] = {}
+    for s, c in zip(sensors, columns):
+        merged[s] = merged.get(s, 0.0) + c
+    if plant is not None:
+        for s in merged:
+            if s not in plant.output_labels:
+                raise ValueError(
+                    f"the SAS needs sensor {s!r}, which the plant does not output "
+                    "(absolute positions exist only in the displacement form)")
+    K = np.column_stack(list(merged.values()))
+    return static_controller(K, list(merged), actuators, name=f"sas_{variant}")
+
+
+def sas_design(params, plant, gains: SasGains, variant: str = "both",
+               name: str | None = None) -> DesignResult:
+    """Cascade SAS closed loop (see :func:`sas_controller`)."""
+    controller = sas_controller(params, gains, variant, plant=plant)
+    flat = {}
+    if variant in ("attitude", "both"):
+        for mode, (ks, ksky) in gains.attitude.items():
+            flat[f"K_s_{mode}"], flat[f"K_sky_{mode}"] = ks, ksky
+    if variant in ("ride", "both"):
+        for corner, (ks, cs) in gains.ride.items():
+            flat[f"K_s_{corner}"], flat[f"C_s_{corner}"] = ks, cs
+    info = {"variant": variant, "source": gains.source,
+            "idt": idt_for(params).T.tolist(), "idt_modes": list(idt_for(params).modes)}
+    return finish(name or f"sas_{variant}", plant, controller, flat, info)
+
+
+def pd_cascade(params, plant, attitude_pd: dict, tau: float = 0.005, ride: dict | None = None,
+               name: str = "pd_cascade") -> DesignResult:
+    """Cascade SAS whose outer loop is a PD (filtered derivative) per attitude mode
+    (study 004): the PD on roll (and pitch) commands a torque, the IDT turns it into
+    corner forces; an optional inner ride loop per corner adds spring/damper forces.
+
+    Parameters
+    ----------
+    attitude_pd : dict
+        ``{mode: (kp, kd)}`` with mode in the IDT's modes (e.g. ``"roll"``, ``"pitch"``)
+        [N·m/rad, N·m·s/rad].
+    tau : float
+        Derivative filter time constant [s].
+    ride : dict, optional
+        ``{corner: (spring, damper)}`` on the travel [N/m, N·s/m].
+    """
+    from .pid import pid_controller
+
+    idt = idt_for(params)
+    parts = []
+    for mode, (kp, kd) in attitude_pd.items():
+        if mode not in idt.modes:
+            raise unknown("attitude mode", mode, idt.modes)
+        parts.append(pid_controller(kp, 0.0, kd, tau, measurement=mode,
+                                    actuators=idt.actuators,
+                                    output_map=idt.T[:, idt.modes.index(mode)],
+                                    name=f"pd_{mode}"))
+    if ride:
+        parts.append(sas_controller(params, SasGains(ride=ride), "ride"))
+    controller = combine_controllers(parts, name=name)
+    gains = {f"kp_{m}": kp for m, (kp, kd) in attitude_pd.items()}
+    gains.update({f"kd_{m}": kd for m, (kp, kd) in attitude_pd.items()})
+    gains["tau"] = tau
+    for corner, (ks, cs) in (ride or {}).items():
+        gains[f"K_s_{corner}"], gains[f"C_s_{corner}"] = ks, cs
+    info = {"idt": idt.T.tolist(), "idt_modes": list(idt.modes),
+            "structure": "outer PD per attitude mode -> IDT -> corner forces"
+                         + (" + inner ride loop" if ride else "")}
+    return finish(name, plant, controller, gains, info)

@@ -1,0 +1,329 @@
+"""Declarative closed-loop specifications, evaluated on any closed loop.
+
+A spec names what is measured, on which test (:class:`Scenario`: a road, a duration,
+a speed), and the limit.  :func:`evaluate_specs` returns one :class:`SpecRow`
+``(id, description, value, limit, passed)`` per spec -- the same rows a report prints
+and a test asserts with :func:`assert_specs`, whose failure message lists every
+failing row.  Scenarios are simulated once per closed loop and shared by the specs
+that use them.
+
+>>> from suspctl.specs import Scenario, Stable, PeakTravel, assert_specs
+>>> bump = Scenario("bump", roads.HalfSineBump(0.05, 1.0), duration=3.0, speed=10.0)
+>>> assert_specs(design, [Stable(), PeakTravel(0.08, bump)])        # doctest: +SKIP
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import control
+import numpy as np
+
+from .analysis.metrics import peak, rms, step_metrics
+from .analysis.frequency import loop_margins
+from .errors import unknown
+from .roads import Profile
+from .sim import Response, simulate, time_vector
+
+__all__ = [
+    "Scenario",
+    "SpecRow",
+    "Spec",
+    "Stable",
+    "Overshoot",
+    "SettlingTime",
+    "RmsLimit",
+    "PeakLimit",
+    "PeakTravel",
+    "TyreLoadRatio",
+    "ForceLimit",
+    "GainMargin",
+    "PhaseMargin",
+    "evaluate_specs",
+    "assert_specs",
+    "format_rows",
+]
+
+
+@dataclass(frozen=True)
+class Scenario:
+    """A closed-loop test: a road profile driven for ``duration`` seconds.
+
+    Attributes
+    ----------
+    name : str
+    road : Profile
+    duration, dt : float
+        [s].
+    speed : float, optional
+        [m/s] for space profiles and the rear delay.
+    wheelbase : float, optional
+        [m] for plants with rear wheels.
+    right : Profile, "same" or None
+        Right track (see :func:`suspctl.roads.road_inputs`).
+    delay : float, optional
+        Rear delay override [s].
+    """
+
+    name: str
+    road: Profile
+    duration: float = 5.0
+    dt: float = 1e-3
+    speed: float | None = None
+    wheelbase: float | None = None
+    right: object = "same"
+    delay: float | None = None
+
+    def run(self, system: control.StateSpace) -> Response:
+        kwargs = {"speed": self.speed, "wheelbase": self.wheelbase, "right": self.right,
+                  "delay": self.delay}
+        return simulate(system, self.road, time_vector(self.duration, self.dt), **kwargs)
+
+
+@dataclass(frozen=True)
+class SpecRow:
+    """Outcome of one spec: ``passed`` is ``value <= limit`` (or ``>=`` for margins)."""
+
+    id: str
+    description: str
+    value: float
+    limit: float
+    passed: bool
+    unit: str = ""
+
+    def as_dict(self) -> dict:
+        return {"id": self.id, "description": self.description, "value": self.value,
+                "limit": self.limit, "passed": self.passed, "unit": self.unit}
+
+
+class _Context:
+    def __init__(self, target):
+        from .design.result import DesignResult
+
+        self.design = target if isinstance(target, DesignResult) else None
+        self.system = target.closed_loop if self.design is not None else target
+        if not isinstance(self.system, control.StateSpace):
+            raise TypeError("specs evaluate a DesignResult or a closed-loop StateSpace, "
+                            f"got {type(target).__name__}")
+        self._runs: dict[int, Response] = {}
+
+    def run(self, scenario: Scenario) -> Response:
+        key = id(scenario)
+        if key not in self._runs:
+            self._runs[key] = scenario.run(self.system)
+        return self._runs[key]
+
+    def signal(self, scenario, name):
+        res = self.run(scenario)
+        if name not in res:
+            raise unknown("output", name, res.output_names)
+        return res.t, res[name]
+
+
+@dataclass(frozen=True)
+class Spec:
+    """Base class; subclasses implement :meth:`evaluate`."""
+
+    def evaluate(self, ctx: _Context) -> SpecRow:  # pragma: no cover - abstract
+        raise NotImplementedError
+
+
+@dataclass(frozen=True)
+class Stable(Spec):
+    """All closed-loop poles have real part < -``margin`` [1/s]; value: max real part."""
+
+    margin: float = 0.0
+
+    def evaluate(self, ctx):
+        A = np.asarray(ctx.system.A)
+        worst = float(np.linalg.eigvals(A).real.max()) if A.size else -np.inf
+        return SpecRow("stable", "closed loop asymptotically stable (max Re(pole))",
+                       worst, -self.margin, worst < -self.margin, "1/s")
+
+
+@dataclass(frozen=True)
+class Overshoot(Spec):
+    """Classical overshoot [%] of ``output`` in a step scenario <= ``limit``."""
+
+    output: str
+    limit: float
+    scenario: Scenario
+    t_step: float = 0.0
+
+    def evaluate(self, ctx):
+        t, y = ctx.signal(self.scenario, self.output)
+        value = step_metrics(t, y, t_step=self.t_step).overshoot_pct
+        return SpecRow(f"overshoot.{self.output}",
+                       f"overshoot of {self.output} on {self.scenario.name}", value,
+                       self.limit, value <= self.limit, "%")
+
+
+@dataclass(frozen=True)
+class SettlingTime(Spec):
+    """Settling time [s] (``threshold`` of the final value) of ``output`` < ``limit``."""
+
+    output: str
+    limit: float
+    scenario: Scenario
+    threshold: float = 0.02
+    t_step: float = 0.0
+
+    def evaluate(self, ctx):
+        t, y = ctx.signal(self.scenario, self.output)
+        value = step_metrics(t, y, settling_threshold=self.threshold,
+                             t_step=self.t_step).settling_time
+        return SpecRow(f"settling.{self.output}",
+                       f"{100 * self.threshold:g} % settling time of {self.output} on "
+                       f"{self.scenario.name}", value, self.limit, value < self.limit, "s")
+
+
+@dataclass(frozen=True)
+class RmsLimit(Spec):
+    """RMS of ``output`` over ``window`` of a scenario <= ``limit`` (output unit)."""
+
+    output: str
+    limit: float
+    scenario: Scenario
+    window: tuple | None = None
+
+    def evaluate(self, ctx):
+        t, y = ctx.signal(self.scenario, self.output)
+        value = rms(t, y, self.window)
+        return SpecRow(f"rms.{self.output}", f"RMS {self.output} on {self.scenario.name}",
+                       value, self.limit, value <= self.limit)
+
+
+@dataclass(frozen=True)
+class PeakLimit(Spec):
+    """``max |output|`` in a scenario <= ``limit`` (output unit)."""
+
+    output: str
+    limit: float
+    scenario: Scenario
+    window: tuple | None = None
+
+    def evaluate(self, ctx):
+        t, y = ctx.signal(self.scenario, self.output)
+        value = peak(t, y, self.window)[0]
+        return SpecRow(f"peak.{self.output}", f"peak |{self.output}| on {self.scenario.name}",
+                       value, self.limit, value <= self.limit)
+
+
+def _all_outputs(ctx, scenario, prefix):
+    from .signals import base_of
+
+    res = ctx.run(scenario)
+    names = [n for n in res.output_names if base_of(n) == prefix]
+    if not names:
+        raise ValueError(f"the closed loop has no {prefix!r} outputs ({res.output_names})")
+    return res, names
+
+
+@dataclass(frozen=True)
+class PeakTravel(Spec):
+    """Peak |suspension travel| of every corner <= ``limit`` [m] (stroke limit)."""
+
+    limit: float
+    scenario: Scenario
+
+    def evaluate(self, ctx):
+        res, names = _all_outputs(ctx, self.scenario, "travel")
+        value = max(float(np.abs(res[n]).max()) for n in names)
+        return SpecRow("peak.travel", f"peak |travel| (all corners) on {self.scenario.name}",
+                       value, self.limit, value <= self.limit, "m")
+
+
+@dataclass(frozen=True)
+class TyreLoadRatio(Spec):
+    """Peak dynamic tyre load / static load of every corner < ``limit`` (1: the wheel
+    would lift off).  ``static_loads`` maps corner suffixes ("" for the quarter car)
+    to static tyre loads [N] (e.g. ``params.static_wheel_loads()``)."""
+
+    static_loads: dict
+    scenario: Scenario
+    limit: float = 1.0
+
+    def evaluate(self, ctx):
+        res, names = _all_outputs(ctx, self.scenario, "tyre_force")
+        ratios = []
+        for n in names:
+            corner = n[len("tyre_force"):].lstrip("_")
+            if corner not in self.static_loads:
+                raise unknown("corner (static load)", corner, self.static_loads)
+            ratios.append(float(np.abs(res[n]).max()) / float(self.static_loads[corner]))
+        value = max(ratios)
+        return SpecRow("tyre_load_ratio", f"peak dynamic/static tyre load on {self.scenario.name}",
+                       value, self.limit, value < self.limit, "-")
+
+
+@dataclass(frozen=True)
+class ForceLimit(Spec):
+    """Peak |actuator force| of every actuator <= ``limit`` [N]."""
+
+    limit: float
+    scenario: Scenario
+
+    def evaluate(self, ctx):
+        res, names = _all_outputs(ctx, self.scenario, "force")
+        value = max(float(np.abs(res[n]).max()) for n in names)
+        return SpecRow("peak.force", f"peak |actuator force| on {self.scenario.name}",
+                       value, self.limit, value <= self.limit, "N")
+
+
+@dataclass(frozen=True)
+class GainMargin(Spec):
+    """Gain margin [dB] of the loop broken at ``actuator`` >= ``limit`` (needs a
+    DesignResult)."""
+
+    actuator: str
+    limit: float
+
+    def evaluate(self, ctx):
+        if ctx.design is None:
+            raise ValueError("margins need the DesignResult (plant and controller), not "
+                             "just the closed loop")
+        value = loop_margins(ctx.design.loop(self.actuator))["gain_margin_db"]
+        return SpecRow(f"gain_margin.{self.actuator}", f"gain margin at {self.actuator}",
+                       value, self.limit, value >= self.limit, "dB")
+
+
+@dataclass(frozen=True)
+class PhaseMargin(Spec):
+    """Phase margin [deg] of the loop broken at ``actuator`` >= ``limit``."""
+
+    actuator: str
+    limit: float
+
+    def evaluate(self, ctx):
+        if ctx.design is None:
+            raise ValueError("margins need the DesignResult (plant and controller)")
+        value = loop_margins(ctx.design.loop(self.actuator))["phase_margin_deg"]
+        if not np.isfinite(value):
+            value = float("inf")  # the loop gain never crosses 1: no phase limit
+        return SpecRow(f"phase_margin.{self.actuator}", f"phase margin at {self.actuator}",
+                       value, self.limit, value >= self.limit, "deg")
+
+
+def evaluate_specs(target, specs) -> list[SpecRow]:
+    """Evaluate specs on a DesignResult or a closed-loop StateSpace."""
+    ctx = _Context(target)
+    return [s.evaluate(ctx) for s in specs]
+
+
+def format_rows(rows: list[SpecRow]) -> str:
+    """Plain-text table of spec rows."""
+    lines = [f"{'spec':<28}{'value':>14}{'limit':>14}  result  description"]
+    for r in rows:
+        lines.append(f"{r.id:<28}{r.value:>14.5g}{r.limit:>14.5g}  "
+                     f"{'pass' if r.passed else 'FAIL':<6}  {r.description} [{r.unit}]")
+    return "\n".join(lines)
+
+
+def assert_specs(target, specs) -> list[SpecRow]:
+    """Evaluate specs and raise ``AssertionError`` listing every failing row."""
+    rows = evaluate_specs(target, specs)
+    failing = [r for r in rows if not r.passed]
+    if failing:
+        raise AssertionError(f"{len(failing)} of {len(rows)} specs failed:\n"
+                             + format_rows(failing))
+    return rows
