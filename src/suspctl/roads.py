@@ -7,7 +7,7 @@ simulation for every road input of a plant -- rear wheels see it ``wheelbase / s
 later, the right track may be the same profile, an independent one, or flat -- and in
 velocity form when the plant takes ``road_vel_<c>`` inputs.
 
-Profiles: :class:`Step`, :class:`HalfSineBump`, :class:`CubicStepBump` (the ADAMS
+Profiles: :class:`Step`, :class:`HalfSineBump`, :class:`CosineBump`, :class:`CubicStepBump` (the ADAMS
 ``STEP`` bump of study 004), :class:`Sine`, :class:`PulseTrain`, :class:`Square`,
 :class:`Triangle`, :class:`GaussianPulse` and :class:`ISO8608` random roads (classes
 A-H).  Heights, lengths and speeds are validated: a bad value raises ``ValueError``
@@ -31,6 +31,7 @@ __all__ = [
     "Flat",
     "Step",
     "HalfSineBump",
+    "CosineBump",
     "CubicStepBump",
     "Sine",
     "PulseTrain",
@@ -158,6 +159,43 @@ class HalfSineBump(Profile):
         s, inside = self._inside(s)
         w = np.pi / self.length
         return np.where(inside, self.height_m * w * np.cos(w * (s - self.at)), 0.0)
+
+
+@dataclass(frozen=True)
+class CosineBump(Profile):
+    """Raised-cosine bump ``h/2 (1 - cos(2π (s - at) / length))`` on
+    ``at <= s <= at + length`` (smooth at both ends)."""
+
+    height_m: float
+    length: float
+    at: float = 0.0
+    domain: str = "space"
+
+    def __post_init__(self):
+        object.__setattr__(self, "height_m", _positive("CosineBump.height_m [m]", self.height_m))
+        object.__setattr__(self, "length", _positive("CosineBump.length", self.length))
+        object.__setattr__(self, "at", _finite("CosineBump.at", self.at))
+        _check_domain("CosineBump", self.domain)
+
+    def _inside(self, s):
+        s = np.asarray(s, dtype=float)
+        return s, (s >= self.at) & (s <= self.at + self.length)
+
+    def height(self, s):
+        s, inside = self._inside(s)
+        w = 2 * np.pi / self.length
+        return np.where(inside, 0.5 * self.height_m * (1 - np.cos(w * (s - self.at))), 0.0)
+
+    def slope(self, s):
+        s, inside = self._inside(s)
+        w = 2 * np.pi / self.length
+        return np.where(inside, 0.5 * self.height_m * w * np.sin(w * (s - self.at)), 0.0)
+
+    def velocity_energy(self, speed: float) -> float:
+        """``∫ (dz/dt)² dt`` of the road velocity at ``speed`` [m²/s] (the disturbance
+        energy of a velocity-input plant): ``(π h)² v / (2 L)``."""
+        v = _positive("speed [m/s]", speed)
+        return (np.pi * self.height_m) ** 2 * v / (2 * self.length)
 
 
 def adams_step(s, s0: float, h0: float, s1: float, h1: float) -> np.ndarray:

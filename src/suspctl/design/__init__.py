@@ -1,6 +1,10 @@
 """Controller designs; each returns a :class:`DesignResult` (controller, closed loop,
 gains, sensors, info)."""
 
+from .generalized import GeneralizedPlant, generalized_plant
+from .hinf import (HinfDesign, PeakConstraint, PoleRegion, hinf_state_feedback, hinfsyn_check,
+                   invariant_point_bound, riccati_gamma)
+from .hinf_output import hinf_output_feedback
 from .idt import IDT, idt_for, idt_full, idt_pitch, idt_roll
 from .lqr import lqr_design, lqr_weights
 from .pid import PidStudy, pid_controller, pid_sweep, tune_pd
@@ -15,4 +19,7 @@ __all__ = [
     "SasGains", "GAINS_003", "sas_controller", "sas_design", "pd_cascade",
     "skyhook_design", "clipped_skyhook", "SemiActiveSkyhook",
     "lqr_design", "lqr_weights",
+    "GeneralizedPlant", "generalized_plant", "HinfDesign", "PeakConstraint", "PoleRegion",
+    "hinf_state_feedback", "hinf_output_feedback", "riccati_gamma", "invariant_point_bound",
+    "hinfsyn_check",
 ]

@@ -1,0 +1,62 @@
+"""H-infinity state-feedback designs of every model: gamma by the LMI, by Riccati
+bisection, by control.hinfsyn (reported and achieved) and the independently verified
+achieved norm, with the LMI's build / compile / solve times.
+
+    python benchmarks/bench_hinf.py
+
+Performance: z = [heave_acc, pitch_acc, roll_acc (where modelled), 1e-3 * force],
+disturbances: every road velocity input.  The full car's road-warp integrator is
+removed from the synthesis model (see suspctl.design.generalized).
+"""
+
+from __future__ import annotations
+
+import time
+
+from suspctl import presets
+from suspctl.design import hinf_state_feedback, hinfsyn_check, invariant_point_bound, riccati_gamma
+from suspctl.plants import plant
+
+CASES = [
+    ("quarter (study002)", "study002"),
+    ("quarter (Sun 2011)", "sun2011_quarter_car"),
+    ("pitch half (study003)", "study003"),
+    ("roll half (study004)", "study004"),
+    ("full car (study001)", "study001"),
+]
+
+
+def run(penalty: float = 1e-3):
+    head = (f"{'design':<23}{'states':>7}{'LMI':>10}{'achieved':>10}{'Riccati':>10}"
+            f"{'hinfsyn rep.':>13}{'hinfsyn ach.':>13}{'build s':>9}{'compile s':>10}"
+            f"{'solve s':>9}")
+    print(head)
+    print("-" * len(head))
+    for label, name in CASES:
+        params = presets.get(name).params
+        p = plant(params, road="velocity")
+        dist = [n for n in p.input_labels if n.startswith("road_vel")]
+        perf = {o: 1.0 for o in ("heave_acc", "pitch_acc", "roll_acc") if o in p.output_labels}
+        perf["force"] = penalty
+        t0 = time.perf_counter()
+        d = hinf_state_feedback(p, dist, perf)
+        total = time.perf_counter() - t0
+        ric = riccati_gamma(d.generalized)
+        try:
+            hs = hinfsyn_check(d.generalized)
+            rep, ach = f"{hs['gamma_reported']:.5g}", f"{hs['gamma_achieved']:.5g}"
+        except Exception as err:  # slycot missing or hinfsyn failure: say so
+            rep, ach = "n/a", type(err).__name__
+        tm = d.timings
+        print(f"{label:<23}{d.generalized.n:>7}{d.gamma_lmi:>10.5g}{d.gamma_achieved:>10.5g}"
+              f"{ric:>10.5g}{rep:>13}{ach:>13}{tm['build_s']:>9.3f}{tm['compile_s']:>10.3f}"
+              f"{tm['solve_s']:>9.3f}   (total {total:.2f} s)")
+        if name in ("study002", "sun2011_quarter_car"):
+            b = invariant_point_bound(params)
+            print(f"{'':<23}invariant-point bound on heave_acc/road_vel: {b['bound']:.5g} at "
+                  f"{b['frequency_hz']:.3g} Hz (tyre damping {b['tyre_damping_ignored']:g} "
+                  "N·s/m ignored)")
+
+
+if __name__ == "__main__":
+    run()

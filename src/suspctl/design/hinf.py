@@ -1,0 +1,447 @@
+"""H-infinity synthesis by LMIs (cvxpy + clarabel), with the time-domain constraints
+real suspensions have, and every result checked independently.
+
+State feedback (:func:`hinf_state_feedback`), bounded-real lemma with ``Q = P^-1``,
+``Y = K Q``::
+
+    [ A Q + Q A' + B2 Y + Y' B2'   B1     Q C1' + Y' D12' ]
+    [ B1'                         -γ I    D11'            ]  < 0,   Q > 0,
+    [ C1 Q + D12 Y                 D11   -γ I             ]
+
+minimise γ; ``K = Y Q^-1``.  Constraints (multi-objective design with a common
+Lyapunov matrix, as in the suspension LMI literature): for disturbances of energy
+``||w||₂² <= E``, ``A_cl Q + Q A_cl' + B1 B1' <= 0`` makes ``x' Q^-1 x <= E`` along every
+trajectory from rest, so a signal ``s = c x + d u`` stays below ``s_max`` if
+
+    [ s_max² / E    c Q + d Y ]
+    [ (c Q + d Y)'  Q         ]  >= 0        (generalised H2, energy-to-peak)
+
+-- used for the suspension stroke, the dynamic tyre load (< static load) and the
+actuator force.  Optional pole region: decay rate ``A_cl Q + Q A_cl' + 2α Q < 0`` and
+a damping cone (Chilali-Gahinet).
+
+Numerics: states are balanced (diagonal similarity from
+:func:`scipy.linalg.matrix_balance`) and forces scaled to unit input columns before
+the LMI is built; results are mapped back to SI units.  A solver status other than
+``optimal`` raises :class:`~suspctl.errors.SolverError`; infeasible constraints raise
+:class:`~suspctl.errors.InfeasibleDesignError` naming the constraints that cannot be
+met.  The γ of every design is compared with the H-infinity norm its closed loop
+actually achieves, computed independently (:func:`suspctl.analysis.norms.hinf_norm`);
+a disagreement above 1e-3 relative raises :class:`~suspctl.errors.NormMismatchError`.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+
+import control
+import numpy as np
+import scipy.linalg
+
+from ..analysis.norms import hinf_norm
+from ..closedloop import close_loop, state_signal_names, with_state_outputs
+from ..errors import (InfeasibleDesignError, MissingDependencyError, NormMismatchError,
+                      SolverError, unknown)
+from .generalized import GeneralizedPlant, generalized_plant, remove_silent_integrators
+from .result import DesignResult, static_controller
+
+__all__ = [
+    "PeakConstraint",
+    "PoleRegion",
+    "HinfDesign",
+    "hinf_state_feedback",
+    "riccati_gamma",
+    "invariant_point_bound",
+    "hinfsyn_check",
+]
+
+_EPS = 1e-7  # strictness margin of the LMIs (scaled units)
+
+
+@dataclass(frozen=True)
+class PeakConstraint:
+    """``|signal(t)| <= limit`` for every disturbance of energy ``<= energy``.
+
+    ``signal`` is a plant output without feedthrough from the disturbances (e.g.
+    ``travel``, ``tyre_defl``) or an actuator (``force``); ``limit`` in its SI unit;
+    ``energy`` is the bound on ``||w||₂²`` (for road velocity in m²/s).
+    """
+
+    signal: str
+    limit: float
+    energy: float
+    label: str = ""
+
+    def __post_init__(self):
+        for name, v in (("limit", self.limit), ("energy", self.energy)):
+            if not (np.isfinite(v) and v > 0):
+                raise ValueError(f"PeakConstraint.{name} = {v!r}: must be finite and > 0")
+
+
+@dataclass(frozen=True)
+class PoleRegion:
+    """Closed-loop poles with ``Re(s) <= -decay`` [1/s] and damping ratio
+    ``>= damping`` (a cone around the negative real axis)."""
+
+    decay: float = 0.0
+    damping: float = 0.0
+
+
+@dataclass(frozen=True)
+class HinfDesign(DesignResult):
+    """An H-infinity design; ``gamma_lmi`` is the LMI bound and ``gamma_achieved`` the
+    norm the closed loop actually has (independently computed)."""
+
+    gamma_lmi: float = float("nan")
+    gamma_achieved: float = float("nan")
+    peak_frequency_hz: float = float("nan")
+    generalized: GeneralizedPlant | None = None
+    K_reduced: np.ndarray | None = None
+    timings: dict = field(default_factory=dict)
+
+
+# --------------------------------------------------------------------- scaling
+def _scaling(gp: GeneralizedPlant, enabled: bool):
+    n, m = gp.n, gp.B2.shape[1]
+    if not enabled:
+        return np.ones(n), np.ones(m)
+    _, (t, _) = scipy.linalg.matrix_balance(gp.A, permute=False, separate=True)
+    B2s = gp.B2 / t[:, None]
+    su = 1.0 / np.maximum(np.linalg.norm(B2s, axis=0), 1e-300)
+    return t, su
+
+
+def _conditioning(A, B1, B2, C1, D12) -> float:
+    """Spread of the non-zero magnitudes in the LMI data (max/min)."""
+    vals = np.abs(np.concatenate([x.ravel() for x in (A, B1, B2, C1, D12)]))
+    vals = vals[vals > 1e-14 * vals.max()]
+    return float(vals.max() / vals.min())
+
+
+# ---------------------------------------------------------------------- solver
+def _solve(problem, what: str):
+    import cvxpy as cp
+
+    if "CLARABEL" not in cp.installed_solvers():
+        raise MissingDependencyError("the clarabel solver is not installed for cvxpy: "
+                                     "pip install clarabel")
+    t0 = time.perf_counter()
+    try:
+        problem.solve(solver=cp.CLARABEL)
+    except cp.error.SolverError as err:
+        raise SolverError(f"clarabel failed on the {what}: {err}") from err
+    return time.perf_counter() - t0
+
+
+def _sym(M):
+    return 0.5 * (M + M.T)
+
+
+def _lmi_problem(As, B1s, B2s, C1s, D11, D12s, constraints_s, pole_region, gamma=None,
+                 which=None):
+    """cvxpy problem for the scaled data.  ``which`` selects a subset of constraints
+    (for infeasibility diagnosis); ``gamma`` fixes γ (feasibility)."""
+    import cvxpy as cp
+
+    n, m = As.shape[0], B2s.shape[1]
+    nw, nz = B1s.shape[1], C1s.shape[0]
+    Q = cp.Variable((n, n), symmetric=True)
+    Y = cp.Variable((m, n))
+    g = cp.Variable() if gamma is None else gamma
+    AQ = As @ Q + B2s @ Y
+    brl = cp.bmat([
+        [AQ + AQ.T, B1s, Q @ C1s.T + Y.T @ D12s.T],
+        [B1s.T, -g * np.eye(nw), D11.T],
+        [C1s @ Q + D12s @ Y, D11, -g * np.eye(nz)],
+    ])
+    cons = [_sym(brl) << -_EPS * np.eye(n + nw + nz), Q >> _EPS * np.eye(n)]
+    chosen = range(len(constraints_s)) if which is None else which
+    if constraints_s:
+        energy_lmi = cp.bmat([[AQ + AQ.T, B1s], [B1s.T, -np.eye(nw)]])
+        cons.append(_sym(energy_lmi) << 0)
+    for k in chosen:
+        c, d, bound = constraints_s[k]
+        row = c[None, :] @ Q + d[None, :] @ Y
+        cons.append(_sym(cp.bmat([[np.array([[bound]]), row], [row.T, Q]])) >> 0)
+    if pole_region is not None:
+        if pole_region.decay > 0:
+            cons.append(_sym(AQ + AQ.T + 2 * pole_region.decay * Q) << -_EPS * np.eye(n))
+        if pole_region.damping > 0:
+            th = np.arccos(np.clip(pole_region.damping, 0.0, 1.0))
+            s, c = np.sin(th), np.cos(th)
+            cone = cp.bmat([[s * (AQ + AQ.T), c * (AQ - AQ.T)],
+                            [c * (AQ.T - AQ), s * (AQ + AQ.T)]])
+            cons.append(_sym(cone) << -_EPS * np.eye(2 * n))
+    objective = cp.Minimize(g) if gamma is None else cp.Minimize(0)
+    return cp.Problem(objective, cons), Q, Y, g
+
+
+def _constraint_rows(plant, gp, constraints, P, t, su):
+    """Scaled (c, d, s_max²/E) of each peak constraint."""
+    out = []
+    controls = list(gp.controls)
+    iw = [plant.input_labels.index(n) for n in gp.disturbances if n in plant.input_labels]
+    iu = [plant.input_labels.index(n) for n in controls]
+    C, D = np.asarray(plant.C, float), np.asarray(plant.D, float)
+    for con in constraints:
+        names = controls if con.signal == "force" else [con.signal]
+        for name in names:
+            c = np.zeros(gp.n_plant + (gp.n - gp.n_plant))
+            d = np.zeros(len(controls))
+            if name in controls:
+                d[controls.index(name)] = 1.0
+                c = np.zeros(P.shape[1])
+            elif name in plant.output_labels:
+                k = plant.output_labels.index(name)
+                if np.any(np.abs(D[k, iw]) > 0):
+                    raise ValueError(
+                        f"constraint on {name!r}: it feeds the disturbance straight through, "
+                        "so its energy-to-peak gain is infinite; constrain a strictly proper "
+                        "signal (e.g. tyre_defl instead of tyre_force with tyre damping)")
+                c = np.zeros(P.shape[1])
+                c[:C.shape[1]] = C[k]
+                d = D[k, iu]
+            else:
+                raise unknown("constrained signal", name, list(plant.output_labels) + controls)
+            # normalised: |s| <= s_max  <=>  [[1, r Q + q Y], [*, Q]] >= 0 with
+            # (r, q) = sqrt(E) / s_max * (c, d): every row is O(1) in the LMI
+            k = np.sqrt(con.energy) / con.limit
+            out.append(((c @ P.T) * t * k, d * su * k, 1.0, name, con))
+    return out
+
+
+# ---------------------------------------------------------------- public API
+def hinf_state_feedback(plant: control.StateSpace, disturbances, performance: dict,
+                        controls=None, constraints=None, pole_region: PoleRegion | None = None,
+                        scale: bool = True, name: str = "hinf") -> HinfDesign:
+    """H-infinity state feedback by LMIs (see module docstring).
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        Named plant; usually the velocity form (``road="velocity"``) with tyre
+        deflection as a state.
+    disturbances : list of str
+        Disturbance inputs (e.g. ``["road_vel"]``).
+    performance : dict
+        ``{signal: weight}``, static weights (e.g. ``{"heave_acc": 1.0, "force": 1e-3}``).
+    controls : list of str, optional
+        Actuators (default all ``force*`` inputs).
+    constraints : list of PeakConstraint, optional
+    pole_region : PoleRegion, optional
+    scale : bool
+        Scale states and forces before building the LMI (default True).
+
+    Returns
+    -------
+    HinfDesign
+    """
+    for w in performance.values():
+        if not isinstance(w, (int, float, np.floating)):
+            raise ValueError("state feedback takes static performance weights; use "
+                             "hinf_output_feedback for transfer-function weights")
+    timings = {}
+    t0 = time.perf_counter()
+    gp_full = generalized_plant(plant, disturbances, performance, controls)
+    constraints = list(constraints or [])
+    # constraint outputs must not see a silent integrator either
+    probe = _constraint_rows(plant, gp_full, constraints, np.eye(gp_full.n),
+                             np.ones(gp_full.n), np.ones(len(gp_full.controls)))
+    extra = np.array([c for c, *_ in probe]).reshape(-1, gp_full.n) if probe else None
+    gp, P, notes = remove_silent_integrators(gp_full, extra)
+    t, su = _scaling(gp, scale)
+    As = gp.A * (1 / t)[:, None] * t[None, :]
+    B1s = gp.B1 / t[:, None]
+    B2s = gp.B2 / t[:, None] * su[None, :]
+    C1s = gp.C1 * t[None, :]
+    D12s = gp.D12 * su[None, :]
+    cons_s = [(c, d, b) for c, d, b, *_ in _constraint_rows(plant, gp_full, constraints, P, t, su)]
+    prob, Q, Y, g = _lmi_problem(As, B1s, B2s, C1s, gp.D11, D12s, cons_s, pole_region)
+    timings["build_s"] = time.perf_counter() - t0
+    import cvxpy as cp
+
+    t1 = time.perf_counter()
+    data = prob.get_problem_data(cp.CLARABEL)  # compile (canonicalise) once, timed
+    del data
+    timings["compile_s"] = time.perf_counter() - t1
+    timings["solve_s"] = _solve(prob, "H-infinity state-feedback LMI")
+    status = prob.status
+    if status in ("infeasible", "infeasible_inaccurate") and constraints:
+        _diagnose(As, B1s, B2s, C1s, gp.D11, D12s, cons_s, pole_region,
+                  [lab for *_, lab, _ in _constraint_rows(plant, gp_full, constraints, P, t, su)])
+    if status != "optimal":
+        raise SolverError(
+            f"the H-infinity LMI solved to status {status!r}, which is not a result; "
+            "check the plant for uncontrollable unstable modes or rescale the weights")
+    Qv, Yv = Q.value, Y.value
+    gamma = float(g.value)
+    K_scaled = Yv @ np.linalg.inv(Qv)
+    K_red = (su[:, None] * K_scaled) / t[None, :]
+    K_phys = K_red @ P  # on the plant's (and weights') states
+    cl_red = gp.closed_loop_state_feedback(K_red)
+    t2 = time.perf_counter()
+    achieved, w_peak = hinf_norm(cl_red)
+    timings["verify_s"] = time.perf_counter() - t2
+    exact = not constraints and pole_region is None
+    if achieved > gamma * (1 + 1e-3) or (exact and achieved < gamma * (1 - 1e-3)):
+        raise NormMismatchError(
+            f"the LMI claims gamma = {gamma:.6g} but the closed loop achieves "
+            f"{achieved:.6g} (independent Hamiltonian computation); not trusting the LMI")
+    # the physical controller: static gain on the plant's states
+    full = with_state_outputs(plant)
+    sensors = state_signal_names(plant)
+    controller = static_controller(K_phys[:, :gp_full.n_plant], sensors, list(gp.controls), name)
+    loop = close_loop(full, controller, name=f"{name}_closed")
+    lam = np.linalg.eigvals(np.asarray(loop.A))
+    if lam.real.max() > 1e-9 * max(1.0, np.abs(lam).max()):
+        raise SolverError(f"the H-infinity closed loop is unstable (pole {lam[np.argmax(lam.real)]:.4g})")
+    info = {
+        "disturbances": list(disturbances), "performance": dict(performance),
+        "constraints": [c.__dict__ for c in constraints],
+        "pole_region": None if pole_region is None else pole_region.__dict__,
+        "conditioning_raw": _conditioning(gp.A, gp.B1, gp.B2, gp.C1, gp.D12),
+        "conditioning_scaled": _conditioning(As, B1s, B2s, C1s, D12s),
+        "cond_Q": float(np.linalg.cond(Qv)),
+        "solver_status": status,
+        "notes": notes + ([] if exact else [
+            f"multi-objective design (common Lyapunov matrix): the LMI's gamma "
+            f"{gamma:.4g} is a guaranteed bound, the closed loop achieves {achieved:.4g} "
+            f"(conservatism x{gamma / achieved:.2f})"]),
+        "measurability": "full-state feedback: every plant state must be measured or "
+                         "estimated (tyre deflection needs an observer)",
+    }
+    return HinfDesign(
+        name=name, plant=full, controller=controller, closed_loop=loop,
+        gains={"K": K_phys[:, :gp_full.n_plant]}, sensors=tuple(sensors),
+        actuators=tuple(gp.controls), info=info, gamma_lmi=gamma, gamma_achieved=achieved,
+        peak_frequency_hz=w_peak / (2 * np.pi), generalized=gp, K_reduced=K_red,
+        timings=timings,
+    )
+
+
+def _diagnose(As, B1s, B2s, C1s, D11, D12s, cons_s, pole_region, labels):
+    """Which constraints are infeasible on their own; raise naming them."""
+    alone = []
+    for k in range(len(cons_s)):
+        prob, *_ = _lmi_problem(As, B1s, B2s, C1s, D11, D12s, cons_s, pole_region, which=[k])
+        try:
+            _solve(prob, "feasibility check")
+        except SolverError:
+            alone.append(labels[k])
+            continue
+        if prob.status != "optimal":
+            alone.append(labels[k])
+    if alone:
+        raise InfeasibleDesignError(
+            "no controller meets these constraints for the stated disturbance energy; "
+            f"infeasible on their own: {', '.join(alone)} (raise the limits or lower the "
+            "energy bound)")
+    raise InfeasibleDesignError(
+        "the constraints are feasible one at a time but not together: "
+        f"{', '.join(labels)} (relax one of them)")
+
+
+# ---------------------------------------------------------------- cross-checks
+def riccati_gamma(gp: GeneralizedPlant, rtol: float = 1e-6, upper: float | None = None) -> float:
+    """Optimal state-feedback γ by bisection on the H-infinity Riccati equation
+    (needs ``D11 = 0`` and ``D12' D12 > 0``).
+
+    For γ above the optimum,
+    ``A'X + XA + C1'C1 - (XB2 + C1'D12) R⁻¹ (B2'X + D12'C1) + γ⁻² X B1 B1' X = 0``
+    has a stabilising solution ``X >= 0`` (:func:`scipy.linalg.solve_continuous_are`
+    with the indefinite weight ``diag(D12'D12, -γ² I)``).
+    """
+    if np.any(np.abs(gp.D11) > 0):
+        raise ValueError("riccati_gamma needs D11 = 0 (no direct disturbance feedthrough)")
+    R1 = gp.D12.T @ gp.D12
+    if np.linalg.eigvalsh(R1).min() <= 0:
+        raise ValueError("riccati_gamma needs D12'D12 > 0 (a penalty on every force)")
+    A, B1, B2, C1 = gp.A, gp.B1, gp.B2, gp.C1
+    B = np.hstack([B2, B1])
+    S = np.hstack([C1.T @ gp.D12, np.zeros((A.shape[0], B1.shape[1]))])
+    Qm = C1.T @ C1
+
+    def feasible(gamma):
+        R = scipy.linalg.block_diag(R1, -gamma**2 * np.eye(B1.shape[1]))
+        try:
+            X = scipy.linalg.solve_continuous_are(A, B, Qm, R, s=S)
+        except (np.linalg.LinAlgError, ValueError):
+            return False
+        if not np.all(np.isfinite(X)):
+            return False
+        X = 0.5 * (X + X.T)
+        # below the optimum scipy may return a matrix that does not solve the equation
+        res = A.T @ X + X @ A - (X @ B + S) @ np.linalg.solve(R, B.T @ X + S.T) + Qm
+        if np.abs(res).max() > 1e-8 * max(1.0, np.abs(X).max(), np.abs(Qm).max()):
+            return False
+        if np.linalg.eigvalsh(X).min() < -1e-8 * max(1.0, np.abs(X).max()):
+            return False
+        F = np.linalg.solve(R, B.T @ X + S.T)
+        if np.linalg.eigvals(A - B @ F).real.max() >= 0:
+            return False
+        K = -np.linalg.solve(R1, B2.T @ X + gp.D12.T @ C1)
+        return np.linalg.eigvals(A + B2 @ K).real.max() < 0
+
+    hi = upper or 1.0
+    while not feasible(hi):
+        hi *= 2.0
+        if hi > 1e12:
+            raise SolverError("Riccati bisection found no feasible gamma below 1e12")
+    lo = 0.0
+    while hi - lo > rtol * hi:
+        mid = 0.5 * (lo + hi)
+        if feasible(mid):
+            hi = mid
+        else:
+            lo = mid
+    return hi
+
+
+def invariant_point_bound(params, weight: float = 1.0) -> dict:
+    """Lowest γ any controller with a force between the masses could reach on the
+    channel road velocity -> ``weight * heave_acc`` of a quarter car.
+
+    At the wheel-hop frequency ``ω = sqrt(kt / mu)`` and without tyre damping the
+    wheel's inertia and tyre spring cancel, so ``ms zs'' = kt zr`` whatever the
+    suspension force: ``|heave_acc / road_vel| = kt / (ms ω)`` there.
+
+    Returns ``{"bound", "frequency_hz", "tyre_damping_ignored"}``.
+    """
+    kt, mu, ms = params.tyre_stiffness, params.unsprung_mass, params.sprung_mass
+    w = np.sqrt(kt / mu)
+    return {"bound": float(weight * kt / (ms * w)), "frequency_hz": float(w / (2 * np.pi)),
+            "tyre_damping_ignored": float(params.tyre_damping)}
+
+
+def hinfsyn_check(gp: GeneralizedPlant, noise: float = 1e-4) -> dict:
+    """Cross-check with ``control.hinfsyn`` (slycot): the full-information problem
+    ``y = x + noise·n`` (hinfsyn needs a regular D21).  Returns the γ hinfsyn reports
+    and the norm its own controller achieves (independently computed).
+
+    Raises
+    ------
+    MissingDependencyError
+        If slycot is not installed.
+    """
+    try:
+        import slycot  # noqa: F401
+    except ImportError as err:
+        raise MissingDependencyError("control.hinfsyn needs slycot: pip install slycot "
+                                     "(part of pip install 'suspctl[test]')") from err
+    n, nw = gp.A.shape[0], gp.B1.shape[1]
+    m = gp.B2.shape[1]
+    B = np.hstack([gp.B1, np.zeros((n, n)), gp.B2])
+    C = np.vstack([gp.C1, np.eye(n)])
+    D = np.block([[gp.D11, np.zeros((gp.C1.shape[0], n)), gp.D12],
+                  [np.zeros((n, nw)), noise * np.eye(n), np.zeros((n, m))]])
+    P = control.ss(gp.A, B, C, D)
+    K, CL, gam, rcond = control.hinfsyn(P, n, m)
+    # the loop hinfsyn's own controller closes, on the real (noise-free) channels
+    Kss = control.ss(K)
+    plant_fi = control.ss(gp.A, np.hstack([gp.B1, gp.B2]), np.vstack([gp.C1, np.eye(n)]),
+                          np.block([[gp.D11, gp.D12], [np.zeros((n, nw)), np.zeros((n, m))]]))
+    cl = plant_fi.lft(Kss, nu=m, ny=n)
+    achieved = hinf_norm(cl)[0]
+    return {"gamma_reported": float(gam), "gamma_achieved": float(achieved),
+            "controller_order": int(Kss.nstates)}

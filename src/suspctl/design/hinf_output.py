@@ -1,0 +1,188 @@
+"""Full-order dynamic output-feedback H-infinity control by the change-of-variables LMI
+(Scherer, Gahinet & Chilali, IEEE TAC 42(7), 1997).
+
+With the generalised plant (:mod:`.generalized`) and a strictly proper controller
+(``D_K = 0``), the variables ``X, Y`` (symmetric), ``K̂, L, M`` enter linearly:
+
+    [ AX + XA' + B2M + M'B2'    *                         *        *   ]
+    [ K̂ + A'                   YA + A'Y + LC2 + C2'L'    *        *   ]
+    [ B1'                       (YB1 + LD21)'             -γI      *   ]  < 0,
+    [ C1X + D12M                C1                        D11     -γI  ]
+
+    [ X  I ]
+    [ I  Y ]  > 0.
+
+With ``U = I`` and ``V = I - Y X`` (so that ``X Y + U V' = I``) the controller is
+``C_K = M``, ``B_K = V⁻¹ L``, ``A_K = V⁻¹ (K̂ - L C2 X - Y B2 M - Y A X)``.  Near the
+optimum ``V`` becomes singular, so the LMI is solved twice: first for the optimal γ,
+then at ``γ (1 + 5e-4)`` maximising the smallest eigenvalue of ``[[X, I], [I, Y]]``
+(a well-conditioned, barely suboptimal controller).  Measured outputs with
+feedthrough from the force (``D22``, e.g. ``heave_acc``) are handled exactly: the
+design is made for ``y - D22 u`` and the controller closed around ``D22``.
+Performance weights may be transfer functions (a Wk-shaped comfort weight, an
+actuator-bandwidth weight).  The achieved norm is verified independently.
+"""
+
+from __future__ import annotations
+
+import time
+
+import control
+import numpy as np
+
+from ..analysis.norms import hinf_norm
+from ..closedloop import close_loop
+from ..errors import NormMismatchError, SolverError
+from .generalized import generalized_plant, remove_silent_integrators
+from .hinf import HinfDesign, _conditioning, _scaling, _solve, _sym
+
+__all__ = ["hinf_output_feedback"]
+
+_EPS = 1e-7
+
+
+def _problem(A, B1, B2, C1, D11, D12, C2, D21, gamma=None, tmin=None):
+    import cvxpy as cp
+
+    n, m, p = A.shape[0], B2.shape[1], C2.shape[0]
+    nw, nz = B1.shape[1], C1.shape[0]
+    X = cp.Variable((n, n), symmetric=True)
+    Y = cp.Variable((n, n), symmetric=True)
+    Kh = cp.Variable((n, n))
+    L = cp.Variable((n, p))
+    M = cp.Variable((m, n))
+    g = cp.Variable() if gamma is None else gamma
+    I = np.eye(n)
+    b11 = A @ X + X @ A.T + B2 @ M + M.T @ B2.T
+    b21 = Kh + A.T
+    b22 = Y @ A + A.T @ Y + L @ C2 + C2.T @ L.T
+    b32 = (Y @ B1 + L @ D21).T
+    b41 = C1 @ X + D12 @ M
+    big = cp.bmat([
+        [b11, b21.T, B1, b41.T],
+        [b21, b22, b32.T, C1.T],
+        [B1.T, b32, -g * np.eye(nw), D11.T],
+        [b41, C1, D11, -g * np.eye(nz)],
+    ])
+    XY = cp.bmat([[X, I], [I, Y]])
+    cons = [_sym(big) << -_EPS * np.eye(2 * n + nw + nz)]
+    if tmin is None:
+        cons.append(_sym(XY) >> _EPS * np.eye(2 * n))
+        objective = cp.Minimize(g)
+    else:
+        t = cp.Variable()
+        cons += [_sym(XY) >> t * np.eye(2 * n), t <= tmin, cp.trace(X) + cp.trace(Y) <= 1e6 * n]
+        objective = cp.Maximize(t)
+    return cp.Problem(objective, cons), (X, Y, Kh, L, M, g)
+
+
+def hinf_output_feedback(plant: control.StateSpace, disturbances, performance: dict,
+                         measurements, sensor_noise: dict, controls=None, scale: bool = True,
+                         name: str = "hinf_of") -> HinfDesign:
+    """Full-order H-infinity output-feedback controller by LMIs.
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+    disturbances : list of str
+        Plant disturbance inputs (e.g. ``["road_vel"]``).
+    performance : dict
+        ``{signal: weight}``; weights are floats or SISO ``control`` systems.
+    measurements : list of str
+        Plant outputs the controller reads (e.g. ``["travel", "heave_acc"]``).
+    sensor_noise : dict
+        ``{measurement: level}`` -- every measurement needs a noise channel (a regular
+        problem: ``D21`` full row rank), in the measurement's unit per unit noise.
+    controls : list of str, optional
+
+    Returns
+    -------
+    HinfDesign
+        ``controller`` has the measurements as inputs and the forces as outputs.
+    """
+    missing = [m for m in measurements if m not in sensor_noise]
+    if missing:
+        raise ValueError(f"sensor_noise needs a level for every measurement; missing {missing}")
+    timings = {}
+    t0 = time.perf_counter()
+    gp_full = generalized_plant(plant, disturbances, performance, controls,
+                                measurements=measurements, sensor_noise=sensor_noise)
+    gp, P, notes = remove_silent_integrators(gp_full, gp_full.C2)
+    D22 = gp.D22
+    # design for y' = y - D22 u (D22 = 0), closed around D22 afterwards
+    t, su = _scaling(gp, scale)
+    A = gp.A * (1 / t)[:, None] * t[None, :]
+    B1 = gp.B1 / t[:, None]
+    B2 = gp.B2 / t[:, None] * su[None, :]
+    C1 = gp.C1 * t[None, :]
+    D12 = gp.D12 * su[None, :]
+    C2 = gp.C2 * t[None, :]
+    prob, (X, Y, Kh, L, M, g) = _problem(A, B1, B2, C1, gp.D11, D12, C2, gp.D21)
+    timings["build_s"] = time.perf_counter() - t0
+    timings["solve_s"] = _solve(prob, "H-infinity output-feedback LMI")
+    if prob.status != "optimal":
+        raise SolverError(f"the output-feedback LMI solved to status {prob.status!r}, "
+                          "which is not a result")
+    gamma_opt = float(g.value)
+    n = A.shape[0]
+    Pg = control.ss(gp.A, np.hstack([gp.B1, gp.B2]), np.vstack([gp.C1, gp.C2]),
+                    np.block([[gp.D11, gp.D12], [gp.D21, gp.D22]]))
+
+    def reconstruct(vars_):
+        Xv, Yv, Kv, Lv, Mv = (x.value for x in vars_[:5])
+        V = np.eye(n) - Yv @ Xv  # U = I
+        Vi = np.linalg.inv(V)
+        Bk = Vi @ Lv
+        Ak = Vi @ (Kv - Lv @ C2 @ Xv - Yv @ B2 @ Mv - Yv @ A @ Xv)
+        Ck = su[:, None] * Mv  # back to newtons
+        K_tilde = control.ss(Ak, Bk, Ck, np.zeros((Ck.shape[0], Bk.shape[1])))
+        if np.any(np.abs(D22) > 0):  # the design saw y - D22 u; close the loop on D22
+            d22 = control.ss(np.zeros((0, 0)), np.zeros((0, D22.shape[1])),
+                             np.zeros((D22.shape[0], 0)), D22)
+            K_tilde = control.feedback(K_tilde, d22, sign=-1)
+        ctrl = control.ss(K_tilde.A, K_tilde.B, K_tilde.C, K_tilde.D,
+                          inputs=list(measurements), outputs=list(gp.controls), name=name)
+        cl = Pg.lft(control.ss(ctrl.A, ctrl.B, ctrl.C, ctrl.D), nu=gp.B2.shape[1],
+                    ny=gp.C2.shape[0])
+        if np.linalg.eigvals(np.asarray(cl.A)).real.max() >= 0:
+            return ctrl, cl, np.inf, np.nan, np.linalg.cond(V)
+        g_ach, w = hinf_norm(cl)
+        return ctrl, cl, g_ach, w, np.linalg.cond(V)
+
+    t1 = time.perf_counter()
+    controller, cl, achieved, w_peak, cond_v = reconstruct((X, Y, Kh, L, M))
+    passes = 1
+    if not abs(achieved - gamma_opt) <= 1e-3 * gamma_opt:
+        # I - YX too ill-conditioned at the optimum: a barely suboptimal, better
+        # conditioned solution (gamma 0.05 % above the optimum)
+        prob2, vars2 = _problem(A, B1, B2, C1, gp.D11, D12, C2, gp.D21,
+                                gamma=gamma_opt * (1 + 5e-4), tmin=1.0)
+        timings["solve_s"] += _solve(prob2, "conditioning pass of the output-feedback LMI")
+        passes = 2
+        if prob2.status == "optimal":
+            controller, cl, achieved, w_peak, cond_v = reconstruct(vars2)
+    timings["verify_s"] = time.perf_counter() - t1
+    gamma = gamma_opt
+    if not abs(achieved - gamma) <= 1e-3 * gamma:
+        raise NormMismatchError(
+            f"the LMI gives gamma = {gamma:.6g} but the reconstructed controller achieves "
+            f"{achieved:.6g} (independent computation); not trusting the reconstruction")
+    loop = close_loop(plant, controller, name=f"{name}_closed")
+    info = {
+        "disturbances": list(disturbances), "measurements": list(measurements),
+        "sensor_noise": dict(sensor_noise),
+        "performance": {k: (v if isinstance(v, (int, float)) else "transfer function")
+                        for k, v in performance.items()},
+        "gamma_optimal_lmi": gamma_opt, "controller_order": int(controller.nstates),
+        "conditioning_raw": _conditioning(gp.A, gp.B1, gp.B2, gp.C1, gp.D12),
+        "conditioning_scaled": _conditioning(A, B1, B2, C1, D12),
+        "cond_I_minus_YX": float(cond_v), "lmi_passes": passes,
+        "solver_status": prob.status, "notes": notes,
+        "generalized_closed_loop": cl,
+    }
+    return HinfDesign(name=name, plant=plant, controller=controller, closed_loop=loop,
+                      gains={"A_K": np.asarray(controller.A), "B_K": np.asarray(controller.B),
+                             "C_K": np.asarray(controller.C), "D_K": np.asarray(controller.D)},
+                      sensors=tuple(measurements), actuators=tuple(gp.controls), info=info,
+                      gamma_lmi=gamma, gamma_achieved=achieved,
+                      peak_frequency_hz=w_peak / (2 * np.pi), generalized=gp, timings=timings)

@@ -1,0 +1,145 @@
+import dataclasses
+
+import control
+import numpy as np
+import pytest
+
+from suspctl import presets, roads
+from suspctl.analysis.comfort import weighting
+from suspctl.analysis.norms import hinf_norm, sigma_max
+from suspctl.design import (PeakConstraint, PoleRegion, hinf_output_feedback, hinf_state_feedback,
+                            hinfsyn_check, invariant_point_bound, riccati_gamma)
+from suspctl.errors import InfeasibleDesignError
+from suspctl.plants import plant
+from suspctl.sim import time_vector
+
+SUN = presets.get("sun2011_quarter_car").params
+Q002 = presets.get("study002").params  # no tyre damping: the invariant point is exact
+BUMP = roads.CosineBump(0.1, 5.0, at=1.0)
+V = roads.kmh(45)
+TYRE = SUN.static_wheel_load / SUN.tyre_stiffness  # tyre deflection at which the load is lost
+
+
+def _design(params=SUN, wu=1e-3, **kw):
+    return hinf_state_feedback(plant(params, "velocity"), ["road_vel"],
+                               {"heave_acc": 1.0, "force": wu}, **kw)
+
+
+def test_hinf_norm_matches_a_dense_sweep_and_slycot():
+    sys = plant(SUN, "velocity")
+    sub = control.ss(sys.A, np.asarray(sys.B)[:, :1], np.asarray(sys.C), np.asarray(sys.D)[:, :1])
+    g, w = hinf_norm(sub)
+    dense = sigma_max(sub, np.logspace(-1, 3, 20000)).max()
+    assert g >= dense * (1 - 1e-12) and g == pytest.approx(dense, rel=1e-4)
+    pytest.importorskip("slycot")
+    from suspctl.analysis.norms import hinf_norm_slycot
+
+    assert g == pytest.approx(hinf_norm_slycot(sub), rel=1e-9)
+
+
+def test_gamma_falls_as_the_control_penalty_falls():
+    gammas = [_design(wu=wu).gamma_achieved for wu in (1e-2, 1e-3, 1e-4)]
+    assert gammas[0] > gammas[1] > gammas[2]
+
+
+@pytest.mark.parametrize("name", ["sun2011_quarter_car", "study002", "study003", "study004"])
+def test_state_feedback_gamma_matches_riccati_and_is_verified(name):
+    params = presets.get(name).params
+    p = plant(params, "velocity")
+    roads_in = [n for n in p.input_labels if n.startswith("road_vel")]
+    perf = {"heave_acc": 1.0, "force": 1e-3}
+    if "pitch_acc" in p.output_labels:
+        perf["pitch_acc"] = 1.0
+    if "roll_acc" in p.output_labels:
+        perf["roll_acc"] = 1.0
+    d = hinf_state_feedback(p, roads_in, perf)
+    assert d.info["solver_status"] == "optimal"
+    assert d.gamma_achieved == pytest.approx(d.gamma_lmi, rel=1e-3)
+    assert riccati_gamma(d.generalized) == pytest.approx(d.gamma_lmi, rel=0.005)
+    assert np.linalg.eigvals(d.closed_loop.A).real.max() < 0
+
+
+def test_full_car_with_road_velocity_inputs_handles_the_warp_integrator():
+    car = presets.get("study001").params
+    p = plant(car, "velocity")
+    roads_in = [f"road_vel_{c}" for c in ("fl", "fr", "rl", "rr")]
+    d = hinf_state_feedback(p, roads_in, {"heave_acc": 1.0, "pitch_acc": 1.0, "roll_acc": 1.0,
+                                          "force": 1e-3})
+    assert d.info["solver_status"] == "optimal"
+    assert any("warp" in n for n in d.info["notes"])
+    assert riccati_gamma(d.generalized) == pytest.approx(d.gamma_lmi, rel=0.005)
+    lam = np.linalg.eigvals(d.closed_loop.A)
+    marginal = lam[lam.real > -1e-9]
+    assert marginal.size == 1 and abs(marginal[0]) < 1e-8  # the uncontrollable road warp
+    # ... and asking for per-corner travel (which sees it) is a clear error
+    with pytest.raises(InfeasibleDesignError, match="warp"):
+        hinf_state_feedback(p, roads_in, {"heave_acc": 1.0, "travel_fl": 1.0, "force": 1e-3})
+
+
+def test_scaling_does_not_change_the_achieved_norm():
+    a = _design(scale=True)
+    b = _design(scale=False)
+    assert a.gamma_achieved == pytest.approx(b.gamma_achieved, rel=1e-4)
+    assert a.info["conditioning_scaled"] < a.info["conditioning_raw"]
+
+
+def test_no_controller_beats_the_invariant_point():
+    bound = invariant_point_bound(Q002)["bound"]
+    for wu in (1e-3, 1e-5, 1e-7):
+        d = _design(Q002, wu=wu)
+        assert d.gamma_achieved >= bound * (1 - 1e-9)
+    # the tightest design gets close to it: the limit is real, not a loose estimate
+    assert d.gamma_achieved < 1.1 * bound
+
+
+def test_constrained_design_meets_its_limits_on_a_bump_where_the_unconstrained_fails():
+    energy = 0.02  # design energy bound of the road velocity [m^2/s]
+    cons = [PeakConstraint("travel", 0.08, energy), PeakConstraint("tyre_defl", TYRE, energy),
+            PeakConstraint("force", 2500.0, energy)]
+    t = time_vector(4.0, 1e-3)
+    free = _design(wu=1e-4).simulate(BUMP, t, speed=V)
+    held = _design(wu=1e-4, constraints=cons)
+    res = held.simulate(BUMP, t, speed=V)
+    peaks = {"travel": np.abs(res["travel"]).max(), "tyre": np.abs(res["tyre_defl"]).max(),
+             "force": np.abs(res["force"]).max()}
+    assert peaks["travel"] <= 0.08 and peaks["tyre"] < TYRE and peaks["force"] <= 2500.0
+    violated = [np.abs(free["travel"]).max() > 0.08, np.abs(free["tyre_defl"]).max() >= TYRE,
+                np.abs(free["force"]).max() > 2500.0]
+    assert any(violated)
+    assert held.gamma_achieved <= held.gamma_lmi * (1 + 1e-3)
+
+
+def test_infeasible_constraints_raise_naming_them():
+    with pytest.raises(InfeasibleDesignError, match="travel"):
+        _design(constraints=[PeakConstraint("travel", 1e-4, 0.02),
+                             PeakConstraint("force", 2500.0, 0.02)])
+
+
+def test_pole_region_is_respected():
+    d = _design(pole_region=PoleRegion(decay=3.0, damping=0.3))
+    lam = np.linalg.eigvals(d.closed_loop.A)
+    assert lam.real.max() <= -3.0 + 1e-6
+    zeta = -lam.real / np.abs(lam)
+    assert zeta.min() >= 0.3 - 1e-6
+
+
+def test_output_feedback_with_transfer_function_weights_is_verified():
+    s = control.tf("s")
+    actuator = 1e-3 * (s / (2 * np.pi * 5) + 1) / (s / (2 * np.pi * 50) + 1)
+    d = hinf_output_feedback(plant(SUN, "velocity"), ["road_vel"],
+                             {"heave_acc": weighting("Wk"), "force": actuator},
+                             measurements=["travel", "heave_acc"],
+                             sensor_noise={"travel": 1e-3, "heave_acc": 1e-2})
+    assert d.gamma_achieved == pytest.approx(d.gamma_lmi, rel=1e-3)
+    assert np.linalg.eigvals(d.closed_loop.A).real.max() < 0
+    assert d.controller.input_labels == ["travel", "heave_acc"]
+    assert d.info["controller_order"] == d.generalized.n
+
+
+def test_hinfsyn_cross_check_reports_its_achieved_norm():
+    pytest.importorskip("slycot")
+    d = _design(wu=1e-2)
+    check = hinfsyn_check(d.generalized)
+    # hinfsyn's own controller can never beat the state-feedback optimum
+    assert check["gamma_achieved"] >= d.gamma_achieved * (1 - 1e-6)
+    assert np.isfinite(check["gamma_reported"])
