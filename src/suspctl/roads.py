@@ -40,6 +40,7 @@ __all__ = [
     "GaussianPulse",
     "ISO8608",
     "ISO8608_CLASSES",
+    "Exosystem",
     "adams_step",
     "road_inputs",
     "rear_delay",
@@ -160,6 +161,15 @@ class HalfSineBump(Profile):
         w = np.pi / self.length
         return np.where(inside, self.height_m * w * np.cos(w * (s - self.at)), 0.0)
 
+    def exosystem(self, speed: float | None = None) -> "Exosystem":
+        """The bump as the output of an autonomous linear system (for exact RMS)."""
+        k = _time_scale(self, speed)
+        w = np.pi / self.length * k
+        return Exosystem(S=np.array([[0.0, w], [-w, 0.0]]), xi0=np.array([0.0, 1.0]),
+                         height=np.array([self.height_m, 0.0]),
+                         velocity=np.array([0.0, self.height_m * w]),
+                         start=self.at / k, duration=self.length / k)
+
 
 @dataclass(frozen=True)
 class CosineBump(Profile):
@@ -191,11 +201,45 @@ class CosineBump(Profile):
         w = 2 * np.pi / self.length
         return np.where(inside, 0.5 * self.height_m * w * np.sin(w * (s - self.at)), 0.0)
 
+    def exosystem(self, speed: float | None = None) -> "Exosystem":
+        """The bump as the output of an autonomous linear system (for exact RMS)."""
+        k = _time_scale(self, speed)
+        w = 2 * np.pi / self.length * k
+        S = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, w], [0.0, -w, 0.0]])
+        h = 0.5 * self.height_m
+        return Exosystem(S=S, xi0=np.array([1.0, 0.0, 1.0]), height=np.array([h, 0.0, -h]),
+                         velocity=np.array([0.0, h * w, 0.0]), start=self.at / k,
+                         duration=self.length / k)
+
     def velocity_energy(self, speed: float) -> float:
         """``∫ (dz/dt)² dt`` of the road velocity at ``speed`` [m²/s] (the disturbance
         energy of a velocity-input plant): ``(π h)² v / (2 L)``."""
         v = _positive("speed [m/s]", speed)
         return (np.pi * self.height_m) ** 2 * v / (2 * self.length)
+
+
+@dataclass(frozen=True)
+class Exosystem:
+    """A road event as the output of ``ξ' = S ξ`` started at ``ξ(start) = xi0``:
+    height ``height @ ξ`` [m] and vertical velocity ``velocity @ ξ`` [m/s] for
+    ``start <= t <= start + duration`` [s], zero outside.  Lets RMS values over a
+    bump be computed exactly (matrix exponentials) instead of by time stepping."""
+
+    S: np.ndarray
+    xi0: np.ndarray
+    height: np.ndarray
+    velocity: np.ndarray
+    start: float
+    duration: float
+
+
+def _time_scale(profile, speed) -> float:
+    """Units of the profile's coordinate per second: the speed for space profiles."""
+    if profile.domain == "time":
+        return 1.0
+    if speed is None:
+        raise ValueError(f"{type(profile).__name__} is defined in space: give the speed [m/s]")
+    return _positive("speed [m/s]", speed)
 
 
 def adams_step(s, s0: float, h0: float, s1: float, h1: float) -> np.ndarray:

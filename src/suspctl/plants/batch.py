@@ -122,6 +122,26 @@ class PlantBatch:
                           states=list(self.states), inputs=list(self.inputs),
                           outputs=list(self.outputs), name=f"{self.name}[{index}]")
 
+    def with_combinations(self, combos: dict) -> "PlantBatch":
+        """A batch with extra outputs that are linear combinations of existing ones,
+        ``{new_name: {output: coefficient, ...}}`` (e.g. body minus road =
+        ``{"travel": 1, "tyre_defl": 1}``)."""
+        C, D, names = [self.C], [self.D], list(self.outputs)
+        for new, weights in combos.items():
+            if new in names:
+                continue
+            c = np.zeros_like(self.C[:, :1, :])
+            d = np.zeros_like(self.D[:, :1, :])
+            for out, w in weights.items():
+                k = self.output_index(out)
+                c = c + w * self.C[:, k:k + 1, :]
+                d = d + w * self.D[:, k:k + 1, :]
+            C.append(c)
+            D.append(d)
+            names.append(new)
+        return dataclasses.replace(self, C=np.concatenate(C, axis=1), D=np.concatenate(D, axis=1),
+                                   outputs=tuple(names))
+
     def output_index(self, name: str) -> int:
         try:
             return self.outputs.index(name)

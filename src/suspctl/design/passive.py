@@ -1,0 +1,387 @@
+"""Passive-parameter optimisation by genetic algorithms (studies 002 and 000).
+
+Design variables are parameter fields (dotted paths such as ``"unsprung_mass"`` or
+``"absorber.stiffness"``) with bounds; *ties* set other fields in proportion
+(``{"sprung_mass": ("unsprung_mass", 10.0)}`` means m1 = 10 m2).  Objectives and
+constraints are metrics of named outputs on a road:
+
+* :class:`Bump` -- RMS of an output over a window after a bump, computed exactly
+  without time stepping (:func:`suspctl.rms.bump_energy`, Van Loan);
+* :class:`TimeRoad` -- RMS or peak over a simulated road (any profile, wheelbase
+  delay, independent tracks), all designs in one :func:`suspctl.simulate_batch`;
+* :class:`RandomRoad` -- stationary RMS on an ISO 8608 road by the Lyapunov equation.
+
+A whole population is one batch (:func:`suspctl.plants.plant_batch`), so a
+generation is a few vectorised operations.  Multi-objective runs use pymoo's NSGA-II,
+single-objective runs pymoo's GA; every run takes a seed (same seed, same result) and
+shows a progress bar.  :func:`optimise_passive` returns a :class:`PassiveResult`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..analysis.metrics import peak as peak_metric
+from ..analysis.metrics import rms as rms_metric
+from ..errors import unknown
+from ..plants.batch import _field_unit, plant_batch, replace_field
+from ..roads import Profile
+from ..sim import simulate_batch, time_vector
+
+__all__ = [
+    "Bump",
+    "TimeRoad",
+    "RandomRoad",
+    "Objective",
+    "Constraint",
+    "PassiveResult",
+    "optimise_passive",
+    "knee_point",
+    "output_name",
+]
+
+
+@dataclass(frozen=True)
+class Bump:
+    """A bump driven at ``speed``; RMS over ``[0, t_end]`` computed exactly."""
+
+    profile: Profile
+    t_end: float
+    speed: float | None = None
+    road: str = "displacement"
+
+
+@dataclass(frozen=True)
+class TimeRoad:
+    """A simulated road (``suspctl.roads.road_inputs`` options), window for metrics."""
+
+    profile: Profile
+    duration: float
+    dt: float = 1e-3
+    speed: float | None = None
+    wheelbase: float | None = None
+    right: object = "same"
+    window: tuple | None = None
+    road: str = "displacement"
+
+
+@dataclass(frozen=True)
+class RandomRoad:
+    """Stationary ISO 8608 road (velocity-form plant, Lyapunov RMS)."""
+
+    road_class: str
+    speed: float
+    tracks: str = "identical"
+    wheelbase: float | None = None
+
+
+def output_name(output) -> str:
+    """Name of an objective's output: a plant output, or a linear combination
+    ``{output: coefficient}`` named like ``"travel+tyre_defl"``."""
+    if isinstance(output, str):
+        return output
+    return "+".join(n if w == 1 else f"{w:g}*{n}" for n, w in output.items())
+
+
+@dataclass(frozen=True)
+class Objective:
+    """Minimise ``metric`` ("rms" or "peak") of ``output`` on ``road``; ``scale``
+    converts to the reported unit (e.g. rad -> deg).  ``output`` is a plant output
+    name or a dict of coefficients of outputs (a linear combination, e.g. body minus
+    road ``{"travel": 1, "tyre_defl": 1}``)."""
+
+    label: str
+    output: str
+    road: object
+    metric: str = "rms"
+    scale: float = 1.0
+
+    def __post_init__(self):
+        if self.metric not in ("rms", "peak"):
+            raise ValueError(f"Objective.metric = {self.metric!r}: must be 'rms' or 'peak'")
+        if isinstance(self.road, (Bump, RandomRoad)) and self.metric != "rms":
+            raise ValueError(f"{type(self.road).__name__} roads give RMS values only")
+
+
+@dataclass(frozen=True)
+class Constraint(Objective):
+    """``metric(output) <= limit`` on a road."""
+
+    limit: float = float("inf")
+
+
+def _evaluate_metrics(template, field_values: dict, items: list) -> np.ndarray:
+    """(N, len(items)) metric values for the designs given by field arrays."""
+    N = len(next(iter(field_values.values())))
+    out = np.zeros((N, len(items)))
+    groups: dict[int, list[int]] = {}
+    for k, item in enumerate(items):
+        groups.setdefault(id(item.road), []).append(k)
+    batches: dict[str, object] = {}
+
+    combos = {output_name(i.output): i.output for i in items if not isinstance(i.output, str)}
+
+    def batch(road_form):
+        if road_form not in batches:
+            b = plant_batch(template, road_form, fields=field_values)
+            batches[road_form] = b.with_combinations(combos) if combos else b
+        return batches[road_form]
+
+    from ..rms import bump_energy, iso8608_rms
+
+    for ks in groups.values():
+        road = items[ks[0]].road
+        outputs = [output_name(items[k].output) for k in ks]
+        if isinstance(road, Bump):
+            b = batch(road.road)
+            energy = bump_energy(b, road.profile, outputs, road.t_end, speed=road.speed)
+            vals = np.sqrt(np.maximum(energy, 0.0) / road.t_end)
+        elif isinstance(road, TimeRoad):
+            b = batch(road.road)
+            t = time_vector(road.duration, road.dt)
+            from ..roads import road_inputs
+
+            sig = road_inputs(b, t, road.profile, speed=road.speed, wheelbase=road.wheelbase,
+                              right=road.right)
+            u = np.zeros((len(b.inputs), t.size))
+            for name, y in sig.items():
+                u[b.inputs.index(name)] = y
+            res = simulate_batch(b, t, u, outputs=sorted(set(outputs)))
+            vals = np.zeros((N, len(ks)))
+            for j, k in enumerate(ks):
+                y = res[output_name(items[k].output)]
+                if items[k].metric == "rms":
+                    vals[:, j] = rms_metric(t, y, road.window)
+                else:
+                    vals[:, j] = peak_metric(t, y, road.window)[0]
+        elif isinstance(road, RandomRoad):
+            b = batch("velocity")
+            vals = np.zeros((N, len(ks)))
+            for i in range(N):  # Lyapunov per design (delays make each system distinct)
+                r = iso8608_rms(b.system(i), road.road_class, road.speed, outputs=outputs,
+                                tracks=road.tracks, wheelbase=road.wheelbase)
+                vals[i] = [r[o] for o in outputs]
+        else:
+            raise TypeError(f"unknown road type {type(road).__name__}")
+        for j, k in enumerate(ks):
+            out[:, k] = vals[:, j] * items[k].scale
+    return out
+
+
+@dataclass(frozen=True)
+class PassiveResult:
+    """Outcome of :func:`optimise_passive`.
+
+    Attributes
+    ----------
+    X : ndarray, shape (n, n_var)
+        The Pareto set (or the single optimum) in design-variable units.
+    F : ndarray, shape (n, n_obj)
+        Objective values of ``X``.
+    G : ndarray, shape (n, n_con)
+        Constraint values minus limits (<= 0 is satisfied).
+    variables : tuple of str
+    objectives : tuple of str
+    params : list
+        The parameter sets of the Pareto set (ties applied, validated).
+    history : list of dict
+        Per generation: evaluations so far, best value of each objective, front size.
+    evaluations : int
+    wall_s : float
+    seed : int
+    algorithm : str
+    """
+
+    X: np.ndarray
+    F: np.ndarray
+    G: np.ndarray
+    variables: tuple
+    objectives: tuple
+    params: list
+    history: list
+    evaluations: int
+    wall_s: float
+    seed: int
+    algorithm: str
+    ties: dict = field(default_factory=dict)
+
+    def knee(self) -> int:
+        """Index of the knee of a two-objective front (see :func:`knee_point`)."""
+        return knee_point(self.F)
+
+    def best(self, objective: int = 0) -> int:
+        return int(np.argmin(self.F[:, objective]))
+
+
+def knee_point(F: np.ndarray) -> int:
+    """Knee of a Pareto front: after normalising each objective to [0, 1] over the
+    front, the point farthest from the straight line joining the two extremes (where
+    a unit of one objective buys the most of the other); with more than two
+    objectives, the point closest to the ideal point."""
+    F = np.asarray(F, dtype=float)
+    if F.shape[0] <= 2:
+        return 0
+    lo, hi = F.min(axis=0), F.max(axis=0)
+    span = np.where(hi > lo, hi - lo, 1.0)
+    Z = (F - lo) / span
+    if F.shape[1] != 2:
+        return int(np.argmin(np.linalg.norm(Z, axis=1)))
+    a, b = Z[np.argmin(Z[:, 0])], Z[np.argmin(Z[:, 1])]
+    d = b - a
+    if np.linalg.norm(d) == 0:
+        return 0
+    dist = np.abs(d[0] * (Z[:, 1] - a[1]) - d[1] * (Z[:, 0] - a[0])) / np.linalg.norm(d)
+    below = (Z - a) @ np.array([d[1], -d[0]]) > 0  # on the ideal side of the chord
+    return int(np.argmax(np.where(below | (dist == 0), dist, -1.0)))
+
+
+def _check_design(template, variables: dict, ties: dict):
+    if not variables:
+        raise ValueError("variables must name at least one parameter field")
+    for path, bounds in variables.items():
+        if len(bounds) != 2:
+            raise ValueError(f"variables[{path!r}] = {bounds!r}: need (lower, upper)")
+        lo, hi = (float(v) for v in bounds)
+        if not (np.isfinite(lo) and np.isfinite(hi)):
+            raise ValueError(f"variables[{path!r}] bounds {bounds!r} must be finite")
+        if lo > hi:
+            raise ValueError(f"variables[{path!r}]: lower bound {lo} > upper bound {hi}")
+        _field_unit(template, path)  # unknown field -> UnknownNameError
+        replace_field(template, path, lo)  # bound outside the field's rule -> ValueError
+        replace_field(template, path, hi)
+    for path, (source, factor) in ties.items():
+        _field_unit(template, path)
+        if source not in variables:
+            raise unknown("tie source (a design variable)", source, variables)
+        if not (np.isfinite(factor) and factor > 0):
+            raise ValueError(f"ties[{path!r}] factor {factor!r} must be finite and > 0")
+        if path in variables:
+            raise ValueError(f"{path!r} is both a design variable and tied")
+
+
+def _fields(X: np.ndarray, variables: list[str], ties: dict) -> dict:
+    values = {v: X[:, k] for k, v in enumerate(variables)}
+    for path, (source, factor) in ties.items():
+        values[path] = factor * values[source]
+    return values
+
+
+def _params_of(template, x, variables, ties):
+    p = template
+    vals = {v: x[k] for k, v in enumerate(variables)}
+    for path, (source, factor) in ties.items():
+        vals[path] = factor * vals[source]
+    for path, v in vals.items():
+        p = replace_field(p, path, float(v))
+    return p
+
+
+def optimise_passive(template, variables: dict, objectives: list, *, ties: dict | None = None,
+                     constraints: list | None = None, pop_size: int = 100,
+                     generations: int = 100, seed: int = 0, progress: bool = True,
+                     algorithm: str | None = None) -> PassiveResult:
+    """Optimise passive parameters with a genetic algorithm (pymoo).
+
+    Parameters
+    ----------
+    template : parameter set
+        Fields not optimised keep their values.
+    variables : dict
+        ``{field_path: (lower, upper)}`` in the field's SI unit.
+    objectives : list of Objective
+        One -> single-objective GA; two or more -> NSGA-II Pareto front.
+    ties : dict, optional
+        ``{field_path: (variable_path, factor)}``.
+    constraints : list of Constraint, optional
+    pop_size, generations : int
+    seed : int
+        Same seed -> identical result.
+    progress : bool
+        Show a tqdm progress bar (one tick per generation).
+    algorithm : {"nsga2", "ga"}, optional
+        Default by the number of objectives.
+
+    Returns
+    -------
+    PassiveResult
+    """
+    from pymoo.algorithms.moo.nsga2 import NSGA2
+    from pymoo.algorithms.soo.nonconvex.ga import GA
+    from pymoo.core.callback import Callback
+    from pymoo.core.problem import Problem
+    from pymoo.optimize import minimize
+
+    ties = dict(ties or {})
+    constraints = list(constraints or [])
+    if not objectives:
+        raise ValueError("give at least one Objective")
+    _check_design(template, variables, ties)
+    names = list(variables)
+    xl = np.array([float(variables[v][0]) for v in names])
+    xu = np.array([float(variables[v][1]) for v in names])
+    items = list(objectives) + constraints
+    counter = {"n": 0}
+
+    class _Problem(Problem):
+        def __init__(self):
+            super().__init__(n_var=len(names), n_obj=len(objectives),
+                             n_ieq_constr=len(constraints), xl=xl, xu=xu)
+
+        def _evaluate(self, X, out, *args, **kwargs):
+            vals = _evaluate_metrics(template, _fields(np.atleast_2d(X), names, ties), items)
+            counter["n"] += X.shape[0]
+            bad = ~np.all(np.isfinite(vals), axis=1)
+            vals[bad] = 1e12
+            out["F"] = vals[:, :len(objectives)]
+            if constraints:
+                limits = np.array([c.limit for c in constraints])
+                out["G"] = vals[:, len(objectives):] - limits
+
+    history: list[dict] = []
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        bar = tqdm(total=generations, desc="GA generations", unit="gen", leave=False)
+
+    class _Track(Callback):
+        def notify(self, algorithm):
+            opt = algorithm.opt
+            F = opt.get("F")
+            history.append({"generation": int(algorithm.n_gen),
+                            "evaluations": int(algorithm.evaluator.n_eval),
+                            "best": np.min(F, axis=0).tolist(), "front_size": int(len(F))})
+            if bar is not None:
+                bar.update(1)
+
+    algo_name = algorithm or ("nsga2" if len(objectives) > 1 else "ga")
+    if algo_name == "nsga2":
+        algo = NSGA2(pop_size=pop_size)
+    elif algo_name == "ga":
+        algo = GA(pop_size=pop_size, eliminate_duplicates=True)
+    else:
+        raise ValueError(f"algorithm = {algorithm!r}: must be 'nsga2' or 'ga'")
+    start = time.perf_counter()
+    try:
+        res = minimize(_Problem(), algo, ("n_gen", generations), seed=seed, verbose=False,
+                       callback=_Track())
+    finally:
+        if bar is not None:
+            bar.close()
+    wall = time.perf_counter() - start
+    X = np.atleast_2d(res.X if res.X is not None else res.pop.get("X")[:1])
+    F = np.atleast_2d(res.F if res.F is not None else res.pop.get("F")[:1])
+    if res.X is None:
+        raise ValueError("no design satisfies the constraints; relax them or widen the bounds")
+    order = np.argsort(F[:, 0], kind="stable")
+    X, F = X[order], F[order]
+    G = np.atleast_2d(res.G)[order] if constraints and res.G is not None else np.zeros((len(X), 0))
+    params = [_params_of(template, x, names, ties) for x in X]
+    return PassiveResult(X=X, F=F, G=G, variables=tuple(names),
+                         objectives=tuple(o.label for o in objectives), params=params,
+                         history=history, evaluations=int(res.algorithm.evaluator.n_eval),
+                         wall_s=wall, seed=seed, algorithm=algo_name, ties=ties)
