@@ -2,9 +2,25 @@ import matplotlib
 
 matplotlib.use("Agg")
 
+from pathlib import Path
+
 import pytest
 
 from suspctl import presets
+
+ROOT = Path(__file__).resolve().parents[1]
+DESIGNS = ROOT / "designs"
+
+
+@pytest.fixture(scope="session")
+def fast_reports(tmp_path_factory):
+    """Every design script run once in fast mode (shared by the report tests)."""
+    from suspctl.report.runner import run_studies
+    from suspctl.studies import find_studies
+
+    out = tmp_path_factory.mktemp("reports")
+    assert run_studies(find_studies(DESIGNS), out_dir=out, fast=True) == 0
+    return out
 
 
 @pytest.fixture(params=presets.names())

@@ -23,6 +23,7 @@ __all__ = [
     "plot_road",
     "plot_pareto",
     "plot_scatter",
+    "plot_gain_studies",
     "figure_svg",
     "figure_png",
 ]
@@ -184,10 +185,39 @@ def plot_scatter(points: dict, xlabel: str, ylabel: str, size: dict | None = Non
     return fig
 
 
-def figure_svg(fig: Figure) -> str:
-    """The figure as an inline SVG string (no external references)."""
+def plot_gain_studies(studies: dict, response_label: str, degrees: bool = True,
+                      title: str | None = None) -> Figure:
+    """Parametric gain studies (:class:`suspctl.design.PidStudy`): RMS and overshoot of
+    the step response against each gain (log axes)."""
+    fig = Figure(figsize=(7.5, 5.0), layout="constrained")
+    ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    k = np.degrees(1.0) if degrees else 1.0
+    unit = "deg" if degrees else signal_unit(response_label)
+    for gain, s in studies.items():
+        ax1.loglog(s.values, k * s.rms, "o-", ms=3, label=gain)
+        ax2.semilogx(s.values, np.where(np.isfinite(s.overshoot_pct), s.overshoot_pct, np.nan),
+                     "o-", ms=3, label=gain)
+    ax1.set_ylabel(f"RMS {response_label} [{unit}]")
+    ax2.set_ylabel(f"{response_label} overshoot [%]")
+    ax2.set_xlabel("gain, others zero [N·m/rad | N·m/(rad·s) | N·m·s/rad]")
+    for ax in (ax1, ax2):
+        ax.grid(True, which="both", alpha=0.3)
+    ax1.legend(fontsize=8)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    return fig
+
+
+def figure_svg(fig: Figure, salt: str = "suspctl") -> str:
+    """The figure as an inline SVG string: no metadata (no date: the same figure gives
+    the same text) and clip-path ids salted by ``salt``, which must differ between
+    figures inlined in one page."""
+    import matplotlib
+
     buf = io.StringIO()
-    fig.savefig(buf, format="svg")
+    with matplotlib.rc_context({"svg.hashsalt": salt}):
+        fig.savefig(buf, format="svg",
+                    metadata={"Date": None, "Creator": None, "Format": None, "Type": None})
     text = buf.getvalue()
     start = text.find("<svg")
     return text[start:] if start >= 0 else text

@@ -520,19 +520,36 @@ class ISO8608(Profile):
         return self.gd_n0 * (np.asarray(n, dtype=float) / 0.1) ** (-self.waviness)
 
     def _sum(self, s, derivative: bool):
+        """Σ a_i cos(w_i s + φ_i) (or its derivative) at positions s [m].
+
+        Evenly spaced positions (every simulation) use exact phasor blocks: the
+        phasor of harmonic i at sample k0 + j is that at k0 times exp(j w_i j Δs), so a
+        block of samples is one complex matrix-vector product instead of one cosine
+        per sample and harmonic."""
         s = np.asarray(s, dtype=float)
-        out = np.zeros(s.shape)
         flat = s.reshape(-1)
-        res = out.reshape(-1)
         w = 2 * np.pi * self._n
-        for start in range(0, flat.size, 2048):  # bounded memory: 2048 x n_harmonics
-            chunk = flat[start:start + 2048, None]
-            arg = w * chunk + self._phase
-            if derivative:
-                res[start:start + 2048] = -(self._amp * w * np.sin(arg)).sum(axis=1)
-            else:
-                res[start:start + 2048] = (self._amp * np.cos(arg)).sum(axis=1)
-        return out
+        amp = self._amp * (w if derivative else 1.0)
+        phase = self._phase + (np.pi / 2 if derivative else 0.0)  # -sin = cos(. + π/2)
+        out = np.zeros(flat.size)
+        if flat.size > 256:
+            d = (flat[-1] - flat[0]) / (flat.size - 1)
+            uniform = d != 0 and np.allclose(np.diff(flat), d, rtol=1e-9,
+                                             atol=1e-12 * max(1.0, np.abs(flat).max()))
+        else:
+            uniform = False
+        if uniform:
+            B = 512
+            steps = np.exp(1j * np.outer(np.arange(B) * d, w))  # (B, n_harmonics)
+            for start in range(0, flat.size, B):
+                n = min(B, flat.size - start)
+                base = amp * np.exp(1j * (w * flat[start] + phase))
+                out[start:start + n] = (steps[:n] @ base).real
+        else:
+            for start in range(0, flat.size, 2048):  # bounded memory: 2048 x harmonics
+                chunk = flat[start:start + 2048, None]
+                out[start:start + 2048] = (amp * np.cos(w * chunk + phase)).sum(axis=1)
+        return out.reshape(s.shape)
 
     def _window(self, s):
         """Fade-in window w(x) and its derivative."""

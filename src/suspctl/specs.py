@@ -14,6 +14,7 @@ that use them.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import control
@@ -137,8 +138,9 @@ class Stable(Spec):
     def evaluate(self, ctx):
         A = np.asarray(ctx.system.A)
         worst = float(np.linalg.eigvals(A).real.max()) if A.size else -np.inf
+        limit = -self.margin if self.margin else 0.0
         return SpecRow("stable", "closed loop asymptotically stable (max Re(pole))",
-                       worst, -self.margin, worst < -self.margin, "1/s")
+                       worst, limit, worst < limit, "1/s")
 
 
 @dataclass(frozen=True)
@@ -304,10 +306,17 @@ class PhaseMargin(Spec):
                        value, self.limit, value >= self.limit, "deg")
 
 
-def evaluate_specs(target, specs) -> list[SpecRow]:
-    """Evaluate specs on a DesignResult or a closed-loop StateSpace."""
+def evaluate_specs(target, specs, prefix: str | None = None) -> list[SpecRow]:
+    """Evaluate specs on a DesignResult or a closed-loop StateSpace.
+
+    ``prefix`` (e.g. ``"lqr.full"``) is prepended to every row's id and description,
+    so one report can hold the same specs for several designs."""
     ctx = _Context(target)
-    return [s.evaluate(ctx) for s in specs]
+    rows = [s.evaluate(ctx) for s in specs]
+    if prefix:
+        rows = [dataclasses.replace(r, id=f"{prefix}.{r.id}", description=f"{prefix}: {r.description}")
+                for r in rows]
+    return rows
 
 
 def format_rows(rows: list[SpecRow]) -> str:

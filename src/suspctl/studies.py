@@ -40,7 +40,8 @@ def _read(path: Path) -> Study | None:
             has_main = True
     if study_id is None or not has_main:
         return None
-    title = doc.strip().splitlines()[0] if doc.strip() else study_id
+    first = doc.strip().split("\n\n")[0] if doc.strip() else study_id
+    title = " ".join(first.split()).rstrip(".")
     return Study(study_id, title, path)
 
 

@@ -21,7 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..params import FullCar, HalfCarPitch, HalfCarRoll
+from ..params import FullCar, HalfCarPitch, HalfCarRoll, QuarterCar
 
 __all__ = ["IDT", "idt_pitch", "idt_roll", "idt_full", "idt_for"]
 
@@ -99,7 +99,9 @@ def idt_full(car: FullCar) -> IDT:
 
 
 def idt_for(params) -> IDT:
-    """The IDT of a parameter set's model."""
+    """The IDT of a parameter set's model (trivial, heave only, for a quarter car)."""
+    if isinstance(params, QuarterCar):
+        return _make(("heave",), ("",), [[1.0]])
     if isinstance(params, HalfCarPitch):
         return idt_pitch(params.front_distance, params.rear_distance)
     if isinstance(params, HalfCarRoll):

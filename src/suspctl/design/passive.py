@@ -20,6 +20,7 @@ shows a progress bar.  :func:`optimise_passive` returns a :class:`PassiveResult`
 from __future__ import annotations
 
 import dataclasses
+import functools
 import time
 from dataclasses import dataclass, field
 
@@ -42,6 +43,7 @@ __all__ = [
     "optimise_passive",
     "knee_point",
     "output_name",
+    "evaluate_objectives",
 ]
 
 
@@ -114,9 +116,10 @@ class Constraint(Objective):
     limit: float = float("inf")
 
 
-def _evaluate_metrics(template, field_values: dict, items: list) -> np.ndarray:
-    """(N, len(items)) metric values for the designs given by field arrays."""
-    N = len(next(iter(field_values.values())))
+def _evaluate_metrics(template, field_values: dict, items: list, params_list=None) -> np.ndarray:
+    """(N, len(items)) metric values for the designs given by field arrays (or, with
+    ``params_list``, by explicit parameter sets)."""
+    N = len(params_list) if params_list is not None else len(next(iter(field_values.values())))
     out = np.zeros((N, len(items)))
     groups: dict[int, list[int]] = {}
     for k, item in enumerate(items):
@@ -127,7 +130,8 @@ def _evaluate_metrics(template, field_values: dict, items: list) -> np.ndarray:
 
     def batch(road_form):
         if road_form not in batches:
-            b = plant_batch(template, road_form, fields=field_values)
+            b = (plant_batch(params_list, road_form) if params_list is not None
+                 else plant_batch(template, road_form, fields=field_values))
             batches[road_form] = b.with_combinations(combos) if combos else b
         return batches[road_form]
 
@@ -142,14 +146,7 @@ def _evaluate_metrics(template, field_values: dict, items: list) -> np.ndarray:
             vals = np.sqrt(np.maximum(energy, 0.0) / road.t_end)
         elif isinstance(road, TimeRoad):
             b = batch(road.road)
-            t = time_vector(road.duration, road.dt)
-            from ..roads import road_inputs
-
-            sig = road_inputs(b, t, road.profile, speed=road.speed, wheelbase=road.wheelbase,
-                              right=road.right)
-            u = np.zeros((len(b.inputs), t.size))
-            for name, y in sig.items():
-                u[b.inputs.index(name)] = y
+            t, u = _time_road_inputs(road, tuple(b.inputs))
             res = simulate_batch(b, t, u, outputs=sorted(set(outputs)))
             vals = np.zeros((N, len(ks)))
             for j, k in enumerate(ks):
@@ -170,6 +167,29 @@ def _evaluate_metrics(template, field_values: dict, items: list) -> np.ndarray:
         for j, k in enumerate(ks):
             out[:, k] = vals[:, j] * items[k].scale
     return out
+
+
+def evaluate_objectives(params_list, objectives) -> np.ndarray:
+    """Objective (or constraint) values of explicit parameter sets, shape
+    (len(params_list), len(objectives)) -- e.g. published designs on a front's axes."""
+    params_list = list(params_list)
+    return _evaluate_metrics(params_list[0], {}, list(objectives), params_list=params_list)
+
+
+@functools.lru_cache(maxsize=16)
+def _time_road_inputs(road: TimeRoad, inputs: tuple):
+    """Sampled road inputs of a TimeRoad (cached: a GA evaluates the same road every
+    generation, and an ISO 8608 profile is costly to synthesise)."""
+    from ..roads import road_inputs
+
+    t = time_vector(road.duration, road.dt)
+    sig = road_inputs(list(inputs), t, road.profile, speed=road.speed,
+                      wheelbase=road.wheelbase, right=road.right)
+    u = np.zeros((len(inputs), t.size))
+    for name, y in sig.items():
+        u[inputs.index(name)] = y
+    u.setflags(write=False)
+    return t, u
 
 
 @dataclass(frozen=True)

@@ -132,7 +132,8 @@ def sas_controller(params, gains: SasGains, variant: str = "both", plant=None,
                 raise unknown("SAS ride corner", corner, idt.corners)
             col = np.zeros(len(actuators))
             col[idt.corners.index(corner)] = 1.0
-            for signal, k in ((f"travel_{corner}", ks), (f"travel_vel_{corner}", cs)):
+            sfx = f"_{corner}" if corner else ""
+            for signal, k in ((f"travel{sfx}", ks), (f"travel_vel{sfx}", cs)):
                 if k:
                     sensors.append(signal)
                     columns.append(-k * col)

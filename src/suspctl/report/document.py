@@ -1,0 +1,310 @@
+"""Self-contained HTML study reports and their machine-readable ``results.json``.
+
+A :class:`Report` collects sections (text, lists, tables, figures), the seed's
+published figures next to ours (:meth:`Report.compare`) and closed-loop spec rows;
+:meth:`Report.write` renders ``<out>/<study>/index.html`` (Jinja2, autoescaped; inline
+CSS and inline SVG, nothing fetched from the network) and ``results.json``.  Files
+are written to a temporary file in the same folder and renamed, so an interrupted run
+leaves the previous report intact.
+
+``results.json`` is a contract read by other tools::
+
+    {"study", "title", "source",
+     "figures": [{"id", "label", "units", "ours", "paper", "note"}],
+     "specs": [{"id", "description", "value", "limit", "passed"}],
+     "assumptions": [...], "versions": {...}, "seed"}
+
+``paper`` is null where the source printed nothing.  Every figure differing from the
+paper by more than 5 % must carry a note saying why (:meth:`Report.compare` refuses
+it otherwise).  The only run-dependent values are wall times (ids ending in
+``wall_s``); everything else is identical for the same seed.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import datetime
+import json
+import math
+import os
+import platform
+import shlex
+import sys
+import tempfile
+from importlib import metadata
+from importlib.resources import files
+from pathlib import Path
+
+import jinja2
+import numpy as np
+
+__all__ = ["Report", "atomic_write", "versions", "fmt", "REL_TOL_NOTE"]
+
+#: Relative difference above which a comparison needs an explanatory note.
+REL_TOL_NOTE = 0.05
+
+_PACKAGES = ("suspctl", "numpy", "scipy", "control", "cvxpy", "clarabel", "pymoo",
+             "matplotlib", "jinja2", "slycot")
+
+
+def versions() -> dict:
+    """Python and package versions (``"not installed"`` where absent)."""
+    out = {"python": platform.python_version()}
+    for pkg in _PACKAGES:
+        try:
+            out[pkg] = metadata.version(pkg)
+        except metadata.PackageNotFoundError:
+            out[pkg] = "not installed"
+    return out
+
+
+def fmt(value, digits: int = 4) -> str:
+    """A number with ``digits`` significant figures ("—" for None/NaN)."""
+    if value is None:
+        return "—"
+    if isinstance(value, (bool, np.bool_)):
+        return "yes" if value else "no"
+    if isinstance(value, (int, np.integer)):
+        return str(int(value))
+    try:
+        v = float(value)
+    except (TypeError, ValueError):
+        return str(value)
+    if not math.isfinite(v):
+        return "∞" if v > 0 else ("-∞" if v < 0 else "—")
+    if v == 0:
+        return "0"
+    return f"{v:.{digits}g}"
+
+
+def _jsonable(value):
+    if isinstance(value, (np.floating, float)):
+        v = float(value)
+        return v if math.isfinite(v) else None
+    if isinstance(value, (np.integer,)):
+        return int(value)
+    if isinstance(value, (np.bool_, bool)):
+        return bool(value)
+    if isinstance(value, dict):
+        return {str(k): _jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple, np.ndarray)):
+        return [_jsonable(v) for v in value]
+    return value
+
+
+def atomic_write(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` via a temporary file in the same folder + rename."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+            fh.flush()
+            os.fsync(fh.fileno())
+        os.replace(tmp, path)
+    except BaseException:
+        try:
+            os.unlink(tmp)
+        except OSError:
+            pass
+        raise
+
+
+def _environment() -> jinja2.Environment:
+    loader = jinja2.FunctionLoader(
+        lambda name: (files("suspctl.report") / "templates" / name).read_text(encoding="utf-8"))
+    return jinja2.Environment(loader=loader, autoescape=True, undefined=jinja2.StrictUndefined,
+                              keep_trailing_newline=True)
+
+
+def _css() -> str:
+    return (files("suspctl.report") / "templates" / "style.css").read_text(encoding="utf-8")
+
+
+class Report:
+    """Builder of one study report (see module docstring)."""
+
+    def __init__(self, study: str, title: str, source: str, summary: list[str] | None = None,
+                 seed: int | None = None, command: str | None = None):
+        self.study = str(study)
+        self.title = title
+        self.source = source
+        self.summary = list(summary or [])
+        self.seed = seed
+        self.command = command or " ".join(shlex.quote(a) for a in sys.argv) or "python"
+        self.sections: list[dict] = []
+        self.figures: list[dict] = []
+        self.specs: list[dict] = []
+        self.assumptions: list[str] = []
+        self._ids: set[str] = set()
+
+    # ------------------------------------------------------------ sections
+    def section(self, heading: str) -> "Report":
+        """Start a new section; following blocks are added to it."""
+        self.sections.append({"heading": heading, "blocks": []})
+        return self
+
+    def _current(self) -> list:
+        if not self.sections:
+            self.section("Results")
+        return self.sections[-1]["blocks"]
+
+    def text(self, *paragraphs: str) -> "Report":
+        self._current().append({"kind": "text", "paragraphs": [str(p) for p in paragraphs]})
+        return self
+
+    def bullets(self, items) -> "Report":
+        self._current().append({"kind": "list", "entries": [str(i) for i in items]})
+        return self
+
+    def table(self, columns, rows, title: str | None = None, caption: str | None = None,
+              digits: int = 4) -> "Report":
+        """A table; numeric cells are formatted to ``digits`` significant figures."""
+        cells = []
+        for row in rows:
+            cells.append([
+                {"text": fmt(c, digits), "num": True}
+                if isinstance(c, (int, float, np.integer, np.floating)) and not isinstance(c, bool)
+                else {"text": "—" if c is None else str(c), "num": False}
+                for c in row
+            ])
+        self._current().append({"kind": "table", "columns": [str(c) for c in columns],
+                                "rows": cells, "title": title, "caption": caption})
+        return self
+
+    def figure(self, fig, caption: str) -> "Report":
+        """A matplotlib Figure, embedded as inline SVG (the figure is closed)."""
+        from ..plotting import figure_svg
+
+        n_fig = sum(b["kind"] == "figure" for sec in self.sections for b in sec["blocks"])
+        svg = figure_svg(fig, salt=f"{self.study}-{n_fig}")
+        self._current().append({"kind": "figure", "svg": svg, "caption": caption})
+        return self
+
+    def add_assumptions(self, items) -> "Report":
+        for a in items:
+            if a not in self.assumptions:
+                self.assumptions.append(str(a))
+        return self
+
+    # --------------------------------------------------------- comparisons
+    def compare(self, id: str, label: str, units: str, ours, paper=None, note: str = "") -> float | None:
+        """Record one figure of ours next to the paper's (``paper=None``: not printed).
+
+        Returns the relative difference (or None).  A relative difference above 5 %
+        without a note is refused: every large difference must be explained.  The
+        note may use ``{pct}`` (signed relative difference), ``{rel}``, ``{ours}`` and
+        ``{paper}``, filled in from the computed values.
+        """
+        if id in self._ids:
+            raise ValueError(f"figure id {id!r} recorded twice")
+        ours_v = None if ours is None else float(ours)
+        paper_v = None if paper is None else float(paper)
+        rel = None
+        if ours_v is not None and paper_v is not None and paper_v != 0:
+            rel = (ours_v - paper_v) / abs(paper_v)
+        if rel is not None and "{" in note:
+            note = note.format(rel=rel, pct=f"{100 * rel:+.1f} %", ours=ours_v, paper=paper_v)
+        if rel is not None and abs(rel) > REL_TOL_NOTE and not note.strip():
+            raise ValueError(f"figure {id!r} differs from the paper by {100 * rel:+.1f} %; "
+                             "give a note saying why")
+        self._ids.add(id)
+        self.figures.append({"id": id, "label": label, "units": units, "ours": ours_v,
+                             "paper": paper_v, "note": note, "rel": rel})
+        return rel
+
+    def add_specs(self, rows) -> "Report":
+        """Closed-loop spec rows (:class:`suspctl.specs.SpecRow`)."""
+        for r in rows:
+            d = r.as_dict() if hasattr(r, "as_dict") else dict(r)
+            if d["id"] in {s["id"] for s in self.specs}:
+                raise ValueError(f"spec id {d['id']!r} recorded twice")
+            self.specs.append(d)
+        return self
+
+    # ---------------------------------------------------------------- output
+    def results(self) -> dict:
+        """The ``results.json`` content (contract; see module docstring)."""
+        return _jsonable({
+            "study": self.study,
+            "title": self.title,
+            "source": self.source,
+            "figures": [{k: f[k] for k in ("id", "label", "units", "ours", "paper", "note")}
+                        for f in self.figures],
+            "specs": [{k: s[k] for k in ("id", "description", "value", "limit", "passed")}
+                      for s in self.specs],
+            "assumptions": self.assumptions,
+            "versions": versions(),
+            "seed": self.seed,
+        })
+
+    def html(self) -> str:
+        figures = []
+        for f in self.figures:
+            absd = None if f["ours"] is None or f["paper"] is None else f["ours"] - f["paper"]
+            figures.append({**f, "ours_text": fmt(f["ours"]), "paper_text": fmt(f["paper"]),
+                            "abs_text": fmt(absd), "rel_text": "—" if f["rel"] is None
+                            else f"{100 * f['rel']:+.1f} %",
+                            "far": f["rel"] is not None and abs(f["rel"]) > REL_TOL_NOTE})
+        specs = [{**s, "value_text": fmt(s["value"]), "limit_text": fmt(s["limit"])}
+                 for s in self.specs]
+        sections = list(self.sections)
+        if self.assumptions:
+            sections.append({"heading": "Assumptions", "blocks": [
+                {"kind": "list", "entries": self.assumptions}]})
+        compared = [f for f in self.figures if f["rel"] is not None]
+        return _environment().get_template("study.html").render(
+            study=self.study, title=self.title, source=self.source, summary=self.summary,
+            sections=sections, figures=figures, specs=specs,
+            n_compared=len(compared),
+            n_close=sum(abs(f["rel"]) <= REL_TOL_NOTE for f in compared),
+            n_passed=sum(bool(s["passed"]) for s in self.specs),
+            command=self.command, date=datetime.date.today().isoformat(),
+            seed="—" if self.seed is None else self.seed, versions=versions(), css=_css())
+
+    def write(self, out_dir: str | Path) -> Path:
+        """Write ``<out_dir>/<study>/index.html`` and ``results.json``; returns the
+        folder."""
+        folder = Path(out_dir) / self.study
+        atomic_write(folder / "results.json", json.dumps(self.results(), indent=2) + "\n")
+        atomic_write(folder / "index.html", self.html())
+        return folder
+
+
+def write_index(out_dir: str | Path, command: str | None = None) -> Path:
+    """``<out_dir>/index.html`` linking every ``<study>/results.json`` found."""
+    out = Path(out_dir)
+    studies = []
+    for res in sorted(out.glob("*/results.json")):
+        data = json.loads(res.read_text(encoding="utf-8"))
+        figs = [f for f in data.get("figures", []) if f.get("paper") not in (None, 0)
+                and f.get("ours") is not None]
+        close = sum(abs(f["ours"] - f["paper"]) <= REL_TOL_NOTE * abs(f["paper"]) for f in figs)
+        specs = data.get("specs", [])
+        studies.append({"study": data.get("study", res.parent.name), "title": data.get("title", ""),
+                        "source": data.get("source", ""), "href": f"{res.parent.name}/index.html",
+                        "n_compared": len(figs), "n_close": close,
+                        "n_passed": sum(bool(s.get("passed")) for s in specs),
+                        "n_specs": len(specs)})
+    html = _environment().get_template("index.html").render(
+        studies=studies, date=datetime.date.today().isoformat(),
+        command=command or " ".join(shlex.quote(a) for a in sys.argv), css=_css())
+    path = out / "index.html"
+    atomic_write(path, html)
+    return path
+
+
+def parameters_rows(params, prefix: str = "") -> list[tuple]:
+    """(field, value, unit) rows of a parameter set, nested parts flattened."""
+    rows = []
+    for f in dataclasses.fields(params):
+        value = getattr(params, f.name)
+        name = f"{prefix}{f.name}"
+        if dataclasses.is_dataclass(value):
+            rows += parameters_rows(value, prefix=f"{name}.")
+        elif value is None:
+            continue
+        else:
+            rows.append((name, value, f.metadata.get("unit", "")))
+    return rows

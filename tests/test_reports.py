@@ -1,0 +1,148 @@
+"""Design scripts in fast mode, reports, results.json contract, CLI, safe writing."""
+
+import json
+import shutil
+from pathlib import Path
+
+import pytest
+
+from suspctl.cli import main as cli
+from suspctl.report import Report, write_index
+from suspctl.report.runner import load_study, run_studies
+from suspctl.studies import find_studies, select_studies
+
+from conftest import DESIGNS, ROOT
+
+REQUIRED = {
+    "002": ["modal.f_body_hz", "modal.f_wheel_hz", "modal.zeta_body", "modal.zeta_wheel",
+            "bump.first_peak_heave_acc", "bump.peak_heave_acc", "bump.rms_heave_acc",
+            "bump.peak_travel", "bump.peak_heave_vel", "bump.peak_heave", "bump.peak_wheel_acc",
+            "case3.first_peak_heave_acc", "case3.rms_heave_acc", "ga.knee.rms_heave_acc",
+            "ga.front_size", "ga.evaluations", "ga.wall_s"],
+    "003": [f"{d}.{t}.{m}" for t in ("step40", "step100", "sine40", "sine100")
+            for d, m in (("passive", "first_peak_heave_acc"), ("passive", "peak_heave"),
+                         ("sas_both", "peak_heave_acc"), ("sas_both", "peak_heave"))]
+           + ["modal.f_heave_hz", "modal.f_pitch_hz"],
+    "004": ["passive.rms_roll_deg", "passive.rms_roll_rate_degs", "active.rms_roll_deg",
+            "active.rms_roll_rate_degs", "pd.kp", "pd.kd", "pd.overshoot_pct", "pd.settling_s",
+            "bode.peak_db"],
+    "001": ["modal.f_heave_hz", "modal.f_pitch_hz", "modal.f_roll_hz", "modal.f_seat_hz"]
+           + [f"{i}.{m}" for i in ("step", "pulse", "square", "triangle", "gaussian", "sine")
+              for m in ("peak_heave", "peak_pitch_deg", "peak_roll_deg", "peak_seat")],
+    "000": ["modal.f_roll_hz", "absorber.mass", "absorber.stiffness", "absorber.damping"]
+           + [f"{p}.{m}" for p in ("passive", "absorber")
+              for m in ("rms_heave_acc", "rms_pitch_acc", "rms_roll_acc", "rms_seat_acc",
+                        "peak_roll_deg")],
+    "comparison": [f"{d}.{car}.{m}" for d in ("passive", "skyhook", "pd", "sas", "lqr", "hinf")
+                   for car in ("quarter", "full")
+                   for m in ("rms_heave_acc", "rms_travel", "rms_tyre_load_ratio", "peak_force")],
+}
+
+
+def test_every_study_has_a_design_script_with_docstring_and_main():
+    studies = find_studies(DESIGNS)
+    assert [s.id for s in studies] == ["000", "001", "002", "003", "004", "comparison"]
+    for s in studies:
+        module = load_study(s)
+        assert module.__doc__ and len(module.__doc__) > 200
+        assert callable(module.main)
+
+
+@pytest.mark.parametrize("study", sorted(REQUIRED))
+def test_results_json_follows_the_contract(fast_reports, study):
+    data = json.loads((fast_reports / study / "results.json").read_text())
+    assert set(data) >= {"study", "title", "source", "figures", "specs", "assumptions",
+                         "versions", "seed"}
+    assert data["study"] == study
+    ids = [f["id"] for f in data["figures"]]
+    assert len(ids) == len(set(ids))
+    for needed in REQUIRED[study]:
+        assert needed in ids, needed
+    for f in data["figures"]:
+        assert set(f) == {"id", "label", "units", "ours", "paper", "note"}
+        assert f["ours"] is None or isinstance(f["ours"], float)
+        if f["paper"] is not None and f["ours"] is not None and f["paper"] != 0:
+            if abs(f["ours"] - f["paper"]) > 0.05 * abs(f["paper"]):
+                assert f["note"].strip(), f"{f['id']} differs by > 5 % without a note"
+    for s in data["specs"]:
+        assert set(s) == {"id", "description", "value", "limit", "passed"}
+        assert isinstance(s["passed"], bool)
+    html = (fast_reports / study / "index.html").read_text()
+    for f in data["figures"]:
+        assert f["id"] in html  # every figure appears in the report
+    assert "<svg" in html
+    for fetch in ('src="http', "src='http", 'href="http', "url(http", "@import", "<link"):
+        assert fetch not in html, fetch  # nothing fetched from a network
+    assert "<script" not in html
+
+
+def test_index_links_every_study(fast_reports):
+    html = (fast_reports / "index.html").read_text()
+    for study in REQUIRED:
+        assert f'href="{study}/index.html"' in html
+
+
+def test_same_seed_gives_identical_results_json(tmp_path):
+    (study,) = select_studies(find_studies(DESIGNS), ["003"])
+    a, b = tmp_path / "a", tmp_path / "b"
+    load_study(study).main(a, fast=True)
+    load_study(study).main(b, fast=True)
+    assert (a / "003" / "results.json").read_text() == (b / "003" / "results.json").read_text()
+    (study,) = select_studies(find_studies(DESIGNS), ["002"])
+    load_study(study).main(a, fast=True)
+    load_study(study).main(b, fast=True)
+
+    def without_timing(path):
+        data = json.loads(path.read_text())
+        for f in data["figures"]:
+            if f["id"].endswith("wall_s"):  # the only run-dependent value
+                f["ours"] = None
+        return data
+
+    assert without_timing(a / "002" / "results.json") == without_timing(b / "002" / "results.json")
+
+
+def test_html_is_autoescaped(tmp_path):
+    rep = Report("xss", "<script>alert(1)</script> title", "<b>source</b>")
+    rep.section("A <script> section").text("<img src=x onerror=alert(1)>")
+    rep.table(["<th>"], [("<td>",)])
+    rep.compare("x.y", "<i>label</i>", "m", 1.0, 1.0)
+    folder = rep.write(tmp_path)
+    html = (folder / "index.html").read_text()
+    assert "<script>" not in html and "&lt;script&gt;alert(1)&lt;/script&gt;" in html
+    assert "<img src=x" not in html and "<b>source</b>" not in html
+    index = write_index(tmp_path).read_text()
+    assert "<script>" not in index
+
+
+def test_interrupted_write_leaves_the_previous_report(tmp_path, monkeypatch):
+    rep = Report("safe", "first", "source")
+    rep.compare("a", "a", "m", 1.0)
+    folder = rep.write(tmp_path)
+    before = (folder / "index.html").read_text()
+    broken = Report("safe", "second", "source")
+    monkeypatch.setattr(Report, "html", lambda self: (_ for _ in ()).throw(KeyboardInterrupt()))
+    with pytest.raises(KeyboardInterrupt):
+        broken.write(tmp_path)
+    assert (folder / "index.html").read_text() == before
+    assert not [p for p in folder.iterdir() if p.name.startswith(".")]  # no temp files left
+
+
+def test_large_differences_need_a_note():
+    rep = Report("n", "t", "s")
+    with pytest.raises(ValueError, match="give a note"):
+        rep.compare("f", "f", "m", 2.0, 1.0)
+    assert rep.compare("g", "g", "m", 2.0, 1.0, note="ours differs by {pct}") == pytest.approx(1.0)
+    assert rep.figures[-1]["note"] == "ours differs by +100.0 %"
+
+
+def test_cli_report_and_unknown_names(tmp_path, capsys, monkeypatch):
+    monkeypatch.chdir(ROOT)
+    assert cli(["report", "nope", "--out", str(tmp_path)]) == 2
+    err = capsys.readouterr().err
+    assert "unknown study 'nope'" in err and "comparison" in err and "Traceback" not in err
+    assert cli(["list"]) == 0
+    assert "comparison" in capsys.readouterr().out
+    assert cli(["report", "001", "--fast", "--out", str(tmp_path)]) == 0
+    assert (tmp_path / "001" / "index.html").exists() and (tmp_path / "index.html").exists()
+    assert cli(["report", "--designs", str(tmp_path / "missing")]) == 2
