@@ -146,3 +146,11 @@ def test_cli_report_and_unknown_names(tmp_path, capsys, monkeypatch):
     assert cli(["report", "001", "--fast", "--out", str(tmp_path)]) == 0
     assert (tmp_path / "001" / "index.html").exists() and (tmp_path / "index.html").exists()
     assert cli(["report", "--designs", str(tmp_path / "missing")]) == 2
+
+
+def test_cli_show_prints_the_comparison_table(fast_reports, capsys):
+    assert cli(["show", "002", "--out", str(fast_reports)]) == 0
+    out = capsys.readouterr().out
+    assert "bump.first_peak_heave_acc" in out and "6.894" in out and "specs:" in out
+    assert cli(["show", "999", "--out", str(fast_reports)]) == 2
+    assert "available: 000, 001" in capsys.readouterr().err

@@ -3,6 +3,7 @@
 ``suspctl list``                 studies and presets
 ``suspctl modes PRESET [...]``   modal table of presets (``--all`` for every one)
 ``suspctl report [STUDY ...]``   run design scripts and write the HTML reports
+``suspctl show STUDY [...]``     print a report's paper-vs-ours table and specs
 
 Unknown names exit with status 2 and a message listing the valid ones (no traceback).
 """
@@ -52,6 +53,37 @@ def _cmd_report(args) -> int:
     return run_studies(studies, out_dir=args.out, fast=args.fast)
 
 
+def _cmd_show(args) -> int:
+    import json
+    from pathlib import Path
+
+    from .report import fmt
+
+    out = Path(args.out)
+    available = sorted(p.parent.name for p in out.glob("*/results.json"))
+    for study in args.studies:
+        path = out / study / "results.json"
+        if not path.exists():
+            raise UnknownNameError(
+                f"no report {study!r} in {str(out)!r} (run suspctl report {study}); "
+                f"available: {', '.join(available) or 'none'}")
+        data = json.loads(path.read_text(encoding="utf-8"))
+        print(f"{data['study']}: {data['title']}")
+        print(f"  {'id':<40}{'ours':>12}{'paper':>12}{'rel. diff':>11}  units")
+        for f in data["figures"]:
+            rel = ("" if f["paper"] in (None, 0) or f["ours"] is None
+                   else f"{100 * (f['ours'] - f['paper']) / abs(f['paper']):+.1f} %")
+            print(f"  {f['id']:<40}{fmt(f['ours']):>12}{fmt(f['paper']):>12}{rel:>11}  "
+                  f"{f['units']}")
+        if data["specs"]:
+            print("  specs:")
+            for sp in data["specs"]:
+                print(f"    {'pass' if sp['passed'] else 'FAIL'}  {sp['id']:<36}"
+                      f"{fmt(sp['value']):>12} (limit {fmt(sp['limit'])})")
+        print()
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="suspctl",
@@ -78,6 +110,11 @@ def _parser() -> argparse.ArgumentParser:
     p_report.add_argument("--fast", action="store_true",
                           help="short runs (fewer GA generations) for a quick check")
     p_report.set_defaults(func=_cmd_report)
+
+    p_show = sub.add_parser("show", help="print a report's paper-vs-ours table and specs")
+    p_show.add_argument("studies", nargs="+", metavar="STUDY")
+    p_show.add_argument("--out", default="reports", help="report folder (default: reports)")
+    p_show.set_defaults(func=_cmd_show)
     return parser
 
 
@@ -86,6 +123,8 @@ def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     try:
         return args.func(args)
+    except BrokenPipeError:  # e.g. piped into head
+        return 0
     except UnknownNameError as err:
         print(f"suspctl: {err}", file=sys.stderr)
         return 2

@@ -23,7 +23,7 @@ import numpy as np
 import scipy.linalg
 
 from .errors import unknown
-from .plants.batch import PlantBatch
+from .plants.batch import PlantBatch, as_batch
 from .roads import ISO8608_CLASSES
 
 __all__ = [
@@ -81,14 +81,6 @@ def lyapunov_covariance(A, B, W) -> np.ndarray:
     return P[0] if single else P
 
 
-def _batch(plants) -> PlantBatch:
-    if isinstance(plants, PlantBatch):
-        return plants
-    if isinstance(plants, control.StateSpace):
-        return PlantBatch.from_systems([plants])
-    return PlantBatch.from_systems(list(plants))
-
-
 def white_noise_rms(plants, intensity: dict, outputs: list[str] | None = None) -> dict:
     """Stationary RMS of outputs for independent white-noise inputs.
 
@@ -108,7 +100,7 @@ def white_noise_rms(plants, intensity: dict, outputs: list[str] | None = None) -
         ``{output_name: rms}`` -- floats for one system, arrays of shape (N,) for many.
     """
     single = isinstance(plants, control.StateSpace)
-    b = _batch(plants)
+    b = as_batch(plants)
     columns, weights = [], []
     for key, q in intensity.items():
         names = key if isinstance(key, tuple) else (key,)
@@ -292,7 +284,7 @@ def bump_energy(plants, profile, outputs: list[str], t_end: float, speed: float 
     -------
     ndarray, shape (N, len(outputs))
     """
-    b = _batch(plants)
+    b = as_batch(plants)
     exo = profile.exosystem(speed)
     if not (np.isfinite(t_end) and t_end > 0):
         raise ValueError(f"t_end = {t_end!r}: must be finite and > 0 [s]")

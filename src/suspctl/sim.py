@@ -29,7 +29,7 @@ import numpy as np
 import scipy.linalg
 
 from .errors import unknown
-from .plants.batch import PlantBatch
+from .plants.batch import PlantBatch, as_batch
 from .roads import Profile, road_inputs
 
 __all__ = [
@@ -306,14 +306,6 @@ class BatchResponse:
             raise unknown("output", name, self.output_names) from None
 
 
-def _as_batch(plants) -> PlantBatch:
-    if isinstance(plants, PlantBatch):
-        return plants
-    if isinstance(plants, control.StateSpace):
-        return PlantBatch.from_systems([plants])
-    return PlantBatch.from_systems(list(plants))
-
-
 def simulate_batch(plants, t, u, x0=None, method: str = "foh",
                    outputs: list[str] | None = None) -> BatchResponse:
     """Simulate N plants of identical structure in one vectorised pass.
@@ -338,7 +330,7 @@ def simulate_batch(plants, t, u, x0=None, method: str = "foh",
     BatchResponse
         ``outputs`` of shape (N, p, T).
     """
-    batch = _as_batch(plants)
+    batch = as_batch(plants)
     t, dt = _check_time(t)
     N, n = len(batch), batch.nstates
     m = len(batch.inputs)

@@ -221,6 +221,12 @@ def _all_outputs(ctx, scenario, prefix):
     return res, names
 
 
+def _worst_peak(ctx, scenario, prefix: str) -> float:
+    """max |signal| over every output of a kind (every corner or actuator)."""
+    res, names = _all_outputs(ctx, scenario, prefix)
+    return max(float(np.abs(res[n]).max()) for n in names)
+
+
 @dataclass(frozen=True)
 class PeakTravel(Spec):
     """Peak |suspension travel| of every corner <= ``limit`` [m] (stroke limit)."""
@@ -229,8 +235,7 @@ class PeakTravel(Spec):
     scenario: Scenario
 
     def evaluate(self, ctx):
-        res, names = _all_outputs(ctx, self.scenario, "travel")
-        value = max(float(np.abs(res[n]).max()) for n in names)
+        value = _worst_peak(ctx, self.scenario, "travel")
         return SpecRow("peak.travel", f"peak |travel| (all corners) on {self.scenario.name}",
                        value, self.limit, value <= self.limit, "m")
 
@@ -266,8 +271,7 @@ class ForceLimit(Spec):
     scenario: Scenario
 
     def evaluate(self, ctx):
-        res, names = _all_outputs(ctx, self.scenario, "force")
-        value = max(float(np.abs(res[n]).max()) for n in names)
+        value = _worst_peak(ctx, self.scenario, "force")
         return SpecRow("peak.force", f"peak |actuator force| on {self.scenario.name}",
                        value, self.limit, value <= self.limit, "N")
 

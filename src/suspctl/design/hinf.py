@@ -112,6 +112,18 @@ def _scaling(gp: GeneralizedPlant, enabled: bool):
     return t, su
 
 
+def _scaled(gp: GeneralizedPlant, t: np.ndarray, su: np.ndarray) -> dict:
+    """Generalised-plant matrices in scaled units: ``x = diag(t) x_s``,
+    ``u = diag(su) u_s`` (disturbances and performance outputs keep their units, so
+    γ is unchanged)."""
+    out = {"A": gp.A * (1 / t)[:, None] * t[None, :], "B1": gp.B1 / t[:, None],
+           "B2": gp.B2 / t[:, None] * su[None, :], "C1": gp.C1 * t[None, :],
+           "D12": gp.D12 * su[None, :]}
+    if gp.C2 is not None:
+        out["C2"] = gp.C2 * t[None, :]
+    return out
+
+
 def _conditioning(A, B1, B2, C1, D12) -> float:
     """Spread of the non-zero magnitudes in the LMI data (max/min)."""
     vals = np.abs(np.concatenate([x.ravel() for x in (A, B1, B2, C1, D12)]))
@@ -251,11 +263,8 @@ def hinf_state_feedback(plant: control.StateSpace, disturbances, performance: di
     extra = np.array([c for c, *_ in probe]).reshape(-1, gp_full.n) if probe else None
     gp, P, notes = remove_silent_integrators(gp_full, extra)
     t, su = _scaling(gp, scale)
-    As = gp.A * (1 / t)[:, None] * t[None, :]
-    B1s = gp.B1 / t[:, None]
-    B2s = gp.B2 / t[:, None] * su[None, :]
-    C1s = gp.C1 * t[None, :]
-    D12s = gp.D12 * su[None, :]
+    sc = _scaled(gp, t, su)
+    As, B1s, B2s, C1s, D12s = sc["A"], sc["B1"], sc["B2"], sc["C1"], sc["D12"]
     cons_s = [(c, d, b) for c, d, b, *_ in _constraint_rows(plant, gp_full, constraints, P, t, su)]
     prob, Q, Y, g = _lmi_problem(As, B1s, B2s, C1s, gp.D11, D12s, cons_s, pole_region)
     timings["build_s"] = time.perf_counter() - t0

@@ -34,7 +34,7 @@ from ..analysis.norms import hinf_norm
 from ..closedloop import close_loop
 from ..errors import NormMismatchError, SolverError
 from .generalized import generalized_plant, remove_silent_integrators
-from .hinf import HinfDesign, _conditioning, _scaling, _solve, _sym
+from .hinf import HinfDesign, _conditioning, _scaled, _scaling, _solve, _sym
 
 __all__ = ["hinf_output_feedback"]
 
@@ -111,12 +111,8 @@ def hinf_output_feedback(plant: control.StateSpace, disturbances, performance: d
     D22 = gp.D22
     # design for y' = y - D22 u (D22 = 0), closed around D22 afterwards
     t, su = _scaling(gp, scale)
-    A = gp.A * (1 / t)[:, None] * t[None, :]
-    B1 = gp.B1 / t[:, None]
-    B2 = gp.B2 / t[:, None] * su[None, :]
-    C1 = gp.C1 * t[None, :]
-    D12 = gp.D12 * su[None, :]
-    C2 = gp.C2 * t[None, :]
+    sc = _scaled(gp, t, su)
+    A, B1, B2, C1, D12, C2 = (sc[k] for k in ("A", "B1", "B2", "C1", "D12", "C2"))
     prob, (X, Y, Kh, L, M, g) = _problem(A, B1, B2, C1, gp.D11, D12, C2, gp.D21)
     timings["build_s"] = time.perf_counter() - t0
     timings["solve_s"] = _solve(prob, "H-infinity output-feedback LMI")

@@ -191,11 +191,8 @@ class SecondOrderModel:
             d_road = (_vm(ov, G) + _vm(oa, Minv, self.road_stiffness - self.damping @ G)
                       + orr)
             d_force = _vm(oa, Minv, self.force_input)
-            rows_c.append(np.concatenate([np.broadcast_to(cq, bs + (n,)),
-                                          np.broadcast_to(cv, bs + (n,))], axis=-1))
-            rows_d.append(np.concatenate([np.broadcast_to(d_road, bs + (len(self.corners),)),
-                                          np.broadcast_to(d_force, bs + (len(self.corners),))],
-                                         axis=-1))
+            rows_c.append(_row(bs, cq, cv))
+            rows_d.append(_row(bs, d_road, d_force))
             names.append(o.name)
         C = np.stack(rows_c, axis=-2)
         D = np.stack(rows_d, axis=-2)
@@ -245,11 +242,8 @@ class SecondOrderModel:
             cv = ov - _vm(oa, Minv, self.damping)
             d_road = orv + _vm(oa, Minv, self.road_damping)
             d_force = _vm(oa, Minv, self.force_input)
-            rows_c.append(np.concatenate([np.broadcast_to(ce, bs + (ne,)),
-                                          np.broadcast_to(cv, bs + (n,))], axis=-1))
-            rows_d.append(np.concatenate([np.broadcast_to(d_road, bs + (len(self.corners),)),
-                                          np.broadcast_to(d_force, bs + (len(self.corners),))],
-                                         axis=-1))
+            rows_c.append(_row(bs, ce, cv))
+            rows_d.append(_row(bs, d_road, d_force))
             names.append(o.name)
         C = np.stack(rows_c, axis=-2)
         D = np.stack(rows_d, axis=-2)
@@ -297,6 +291,12 @@ class StateMatrices:
     states: tuple
     inputs: tuple
     outputs: tuple
+
+
+def _row(batch_shape: tuple, *parts: np.ndarray) -> np.ndarray:
+    """One output row from its (possibly unbatched) parts, broadcast to the batch."""
+    return np.concatenate([np.broadcast_to(p, batch_shape + np.shape(p)[-1:]) for p in parts],
+                          axis=-1)
 
 
 def _vm(v: np.ndarray, *mats: np.ndarray) -> np.ndarray:

@@ -28,7 +28,7 @@ from ..errors import unknown
 from ._assembly import SecondOrderModel
 from .models import mechanics
 
-__all__ = ["PlantBatch", "plant_batch", "replace_field"]
+__all__ = ["PlantBatch", "plant_batch", "replace_field", "as_batch"]
 
 _LINEAR_UNITS = {"kg", "kg·m²", "N/m", "N·s/m"}
 
@@ -153,6 +153,15 @@ class PlantBatch:
             return self.inputs.index(name)
         except ValueError:
             raise unknown("input", name, self.inputs) from None
+
+
+def as_batch(plants) -> PlantBatch:
+    """A PlantBatch from a PlantBatch, one StateSpace or a list of them."""
+    if isinstance(plants, PlantBatch):
+        return plants
+    if isinstance(plants, control.StateSpace):
+        return PlantBatch.from_systems([plants])
+    return PlantBatch.from_systems(list(plants))
 
 
 def replace_field(params, path: str, value):
