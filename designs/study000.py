@@ -116,9 +116,9 @@ def main(out_dir="reports", fast: bool = False):
         f"{paper_preset.params.absorber.tuning_frequency_hz:.2f} Hz, below the roll mode. "
         "Mounted 0.1 m from the centre line (the lever arm of the paper's eq. 10; its Fig. 2 "
         "puts it at the centre of mass, where it could not act on roll at all), even a 10 kg "
-        f"absorber has {10 * 0.1**2 / i_roll:.1e} of the body's roll inertia. A roll reduction "
-        "from 0.04 to 0.005 rad (table 2) is not possible with such a device; the responses "
-        "below show it changes the roll by a fraction of a percent.")
+        f"absorber has {10 * 0.1**2 / i_roll:.1e} of the body's roll inertia, so a roll "
+        "reduction from 0.04 to 0.005 rad (table 2) is out of reach of such a device; the "
+        "runs below measure what it does change.")
 
     # ------------------------------------------------ comparison runs
     rep.section("Passive against absorber: 80 km/h, 200 m")
@@ -157,6 +157,10 @@ def main(out_dir="reports", fast: bool = False):
                  rms(res.t, res["seat_acc"])))
     rep.table(["car", "RMS roll [deg]", "peak roll [deg]", "RMS roll acc [rad/s²]",
                "RMS seat acc [m/s²]"], rows)
+    change = {label: 100 * (row[1] / rows[0][1] - 1) for label, *_ in rows[1:]
+              for row in rows if row[0] == label}
+    rep.text("RMS roll angle against the passive car: " + "; ".join(
+        f"{label} {pct:+.3f} %" for label, pct in change.items()) + ".")
     rep.add_specs(evaluate_specs(plant(best), [Stable()]))
     return rep.write(out_dir)
 

@@ -104,7 +104,8 @@ def main(out_dir="reports", fast: bool = False):
                       "[1, 1e6] with overshoot <= 5 % and 2 % settling < 2 s as constraints.")
     kp_note = ("the minimum lies on the upper bound of the seed's range: the RMS keeps falling "
                "as the roll 'spring to the sky' stiffens (a lower final roll angle); 004's "
-               "gradient search from an initial guess stopped inside the range"
+               "minimize_v is a gradient search from an initial guess, which can stop inside "
+               "the range"
                if bound.get("kp") == "upper" else "our minimum of the same objective: {pct}")
     rep.compare("pd.kp", "tuned proportional gain (roll)", "N·m/rad", pd.gains["kp"], 1.6e5,
                 kp_note)

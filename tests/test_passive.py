@@ -117,3 +117,23 @@ def test_knee_point_of_a_known_front():
     F = np.column_stack([x, (1 - np.sqrt(x)) ** 2])  # convex front, knee at x = 0.25
     k = knee_point(F)
     assert F[k, 0] == pytest.approx(0.25, abs=0.02)
+
+
+def test_random_road_objectives_are_batched_lyapunov_rms():
+    from suspctl.design import RandomRoad, evaluate_objectives
+    from suspctl.plants import plant
+    from suspctl.rms import iso8608_rms
+
+    road = RandomRoad("C", 20.0)
+    cars = [dataclasses.replace(CAR, damping=c) for c in (700.0, 1400.0, 2800.0)]
+    got = evaluate_objectives(cars, [Objective("acc", "heave_acc", road),
+                                     Objective("travel", "travel", road)])
+    for k, car in enumerate(cars):
+        ref = iso8608_rms(plant(car, road="velocity"), "C", 20.0)
+        assert got[k, 0] == pytest.approx(ref["heave_acc"], rel=1e-9)
+        assert got[k, 1] == pytest.approx(ref["travel"], rel=1e-9)
+    half = presets.get("study003").params  # rear wheels: per-design Padé delay path
+    val = evaluate_objectives([half], [Objective("acc", "heave_acc",
+                                                 RandomRoad("C", 20.0, wheelbase=half.wheelbase))])
+    ref = iso8608_rms(plant(half, road="velocity"), "C", 20.0, wheelbase=half.wheelbase)
+    assert val[0, 0] == pytest.approx(ref["heave_acc"], rel=1e-9)

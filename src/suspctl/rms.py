@@ -32,6 +32,7 @@ __all__ = [
     "white_noise_rms",
     "iso8608_velocity_intensity",
     "iso8608_rms",
+    "iso8608_sources",
 ]
 
 
@@ -177,13 +178,7 @@ def iso8608_rms(plant: control.StateSpace, road_class: str, speed: float,
                          f"inputs are {plant.input_labels}")
     if tracks not in ("identical", "independent"):
         raise ValueError(f"tracks = {tracks!r}: must be 'identical' or 'independent'")
-    corner = {n: n[len("road_vel"):].lstrip("_") for n in roads}
-    rear = [n for n in roads if corner[n] in ("rear", "rl", "rr")]
-    sources: dict[str, list[str]] = {}
-    for n in roads:
-        c = corner[n]
-        side = "right" if (tracks == "independent" and c in ("right", "fr", "rr")) else "left"
-        sources.setdefault(side, []).append(n)
+    rear, sources = iso8608_sources(roads, tracks)
     sys = plant
     if rear:
         if wheelbase is None:
@@ -193,6 +188,20 @@ def iso8608_rms(plant: control.StateSpace, road_class: str, speed: float,
         sources = {k: [n for n in v if n not in rear] for k, v in sources.items()}
     intensity = {tuple(v): q for v in sources.values() if v}
     return white_noise_rms(sys, intensity, outputs)
+
+
+def iso8608_sources(road_inputs: list[str], tracks: str = "identical"):
+    """Rear road inputs, and the road inputs fed by each independent track noise
+    (``{"left": [...], "right": [...]}``; one track for ``"identical"``)."""
+    if tracks not in ("identical", "independent"):
+        raise ValueError(f"tracks = {tracks!r}: must be 'identical' or 'independent'")
+    corner = {n: n[len("road_vel"):].lstrip("_") for n in road_inputs}
+    rear = [n for n in road_inputs if corner[n] in ("rear", "rl", "rr")]
+    sources: dict[str, list[str]] = {}
+    for n in road_inputs:
+        side = "right" if (tracks == "independent" and corner[n] in ("right", "fr", "rr")) else "left"
+        sources.setdefault(side, []).append(n)
+    return rear, sources
 
 
 def _front_of(name: str) -> str:
