@@ -58,5 +58,26 @@ def run(penalty: float = 1e-3):
                   "N·s/m ignored)")
 
 
+def constrained_full_car():
+    """The comparison study's constrained full-car design (displacement inputs)."""
+    from suspctl.design import PeakConstraint
+
+    car = presets.get("study000").params
+    p = plant(car)
+    corners = ("fl", "fr", "rl", "rr")
+    cons = [PeakConstraint(f"travel_{c}", 0.08, 1e-4) for c in corners]
+    cons.append(PeakConstraint("force", 2500.0, 1e-4))
+    t0 = time.perf_counter()
+    d = hinf_state_feedback(p, [f"road_{c}" for c in corners],
+                            {"heave_acc": 1.0, "pitch_acc": 1.0, "roll_acc": 1.0, "force": 1e-3},
+                            constraints=cons)
+    tm = d.timings
+    print(f"\nconstrained full car (study000, stroke 0.08 m and 2500 N for road energy 1e-4 m²·s):"
+          f" LMI bound {d.gamma_lmi:.5g}, achieved {d.gamma_achieved:.5g}; build "
+          f"{tm['build_s']:.3f} s, compile {tm['compile_s']:.3f} s, solve {tm['solve_s']:.3f} s "
+          f"(total {time.perf_counter() - t0:.2f} s)")
+
+
 if __name__ == "__main__":
     run()
+    constrained_full_car()

@@ -268,13 +268,12 @@ def hinf_state_feedback(plant: control.StateSpace, disturbances, performance: di
     cons_s = [(c, d, b) for c, d, b, *_ in _constraint_rows(plant, gp_full, constraints, P, t, su)]
     prob, Q, Y, g = _lmi_problem(As, B1s, B2s, C1s, gp.D11, D12s, cons_s, pole_region)
     timings["build_s"] = time.perf_counter() - t0
-    import cvxpy as cp
-
-    t1 = time.perf_counter()
-    data = prob.get_problem_data(cp.CLARABEL)  # compile (canonicalise) once, timed
-    del data
-    timings["compile_s"] = time.perf_counter() - t1
-    timings["solve_s"] = _solve(prob, "H-infinity state-feedback LMI")
+    total = _solve(prob, "H-infinity state-feedback LMI")
+    # cvxpy's own split of the call: canonicalisation ("compile") and the solver's time
+    timings["compile_s"] = float(getattr(prob, "compilation_time", None) or float("nan"))
+    stats = getattr(prob, "solver_stats", None)
+    timings["solve_s"] = float(stats.solve_time) if stats is not None and stats.solve_time \
+        is not None else total
     status = prob.status
     if status in ("infeasible", "infeasible_inaccurate") and constraints:
         _diagnose(As, B1s, B2s, C1s, gp.D11, D12s, cons_s, pole_region,
@@ -289,9 +288,9 @@ def hinf_state_feedback(plant: control.StateSpace, disturbances, performance: di
     K_red = (su[:, None] * K_scaled) / t[None, :]
     K_phys = K_red @ P  # on the plant's (and weights') states
     cl_red = gp.closed_loop_state_feedback(K_red)
-    t2 = time.perf_counter()
+    t3 = time.perf_counter()
     achieved, w_peak = hinf_norm(cl_red)
-    timings["verify_s"] = time.perf_counter() - t2
+    timings["verify_s"] = time.perf_counter() - t3
     exact = not constraints and pole_region is None
     if achieved > gamma * (1 + 1e-3) or (exact and achieved < gamma * (1 - 1e-3)):
         raise NormMismatchError(
