@@ -74,6 +74,8 @@ def fmt(value, digits: int = 4) -> str:
         return "∞" if v > 0 else ("-∞" if v < 0 else "—")
     if v == 0:
         return "0"
+    if v.is_integer() and abs(v) < 1e9:
+        return str(int(v))
     return f"{v:.{digits}g}"
 
 
