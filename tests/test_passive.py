@@ -137,3 +137,10 @@ def test_random_road_objectives_are_batched_lyapunov_rms():
                                                  RandomRoad("C", 20.0, wheelbase=half.wheelbase))])
     ref = iso8608_rms(plant(half, road="velocity"), "C", 20.0, wheelbase=half.wheelbase)
     assert val[0, 0] == pytest.approx(ref["heave_acc"], rel=1e-9)
+
+
+def test_exact_bump_rms_refuses_plants_with_rear_wheels():
+    # the exact route has no wheelbase delay: it must not silently drive the rear with the front
+    b = plant_batch([presets.get("study003").params])
+    with pytest.raises(ValueError, match="wheelbase later"):
+        bump_energy(b, roads.HalfSineBump(0.05, 1.0), ["heave_acc"], 2.0, speed=10.0)

@@ -318,3 +318,17 @@ def any_car(draw):
 def test_every_passive_model_is_asymptotically_stable(car):
     A = np.asarray(plant(car).A)
     assert np.linalg.eigvals(A).real.max() < 0
+
+
+def test_absorber_on_a_heavy_body_rings_at_its_tuning_frequency():
+    """A light absorber on a body far heavier than it: its mode is sqrt(k/m)/2π and its
+    shape is almost pure absorber motion (pins the absorber's mass/spring/mount wiring)."""
+    base = _symmetric_full_car()
+    ab = Absorber(mass=2.0, stiffness=800.0, damping=0.0, x=0.3, y=-0.2)
+    car = dataclasses.replace(base, absorber=ab)
+    mode = modes(car).find("absorber", which="undamped")
+    assert mode.frequency_hz == pytest.approx(ab.tuning_frequency_hz, rel=2e-3)
+    assert mode.energy["absorber"] > 0.99
+    # and it feels the body at its mount: lifting the roads lifts it by the same 1 m
+    assert _dc(full_car(car), ["absorber"], ["road_fl", "road_fr", "road_rl", "road_rr"])[0] == \
+        pytest.approx(1.0)

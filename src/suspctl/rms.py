@@ -300,6 +300,12 @@ def bump_energy(plants, profile, outputs: list[str], t_end: float, speed: float 
     roads_in = [k for k, n in enumerate(b.inputs) if n.startswith("road")]
     if not roads_in:
         raise ValueError(f"the plants have no road inputs ({b.inputs})")
+    rear = [b.inputs[k] for k in roads_in if b.inputs[k].rsplit("_", 1)[-1] in ("rear", "rl", "rr")]
+    if rear:
+        raise ValueError(
+            f"bump_energy drives every road input at once, but {rear} are rear wheels that "
+            "meet the bump a wheelbase later; use a time simulation (suspctl.design.TimeRoad "
+            "or suspctl.simulate_batch with wheelbase and speed) for such plants")
     velocity = [b.inputs[k].startswith("road_vel") for k in roads_in]
     if len(set(velocity)) != 1:
         raise ValueError("mixed displacement and velocity road inputs")
