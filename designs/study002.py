@@ -240,6 +240,11 @@ def main(out_dir="reports", fast: bool = False):
                 ga.F[knee, 0], None, "the thesis prints no Pareto values; its final case III "
                 f"gives {others['case III'][0]:.3f} m/s² on our axes")
     rep.compare("ga.knee.rh", "GA knee: RMS body minus road, 0-2 s", "m", ga.F[knee, 1], None)
+    for field, label, units in (("unsprung_mass", "unsprung mass m2", "kg"),
+                                ("spring_stiffness", "spring stiffness k1", "N/m"),
+                                ("damping", "damping c1", "N·s/m")):
+        rep.compare(f"ga.knee.{field}", f"GA knee: {label}", units, getattr(kp, field), None,
+                    bounds=VARIABLES[field])
     rep.compare("ga.front_size", "Pareto front size", "-", len(ga.F), None)
     rep.compare("ga.evaluations", "GA evaluations", "-", ga.evaluations, None)
     rep.compare("ga.wall_s", "GA wall time (this machine)", "s", ga.wall_s, None)

@@ -10,11 +10,13 @@ leaves the previous report intact.
 ``results.json`` is a contract read by other tools::
 
     {"study", "title", "source",
-     "figures": [{"id", "label", "units", "ours", "paper", "note"}],
+     "figures": [{"id", "label", "units", "ours", "paper", "note", "flags"}],
      "specs": [{"id", "description", "value", "limit", "passed"}],
      "assumptions": [...], "versions": {...}, "seed"}
 
-``paper`` is null where the source printed nothing.  Every figure differing from the
+``paper`` is null where the source printed nothing; ``flags`` lists the sentences
+(also appended to ``note``) of a figure found on a search bound or at the edge of its
+grid or window (:func:`edge_flags`), empty otherwise.  Every figure differing from the
 paper by more than 5 % must carry a note saying why (:meth:`Report.compare` refuses
 it otherwise).  The only run-dependent values are wall times (ids ending in
 ``wall_s``); everything else is identical for the same seed.
@@ -38,7 +40,8 @@ from pathlib import Path
 import jinja2
 import numpy as np
 
-__all__ = ["Report", "atomic_write", "versions", "fmt", "REL_TOL_NOTE"]
+__all__ = ["Report", "atomic_write", "versions", "fmt", "edge_flags", "REL_TOL_NOTE",
+           "BOUND_RTOL", "FILE_MODE"]
 
 #: Relative difference above which a comparison needs an explanatory note.
 REL_TOL_NOTE = 0.05
@@ -94,8 +97,88 @@ def _jsonable(value):
     return value
 
 
-def atomic_write(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` via a temporary file in the same folder + rename."""
+#: Permission bits of every written report file: readable by everyone, like a file
+#: written with ``open()`` under the usual umask (``mkstemp`` alone gives 0600).
+FILE_MODE = 0o644
+
+
+#: How close (relative) to a search bound a value counts as "on the bound".
+BOUND_RTOL = 0.01
+
+
+def edge_flags(value, bounds=None, at=None, over=None) -> list[str]:
+    """Sentences flagging a figure found on a search bound or at a grid/window edge.
+
+    Parameters
+    ----------
+    value : float or None
+        The figure.
+    bounds : (float, float), optional
+        The search range of ``value``; within :data:`BOUND_RTOL` (1 %) of an end --
+        relative to that end, or to the range's width where the end is 0 -- is "on
+        the bound".
+    at : float, optional
+        Where the value was found (a time [s], a frequency [Hz]).
+    over : array_like or (float, float), optional
+        The grid (or the ``(start, end)`` window) searched; ``at`` within half a grid
+        step (or 1e-9 of the window) of its first or last sample is "at the edge".
+
+    Returns
+    -------
+    list of str
+        One sentence per symptom found (empty: none).
+
+    Examples
+    --------
+    >>> edge_flags(1.0e6, bounds=(1.0, 1.0e6))
+    ['On the upper search bound (1e+06): a limit of the search, not an interior optimum.']
+    >>> edge_flags(3.0, at=0.0, over=[0.0, 0.5, 1.0])
+    ['Found at the first sample of its grid/window (0): possibly an artefact of the range, not a peak.']
+    >>> edge_flags(3.0, at=0.5, over=[0.0, 0.5, 1.0])
+    []
+    """
+    flags: list[str] = []
+    if bounds is not None and value is not None and math.isfinite(value):
+        lo, hi = (float(b) for b in bounds)
+        if not lo <= hi:
+            raise ValueError(f"bounds = {bounds!r}: lower above upper")
+        width = hi - lo
+        for side, b in (("lower", lo), ("upper", hi)):
+            scale = abs(b) if b != 0 else width
+            if abs(value - b) <= BOUND_RTOL * scale:
+                flags.append(f"On the {side} search bound ({b:g}): a limit of the search, "
+                             "not an interior optimum.")
+                break
+    if at is not None and over is not None:
+        grid = np.asarray(over, dtype=float).ravel()
+        if grid.size < 2:
+            raise ValueError(f"over = {over!r}: give the grid or a (start, end) window")
+        first, last = float(grid[0]), float(grid[-1])
+        step = np.diff(grid)
+        tol = (0.5 * float(np.min(np.abs(step))) if grid.size > 2
+               else 1e-9 * abs(last - first))
+        for side, edge in (("first", first), ("last", last)):
+            if abs(float(at) - edge) <= tol:
+                flags.append(f"Found at the {side} sample of its grid/window ({edge:g}): "
+                             "possibly an artefact of the range, not a peak.")
+                break
+    return flags
+
+
+def atomic_write(path: Path, text: str, mode: int = FILE_MODE) -> None:
+    """Write ``text`` to ``path`` via a temporary file in the same folder + rename.
+
+    Parameters
+    ----------
+    path : path-like
+        Destination; its folder is created if needed.
+    text : str
+        UTF-8 content.
+    mode : int
+        Permission bits of the written file (default ``0o644``: the temporary file
+        that ``tempfile.mkstemp`` creates is private to its owner, and a rename keeps
+        that, so the bits are set explicitly before the rename).
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
@@ -103,6 +186,7 @@ def atomic_write(path: Path, text: str) -> None:
         with os.fdopen(fd, "w", encoding="utf-8") as fh:
             fh.write(text)
             fh.flush()
+            os.fchmod(fh.fileno(), mode)
             os.fsync(fh.fileno())
         os.replace(tmp, path)
     except BaseException:
@@ -191,13 +275,38 @@ class Report:
         return self
 
     # --------------------------------------------------------- comparisons
-    def compare(self, id: str, label: str, units: str, ours, paper=None, note: str = "") -> float | None:
+    def compare(self, id: str, label: str, units: str, ours, paper=None, note: str = "", *,
+                bounds=None, at=None, over=None) -> float | None:
         """Record one figure of ours next to the paper's (``paper=None``: not printed).
 
         Returns the relative difference (or None).  A relative difference above 5 %
         without a note is refused: every large difference must be explained.  The
         note may use ``{pct}`` (signed relative difference), ``{rel}``, ``{ours}`` and
         ``{paper}``, filled in from the computed values.
+
+        A value that lies on a search bound, or was found at the edge of the grid or
+        window it was searched over, is a symptom rather than a result: give
+        ``bounds`` and/or ``at``/``over`` and such a figure is flagged automatically
+        (a sentence appended to its note, and listed in ``flags``; see
+        :func:`edge_flags`).
+
+        Parameters
+        ----------
+        id, label, units : str
+            Figure id (unique in the report), description and unit.
+        ours, paper : float or None
+            Our value and the source's (None where it printed nothing).
+        note : str
+            Why the two differ (required above 5 %).
+        bounds : (float, float), optional
+            Search range of ``ours`` when it is the result of an optimisation or a
+            tuning (``ours`` within 1 % of either end is flagged).
+        at : float, optional
+            Where the value was found -- the time of a peak [s], the frequency of a
+            resonance [Hz] -- on the grid or window ``over``.
+        over : array_like or (float, float), optional
+            The samples (or the ``(start, end)``) that ``at`` was searched over; ``at``
+            on the first or last sample is flagged.
         """
         if id in self._ids:
             raise ValueError(f"figure id {id!r} recorded twice")
@@ -211,9 +320,12 @@ class Report:
         if rel is not None and abs(rel) > REL_TOL_NOTE and not note.strip():
             raise ValueError(f"figure {id!r} differs from the paper by {100 * rel:+.1f} %; "
                              "give a note saying why")
+        flags = edge_flags(ours_v, bounds=bounds, at=at, over=over)
+        if flags:
+            note = " ".join([note.strip(), *flags]).strip()
         self._ids.add(id)
         self.figures.append({"id": id, "label": label, "units": units, "ours": ours_v,
-                             "paper": paper_v, "note": note, "rel": rel})
+                             "paper": paper_v, "note": note, "rel": rel, "flags": flags})
         return rel
 
     def add_specs(self, rows) -> "Report":
@@ -232,7 +344,8 @@ class Report:
             "study": self.study,
             "title": self.title,
             "source": self.source,
-            "figures": [{k: f[k] for k in ("id", "label", "units", "ours", "paper", "note")}
+            "figures": [{k: f[k] for k in ("id", "label", "units", "ours", "paper", "note",
+                                           "flags")}
                         for f in self.figures],
             "specs": [{k: s[k] for k in ("id", "description", "value", "limit", "passed")}
                       for s in self.specs],
@@ -248,7 +361,8 @@ class Report:
             figures.append({**f, "ours_text": fmt(f["ours"]), "paper_text": fmt(f["paper"]),
                             "abs_text": fmt(absd), "rel_text": "—" if f["rel"] is None
                             else f"{100 * f['rel']:+.1f} %",
-                            "far": f["rel"] is not None and abs(f["rel"]) > REL_TOL_NOTE})
+                            "far": (f["rel"] is not None and abs(f["rel"]) > REL_TOL_NOTE)
+                            or bool(f["flags"])})
         specs = [{**s, "value_text": fmt(s["value"]), "limit_text": fmt(s["limit"])}
                  for s in self.specs]
         sections = list(self.sections)

@@ -1,0 +1,478 @@
+"""Every figure a study publishes, and the second route that re-derives it.
+
+``ROUTES`` is the table: each :class:`Route` names the figure ids it covers (shell
+patterns on ``"<study>:<figure id>"``), says in one sentence how the figure is
+obtained a second way, and recomputes it.  ``tests/test_figures_prove_themselves.py``
+fails when a published id matches no route, and when a figure and its second route
+disagree beyond the route's tolerance.
+
+The second routes are deliberately *other code*: closed-form physics typed here,
+``control.forced_response`` at a 10x finer step instead of suspctl's exact batched
+simulation, road inputs built here from the profile instead of through
+``roads.road_inputs``, eigenvalues from ``control.damp`` instead of suspctl's modal
+naming, a longer run instead of the window the study used.  A route recomputes from
+what the study published (its parameters and other figures), never from the number
+it checks.
+
+Figures that are not physical quantities (run times, counts) have a consistency
+route (finite, positive, within what the set-up allows) and say so.
+"""
+
+from __future__ import annotations
+
+import fnmatch
+import functools
+from dataclasses import dataclass
+from typing import Callable
+
+import control
+import numpy as np
+
+from suspctl import presets, roads
+from suspctl.params import QuarterCar
+from suspctl.plants import plant
+
+__all__ = ["Route", "ROUTES", "route_for", "Context"]
+
+
+@dataclass(frozen=True)
+class Route:
+    """How one family of figures is derived a second way.
+
+    Attributes
+    ----------
+    patterns : tuple of str
+        Shell patterns on ``"<study>:<id>"``.
+    how : str
+        The second route, in one sentence.
+    recompute : callable
+        ``recompute(ctx, figure) -> float``: the figure by the second route.
+    rtol, atol : float
+        Agreement required: ``|ours - second| <= atol + rtol * |second|``.
+    """
+
+    patterns: tuple
+    how: str
+    recompute: Callable
+    rtol: float = 1e-2
+    atol: float = 0.0
+
+    def covers(self, key: str) -> bool:
+        return any(fnmatch.fnmatchcase(key, p) for p in self.patterns)
+
+
+class Context:
+    """What a route may read: the study's published figures (by id), its design
+    module (for its stated set-up: speeds, bounds, durations) and a cache."""
+
+    def __init__(self, study: str, results: dict, module, fast: bool):
+        self.study = study
+        self.results = results
+        self.figures = {f["id"]: f for f in results["figures"]}
+        self.module = module
+        self.fast = fast
+        self.cache: dict = {}
+
+    def value(self, figure_id: str) -> float:
+        return self.figures[figure_id]["ours"]
+
+    def cached(self, key, build):
+        if key not in self.cache:
+            self.cache[key] = build()
+        return self.cache[key]
+
+
+# --------------------------------------------------------------------------- helpers
+def forced(system: control.StateSpace, t: np.ndarray, inputs: dict) -> dict:
+    """``control.forced_response`` of ``system`` with named inputs (others zero);
+    returns ``{output name: samples}``."""
+    u = np.zeros((system.ninputs, t.size))
+    for name, samples in inputs.items():
+        u[system.input_labels.index(name)] = samples
+    out = control.forced_response(system, T=t, U=u).outputs
+    out = np.atleast_2d(out)
+    return dict(zip(system.output_labels, out))
+
+
+def half_sine(height: float, length: float, speed: float, t: np.ndarray) -> np.ndarray:
+    """A half-sine bump of ``height`` [m] over ``length`` [m] met at t = 0, typed here
+    from its definition ``h sin(pi s / L)`` for ``0 <= s <= L``."""
+    s = speed * t
+    return np.where((s >= 0) & (s <= length), height * np.sin(np.pi * s / length), 0.0)
+
+
+def rms_trapz(t, y, t0=None, t1=None) -> float:
+    t0 = t[0] if t0 is None else t0
+    t1 = t[-1] if t1 is None else t1
+    m = (t >= t0 - 1e-12) & (t <= t1 + 1e-12)
+    return float(np.sqrt(np.trapezoid(y[m] ** 2, t[m]) / (t[m][-1] - t[m][0])))
+
+
+def first_local_peak(y: np.ndarray, threshold: float = 0.01) -> float:
+    """|y| at its first local maximum above ``threshold`` x max |y| (a peak that the
+    response turns back from), written independently of suspctl.analysis."""
+    a = np.abs(y)
+    top = a.max()
+    for k in range(1, a.size - 1):
+        if a[k] >= threshold * top and a[k] >= a[k - 1] and a[k] > a[k + 1]:
+            return float(a[k])
+    return float(top)
+
+
+def two_mass_undamped_hz(m1, m2, k1, k2) -> tuple[float, float]:
+    """Undamped natural frequencies [Hz] of the quarter car by hand:
+    ``m1 m2 w^4 - (k1 m2 + (k1 + k2) m1) w^2 + k1 k2 = 0``."""
+    a, b, c = m1 * m2, -(k1 * m2 + (k1 + k2) * m1), k1 * k2
+    w2 = np.sort(np.roots([a, b, c]).real)
+    return tuple(float(np.sqrt(w) / (2 * np.pi)) for w in w2)
+
+
+def quarter_car_matrices(q: QuarterCar) -> np.ndarray:
+    """The quarter car's state matrix typed from Newton's law, states
+    (z_body, z_wheel, v_body, v_wheel)."""
+    m1, m2, k1, c1, k2 = (q.sprung_mass, q.unsprung_mass, q.spring_stiffness, q.damping,
+                          q.tyre_stiffness)
+    c2 = q.tyre_damping
+    return np.array([[0, 0, 1, 0], [0, 0, 0, 1],
+                     [-k1 / m1, k1 / m1, -c1 / m1, c1 / m1],
+                     [k1 / m2, -(k1 + k2) / m2, c1 / m2, -(c1 + c2) / m2]])
+
+
+def zeta_of_mode_near(A: np.ndarray, f_hz: float) -> float:
+    """Damping ratio of the eigenvalue pair of ``A`` whose natural frequency is
+    nearest ``f_hz``."""
+    lam = np.linalg.eigvals(A)
+    lam = lam[lam.imag > 0]
+    wn = np.abs(lam)
+    k = int(np.argmin(np.abs(wn - 2 * np.pi * f_hz)))
+    return float(-lam[k].real / wn[k])
+
+
+def full_car_dof_masses(car) -> dict:
+    """Mass [kg] or inertia [kg m^2] of each position DOF of a full car, by the
+    plant's state names, typed from the parameter set."""
+    m = {"heave": car.sprung_mass, "pitch": car.pitch_inertia, "roll": car.roll_inertia}
+    for c in ("fl", "fr", "rl", "rr"):
+        m[f"wheel_{c}"] = getattr(car, c).unsprung_mass
+    if car.seat is not None:
+        m["seat"] = car.seat.mass
+    if car.absorber is not None:
+        m["absorber"] = car.absorber.mass
+    return m
+
+
+def natural_frequency_of(system, masses: dict, dof: str, f_hz: float) -> float:
+    """The natural frequency [Hz] among ``control.damp``'s nearest ``f_hz``, after
+    checking that ``dof`` holds the largest share of that mode's kinetic energy
+    (``m_i |v_i|^2`` over the position states named in ``masses``)."""
+    wn, _, poles = control.damp(system, doprint=False)
+    wn = np.asarray(wn)
+    k = int(np.argmin(np.abs(wn / (2 * np.pi) - f_hz)))
+    lam, vecs = np.linalg.eig(np.asarray(system.A))
+    j = int(np.argmin(np.abs(lam - poles[k])))
+    labels = list(system.state_labels)
+    energy = {d: m * abs(vecs[labels.index(d), j]) ** 2 for d, m in masses.items()}
+    top = max(energy, key=energy.get)
+    assert top == dof, f"the {f_hz:.4g} Hz mode is dominated by {top}, not {dof}: {energy}"
+    return float(wn[k] / (2 * np.pi))
+
+
+def profile_inputs(system, profile, t, *, speed=None, wheelbase=None, right="same",
+                   delay=None) -> dict:
+    """Road displacement of every ``road_<c>`` input, typed here: the profile at the
+    wheel's own distance (front at ``speed t``, rear ``wheelbase`` behind), left and
+    right tracks apart."""
+    space = profile.domain == "space"
+    if delay is None:
+        delay = 0.0 if wheelbase is None else wheelbase / speed
+    out = {}
+    for name in system.input_labels:
+        if not name.startswith("road_") or name.startswith("road_vel"):
+            continue
+        corner = name[len("road_"):]
+        tt = t - (delay if corner in ("rl", "rr", "rear") else 0.0)
+        track = profile
+        if corner in ("fr", "rr", "right"):
+            track = profile if right == "same" else right
+        if track is None:
+            out[name] = np.zeros_like(t)
+            continue
+        out[name] = np.asarray(track.height(speed * tt if space else tt), dtype=float)
+    return out
+
+
+# --------------------------------------------------------------------------- study 002
+def _s002_bump(ctx: Context, params: QuarterCar, factor: int = 10) -> dict:
+    """Bump run of a quarter car at 1/``factor`` of the study's step, by
+    forced_response, over 4x the study's 5 s window (for the settling route)."""
+    mod = ctx.module
+    dt = (5e-4 if ctx.fast else 1e-4) / factor
+    t = np.arange(0.0, 20.0 + dt / 2, dt)
+    r = half_sine(mod.HEIGHT, 1.0, mod.SPEED, t)
+    out = forced(plant(params), t, {"road": r})
+    out["t"] = t
+    return out
+
+
+def _s002_case(ctx, name):
+    return ctx.cached(("bump", name), lambda: _s002_bump(ctx, presets.get(name).params))
+
+
+def _bump_value(metric: str):
+    def f(ctx, fig):
+        case = fig["id"].split(".")[0]
+        name = {"bump": "study002", "case1": "study002_case1",
+                "case3": "study002_case3"}[case]
+        r = _s002_case(ctx, name)
+        t = r["t"]
+        five = t <= 5.0 + 1e-12
+        acc = r["heave_acc"][five]
+        if metric == "first_peak_heave_acc":
+            return first_local_peak(acc)
+        if metric == "peak_heave_acc":
+            return float(np.abs(acc).max())
+        if metric == "rms_heave_acc":
+            return rms_trapz(t[five], acc, 0.0, 2.0)
+        if metric == "rms_heave_acc_5s":
+            return rms_trapz(t[five], acc)
+        if metric == "peak_travel":
+            return float(np.abs(r["travel"][five]).max())
+        if metric == "peak_heave_vel":
+            return float(r["heave_vel"][five].max())
+        if metric == "peak_heave":
+            return float(r["heave"][five].max())
+        if metric == "peak_wheel_acc":
+            return float(np.abs(r["wheel_acc"][five]).max())
+        if metric == "peak_wheel":
+            return float(r["wheel"][five].max())
+        if metric == "settling_heave_acc_s":
+            # over a 20 s run (4x the window): the last time |acc| > 0.01 m/s^2
+            outside = np.flatnonzero(np.abs(r["heave_acc"]) > 0.01)
+            assert outside[-1] < t.size - 1, "not settled even in 20 s"
+            return float(t[outside[-1] + 1])
+        raise KeyError(metric)
+    return f
+
+
+def _s002_modal(ctx, fig):
+    q = presets.get("study002").params
+    f_body, f_wheel = two_mass_undamped_hz(q.sprung_mass, q.unsprung_mass,
+                                           q.spring_stiffness, q.tyre_stiffness)
+    key = fig["id"]
+    if key == "modal.f_body_hz":
+        return f_body
+    if key == "modal.f_wheel_hz":
+        return f_wheel
+    A = quarter_car_matrices(q)
+    return zeta_of_mode_near(A, f_body if key == "modal.zeta_body" else f_wheel)
+
+
+def _s002_knee_car(ctx) -> QuarterCar:
+    """The published knee design rebuilt with the thesis' ties (m1 = 10 m2,
+    k2 = 12 k1)."""
+    base = presets.get("study002").params
+    m2 = ctx.value("ga.knee.unsprung_mass")
+    k1 = ctx.value("ga.knee.spring_stiffness")
+    c1 = ctx.value("ga.knee.damping")
+    return QuarterCar(sprung_mass=10 * m2, unsprung_mass=m2, spring_stiffness=k1,
+                      damping=c1, tyre_stiffness=12 * k1,
+                      tyre_damping=base.tyre_damping)
+
+
+def _s002_knee(ctx, fig):
+    r = ctx.cached("knee", lambda: _s002_bump(ctx, _s002_knee_car(ctx), factor=10))
+    t = r["t"]
+    if fig["id"] == "ga.knee.rms_heave_acc":
+        return rms_trapz(t, r["heave_acc"], 0.0, 2.0)
+    # the code's reading: body minus road = travel + tyre deflection
+    return rms_trapz(t, r["travel"] + r["tyre_defl"], 0.0, 2.0)
+
+
+def _s002_knee_param(ctx, fig):
+    """A knee parameter lies inside the GA's bounds (and is flagged if on one)."""
+    field = fig["id"].rsplit(".", 1)[1]
+    lo, hi = ctx.module.VARIABLES[field]
+    v = fig["ours"]
+    assert lo - 1e-9 * abs(lo) <= v <= hi + 1e-9 * abs(hi), (v, lo, hi)
+    on_bound = min(abs(v - lo) / abs(lo), abs(v - hi) / abs(hi)) <= 0.01
+    assert on_bound == bool(fig.get("flags")), \
+        f"{fig['id']} = {v}: on a bound of {lo}..{hi} is {on_bound}, flags {fig.get('flags')}"
+    return v
+
+
+def _s002_ga_evaluations(ctx, fig):
+    pop, gens = (30, 12) if ctx.fast else (100, 100)
+    assert pop <= fig["ours"] <= pop * (gens + 1), fig["ours"]
+    return fig["ours"]
+
+
+def _s002_front_size(ctx, fig):
+    pop = 30 if ctx.fast else 100
+    assert 1 <= fig["ours"] <= pop
+    return fig["ours"]
+
+
+def _wall_time(ctx, fig):
+    assert np.isfinite(fig["ours"]) and fig["ours"] > 0
+    return fig["ours"]
+
+
+# --------------------------------------------------------------------------- study 001
+def _s001_modal(ctx, fig):
+    car = presets.get("study001").params
+    dof = fig["id"].split(".")[1][2:-3]  # modal.f_<dof>_hz
+    return natural_frequency_of(plant(car), full_car_dof_masses(car), dof, fig["ours"])
+
+
+def _s001_run(ctx, name):
+    def build():
+        mod = ctx.module
+        duration = 6.0 if ctx.fast else 10.0
+        t = np.arange(0.0, duration + 5e-5, 1e-4)  # 10x finer than the study's 1 ms
+        p = plant(presets.get("study001").params)
+        out = forced(p, t, profile_inputs(p, mod.INPUTS[name], t, delay=0.0))
+        out["t"] = t
+        return out
+    return ctx.cached(("run", name), build)
+
+
+def _s001_peak(ctx, fig):
+    name, metric = fig["id"].split(".")
+    r = _s001_run(ctx, name)
+    signal = metric[len("peak_"):].replace("_deg", "")
+    value = float(np.abs(r[signal]).max())
+    return np.degrees(value) if metric.endswith("_deg") else value
+
+
+# --------------------------------------------------------------------------- study 000
+def _s000_modal(ctx, fig):
+    car = presets.get("study000").params
+    return natural_frequency_of(plant(car), full_car_dof_masses(car), "roll", fig["ours"])
+
+
+def _s000_absorber_param(ctx, fig):
+    lo, hi = ctx.module.BOUNDS[fig["id"]]
+    v = fig["ours"]
+    assert lo * (1 - 1e-9) <= v <= hi * (1 + 1e-9), (v, lo, hi)
+    on_bound = min(abs(v - lo) / lo, abs(v - hi) / hi) <= 0.01
+    assert on_bound == bool(fig.get("flags")), \
+        f"{fig['id']} = {v}: on a bound of {lo}..{hi} is {on_bound}, flags {fig.get('flags')}"
+    return v
+
+
+def _s000_run(ctx, which):
+    """The 200 m run of the passive car or of the published GA absorber, by
+    forced_response with road inputs built here (rear delayed by the wheelbase)."""
+    def build():
+        mod = ctx.module
+        if which == "passive":
+            car = presets.get("study000").params
+        else:
+            import dataclasses
+            template = presets.get("study000_absorber").params
+            ab = dataclasses.replace(template.absorber, mass=ctx.value("absorber.mass"),
+                                     stiffness=ctx.value("absorber.stiffness"),
+                                     damping=ctx.value("absorber.damping"))
+            car = dataclasses.replace(template, absorber=ab)
+        duration = mod.LENGTH / mod.SPEED
+        t = np.arange(0.0, duration + 5e-4, 1e-3)
+        left = roads.ISO8608(mod.ROAD_CLASS, seed=mod.SEED, fade_in=5.0)
+        right = roads.ISO8608(mod.ROAD_CLASS, seed=mod.SEED + 1, fade_in=5.0)
+        p = plant(car)
+        out = forced(p, t, profile_inputs(p, left, t, speed=mod.SPEED,
+                                          wheelbase=car.wheelbase, right=right))
+        out["t"] = t
+        return out
+    return ctx.cached(("run", which), build)
+
+
+def _s000_metric(ctx, fig):
+    which, metric = fig["id"].split(".")
+    r = _s000_run(ctx, which)
+    if metric == "peak_roll_deg":
+        return float(np.degrees(np.abs(r["roll"]).max()))
+    kind, signal = metric.split("_", 1)
+    if kind == "rms":
+        return rms_trapz(r["t"], r[signal])
+    return float(np.abs(r[signal]).max())
+
+
+ROUTES: list[Route] = [
+    # ----------------------------------------------------------------- 000
+    Route(("000:modal.f_roll_hz",),
+          "control.damp's natural frequency, its mode checked to be roll by kinetic energy",
+          _s000_modal, rtol=1e-9),
+    Route(("000:absorber.mass", "000:absorber.stiffness", "000:absorber.damping"),
+          "inside the GA's bounds, and flagged exactly when within 1 % of one",
+          _s000_absorber_param, rtol=0.0),
+    Route(("000:passive.*", "000:absorber.rms_*", "000:absorber.peak_*"),
+          "forced_response of the car (the GA absorber rebuilt from its published m, k, c) "
+          "with the four road inputs and the wheelbase delay built here", _s000_metric,
+          rtol=1e-6),
+    # ----------------------------------------------------------------- 001
+    Route(("001:modal.f_*_hz",),
+          "control.damp's natural frequency, its mode checked by kinetic energy to be the "
+          "named DOF's", _s001_modal, rtol=1e-9),
+    Route(("001:*.peak_*",),
+          "max |signal| from forced_response at a 10x finer step, the road typed here",
+          _s001_peak, rtol=1e-2),
+    # ----------------------------------------------------------------- 002
+    Route(("002:modal.f_body_hz", "002:modal.f_wheel_hz"),
+          "closed-form undamped two-mass frequencies from the preset's m1, m2, k1, k2",
+          _s002_modal, rtol=1e-9),
+    Route(("002:modal.zeta_*",),
+          "eigenvalues of the quarter-car state matrix typed from Newton's law",
+          _s002_modal, rtol=1e-6),
+    Route(("002:bump.first_peak_heave_acc", "002:case?.first_peak_heave_acc"),
+          "first local maximum of |body acc| from forced_response at a 10x finer step",
+          _bump_value("first_peak_heave_acc"), rtol=5e-3),
+    Route(("002:bump.peak_heave_acc",),
+          "max |body acc| from forced_response at a 10x finer step",
+          _bump_value("peak_heave_acc"), rtol=5e-3),
+    Route(("002:bump.rms_heave_acc", "002:case?.rms_heave_acc"),
+          "trapezoidal RMS over 0-2 s of forced_response at a 10x finer step",
+          _bump_value("rms_heave_acc"), rtol=2e-3),
+    Route(("002:bump.rms_heave_acc_5s",),
+          "trapezoidal RMS over 0-5 s of forced_response at a 10x finer step",
+          _bump_value("rms_heave_acc_5s"), rtol=2e-3),
+    Route(("002:bump.peak_travel", "002:case?.peak_travel"),
+          "max |travel| from forced_response at a 10x finer step",
+          _bump_value("peak_travel"), rtol=2e-3),
+    Route(("002:bump.peak_heave_vel",), "max body velocity, forced_response, 10x finer step",
+          _bump_value("peak_heave_vel"), rtol=2e-3),
+    Route(("002:bump.peak_heave",), "max body displacement, forced_response, 10x finer step",
+          _bump_value("peak_heave"), rtol=2e-3),
+    Route(("002:bump.peak_wheel_acc",), "max |wheel acc|, forced_response, 10x finer step",
+          _bump_value("peak_wheel_acc"), rtol=5e-3),
+    Route(("002:bump.peak_wheel",), "max wheel displacement, forced_response, 10x finer step",
+          _bump_value("peak_wheel"), rtol=2e-3),
+    Route(("002:bump.settling_heave_acc_s",),
+          "last exit from |acc| <= 0.01 m/s^2 over a 20 s run (4x the window), finer step",
+          _bump_value("settling_heave_acc_s"), atol=2e-3),
+    Route(("002:ga.knee.rms_heave_acc", "002:ga.knee.rh"),
+          "the published knee (m2, k1, c1 with the ties) re-simulated by forced_response at a "
+          "finer step; RMS over 0-2 s", _s002_knee, rtol=1e-2),
+    Route(("002:ga.knee.unsprung_mass", "002:ga.knee.spring_stiffness", "002:ga.knee.damping"),
+          "inside the GA's bounds, and flagged exactly when within 1 % of one",
+          _s002_knee_param, rtol=0.0),
+    Route(("002:ga.evaluations",), "count: between one population and pop x (generations + 1)",
+          _s002_ga_evaluations, rtol=0.0),
+    Route(("002:ga.front_size",), "count: between 1 and the population size",
+          _s002_front_size, rtol=0.0),
+    Route(("*:*wall_s",), "a run time, not a physical figure: finite and positive",
+          _wall_time, rtol=0.0),
+]
+
+
+@functools.lru_cache(maxsize=None)
+def _index() -> tuple:
+    return tuple(ROUTES)
+
+
+def route_for(study: str, figure_id: str) -> Route | None:
+    """The first route covering ``figure_id`` of ``study`` (None: no second route)."""
+    key = f"{study}:{figure_id}"
+    for r in _index():
+        if r.covers(key):
+            return r
+    return None
