@@ -11,11 +11,19 @@ Two views of the same model:
 
 Each mode is named by the group of DOFs holding most of its kinetic energy
 (``M_ii |φ_i|²``): ``heave``, ``pitch``, ``roll``, ``wheel hop`` (any wheel or axle DOF),
-``seat`` or ``absorber``.
+``seat`` or ``absorber``.  A state space is read through its DOF *velocity* states
+(``heave_vel``, ``pitch_rate``, ``wheel_vel_fl``, ``..._shifted``, with any prefix
+:func:`control.interconnect` adds, e.g. ``quarter_car_heave_vel``): every plant form
+has them -- the displacement form's states are positions and velocities, the
+velocity form's are deflections and velocities -- and in a mode the velocity is λ
+times the displacement, so the energy shares are the same.  A zero eigenvalue (the
+road-warp integrator of a velocity-input full car) is named ``static``; a pole with no
+motion of any DOF (a controller filter) is named ``controller``.
 """
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field
 
 import control
@@ -24,7 +32,7 @@ import scipy.linalg
 
 from ..plants import SecondOrderModel, mechanics
 
-__all__ = ["Mode", "ModalAnalysis", "modes", "mode_group"]
+__all__ = ["Mode", "ModalAnalysis", "modes", "mode_group", "dof_of_velocity_state"]
 
 
 def mode_group(dof: str) -> str:
@@ -141,10 +149,33 @@ class ModalAnalysis:
         return self.table()
 
 
+_WHEEL_VEL = re.compile(r"(?:^|_)wheel_vel(_[a-z0-9]+)?$")
+_DOF_VEL = re.compile(r"(?:^|_)(axle_heave|axle_roll|heave|pitch|roll|seat|absorber)_(?:vel|rate)$")
+
+
+def dof_of_velocity_state(label: str) -> str | None:
+    """The DOF whose velocity a state is, from its name, or None.
+
+    ``heave_vel`` -> ``heave``, ``pitch_rate`` -> ``pitch``, ``wheel_vel_fl_shifted`` ->
+    ``wheel_fl``, ``quarter_car_wheel_vel`` -> ``wheel`` (interconnect prefixes are
+    ignored), ``travel_fl`` or ``ctrl_0`` -> None.
+    """
+    base = str(label).rsplit(".", 1)[-1]
+    if base.endswith("_shifted"):
+        base = base[: -len("_shifted")]
+    m = _WHEEL_VEL.search(base)
+    if m:
+        return "wheel" + (m.group(1) or "")
+    m = _DOF_VEL.search(base)
+    return m.group(1) if m else None
+
+
 def _name_shape(shape: np.ndarray, masses: np.ndarray, dofs) -> tuple[str, str, dict, dict]:
     energy = masses * np.abs(shape) ** 2
     total = energy.sum()
     share = energy / total if total > 0 else energy
+    if not total > 0:
+        raise ValueError("mode shape without motion")
     groups: dict[str, float] = {}
     for dof, e in zip(dofs, share):
         g = mode_group(dof)
@@ -170,7 +201,9 @@ def _undamped(model: SecondOrderModel) -> tuple:
     return tuple(out)
 
 
-def _damped(A: np.ndarray, position_index: list[int], masses: np.ndarray, dofs) -> tuple:
+def _damped(A: np.ndarray, index: list[int], masses: np.ndarray, dofs) -> tuple:
+    """Damped modes; ``index`` gives, per DOF, the state holding its position or its
+    velocity (either gives the same energy shares)."""
     lam, vec = np.linalg.eig(A)
     out = []
     for k in range(len(lam)):
@@ -184,7 +217,13 @@ def _damped(A: np.ndarray, position_index: list[int], masses: np.ndarray, dofs) 
             zeta = 1.0
         else:
             zeta = float(-l.real / wn)
-        shape = vec[position_index, k]
+        shape = vec[index, k]
+        motion = float(np.abs(shape).max()) if len(index) else 0.0
+        if wn < 1e-9 or motion <= 1e-9 * float(np.abs(vec[:, k]).max()):
+            name = "static" if wn < 1e-9 else "controller"
+            out.append(Mode(name, wn / (2 * np.pi), wn, zeta, abs(l.imag) / (2 * np.pi), "",
+                            {}, {}, complex(l)))
+            continue
         name, dom, sh, energy = _name_shape(shape, masses, dofs)
         out.append(
             Mode(name, wn / (2 * np.pi), wn, zeta, abs(l.imag) / (2 * np.pi), dom, sh,
@@ -213,26 +252,30 @@ def modes(system, mechanics_model: SecondOrderModel | None = None) -> ModalAnaly
     """
     if isinstance(system, control.StateSpace):
         A = np.asarray(system.A)
-        names = [s.rsplit(".", 1)[-1] for s in system.state_labels]
+        velocity_of = {}  # DOF -> index of its velocity state (first seen)
+        for i, s in enumerate(system.state_labels):
+            dof = dof_of_velocity_state(s)
+            if dof is not None and dof not in velocity_of:
+                velocity_of[dof] = i
         if mechanics_model is not None:
             dofs = list(mechanics_model.dofs)
             masses = np.diag(mechanics_model.mass)
             undamped = _undamped(mechanics_model)
+            missing = [d for d in dofs if d not in velocity_of]
+            if missing:
+                raise ValueError(
+                    f"state space has no velocity state for DOF(s) {missing}; states: "
+                    f"{list(system.state_labels)} (expected names such as heave_vel, "
+                    "pitch_rate, wheel_vel_fl)")
         else:
-            dofs = [s for s in names if mode_group(s) in
-                    ("heave", "pitch", "roll", "seat", "absorber", "wheel hop")]
+            dofs = list(velocity_of)
             masses = np.ones(len(dofs))
             undamped = ()
-        idx = []
-        for d in dofs:
-            hits = [i for i, s in enumerate(names) if s == d] or [
-                i for i, s in enumerate(names) if s.endswith("_" + d)
-            ]
-            if not hits:
+            if not dofs:
                 raise ValueError(
-                    f"state space has no state for DOF {d!r}; states: {names}"
-                )
-            idx.append(hits[0])
+                    "cannot name the modes: no state is a DOF velocity (heave_vel, "
+                    f"pitch_rate, wheel_vel_<c> ...); states: {list(system.state_labels)}")
+        idx = [velocity_of[d] for d in dofs]
         return ModalAnalysis(_damped(A, idx, masses, dofs), undamped, tuple(dofs))
     model = system if isinstance(system, SecondOrderModel) else mechanics(system)
     A = np.asarray(model.state_space("displacement").A)

@@ -7,7 +7,25 @@ through), this is the standard LQR with
 
     Q = C_w^T W C_w,   R = diag(r) + D_w^T W D_w,   N = C_w^T W D_w,
 
-solved by :func:`control.lqr`.  The controller is full-state feedback ``u = -K x``.
+solved by :func:`control.lqr`.
+
+Coordinates.  On a displacement-input plant (inputs ``road_<c>``) the states are
+absolute positions, and a regulator on them pulls the body and wheels back to their
+height *before* a road step: after a 5 cm step such a design ends with the body up,
+the suspension compressed and the actuator holding a static force for ever, and a
+weight on ``tyre_defl`` acts on the absolute wheel height.  So by default
+(``coordinates="deflection"``) the design works on the deviation from the road's
+static equilibrium, ``x̃ = x - x_eq(r)`` with ``A x_eq + B_r r = 0`` -- the
+coordinates of the velocity-input form (element deflections and velocities), in which
+every weight means what its name says -- and the law ``u = -K x̃`` is implemented on
+the displacement-form loop from named plant outputs (``travel_*``, ``tyre_defl_*``,
+velocities; :func:`road_invariant_sensors`): ``u = -K M y_s``.  After a road step
+that loop returns to zero travel with zero static force (DC gains 0); every weighted
+output is measured from the car's passive static state on the road (for a level
+step, the same as the output itself).  ``coordinates="absolute"``
+keeps the full-state law ``u = -K x`` on absolute positions (deliberate height
+regulation).  Velocity-input plants need no change: their states already are
+deflections.
 """
 
 from __future__ import annotations
@@ -19,7 +37,7 @@ from ..closedloop import state_signal_names, with_state_outputs
 from ..errors import unknown
 from .result import DesignResult, finish, static_controller
 
-__all__ = ["lqr_weights", "lqr_design"]
+__all__ = ["lqr_weights", "lqr_design", "road_invariant_sensors"]
 
 # how each kind of state would be measured on a car
 _MEASURABLE = {
@@ -72,28 +90,119 @@ def lqr_weights(plant: control.StateSpace, weights: dict, force_weight) -> tuple
     return Q, R, N
 
 
+def _road_inputs(plant) -> list[int]:
+    """Indices of road-displacement inputs (``road``/``road_<c>``, not ``road_vel``)."""
+    return [i for i, n in enumerate(plant.input_labels)
+            if (n == "road" or n.startswith("road_")) and not n.startswith("road_vel")]
+
+
+def _road_dc_gain(plant, road_idx: list[int]) -> np.ndarray:
+    """DC gain from the road displacements to every output, ``D_r - C A⁻¹ B_r``."""
+    A, B, C, D = (np.asarray(x, dtype=float) for x in (plant.A, plant.B, plant.C, plant.D))
+    try:
+        X = np.linalg.solve(A, B[:, road_idx])
+    except np.linalg.LinAlgError as err:
+        raise ValueError(
+            "the plant's state matrix is singular, so a road step has no static "
+            "equilibrium to design about; use coordinates='absolute' or a plant whose "
+            "every DOF is grounded through springs") from err
+    return D[:, road_idx] - C @ X
+
+
+_SENSOR_KINDS = ("travel", "tyre_defl", "seat_defl", "absorber_defl", "heave_vel",
+                 "pitch_rate", "roll_rate", "wheel_vel", "axle_heave_vel", "axle_roll_rate",
+                 "seat_vel", "absorber_vel")
+
+
+def road_invariant_sensors(plant: control.StateSpace) -> tuple[list[str], np.ndarray]:
+    """Named outputs from which the deviation from the road equilibrium is known.
+
+    The state's deviation from the passive car's static equilibrium on the road,
+    ``x̃ = x + A⁻¹ B_r r``, is a linear combination ``x̃ = M y_s`` of deflection and
+    velocity outputs (``travel_*``, ``tyre_defl_*``, ``seat_defl``, ``heave_vel``,
+    ``pitch_rate``, ``wheel_vel_*`` ...), without the road itself: ``M`` solves
+    ``M C_s = I`` and ``M G0_s = 0`` (G0 the road-to-output DC gain), which holds
+    because the elastic forces of any static road equilibrium balance (for a full
+    car on a warped road the deflections are not zero but the generalised forces
+    are).
+
+    Returns
+    -------
+    sensors : list of str
+        The outputs used.
+    M : ndarray, shape (n_states, len(sensors))
+        ``x̃ = M y_s``.
+    """
+    A, B, C, D = (np.asarray(x, dtype=float) for x in (plant.A, plant.B, plant.C, plant.D))
+    n = A.shape[0]
+    road_idx = _road_inputs(plant)
+    force_idx = [i for i, s in enumerate(plant.input_labels) if s.startswith("force")]
+    G0 = _road_dc_gain(plant, road_idx)
+    labels = list(plant.output_labels)
+    scale = max(1.0, float(np.abs(C).max()))
+    cand = [k for k, name in enumerate(labels)
+            if any(name == kind or name.startswith(kind + "_") for kind in _SENSOR_KINDS)
+            and not name.startswith("travel_vel")
+            and np.all(np.abs(D[k, force_idx]) <= 1e-12 * scale)]
+    S = np.hstack([C[cand], G0[cand]])  # rows: candidate outputs
+    target = np.hstack([np.eye(n), np.zeros((n, len(road_idx)))])
+    M = target @ np.linalg.pinv(S)
+    if not np.allclose(M @ S, target, atol=1e-8 * max(1.0, float(np.abs(M).max()))):
+        raise ValueError(
+            "the plant's deflection and velocity outputs do not determine its state "
+            f"(candidates {[labels[k] for k in cand]}); use a plant that outputs every "
+            "deflection and velocity, or coordinates='absolute'")
+    M = np.where(np.abs(M) < 1e-12 * float(np.abs(M).max()), 0.0, M)
+    used = [j for j in range(len(cand)) if np.any(M[:, j])]
+    return [labels[cand[j]] for j in used], M[:, used]
+
+
 def lqr_design(plant: control.StateSpace, weights: dict, force_weight=1e-8,
-               name: str = "lqr") -> DesignResult:
+               name: str = "lqr", coordinates: str = "deflection") -> DesignResult:
     """Full-state-feedback LQR from output weights.
 
     Parameters
     ----------
     plant : control.StateSpace
-        Named plant; every state is fed back.
+        Named plant (displacement or velocity road input); every state is fed back.
     weights : dict
         ``{output_name: weight}``, in 1/(unit of the output)² per s.
     force_weight : float or dict
         Weight on each actuator force [1/N²].
+    coordinates : {"deflection", "absolute"}
+        ``"deflection"`` (default): regulate the deviation from the road's static
+        equilibrium (element deflections and velocities, as the velocity form), so a
+        road step leaves no static travel or force; weights on outputs that follow a
+        road step statically (absolute heights ``heave``, ``wheel``...) are refused.
+        ``"absolute"``: regulate the displacement form's absolute positions.
 
     Returns
     -------
     DesignResult
-        ``gains["K"]`` is the gain matrix (actuators x states); ``info`` lists, per
-        state, whether it could be measured on a car or needs an observer.
+        ``gains["K"]`` is the gain matrix (actuators x states) on the design
+        coordinates; ``info`` lists, per state, whether it could be measured on a car
+        or needs an observer, and ``info["coordinates"]``.
     """
+    if coordinates not in ("deflection", "absolute"):
+        raise ValueError(f"coordinates = {coordinates!r}: must be 'deflection' (regulate "
+                         "deflections; the default) or 'absolute' (absolute positions)")
     forces = [n for n in plant.input_labels if n.startswith("force")]
     fi = [plant.input_labels.index(f) for f in forces]
     Q, R, N = lqr_weights(plant, weights, force_weight)
+    road_idx = _road_inputs(plant)
+    deflection = coordinates == "deflection" and bool(road_idx)
+    if deflection:
+        G0 = _road_dc_gain(plant, road_idx)
+        level = G0.sum(axis=1)  # static response to the same step under every wheel
+        bad = [o for o, w in weights.items() if w > 0 and
+               abs(level[plant.output_labels.index(o)]) > 1e-9]
+        if bad:
+            raise ValueError(
+                f"weights on {bad}: these outputs follow a road step statically (absolute "
+                "heights), so a regulator on them must hold a static force after every "
+                "step; weight deflections (travel, tyre_defl), velocities or "
+                "accelerations instead, or pass coordinates='absolute' to regulate "
+                "absolute height on purpose")
     A, B = np.asarray(plant.A), np.asarray(plant.B)[:, fi]
     try:
         K, S, E = control.lqr(A, B, Q, R, N)
@@ -103,13 +212,23 @@ def lqr_design(plant: control.StateSpace, weights: dict, force_weight=1e-8,
             "unstable or marginal mode must be controllable by the forces and seen by a "
             "weighted output"
         ) from err
-    full = with_state_outputs(plant)
-    sensors = state_signal_names(plant)
-    controller = static_controller(-np.asarray(K), sensors, forces, name=name)
+    K = np.asarray(K)
+    if deflection:
+        sensors, M = road_invariant_sensors(plant)
+        loop_plant = plant
+        gain = -K @ M
+    else:
+        loop_plant = with_state_outputs(plant)
+        sensors = state_signal_names(plant)
+        gain = -K
+    controller = static_controller(gain, sensors, forces, name=name)
     info = {
         "weights": dict(weights), "force_weight": force_weight,
+        "coordinates": "deflection" if deflection else
+        ("absolute" if road_idx else "deflection (velocity-input plant)"),
         "states": list(plant.state_labels),
-        "measurability": {s: _measurability(s) for s in plant.state_labels},
+        "sensors": list(sensors),
+        "measurability": {s: _measurability(s) for s in sensors},
         "closed_loop_eigenvalues": np.asarray(E).tolist(),
     }
-    return finish(name, full, controller, {"K": np.asarray(K)}, info)
+    return finish(name, loop_plant, controller, {"K": K}, info)
