@@ -1,12 +1,22 @@
-"""Comparison: controller families on one quarter car and one full car over one road.
+"""Comparison: controller families on one quarter car and one full car over one road,
+each tuned to the same limits before it is ranked.
 
 Passive, ideal skyhook, PD (tuned by study 004's minimum-RMS method), cascade SAS
 with input decoupling, LQR (Bryson weights) and constrained H-infinity state
 feedback (stroke, tyre-load and force limits as energy-to-peak constraints), each on
 study 002's quarter car and study 000's full car (with seat, no absorber), all over
-the same ISO 8608 class C road at 72 km/h: RMS body acceleration (comfort), RMS
-suspension travel (working space), RMS dynamic tyre-load ratio (road holding) and
-peak actuator force, in one table and one trade-off plot per car.
+the same ISO 8608 class C road at 72 km/h.
+
+A design is compared only under the same rules: one limit set (peak stroke 0.08 m,
+peak dynamic tyre-load ratio < 1 -- the wheel stays on the road --, peak actuator
+force 2500 N per corner).  Every active family is a one-parameter family (skyhook
+coefficient, PD and SAS gains, LQR comfort weight, H-infinity design energy) tuned by
+:func:`suspctl.design.tune_to_limits` on the comparison road itself: the most
+comfortable member that meets every limit.  A family with no member inside the
+limits is shown, marked outside the limits, and not ranked.  Reported per design and
+car: RMS body acceleration (comfort), RMS travel, RMS and peak tyre-load ratio, peak
+force, whether the limits hold (``within_limits``), and for H-infinity its LMI bound
+and achieved norm.
 """
 
 from __future__ import annotations
@@ -15,21 +25,29 @@ import numpy as np
 
 from suspctl import presets, roads
 from suspctl.analysis import rms
-from suspctl.design import (PeakConstraint, SasGains, hinf_state_feedback, idt_for, lqr_design,
-                            pd_cascade, skyhook_design, sas_design, tune_pd)
+from suspctl.design import (LimitSet, PeakConstraint, SasGains, hinf_state_feedback, idt_for,
+                            lqr_design, pd_cascade, sas_design, skyhook_design, tune_pd,
+                            tune_to_limits)
+from suspctl.errors import InfeasibleDesignError, SolverError, UnstableSystemError
 from suspctl.plants import plant
-from suspctl.plotting import plot_scatter
+from suspctl.plotting import plot_limits, plot_scatter
+from suspctl.report import Report, add_parameters, lift_off_note
 from suspctl.signals import base_of
-from suspctl.report import Report, add_parameters
-from suspctl.specs import ForceLimit, Scenario, Stable, TyreLoadRatio, evaluate_specs
+from suspctl.specs import ForceLimit, PeakTravel, Scenario, Stable, TyreLoadRatio, evaluate_specs
 
 STUDY = "comparison"
 SEED = 7
 SPEED = 20.0  # m/s (72 km/h)
-STROKE = 0.08  # m, travel limit used by LQR weights and the H-infinity constraints
+STROKE = 0.08  # m, travel limit
 FORCE = 2500.0  # N, actuator limit (per corner)
+LIMITS = LimitSet(stroke=STROKE, force=FORCE, tyre_load_ratio=1.0)
 ENERGY = {"quarter": 0.01, "full": 1e-4}  # H-inf design energy bounds (road vel / road disp)
 ZETA_SKY = 0.7
+WASHOUT = 2.0  # s, washout on the absolute attitude of PD and SAS (no static force)
+# a scale at which the family has no (stable, solvable) design counts as infeasible
+NO_DESIGN = (InfeasibleDesignError, SolverError, UnstableSystemError)
+FIDS = {"passive": "passive", "skyhook": "skyhook", "PD": "pd", "SAS": "sas", "LQR": "lqr",
+        "H∞": "hinf"}
 
 
 def _modal(params):
@@ -50,21 +68,24 @@ def _modal(params):
     return out
 
 
-def designs_for(params, label, fast):
-    """The six families for one car; returns ``{family: closed loop}`` and notes."""
+def families_for(params, label, fast):
+    """The families for one car: ``{family: (build(scale), bounds, note)}`` (passive:
+    ``build`` ignores the scale), and the static tyre loads."""
     p = plant(params)
-    loops = {"passive": p}
-    notes = {}
     corners = params.corners if hasattr(params, "corners") else {"": params.corner}
+    loads = params.static_wheel_loads() if hasattr(params, "static_wheel_loads") else \
+        {"": params.static_wheel_load}
     modal = _modal(params)
-    # ideal skyhook: zeta 0.7 on the corner's share of the body
+    out = {"passive": (lambda s: p, None, "the car's own springs and dampers")}
+    # ideal skyhook: zeta 0.7 on the corner's share of the body, times the scale
     share = params.sprung_mass / len(corners)
     c_sky = {("force" if c == "" else f"force_{c}"):
              2 * ZETA_SKY * np.sqrt(corner.spring_stiffness * share)
              for c, corner in corners.items()}
-    loops["skyhook"] = skyhook_design(p, c_sky).closed_loop
-    notes["skyhook"] = (f"c_sky = 2·{ZETA_SKY}·sqrt(k·m_s/n) per corner "
-                        f"({', '.join(f'{v:.0f}' for v in c_sky.values())} N·s/m)")
+    out["skyhook"] = (lambda s: skyhook_design(p, {a: s * c for a, c in c_sky.items()}),
+                      (0.05, 20.0),
+                      f"c_sky = scale·2·{ZETA_SKY}·sqrt(k·m_s/n) per corner (scale 1: "
+                      f"{', '.join(f'{v:.0f}' for v in c_sky.values())} N·s/m)")
     # PD on heave by the 004 method; pitch/roll gains scaled by inertia/mass
     idt = idt_for(params)
     step_inputs = [n for n in p.input_labels if n.startswith("road")]
@@ -77,52 +98,66 @@ def designs_for(params, label, fast):
     m_body = modal["heave"][0]
     pd_gains = {mode: (kp * inertia / m_body, kd * inertia / m_body)
                 for mode, (inertia, _) in modal.items()}
-    loops["PD"] = pd_cascade(params, p, pd_gains).closed_loop
-    notes["PD"] = (f"heave PD tuned on a 0.1 m step under {step_inputs[0]}: Kp = {kp:.3g} N/m, "
-                   f"Kd = {kd:.3g} N·s/m (pitch/roll gains scaled by inertia/mass)")
+    out["PD"] = (lambda s: pd_cascade(params, p, {m: (s * a, s * b) for m, (a, b) in
+                                                  pd_gains.items()}, washout=WASHOUT),
+                 (1e-3, 2.0),
+                 f"heave PD tuned on a 0.1 m step under {step_inputs[0]} (scale 1): Kp = "
+                 f"{kp:.3g} N/m, Kd = {kd:.3g} N·s/m (pitch/roll gains scaled by "
+                 f"inertia/mass), attitude washed out with T = {WASHOUT:g} s")
     # SAS: skyhook (zeta 0.7) and a small spring on each body mode, extra ride damping
-    gains = SasGains(attitude={mode: (0.05 * k, 2 * ZETA_SKY * np.sqrt(k * inertia))
-                               for mode, (inertia, k) in modal.items()},
-                     ride={c: (0.0, 0.2 * corner.damping) for c, corner in corners.items()})
-    loops["SAS"] = sas_design(params, p, gains, "both").closed_loop
-    notes["SAS"] = ("attitude: spring 5 % of each mode's stiffness, skyhook ζ = 0.7; ride: "
-                    "20 % extra damping per corner")
-    # LQR with Bryson weights (1 / allowed value²)
-    w = {"heave_acc": 1.0}
-    loads = params.static_wheel_loads() if hasattr(params, "static_wheel_loads") else \
-        {"": params.static_wheel_load}
+
+    def sas(s):
+        gains = SasGains(attitude={mode: (s * 0.05 * k, s * 2 * ZETA_SKY * np.sqrt(k * inertia))
+                                   for mode, (inertia, k) in modal.items()},
+                         ride={c: (0.0, s * 0.2 * corner.damping)
+                               for c, corner in corners.items()})
+        return sas_design(params, p, gains, "both", washout=WASHOUT)
+
+    out["SAS"] = (sas, (0.05, 20.0),
+                  "scale x (attitude: spring 5 % of each mode's stiffness, skyhook ζ = 0.7; "
+                  f"ride: 20 % extra damping per corner); attitude washed out, T = {WASHOUT:g} s")
+    # LQR with Bryson weights (1 / allowed value²) and a comfort weight = the scale
+    w = {}
     for c, corner in corners.items():
         sfx = f"_{c}" if c else ""
         w[f"travel{sfx}"] = 1 / STROKE**2
         w[f"tyre_defl{sfx}"] = 1 / (loads[c] / corner.tyre_stiffness) ** 2
-    for extra in ("pitch_acc", "roll_acc"):
-        if extra in p.output_labels:
-            w[extra] = 1.0
-    loops["LQR"] = lqr_design(p, w, force_weight=1 / FORCE**2).closed_loop
-    notes["LQR"] = "Bryson weights: 1/(1 m/s²)², 1/stroke², 1/(static tyre deflection)², 1/F_max²"
-    # H-infinity with peak constraints
+    accs = [a for a in ("heave_acc", "pitch_acc", "roll_acc") if a in p.output_labels]
+    out["LQR"] = (lambda s: lqr_design(p, {**w, **{a: s for a in accs}},
+                                       force_weight=1 / FORCE**2),
+                  (1e-3, 1e2),
+                  "Bryson weights 1/stroke², 1/(static tyre deflection)², 1/F_max², comfort "
+                  "weight ρ = scale on body accelerations [1/(m/s²)²]; on deflection "
+                  "coordinates (no static force after a road step)")
+    # H-infinity with peak constraints; the scale divides the design energy
     if label == "quarter":
         pv = plant(params, road="velocity")
         E = ENERGY["quarter"]
-        cons = [PeakConstraint("travel", STROKE, E),
-                PeakConstraint("tyre_defl", loads[""] / params.tyre_stiffness, E),
-                PeakConstraint("force", FORCE, E)]
-        h = hinf_state_feedback(pv, ["road_vel"], {"heave_acc": 1.0, "force": 1e-4},
-                                constraints=cons)
-        notes["H∞"] = (f"velocity input, z = [heave_acc; 1e-4 F], stroke/tyre/force limits for "
-                       f"road-velocity energy <= {E} m²/s; achieved γ = {h.gamma_achieved:.4g}")
+
+        def hinf(s):
+            cons = [PeakConstraint("travel", STROKE, E / s),
+                    PeakConstraint("tyre_defl", loads[""] / params.tyre_stiffness, E / s),
+                    PeakConstraint("force", FORCE, E / s)]
+            return hinf_state_feedback(pv, ["road_vel"], {"heave_acc": 1.0, "force": 1e-4},
+                                       constraints=cons)
+
+        note = (f"velocity input, z = [heave_acc; 1e-4 F], stroke/tyre/force limits for "
+                f"road-velocity energy <= {E:g}/scale m²/s")
     else:
         E = ENERGY["full"]
-        cons = [PeakConstraint(f"travel_{c}", STROKE, E) for c in corners]
-        cons.append(PeakConstraint("force", FORCE, E))
-        h = hinf_state_feedback(p, [f"road_{c}" for c in corners],
-                                {"heave_acc": 1.0, "pitch_acc": 1.0, "roll_acc": 1.0,
-                                 "force": 1e-3}, constraints=cons)
-        notes["H∞"] = (f"displacement input (no road-warp integrator), stroke and force limits "
-                       f"for road-displacement energy <= {E} m²·s; tyre load checked in "
-                       f"simulation; achieved γ = {h.gamma_achieved:.4g}")
-    loops["H∞"] = h.closed_loop
-    return loops, notes, loads
+
+        def hinf(s):
+            cons = [PeakConstraint(f"travel_{c}", STROKE, E / s) for c in corners]
+            cons.append(PeakConstraint("force", FORCE, E / s))
+            return hinf_state_feedback(p, [f"road_{c}" for c in corners],
+                                       {"heave_acc": 1.0, "pitch_acc": 1.0, "roll_acc": 1.0,
+                                        "force": 1e-3}, constraints=cons)
+
+        note = (f"displacement input (no road-warp integrator), stroke and force limits "
+                f"for road-displacement energy <= {E:g}/scale m²·s; tyre load only "
+                "through the tuning on the road")
+    out["H∞"] = (hinf, (0.3, 3.0), note)
+    return out, loads
 
 
 def metrics(res, loads):
@@ -139,51 +174,117 @@ def metrics(res, loads):
 
 def main(out_dir="reports", fast: bool = False):
     cars = {"quarter": presets.get("study002"), "full": presets.get("study000")}
-    rep = Report(STUDY, "Controller families on one quarter car and one full car",
-                 "suspctl comparison of designs on the seeds' cars (no published figures)",
-                 seed=SEED, summary=[
-                     "Six controller families, each designed by its own rule on the same car, "
-                     "driven over the same random road. RMS travel and tyre-load ratio are of "
-                     "the worst corner; peak force of the largest actuator."])
+    rep = Report(STUDY, "Controller families on one quarter car and one full car, under one "
+                 "limit set", "suspctl comparison of designs on the seeds' cars (no published "
+                 "figures)", seed=SEED, summary=[
+                     "Six controller families on the same car over the same random road. Each "
+                     "active family is tuned to the same limits (stroke, tyre-load ratio < 1, "
+                     "actuator force) before it is ranked; a design outside the limits is "
+                     "shown but not ranked. RMS travel and tyre-load ratio are of the worst "
+                     "corner; peak force of the largest actuator."])
     duration = 8.0 if fast else 20.0
     left = roads.ISO8608("C", seed=SEED, fade_in=5.0)
     right = roads.ISO8608("C", seed=SEED + 1, fade_in=5.0)
     rep.add_assumptions([
         f"Road: ISO 8608 class C, {SPEED * 3.6:.0f} km/h, {duration:g} s, 5 m fade-in; the "
         f"full car's tracks independent (seeds {SEED}, {SEED + 1}) with wheelbase delay.",
-        f"Stroke limit {STROKE} m and actuator limit {FORCE:g} N (for the LQR weights and "
-        "H-infinity constraints); gains of skyhook, SAS and LQR follow stated rules, not "
-        "tuning.",
+        f"Limit set for every design: peak |travel| <= {STROKE} m, peak dynamic tyre load "
+        f"< static load (ratio < 1), peak |force| <= {FORCE:g} N per actuator; checked by "
+        "simulation on this road.",
+        "Each active family is one-parameter (its scale) and tuned by "
+        "suspctl.design.tune_to_limits on this road: log grid over the scale's range, "
+        "bisection next to the first infeasible point, the most comfortable feasible "
+        "member kept. Tuning and ranking use the same road, so the ranking says which "
+        "family does best when allowed exactly these limits on it.",
+        f"PD and SAS attitude terms act through a washout T s/(T s + 1), T = {WASHOUT:g} s "
+        "(an integrated accelerometer/gyro cannot hold absolute height), so no design holds "
+        "a static force after a road step.",
     ])
     for label, preset in cars.items():
         add_parameters(rep, preset, heading=f"{label} car: {preset.name}")
         params = preset.params
-        loops, notes, loads = designs_for(params, label, fast)
+        fams, loads = families_for(params, label, fast)
         sc_kwargs = dict(duration=duration, speed=SPEED)
         if label == "full":
             sc_kwargs.update(wheelbase=params.wheelbase, right=right)
         sc = Scenario(f"ISO 8608 class C at {SPEED * 3.6:.0f} km/h", left, **sc_kwargs)
-        rows, points, sizes = [], {}, {}
+        rows, points, sizes, limit_points, ranked = [], {}, {}, {}, []
         rep.section(f"{label} car: results")
-        rep.bullets([f"{k}: {v}" for k, v in notes.items()])
-        for family, loop in loops.items():
+        notes = []
+        for family, (build, bounds, note) in fams.items():
+            fid = FIDS[family]
+            if bounds is None or (fast and family == "H∞"):  # fast mode: H∞ not tuned
+                design, scale, on_bound = build(1.0), None, False
+                check = LIMITS.check(design, sc, loads)
+            else:
+                grid, refine = (6, 4) if family == "H∞" else ((5, 3) if fast else (9, 6))
+                tuned = tune_to_limits(build, LIMITS, sc, loads, bounds=bounds, grid=grid,
+                                       refine=refine, no_design=NO_DESIGN)
+                design, scale, on_bound, check = (tuned.design, tuned.scale, tuned.on_bound,
+                                                  tuned.check)
+            loop = getattr(design, "closed_loop", design)
             res = sc.run(loop)
             m = metrics(res, loads)
-            fid = {"passive": "passive", "skyhook": "skyhook", "PD": "pd", "SAS": "sas",
-                   "LQR": "lqr", "H∞": "hinf"}[family]
+            tuned_text = "" if scale is None else (
+                f"; tuned scale {scale:.3g} (range {bounds[0]:g}-{bounds[1]:g}"
+                + (", on a bound: the limits did not decide it" if on_bound else "") + ")")
+            notes.append(f"{family}: {note}{tuned_text}")
             for key, unit in (("rms_heave_acc", "m/s²"), ("rms_travel", "m"),
                               ("rms_tyre_load_ratio", "-"), ("peak_force", "N")):
                 rep.compare(f"{fid}.{label}.{key}", f"{family} ({label} car): {key}", unit, m[key])
+            rep.compare(f"{fid}.{label}.peak_tyre_load_ratio",
+                        f"{family} ({label} car): peak dynamic tyre-load ratio", "-",
+                        check.peak_tyre_load_ratio)
+            rep.compare(f"{fid}.{label}.peak_travel", f"{family} ({label} car): peak |travel|",
+                        "m", check.peak_travel)
+            rep.compare(f"{fid}.{label}.within_limits",
+                        f"{family} ({label} car): 1 if every limit holds on the road, else 0",
+                        "-", 1.0 if check.within else 0.0,
+                        note="" if check.within else "outside the limits ("
+                        + ", ".join(check.failing) + "): not ranked")
+            if scale is not None:
+                rep.compare(f"{fid}.{label}.limit_scale", f"{family} ({label} car): tuned "
+                            "scale of the family", "-", scale,
+                            note="on a search bound" if on_bound else "")
+            if family == "H∞":
+                rep.compare(f"hinf.{label}.gamma_lmi", f"H∞ ({label} car): LMI bound γ", "-",
+                            design.gamma_lmi)
+                rep.compare(f"hinf.{label}.gamma_achieved",
+                            f"H∞ ({label} car): achieved closed-loop H∞ norm", "-",
+                            design.gamma_achieved)
+            status = "within" if check.within else "outside: " + ", ".join(check.failing)
             rows.append((family, m["rms_heave_acc"], m["rms_travel"], m["rms_tyre_load_ratio"],
-                         m["peak_force"]))
+                         check.peak_tyre_load_ratio, check.peak_travel, m["peak_force"], status,
+                         lift_off_note(check.peak_tyre_load_ratio, "peak ratio") or "—"))
+            if check.within:
+                ranked.append((m["rms_heave_acc"], family))
             points[family] = (m["rms_heave_acc"], m["rms_tyre_load_ratio"])
             sizes[family] = m["rms_travel"]
-            specs = [Stable(), TyreLoadRatio(loads, sc)]
+            limit_points[family] = (m["rms_heave_acc"], check.worst, check.within)
+            specs = [Stable(), TyreLoadRatio(loads, sc), PeakTravel(STROKE, sc)]
             if family != "passive":
                 specs.append(ForceLimit(FORCE, sc))
             rep.add_specs(evaluate_specs(loop, specs, prefix=f"{fid}.{label}"))
-        rep.table(["family", "RMS body acc [m/s²]", "RMS travel [m]",
-                   "RMS tyre-load ratio [-]", "peak force [N]"], rows)
+        rep.bullets(notes)
+        rep.table(["family", "RMS body acc [m/s²]", "RMS travel [m]", "RMS tyre-load ratio [-]",
+                   "peak tyre-load ratio [-]", "peak travel [m]", "peak force [N]", "limits",
+                   "validity"], rows,
+                  caption="Every design after tuning to the limit set on this road. "
+                          "'validity': a peak tyre-load ratio above 1 means the wheel lifts "
+                          "off and the linear figures of that row are outside the model's "
+                          "validity.")
+        ranked.sort()
+        rep.text("Ranking by comfort (RMS body acceleration) among the designs inside the "
+                 "limits: " + (", ".join(f"{i + 1}. {f} ({v:.3g} m/s²)"
+                                        for i, (v, f) in enumerate(ranked)) or "none")
+                 + ". Not ranked (outside the limits): "
+                 + (", ".join(f for f in fams if f not in {f for _, f in ranked}) or "none")
+                 + ".")
+        rep.figure(plot_limits(limit_points, "RMS body acceleration [m/s²] (comfort)",
+                               title=f"{label} car: comfort against the limit set"),
+                   "Every design: comfort against the largest peak/limit ratio (travel/stroke, "
+                   "tyre-load ratio, force/limit). Below the dashed line every limit holds; "
+                   "hollow crosses are outside the limits and not ranked.")
         rep.figure(plot_scatter(points, "RMS body acceleration [m/s²] (comfort)",
                                 "RMS dynamic tyre-load ratio [-] (road holding)", size=sizes,
                                 title=f"{label} car: comfort, road holding and travel "

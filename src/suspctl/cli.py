@@ -57,7 +57,7 @@ def _cmd_show(args) -> int:
     import json
     from pathlib import Path
 
-    from .report import fmt
+    from .report import fmt, is_tyre_load_ratio, lifts_off
 
     out = Path(args.out)
     available = sorted(p.parent.name for p in out.glob("*/results.json"))
@@ -73,13 +73,17 @@ def _cmd_show(args) -> int:
         for f in data["figures"]:
             rel = ("" if f["paper"] in (None, 0) or f["ours"] is None
                    else f"{100 * (f['ours'] - f['paper']) / abs(f['paper']):+.1f} %")
+            lift = ("  <- wheel lifts off: linear figures outside the model's validity"
+                    if is_tyre_load_ratio(f["id"]) and lifts_off(f["ours"]) else "")
             print(f"  {f['id']:<40}{fmt(f['ours']):>12}{fmt(f['paper']):>12}{rel:>11}  "
-                  f"{f['units']}")
+                  f"{f['units']}{lift}")
         if data["specs"]:
             print("  specs:")
             for sp in data["specs"]:
+                lift = ("  <- wheel lifts off: linear figures outside the model's validity"
+                        if is_tyre_load_ratio(sp["id"]) and lifts_off(sp["value"]) else "")
                 print(f"    {'pass' if sp['passed'] else 'FAIL'}  {sp['id']:<36}"
-                      f"{fmt(sp['value']):>12} (limit {fmt(sp['limit'])})")
+                      f"{fmt(sp['value']):>12} (limit {fmt(sp['limit'])}){lift}")
         print()
     return 0
 

@@ -23,6 +23,7 @@ __all__ = [
     "plot_road",
     "plot_pareto",
     "plot_scatter",
+    "plot_limits",
     "plot_gain_studies",
     "figure_svg",
     "figure_png",
@@ -180,6 +181,33 @@ def plot_scatter(points: dict, xlabel: str, ylabel: str, size: dict | None = Non
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.grid(True, alpha=0.3)
+    if title:
+        ax.set_title(title, fontsize=10)
+    return fig
+
+
+def plot_limits(points: dict, xlabel: str, title: str | None = None) -> Figure:
+    """Comfort against the use of the limit set, one marker per design.
+
+    ``points = {label: (comfort, usage, within)}``: ``usage`` is the largest ratio of a
+    peak to its limit (travel/stroke, tyre-load ratio/1, force/force limit), so the
+    line at 1 is the limit set; filled markers meet every limit, hollow ones do not.
+    """
+    fig = Figure(figsize=(6.5, 4.4), layout="constrained")
+    ax = fig.subplots()
+    for lab, (x, y, within) in points.items():
+        ax.scatter([x], [y], s=60, marker="o" if within else "X", alpha=0.85,
+                   facecolors=None if within else "none", edgecolors=None if within else "C3",
+                   label=lab if within else f"{lab} (outside limits)")
+        ax.annotate(lab, (x, y), fontsize=8, xytext=(5, 5), textcoords="offset points")
+    ax.axhline(1.0, color="k", lw=1, ls="--")
+    ax.annotate("limit set (stroke, tyre-load ratio 1, force)", (0.01, 1.0),
+                xycoords=("axes fraction", "data"), fontsize=7, xytext=(0, 3),
+                textcoords="offset points")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("largest peak / limit [-]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7, loc="best")
     if title:
         ax.set_title(title, fontsize=10)
     return fig

@@ -15,12 +15,20 @@ The actuator force of each corner is the sum.  Variants: ``"attitude"`` (outer o
 ``"ride"`` (inner only), ``"both"``.  Gains are positive for stabilising action (a
 spring or damper), in N/m, N·s/m (heave, travel) and N·m/rad, N·m·s/rad (pitch,
 roll).  Study 003's tables 4.1/4.3/4.5/4.7 are available as :data:`GAINS_003`.
+
+Absolute-attitude springs (``K_s,m q_m``) are load levelling: after a road step they
+hold the body at its old height with a static force for ever (DC gain from a road
+step to travel ``-K/(k + K)`` per unit step for a quarter car).  ``washout=T`` [s]
+passes the absolute positions through ``T s / (T s + 1)`` first -- what an
+integrated accelerometer or gyro gives on a car -- so the springs act on motion
+faster than ``1/(2π T)`` Hz and a road step leaves no static travel or force.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import control
 import numpy as np
 
 from ..errors import unknown
@@ -91,8 +99,16 @@ def _gains_003() -> dict:
 GAINS_003 = _gains_003()
 
 
+def _check_washout(washout):
+    if washout is None:
+        return None
+    if isinstance(washout, bool) or not (np.isfinite(washout) and washout > 0):
+        raise ValueError(f"washout = {washout!r}: must be a time constant > 0 [s] or None")
+    return float(washout)
+
+
 def sas_controller(params, gains: SasGains, variant: str = "both", plant=None,
-                   idt: IDT | None = None):
+                   idt: IDT | None = None, washout: float | None = None):
     """The SAS as a static gain from its sensors to the corner forces.
 
     Parameters
@@ -105,6 +121,9 @@ def sas_controller(params, gains: SasGains, variant: str = "both", plant=None,
         If given, the sensors are checked against its outputs.
     idt : IDT, optional
         Override the model's IDT.
+    washout : float, optional
+        Time constant T [s] of a washout ``T s / (T s + 1)`` on the absolute
+        positions (heave, pitch, roll) before their springs; None: none (as the seeds).
 
     Returns
     -------
@@ -150,13 +169,27 @@ def sas_controller(params, gains: SasGains, variant: str = "both", plant=None,
                     f"the SAS needs sensor {s!r}, which the plant does not output "
                     "(absolute positions exist only in the displacement form)")
     K = np.column_stack(list(merged.values()))
-    return static_controller(K, list(merged), actuators, name=f"sas_{variant}")
+    names = list(merged)
+    T = _check_washout(washout)
+    washed = [j for j, n in enumerate(names) if n in _RATE] if T is not None else []
+    if not washed:
+        return static_controller(K, names, actuators, name=f"sas_{variant}")
+    # spring on (q - x_w), x_w' = (q - x_w) / T: the high-passed position
+    q = len(washed)
+    A = -np.eye(q) / T
+    B = np.zeros((q, len(names)))
+    C = np.zeros((len(actuators), q))
+    for i, j in enumerate(washed):
+        B[i, j] = 1.0 / T
+        C[:, i] = -K[:, j]
+    return control.ss(A, B, C, K, inputs=names, outputs=list(actuators),
+                      states=[f"washout_{names[j]}" for j in washed], name=f"sas_{variant}")
 
 
 def sas_design(params, plant, gains: SasGains, variant: str = "both",
-               name: str | None = None) -> DesignResult:
+               name: str | None = None, washout: float | None = None) -> DesignResult:
     """Cascade SAS closed loop (see :func:`sas_controller`)."""
-    controller = sas_controller(params, gains, variant, plant=plant)
+    controller = sas_controller(params, gains, variant, plant=plant, washout=washout)
     flat = {}
     if variant in ("attitude", "both"):
         for mode, (ks, ksky) in gains.attitude.items():
@@ -164,13 +197,13 @@ def sas_design(params, plant, gains: SasGains, variant: str = "both",
     if variant in ("ride", "both"):
         for corner, (ks, cs) in gains.ride.items():
             flat[f"K_s_{corner}"], flat[f"C_s_{corner}"] = ks, cs
-    info = {"variant": variant, "source": gains.source,
+    info = {"variant": variant, "source": gains.source, "washout_s": washout,
             "idt": idt_for(params).T.tolist(), "idt_modes": list(idt_for(params).modes)}
     return finish(name or f"sas_{variant}", plant, controller, flat, info)
 
 
 def pd_cascade(params, plant, attitude_pd: dict, tau: float = 0.005, ride: dict | None = None,
-               name: str = "pd_cascade") -> DesignResult:
+               name: str = "pd_cascade", washout: float | None = None) -> DesignResult:
     """Cascade SAS whose outer loop is a PD (filtered derivative) per attitude mode
     (study 004): the PD on roll (and pitch) commands a torque, the IDT turns it into
     corner forces; an optional inner ride loop per corner adds spring/damper forces.
@@ -184,6 +217,9 @@ def pd_cascade(params, plant, attitude_pd: dict, tau: float = 0.005, ride: dict 
         Derivative filter time constant [s].
     ride : dict, optional
         ``{corner: (spring, damper)}`` on the travel [N/m, N·s/m].
+    washout : float, optional
+        Time constant T [s] of a washout ``T s / (T s + 1)`` on each measured attitude
+        before its PD, so a road step leaves no static force (see module docstring).
     """
     from .pid import pid_controller
 
@@ -192,16 +228,25 @@ def pd_cascade(params, plant, attitude_pd: dict, tau: float = 0.005, ride: dict 
     for mode, (kp, kd) in attitude_pd.items():
         if mode not in idt.modes:
             raise unknown("attitude mode", mode, idt.modes)
-        parts.append(pid_controller(kp, 0.0, kd, tau, measurement=mode,
-                                    actuators=idt.actuators,
-                                    output_map=idt.T[:, idt.modes.index(mode)],
-                                    name=f"pd_{mode}"))
+        pd = pid_controller(kp, 0.0, kd, tau, measurement=mode, actuators=idt.actuators,
+                            output_map=idt.T[:, idt.modes.index(mode)], name=f"pd_{mode}")
+        T = _check_washout(washout)
+        if T is not None:
+            hp = control.ss([[-1.0 / T]], [[1.0 / T]], [[-1.0]], [[1.0]])
+            series = control.ss(control.series(hp, control.ss(pd.A, pd.B, pd.C, pd.D)))
+            pd = control.ss(series.A, series.B, series.C, series.D, inputs=[mode],
+                            outputs=list(idt.actuators),
+                            states=[f"s{k}" for k in range(series.nstates)],
+                            name=f"pd_{mode}")
+        parts.append(pd)
     if ride:
         parts.append(sas_controller(params, SasGains(ride=ride), "ride"))
     controller = combine_controllers(parts, name=name)
     gains = {f"kp_{m}": kp for m, (kp, kd) in attitude_pd.items()}
     gains.update({f"kd_{m}": kd for m, (kp, kd) in attitude_pd.items()})
     gains["tau"] = tau
+    if washout is not None:
+        gains["washout"] = washout
     for corner, (ks, cs) in (ride or {}).items():
         gains[f"K_s_{corner}"], gains[f"C_s_{corner}"] = ks, cs
     info = {"idt": idt.T.tolist(), "idt_modes": list(idt.modes),

@@ -2,6 +2,8 @@
 
 from .document import REL_TOL_NOTE, Report, atomic_write, fmt, parameters_rows, versions, write_index
 from .sections import add_bode, add_model, add_parameters, add_responses
+from .validity import LIFT_OFF, is_tyre_load_ratio, lift_off_note, lifts_off
 
 __all__ = ["Report", "write_index", "atomic_write", "fmt", "versions", "parameters_rows",
-           "REL_TOL_NOTE", "add_parameters", "add_model", "add_responses", "add_bode"]
+           "REL_TOL_NOTE", "add_parameters", "add_model", "add_responses", "add_bode",
+           "LIFT_OFF", "is_tyre_load_ratio", "lift_off_note", "lifts_off"]

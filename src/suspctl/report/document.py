@@ -38,6 +38,8 @@ from pathlib import Path
 import jinja2
 import numpy as np
 
+from .validity import LIFT_OFF, is_tyre_load_ratio, lift_off_note, lifts_off
+
 __all__ = ["Report", "atomic_write", "versions", "fmt", "REL_TOL_NOTE"]
 
 #: Relative difference above which a comparison needs an explanatory note.
@@ -211,6 +213,8 @@ class Report:
         if rel is not None and abs(rel) > REL_TOL_NOTE and not note.strip():
             raise ValueError(f"figure {id!r} differs from the paper by {100 * rel:+.1f} %; "
                              "give a note saying why")
+        if is_tyre_load_ratio(id) and lifts_off(ours_v) and LIFT_OFF not in note:
+            note = "; ".join(n for n in (note.strip(), lift_off_note(ours_v)) if n)
         self._ids.add(id)
         self.figures.append({"id": id, "label": label, "units": units, "ours": ours_v,
                              "paper": paper_v, "note": note, "rel": rel})
@@ -220,6 +224,9 @@ class Report:
         """Closed-loop spec rows (:class:`suspctl.specs.SpecRow`)."""
         for r in rows:
             d = r.as_dict() if hasattr(r, "as_dict") else dict(r)
+            if is_tyre_load_ratio(d["id"]) and lifts_off(d.get("value")) \
+                    and LIFT_OFF not in d["description"]:
+                d["description"] = f"{d['description']} -- {lift_off_note(d['value'])}"
             if d["id"] in {s["id"] for s in self.specs}:
                 raise ValueError(f"spec id {d['id']!r} recorded twice")
             self.specs.append(d)

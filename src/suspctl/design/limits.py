@@ -1,0 +1,244 @@
+"""One limit set for every design, and tuning a design family until it holds.
+
+A comparison of controllers means something only when every design obeys the same
+physical limits: the suspension stroke (peak |travel|), the tyre staying on the road
+(peak dynamic tyre load below the static load: ratio < 1, else the wheel lifts off and
+the linear tyre model no longer holds) and the actuator's peak force.
+
+:class:`LimitSet` checks a closed loop against those limits on a scenario (a road at a
+speed); :func:`tune_to_limits` scales one design family -- a function
+``build(scale) -> closed loop`` whose aggressiveness grows with ``scale`` (gains, a
+comfort weight, a design energy) -- and keeps the most comfortable design that meets
+every limit, or reports that none does.  The search is a log-spaced grid over the
+scale's bounds, refined by bisection next to the first infeasible grid point; the
+returned design is one that was simulated and checked, never an interpolation.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+
+from ..analysis.metrics import rms
+from ..signals import base_of
+
+__all__ = ["LimitSet", "LimitCheck", "TunedToLimits", "tune_to_limits"]
+
+
+def _loop_of(design):
+    return getattr(design, "closed_loop", design)
+
+
+@dataclass(frozen=True)
+class LimitCheck:
+    """Peaks of one closed loop on one scenario against a :class:`LimitSet`.
+
+    Attributes
+    ----------
+    peak_travel : float
+        max |travel| over every corner [m].
+    peak_tyre_load_ratio : float
+        max |dynamic tyre force| / static load over every corner [-].
+    peak_force : float
+        max |actuator force| over every actuator [N] (0 for a passive car).
+    rms_heave_acc : float
+        RMS body acceleration [m/s²] (comfort), for ranking.
+    within : bool
+        Every limit holds (travel <= stroke, ratio < limit, force <= force limit).
+    failing : tuple of str
+        Names of the limits that fail (``"travel"``, ``"tyre_load_ratio"``, ``"force"``).
+    worst : float
+        Largest value/limit ratio over the three limits (< 1 or = 1 at the boundary
+        when within).
+    """
+
+    peak_travel: float
+    peak_tyre_load_ratio: float
+    peak_force: float
+    rms_heave_acc: float
+    within: bool
+    failing: tuple
+    worst: float
+
+
+@dataclass(frozen=True)
+class LimitSet:
+    """Stroke [m], actuator force [N] and tyre-load-ratio [-] limits.
+
+    Attributes
+    ----------
+    stroke : float
+        Allowed peak |travel| [m] (every corner).
+    force : float
+        Allowed peak |actuator force| [N] (every actuator).
+    tyre_load_ratio : float
+        Peak dynamic tyre load / static load must stay below this (1: lift-off).
+    """
+
+    stroke: float
+    force: float
+    tyre_load_ratio: float = 1.0
+
+    def __post_init__(self):
+        for name in ("stroke", "force", "tyre_load_ratio"):
+            v = getattr(self, name)
+            if isinstance(v, bool) or not (np.isfinite(v) and v > 0):
+                raise ValueError(f"LimitSet.{name} = {v!r}: must be finite and > 0")
+
+    def check(self, design, scenario, static_loads: dict) -> LimitCheck:
+        """Simulate ``design`` (closed loop or DesignResult) on ``scenario`` and check.
+
+        Parameters
+        ----------
+        design : control.StateSpace or DesignResult
+        scenario : suspctl.specs.Scenario
+        static_loads : dict
+            Static tyre load per corner suffix [N] (``""`` for the quarter car).
+        """
+        return self.check_response(scenario.run(_loop_of(design)), static_loads)
+
+    def check_response(self, res, static_loads: dict) -> LimitCheck:
+        """Check an already simulated response (see :meth:`check`)."""
+        names = res.output_names
+        travel = [n for n in names if base_of(n) == "travel"]
+        tyre = [n for n in names if base_of(n) == "tyre_force"]
+        force = [n for n in names if base_of(n) == "force"]
+        if not travel or not tyre:
+            raise ValueError(f"the response has no travel or tyre_force outputs ({names}); "
+                             "simulate a plant form that outputs them")
+        ratios = []
+        for n in tyre:
+            corner = n[len("tyre_force"):].lstrip("_")
+            if corner not in static_loads:
+                raise KeyError(f"no static load for corner {corner!r}; have "
+                               f"{sorted(static_loads)}")
+            ratios.append(float(np.abs(res[n]).max()) / float(static_loads[corner]))
+        pt = max(float(np.abs(res[n]).max()) for n in travel)
+        pr = max(ratios)
+        pf = max((float(np.abs(res[n]).max()) for n in force), default=0.0)
+        failing = tuple(k for k, bad in (("travel", pt > self.stroke),
+                                         ("tyre_load_ratio", pr >= self.tyre_load_ratio),
+                                         ("force", pf > self.force)) if bad)
+        worst = max(pt / self.stroke, pr / self.tyre_load_ratio, pf / self.force)
+        return LimitCheck(pt, pr, pf, rms(res.t, res["heave_acc"]), not failing, failing,
+                          worst)
+
+
+@dataclass(frozen=True)
+class TunedToLimits:
+    """Outcome of :func:`tune_to_limits`.
+
+    Attributes
+    ----------
+    scale : float
+        The chosen scale (the most comfortable feasible one; if none is feasible, the
+        one closest to feasibility).
+    design : object
+        ``build(scale)``.
+    check : LimitCheck
+        Its peaks and whether every limit holds.
+    within : bool
+        ``check.within``.
+    on_bound : bool
+        The scale is within 1 % of a search bound: the limits did not decide it.
+    history : list of (scale, LimitCheck)
+        Every design evaluated, in order.
+    """
+
+    scale: float
+    design: object
+    check: LimitCheck
+    within: bool
+    on_bound: bool
+    history: list = field(default_factory=list)
+
+
+def tune_to_limits(build: Callable[[float], object], limits: LimitSet, scenario,
+                   static_loads: dict, bounds: tuple = (1e-2, 1e2), grid: int = 9,
+                   refine: int = 6, no_design: tuple = ()) -> TunedToLimits:
+    """Scale a design family until ``limits`` hold on ``scenario``; keep the most
+    comfortable (lowest RMS body acceleration) design that meets them.
+
+    Parameters
+    ----------
+    build : callable
+        ``build(scale)`` returns a closed loop (or a DesignResult) for a scale > 0;
+        larger scales should mean a more aggressive design.
+    limits : LimitSet
+    scenario : suspctl.specs.Scenario
+        The road the designs are compared on.
+    static_loads : dict
+        Static tyre load per corner [N].
+    bounds : (float, float)
+        Search range of the scale (log-spaced grid).
+    grid : int
+        Grid points (>= 2).
+    refine : int
+        Bisection steps between the best feasible grid point and its infeasible
+        neighbour.
+    no_design : tuple of exception types
+        Errors of ``build`` that mean "no design at this scale" (e.g.
+        :class:`~suspctl.errors.InfeasibleDesignError`); such scales count as
+        infeasible.  Any other error propagates.
+
+    Returns
+    -------
+    TunedToLimits
+        ``within=False`` when no scale in the range meets the limits: such a design
+        must be shown as outside the limits and not ranked.
+    """
+    lo, hi = (float(b) for b in bounds)
+    if not (0 < lo < hi and np.isfinite(hi)):
+        raise ValueError(f"bounds = {bounds!r}: need 0 < low < high")
+    if grid < 2:
+        raise ValueError(f"grid = {grid!r}: need at least 2 points")
+    history: list = []
+    designs: dict = {}
+
+    def evaluate(scale: float) -> LimitCheck:
+        try:
+            d = build(scale)
+        except no_design:
+            history.append((scale, _NO_DESIGN))
+            return _NO_DESIGN
+        c = limits.check(d, scenario, static_loads)
+        designs[scale] = d
+        history.append((scale, c))
+        return c
+
+    scales = list(np.geomspace(lo, hi, grid))
+    checks = [evaluate(s) for s in scales]
+    feasible = [i for i, c in enumerate(checks) if c.within]
+    if not feasible:
+        if all(c is _NO_DESIGN for c in checks):
+            raise ValueError(f"no design at any scale in {bounds} (build raised "
+                             f"{[e.__name__ for e in no_design]} at every one)")
+        i = int(np.argmin([c.worst for c in checks]))
+        s = scales[i]
+        return TunedToLimits(s, designs[s], checks[i], False, _near_bound(s, lo, hi), history)
+    i = min(feasible, key=lambda k: checks[k].rms_heave_acc)
+    best_s, best_c = scales[i], checks[i]
+    for j in (i - 1, i + 1):  # refine towards an infeasible neighbour
+        if 0 <= j < len(scales) and not checks[j].within:
+            a, b = best_s, scales[j]
+            for _ in range(refine):
+                m = float(np.sqrt(a * b))
+                c = evaluate(m)
+                if c.within:
+                    if c.rms_heave_acc < best_c.rms_heave_acc:
+                        best_s, best_c = m, c
+                    a = m
+                else:
+                    b = m
+    return TunedToLimits(best_s, designs[best_s], best_c, True, _near_bound(best_s, lo, hi),
+                         history)
+
+
+_NO_DESIGN = LimitCheck(float("nan"), float("nan"), float("nan"), float("inf"), False,
+                        ("no design",), float("inf"))
+
+
+def _near_bound(s: float, lo: float, hi: float) -> bool:
+    return bool(s <= lo * 1.01 or s >= hi / 1.01)
