@@ -2,6 +2,7 @@
 
 ``suspctl list``                 studies and presets
 ``suspctl modes PRESET [...]``   modal table of presets (``--all`` for every one)
+``suspctl modes --car FILE``     modal table of a car in a TOML file (:mod:`suspctl.carfile`)
 ``suspctl report [STUDY ...]``   run design scripts and write the HTML reports
 ``suspctl show STUDY [...]``     print a report's paper-vs-ours table and specs
 
@@ -14,7 +15,7 @@ import argparse
 import sys
 
 from . import presets
-from .errors import UnknownNameError
+from .errors import CarFileError, UnknownNameError
 
 __all__ = ["main"]
 
@@ -35,9 +36,10 @@ def _cmd_list(args) -> int:
 def _cmd_modes(args) -> int:
     from .analysis import modes
 
-    names = presets.names() if args.all or not args.presets else args.presets
-    for name in names:
-        p = presets.get(name)  # raises UnknownNameError listing valid names
+    cars = list(args.car or [])
+    names = presets.names() if args.all or not (args.presets or cars) else args.presets
+    for name in list(names) + cars:
+        p = presets.load(name)  # UnknownNameError listing valid names / CarFileError
         print(f"{p.name}: {p.description}")
         print(f"  source: {p.source}")
         print(modes(p.params).table())
@@ -99,6 +101,8 @@ def _parser() -> argparse.ArgumentParser:
     p_modes = sub.add_parser("modes", help="modal table (frequencies, damping) of presets")
     p_modes.add_argument("presets", nargs="*", metavar="PRESET")
     p_modes.add_argument("--all", action="store_true", help="every preset")
+    p_modes.add_argument("--car", action="append", metavar="FILE",
+                         help="a car as a TOML file (repeatable); see suspctl.carfile")
     p_modes.set_defaults(func=_cmd_modes)
 
     p_report = sub.add_parser("report", help="run design scripts and write HTML reports")
@@ -128,7 +132,7 @@ def main(argv: list[str] | None = None) -> int:
     except UnknownNameError as err:
         print(f"suspctl: {err}", file=sys.stderr)
         return 2
-    except FileNotFoundError as err:
+    except (FileNotFoundError, CarFileError) as err:
         print(f"suspctl: {err}", file=sys.stderr)
         return 2
 

@@ -10,6 +10,7 @@ __all__ = [
     "SolverError",
     "NormMismatchError",
     "MissingDependencyError",
+    "CarFileError",
 ]
 
 
@@ -48,3 +49,7 @@ class NormMismatchError(RuntimeError):
 
 class MissingDependencyError(ImportError):
     """An optional package is needed; the message says which extra installs it."""
+
+
+class CarFileError(ValueError):
+    """A TOML car file that does not describe a valid car; names the file and the key."""

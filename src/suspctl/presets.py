@@ -17,7 +17,7 @@ from dataclasses import dataclass, field
 from .errors import unknown
 from .params import Absorber, Corner, FullCar, HalfCarPitch, HalfCarRoll, QuarterCar, Seat
 
-__all__ = ["Preset", "names", "get", "all_presets", "SOURCES"]
+__all__ = ["Preset", "names", "get", "load", "all_presets", "SOURCES"]
 
 #: Source documents of the seed studies, by study id.
 SOURCES = {
@@ -301,6 +301,33 @@ def get(name: str) -> Preset:
         return _PRESETS[name]
     except (KeyError, TypeError):
         raise unknown("preset", name, names()) from None
+
+
+def load(name_or_path) -> Preset:
+    """A preset by name, or a car from a TOML file (see :mod:`suspctl.carfile`).
+
+    A string ending in ``.toml`` or naming an existing file (or any
+    :class:`os.PathLike`) is read as a car file; anything else must be a preset name.
+
+    Raises
+    ------
+    suspctl.errors.UnknownNameError
+        For a name that is neither a preset nor a file; lists the valid names.
+    suspctl.errors.CarFileError
+        For a car file that is not valid (names the file and the key).
+    """
+    import os
+    from pathlib import Path
+
+    from .carfile import load_preset
+
+    if isinstance(name_or_path, os.PathLike) or (
+            isinstance(name_or_path, str) and (name_or_path.endswith(".toml")
+                                               or Path(name_or_path).is_file())):
+        return load_preset(name_or_path)
+    if isinstance(name_or_path, str) and name_or_path not in _PRESETS:
+        raise unknown("preset (or car file ending in .toml)", name_or_path, names())
+    return get(name_or_path)
 
 
 def all_presets() -> list[Preset]:

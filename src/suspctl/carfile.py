@@ -1,0 +1,248 @@
+"""Cars as TOML files: read (:func:`load_car`, :func:`load_preset`) and write
+(:func:`car_toml`, :func:`save_car`).
+
+A car file holds one top-level table named after the parameter class in snake case
+-- ``[quarter_car]``, ``[half_car_pitch]``, ``[half_car_roll]`` or ``[full_car]`` --
+whose keys are the dataclass fields (:mod:`suspctl.params`, SI units), with a
+sub-table for every nested part (``[half_car_pitch.front]``, ``[full_car.fl]``,
+``[full_car.seat]``, ``[full_car.absorber]``)::
+
+    # pickup.toml: a pickup truck's rear corner
+    name = "pickup"                          # optional: defaults to the file name
+    description = "Pickup truck, rear corner, laden"
+    source = "manufacturer data sheet"       # optional
+    assumptions = ["tyre damping neglected"] # optional, printed by reports
+
+    [quarter_car]
+    sprung_mass = 600.0        # kg
+    unsprung_mass = 70.0       # kg
+    spring_stiffness = 40e3    # N/m
+    damping = 3e3              # N·s/m
+    tyre_stiffness = 300e3     # N/m
+
+The values are validated exactly like the dataclasses (the same rules: finite, > 0,
+...); a file that does not parse, an unknown key, a missing key or a value of the
+wrong type raises :class:`suspctl.errors.CarFileError` naming the file and the key
+(``pickup.toml: [quarter_car] damping = "3e3": must be a number``).  Files are parsed
+with :mod:`tomllib`, never evaluated.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import re
+import tomllib
+from pathlib import Path
+
+from .errors import CarFileError
+from .params import Absorber, Corner, FullCar, HalfCarPitch, HalfCarRoll, QuarterCar, Seat
+
+__all__ = ["CAR_TABLES", "load_car", "load_preset", "car_toml", "save_car"]
+
+#: Top-level table name -> parameter class.
+CAR_TABLES = {
+    "quarter_car": QuarterCar,
+    "half_car_pitch": HalfCarPitch,
+    "half_car_roll": HalfCarRoll,
+    "full_car": FullCar,
+}
+
+#: Optional top-level keys describing the car (everything else must be the car table).
+ABOUT_KEYS = {"name": str, "description": str, "source": str, "assumptions": list,
+              "notes": list}
+
+_PARTS = (Corner, Seat, Absorber)
+
+
+def _part_class(cls, f: dataclasses.Field):
+    """The nested parameter class of a field (Corner, Seat, Absorber) or None."""
+    annotation = f.type if isinstance(f.type, str) else getattr(f.type, "__name__", "")
+    for part in _PARTS:
+        if re.search(rf"\b{part.__name__}\b", str(annotation)):
+            return part
+    return None
+
+
+def _is_number(value) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool)
+
+
+def _build(cls, table: dict, where: str, file: str):
+    """A ``cls`` instance from a TOML table, every problem named by file and key."""
+    if not isinstance(table, dict):
+        raise CarFileError(f"{file}: [{where}] must be a table of {cls.__name__} fields, "
+                           f"got {type(table).__name__} {table!r}")
+    fields = {f.name: f for f in dataclasses.fields(cls)}
+    unknown = [k for k in table if k not in fields]
+    if unknown:
+        raise CarFileError(
+            f"{file}: [{where}] unknown key{'s' if len(unknown) > 1 else ''} "
+            f"{', '.join(map(repr, unknown))}; {cls.__name__} fields: {', '.join(fields)}")
+    kwargs = {}
+    for name, f in fields.items():
+        part = _part_class(cls, f)
+        if name not in table:
+            if part is not None and f.default is None and "None" in str(f.type):
+                continue  # optional part (seat, absorber)
+            if f.default is dataclasses.MISSING or (part is not None):
+                what = f"a [{where}.{name}] table" if part is not None else f"key {name!r}"
+                unit = f.metadata.get("unit")
+                raise CarFileError(f"{file}: [{where}] is missing {what}"
+                                   + (f" [{unit}]" if unit else ""))
+            continue
+        value = table[name]
+        if part is not None:
+            kwargs[name] = _build(part, value, f"{where}.{name}", file)
+            continue
+        rule = f.metadata.get("rule")
+        expects_number = rule is not None or "float" in str(f.type)
+        if expects_number and not _is_number(value):
+            unit = f.metadata.get("unit", "")
+            raise CarFileError(
+                f"{file}: [{where}] {name} = {value!r}: must be a number"
+                + (f" [{unit}]" if unit else "") + f", got {_toml_type(value)}")
+        if not expects_number and not isinstance(value, str):
+            raise CarFileError(f"{file}: [{where}] {name} = {value!r}: must be a string, "
+                               f"got {_toml_type(value)}")
+        kwargs[name] = value
+    try:
+        return cls(**kwargs)
+    except ValueError as err:  # the dataclass's own rule, re-said with the file
+        raise CarFileError(f"{file}: [{where}] {err}") from None
+
+
+def _toml_type(value) -> str:
+    return {bool: "a boolean", str: "a string", list: "an array", dict: "a table"}.get(
+        type(value), type(value).__name__)
+
+
+def _parse(path: Path) -> dict:
+    try:
+        text = path.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise FileNotFoundError(f"car file {str(path)!r} does not exist") from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise CarFileError(f"{path}: not valid TOML ({err})") from None
+
+
+def _car_and_about(path: Path):
+    data = _parse(path)
+    file = str(path)
+    tables = [k for k in data if k in CAR_TABLES]
+    others = [k for k in data if k not in CAR_TABLES and k not in ABOUT_KEYS]
+    if others:
+        raise CarFileError(
+            f"{file}: unknown top-level key{'s' if len(others) > 1 else ''} "
+            f"{', '.join(map(repr, others))}; a car file has one of the tables "
+            f"{', '.join(f'[{t}]' for t in CAR_TABLES)} and optionally "
+            f"{', '.join(ABOUT_KEYS)}")
+    if len(tables) != 1:
+        raise CarFileError(
+            f"{file}: needs exactly one car table, one of "
+            f"{', '.join(f'[{t}]' for t in CAR_TABLES)}; found "
+            f"{', '.join(f'[{t}]' for t in tables) or 'none'}")
+    about = {}
+    for key, kind in ABOUT_KEYS.items():
+        if key not in data:
+            continue
+        value = data[key]
+        if not isinstance(value, kind) or (kind is list and not all(
+                isinstance(v, str) for v in value)):
+            want = "a string" if kind is str else "an array of strings"
+            raise CarFileError(f"{file}: {key} = {value!r}: must be {want}")
+        about[key] = tuple(value) if kind is list else value
+    table = tables[0]
+    return _build(CAR_TABLES[table], data[table], table, file), about
+
+
+def load_car(path: str | Path):
+    """The parameter set (``QuarterCar`` ... ``FullCar``) in a TOML car file.
+
+    Raises
+    ------
+    suspctl.errors.CarFileError
+        (a ``ValueError``) naming the file and the key: invalid TOML, no or several
+        car tables, an unknown or missing key, a value of the wrong type, or a value
+        that breaks the dataclass's rule.
+    FileNotFoundError
+        If the file does not exist.
+    """
+    return _car_and_about(Path(path))[0]
+
+
+def load_preset(path: str | Path):
+    """A car file as a :class:`suspctl.presets.Preset` (name, description, source,
+    assumptions and notes from the optional top-level keys)."""
+    from .presets import Preset
+
+    path = Path(path)
+    car, about = _car_and_about(path)
+    return Preset(name=about.get("name", path.stem), study=None,
+                  source=about.get("source", f"car file {path.name}"),
+                  description=about.get("description", f"{type(car).__name__} from {path.name}"),
+                  params=car, assumptions=about.get("assumptions", ()),
+                  notes=about.get("notes", ()))
+
+
+def _toml_value(value) -> str:
+    if isinstance(value, str):
+        return '"' + value.replace("\\", "\\\\").replace('"', '\\"') + '"'
+    if isinstance(value, float):
+        if not math.isfinite(value):
+            raise ValueError(f"{value!r} cannot be written to a car file")
+        return repr(value)
+    return str(value)
+
+
+def car_toml(car, name: str | None = None, description: str | None = None) -> str:
+    """The TOML text of a parameter set (read back by :func:`load_car`)."""
+    table = {cls: key for key, cls in CAR_TABLES.items()}.get(type(car))
+    if table is None:
+        raise TypeError(f"car must be one of {', '.join(c.__name__ for c in CAR_TABLES.values())}, "
+                        f"got {type(car).__name__}")
+    head = []
+    if name is not None:
+        head.append(f"name = {_toml_value(name)}")
+    if description is not None:
+        head.append(f"description = {_toml_value(description)}")
+    blocks = []
+
+    def emit(obj, where):
+        lines, parts = [f"[{where}]"], []
+        for f in dataclasses.fields(obj):
+            value = getattr(obj, f.name)
+            if value is None:
+                continue
+            if dataclasses.is_dataclass(value):
+                parts.append((value, f"{where}.{f.name}"))
+                continue
+            unit = f.metadata.get("unit")
+            lines.append(f"{f.name} = {_toml_value(value)}" + (f"  # {unit}" if unit else ""))
+        blocks.append("\n".join(lines))
+        for part, sub in parts:
+            emit(part, sub)
+
+    emit(car, table)
+    return "\n".join(head + ([""] if head else []) + ["\n\n".join(blocks)]) + "\n"
+
+
+def save_car(car, path: str | Path, name: str | None = None,
+             description: str | None = None) -> Path:
+    """Write a parameter set as a TOML car file (atomically); returns the path."""
+    import os
+    import tempfile
+
+    path = Path(path)
+    text = car_toml(car, name=name, description=description)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as fh:
+            fh.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        Path(tmp).unlink(missing_ok=True)
+        raise
+    return path
