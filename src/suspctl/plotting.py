@@ -3,6 +3,12 @@
 Every function returns a :class:`matplotlib.figure.Figure` built without pyplot (no
 global state, no interactive backend: rendering to a file uses Agg), with units on
 every axis.  Convert with :func:`figure_svg` / :func:`figure_png` for reports.
+
+Every function also takes ``ax=``: an existing Axes (or, for the multi-axis plots, a
+sequence of Axes) to draw into -- e.g. a subplot of a notebook figure made with
+pyplot -- and then returns that Axes' figure.  Axes never use offset notation
+("1e-5+8.307e-1"); curves of one plot differ in line style as well as colour, and
+a curve lying on another one says so in the legend.
 """
 
 from __future__ import annotations
@@ -18,6 +24,7 @@ from .signals import unit as signal_unit
 
 __all__ = [
     "plot_responses",
+    "plot_response",
     "plot_frequency_responses",
     "plot_poles",
     "plot_road",
@@ -32,6 +39,75 @@ _ANGLE_TO_DEG = {"rad": ("deg", np.degrees(1.0)), "rad/s": ("deg/s", np.degrees(
                  "rad/s²": ("deg/s²", np.degrees(1.0))}
 
 
+_STYLES = ("-", "--", ":", "-.")
+
+
+def _axes(ax, n: int, figsize, sharex: bool = True):
+    """``n`` axes: the given ones, or a new constrained-layout Figure's."""
+    if ax is None:
+        fig = Figure(figsize=figsize, layout="constrained")
+        return fig, list(fig.subplots(n, 1, sharex=sharex, squeeze=False)[:, 0])
+    axes = list(ax) if isinstance(ax, (list, tuple, np.ndarray)) else [ax]
+    if len(axes) != n:
+        raise ValueError(f"ax: this plot needs {n} Axes, got {len(axes)}")
+    return axes[0].figure, axes
+
+
+def _plain(fig) -> None:
+    """No offset notation or scientific multipliers on linear axes."""
+    for a in fig.axes:
+        for axis in (a.xaxis, a.yaxis):
+            fmt = axis.get_major_formatter()
+            if hasattr(fmt, "set_useOffset"):
+                fmt.set_useOffset(False)
+
+
+def _same(a, b) -> bool:
+    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    if a.shape != b.shape:
+        return False
+    scale = max(float(np.nanmax(np.abs(b))) if b.size else 0.0, 1e-300)
+    return bool(np.nanmax(np.abs(a - b)) <= 1e-3 * scale)
+
+
+def _overlap_labels(curves: dict) -> dict:
+    """Legend labels, with "(on top of X)" for a curve equal to an earlier one."""
+    labels, seen = {}, []
+    for lab, (x, y) in curves.items():
+        twin = next((other for other, ox, oy in seen if _same(ox, x) and _same(oy, y)), None)
+        labels[lab] = lab if twin is None else f"{lab} (on top of {twin})"
+        seen.append((lab, x, y))
+    return labels
+
+
+def _place_labels(ax, points, fontsize: float = 7.0) -> None:
+    """Annotate ``(x, y, text)`` points, moving each label to the first offset whose
+    box does not overlap a label already placed (display coordinates)."""
+    fig = ax.figure
+    ax.autoscale_view()
+    dpi = fig.dpi
+    h = fontsize * dpi / 72.0 * 1.3
+    placed = []
+    offsets = [(4, 4), (4, -12), (-4, 8), (4, 16), (-4, -20), (4, 28), (4, -32), (4, 40)]
+    for x, y, text in points:
+        px, py = ax.transData.transform((x, y))
+        w = 0.62 * fontsize * dpi / 72.0 * len(text)
+        best = offsets[0]
+        for dx, dy in offsets:
+            ox, oy = px + dx * dpi / 72.0, py + dy * dpi / 72.0
+            x0, x1 = (ox, ox + w) if dx >= 0 else (ox - w, ox)
+            box = (x0, oy, x1, oy + h)
+            if not any(box[0] < b[2] and b[0] < box[2] and box[1] < b[3] and b[1] < box[3]
+                       for b in placed):
+                best = (dx, dy)
+                placed.append(box)
+                break
+        else:
+            placed.append((px, py, px + w, py + h))
+        ax.annotate(text, (x, y), fontsize=fontsize, xytext=best, textcoords="offset points",
+                    ha="left" if best[0] >= 0 else "right")
+
+
 def _scale(name: str, degrees: bool) -> tuple[float, str]:
     u = signal_unit(name)
     if degrees and u in _ANGLE_TO_DEG:
@@ -41,7 +117,7 @@ def _scale(name: str, degrees: bool) -> tuple[float, str]:
 
 
 def plot_responses(responses: dict, outputs: list[str], title: str | None = None,
-                   degrees: bool = True, t_range=None, figsize=None) -> Figure:
+                   degrees: bool = True, t_range=None, figsize=None, ax=None) -> Figure:
     """Time histories of ``outputs`` for several responses (one axis per output).
 
     Parameters
@@ -50,107 +126,223 @@ def plot_responses(responses: dict, outputs: list[str], title: str | None = None
         ``{legend label: Response}`` (:class:`suspctl.sim.Response`).
     outputs : list of str
         Signal names; angles are shown in degrees when ``degrees``.
+    ax : Axes or sequence of Axes, optional
+        One Axes per output to draw into (default: a new figure).
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
+    if isinstance(outputs, str):
+        outputs = [outputs]
     n = len(outputs)
-    fig = Figure(figsize=figsize or (7.5, 1.9 * n + 0.8), layout="constrained")
-    axes = fig.subplots(n, 1, sharex=True, squeeze=False)[:, 0]
-    for ax, name in zip(axes, outputs):
+    fig, axes = _axes(ax, n, figsize or (7.5, 1.9 * n + 0.8))
+    for a, name in zip(axes, outputs):
         k, u = _scale(name, degrees)
-        for lab, resp in responses.items():
-            if name in resp:
-                ax.plot(resp.t, k * resp[name], label=lab, lw=1.2)
-        ax.set_ylabel(f"{signal_label(name, with_unit=False)}\n[{u}]", fontsize=8)
-        ax.grid(True, alpha=0.3)
+        curves = {lab: (resp.t, k * resp[name]) for lab, resp in responses.items()
+                  if name in resp}
+        labels = _overlap_labels(curves)
+        for i, (lab, (t, y)) in enumerate(curves.items()):
+            a.plot(t, y, _STYLES[i % len(_STYLES)], label=labels[lab], lw=1.3)
+        a.set_ylabel(f"{signal_label(name, with_unit=False)}\n[{u}]", fontsize=8)
+        a.grid(True, alpha=0.3)
+        if len(curves) > 1 and labels != {k_: k_ for k_ in curves}:
+            a.legend(fontsize=7, loc="best")
     axes[-1].set_xlabel("time [s]")
     if t_range is not None:
         axes[-1].set_xlim(*t_range)
-    if len(responses) > 1:
+    if len(responses) > 1 and not axes[0].get_legend():
         axes[0].legend(fontsize=8, loc="best")
     if title:
         fig.suptitle(title, fontsize=10)
+    _plain(fig)
     return fig
 
 
+def plot_response(response, outputs, title: str | None = None, degrees: bool = True,
+                  t_range=None, ax=None) -> Figure:
+    """Named signals of one :class:`~suspctl.sim.Response` (``Response.plot``)."""
+    return plot_responses({response.name or "response": response}, outputs, title=title,
+                          degrees=degrees, t_range=t_range, ax=ax)
+
+
 def plot_frequency_responses(curves: dict, title: str | None = None, db: bool = True,
-                             phase: bool = True) -> Figure:
+                             phase: bool = True, margins: dict | None = None,
+                             ax=None) -> Figure:
     """Bode magnitude (and phase) of several :class:`FrequencyResponse` curves.
 
-    ``curves`` maps legend labels to frequency responses; frequency axis in Hz.
+    Parameters
+    ----------
+    curves : dict
+        ``{legend label: FrequencyResponse}``; frequency axis in Hz.
+    margins : dict, optional
+        ``{label: loop_margins(...)}`` (:func:`suspctl.analysis.loop_margins`) of loop
+        transfers among ``curves``: the gain margin is marked on the magnitude at the
+        phase crossover, the phase margin on the phase at the gain crossover.
+    ax : Axes or (Axes, Axes), optional
+        Magnitude (and phase) Axes to draw into.
+
+    Returns
+    -------
+    matplotlib.figure.Figure
     """
-    fig = Figure(figsize=(7.5, 5.2 if phase else 3.2), layout="constrained")
-    axes = fig.subplots(2 if phase else 1, 1, sharex=True, squeeze=False)[:, 0]
+    if not isinstance(curves, dict):
+        curves = {"": curves}
+    fig, axes = _axes(ax, 2 if phase else 1, (7.5, 5.2 if phase else 3.2))
     units = set()
-    for lab, fr in curves.items():
+    labels = _overlap_labels({lab: (fr.f, fr.response) for lab, fr in curves.items()})
+    for i, (lab, fr) in enumerate(curves.items()):
+        style = _STYLES[i % len(_STYLES)]
         mag = fr.magnitude_db if db else fr.magnitude
-        axes[0].semilogx(fr.f, mag, label=lab, lw=1.2)
+        line, = axes[0].semilogx(fr.f, mag, style, label=labels[lab] or None, lw=1.3)
         if phase:
-            axes[1].semilogx(fr.f, fr.phase_deg, lw=1.2)
+            axes[1].semilogx(fr.f, fr.phase_deg, style, lw=1.3, color=line.get_color())
         units.add(f"{signal_unit(fr.output)} per {signal_unit(fr.input)}")
+        m = (margins or {}).get(lab)
+        if m:
+            _mark_margins(axes, fr, m, db, phase, line.get_color())
     unit_text = " | ".join(sorted(units))
     axes[0].set_ylabel(f"magnitude [dB re 1 {unit_text}]" if db else f"magnitude [{unit_text}]",
                        fontsize=8)
     if phase:
         axes[1].set_ylabel("phase [deg]")
     axes[-1].set_xlabel("frequency [Hz]")
-    for ax in axes:
-        ax.grid(True, which="both", alpha=0.3)
-    axes[0].legend(fontsize=8)
+    for a in axes:
+        a.grid(True, which="both", alpha=0.3)
+    if any(labels.values()):
+        axes[0].legend(fontsize=8)
     if title:
         fig.suptitle(title, fontsize=10)
+    _plain(fig)
     return fig
 
 
-def plot_poles(analyses: dict, title: str | None = None) -> Figure:
-    """Pole map of one or more :class:`ModalAnalysis` results, modes named.
+def _mark_margins(axes, fr, m: dict, db: bool, phase: bool, color) -> None:
+    """Gain-margin and phase-margin markers (dashed lines, text in dB / deg)."""
+    f_pc, f_gc = m.get("phase_crossover_hz"), m.get("gain_crossover_hz")
+    gm_db, pm = m.get("gain_margin_db"), m.get("phase_margin_deg")
+    if f_pc is not None and np.isfinite(f_pc) and f_pc > 0 and np.isfinite(gm_db):
+        mag_at = -gm_db if db else 10 ** (-gm_db / 20)
+        axes[0].axvline(f_pc, color=color, ls="--", lw=0.8)
+        axes[0].axhline(0.0 if db else 1.0, color="0.4", lw=0.6)
+        axes[0].annotate("", (f_pc, 0.0 if db else 1.0), xytext=(f_pc, mag_at),
+                         arrowprops={"arrowstyle": "<->", "color": color, "lw": 1.0})
+        axes[0].annotate(f"GM {gm_db:.1f} dB at {f_pc:.3g} Hz", (f_pc, mag_at),
+                         xytext=(5, -10), textcoords="offset points", fontsize=7, color=color)
+    if phase and f_gc is not None and np.isfinite(f_gc) and f_gc > 0 and np.isfinite(pm):
+        ph = np.interp(np.log10(f_gc), np.log10(fr.f), fr.phase_deg)
+        ref = ph - pm
+        axes[1].axvline(f_gc, color=color, ls="--", lw=0.8)
+        axes[1].axhline(ref, color="0.4", lw=0.6)
+        axes[1].annotate("", (f_gc, ref), xytext=(f_gc, ph),
+                         arrowprops={"arrowstyle": "<->", "color": color, "lw": 1.0})
+        axes[1].annotate(f"PM {pm:.1f}° at {f_gc:.3g} Hz", (f_gc, ph), xytext=(5, 5),
+                         textcoords="offset points", fontsize=7, color=color)
+
+
+def plot_poles(analyses: dict, title: str | None = None, zeros: dict | None = None,
+               zeta_grid=(0.05, 0.1, 0.2, 0.3, 0.5, 0.7), ax=None) -> Figure:
+    """Pole map of one or more :class:`ModalAnalysis` results, modes named, with
+    optional zeros and a grid of constant damping ratio.
+
+    Parameters
+    ----------
+    analyses : dict
+        ``{legend label: ModalAnalysis}``; the first one's modes are labelled (modes
+        of one name lying close together get one label, "wheel hop ×4").
+    zeros : dict, optional
+        ``{legend label: array of complex zeros}`` [rad/s], drawn as open circles.
+    zeta_grid : sequence of float
+        Damping ratios drawn as dotted rays from the origin (empty: none).
+    ax : Axes, optional
 
     Axes in rad/s: real part (decay rate) and imaginary part (damped frequency).
     """
-    fig = Figure(figsize=(7.5, 4.2), layout="constrained")
-    ax = fig.subplots()
-    markers = "xo+sd^v"
+    fig, (ax,) = _axes(ax, 1, (7.5, 4.6))
+    markers = "x+sd^v*"
     for k, (lab, an) in enumerate(analyses.items()):
         lam = np.array([m.eigenvalue for m in an.damped])
-        ax.plot(lam.real, lam.imag, markers[k % len(markers)], label=lab, ms=7,
-                mfc="none" if markers[k % len(markers)] in "osd^v" else None)
-        ax.plot(lam.real, -lam.imag, markers[k % len(markers)], color=ax.lines[-1].get_color(),
-                ms=7, mfc="none" if markers[k % len(markers)] in "osd^v" else None)
-        if k == 0:
-            for m in an.damped:
-                ax.annotate(m.name, (m.eigenvalue.real, m.eigenvalue.imag), fontsize=7,
-                            xytext=(4, 4), textcoords="offset points")
+        mk = markers[k % len(markers)]
+        hollow = mk in "sd^v"
+        line, = ax.plot(lam.real, lam.imag, mk, label=lab, ms=8 - k, mew=1.4,
+                        mfc="none" if hollow else None)
+        ax.plot(lam.real, -lam.imag, mk, color=line.get_color(), ms=8 - k, mew=1.4,
+                mfc="none" if hollow else None)
+    for lab, z in (zeros or {}).items():
+        z = np.asarray(z, dtype=complex).ravel()
+        z = z[np.isfinite(z)]
+        if z.size:
+            ax.plot(z.real, z.imag, "o", mfc="none", ms=8, mew=1.2, label=lab)
+    if analyses:
+        first = next(iter(analyses.values()))
+        groups: list[list] = []
+        for m in first.damped:
+            for g in groups:
+                if g[0].name == m.name and abs(g[0].eigenvalue - m.eigenvalue) <= 0.08 * abs(m.eigenvalue):
+                    g.append(m)
+                    break
+            else:
+                groups.append([m])
+        points = []
+        for g in groups:
+            lam = np.mean([m.eigenvalue for m in g])
+            text = g[0].name + (f" ×{len(g)}" if len(g) > 1 else "")
+            points.append((lam.real, abs(lam.imag), text))
+        points.sort(key=lambda p: (p[1], p[0]))
+        _place_labels(ax, points)
     ax.axvline(0.0, color="k", lw=0.8)
+    ax.axhline(0.0, color="k", lw=0.5)
+    if zeta_grid:
+        ax.autoscale_view()
+        x0, _ = ax.get_xlim()
+        y0, y1 = ax.get_ylim()
+        r = np.hypot(min(x0, -1e-9), max(abs(y0), abs(y1))) * 1.5
+        for zeta in zeta_grid:
+            ang = np.arccos(zeta)
+            for sgn in (1, -1):
+                ax.plot([0, -r * zeta], [0, sgn * r * np.sin(ang)], ":", color="0.55", lw=0.7,
+                        zorder=0)
+            xl = max(x0 * 0.97, -r * zeta)
+            yl = -xl * np.tan(ang)
+            if y0 < yl < y1:
+                ax.annotate(f"ζ={zeta:g}", (xl, yl), fontsize=6.5, color="0.4",
+                            xytext=(0, 2), textcoords="offset points", ha="left")
+        ax.set_xlim(x0, max(ax.get_xlim()[1], 0.05 * abs(x0)))
+        ax.set_ylim(y0, y1)
     ax.set_xlabel("real part [rad/s]")
     ax.set_ylabel("imaginary part [rad/s]")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
+    ax.grid(True, alpha=0.25)
+    ax.legend(fontsize=8, loc="upper left")
     if title:
         ax.set_title(title, fontsize=10)
+    _plain(fig)
     return fig
 
 
-def plot_road(t, signals: dict, title: str | None = None) -> Figure:
+def plot_road(t, signals: dict, title: str | None = None, ax=None) -> Figure:
     """Road inputs over time: ``signals`` maps input names (``road_fl`` ...) to samples."""
-    fig = Figure(figsize=(7.5, 2.6), layout="constrained")
-    ax = fig.subplots()
-    for name, y in signals.items():
-        k = 1000.0 if signal_unit(name) == "m" else 1.0
-        ax.plot(t, k * np.asarray(y), label=name, lw=1.1)
+    fig, (ax,) = _axes(ax, 1, (7.5, 2.6))
+    scaled = {n: (t, (1000.0 if signal_unit(n) == "m" else 1.0) * np.asarray(y))
+              for n, y in signals.items()}
+    labels = _overlap_labels(scaled)
+    for i, (name, (tt, y)) in enumerate(scaled.items()):
+        ax.plot(tt, y, _STYLES[i % len(_STYLES)], label=labels[name], lw=1.2)
     units = {signal_unit(n) for n in signals}
     ax.set_ylabel("road [mm]" if units == {"m"} else f"road [{', '.join(sorted(units))}]")
     ax.set_xlabel("time [s]")
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8, ncol=4)
+    ax.legend(fontsize=8, ncol=2)
     if title:
         ax.set_title(title, fontsize=10)
+    _plain(fig)
     return fig
 
 
 def plot_pareto(F: np.ndarray, xlabel: str, ylabel: str, knee=None, others: dict | None = None,
-                title: str | None = None) -> Figure:
+                title: str | None = None, ax=None) -> Figure:
     """Pareto front ``F`` (n, 2) with an optional knee point and labelled extra points
     (``others = {label: (x, y)}``, e.g. published designs)."""
-    fig = Figure(figsize=(6.5, 4.4), layout="constrained")
-    ax = fig.subplots()
+    fig, (ax,) = _axes(ax, 1, (6.5, 4.4))
     F = np.asarray(F, dtype=float)
     order = np.argsort(F[:, 0])
     ax.plot(F[order, 0], F[order, 1], "o-", ms=3, lw=0.8, label="Pareto front")
@@ -164,47 +356,62 @@ def plot_pareto(F: np.ndarray, xlabel: str, ylabel: str, knee=None, others: dict
     ax.legend(fontsize=8)
     if title:
         ax.set_title(title, fontsize=10)
+    _plain(fig)
     return fig
 
 
 def plot_scatter(points: dict, xlabel: str, ylabel: str, size: dict | None = None,
-                 title: str | None = None) -> Figure:
+                 title: str | None = None, ax=None) -> Figure:
     """Labelled scatter of designs (``points = {label: (x, y)}``), e.g. a comfort vs
-    road-holding trade-off; ``size`` optionally encodes a third metric."""
-    fig = Figure(figsize=(6.5, 4.4), layout="constrained")
-    ax = fig.subplots()
+    road-holding trade-off; ``size`` optionally encodes a third metric.  Labels are
+    moved apart where points lie close together."""
+    fig, (ax,) = _axes(ax, 1, (6.5, 4.4))
     for lab, (x, y) in points.items():
         s = 40 if size is None else 40 + 400 * size[lab] / max(size.values())
         ax.scatter([x], [y], s=s, label=lab, alpha=0.8)
-        ax.annotate(lab, (x, y), fontsize=8, xytext=(5, 5), textcoords="offset points")
+    ax.margins(0.12)
+    _place_labels(ax, [(x, y, lab) for lab, (x, y) in points.items()], fontsize=8)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.grid(True, alpha=0.3)
     if title:
         ax.set_title(title, fontsize=10)
+    _plain(fig)
     return fig
 
 
 def plot_gain_studies(studies: dict, response_label: str, degrees: bool = True,
-                      title: str | None = None) -> Figure:
+                      title: str | None = None, ax=None) -> Figure:
     """Parametric gain studies (:class:`suspctl.design.PidStudy`): RMS and overshoot of
-    the step response against each gain (log axes)."""
-    fig = Figure(figsize=(7.5, 5.0), layout="constrained")
-    ax1, ax2 = fig.subplots(2, 1, sharex=True)
+    the step response against each gain (log axes).
+
+    The overshoot axis turns symmetric-logarithmic (linear to 10 %, logarithmic
+    above) when one sweep overshoots by more than 100 %, so a sweep that explodes
+    does not flatten the others."""
+    fig, (ax1, ax2) = _axes(ax, 2, (7.5, 5.0))
     k = np.degrees(1.0) if degrees else 1.0
     unit = "deg" if degrees else signal_unit(response_label)
-    for gain, s in studies.items():
-        ax1.loglog(s.values, k * s.rms, "o-", ms=3, label=gain)
-        ax2.semilogx(s.values, np.where(np.isfinite(s.overshoot_pct), s.overshoot_pct, np.nan),
-                     "o-", ms=3, label=gain)
+    worst = 0.0
+    for i, (gain, s) in enumerate(studies.items()):
+        style = _STYLES[i % len(_STYLES)]
+        ax1.loglog(s.values, k * s.rms, "o" + style, ms=3, label=gain)
+        over = np.where(np.isfinite(s.overshoot_pct), s.overshoot_pct, np.nan)
+        if np.isfinite(over).any():
+            worst = max(worst, float(np.nanmax(over)))
+        ax2.semilogx(s.values, over, "o" + style, ms=3, label=gain)
+    if worst > 100.0:
+        ax2.set_yscale("symlog", linthresh=10.0, linscale=1.0)
+        ax2.set_ylabel(f"{response_label} overshoot [%]\n(linear to 10 %, log above)")
+    else:
+        ax2.set_ylabel(f"{response_label} overshoot [%]")
     ax1.set_ylabel(f"RMS {response_label} [{unit}]")
-    ax2.set_ylabel(f"{response_label} overshoot [%]")
     ax2.set_xlabel("gain, others zero [N·m/rad | N·m/(rad·s) | N·m·s/rad]")
-    for ax in (ax1, ax2):
-        ax.grid(True, which="both", alpha=0.3)
+    for a in (ax1, ax2):
+        a.grid(True, which="both", alpha=0.3)
     ax1.legend(fontsize=8)
     if title:
         fig.suptitle(title, fontsize=10)
+    _plain(fig)
     return fig
 
 

@@ -40,6 +40,7 @@ __all__ = [
     "ForceLimit",
     "GainMargin",
     "PhaseMargin",
+    "ComfortLimit",
     "evaluate_specs",
     "assert_specs",
     "format_rows",
@@ -83,7 +84,19 @@ class Scenario:
 
 @dataclass(frozen=True)
 class SpecRow:
-    """Outcome of one spec: ``passed`` is ``value <= limit`` (or ``>=`` for margins)."""
+    """Outcome of one spec: ``passed`` is ``value <relation> limit``.
+
+    Attributes
+    ----------
+    id, description : str
+    value, limit : float
+        In ``unit``.
+    passed : bool
+    unit : str
+        Unit of ``value`` and ``limit`` (``"-"`` for ratios).
+    relation : str
+        How ``value`` must compare with ``limit``: ``"<="``, ``"<"`` or ``">="``.
+    """
 
     id: str
     description: str
@@ -91,10 +104,22 @@ class SpecRow:
     limit: float
     passed: bool
     unit: str = ""
+    relation: str = "<="
 
     def as_dict(self) -> dict:
         return {"id": self.id, "description": self.description, "value": self.value,
-                "limit": self.limit, "passed": self.passed, "unit": self.unit}
+                "limit": self.limit, "passed": self.passed, "unit": self.unit,
+                "relation": self.relation}
+
+    def requirement(self) -> str:
+        """The requirement in words and units, e.g. ``"<= 0.08 m"``."""
+        unit = "" if self.unit in ("", "-") else f" {self.unit}"
+        return f"{self.relation} {self.limit:.5g}{unit}"
+
+    def __str__(self) -> str:
+        unit = "" if self.unit in ("", "-") else f" {self.unit}"
+        return (f"{'pass' if self.passed else 'FAIL'} {self.id}: {self.value:.5g}{unit} "
+                f"(required {self.requirement()}) -- {self.description}")
 
 
 class _Context:
@@ -126,6 +151,17 @@ class Spec:
     """Base class; subclasses implement :meth:`evaluate`."""
 
     def evaluate(self, ctx: _Context) -> SpecRow:  # pragma: no cover - abstract
+        """Measure the spec on one closed loop and compare it with its limit.
+
+        Called by :func:`evaluate_specs` (use that, not this, from a script or a
+        test).  ``ctx`` holds the target: ``ctx.system`` (the closed-loop
+        StateSpace), ``ctx.design`` (the DesignResult, or None when only a closed
+        loop was given) and ``ctx.signal(scenario, output)`` -> ``(t, y)``, which
+        simulates each scenario once per closed loop and shares the run between
+        specs.  Returns one :class:`SpecRow` whose ``value`` and ``limit`` are in
+        ``unit`` and whose ``passed`` is ``value <relation> limit``.  A subclass
+        writes its own ``evaluate`` the same way.
+        """
         raise NotImplementedError
 
 
@@ -140,7 +176,7 @@ class Stable(Spec):
         worst = float(np.linalg.eigvals(A).real.max()) if A.size else -np.inf
         limit = -self.margin if self.margin else 0.0
         return SpecRow("stable", "closed loop asymptotically stable (max Re(pole))",
-                       worst, limit, worst < limit, "1/s")
+                       worst, limit, worst < limit, "1/s", "<")
 
 
 @dataclass(frozen=True)
@@ -176,12 +212,13 @@ class SettlingTime(Spec):
                              t_step=self.t_step).settling_time
         return SpecRow(f"settling.{self.output}",
                        f"{100 * self.threshold:g} % settling time of {self.output} on "
-                       f"{self.scenario.name}", value, self.limit, value < self.limit, "s")
+                       f"{self.scenario.name}", value, self.limit, value < self.limit, "s", "<")
 
 
 @dataclass(frozen=True)
 class RmsLimit(Spec):
-    """RMS of ``output`` over ``window`` of a scenario <= ``limit`` (output unit)."""
+    """RMS of ``output`` over ``window`` of a scenario <= ``limit`` (output unit, SI;
+    an angle's row is shown in degrees)."""
 
     output: str
     limit: float
@@ -191,13 +228,14 @@ class RmsLimit(Spec):
     def evaluate(self, ctx):
         t, y = ctx.signal(self.scenario, self.output)
         value = rms(t, y, self.window)
-        return SpecRow(f"rms.{self.output}", f"RMS {self.output} on {self.scenario.name}",
-                       value, self.limit, value <= self.limit)
+        return _in_degrees(SpecRow(f"rms.{self.output}", f"RMS {self.output} on {self.scenario.name}",
+                                   value, self.limit, value <= self.limit, _unit(self.output)))
 
 
 @dataclass(frozen=True)
 class PeakLimit(Spec):
-    """``max |output|`` in a scenario <= ``limit`` (output unit)."""
+    """``max |output|`` in a scenario <= ``limit`` (output unit, SI; an angle's row
+    is shown in degrees)."""
 
     output: str
     limit: float
@@ -207,8 +245,54 @@ class PeakLimit(Spec):
     def evaluate(self, ctx):
         t, y = ctx.signal(self.scenario, self.output)
         value = peak(t, y, self.window)[0]
-        return SpecRow(f"peak.{self.output}", f"peak |{self.output}| on {self.scenario.name}",
-                       value, self.limit, value <= self.limit)
+        return _in_degrees(SpecRow(f"peak.{self.output}", f"peak |{self.output}| on {self.scenario.name}",
+                                   value, self.limit, value <= self.limit, _unit(self.output)))
+
+
+_DEGREES = {"rad": "deg", "rad/s": "deg/s", "rad/s²": "deg/s²"}
+
+
+def _in_degrees(row: SpecRow) -> SpecRow:
+    """An angle row shown in degrees (value and limit scaled alike; the limit is
+    given in SI): spec tables hold angles in one unit, the unit of the plots and of
+    the phase margin."""
+    if row.unit not in _DEGREES:
+        return row
+    k = float(np.degrees(1.0))
+    return dataclasses.replace(row, value=k * row.value, limit=k * row.limit,
+                               unit=_DEGREES[row.unit])
+
+
+def _unit(output: str) -> str:
+    from .signals import unit
+
+    u = unit(output)
+    return "" if u == "?" else u
+
+
+@dataclass(frozen=True)
+class ComfortLimit(Spec):
+    """ISO 2631-1 frequency-weighted RMS acceleration of ``output`` <= ``limit``
+    [m/s²] (``kind="Wk"`` vertical, ``"Wd"`` horizontal; see
+    :func:`suspctl.analysis.weighted_rms`).  ISO 2631-1 annex C reads a weighted RMS
+    below 0.315 m/s² as "not uncomfortable" and 0.315-0.63 m/s² as "a little
+    uncomfortable"."""
+
+    limit: float
+    scenario: Scenario
+    output: str = "heave_acc"
+    kind: str = "Wk"
+    window: tuple | None = None
+
+    def evaluate(self, ctx):
+        from .analysis.comfort import weighted_rms
+
+        t, y = ctx.signal(self.scenario, self.output)
+        value = weighted_rms(t, y, self.kind, self.window)
+        return SpecRow(f"comfort_{self.kind}.{self.output}",
+                       f"ISO 2631 {self.kind}-weighted RMS {self.output} on "
+                       f"{self.scenario.name}", value, self.limit, value <= self.limit,
+                       "m/s²")
 
 
 def _all_outputs(ctx, scenario, prefix):
@@ -260,7 +344,7 @@ class TyreLoadRatio(Spec):
             ratios.append(float(np.abs(res[n]).max()) / float(self.static_loads[corner]))
         value = max(ratios)
         return SpecRow("tyre_load_ratio", f"peak dynamic/static tyre load on {self.scenario.name}",
-                       value, self.limit, value < self.limit, "-")
+                       value, self.limit, value < self.limit, "-", "<")
 
 
 @dataclass(frozen=True)
@@ -290,7 +374,7 @@ class GainMargin(Spec):
                              "just the closed loop")
         value = loop_margins(ctx.design.loop(self.actuator))["gain_margin_db"]
         return SpecRow(f"gain_margin.{self.actuator}", f"gain margin at {self.actuator}",
-                       value, self.limit, value >= self.limit, "dB")
+                       value, self.limit, value >= self.limit, "dB", ">=")
 
 
 @dataclass(frozen=True)
@@ -307,7 +391,7 @@ class PhaseMargin(Spec):
         if not np.isfinite(value):
             value = float("inf")  # the loop gain never crosses 1: no phase limit
         return SpecRow(f"phase_margin.{self.actuator}", f"phase margin at {self.actuator}",
-                       value, self.limit, value >= self.limit, "deg")
+                       value, self.limit, value >= self.limit, "deg", ">=")
 
 
 def evaluate_specs(target, specs, prefix: str | None = None) -> list[SpecRow]:
@@ -325,10 +409,10 @@ def evaluate_specs(target, specs, prefix: str | None = None) -> list[SpecRow]:
 
 def format_rows(rows: list[SpecRow]) -> str:
     """Plain-text table of spec rows."""
-    lines = [f"{'spec':<28}{'value':>14}{'limit':>14}  result  description"]
+    lines = [f"{'spec':<28}{'value':>14}  {'required':<18}{'unit':<7} result  description"]
     for r in rows:
-        lines.append(f"{r.id:<28}{r.value:>14.5g}{r.limit:>14.5g}  "
-                     f"{'pass' if r.passed else 'FAIL':<6}  {r.description} [{r.unit}]")
+        lines.append(f"{r.id:<28}{r.value:>14.5g}  {r.relation + ' ' + format(r.limit, '.5g'):<18}"
+                     f"{r.unit:<7} {'pass' if r.passed else 'FAIL':<6}  {r.description}")
     return "\n".join(lines)
 
 

@@ -1,7 +1,7 @@
 """HTML study reports (self-contained, autoescaped) and ``results.json``."""
 
 from .document import REL_TOL_NOTE, Report, atomic_write, fmt, parameters_rows, versions, write_index
-from .sections import add_bode, add_model, add_parameters, add_responses
+from .sections import add_bode, add_design_modes, add_model, add_parameters, add_responses
 
 __all__ = ["Report", "write_index", "atomic_write", "fmt", "versions", "parameters_rows",
-           "REL_TOL_NOTE", "add_parameters", "add_model", "add_responses", "add_bode"]
+           "REL_TOL_NOTE", "add_parameters", "add_model", "add_design_modes", "add_responses", "add_bode"]

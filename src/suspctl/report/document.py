@@ -11,10 +11,12 @@ leaves the previous report intact.
 
     {"study", "title", "source",
      "figures": [{"id", "label", "units", "ours", "paper", "note"}],
-     "specs": [{"id", "description", "value", "limit", "passed"}],
+     "specs": [{"id", "description", "value", "limit", "passed", "unit", "relation"}],
      "assumptions": [...], "versions": {...}, "seed"}
 
-``paper`` is null where the source printed nothing.  Every figure differing from the
+``paper`` is null where the source printed nothing (:meth:`Report.record` records a
+figure that has no published value).  A spec's ``relation`` is how ``value`` must
+compare with ``limit`` (``"<="``, ``"<"``, ``">="``) and ``unit`` the unit of both.  Every figure differing from the
 paper by more than 5 % must carry a note saying why (:meth:`Report.compare` refuses
 it otherwise).  The only run-dependent values are wall times (ids ending in
 ``wall_s``); everything else is identical for the same seed.
@@ -28,6 +30,7 @@ import json
 import math
 import os
 import platform
+import re
 import shlex
 import sys
 import tempfile
@@ -38,10 +41,18 @@ from pathlib import Path
 import jinja2
 import numpy as np
 
-__all__ = ["Report", "atomic_write", "versions", "fmt", "REL_TOL_NOTE"]
+__all__ = ["Report", "atomic_write", "versions", "fmt", "REL_TOL_NOTE", "COLLAPSE_ROWS"]
 
 #: Relative difference above which a comparison needs an explanatory note.
 REL_TOL_NOTE = 0.05
+
+#: Tables with more rows than this are folded (``<details>``) unless told otherwise.
+COLLAPSE_ROWS = 12
+
+# anchors of the sections every report ends with (table of contents)
+_FIXED_ANCHORS = {"published-figures": "Published figures next to ours",
+                  "our-figures": "Our figures", "specs": "Closed-loop specifications",
+                  "assumptions": "Assumptions", "provenance": "Provenance"}
 
 _PACKAGES = ("suspctl", "numpy", "scipy", "control", "cvxpy", "clarabel", "pymoo",
              "matplotlib", "jinja2", "slycot")
@@ -142,9 +153,19 @@ class Report:
         self._ids: set[str] = set()
 
     # ------------------------------------------------------------ sections
+    def _anchor(self, heading: str) -> str:
+        base = re.sub(r"[^a-z0-9]+", "-", heading.lower()).strip("-") or "section"
+        taken = {s["anchor"] for s in self.sections} | set(_FIXED_ANCHORS)
+        anchor, k = base, 2
+        while anchor in taken:
+            anchor, k = f"{base}-{k}", k + 1
+        return anchor
+
     def section(self, heading: str) -> "Report":
-        """Start a new section; following blocks are added to it."""
-        self.sections.append({"heading": heading, "blocks": []})
+        """Start a new section (listed in the table of contents); following blocks
+        are added to it."""
+        self.sections.append({"heading": heading, "anchor": self._anchor(heading),
+                              "blocks": []})
         return self
 
     def _current(self) -> list:
@@ -161,8 +182,11 @@ class Report:
         return self
 
     def table(self, columns, rows, title: str | None = None, caption: str | None = None,
-              digits: int = 4) -> "Report":
-        """A table; numeric cells are formatted to ``digits`` significant figures."""
+              digits: int = 4, collapsed: bool | None = None) -> "Report":
+        """A table; numeric cells are formatted to ``digits`` significant figures.
+
+        ``collapsed`` folds the table into a ``<details>`` element the reader opens
+        (default: tables longer than :data:`COLLAPSE_ROWS` rows)."""
         cells = []
         for row in rows:
             cells.append([
@@ -171,8 +195,11 @@ class Report:
                 else {"text": "—" if c is None else str(c), "num": False}
                 for c in row
             ])
+        if collapsed is None:
+            collapsed = len(cells) > COLLAPSE_ROWS
         self._current().append({"kind": "table", "columns": [str(c) for c in columns],
-                                "rows": cells, "title": title, "caption": caption})
+                                "rows": cells, "title": title, "caption": caption,
+                                "collapsed": bool(collapsed)})
         return self
 
     def figure(self, fig, caption: str) -> "Report":
@@ -191,6 +218,11 @@ class Report:
         return self
 
     # --------------------------------------------------------- comparisons
+    def record(self, id: str, label: str, units: str, value, note: str = "") -> None:
+        """Record one figure of ours that has no published value (``paper`` null in
+        ``results.json``); listed under "Our figures" in the HTML."""
+        self.compare(id, label, units, value, None, note)
+
     def compare(self, id: str, label: str, units: str, ours, paper=None, note: str = "") -> float | None:
         """Record one figure of ours next to the paper's (``paper=None``: not printed).
 
@@ -234,7 +266,8 @@ class Report:
             "source": self.source,
             "figures": [{k: f[k] for k in ("id", "label", "units", "ours", "paper", "note")}
                         for f in self.figures],
-            "specs": [{k: s[k] for k in ("id", "description", "value", "limit", "passed")}
+            "specs": [{k: s.get(k, "") for k in ("id", "description", "value", "limit",
+                                                  "passed", "unit", "relation")}
                       for s in self.specs],
             "assumptions": self.assumptions,
             "versions": versions(),
@@ -249,17 +282,29 @@ class Report:
                             "abs_text": fmt(absd), "rel_text": "—" if f["rel"] is None
                             else f"{100 * f['rel']:+.1f} %",
                             "far": f["rel"] is not None and abs(f["rel"]) > REL_TOL_NOTE})
-        specs = [{**s, "value_text": fmt(s["value"]), "limit_text": fmt(s["limit"])}
+        published = [f for f in figures if f["paper"] is not None]
+        ours_only = [f for f in figures if f["paper"] is None]
+        specs = [{**s, "value_text": fmt(s["value"]), "limit_text": fmt(s["limit"]),
+                  "relation": s.get("relation", ""), "unit": s.get("unit", "")}
                  for s in self.specs]
         sections = list(self.sections)
         if self.assumptions:
-            sections.append({"heading": "Assumptions", "blocks": [
+            sections.append({"heading": "Assumptions", "anchor": "assumptions", "blocks": [
                 {"kind": "list", "entries": self.assumptions}]})
+        toc = [(s["anchor"], s["heading"]) for s in self.sections]
+        if published:
+            toc.append(("published-figures", _FIXED_ANCHORS["published-figures"]))
+        if ours_only:
+            toc.append(("our-figures", _FIXED_ANCHORS["our-figures"]))
+        toc.append(("specs", _FIXED_ANCHORS["specs"]))
+        if self.assumptions:
+            toc.append(("assumptions", "Assumptions"))
+        toc.append(("provenance", "Provenance"))
         compared = [f for f in self.figures if f["rel"] is not None]
         return _environment().get_template("study.html").render(
             study=self.study, title=self.title, source=self.source, summary=self.summary,
-            sections=sections, figures=figures, specs=specs,
-            n_compared=len(compared),
+            sections=sections, published=published, ours_only=ours_only, specs=specs,
+            toc=toc, n_compared=len(compared),
             n_close=sum(abs(f["rel"]) <= REL_TOL_NOTE for f in compared),
             n_passed=sum(bool(s["passed"]) for s in self.specs),
             command=self.command, date=datetime.date.today().isoformat(),

@@ -5,29 +5,83 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..analysis import frequency_response, modes
+import control
+
+from ..analysis import frequency_response, modes, subsystem
 from ..plotting import plot_frequency_responses, plot_poles, plot_responses
-from .document import Report, parameters_rows
+from .document import Report, fmt, parameters_rows
 
-__all__ = ["add_parameters", "add_model", "add_responses", "add_bode"]
+__all__ = ["add_parameters", "add_model", "add_design_modes", "add_responses", "add_bode"]
 
 
-def add_parameters(report: Report, preset, heading: str | None = None) -> None:
-    """Parameter table of a preset, how its table was read, and its assumptions."""
+def _as_preset(car):
+    """A Preset for a preset, a preset name, a car file path or a bare parameter set."""
+    import dataclasses
+
+    from .. import presets
+
+    if isinstance(car, presets.Preset):
+        return car
+    if dataclasses.is_dataclass(car) and not isinstance(car, type):
+        return presets.Preset(name=type(car).__name__, study=None, source="given in the script",
+                              description=f"{type(car).__name__} parameter set", params=car)
+    return presets.load(car)
+
+
+def add_parameters(report: Report, car, heading: str | None = None) -> None:
+    """Parameter table of a car, how its source was read, and its assumptions.
+
+    Parameters
+    ----------
+    car : Preset, parameter set, preset name or car-file path
+        A :class:`suspctl.presets.Preset`, a bare parameter set (``QuarterCar`` ...),
+        a preset name or a TOML car file (:func:`suspctl.presets.load`).
+    heading : str, optional
+        Section heading (default ``"Parameters: <name>"``).
+
+    A car whose fields mostly repeat one already listed in this report gets only the
+    rows that differ (with the name of the full table); long tables are folded.
+    """
+    preset = _as_preset(car)
     report.section(heading or f"Parameters: {preset.name}")
     report.text(f"{preset.description}. Source: {preset.source}.")
-    report.table(["field", "value", "unit"], parameters_rows(preset.params))
+    rows = parameters_rows(preset.params)
+    listed = getattr(report, "_parameter_sets", [])
+    base = None
+    for name, earlier in listed:
+        same = {r[0] for r in rows} & set(earlier)
+        shared = [r for r in rows if r[0] in same and earlier[r[0]] == r[1]]
+        if len(rows) > 6 and len(shared) >= len(rows) / 2:
+            base = (name, shared)
+            break
+    if base is not None:
+        name, shared = base
+        diff = [r for r in rows if r not in shared]
+        report.text(f"{len(shared)} of {len(rows)} fields are as in {name} (listed above); "
+                    + ("the others:" if diff else "no field differs."))
+        if diff:
+            report.table(["field", "value", "unit"], diff, title="Fields that differ")
+    else:
+        report.table(["field", "value", "unit"], rows,
+                     title=f"{type(preset.params).__name__} fields of {preset.name}")
+    listed.append((preset.name, {r[0]: r[1] for r in rows}))
+    report._parameter_sets = listed
     if preset.notes:
         report.text("How the source's table was read:")
         report.bullets(preset.notes)
     if preset.assumptions:
-        report.text("Values the source does not give (also listed under Assumptions):")
-        report.bullets(preset.assumptions)
+        n = len(preset.assumptions)
+        report.text(f"The source does not give {n} value{'s' if n > 1 else ''} of this car; "
+                    "what was assumed, and why, is listed under Assumptions.")
         report.add_assumptions(preset.assumptions)
 
 
 def add_model(report: Report, params, label: str, closed_loops: dict | None = None):
-    """Modes table (damped and undamped) and pole map; returns the ModalAnalysis."""
+    """Modes table (damped and undamped), a closed-loop modes table per design and
+    the pole map; returns the ModalAnalysis of the passive car.
+
+    ``closed_loops`` maps design labels to a closed-loop StateSpace or a
+    :class:`~suspctl.design.DesignResult`."""
     from ..plants import mechanics
 
     an = modes(params)
@@ -37,13 +91,64 @@ def add_model(report: Report, params, label: str, closed_loops: dict | None = No
                 "frequency comes from K φ = ω² M φ.")
     report.table(["mode", "dominant DOF", "f_n [Hz]", "ζ [-]", "f_d [Hz]", "undamped f [Hz]"],
                  [(r["mode"], r["dominant_dof"], r["f_n_hz"], r["zeta"], r["f_d_hz"],
-                   r["f_undamped_hz"]) for r in an.rows()])
+                   r["f_undamped_hz"]) for r in an.rows()], collapsed=False)
     maps = {"passive": an}
     for name, loop in (closed_loops or {}).items():
-        maps[name] = modes(loop, mechanics_model=mechanics(params))
-    report.figure(plot_poles(maps, title=f"Pole map: {label}"),
-                  "Poles in the s-plane (rad/s), modes named on the passive car.")
+        system = getattr(loop, "closed_loop", loop)
+        maps[name] = modes(system, mechanics_model=mechanics(params))
+    if len(maps) > 1:
+        add_design_modes(report, {k: v for k, v in maps.items() if k != "passive"},
+                         passive=an)
+    from ..plants import plant as build_plant
+
+    p = build_plant(params)
+    road = next((n for n in p.input_labels if n.startswith("road")), None)
+    zeros, caption_zeros = {}, ""
+    if road is not None and "heave_acc" in p.output_labels:
+        zeros[f"zeros {road} → heave_acc"] = control.zeros(subsystem(p, road, "heave_acc"))
+        caption_zeros = (f"; circles without a fill are the transmission zeros of the "
+                         f"passive car from {road} to body acceleration")
+    report.figure(plot_poles(maps, title=f"Pole map: {label}", zeros=zeros),
+                  "Poles in the s-plane (rad/s), modes named on the passive car; the "
+                  "dotted rays are lines of constant damping ratio ζ" + caption_zeros + ".")
     return an
+
+
+def add_design_modes(report: Report, analyses: dict, passive=None) -> None:
+    """One table of closed-loop modes (f_n, ζ) with a column per design.
+
+    ``analyses`` maps design labels to a :class:`~suspctl.analysis.ModalAnalysis`, a
+    closed-loop StateSpace or a DesignResult (whose states are named after the plant's
+    DOFs).  Controller states that are not a vibration mode (real poles of filters)
+    are listed by name and frequency like the others."""
+    def as_modes(x):
+        if hasattr(x, "damped"):
+            return x
+        return modes(getattr(x, "closed_loop", x))
+
+    columns = {k: as_modes(v) for k, v in analyses.items()}
+    if passive is not None:
+        columns = {"passive": passive, **columns}
+    by_mode: dict[tuple, dict] = {}
+    for label, an in columns.items():
+        seen: dict[str, int] = {}
+        for m in an.damped:
+            rank = seen.get(m.name, 0)
+            seen[m.name] = rank + 1
+            by_mode.setdefault((m.name, rank), {})[label] = m
+    header = ["mode"] + [f"{k}: f_n [Hz] / ζ" for k in columns]
+    rows = []
+    for (name, rank), entry in sorted(by_mode.items(), key=lambda kv: min(
+            m.frequency_hz for m in kv[1].values())):
+        cells = [name if rank == 0 else f"{name} #{rank + 1}"]
+        for label in columns:
+            m = entry.get(label)
+            cells.append("—" if m is None else f"{fmt(m.frequency_hz, 3)} / {fmt(m.damping_ratio, 3)}")
+        rows.append(cells)
+    report.table(header, rows, title="Closed-loop modes of each design",
+                 caption="Natural frequency |λ|/2π and damping ratio of every closed-loop "
+                 "pole pair, named by the motion holding most of its kinetic energy; "
+                 "ζ = 1 marks a real (non-oscillating) pole.", collapsed=False)
 
 
 def add_responses(report: Report, responses: dict, outputs: list[str], caption: str,
