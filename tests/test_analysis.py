@@ -103,7 +103,7 @@ def test_weighted_rms_of_a_sine_is_gain_times_rms():
 # --------------------------------------------------------------- frequency
 def test_transmissibility_is_one_at_low_frequency_and_has_the_invariant_point():
     sys = quarter_car(QC)
-    fr = transmissibility(sys, "heave", f=[1e-3])
+    fr = transmissibility(sys, output="heave", f=[1e-3])
     assert abs(fr.response[0]) == pytest.approx(1.0, rel=1e-4)
     f_hop = np.sqrt(QC.tyre_stiffness / QC.unsprung_mass) / (2 * np.pi)
     # the invariant point: heave_acc per road is the same for any damper at the hop frequency

@@ -19,7 +19,7 @@ def test_every_axis_has_a_unit_and_figures_render():
                    wheelbase=car.wheelbase)
     figs = [
         plot_responses({"passive": res}, ["heave", "heave_acc", "pitch"]),
-        plot_frequency_responses({"passive": transmissibility(sys, "heave_acc", "road_front")}),
+        plot_frequency_responses({"passive": transmissibility(sys, "road_front", "heave_acc")}),
         plot_poles({"passive": modes(car)}),
     ]
     for fig in figs:

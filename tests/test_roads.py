@@ -19,7 +19,7 @@ def test_speed_helpers():
 
 
 @pytest.mark.parametrize("make, name", [
-    (lambda: roads.Step(-0.1), "Step.height_m"),
+    (lambda: roads.Step(0.0), "Step.height_m"),
     (lambda: roads.Step(math.nan), "Step.height_m"),
     (lambda: roads.HalfSineBump(0.1, 0.0), "HalfSineBump.length"),
     (lambda: roads.HalfSineBump(0.1, -1.0), "HalfSineBump.length"),

@@ -26,6 +26,7 @@ __all__ = [
     "is_stable",
     "require_stable",
     "loop_transfer",
+    "displacement_form",
 ]
 
 
@@ -235,3 +236,37 @@ def loop_transfer(plant: control.StateSpace, controller: control.StateSpace,
     )
     return control.ss(loop.A, loop.B, -np.asarray(loop.C), -np.asarray(loop.D),
                       inputs=["inject"], outputs=["loop"], name=f"L_{actuator}")
+
+
+def displacement_form(system: control.StateSpace) -> control.StateSpace:
+    """The same system driven by road displacements instead of road velocities.
+
+    A velocity-input system ``x' = A x + B v``, ``y = C x + D v`` with ``v = dz/dt``
+    (``road_vel_<c>`` inputs, e.g. a closed loop on a ``road="velocity"`` plant) is
+    rewritten exactly with the state ``ξ = x - B_v z``::
+
+        ξ' = A ξ + A B_v z,     y = C ξ + C B_v z + D_u u
+
+    so a road with jumps (a step, a pulse, a square wave) drives it without an
+    impulse: ``simulate`` does this itself when a velocity-form system meets a road
+    whose slope has Dirac jumps.  The inputs become ``road_<c>`` [m]; outputs that
+    feed the road velocity straight through (``D_v != 0``, e.g. a tyre-damper force)
+    would hold a Dirac impulse and are left out.  The states keep their names but
+    are ``ξ`` (they equal ``x`` wherever the road is flat at zero height).
+    """
+    names = list(system.input_labels)
+    vel = [i for i, n in enumerate(names) if n.startswith("road_vel")]
+    if not vel:
+        raise ValueError(f"{system.name or 'the system'} has no road_vel inputs "
+                         f"(inputs: {', '.join(names)}); it already takes displacements")
+    A, B = np.asarray(system.A), np.asarray(system.B).copy()
+    C, D = np.asarray(system.C), np.asarray(system.D).copy()
+    Bv = B[:, vel]
+    keep = [k for k in range(C.shape[0]) if not np.any(np.abs(D[k, vel]) > 0)]
+    B[:, vel] = A @ Bv
+    D[:, vel] = C @ Bv
+    new_names = [("road" + n[len("road_vel"):]) if i in vel else n for i, n in enumerate(names)]
+    outputs = [system.output_labels[k] for k in keep]
+    return control.ss(A, B, C[keep], D[keep], inputs=new_names, outputs=outputs,
+                      states=list(system.state_labels),
+                      name=f"{system.name}_displacement" if system.name else "displacement")

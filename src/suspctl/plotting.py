@@ -63,7 +63,7 @@ def _plain(fig) -> None:
 
 
 def _same(a, b) -> bool:
-    a, b = np.asarray(a, dtype=float), np.asarray(b, dtype=float)
+    a, b = np.asarray(a), np.asarray(b)
     if a.shape != b.shape:
         return False
     scale = max(float(np.nanmax(np.abs(b))) if b.size else 0.0, 1e-300)
@@ -80,14 +80,17 @@ def _overlap_labels(curves: dict) -> dict:
     return labels
 
 
-def _place_labels(ax, points, fontsize: float = 7.0) -> None:
+def _place_labels(ax, points, fontsize: float = 7.0, avoid=()) -> None:
     """Annotate ``(x, y, text)`` points, moving each label to the first offset whose
-    box does not overlap a label already placed (display coordinates)."""
+    box overlaps neither a label already placed nor a marker at ``avoid`` (x, y)
+    (display coordinates)."""
     fig = ax.figure
     ax.autoscale_view()
     dpi = fig.dpi
     h = fontsize * dpi / 72.0 * 1.3
-    placed = []
+    r = 5 * dpi / 72.0
+    placed = [(px - r, py - r, px + r, py + r)
+              for px, py in (ax.transData.transform(p) for p in avoid)]
     offsets = [(4, 4), (4, -12), (-4, 8), (4, 16), (-4, -20), (4, 28), (4, -32), (4, 40)]
     for x, y, text in points:
         px, py = ax.transData.transform((x, y))
@@ -273,6 +276,7 @@ def plot_poles(analyses: dict, title: str | None = None, zeros: dict | None = No
         z = z[np.isfinite(z)]
         if z.size:
             ax.plot(z.real, z.imag, "o", mfc="none", ms=8, mew=1.2, label=lab)
+    ax.margins(x=0.04, y=0.16)
     if analyses:
         first = next(iter(analyses.values()))
         groups: list[list] = []
@@ -289,7 +293,11 @@ def plot_poles(analyses: dict, title: str | None = None, zeros: dict | None = No
             text = g[0].name + (f" ×{len(g)}" if len(g) > 1 else "")
             points.append((lam.real, abs(lam.imag), text))
         points.sort(key=lambda p: (p[1], p[0]))
-        _place_labels(ax, points)
+        avoid = [(z.real, z.imag) for an in analyses.values() for m in an.damped
+                 for z in (m.eigenvalue, np.conj(m.eigenvalue))]
+        avoid += [(z.real, z.imag) for zs in (zeros or {}).values()
+                  for z in np.asarray(zs, dtype=complex).ravel() if np.isfinite(z)]
+        _place_labels(ax, points, avoid=avoid)
     ax.axvline(0.0, color="k", lw=0.8)
     ax.axhline(0.0, color="k", lw=0.5)
     if zeta_grid:
@@ -302,17 +310,20 @@ def plot_poles(analyses: dict, title: str | None = None, zeros: dict | None = No
             for sgn in (1, -1):
                 ax.plot([0, -r * zeta], [0, sgn * r * np.sin(ang)], ":", color="0.55", lw=0.7,
                         zorder=0)
-            xl = max(x0 * 0.97, -r * zeta)
-            yl = -xl * np.tan(ang)
-            if y0 < yl < y1:
+            yl = 0.93 * y1
+            xl = -yl / np.tan(ang) if ang > 1e-9 else x0
+            if xl <= x0:  # the ray leaves through the left edge: label it there
+                xl = 0.97 * x0
+                yl = -xl * np.tan(ang)
+            if x0 < xl < 0 and y0 < yl < y1:
                 ax.annotate(f"ζ={zeta:g}", (xl, yl), fontsize=6.5, color="0.4",
-                            xytext=(0, 2), textcoords="offset points", ha="left")
+                            xytext=(2, 0), textcoords="offset points", ha="left")
         ax.set_xlim(x0, max(ax.get_xlim()[1], 0.05 * abs(x0)))
         ax.set_ylim(y0, y1)
     ax.set_xlabel("real part [rad/s]")
     ax.set_ylabel("imaginary part [rad/s]")
     ax.grid(True, alpha=0.25)
-    ax.legend(fontsize=8, loc="upper left")
+    ax.legend(fontsize=8, loc="best", framealpha=0.9)
     if title:
         ax.set_title(title, fontsize=10)
     _plain(fig)

@@ -140,8 +140,9 @@ def iso8608_velocity_intensity(road_class: str, speed: float, n0: float = 0.1) -
     (waviness 2) at ``speed`` [m/s]: ``q = 2π² Gd(n0) n0² v`` [m²/s]."""
     if road_class not in ISO8608_CLASSES:
         raise unknown("ISO 8608 road class", road_class, ISO8608_CLASSES)
-    if not (np.isfinite(speed) and speed > 0):
-        raise ValueError(f"speed = {speed!r}: must be finite and > 0 [m/s]")
+    from .roads import vehicle_speed
+
+    speed = vehicle_speed(speed)  # validates; warns above 70 m/s (km/h given?)
     return 2.0 * np.pi**2 * ISO8608_CLASSES[road_class] * n0**2 * float(speed)
 
 
@@ -170,6 +171,21 @@ def iso8608_rms(plant: control.StateSpace, road_class: str, speed: float,
     -------
     dict
         ``{output: rms}`` in SI units.
+
+    Notes
+    -----
+    A waviness-2 ISO 8608 road, ``Gd(n) = Gd(n0) (n / n0)^-2`` with ``n0 = 0.1``
+    cycles/m, driven at speed ``v`` has a white road *velocity* of two-sided
+    intensity ``q = 2π² Gd(n0) n0² v`` [m²/s] (:func:`iso8608_velocity_intensity`),
+    so the stationary output covariance is ``C P Cᵀ`` with ``A P + P Aᵀ + q B Bᵀ = 0``
+    -- exact for the linear model, no simulation and no seed.  It is also reachable as
+    :func:`suspctl.analysis.iso8608_rms`; the tests hold it against long simulated
+    :class:`suspctl.roads.ISO8608` roads.
+
+    Examples
+    --------
+    >>> iso8608_rms(quarter_car(car, road="velocity"), "C", speed=20.0,
+    ...             outputs=["heave_acc", "travel"])            # doctest: +SKIP
     """
     q = iso8608_velocity_intensity(road_class, speed)
     roads = [n for n in plant.input_labels if n.startswith("road_vel")]

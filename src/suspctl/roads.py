@@ -27,6 +27,8 @@ from .errors import unknown
 __all__ = [
     "kmh",
     "to_kmh",
+    "vehicle_speed",
+    "PLAUSIBLE_SPEED",
     "Profile",
     "Flat",
     "Step",
@@ -52,6 +54,24 @@ def kmh(speed_kmh: float) -> float:
     return _positive("speed [km/h]", speed_kmh) / 3.6
 
 
+#: Speeds above this [m/s] (252 km/h) are taken for a km/h slip and warned about.
+PLAUSIBLE_SPEED = 70.0
+
+
+def vehicle_speed(speed) -> float:
+    """A vehicle speed [m/s], validated (finite, > 0); above :data:`PLAUSIBLE_SPEED`
+    (70 m/s = 252 km/h) a ``UserWarning`` says speeds are in m/s and names
+    :func:`kmh` -- ``speed=80`` meant as 80 km/h is 288 km/h."""
+    import warnings
+
+    v = _positive("speed [m/s]", speed)
+    if v > PLAUSIBLE_SPEED:
+        warnings.warn(f"speed = {v:g} m/s ({v * 3.6:g} km/h) is implausible for a road "
+                      f"vehicle: speeds are in m/s; for {v:g} km/h pass "
+                      f"speed=suspctl.roads.kmh({v:g})", UserWarning, stacklevel=3)
+    return v
+
+
 def to_kmh(speed_ms: float) -> float:
     """Speed in km/h from m/s."""
     return float(speed_ms) * 3.6
@@ -75,9 +95,49 @@ def _finite(name: str, value) -> float:
     return v
 
 
+def _height(name: str, value) -> float:
+    """A road height [m]: finite and non-zero; negative is a pothole or a step down."""
+    v = _finite(name, value)
+    if v == 0:
+        raise ValueError(f"{name} = {value!r}: must be non-zero (negative for a pothole or a "
+                         "step down)")
+    return v
+
+
 def _check_domain(owner: str, domain: str) -> None:
     if domain not in ("space", "time"):
         raise ValueError(f"{owner}.domain = {domain!r}: must be 'space' or 'time'")
+
+
+def _old_names(renamed: dict):
+    """Accept a profile's former keyword names (``start=``, ``amplitude=``) with a
+    DeprecationWarning, and keep them readable as properties: every profile now
+    names its size ``height_m`` / ``amplitude_m`` [m] and its start ``at``."""
+    import functools
+    import warnings
+
+    def decorate(cls):
+        init = cls.__init__
+
+        @functools.wraps(init)
+        def __init__(self, *args, **kwargs):
+            for old, new in renamed.items():
+                if old in kwargs:
+                    if new in kwargs:
+                        raise TypeError(f"{cls.__name__}: give {new}= only ({old}= is its "
+                                        "former name)")
+                    warnings.warn(f"{cls.__name__}({old}=...) is now {cls.__name__}({new}=...)",
+                                  DeprecationWarning, stacklevel=2)
+                    kwargs[new] = kwargs.pop(old)
+            init(self, *args, **kwargs)
+
+        cls.__init__ = __init__
+        for old, new in renamed.items():
+            setattr(cls, old, property(lambda self, _n=new: getattr(self, _n),
+                                       doc=f"Former name of ``{new}``."))
+        return cls
+
+    return decorate
 
 
 class Profile:
@@ -121,7 +181,7 @@ class Step(Profile):
     smooth = False
 
     def __post_init__(self):
-        object.__setattr__(self, "height_m", _positive("Step.height_m [m]", self.height_m))
+        object.__setattr__(self, "height_m", _height("Step.height_m [m]", self.height_m))
         object.__setattr__(self, "at", _finite("Step.at", self.at))
         _check_domain("Step", self.domain)
 
@@ -143,7 +203,7 @@ class HalfSineBump(Profile):
     domain: str = "space"
 
     def __post_init__(self):
-        object.__setattr__(self, "height_m", _positive("HalfSineBump.height_m [m]", self.height_m))
+        object.__setattr__(self, "height_m", _height("HalfSineBump.height_m [m]", self.height_m))
         object.__setattr__(self, "length", _positive("HalfSineBump.length", self.length))
         object.__setattr__(self, "at", _finite("HalfSineBump.at", self.at))
         _check_domain("HalfSineBump", self.domain)
@@ -182,7 +242,7 @@ class CosineBump(Profile):
     domain: str = "space"
 
     def __post_init__(self):
-        object.__setattr__(self, "height_m", _positive("CosineBump.height_m [m]", self.height_m))
+        object.__setattr__(self, "height_m", _height("CosineBump.height_m [m]", self.height_m))
         object.__setattr__(self, "length", _positive("CosineBump.length", self.length))
         object.__setattr__(self, "at", _finite("CosineBump.at", self.at))
         _check_domain("CosineBump", self.domain)
@@ -239,7 +299,7 @@ def _time_scale(profile, speed) -> float:
         return 1.0
     if speed is None:
         raise ValueError(f"{type(profile).__name__} is defined in space: give the speed [m/s]")
-    return _positive("speed [m/s]", speed)
+    return vehicle_speed(speed)
 
 
 def adams_step(s, s0: float, h0: float, s1: float, h1: float) -> np.ndarray:
@@ -269,7 +329,7 @@ class CubicStepBump(Profile):
     domain: str = "time"
 
     def __post_init__(self):
-        object.__setattr__(self, "height_m", _positive("CubicStepBump.height_m [m]", self.height_m))
+        object.__setattr__(self, "height_m", _height("CubicStepBump.height_m [m]", self.height_m))
         object.__setattr__(self, "rise", _positive("CubicStepBump.rise", self.rise))
         fall = self.rise if self.fall is None else self.fall
         object.__setattr__(self, "fall", _positive("CubicStepBump.fall", fall))
@@ -285,71 +345,73 @@ class CubicStepBump(Profile):
         return _adams_step_slope(s, a, 0.0, a + r, h) + _adams_step_slope(s, a + r, 0.0, a + r + f, -h)
 
 
+@_old_names({"amplitude": "amplitude_m", "start": "at"})
 @dataclass(frozen=True)
 class Sine(Profile):
-    """``amplitude * sin(2π (s - start) / period)`` for s >= start (0 before), and for
+    """``amplitude_m * sin(2π (s - at) / period)`` for s >= at (0 before), and for
     at most ``cycles`` periods when given.  ``period`` is a wavelength [m] in space or a
     period [s] in time (``frequency = 1 / period``)."""
 
-    amplitude: float
+    amplitude_m: float
     period: float
-    start: float = 0.0
+    at: float = 0.0
     cycles: float | None = None
     domain: str = "space"
 
     def __post_init__(self):
-        object.__setattr__(self, "amplitude", _positive("Sine.amplitude [m]", self.amplitude))
+        object.__setattr__(self, "amplitude_m", _height("Sine.amplitude_m [m]", self.amplitude_m))
         object.__setattr__(self, "period", _positive("Sine.period", self.period))
-        object.__setattr__(self, "start", _finite("Sine.start", self.start))
+        object.__setattr__(self, "at", _finite("Sine.at", self.at))
         if self.cycles is not None:
             object.__setattr__(self, "cycles", _positive("Sine.cycles", self.cycles))
         _check_domain("Sine", self.domain)
 
     def _active(self, s):
         s = np.asarray(s, dtype=float)
-        on = s >= self.start
+        on = s >= self.at
         if self.cycles is not None:
-            on &= s <= self.start + self.cycles * self.period
+            on &= s <= self.at + self.cycles * self.period
         return s, on
 
     def height(self, s):
         s, on = self._active(s)
-        return np.where(on, self.amplitude * np.sin(2 * np.pi * (s - self.start) / self.period), 0.0)
+        return np.where(on, self.amplitude_m * np.sin(2 * np.pi * (s - self.at) / self.period), 0.0)
 
     def slope(self, s):
         s, on = self._active(s)
         w = 2 * np.pi / self.period
-        return np.where(on, self.amplitude * w * np.cos(w * (s - self.start)), 0.0)
+        return np.where(on, self.amplitude_m * w * np.cos(w * (s - self.at)), 0.0)
 
 
+@_old_names({"start": "at"})
 @dataclass(frozen=True)
 class PulseTrain(Profile):
     """Rectangular pulses of ``height_m`` and ``width``, every ``period``, from
-    ``start`` (``count`` pulses, or unlimited)."""
+    ``at`` (``count`` pulses, or unlimited)."""
 
     height_m: float
     width: float
     period: float
-    start: float = 0.0
+    at: float = 0.0
     count: int | None = None
     domain: str = "space"
     smooth = False
 
     def __post_init__(self):
-        object.__setattr__(self, "height_m", _positive("PulseTrain.height_m [m]", self.height_m))
+        object.__setattr__(self, "height_m", _height("PulseTrain.height_m [m]", self.height_m))
         object.__setattr__(self, "width", _positive("PulseTrain.width", self.width))
         object.__setattr__(self, "period", _positive("PulseTrain.period", self.period))
         if self.width > self.period:
             raise ValueError(f"PulseTrain.width = {self.width}: must not exceed the period "
                              f"{self.period}")
-        object.__setattr__(self, "start", _finite("PulseTrain.start", self.start))
+        object.__setattr__(self, "at", _finite("PulseTrain.at", self.at))
         if self.count is not None and (not isinstance(self.count, int) or self.count < 1):
             raise ValueError(f"PulseTrain.count = {self.count!r}: must be an integer >= 1")
         _check_domain("PulseTrain", self.domain)
 
     def height(self, s):
         s = np.asarray(s, dtype=float)
-        rel = s - self.start
+        rel = s - self.at
         k = np.floor(rel / self.period)
         on = (rel >= 0) & (rel - k * self.period < self.width)
         if self.count is not None:
@@ -360,60 +422,63 @@ class PulseTrain(Profile):
         raise ValueError("a PulseTrain has no finite slope; use a displacement-input plant")
 
 
+@_old_names({"amplitude": "amplitude_m", "start": "at"})
 @dataclass(frozen=True)
 class Square(Profile):
-    """Square wave between +amplitude and -amplitude of the given period (from start)."""
+    """Square wave between +amplitude_m and -amplitude_m of the given period (from
+    ``at``)."""
 
-    amplitude: float
+    amplitude_m: float
     period: float
-    start: float = 0.0
+    at: float = 0.0
     domain: str = "space"
     smooth = False
 
     def __post_init__(self):
-        object.__setattr__(self, "amplitude", _positive("Square.amplitude [m]", self.amplitude))
+        object.__setattr__(self, "amplitude_m", _height("Square.amplitude_m [m]", self.amplitude_m))
         object.__setattr__(self, "period", _positive("Square.period", self.period))
-        object.__setattr__(self, "start", _finite("Square.start", self.start))
+        object.__setattr__(self, "at", _finite("Square.at", self.at))
         _check_domain("Square", self.domain)
 
     def height(self, s):
         s = np.asarray(s, dtype=float)
-        rel = s - self.start
+        rel = s - self.at
         phase = np.mod(rel, self.period) / self.period
-        return np.where(rel >= 0, np.where(phase < 0.5, self.amplitude, -self.amplitude), 0.0)
+        return np.where(rel >= 0, np.where(phase < 0.5, self.amplitude_m, -self.amplitude_m), 0.0)
 
     def slope(self, s):
         raise ValueError("a Square wave has no finite slope; use a displacement-input plant")
 
 
+@_old_names({"amplitude": "amplitude_m", "start": "at"})
 @dataclass(frozen=True)
 class Triangle(Profile):
-    """Triangle wave of amplitude ``amplitude`` and the given period, starting at 0
-    and rising (from start)."""
+    """Triangle wave of amplitude ``amplitude_m`` and the given period, starting at 0
+    and rising (from ``at``)."""
 
-    amplitude: float
+    amplitude_m: float
     period: float
-    start: float = 0.0
+    at: float = 0.0
     domain: str = "space"
 
     def __post_init__(self):
-        object.__setattr__(self, "amplitude", _positive("Triangle.amplitude [m]", self.amplitude))
+        object.__setattr__(self, "amplitude_m", _height("Triangle.amplitude_m [m]", self.amplitude_m))
         object.__setattr__(self, "period", _positive("Triangle.period", self.period))
-        object.__setattr__(self, "start", _finite("Triangle.start", self.start))
+        object.__setattr__(self, "at", _finite("Triangle.at", self.at))
         _check_domain("Triangle", self.domain)
 
     def height(self, s):
         s = np.asarray(s, dtype=float)
-        rel = s - self.start
+        rel = s - self.at
         p = np.mod(rel / self.period + 0.25, 1.0)  # p = 0.25 at rel = 0 (zero, rising)
         tri = 4.0 * np.abs(p - 0.5) - 1.0  # +1 at p=0, -1 at p=0.5
-        return np.where(rel >= 0, -self.amplitude * tri, 0.0)
+        return np.where(rel >= 0, -self.amplitude_m * tri, 0.0)
 
     def slope(self, s):
         s = np.asarray(s, dtype=float)
-        rel = s - self.start
+        rel = s - self.at
         p = np.mod(rel / self.period + 0.25, 1.0)
-        return np.where(rel >= 0, -self.amplitude * 4.0 * np.sign(p - 0.5) / self.period, 0.0)
+        return np.where(rel >= 0, -self.amplitude_m * 4.0 * np.sign(p - 0.5) / self.period, 0.0)
 
 
 @dataclass(frozen=True)
@@ -427,7 +492,7 @@ class GaussianPulse(Profile):
     domain: str = "space"
 
     def __post_init__(self):
-        object.__setattr__(self, "height_m", _positive("GaussianPulse.height_m [m]", self.height_m))
+        object.__setattr__(self, "height_m", _height("GaussianPulse.height_m [m]", self.height_m))
         object.__setattr__(self, "width", _positive("GaussianPulse.width", self.width))
         object.__setattr__(self, "at", _finite("GaussianPulse.at", self.at))
         _check_domain("GaussianPulse", self.domain)
@@ -636,7 +701,7 @@ def road_inputs(inputs, t, left: Profile, *, speed: float | None = None,
     if not isinstance(left, Profile):
         raise TypeError(f"left must be a suspctl.roads.Profile, got {type(left).__name__}")
     if speed is not None:
-        speed = _positive("speed [m/s]", speed)
+        speed = vehicle_speed(speed)
     has_rear = any(_corner(n) in ("rear", "rl", "rr") for n in road_names)
     if delay is None:
         if has_rear:

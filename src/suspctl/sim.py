@@ -266,6 +266,35 @@ class Response:
     def __contains__(self, name: str) -> bool:
         return name in self.output_names or name in self.input_names
 
+    def __repr__(self) -> str:
+        from .display import response_repr
+
+        return response_repr(self)
+
+    def _repr_html_(self) -> str:
+        from .display import response_html
+
+        return response_html(self)
+
+    def plot(self, *outputs: str, ax=None, **kwargs):
+        """Time histories of the named outputs (default: every output), one axis
+        each (:func:`suspctl.plotting.plot_responses`); returns the Figure."""
+        from .plotting import plot_response
+
+        names = list(outputs) or list(self.output_names)
+        return plot_response(self, names, ax=ax, **kwargs)
+
+    def to_dataframe(self, inputs: bool = False):
+        """Every output (and input if ``inputs``) as a column, indexed by ``t`` [s]
+        (pandas is an optional extra)."""
+        from .display import require_pandas
+
+        pd = require_pandas()
+        data = {n: self.outputs[k] for k, n in enumerate(self.output_names)}
+        if inputs:
+            data.update({n: self.inputs[k] for k, n in enumerate(self.input_names)})
+        return pd.DataFrame(data, index=pd.Index(self.t, name="t"))
+
     def window(self, t0: float | None = None, t1: float | None = None) -> "Response":
         """The part of the response with ``t0 <= t <= t1``."""
         keep = np.ones(self.t.shape, bool)
@@ -378,6 +407,11 @@ def _input_array(system, road_or_inputs, t, road_kwargs) -> np.ndarray:
     return arr
 
 
+def _has_jumps(profile: Profile, road_kwargs: dict) -> bool:
+    right = road_kwargs.get("right", "same")
+    return not profile.smooth or (isinstance(right, Profile) and not right.smooth)
+
+
 def simulate(plant, road_or_inputs, t, *, x0=None, method: str = "foh",
              **road_kwargs) -> Response:
     """Simulate one system on a road profile or on given inputs.
@@ -390,7 +424,10 @@ def simulate(plant, road_or_inputs, t, *, x0=None, method: str = "foh",
         A road :class:`~suspctl.roads.Profile` (mapped onto every road input by
         :func:`suspctl.roads.road_inputs` with ``road_kwargs``: ``speed``,
         ``wheelbase``, ``right``, ``delay``), a dict ``{input_name: samples}``
-        (missing inputs are zero), or an array of shape (m, T).
+        (missing inputs are zero), or an array of shape (m, T).  A road with jumps
+        (a :class:`~suspctl.roads.Step`, pulses, a square wave) on a velocity-form
+        system (``road_vel`` inputs) is simulated on its exact displacement form
+        (:func:`suspctl.closedloop.displacement_form`).
     t : array_like
         Evenly spaced times [s].
     x0 : array_like, optional
@@ -404,6 +441,11 @@ def simulate(plant, road_or_inputs, t, *, x0=None, method: str = "foh",
     if not isinstance(plant, control.StateSpace):
         raise TypeError(f"plant must be a control.StateSpace, got {type(plant).__name__}")
     t, _ = _check_time(t)
+    if isinstance(road_or_inputs, Profile) and _has_jumps(road_or_inputs, road_kwargs) and any(
+            n.startswith("road_vel") for n in plant.input_labels):
+        from .closedloop import displacement_form
+
+        plant = displacement_form(plant)  # exact: a step needs no velocity impulse
     u = _input_array(plant, road_or_inputs, t, road_kwargs)
     res = simulate_batch([plant], t, u, x0=None if x0 is None else np.asarray(x0)[None],
                          method=method)

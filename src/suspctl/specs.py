@@ -41,6 +41,7 @@ __all__ = [
     "GainMargin",
     "PhaseMargin",
     "ComfortLimit",
+    "SpecResults",
     "evaluate_specs",
     "assert_specs",
     "format_rows",
@@ -115,6 +116,11 @@ class SpecRow:
         """The requirement in words and units, e.g. ``"<= 0.08 m"``."""
         unit = "" if self.unit in ("", "-") else f" {self.unit}"
         return f"{self.relation} {self.limit:.5g}{unit}"
+
+    def _repr_html_(self) -> str:
+        from .display import spec_rows_html
+
+        return spec_rows_html([self])
 
     def __str__(self) -> str:
         unit = "" if self.unit in ("", "-") else f" {self.unit}"
@@ -394,6 +400,31 @@ class PhaseMargin(Spec):
                        value, self.limit, value >= self.limit, "deg", ">=")
 
 
+class SpecResults(list):
+    """The :class:`SpecRow` list :func:`evaluate_specs` returns, shown as a table
+    (pass/fail, value, requirement with its unit) in the console and in Jupyter."""
+
+    def __repr__(self) -> str:
+        from .display import spec_rows_repr
+
+        return spec_rows_repr(self)
+
+    def _repr_html_(self) -> str:
+        from .display import spec_rows_html
+
+        return spec_rows_html(self)
+
+    @property
+    def passed(self) -> bool:
+        """True if every spec passed."""
+        return all(r.passed for r in self)
+
+    def to_dataframe(self):
+        from .display import require_pandas
+
+        return require_pandas().DataFrame([r.as_dict() for r in self])
+
+
 def evaluate_specs(target, specs, prefix: str | None = None) -> list[SpecRow]:
     """Evaluate specs on a DesignResult or a closed-loop StateSpace.
 
@@ -404,7 +435,7 @@ def evaluate_specs(target, specs, prefix: str | None = None) -> list[SpecRow]:
     if prefix:
         rows = [dataclasses.replace(r, id=f"{prefix}.{r.id}", description=f"{prefix}: {r.description}")
                 for r in rows]
-    return rows
+    return SpecResults(rows)
 
 
 def format_rows(rows: list[SpecRow]) -> str:

@@ -1,4 +1,15 @@
-"""Analysis of plants and closed loops: modes, time metrics, comfort, frequency."""
+"""Analysis of plants and closed loops: modes, time metrics, comfort, frequency, and
+the closed-form random-road RMS.
+
+:func:`iso8608_rms` (from :mod:`suspctl.rms`) gives the stationary RMS of every
+output of a velocity-input plant or closed loop on an ISO 8608 road of class A-H at a
+speed, from one Lyapunov equation (no simulation, no seed); :func:`white_noise_rms`
+does the same for any white-noise intensities::
+
+    from suspctl.analysis import iso8608_rms
+    iso8608_rms(quarter_car(car, road="velocity"), "C", speed=20.0,
+                outputs=["heave_acc", "travel"])      # {"heave_acc": ..., "travel": ...}
+"""
 
 from .comfort import vdv, weighted_acceleration, weighted_rms, weighting, weighting_gain
 from .frequency import (FrequencyResponse, frequency_response, loop_margins, named_poles,
@@ -6,6 +17,7 @@ from .frequency import (FrequencyResponse, frequency_response, loop_margins, nam
 from .metrics import (StepMetrics, TransientMetrics, first_peak, peak, rms, settling_time,
                       step_metrics, transient_metrics, tyre_load_ratio, working_space)
 from .modes import ModalAnalysis, Mode, modes
+from ..rms import iso8608_rms, white_noise_rms
 
 __all__ = [
     "Mode", "ModalAnalysis", "modes",
@@ -14,4 +26,5 @@ __all__ = [
     "weighting", "weighting_gain", "weighted_acceleration", "weighted_rms", "vdv",
     "FrequencyResponse", "frequency_response", "transmissibility", "peak_gain",
     "named_poles", "loop_margins", "subsystem",
+    "iso8608_rms", "white_noise_rms",
 ]

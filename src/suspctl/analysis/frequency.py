@@ -68,6 +68,32 @@ class FrequencyResponse:
     def phase_deg(self) -> np.ndarray:
         return np.degrees(np.unwrap(np.angle(self.response)))
 
+    def __repr__(self) -> str:
+        from ..display import frequency_repr
+
+        return frequency_repr(self)
+
+    def _repr_html_(self) -> str:
+        from ..display import frequency_html
+
+        return frequency_html(self)
+
+    def plot(self, ax=None, **kwargs):
+        """Bode plot (:func:`suspctl.plotting.plot_frequency_responses`); returns the
+        Figure."""
+        from ..plotting import plot_frequency_responses
+
+        return plot_frequency_responses({f"{self.input} → {self.output}": self}, ax=ax,
+                                        **kwargs)
+
+    def to_dataframe(self):
+        """Columns ``f_hz``, ``magnitude``, ``magnitude_db``, ``phase_deg`` (pandas)."""
+        from ..display import require_pandas
+
+        return require_pandas().DataFrame({"f_hz": self.f, "magnitude": self.magnitude,
+                                           "magnitude_db": self.magnitude_db,
+                                           "phase_deg": self.phase_deg})
+
     def peak(self) -> tuple[float, float]:
         """(max |G|, frequency [Hz]) on the grid."""
         k = int(np.argmax(self.magnitude))
@@ -91,15 +117,31 @@ def frequency_response(system: control.StateSpace, input: str, output: str,
     return FrequencyResponse(f, np.asarray(data.complex).reshape(-1), input, output)
 
 
-def transmissibility(plant: control.StateSpace, output: str = "heave_acc",
-                     input: str | None = None, f=None) -> FrequencyResponse:
-    """Road-to-``output`` response; ``input`` defaults to the first road input."""
+def transmissibility(system: control.StateSpace, input: str | None = None,
+                     output: str = "heave_acc", f=None) -> FrequencyResponse:
+    """Road-to-``output`` frequency response, arguments in the order of
+    :func:`frequency_response`: ``(system, input, output)``.
+
+    ``input`` defaults to the first road input.  The former order ``(plant, output,
+    input)`` is still understood when it is unambiguous (the names say which is the
+    output), with a DeprecationWarning.
+    """
+    import warnings
+
+    outs, ins = system.output_labels, system.input_labels
+    if input is not None and input in outs and input not in ins:
+        if output in ins or output == "heave_acc":
+            old_output, old_input = input, (output if output in ins else None)
+            warnings.warn("transmissibility(system, output, input) is now "
+                          "transmissibility(system, input, output), as frequency_response",
+                          DeprecationWarning, stacklevel=2)
+            input, output = old_input, old_output
     if input is None:
-        roads = [n for n in plant.input_labels if n.startswith("road")]
+        roads = [n for n in ins if n.startswith("road")]
         if not roads:
-            raise ValueError(f"no road inputs in {plant.input_labels}")
+            raise ValueError(f"no road inputs in {ins}")
         input = roads[0]
-    return frequency_response(plant, input, output, f)
+    return frequency_response(system, input, output, f)
 
 
 def peak_gain(system: control.StateSpace, input: str, output: str, f=None,

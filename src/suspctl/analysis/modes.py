@@ -140,6 +140,22 @@ class ModalAnalysis:
     def __str__(self) -> str:
         return self.table()
 
+    def __repr__(self) -> str:
+        from ..display import modes_repr
+
+        return modes_repr(self)
+
+    def _repr_html_(self) -> str:
+        from ..display import modes_html
+
+        return modes_html(self)
+
+    def to_dataframe(self):
+        """The :meth:`rows` as a pandas DataFrame (pandas is an optional extra)."""
+        from ..display import require_pandas
+
+        return require_pandas().DataFrame(self.rows())
+
 
 def _name_shape(shape: np.ndarray, masses: np.ndarray, dofs) -> tuple[str, str, dict, dict]:
     energy = masses * np.abs(shape) ** 2

@@ -100,6 +100,14 @@ def generalized_plant(plant: control.StateSpace, disturbances, performance: dict
         gain to ``y`` (needed for a regular output-feedback problem, e.g. 1e-3 m on a
         travel sensor).
     """
+    # one name given as a string: a list of one (not a list of its letters)
+    disturbances = [disturbances] if isinstance(disturbances, str) else disturbances
+    controls = [controls] if isinstance(controls, str) else controls
+    if isinstance(measurements, str):
+        measurements = [measurements]
+    if not isinstance(performance, dict):
+        raise TypeError(f"performance must be a dict {{signal: weight}}, got "
+                        f"{type(performance).__name__} {performance!r}")
     controls = [n for n in plant.input_labels if n.startswith("force")] if controls is None \
         else list(controls)
     for n in list(disturbances) + controls:

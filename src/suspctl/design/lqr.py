@@ -92,6 +92,12 @@ def lqr_design(plant: control.StateSpace, weights: dict, force_weight=1e-8,
         state, whether it could be measured on a car or needs an observer.
     """
     forces = [n for n in plant.input_labels if n.startswith("force")]
+    if not forces:
+        raise ValueError(
+            f"lqr_design needs a plant with actuator force inputs (force, force_<corner>); "
+            f"this one has only {', '.join(plant.input_labels)} -- build it with "
+            "suspctl.plants (every plant has force inputs) or keep them when you select "
+            "inputs")
     fi = [plant.input_labels.index(f) for f in forces]
     Q, R, N = lqr_weights(plant, weights, force_weight)
     A, B = np.asarray(plant.A), np.asarray(plant.B)[:, fi]

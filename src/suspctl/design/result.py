@@ -43,6 +43,30 @@ class DesignResult:
     actuators: tuple
     info: dict = field(default_factory=dict)
 
+    def __init_subclass__(cls, **kwargs):
+        # keep the short repr in subclasses: @dataclass only writes a __repr__ the
+        # class body does not define, and this runs before the decorator
+        super().__init_subclass__(**kwargs)
+        if "__repr__" not in cls.__dict__:
+            cls.__repr__ = DesignResult.__repr__
+
+    def __repr__(self) -> str:
+        from ..display import design_repr
+
+        return design_repr(self)
+
+    def _repr_html_(self) -> str:
+        """Gains, γ, stability, timings and specs (not whole matrices), for Jupyter."""
+        from ..display import design_html
+
+        return design_html(self)
+
+    def modes(self):
+        """Closed-loop modes (:func:`suspctl.analysis.modes` of the closed loop)."""
+        from ..analysis.modes import modes
+
+        return modes(self.closed_loop)
+
     def loop(self, actuator: str) -> control.StateSpace:
         """Loop transfer broken at ``actuator`` (others closed), for margins."""
         return loop_transfer(self.plant, self.controller, actuator)

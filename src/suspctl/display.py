@@ -1,0 +1,216 @@
+"""How suspctl's result objects show themselves: a short ``repr`` for the console
+and an HTML table (``_repr_html_``) for Jupyter, plus ``to_dataframe`` for pandas.
+
+The classes call these functions from one-line methods, so a notebook cell that
+ends in ``modes(car)``, ``design``, ``response``, ``frequency_response(...)`` or
+``evaluate_specs(...)`` shows a table of what matters (frequencies and damping,
+gains and γ, signal ranges, peaks, pass/fail with units) instead of whole matrices.
+Everything is escaped (:func:`html.escape`).
+"""
+
+from __future__ import annotations
+
+import html
+import math
+
+import numpy as np
+
+__all__ = ["html_table", "modes_repr", "modes_html", "design_repr", "design_html",
+           "response_repr", "response_html", "frequency_repr", "frequency_html",
+           "spec_rows_repr", "spec_rows_html", "require_pandas"]
+
+_STYLE = ("border-collapse:collapse;font-size:12px;margin:4px 0",
+          "border:1px solid #ccd;padding:2px 6px;text-align:left",
+          "border:1px solid #ccd;padding:2px 6px;text-align:right;"
+          "font-variant-numeric:tabular-nums")
+
+
+def _num(v, digits: int = 4) -> str:
+    if v is None:
+        return "—"
+    if isinstance(v, (bool, np.bool_)):
+        return "yes" if v else "no"
+    try:
+        x = float(v)
+    except (TypeError, ValueError):
+        return str(v)
+    if math.isnan(x):
+        return "—"
+    if math.isinf(x):
+        return "∞" if x > 0 else "-∞"
+    if x == 0:
+        return "0"
+    if x.is_integer() and abs(x) < 1e9:
+        return str(int(x))
+    return f"{x:.{digits}g}"
+
+
+def html_table(columns, rows, caption: str | None = None) -> str:
+    """An escaped HTML table; numbers right-aligned."""
+    table, th, td_num = _STYLE
+    out = [f'<table style="{table}">']
+    if caption:
+        out.append(f'<caption style="text-align:left;font-weight:600">{html.escape(caption)}'
+                   "</caption>")
+    out.append("<tr>" + "".join(f'<th style="{th}">{html.escape(str(c))}</th>'
+                                for c in columns) + "</tr>")
+    for row in rows:
+        cells = []
+        for c in row:
+            numeric = isinstance(c, (int, float, np.integer, np.floating)) and not isinstance(
+                c, (bool, np.bool_))
+            text = _num(c) if numeric or c is None else str(c)
+            cells.append(f'<td style="{td_num if numeric else th}">{html.escape(text)}</td>')
+        out.append("<tr>" + "".join(cells) + "</tr>")
+    out.append("</table>")
+    return "".join(out)
+
+
+def require_pandas():
+    """``pandas``, or an ImportError saying how to install it."""
+    try:
+        import pandas
+    except ImportError:
+        from .errors import MissingDependencyError
+
+        raise MissingDependencyError(
+            "to_dataframe() needs pandas, an optional extra: python3 -m pip install pandas "
+            "(or pip install 'suspctl[notebook]')") from None
+    return pandas
+
+
+# ----------------------------------------------------------------- modes
+def _mode_rows(an):
+    return [(r["mode"], r["dominant_dof"], r["f_n_hz"], r["zeta"], r["f_d_hz"],
+             r["f_undamped_hz"] if an.undamped else None) for r in an.rows()]
+
+
+def modes_repr(an) -> str:
+    inner = ", ".join(f"{m.name} {m.frequency_hz:.3g} Hz ζ={m.damping_ratio:.3g}"
+                      for m in an.damped)
+    return f"<ModalAnalysis {len(an.damped)} modes: {inner}>"
+
+
+def modes_html(an) -> str:
+    return html_table(["mode", "dominant DOF", "f_n [Hz]", "ζ [-]", "f_d [Hz]",
+                       "undamped f [Hz]"], _mode_rows(an),
+                      caption=f"ModalAnalysis: {len(an.damped)} modes")
+
+
+# ---------------------------------------------------------------- designs
+def _gain_text(value) -> str:
+    arr = np.asarray(value) if not isinstance(value, (str, dict)) else None
+    if arr is None or arr.dtype == object:
+        return str(value)
+    if arr.ndim == 0:
+        return _num(arr)
+    if arr.size <= 6:
+        return "[" + ", ".join(_num(v) for v in arr.ravel()) + "]"
+    return f"{arr.shape[0]}×{arr.shape[1] if arr.ndim > 1 else 1} matrix, " \
+           f"max |entry| {_num(np.max(np.abs(arr)))}"
+
+
+def _design_facts(d) -> list[tuple[str, str]]:
+    poles = d.poles()
+    worst = float(poles.real.max()) if poles.size else -math.inf
+    facts = [("family", d.name), ("sensors", ", ".join(d.sensors)),
+             ("actuators", ", ".join(d.actuators)),
+             ("closed loop", f"{d.closed_loop.nstates} states, "
+                             f"{'stable' if worst < 0 else 'UNSTABLE'} "
+                             f"(max Re(pole) {_num(worst)} 1/s)")]
+    for attr, label in (("gamma_lmi", "γ (LMI bound)"), ("gamma_achieved", "γ achieved")):
+        v = getattr(d, attr, None)
+        if v is not None and np.isfinite(v):
+            facts.append((label, _num(v)))
+    timings = dict(getattr(d, "timings", {}) or {})
+    timings.update({k: v for k, v in d.info.items()
+                    if isinstance(k, str) and (k.endswith("_s") or k.endswith("wall_s"))
+                    and isinstance(v, (int, float))})
+    for k, v in timings.items():
+        if isinstance(v, (int, float)):
+            facts.append((f"time: {k}", f"{_num(v, 3)} s"))
+    specs = d.info.get("specs") if isinstance(d.info, dict) else None
+    if specs:
+        passed = sum(bool(getattr(r, "passed", False)) for r in specs)
+        facts.append(("specs", f"{passed} / {len(specs)} passed"))
+    return facts
+
+
+def design_repr(d) -> str:
+    gains = ", ".join(f"{k}={_gain_text(v)}" for k, v in list(d.gains.items())[:6])
+    more = "" if len(d.gains) <= 6 else f", … ({len(d.gains)} gains)"
+    gamma = getattr(d, "gamma_achieved", None)
+    g = f" γ={gamma:.4g}" if gamma is not None and np.isfinite(gamma) else ""
+    return (f"<{type(d).__name__} {d.name!r}{g}: {len(d.sensors)} sensors -> "
+            f"{', '.join(d.actuators)}; gains {gains}{more}>")
+
+
+def design_html(d) -> str:
+    facts = html_table(["", ""], _design_facts(d), caption=f"{type(d).__name__} {d.name}")
+    gains = html_table(["gain", "value"], [(k, _gain_text(v)) for k, v in d.gains.items()],
+                       caption="gains (SI)") if d.gains else ""
+    return facts + gains
+
+
+# -------------------------------------------------------------- responses
+def _signal_rows(res):
+    from .signals import unit
+
+    rows = []
+    for name in res.output_names:
+        y = res[name]
+        rows.append((name, unit(name), float(np.min(y)), float(np.max(y)),
+                     float(np.sqrt(np.mean(np.square(y))))))
+    return rows
+
+
+def response_repr(res) -> str:
+    t = res.t
+    span = f"{t[0]:.4g}-{t[-1]:.4g} s" if t.size else "empty"
+    names = list(res.output_names)
+    shown = ", ".join(names[:6]) + (f", … ({len(names)} outputs)" if len(names) > 6 else "")
+    return f"<Response {res.name!r}: {t.size} samples {span}; {shown}>"
+
+
+def response_html(res) -> str:
+    t = res.t
+    cap = (f"Response {res.name}: {t.size} samples, {t[0]:.4g}-{t[-1]:.4g} s"
+           if t.size else f"Response {res.name}: empty")
+    return html_table(["output", "unit", "min", "max", "RMS (whole run)"], _signal_rows(res),
+                      caption=cap)
+
+
+def frequency_repr(fr) -> str:
+    g, f = fr.peak()
+    return (f"<FrequencyResponse {fr.input} -> {fr.output}: {fr.f.size} points "
+            f"{fr.f[0]:.3g}-{fr.f[-1]:.3g} Hz; peak |G| {g:.4g} at {f:.3g} Hz>")
+
+
+def frequency_html(fr) -> str:
+    from .signals import unit
+
+    g, f = fr.peak()
+    u = f"{unit(fr.output)} per {unit(fr.input)}"
+    k0 = 0
+    rows = [("channel", f"{fr.input} → {fr.output}"),
+            ("frequencies", f"{fr.f.size} points, {_num(fr.f[0], 3)}-{_num(fr.f[-1], 3)} Hz"),
+            ("peak |G| on the grid", f"{_num(g)} {u} ({_num(20 * np.log10(g), 4)} dB) "
+                                     f"at {_num(f, 4)} Hz"),
+            (f"|G| at {_num(fr.f[k0], 3)} Hz", f"{_num(abs(fr.response[k0]))} {u}")]
+    return html_table(["", ""], rows, caption="FrequencyResponse")
+
+
+# ------------------------------------------------------------------ specs
+def spec_rows_repr(rows) -> str:
+    from .specs import format_rows
+
+    passed = sum(bool(r.passed) for r in rows)
+    return f"{passed} of {len(rows)} specs passed\n" + format_rows(list(rows))
+
+
+def spec_rows_html(rows) -> str:
+    passed = sum(bool(r.passed) for r in rows)
+    body = [(r.id, r.description, r.value, f"{r.relation} {_num(r.limit)}", r.unit,
+             "pass" if r.passed else "FAIL") for r in rows]
+    return html_table(["id", "description", "value", "requirement", "unit", "result"], body,
+                      caption=f"{passed} of {len(rows)} specs passed")
