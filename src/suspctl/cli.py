@@ -80,8 +80,11 @@ def _cmd_show(args) -> int:
         if data["specs"]:
             print("  specs:")
             for sp in data["specs"]:
+                unit = sp.get("unit", "")
+                unit = "" if unit in ("", "-") else f" {unit}"
                 print(f"    {'pass' if sp['passed'] else 'FAIL'}  {sp['id']:<36}"
-                      f"{fmt(sp['value']):>12} (limit {fmt(sp['limit'])})")
+                      f"{fmt(sp['value']):>12}{unit} (required {sp.get('relation', '<=')} "
+                      f"{fmt(sp['limit'])}{unit})")
         print()
     return 0
 

@@ -326,7 +326,10 @@ def load(name_or_path) -> Preset:
                                                or Path(name_or_path).is_file())):
         return load_preset(name_or_path)
     if isinstance(name_or_path, str) and name_or_path not in _PRESETS:
-        raise unknown("preset (or car file ending in .toml)", name_or_path, names())
+        from .errors import UnknownNameError
+
+        raise UnknownNameError(f"unknown preset {name_or_path!r}; valid: {', '.join(names())}; "
+                               "or a TOML car file (path ending in .toml)")
     return get(name_or_path)
 
 

@@ -27,6 +27,17 @@ from ..plants import SecondOrderModel, mechanics
 __all__ = ["Mode", "ModalAnalysis", "modes", "mode_group"]
 
 
+def _velocity_name(dof: str) -> str:
+    """The velocity state of a DOF (``heave`` -> ``heave_vel``, ``pitch`` ->
+    ``pitch_rate``, ``wheel_fl`` -> ``wheel_vel_fl``)."""
+    if dof in ("pitch", "roll"):
+        return f"{dof}_rate"
+    base, _, corner = dof.partition("_")
+    if base == "wheel" and corner:
+        return f"wheel_vel_{corner}"
+    return f"{dof}_vel"
+
+
 def mode_group(dof: str) -> str:
     """Motion group of a DOF name (``wheel_fl`` -> ``"wheel hop"``)."""
     if dof in ("heave", "pitch", "roll", "seat", "absorber"):
@@ -239,16 +250,25 @@ def modes(system, mechanics_model: SecondOrderModel | None = None) -> ModalAnaly
                     ("heave", "pitch", "roll", "seat", "absorber", "wheel hop")]
             masses = np.ones(len(dofs))
             undamped = ()
-        idx = []
-        for d in dofs:
+        def find(d):
             hits = [i for i, s in enumerate(names) if s == d] or [
                 i for i, s in enumerate(names) if s.endswith("_" + d)
             ]
-            if not hits:
+            return hits[0] if hits else None
+
+        idx = [find(d) for d in dofs]
+        if None in idx:
+            # velocity form (deflection + velocity states): a mode's velocity shape is
+            # λ times its displacement shape, so the energy shares are the same
+            vel = [find(_velocity_name(d)) for d in dofs]
+            if None not in vel:
+                idx = vel
+            else:
+                d = dofs[idx.index(None)]
                 raise ValueError(
-                    f"state space has no state for DOF {d!r}; states: {names}"
+                    f"state space has no state for DOF {d!r} (nor {_velocity_name(d)!r}); "
+                    f"states: {names}"
                 )
-            idx.append(hits[0])
         return ModalAnalysis(_damped(A, idx, masses, dofs), undamped, tuple(dofs))
     model = system if isinstance(system, SecondOrderModel) else mechanics(system)
     A = np.asarray(model.state_space("displacement").A)
