@@ -59,8 +59,9 @@ def test_results_json_follows_the_contract(fast_reports, study):
     for needed in REQUIRED[study]:
         assert needed in ids, needed
     for f in data["figures"]:
-        assert set(f) == {"id", "label", "units", "ours", "paper", "note"}
+        assert set(f) == {"id", "label", "units", "ours", "paper", "note", "flags"}
         assert f["ours"] is None or isinstance(f["ours"], float)
+        assert all(flag in f["note"] for flag in f["flags"])
         if f["paper"] is not None and f["ours"] is not None and f["paper"] != 0:
             if abs(f["ours"] - f["paper"]) > 0.05 * abs(f["paper"]):
                 assert f["note"].strip(), f"{f['id']} differs by > 5 % without a note"
