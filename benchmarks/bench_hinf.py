@@ -58,26 +58,49 @@ def run(penalty: float = 1e-3):
                   "N·s/m ignored)")
 
 
-def constrained_full_car():
-    """The comparison study's constrained full-car design (displacement inputs)."""
+def constrained_designs():
+    """The comparison study's constrained designs (designs/comparison.py): the quarter
+    car of study 002 (road velocity, energy 0.01 m²/s; stroke 0.08 m, static tyre
+    deflection, 2500 N) and the full car (road displacement, energy 1e-4 m²·s; stroke
+    0.08 m and 2500 N per corner) of study 000 and, with the same set, study 001.
+    Prints the LMI bound, the achieved γ, the unconstrained optimum and each limit
+    beside its exact worst-case peak (closed-loop Gramian)."""
     from suspctl.design import PeakConstraint
 
-    car = presets.get("study000").params
-    p = plant(car)
     corners = ("fl", "fr", "rl", "rr")
-    cons = [PeakConstraint(f"travel_{c}", 0.08, 1e-4) for c in corners]
-    cons.append(PeakConstraint("force", 2500.0, 1e-4))
-    t0 = time.perf_counter()
-    d = hinf_state_feedback(p, [f"road_{c}" for c in corners],
-                            {"heave_acc": 1.0, "pitch_acc": 1.0, "roll_acc": 1.0, "force": 1e-3},
-                            constraints=cons)
-    tm = d.timings
-    print(f"\nconstrained full car (study000, stroke 0.08 m and 2500 N for road energy 1e-4 m²·s):"
-          f" LMI bound {d.gamma_lmi:.5g}, achieved {d.gamma_achieved:.5g}; build "
-          f"{tm['build_s']:.3f} s, compile {tm['compile_s']:.3f} s, solve {tm['solve_s']:.3f} s "
-          f"(total {time.perf_counter() - t0:.2f} s)")
+    cases = []
+    q = presets.get("study002").params
+    E = 0.01
+    cases.append(("quarter (study002)", plant(q, road="velocity"), ["road_vel"],
+                  {"heave_acc": 1.0, "force": 1e-4},
+                  [PeakConstraint("travel", 0.08, E),
+                   PeakConstraint("tyre_defl", q.static_wheel_load / q.tyre_stiffness, E),
+                   PeakConstraint("force", 2500.0, E)]))
+    for name in ("study000", "study001"):
+        cons = [PeakConstraint(f"travel_{c}", 0.08, 1e-4) for c in corners]
+        cons.append(PeakConstraint("force", 2500.0, 1e-4))
+        cases.append((f"full car ({name})", plant(presets.get(name).params),
+                      [f"road_{c}" for c in corners],
+                      {"heave_acc": 1.0, "pitch_acc": 1.0, "roll_acc": 1.0, "force": 1e-3},
+                      cons))
+    print("\nconstrained designs (peak limits for a bounded disturbance energy E)")
+    for label, p, dist, perf, cons in cases:
+        free = hinf_state_feedback(p, dist, perf)
+        t0 = time.perf_counter()
+        d = hinf_state_feedback(p, dist, perf, constraints=cons)
+        total = time.perf_counter() - t0
+        tm = d.timings
+        print(f"{label}: LMI bound {d.gamma_lmi:.5g}, achieved {d.gamma_achieved:.5g} "
+              f"(bound/achieved - 1 = {d.gamma_lmi / d.gamma_achieved - 1:+.2%}), "
+              f"unconstrained optimum {free.gamma_achieved:.5g}; build {tm['build_s']:.3f} s, "
+              f"compile {tm['compile_s']:.3f} s, solve {tm['solve_s']:.3f} s "
+              f"(total {total:.2f} s)")
+        for sig, pk in d.peaks.items():
+            print(f"    {sig:<12} limit {pk['limit']:<10.5g} worst-case peak "
+                  f"{pk['worst_case']:<10.5g} ({pk['worst_case'] / pk['limit']:.1%} of the "
+                  f"limit, E = {pk['energy']:g})")
 
 
 if __name__ == "__main__":
     run()
-    constrained_full_car()
+    constrained_designs()

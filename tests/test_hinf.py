@@ -143,3 +143,65 @@ def test_hinfsyn_cross_check_reports_its_achieved_norm():
     # hinfsyn's own controller can never beat the state-feedback optimum
     assert check["gamma_achieved"] >= d.gamma_achieved * (1 - 1e-6)
     assert np.isfinite(check["gamma_reported"])
+
+
+# ------------------------------------------------ constrained bound (mu = gamma^2 form)
+def _comparison_quarter_constraints(travel=0.08, energy=0.01):
+    return [PeakConstraint("travel", travel, energy),
+            PeakConstraint("tyre_defl", Q002.static_wheel_load / Q002.tyre_stiffness, energy),
+            PeakConstraint("force", 2500.0, energy)]
+
+
+def _q002(**kw):
+    return hinf_state_feedback(plant(Q002, "velocity"), ["road_vel"],
+                               {"heave_acc": 1.0, "force": 1e-4}, **kw)
+
+
+def test_constrained_quarter_car_bound_is_tight_and_every_limit_is_met():
+    free = _q002()
+    d = _q002(constraints=_comparison_quarter_constraints())
+    assert d.gamma_achieved <= d.gamma_lmi * (1 + 1e-3)
+    assert d.gamma_lmi <= 1.01 * d.gamma_achieved  # was 70.8 against 8.416 (gamma form)
+    assert d.gamma_achieved >= free.gamma_achieved * (1 - 1e-6)  # never beats the optimum
+    assert set(d.peaks) == {"travel", "tyre_defl", "force"}
+    for pk in d.peaks.values():
+        assert 0 < pk["worst_case"] <= pk["limit"] * (1 + 1e-6)
+
+
+def test_constrained_full_car_bound_is_within_one_percent_of_achieved():
+    car = presets.get("study000").params
+    corners = ("fl", "fr", "rl", "rr")
+    cons = [PeakConstraint(f"travel_{c}", 0.08, 1e-4) for c in corners]
+    cons.append(PeakConstraint("force", 2500.0, 1e-4))
+    d = hinf_state_feedback(plant(car), [f"road_{c}" for c in corners],
+                            {"heave_acc": 1.0, "pitch_acc": 1.0, "roll_acc": 1.0, "force": 1e-3},
+                            constraints=cons)
+    assert d.gamma_achieved <= d.gamma_lmi * (1 + 1e-3)
+    assert d.gamma_lmi <= 1.01 * d.gamma_achieved  # was 81 488 against 508.3
+    assert len(d.peaks) == 8
+    assert all(pk["worst_case"] <= pk["limit"] * (1 + 1e-6) for pk in d.peaks.values())
+
+
+def test_worst_case_peak_is_reached_by_the_worst_disturbance():
+    """Second route for sqrt(E c W c'): drive the loop with the input that maximises
+    s(T) for energy E, w(t) = sqrt(E / c W_T c') B1' exp(A'(T - t)) c', and simulate."""
+    import scipy.linalg
+
+    E = 0.01
+    d = _q002(constraints=_comparison_quarter_constraints(travel=0.03, energy=E))
+    assert d.peaks["travel"]["worst_case"] == pytest.approx(0.03, rel=0.2)  # active
+    gp, K = d.generalized, d.K_reduced
+    Acl = gp.A + gp.B2 @ K
+    p = plant(Q002, "velocity")
+    c = np.asarray(p.C)[p.output_labels.index("travel")]
+    T, dt = 8.0, 1e-3
+    t = np.arange(0.0, T + dt / 2, dt)
+    W_T = scipy.linalg.solve_continuous_lyapunov(Acl, -gp.B1 @ gp.B1.T)
+    W_T -= scipy.linalg.expm(Acl * T) @ W_T @ scipy.linalg.expm(Acl * T).T
+    ET = np.array([scipy.linalg.expm(Acl.T * (T - s)) @ c for s in t])
+    w = np.sqrt(E / (c @ W_T @ c)) * (ET @ gp.B1).ravel()
+    energy = np.sum((w[1:]**2 + w[:-1]**2) / 2) * dt
+    assert energy == pytest.approx(E, rel=1e-3)
+    resp = control.forced_response(control.ss(Acl, gp.B1, c[None, :], 0), t, w)
+    peak = np.abs(resp.outputs).max()
+    assert peak == pytest.approx(d.peaks["travel"]["worst_case"], rel=2e-3)

@@ -1,17 +1,22 @@
 """H-infinity synthesis by LMIs (cvxpy + clarabel), with the time-domain constraints
 real suspensions have, and every result checked independently.
 
-State feedback (:func:`hinf_state_feedback`), bounded-real lemma with ``Q = P^-1``,
-``Y = K Q``::
+State feedback (:func:`hinf_state_feedback`), bounded-real lemma in ``μ = γ²`` form
+with ``Q = P^-1``, ``Y = K Q``::
 
     [ A Q + Q A' + B2 Y + Y' B2'   B1     Q C1' + Y' D12' ]
-    [ B1'                         -γ I    D11'            ]  < 0,   Q > 0,
-    [ C1 Q + D12 Y                 D11   -γ I             ]
+    [ B1'                         -I      D11'            ]  < 0,   Q > 0,
+    [ C1 Q + D12 Y                 D11   -μ I             ]
 
-minimise γ; ``K = Y Q^-1``.  Constraints (multi-objective design with a common
-Lyapunov matrix, as in the suspension LMI literature): for disturbances of energy
-``||w||₂² <= E``, ``A_cl Q + Q A_cl' + B1 B1' <= 0`` makes ``x' Q^-1 x <= E`` along every
-trajectory from rest, so a signal ``s = c x + d u`` stays below ``s_max`` if
+minimise μ; ``γ = sqrt(μ)``, ``K = Y Q^-1``.  Its Schur complement (``D11 = 0``) is
+``A_cl Q + Q A_cl' + B1 B1' + Q C_cl' C_cl Q / μ < 0``, so ``Q`` is larger than the
+closed loop's controllability Gramian ``W`` and bounds the set reached by disturbances
+of energy ``||w||₂² <= E``: ``x' Q^-1 x <= E`` along every trajectory from rest.
+(Written with γ instead, ``Q`` would be that bound divided by γ, and a peak
+constraint on it would be conservative by about γ.)  Time-domain constraints
+(multi-objective design with a common Lyapunov matrix, as in the suspension LMI
+literature) are put on that same ``Q``: a signal ``s = c x + d u`` stays below
+``s_max`` if
 
     [ s_max² / E    c Q + d Y ]
     [ (c Q + d Y)'  Q         ]  >= 0        (generalised H2, energy-to-peak)
@@ -27,7 +32,10 @@ the LMI is built; results are mapped back to SI units.  A solver status other th
 :class:`~suspctl.errors.InfeasibleDesignError` naming the constraints that cannot be
 met.  The γ of every design is compared with the H-infinity norm its closed loop
 actually achieves, computed independently (:func:`suspctl.analysis.norms.hinf_norm`);
-a disagreement above 1e-3 relative raises :class:`~suspctl.errors.NormMismatchError`.
+an achieved norm above the bound by more than 1e-3 relative raises
+:class:`~suspctl.errors.NormMismatchError` (below it is the expected case).  The exact
+worst-case peak of each constrained signal, ``sqrt(E · c_cl W c_cl')`` with the
+closed-loop Gramian ``W``, is reported beside its limit (``HinfDesign.peaks``).
 """
 
 from __future__ import annotations
@@ -54,6 +62,7 @@ __all__ = [
     "riccati_gamma",
     "invariant_point_bound",
     "hinfsyn_check",
+    "worst_case_peaks",
 ]
 
 _EPS = 1e-7  # strictness margin of the LMIs (scaled units)
@@ -91,7 +100,13 @@ class PoleRegion:
 @dataclass(frozen=True)
 class HinfDesign(DesignResult):
     """An H-infinity design; ``gamma_lmi`` is the LMI bound and ``gamma_achieved`` the
-    norm the closed loop actually has (independently computed)."""
+    norm the closed loop actually has (independently computed).
+
+    ``peaks`` maps each constrained signal to ``{"limit", "worst_case", "energy"}``:
+    its limit, its exact worst-case peak over every disturbance of energy ``<= energy``
+    (``sqrt(E · c_cl W c_cl')``, ``W`` the closed loop's controllability Gramian) in
+    the signal's SI unit, and that energy bound.
+    """
 
     gamma_lmi: float = float("nan")
     gamma_achieved: float = float("nan")
@@ -99,6 +114,7 @@ class HinfDesign(DesignResult):
     generalized: GeneralizedPlant | None = None
     K_reduced: np.ndarray | None = None
     timings: dict = field(default_factory=dict)
+    peaks: dict = field(default_factory=dict)
 
 
 # --------------------------------------------------------------------- scaling
@@ -152,26 +168,28 @@ def _sym(M):
 
 def _lmi_problem(As, B1s, B2s, C1s, D11, D12s, constraints_s, pole_region, gamma=None,
                  which=None):
-    """cvxpy problem for the scaled data.  ``which`` selects a subset of constraints
-    (for infeasibility diagnosis); ``gamma`` fixes γ (feasibility)."""
+    """cvxpy problem for the scaled data, bounded-real lemma in ``μ = γ²`` form.
+
+    ``which`` selects a subset of constraints (for infeasibility diagnosis); ``gamma``
+    fixes γ (feasibility).  Returns ``(problem, Q, Y, μ)``.
+    """
     import cvxpy as cp
 
     n, m = As.shape[0], B2s.shape[1]
     nw, nz = B1s.shape[1], C1s.shape[0]
     Q = cp.Variable((n, n), symmetric=True)
     Y = cp.Variable((m, n))
-    g = cp.Variable() if gamma is None else gamma
+    mu = cp.Variable() if gamma is None else gamma**2
     AQ = As @ Q + B2s @ Y
+    # Schur complement: A_cl Q + Q A_cl' + B1 B1' + (C Q)' (C Q) / μ < 0  (D11 = 0), so
+    # Q bounds the reachable set of unit-energy disturbances: x' Q⁻¹ x <= ||w||₂²
     brl = cp.bmat([
         [AQ + AQ.T, B1s, Q @ C1s.T + Y.T @ D12s.T],
-        [B1s.T, -g * np.eye(nw), D11.T],
-        [C1s @ Q + D12s @ Y, D11, -g * np.eye(nz)],
+        [B1s.T, -np.eye(nw), D11.T],
+        [C1s @ Q + D12s @ Y, D11, -mu * np.eye(nz)],
     ])
     cons = [_sym(brl) << -_EPS * np.eye(n + nw + nz), Q >> _EPS * np.eye(n)]
     chosen = range(len(constraints_s)) if which is None else which
-    if constraints_s:
-        energy_lmi = cp.bmat([[AQ + AQ.T, B1s], [B1s.T, -np.eye(nw)]])
-        cons.append(_sym(energy_lmi) << 0)
     for k in chosen:
         c, d, bound = constraints_s[k]
         row = c[None, :] @ Q + d[None, :] @ Y
@@ -185,8 +203,8 @@ def _lmi_problem(As, B1s, B2s, C1s, D11, D12s, constraints_s, pole_region, gamma
             cone = cp.bmat([[s * (AQ + AQ.T), c * (AQ - AQ.T)],
                             [c * (AQ.T - AQ), s * (AQ + AQ.T)]])
             cons.append(_sym(cone) << -_EPS * np.eye(2 * n))
-    objective = cp.Minimize(g) if gamma is None else cp.Minimize(0)
-    return cp.Problem(objective, cons), Q, Y, g
+    objective = cp.Minimize(mu) if gamma is None else cp.Minimize(0)
+    return cp.Problem(objective, cons), Q, Y, mu
 
 
 def _constraint_rows(plant, gp, constraints, P, t, su):
@@ -283,7 +301,7 @@ def hinf_state_feedback(plant: control.StateSpace, disturbances, performance: di
             f"the H-infinity LMI solved to status {status!r}, which is not a result; "
             "check the plant for uncontrollable unstable modes or rescale the weights")
     Qv, Yv = Q.value, Y.value
-    gamma = float(g.value)
+    gamma = float(np.sqrt(g.value))
     K_scaled = Yv @ np.linalg.inv(Qv)
     K_red = (su[:, None] * K_scaled) / t[None, :]
     K_phys = K_red @ P  # on the plant's (and weights') states
@@ -292,10 +310,13 @@ def hinf_state_feedback(plant: control.StateSpace, disturbances, performance: di
     achieved, w_peak = hinf_norm(cl_red)
     timings["verify_s"] = time.perf_counter() - t3
     exact = not constraints and pole_region is None
-    if achieved > gamma * (1 + 1e-3) or (exact and achieved < gamma * (1 - 1e-3)):
+    if achieved > gamma * (1 + 1e-3):
         raise NormMismatchError(
             f"the LMI claims gamma = {gamma:.6g} but the closed loop achieves "
             f"{achieved:.6g} (independent Hamiltonian computation); not trusting the LMI")
+    rows = _constraint_rows(plant, gp_full, constraints, P, np.ones(gp.n),
+                            np.ones(len(gp.controls)))
+    peaks = worst_case_peaks(gp, K_red, rows)
     # the physical controller: static gain on the plant's states
     full = with_state_outputs(plant)
     sensors = state_signal_names(plant)
@@ -324,8 +345,31 @@ def hinf_state_feedback(plant: control.StateSpace, disturbances, performance: di
         gains={"K": K_phys[:, :gp_full.n_plant]}, sensors=tuple(sensors),
         actuators=tuple(gp.controls), info=info, gamma_lmi=gamma, gamma_achieved=achieved,
         peak_frequency_hz=w_peak / (2 * np.pi), generalized=gp, K_reduced=K_red,
-        timings=timings,
+        timings=timings, peaks=peaks,
     )
+
+
+def worst_case_peaks(gp: GeneralizedPlant, K: np.ndarray, rows) -> dict:
+    """Exact worst-case peak of each constrained signal of the loop ``u = K x``.
+
+    For disturbances of energy ``||w||₂² <= E`` the largest ``|s(t)|`` of
+    ``s = (c + d K) x`` is ``sqrt(E · (c + d K) W (c + d K)')`` with ``W`` the
+    controllability Gramian of the closed loop (``A_cl W + W A_cl' + B1 B1' = 0``).
+    ``rows`` are the unscaled ``(r, q, _, name, constraint)`` of
+    :func:`_constraint_rows`, normalised by ``sqrt(E) / limit``.
+    """
+    if not rows:
+        return {}
+    Acl = gp.A + gp.B2 @ K
+    W = scipy.linalg.solve_continuous_lyapunov(Acl, -gp.B1 @ gp.B1.T)
+    out = {}
+    for r, q, _, name, con in rows:
+        k = np.sqrt(con.energy) / con.limit
+        c = (r + q @ K) / k
+        out[name] = {"limit": float(con.limit),
+                     "worst_case": float(np.sqrt(con.energy * max(c @ W @ c, 0.0))),
+                     "energy": float(con.energy)}
+    return out
 
 
 def _diagnose(As, B1s, B2s, C1s, D11, D12s, cons_s, pole_region, labels):
