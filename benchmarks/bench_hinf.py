@@ -101,6 +101,44 @@ def constrained_designs():
                   f"limit, E = {pk['energy']:g})")
 
 
+def output_feedback_benchmark():
+    """Full-order output feedback on the weighted quarter-car benchmark (study 002's
+    car, actuator lag, shaped road, weighted command, two noisy measurements; 9
+    states) for three comfort/handling blends: the LMI bound, the achieved norm, the
+    two-Riccati (DGKF) optimum, the full-information lower bound and hinfsyn."""
+    import numpy as np
+
+    from suspctl.analysis.norms import hinf_norm
+    from suspctl.design import (generalized_plant, hinf_output_feedback, riccati_gamma_output,
+                                weighted_quarter_car)
+    from suspctl.design.generalized import GeneralizedPlant
+
+    import control
+
+    print("\noutput feedback, weighted quarter car (study002), 9 states, y = [travel, heave_acc]")
+    head = (f"{'beta':>6}{'LMI':>11}{'achieved':>11}{'DGKF opt.':>11}{'ach./opt.-1':>13}"
+            f"{'full-info':>11}{'hinfsyn ach.':>14}{'time s':>8}")
+    print(head)
+    for beta in (0.01, 0.5, 0.99):
+        problem = weighted_quarter_car(presets.get("study002").params, beta)
+        gp = generalized_plant(**problem.kwargs())
+        opt = riccati_gamma_output(gp, rtol=1e-8)
+        fi = riccati_gamma(GeneralizedPlant(gp.A, gp.B1, gp.B2, gp.C1, gp.D11, gp.D12, gp.states,
+                                            gp.disturbances, gp.controls, gp.performance))
+        try:
+            P = control.ss(gp.A, np.hstack([gp.B1, gp.B2]), np.vstack([gp.C1, gp.C2]),
+                           np.block([[gp.D11, gp.D12], [gp.D21, gp.D22]]))
+            hs = f"{hinf_norm(control.hinfsyn(P, gp.C2.shape[0], gp.B2.shape[1])[1])[0]:.6g}"
+        except Exception as err:  # slycot missing or hinfsyn failure: say so
+            hs = type(err).__name__
+        t0 = time.perf_counter()
+        d = hinf_output_feedback(**problem.kwargs())
+        dt = time.perf_counter() - t0
+        print(f"{beta:>6g}{d.gamma_lmi:>11.6g}{d.gamma_achieved:>11.6g}{opt:>11.6g}"
+              f"{d.gamma_achieved / opt - 1:>+13.3%}{fi:>11.6g}{hs:>14}{dt:>8.2f}")
+
+
 if __name__ == "__main__":
     run()
     constrained_designs()
+    output_feedback_benchmark()

@@ -205,3 +205,40 @@ def test_worst_case_peak_is_reached_by_the_worst_disturbance():
     resp = control.forced_response(control.ss(Acl, gp.B1, c[None, :], 0), t, w)
     peak = np.abs(resp.outputs).max()
     assert peak == pytest.approx(d.peaks["travel"]["worst_case"], rel=2e-3)
+
+
+# --------------------------------------------- output feedback on the weighted benchmark
+def _state_feedback_part(gp):
+    from suspctl.design.generalized import GeneralizedPlant
+
+    return GeneralizedPlant(gp.A, gp.B1, gp.B2, gp.C1, gp.D11, gp.D12, gp.states,
+                            gp.disturbances, gp.controls, gp.performance, n_plant=gp.n_plant)
+
+
+@pytest.mark.parametrize("beta", [0.01, 0.99])
+def test_output_feedback_solves_the_weighted_benchmark_near_the_optimum(beta):
+    from suspctl.design import generalized_plant, riccati_gamma_output, weighted_quarter_car
+
+    problem = weighted_quarter_car(Q002, beta)
+    gp = generalized_plant(**problem.kwargs())
+    assert gp.n == 9 and gp.C2.shape[0] == 2
+    optimum = riccati_gamma_output(gp, rtol=1e-7)  # two-Riccati bisection (DGKF)
+    lower = riccati_gamma(_state_feedback_part(gp))  # full information: a lower bound
+    assert lower < optimum
+    d = hinf_output_feedback(**problem.kwargs())  # the default path (refused before)
+    assert d.gamma_achieved <= d.gamma_lmi * (1 + 1e-3)
+    assert d.gamma_achieved >= optimum * (1 - 1e-6)  # nothing beats the optimum
+    assert d.gamma_achieved <= optimum * 1.005
+    assert np.linalg.eigvals(d.closed_loop.A).real.max() < 0
+    assert d.controller.input_labels == ["travel", "heave_acc"]
+
+
+def test_two_riccati_optimum_agrees_with_hinfsyn():
+    pytest.importorskip("slycot")
+    from suspctl.design import generalized_plant, riccati_gamma_output, weighted_quarter_car
+
+    gp = generalized_plant(**weighted_quarter_car(Q002, 0.5).kwargs())
+    P = control.ss(gp.A, np.hstack([gp.B1, gp.B2]), np.vstack([gp.C1, gp.C2]),
+                   np.block([[gp.D11, gp.D12], [gp.D21, gp.D22]]))
+    _, cl, _, _ = control.hinfsyn(P, 2, 1)
+    assert hinf_norm(cl)[0] == pytest.approx(riccati_gamma_output(gp, rtol=1e-8), rel=1e-4)

@@ -3,8 +3,9 @@ gains, sensors, info)."""
 
 from .generalized import GeneralizedPlant, generalized_plant
 from .hinf import (HinfDesign, PeakConstraint, PoleRegion, hinf_state_feedback, hinfsyn_check,
-                   invariant_point_bound, riccati_gamma)
+                   invariant_point_bound, riccati_gamma, riccati_gamma_output)
 from .hinf_output import hinf_output_feedback
+from .hinf_problems import WeightedProblem, weighted_quarter_car
 from .idt import IDT, idt_for, idt_full, idt_pitch, idt_roll
 from .lqr import lqr_design, lqr_weights
 from .passive import (Bump, Constraint, Objective, PassiveResult, RandomRoad, TimeRoad,
@@ -23,7 +24,7 @@ __all__ = [
     "lqr_design", "lqr_weights",
     "GeneralizedPlant", "generalized_plant", "HinfDesign", "PeakConstraint", "PoleRegion",
     "hinf_state_feedback", "hinf_output_feedback", "riccati_gamma", "invariant_point_bound",
-    "hinfsyn_check",
+    "hinfsyn_check", "riccati_gamma_output", "WeightedProblem", "weighted_quarter_car",
     "optimise_passive", "PassiveResult", "Objective", "Constraint", "Bump", "TimeRoad",
     "RandomRoad", "knee_point", "evaluate_objectives",
 ]

@@ -60,6 +60,7 @@ __all__ = [
     "HinfDesign",
     "hinf_state_feedback",
     "riccati_gamma",
+    "riccati_gamma_output",
     "invariant_point_bound",
     "hinfsyn_check",
     "worst_case_peaks",
@@ -395,6 +396,44 @@ def _diagnose(As, B1s, B2s, C1s, D11, D12s, cons_s, pole_region, labels):
 
 
 # ---------------------------------------------------------------- cross-checks
+def _stabilising_care(A, B, Qm, R, S):
+    """Stabilising solution ``X >= 0`` of ``A'X + XA + Qm - (XB + S) R⁻¹ (B'X + S') = 0``
+    (``R`` may be indefinite), or ``None`` when there is none."""
+    try:
+        X = scipy.linalg.solve_continuous_are(A, B, Qm, R, s=S)
+    except (np.linalg.LinAlgError, ValueError):
+        return None
+    if not np.all(np.isfinite(X)):
+        return None
+    X = 0.5 * (X + X.T)
+    # below the optimum scipy may return a matrix that does not solve the equation
+    res = A.T @ X + X @ A - (X @ B + S) @ np.linalg.solve(R, B.T @ X + S.T) + Qm
+    if np.abs(res).max() > 1e-8 * max(1.0, np.abs(X).max(), np.abs(Qm).max()):
+        return None
+    if np.linalg.eigvalsh(X).min() < -1e-8 * max(1.0, np.abs(X).max()):
+        return None
+    F = np.linalg.solve(R, B.T @ X + S.T)
+    if np.linalg.eigvals(A - B @ F).real.max() >= 0:
+        return None
+    return X
+
+
+def _bisect(feasible, rtol, upper, what):
+    hi = upper or 1.0
+    while not feasible(hi):
+        hi *= 2.0
+        if hi > 1e12:
+            raise SolverError(f"{what} found no feasible gamma below 1e12")
+    lo = 0.0
+    while hi - lo > rtol * hi:
+        mid = 0.5 * (lo + hi)
+        if feasible(mid):
+            hi = mid
+        else:
+            lo = mid
+    return hi
+
+
 def riccati_gamma(gp: GeneralizedPlant, rtol: float = 1e-6, upper: float | None = None) -> float:
     """Optimal state-feedback γ by bisection on the H-infinity Riccati equation
     (needs ``D11 = 0`` and ``D12' D12 > 0``).
@@ -402,7 +441,8 @@ def riccati_gamma(gp: GeneralizedPlant, rtol: float = 1e-6, upper: float | None 
     For γ above the optimum,
     ``A'X + XA + C1'C1 - (XB2 + C1'D12) R⁻¹ (B2'X + D12'C1) + γ⁻² X B1 B1' X = 0``
     has a stabilising solution ``X >= 0`` (:func:`scipy.linalg.solve_continuous_are`
-    with the indefinite weight ``diag(D12'D12, -γ² I)``).
+    with the indefinite weight ``diag(D12'D12, -γ² I)``).  The same γ is the
+    full-information optimum, so it is a lower bound for any output feedback.
     """
     if np.any(np.abs(gp.D11) > 0):
         raise ValueError("riccati_gamma needs D11 = 0 (no direct disturbance feedthrough)")
@@ -416,38 +456,55 @@ def riccati_gamma(gp: GeneralizedPlant, rtol: float = 1e-6, upper: float | None 
 
     def feasible(gamma):
         R = scipy.linalg.block_diag(R1, -gamma**2 * np.eye(B1.shape[1]))
-        try:
-            X = scipy.linalg.solve_continuous_are(A, B, Qm, R, s=S)
-        except (np.linalg.LinAlgError, ValueError):
-            return False
-        if not np.all(np.isfinite(X)):
-            return False
-        X = 0.5 * (X + X.T)
-        # below the optimum scipy may return a matrix that does not solve the equation
-        res = A.T @ X + X @ A - (X @ B + S) @ np.linalg.solve(R, B.T @ X + S.T) + Qm
-        if np.abs(res).max() > 1e-8 * max(1.0, np.abs(X).max(), np.abs(Qm).max()):
-            return False
-        if np.linalg.eigvalsh(X).min() < -1e-8 * max(1.0, np.abs(X).max()):
-            return False
-        F = np.linalg.solve(R, B.T @ X + S.T)
-        if np.linalg.eigvals(A - B @ F).real.max() >= 0:
+        X = _stabilising_care(A, B, Qm, R, S)
+        if X is None:
             return False
         K = -np.linalg.solve(R1, B2.T @ X + gp.D12.T @ C1)
         return np.linalg.eigvals(A + B2 @ K).real.max() < 0
 
-    hi = upper or 1.0
-    while not feasible(hi):
-        hi *= 2.0
-        if hi > 1e12:
-            raise SolverError("Riccati bisection found no feasible gamma below 1e12")
-    lo = 0.0
-    while hi - lo > rtol * hi:
-        mid = 0.5 * (lo + hi)
-        if feasible(mid):
-            hi = mid
-        else:
-            lo = mid
-    return hi
+    return _bisect(feasible, rtol, upper, "Riccati bisection")
+
+
+def riccati_gamma_output(gp: GeneralizedPlant, rtol: float = 1e-6,
+                         upper: float | None = None) -> float:
+    """Optimal output-feedback γ by bisection on the two H-infinity Riccati
+    equations (Doyle, Glover, Khargonekar & Francis 1989; needs ``D11 = 0``,
+    ``D12' D12 > 0``, ``D21 D21' > 0``).
+
+    γ is achievable exactly when the control Riccati equation (as in
+    :func:`riccati_gamma`) and its dual, the filter equation
+    ``AY + YA' + B1B1' - (YC' + S) R⁻¹ (CY + S') = 0`` with ``C = [C2; C1]``,
+    ``R = diag(D21 D21', -γ² I)``, ``S = [B1 D21', 0]``, have stabilising solutions
+    ``X, Y >= 0`` with spectral radius ``ρ(XY) < γ²``.  Independent of any LMI solver.
+    """
+    if gp.C2 is None:
+        raise ValueError("riccati_gamma_output needs an output-feedback plant (C2, D21)")
+    if np.any(np.abs(gp.D11) > 0):
+        raise ValueError("riccati_gamma_output needs D11 = 0 (no direct disturbance feedthrough)")
+    R1 = gp.D12.T @ gp.D12
+    R2 = gp.D21 @ gp.D21.T
+    if np.linalg.eigvalsh(R1).min() <= 0 or np.linalg.eigvalsh(R2).min() <= 0:
+        raise ValueError("riccati_gamma_output needs D12'D12 > 0 and D21 D21' > 0 (a penalty "
+                         "on every force, noise on every measurement)")
+    A, B1, B2, C1, C2 = gp.A, gp.B1, gp.B2, gp.C1, gp.C2
+    n, nw, nz = A.shape[0], B1.shape[1], C1.shape[0]
+    Bx = np.hstack([B2, B1])
+    Sx = np.hstack([C1.T @ gp.D12, np.zeros((n, nw))])
+    Cy = np.vstack([C2, C1])
+    Sy = np.hstack([B1 @ gp.D21.T, np.zeros((n, nz))])
+
+    def feasible(gamma):
+        X = _stabilising_care(A, Bx, C1.T @ C1, scipy.linalg.block_diag(R1, -gamma**2 * np.eye(nw)),
+                              Sx)
+        if X is None:
+            return False
+        Y = _stabilising_care(A.T, Cy.T, B1 @ B1.T,
+                              scipy.linalg.block_diag(R2, -gamma**2 * np.eye(nz)), Sy)
+        if Y is None:
+            return False
+        return np.abs(np.linalg.eigvals(X @ Y)).max() < gamma**2
+
+    return _bisect(feasible, rtol, upper, "two-Riccati bisection")
 
 
 def invariant_point_bound(params, weight: float = 1.0) -> dict:

@@ -16,11 +16,18 @@ With ``U = I`` and ``V = I - Y X`` (so that ``X Y + U V' = I``) the controller i
 ``C_K = M``, ``B_K = V⁻¹ L``, ``A_K = V⁻¹ (K̂ - L C2 X - Y B2 M - Y A X)``.  Near the
 optimum ``V`` becomes singular, so the LMI is solved twice: first for the optimal γ,
 then at ``γ (1 + 5e-4)`` maximising the smallest eigenvalue of ``[[X, I], [I, Y]]``
-(a well-conditioned, barely suboptimal controller).  Measured outputs with
+(a well-conditioned, barely suboptimal controller).  Near the optimum ``X`` and
+``Y`` also spread over many decades and the interior-point solver stops short (a few
+per cent above the optimum); the states are therefore rebalanced from the solution
+(``T⁻¹ X T⁻ᵀ = Tᵀ Y T`` diagonal) and the LMI solved again, ``refine`` times, which
+brings γ to within ~0.05 % of the optimum of the two-Riccati bisection
+(:func:`~suspctl.design.hinf.riccati_gamma_output`).  Measured outputs with
 feedthrough from the force (``D22``, e.g. ``heave_acc``) are handled exactly: the
 design is made for ``y - D22 u`` and the controller closed around ``D22``.
 Performance weights may be transfer functions (a Wk-shaped comfort weight, an
-actuator-bandwidth weight).  The achieved norm is verified independently.
+actuator-bandwidth weight).  The achieved norm is verified independently: below the
+LMI bound is the expected case, above it by more than ``tol`` raises
+:class:`~suspctl.errors.NormMismatchError`.
 """
 
 from __future__ import annotations
@@ -76,8 +83,23 @@ def _problem(A, B1, B2, C1, D11, D12, C2, D21, gamma=None, tmin=None):
     return cp.Problem(objective, cons), (X, Y, Kh, L, M, g)
 
 
+def _balancing(X: np.ndarray, Y: np.ndarray) -> np.ndarray | None:
+    """``T`` with ``T⁻¹ X T⁻ᵀ = Tᵀ Y T = Σ`` diagonal (``x = T x̃``), or ``None`` if
+    ``X`` or ``Y`` is not numerically positive definite."""
+    try:
+        Lx = np.linalg.cholesky(0.5 * (X + X.T))
+        Ly = np.linalg.cholesky(0.5 * (Y + Y.T))
+    except np.linalg.LinAlgError:
+        return None
+    _, sv, Vt = np.linalg.svd(Ly.T @ Lx)
+    if sv.min() <= 0:
+        return None
+    return Lx @ Vt.T @ np.diag(sv**-0.5)
+
+
 def hinf_output_feedback(plant: control.StateSpace, disturbances, performance: dict,
                          measurements, sensor_noise: dict, controls=None, scale: bool = True,
+                         refine: int = 3, tol: float = 1e-3,
                          name: str = "hinf_of") -> HinfDesign:
     """Full-order H-infinity output-feedback controller by LMIs.
 
@@ -94,6 +116,15 @@ def hinf_output_feedback(plant: control.StateSpace, disturbances, performance: d
         ``{measurement: level}`` -- every measurement needs a noise channel (a regular
         problem: ``D21`` full row rank), in the measurement's unit per unit noise.
     controls : list of str, optional
+    scale : bool
+        Balance the states and scale the forces before the first LMI (default True).
+    refine : int
+        Number of re-solves after rebalancing the states so that the LMI's ``X`` and
+        ``Y`` are equal and diagonal (default 3); each brings γ closer to the optimum
+        (on the weighted quarter-car benchmark from ~3 % to ~0.05 % above it).
+    tol : float
+        Relative tolerance of the verification: a controller whose achieved norm
+        exceeds the LMI bound by more than ``tol`` is not trusted.
 
     Returns
     -------
@@ -113,19 +144,36 @@ def hinf_output_feedback(plant: control.StateSpace, disturbances, performance: d
     t, su = _scaling(gp, scale)
     sc = _scaled(gp, t, su)
     A, B1, B2, C1, D12, C2 = (sc[k] for k in ("A", "B1", "B2", "C1", "D12", "C2"))
-    prob, (X, Y, Kh, L, M, g) = _problem(A, B1, B2, C1, gp.D11, D12, C2, gp.D21)
     timings["build_s"] = time.perf_counter() - t0
-    timings["solve_s"] = _solve(prob, "H-infinity output-feedback LMI")
-    if prob.status != "optimal":
-        raise SolverError(f"the output-feedback LMI solved to status {prob.status!r}, "
-                          "which is not a result")
-    gamma_opt = float(g.value)
+    timings["solve_s"] = 0.0
+    best = None
+    for rebalance in range(refine + 1):
+        prob, vars_ = _problem(A, B1, B2, C1, gp.D11, D12, C2, gp.D21)
+        timings["solve_s"] += _solve(prob, "H-infinity output-feedback LMI")
+        if prob.status != "optimal":
+            if best is None:
+                raise SolverError(f"the output-feedback LMI solved to status {prob.status!r}, "
+                                  "which is not a result")
+            break
+        gval = float(vars_[5].value)
+        if best is None or gval < best[0]:
+            best = (gval, (A, B1, B2, C1, C2), [v.value for v in vars_[:5]], prob.status)
+        if rebalance == refine:
+            break
+        # X and Y spread over many decades near the optimum and the solver stops short;
+        # rebalance the states so that X and Y become equal and diagonal, and solve again
+        T = _balancing(vars_[0].value, vars_[1].value)
+        if T is None:
+            break
+        Ti = np.linalg.inv(T)
+        A, B1, B2, C1, C2 = Ti @ A @ T, Ti @ B1, Ti @ B2, C1 @ T, C2 @ T
+    gamma_opt, (A, B1, B2, C1, C2), values, status = best
     n = A.shape[0]
     Pg = control.ss(gp.A, np.hstack([gp.B1, gp.B2]), np.vstack([gp.C1, gp.C2]),
                     np.block([[gp.D11, gp.D12], [gp.D21, gp.D22]]))
 
-    def reconstruct(vars_):
-        Xv, Yv, Kv, Lv, Mv = (x.value for x in vars_[:5])
+    def reconstruct(values):
+        Xv, Yv, Kv, Lv, Mv = values
         V = np.eye(n) - Yv @ Xv  # U = I
         Vi = np.linalg.inv(V)
         Bk = Vi @ Lv
@@ -146,9 +194,9 @@ def hinf_output_feedback(plant: control.StateSpace, disturbances, performance: d
         return ctrl, cl, g_ach, w, np.linalg.cond(V)
 
     t1 = time.perf_counter()
-    controller, cl, achieved, w_peak, cond_v = reconstruct((X, Y, Kh, L, M))
+    controller, cl, achieved, w_peak, cond_v = reconstruct(values)
     passes = 1
-    if not abs(achieved - gamma_opt) <= 1e-3 * gamma_opt:
+    if not achieved <= gamma_opt * (1 + tol):
         # I - YX too ill-conditioned at the optimum: a barely suboptimal, better
         # conditioned solution (gamma 0.05 % above the optimum)
         prob2, vars2 = _problem(A, B1, B2, C1, gp.D11, D12, C2, gp.D21,
@@ -156,10 +204,12 @@ def hinf_output_feedback(plant: control.StateSpace, disturbances, performance: d
         timings["solve_s"] += _solve(prob2, "conditioning pass of the output-feedback LMI")
         passes = 2
         if prob2.status == "optimal":
-            controller, cl, achieved, w_peak, cond_v = reconstruct(vars2)
+            gamma_opt *= 1 + 5e-4
+            controller, cl, achieved, w_peak, cond_v = reconstruct([v.value for v in vars2[:5]])
     timings["verify_s"] = time.perf_counter() - t1
     gamma = gamma_opt
-    if not abs(achieved - gamma) <= 1e-3 * gamma:
+    # an achieved norm below the bound is the expected case; only above it is an error
+    if not achieved <= gamma * (1 + tol):
         raise NormMismatchError(
             f"the LMI gives gamma = {gamma:.6g} but the reconstructed controller achieves "
             f"{achieved:.6g} (independent computation); not trusting the reconstruction")
@@ -173,7 +223,7 @@ def hinf_output_feedback(plant: control.StateSpace, disturbances, performance: d
         "conditioning_raw": _conditioning(gp.A, gp.B1, gp.B2, gp.C1, gp.D12),
         "conditioning_scaled": _conditioning(A, B1, B2, C1, D12),
         "cond_I_minus_YX": float(cond_v), "lmi_passes": passes,
-        "solver_status": prob.status, "notes": notes,
+        "rebalancing_passes": refine, "solver_status": status, "notes": notes,
         "generalized_closed_loop": cl,
     }
     return HinfDesign(name=name, plant=plant, controller=controller, closed_loop=loop,

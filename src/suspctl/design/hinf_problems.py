@@ -1,0 +1,96 @@
+"""Standard weighted H-infinity problems on the library's plants (composition only).
+
+:func:`weighted_quarter_car` is the textbook active-suspension benchmark (as in
+MATLAB's "Robust control of an active suspension" example): a quarter car driven
+by a shaped road, a first-order actuator lag, a weighted actuator command, comfort
+and handling (travel) weights blended by ``beta``, and two noisy measurements
+(suspension travel and body acceleration).  With the quarter car's 4 states the
+generalised plant has 9 (lag 1, road 1, comfort 1, travel 1, command 1).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import control
+import numpy as np
+
+from ..plants import plant as build_plant
+
+__all__ = ["WeightedProblem", "weighted_quarter_car"]
+
+
+@dataclass(frozen=True)
+class WeightedProblem:
+    """Arguments of :func:`~suspctl.design.hinf_output_feedback` for one problem.
+
+    Call ``hinf_output_feedback(**problem.kwargs())``.
+    """
+
+    plant: control.StateSpace
+    disturbances: tuple
+    performance: dict
+    measurements: tuple
+    sensor_noise: dict
+    controls: tuple
+
+    def kwargs(self) -> dict:
+        return {"plant": self.plant, "disturbances": list(self.disturbances),
+                "performance": dict(self.performance), "measurements": list(self.measurements),
+                "sensor_noise": dict(self.sensor_noise), "controls": list(self.controls)}
+
+
+def weighted_quarter_car(params, beta: float = 0.5, actuator_bandwidth_hz: float = 60 / (2 * np.pi),
+                         road_level: float = 0.05, road_corner_hz: float = 10.0,
+                         travel_noise: float = 0.01, acc_noise: float = 0.5) -> WeightedProblem:
+    """The weighted quarter-car benchmark.
+
+    Parameters
+    ----------
+    params : QuarterCar
+    beta : float
+        Comfort (``beta -> 1``) versus handling/travel (``beta -> 0``) blend, in (0, 1).
+    actuator_bandwidth_hz : float
+        Corner of the actuator lag ``force = force_cmd / (s/ω_a + 1)`` [Hz] (60 rad/s).
+    road_level : float
+        Road-velocity weight [m/s per unit disturbance]: ``road_vel = road_level /
+        (s/ω_r + 1) · road_w``.
+    road_corner_hz : float
+        Corner of the road shaping filter [Hz].
+    travel_noise, acc_noise : float
+        Sensor noise levels [m and m/s² per unit noise] of the two measurements.
+
+    Returns
+    -------
+    WeightedProblem
+        Disturbance ``road_w``, control ``force_cmd`` [N], performance
+        ``heave_acc`` (comfort, low-pass 8 Hz), ``travel`` (handling, low-pass 2 Hz) and
+        ``force_cmd`` (high-pass command weight, ``1e-3 → 1e-1`` above ~10 Hz),
+        measurements ``travel`` and ``heave_acc``.
+    """
+    if not 0.0 < beta < 1.0:
+        raise ValueError(f"beta = {beta!r}: the comfort/handling blend must be in (0, 1)")
+    s = control.tf("s")
+    car = build_plant(params, road="velocity")
+    wa = 2 * np.pi * actuator_bandwidth_hz
+    wr = 2 * np.pi * road_corner_hz
+    actuator = control.ss(1 / (s / wa + 1))
+    actuator = control.ss(actuator.A, actuator.B, actuator.C, actuator.D,
+                          inputs=["force_cmd"], outputs=["force"], name="actuator")
+    road = control.ss(road_level / (s / wr + 1))
+    road = control.ss(road.A, road.B, road.C, road.D, inputs=["road_w"],
+                      outputs=["road_vel"], name="road_weight")
+    car = control.ss(car.A, car.B, car.C, car.D, inputs=car.input_labels,
+                     outputs=car.output_labels, states=car.state_labels, name="car")
+    outputs = list(car.output_labels) + ["force"]
+    sys = control.interconnect([car, actuator, road], inputs=["road_w", "force_cmd"],
+                               outputs=outputs, name="weighted_quarter_car")
+    comfort = beta * 1.0 / (s / (2 * np.pi * 8.0) + 1)
+    handling = (1 - beta) * 20.0 / (s / (2 * np.pi * 2.0) + 1)
+    command = 1e-3 * (s / (2 * np.pi * 1.0) + 1) / (s / (2 * np.pi * 100.0) + 1)
+    return WeightedProblem(plant=sys, disturbances=("road_w",),
+                           performance={"heave_acc": comfort, "travel": handling,
+                                        "force_cmd": command},
+                           measurements=("travel", "heave_acc"),
+                           sensor_noise={"travel": travel_noise, "heave_acc": acc_noise},
+                           controls=("force_cmd",))
