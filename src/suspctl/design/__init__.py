@@ -6,6 +6,7 @@ from .hinf import (HinfDesign, PeakConstraint, PoleRegion, hinf_state_feedback, 
                    invariant_point_bound, riccati_gamma, riccati_gamma_output)
 from .hinf_output import hinf_output_feedback
 from .hinf_problems import WeightedProblem, weighted_quarter_car
+from .hinf_scheduled import ScheduledHinfDesign, hinf_scheduled
 from .idt import IDT, idt_for, idt_full, idt_pitch, idt_roll
 from .lqr import lqr_design, lqr_weights
 from .passive import (Bump, Constraint, Objective, PassiveResult, RandomRoad, TimeRoad,
@@ -25,6 +26,7 @@ __all__ = [
     "GeneralizedPlant", "generalized_plant", "HinfDesign", "PeakConstraint", "PoleRegion",
     "hinf_state_feedback", "hinf_output_feedback", "riccati_gamma", "invariant_point_bound",
     "hinfsyn_check", "riccati_gamma_output", "WeightedProblem", "weighted_quarter_car",
+    "ScheduledHinfDesign", "hinf_scheduled",
     "optimise_passive", "PassiveResult", "Objective", "Constraint", "Bump", "TimeRoad",
     "RandomRoad", "knee_point", "evaluate_objectives",
 ]

@@ -106,7 +106,8 @@ class HinfDesign(DesignResult):
     ``peaks`` maps each constrained signal to ``{"limit", "worst_case", "energy"}``:
     its limit, its exact worst-case peak over every disturbance of energy ``<= energy``
     (``sqrt(E · c_cl W c_cl')``, ``W`` the closed loop's controllability Gramian) in
-    the signal's SI unit, and that energy bound.
+    the signal's SI unit, and that energy bound.  ``vertex_gammas``: the achieved
+    norm on each plant of a robust (polytopic) design.
     """
 
     gamma_lmi: float = float("nan")
@@ -116,6 +117,7 @@ class HinfDesign(DesignResult):
     K_reduced: np.ndarray | None = None
     timings: dict = field(default_factory=dict)
     peaks: dict = field(default_factory=dict)
+    vertex_gammas: tuple = ()
 
 
 # --------------------------------------------------------------------- scaling
@@ -167,43 +169,48 @@ def _sym(M):
     return 0.5 * (M + M.T)
 
 
-def _lmi_problem(As, B1s, B2s, C1s, D11, D12s, constraints_s, pole_region, gamma=None,
-                 which=None):
-    """cvxpy problem for the scaled data, bounded-real lemma in ``μ = γ²`` form.
+def _lmi_problem(vertices, D11, constraints_s, pole_region, gamma=None, which=None):
+    """cvxpy problem for the scaled data, bounded-real lemma in ``μ = γ²`` form, with
+    one ``Q`` and ``Y`` common to every vertex.
 
+    ``vertices`` is a list of ``(A, B1, B2, C1, D12)`` (scaled); ``constraints_s[k]``
+    the list over vertices of the scaled ``(c, d, bound)`` of constraint ``k``.
     ``which`` selects a subset of constraints (for infeasibility diagnosis); ``gamma``
     fixes γ (feasibility).  Returns ``(problem, Q, Y, μ)``.
     """
     import cvxpy as cp
 
-    n, m = As.shape[0], B2s.shape[1]
-    nw, nz = B1s.shape[1], C1s.shape[0]
+    As0, _, B2s0, _, _ = vertices[0]
+    n, m = As0.shape[0], B2s0.shape[1]
     Q = cp.Variable((n, n), symmetric=True)
     Y = cp.Variable((m, n))
     mu = cp.Variable() if gamma is None else gamma**2
-    AQ = As @ Q + B2s @ Y
-    # Schur complement: A_cl Q + Q A_cl' + B1 B1' + (C Q)' (C Q) / μ < 0  (D11 = 0), so
-    # Q bounds the reachable set of unit-energy disturbances: x' Q⁻¹ x <= ||w||₂²
-    brl = cp.bmat([
-        [AQ + AQ.T, B1s, Q @ C1s.T + Y.T @ D12s.T],
-        [B1s.T, -np.eye(nw), D11.T],
-        [C1s @ Q + D12s @ Y, D11, -mu * np.eye(nz)],
-    ])
-    cons = [_sym(brl) << -_EPS * np.eye(n + nw + nz), Q >> _EPS * np.eye(n)]
+    cons = [Q >> _EPS * np.eye(n)]
+    for As, B1s, B2s, C1s, D12s in vertices:
+        nw, nz = B1s.shape[1], C1s.shape[0]
+        AQ = As @ Q + B2s @ Y
+        # Schur complement: A_cl Q + Q A_cl' + B1 B1' + (C Q)' (C Q) / μ < 0 (D11 = 0),
+        # so Q bounds the reachable set of unit-energy disturbances: x' Q⁻¹ x <= ||w||₂²
+        brl = cp.bmat([
+            [AQ + AQ.T, B1s, Q @ C1s.T + Y.T @ D12s.T],
+            [B1s.T, -np.eye(nw), D11.T],
+            [C1s @ Q + D12s @ Y, D11, -mu * np.eye(nz)],
+        ])
+        cons.append(_sym(brl) << -_EPS * np.eye(n + nw + nz))
+        if pole_region is not None:
+            if pole_region.decay > 0:
+                cons.append(_sym(AQ + AQ.T + 2 * pole_region.decay * Q) << -_EPS * np.eye(n))
+            if pole_region.damping > 0:
+                th = np.arccos(np.clip(pole_region.damping, 0.0, 1.0))
+                sn, cs = np.sin(th), np.cos(th)
+                cone = cp.bmat([[sn * (AQ + AQ.T), cs * (AQ - AQ.T)],
+                                [cs * (AQ.T - AQ), sn * (AQ + AQ.T)]])
+                cons.append(_sym(cone) << -_EPS * np.eye(2 * n))
     chosen = range(len(constraints_s)) if which is None else which
     for k in chosen:
-        c, d, bound = constraints_s[k]
-        row = c[None, :] @ Q + d[None, :] @ Y
-        cons.append(_sym(cp.bmat([[np.array([[bound]]), row], [row.T, Q]])) >> 0)
-    if pole_region is not None:
-        if pole_region.decay > 0:
-            cons.append(_sym(AQ + AQ.T + 2 * pole_region.decay * Q) << -_EPS * np.eye(n))
-        if pole_region.damping > 0:
-            th = np.arccos(np.clip(pole_region.damping, 0.0, 1.0))
-            s, c = np.sin(th), np.cos(th)
-            cone = cp.bmat([[s * (AQ + AQ.T), c * (AQ - AQ.T)],
-                            [c * (AQ.T - AQ), s * (AQ + AQ.T)]])
-            cons.append(_sym(cone) << -_EPS * np.eye(2 * n))
+        for c, d, bound in constraints_s[k]:
+            row = c[None, :] @ Q + d[None, :] @ Y
+            cons.append(_sym(cp.bmat([[np.array([[bound]]), row], [row.T, Q]])) >> 0)
     objective = cp.Minimize(mu) if gamma is None else cp.Minimize(0)
     return cp.Problem(objective, cons), Q, Y, mu
 
@@ -243,16 +250,72 @@ def _constraint_rows(plant, gp, constraints, P, t, su):
 
 
 # ---------------------------------------------------------------- public API
-def hinf_state_feedback(plant: control.StateSpace, disturbances, performance: dict,
+def _plant_list(plant) -> list:
+    """One plant, or a non-empty sequence of plants with identical signal names."""
+    if isinstance(plant, control.StateSpace):
+        return [plant]
+    try:
+        plants = list(plant)
+    except TypeError:
+        raise TypeError(f"plant must be a control.StateSpace or a sequence of them, got "
+                        f"{type(plant).__name__}") from None
+    if not plants:
+        raise ValueError("an empty sequence of plants: give at least one (the polytope's "
+                         "vertices)")
+    for k, p in enumerate(plants):
+        if not isinstance(p, control.StateSpace):
+            raise TypeError(f"plant {k} is a {type(p).__name__}, not a control.StateSpace")
+        for what in ("input_labels", "output_labels", "state_labels"):
+            if list(getattr(p, what)) != list(getattr(plants[0], what)):
+                raise ValueError(f"plant {k} has {what} {list(getattr(p, what))}, plant 0 has "
+                                 f"{list(getattr(plants[0], what))}: the vertices of a polytope "
+                                 "must have identical signals")
+    return plants
+
+
+def _common_reduction(gps_full, extras):
+    """Silent-integrator projection of the first vertex, checked to be exact at all."""
+    gp0, P, notes = remove_silent_integrators(gps_full[0], extras[0])
+    gps = [gp0]
+    if P.shape[0] == P.shape[1]:
+        return list(gps_full), P, notes
+    removed = np.eye(P.shape[1]) - P.T @ P
+    for k, g in enumerate(gps_full[1:], start=1):
+        outs = g.C1 if extras[k] is None else np.vstack([g.C1, extras[k]])
+        if np.abs(g.A @ removed).max() > 1e-9 * max(1.0, np.abs(g.A).max()) or \
+                np.abs(outs @ removed).max() > 1e-7 * max(1.0, np.abs(outs).max()):
+            raise InfeasibleDesignError(
+                f"vertex {k} does not share vertex 0's silent mode at s = 0, so no common "
+                "reduced model exists; use displacement-input plants")
+        gps.append(GeneralizedPlant(
+            P @ g.A @ P.T, P @ g.B1, P @ g.B2, g.C1 @ P.T, g.D11, g.D12, states=gp0.states,
+            disturbances=g.disturbances, controls=g.controls, performance=g.performance,
+            n_plant=gp0.n_plant, notes=g.notes))
+    return gps, P, notes
+
+
+def hinf_state_feedback(plant, disturbances, performance: dict,
                         controls=None, constraints=None, pole_region: PoleRegion | None = None,
                         scale: bool = True, name: str = "hinf") -> HinfDesign:
-    """H-infinity state feedback by LMIs (see module docstring).
+    """H-infinity state feedback by LMIs (see module docstring), for one plant or,
+    robustly, for a polytope of plants.
 
     Parameters
     ----------
-    plant : control.StateSpace
+    plant : control.StateSpace or sequence of control.StateSpace
         Named plant; usually the velocity form (``road="velocity"``) with tyre
-        deflection as a state.
+        deflection as a state.  A sequence of plants with identical signals (the
+        vertices of a polytope, e.g. the car at curb and at gross mass) gives a
+        robust design: one gain ``K`` and one Lyapunov matrix ``Q`` satisfy the
+        bounded-real lemma (and every constraint and pole region) at every vertex.
+        The LMI is affine in ``(A, B1, B2, C1, D12)``, so the certificate holds for
+        every plant in the convex hull of the vertices' matrices: for every value
+        between the vertices when the matrices are affine (or multi-affine, over a
+        box) in the uncertain quantities -- e.g. masses through their reciprocals
+        (``1/sprung_mass``), stiffness and damping directly.  When they are not (a
+        mass inside a non-diagonal mass matrix, a speed-dependent delay) the bound is
+        certified at the vertices only and must be checked on a grid
+        (:func:`suspctl.robust.worst_norm`).
     disturbances : list of str
         Disturbance inputs (e.g. ``["road_vel"]``).
     performance : dict
@@ -260,34 +323,49 @@ def hinf_state_feedback(plant: control.StateSpace, disturbances, performance: di
     controls : list of str, optional
         Actuators (default all ``force*`` inputs).
     constraints : list of PeakConstraint, optional
+        Imposed at every vertex.
     pole_region : PoleRegion, optional
     scale : bool
-        Scale states and forces before building the LMI (default True).
+        Scale states and forces before building the LMI (default True; one common
+        scaling, from the first vertex).
 
     Returns
     -------
     HinfDesign
+        ``gamma_lmi`` is the certified bound (worst case over the vertices),
+        ``gamma_achieved`` the worst achieved norm over the given plants,
+        ``vertex_gammas`` each plant's achieved norm; ``plant``/``closed_loop`` are of
+        the first plant, ``peaks`` the worst case over the vertices.
     """
+    plants = _plant_list(plant)
     for w in performance.values():
         if not isinstance(w, (int, float, np.floating)):
             raise ValueError("state feedback takes static performance weights; use "
                              "hinf_output_feedback for transfer-function weights")
     timings = {}
     t0 = time.perf_counter()
-    gp_full = generalized_plant(plant, disturbances, performance, controls)
+    gps_full = [generalized_plant(p, disturbances, performance, controls) for p in plants]
+    gp_full = gps_full[0]
     constraints = list(constraints or [])
     # constraint outputs must not see a silent integrator either
-    probe = _constraint_rows(plant, gp_full, constraints, np.eye(gp_full.n),
-                             np.ones(gp_full.n), np.ones(len(gp_full.controls)))
-    extra = np.array([c for c, *_ in probe]).reshape(-1, gp_full.n) if probe else None
-    gp, P, notes = remove_silent_integrators(gp_full, extra)
+    extras = []
+    for p, g in zip(plants, gps_full):
+        probe = _constraint_rows(p, g, constraints, np.eye(g.n), np.ones(g.n),
+                                 np.ones(len(g.controls)))
+        extras.append(np.array([c for c, *_ in probe]).reshape(-1, g.n) if probe else None)
+    gps, P, notes = _common_reduction(gps_full, extras)
+    gp = gps[0]
     t, su = _scaling(gp, scale)
-    sc = _scaled(gp, t, su)
-    As, B1s, B2s, C1s, D12s = sc["A"], sc["B1"], sc["B2"], sc["C1"], sc["D12"]
-    cons_s = [(c, d, b) for c, d, b, *_ in _constraint_rows(plant, gp_full, constraints, P, t, su)]
-    prob, Q, Y, g = _lmi_problem(As, B1s, B2s, C1s, gp.D11, D12s, cons_s, pole_region)
+    scaled = [_scaled(g, t, su) for g in gps]
+    vertices = [(sc["A"], sc["B1"], sc["B2"], sc["C1"], sc["D12"]) for sc in scaled]
+    rows_s = [_constraint_rows(p, g, constraints, P, t, su) for p, g in zip(plants, gps_full)]
+    cons_s = [[rows[k][:3] for rows in rows_s] for k in range(len(rows_s[0]))]
+    labels = [lab for *_, lab, _ in rows_s[0]]
+    prob, Q, Y, g = _lmi_problem(vertices, gp.D11, cons_s, pole_region)
     timings["build_s"] = time.perf_counter() - t0
-    total = _solve(prob, "H-infinity state-feedback LMI")
+    what = "H-infinity state-feedback LMI" + (f" ({len(plants)} vertices)" if len(plants) > 1
+                                              else "")
+    total = _solve(prob, what)
     # cvxpy's own split of the call: canonicalisation ("compile") and the solver's time
     timings["compile_s"] = float(getattr(prob, "compilation_time", None) or float("nan"))
     stats = getattr(prob, "solver_stats", None)
@@ -295,8 +373,7 @@ def hinf_state_feedback(plant: control.StateSpace, disturbances, performance: di
         is not None else total
     status = prob.status
     if status in ("infeasible", "infeasible_inaccurate") and constraints:
-        _diagnose(As, B1s, B2s, C1s, gp.D11, D12s, cons_s, pole_region,
-                  [lab for *_, lab, _ in _constraint_rows(plant, gp_full, constraints, P, t, su)])
+        _diagnose(vertices, gp.D11, cons_s, pole_region, labels)
     if status != "optimal":
         raise SolverError(
             f"the H-infinity LMI solved to status {status!r}, which is not a result; "
@@ -306,35 +383,45 @@ def hinf_state_feedback(plant: control.StateSpace, disturbances, performance: di
     K_scaled = Yv @ np.linalg.inv(Qv)
     K_red = (su[:, None] * K_scaled) / t[None, :]
     K_phys = K_red @ P  # on the plant's (and weights') states
-    cl_red = gp.closed_loop_state_feedback(K_red)
     t3 = time.perf_counter()
-    achieved, w_peak = hinf_norm(cl_red)
+    norms = [hinf_norm(gi.closed_loop_state_feedback(K_red)) for gi in gps]
     timings["verify_s"] = time.perf_counter() - t3
-    exact = not constraints and pole_region is None
+    worst = int(np.argmax([a for a, _ in norms]))
+    achieved, w_peak = norms[worst]
+    exact = not constraints and pole_region is None and len(plants) == 1
     if achieved > gamma * (1 + 1e-3):
         raise NormMismatchError(
             f"the LMI claims gamma = {gamma:.6g} but the closed loop achieves "
-            f"{achieved:.6g} (independent Hamiltonian computation); not trusting the LMI")
-    rows = _constraint_rows(plant, gp_full, constraints, P, np.ones(gp.n),
-                            np.ones(len(gp.controls)))
-    peaks = worst_case_peaks(gp, K_red, rows)
+            f"{achieved:.6g}" + (f" on vertex {worst}" if len(plants) > 1 else "") +
+            " (independent Hamiltonian computation); not trusting the LMI")
+    peaks = {}
+    for p, g_full, gi in zip(plants, gps_full, gps):
+        rows = _constraint_rows(p, g_full, constraints, P, np.ones(gi.n),
+                                np.ones(len(gi.controls)))
+        for sig, pk in worst_case_peaks(gi, K_red, rows).items():
+            if sig not in peaks or pk["worst_case"] > peaks[sig]["worst_case"]:
+                peaks[sig] = pk
     # the physical controller: static gain on the plant's states
-    full = with_state_outputs(plant)
-    sensors = state_signal_names(plant)
+    full = with_state_outputs(plants[0])
+    sensors = state_signal_names(plants[0])
     controller = static_controller(K_phys[:, :gp_full.n_plant], sensors, list(gp.controls), name)
     loop = close_loop(full, controller, name=f"{name}_closed")
     lam = np.linalg.eigvals(np.asarray(loop.A))
     if lam.real.max() > 1e-9 * max(1.0, np.abs(lam).max()):
         raise SolverError(f"the H-infinity closed loop is unstable (pole {lam[np.argmax(lam.real)]:.4g})")
+    robust_note = [] if len(plants) == 1 else [
+        f"robust design over {len(plants)} vertices (one gain, one Lyapunov matrix): "
+        f"certified gamma {gamma:.4g} for every plant in the convex hull of the vertices' "
+        f"matrices; worst achieved at a vertex {achieved:.4g} (vertex {worst})"]
     info = {
         "disturbances": list(disturbances), "performance": dict(performance),
         "constraints": [c.__dict__ for c in constraints],
         "pole_region": None if pole_region is None else pole_region.__dict__,
         "conditioning_raw": _conditioning(gp.A, gp.B1, gp.B2, gp.C1, gp.D12),
-        "conditioning_scaled": _conditioning(As, B1s, B2s, C1s, D12s),
+        "conditioning_scaled": _conditioning(*vertices[0]),
         "cond_Q": float(np.linalg.cond(Qv)),
-        "solver_status": status,
-        "notes": notes + ([] if exact else [
+        "solver_status": status, "vertices": len(plants),
+        "notes": notes + robust_note + ([] if exact or len(plants) > 1 else [
             f"multi-objective design (common Lyapunov matrix): the LMI's gamma "
             f"{gamma:.4g} is a guaranteed bound, the closed loop achieves {achieved:.4g} "
             f"(conservatism x{gamma / achieved:.2f})"]),
@@ -346,7 +433,7 @@ def hinf_state_feedback(plant: control.StateSpace, disturbances, performance: di
         gains={"K": K_phys[:, :gp_full.n_plant]}, sensors=tuple(sensors),
         actuators=tuple(gp.controls), info=info, gamma_lmi=gamma, gamma_achieved=achieved,
         peak_frequency_hz=w_peak / (2 * np.pi), generalized=gp, K_reduced=K_red,
-        timings=timings, peaks=peaks,
+        timings=timings, peaks=peaks, vertex_gammas=tuple(float(a) for a, _ in norms),
     )
 
 
@@ -373,11 +460,11 @@ def worst_case_peaks(gp: GeneralizedPlant, K: np.ndarray, rows) -> dict:
     return out
 
 
-def _diagnose(As, B1s, B2s, C1s, D11, D12s, cons_s, pole_region, labels):
+def _diagnose(vertices, D11, cons_s, pole_region, labels):
     """Which constraints are infeasible on their own; raise naming them."""
     alone = []
     for k in range(len(cons_s)):
-        prob, *_ = _lmi_problem(As, B1s, B2s, C1s, D11, D12s, cons_s, pole_region, which=[k])
+        prob, *_ = _lmi_problem(vertices, D11, cons_s, pole_region, which=[k])
         try:
             _solve(prob, "feasibility check")
         except SolverError:

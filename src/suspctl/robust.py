@@ -1,0 +1,100 @@
+"""Robustness of a design over a set of plants.
+
+:func:`worst_norm` closes a design's controller on every plant of a list (e.g. a
+dense grid over a sprung-mass range, or samples of an uncertain car) and returns the
+worst H-infinity norm of the design's performance channel.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .analysis.norms import hinf_norm
+from .closedloop import with_state_outputs
+from .design.generalized import generalized_plant
+
+__all__ = ["worst_norm", "norms_over"]
+
+
+def _channel(design, disturbances, performance):
+    info = getattr(design, "info", {}) or {}
+    disturbances = list(disturbances if disturbances is not None
+                        else info.get("disturbances", []))
+    performance = performance if performance is not None else info.get("performance")
+    if not disturbances or not performance or any(
+            isinstance(v, str) for v in dict(performance).values()):
+        raise ValueError(
+            f"design {getattr(design, 'name', '?')!r} does not record its performance "
+            "channel (numeric weights); pass disturbances= and performance= explicitly")
+    return disturbances, dict(performance)
+
+
+def norms_over(design, plants, disturbances=None, performance=None) -> np.ndarray:
+    """H-infinity norm of ``disturbances -> weighted performance`` of ``design``'s
+    controller closed on each plant.
+
+    Parameters
+    ----------
+    design : DesignResult
+        Any design whose ``controller`` reads plant outputs (or, for state feedback,
+        the plant's states) and drives plant inputs by name.
+    plants : sequence of control.StateSpace
+        Plants with the signals the controller needs.
+    disturbances : list of str, optional
+        Default: the design's ``info["disturbances"]`` (H-infinity designs).
+    performance : dict, optional
+        ``{signal: weight}`` with numeric weights; default the design's
+        ``info["performance"]``.  Sensor noise channels of an output-feedback design
+        (``info["sensor_noise"]``) are included, so the norm matches its γ.
+
+    Returns
+    -------
+    ndarray
+        One norm per plant (``inf`` where the closed loop is unstable).
+    """
+    disturbances, performance = _channel(design, disturbances, performance)
+    controller = design.controller
+    noise = dict((getattr(design, "info", {}) or {}).get("sensor_noise", {}) or {})
+    out = []
+    for k, p in enumerate(plants):
+        full = with_state_outputs(p)
+        sensors = list(controller.input_labels)
+        missing = [s for s in sensors if s not in full.output_labels]
+        if missing:
+            raise ValueError(f"plant {k} has no output {missing[0]!r} that the controller of "
+                             f"{design.name!r} reads; its outputs: {list(full.output_labels)}")
+        gp = generalized_plant(full, disturbances, performance, list(controller.output_labels),
+                               measurements=sensors,
+                               sensor_noise={m: v for m, v in noise.items() if m in sensors})
+        Pg = _open_loop(gp)
+        K = _matrices(controller)
+        cl = Pg.lft(K, nu=gp.B2.shape[1], ny=gp.C2.shape[0])
+        A = np.asarray(cl.A)
+        if A.size and np.linalg.eigvals(A).real.max() >= 0:
+            out.append(np.inf)
+            continue
+        out.append(hinf_norm(cl)[0])
+    return np.array(out, dtype=float)
+
+
+def worst_norm(design, plants, disturbances=None, performance=None) -> float:
+    """Worst achieved H-infinity norm of ``design`` over ``plants`` (see
+    :func:`norms_over`); ``inf`` if any closed loop is unstable."""
+    plants = list(plants)
+    if not plants:
+        raise ValueError("worst_norm needs at least one plant")
+    return float(np.max(norms_over(design, plants, disturbances, performance)))
+
+
+def _open_loop(gp):
+    import control
+
+    return control.ss(gp.A, np.hstack([gp.B1, gp.B2]), np.vstack([gp.C1, gp.C2]),
+                      np.block([[gp.D11, gp.D12], [gp.D21, gp.D22]]))
+
+
+def _matrices(controller):
+    import control
+
+    return control.ss(*(np.atleast_2d(np.asarray(x, float)) for x in
+                        (controller.A, controller.B, controller.C, controller.D)))
