@@ -374,12 +374,18 @@ def hinf_state_feedback(plant, disturbances, performance: dict,
     status = prob.status
     if status in ("infeasible", "infeasible_inaccurate") and constraints:
         _diagnose(vertices, gp.D11, cons_s, pole_region, labels)
-    if status != "optimal":
+    checked = status == "optimal_inaccurate" and Q.value is not None and \
+        _certificate_holds(vertices, gp.D11, Q.value, Y.value, float(g.value))
+    if status != "optimal" and not checked:
         raise SolverError(
             f"the H-infinity LMI solved to status {status!r}, which is not a result; "
             "check the plant for uncontrollable unstable modes or rescale the weights")
+    if checked:
+        notes = notes + ["the solver reported 'optimal_inaccurate'; the bounded-real "
+                         "inequality was verified a posteriori at every vertex (eigenvalues) "
+                         "and the peaks from the closed-loop Gramian"]
     Qv, Yv = Q.value, Y.value
-    gamma = float(np.sqrt(g.value))
+    gamma = float(np.sqrt(g.value)) * (1 + _INACCURATE_MARGIN if checked else 1.0)
     K_scaled = Yv @ np.linalg.inv(Qv)
     K_red = (su[:, None] * K_scaled) / t[None, :]
     K_phys = K_red @ P  # on the plant's (and weights') states
@@ -401,6 +407,11 @@ def hinf_state_feedback(plant, disturbances, performance: dict,
         for sig, pk in worst_case_peaks(gi, K_red, rows).items():
             if sig not in peaks or pk["worst_case"] > peaks[sig]["worst_case"]:
                 peaks[sig] = pk
+    over = [sig for sig, pk in peaks.items() if pk["worst_case"] > pk["limit"] * (1 + 1e-6)]
+    if over:
+        raise SolverError(f"the LMI's controller exceeds the limit of {', '.join(over)} "
+                          "(exact worst-case peak from the closed-loop Gramian); the solve "
+                          f"({status}) is not trusted")
     # the physical controller: static gain on the plant's states
     full = with_state_outputs(plants[0])
     sensors = state_signal_names(plants[0])
@@ -458,6 +469,27 @@ def worst_case_peaks(gp: GeneralizedPlant, K: np.ndarray, rows) -> dict:
                      "worst_case": float(np.sqrt(con.energy * max(c @ W @ c, 0.0))),
                      "energy": float(con.energy)}
     return out
+
+
+_INACCURATE_MARGIN = 1e-6  # γ inflation under which an inaccurate solve is re-verified
+
+
+def _certificate_holds(vertices, D11, Q, Y, mu) -> bool:
+    """A-posteriori check of the bounded-real inequality (μ form) at every vertex,
+    with ``μ`` inflated by ``2·_INACCURATE_MARGIN``, from the solver's ``Q, Y``."""
+    Q = 0.5 * (Q + Q.T)
+    if np.linalg.eigvalsh(Q).min() <= 0:
+        return False
+    mu = mu * (1 + _INACCURATE_MARGIN) ** 2
+    for A, B1, B2, C1, D12 in vertices:
+        AQ = A @ Q + B2 @ Y
+        nw, nz = B1.shape[1], C1.shape[0]
+        M = np.block([[AQ + AQ.T, B1, Q @ C1.T + Y.T @ D12.T],
+                      [B1.T, -np.eye(nw), D11.T],
+                      [C1 @ Q + D12 @ Y, D11, -mu * np.eye(nz)]])
+        if np.linalg.eigvalsh(0.5 * (M + M.T)).max() >= 0:
+            return False
+    return True
 
 
 def _diagnose(vertices, D11, cons_s, pole_region, labels):
