@@ -198,7 +198,11 @@ def test_worst_case_peak_is_reached_by_the_worst_disturbance():
     t = np.arange(0.0, T + dt / 2, dt)
     W_T = scipy.linalg.solve_continuous_lyapunov(Acl, -gp.B1 @ gp.B1.T)
     W_T -= scipy.linalg.expm(Acl * T) @ W_T @ scipy.linalg.expm(Acl * T).T
-    ET = np.array([scipy.linalg.expm(Acl.T * (T - s)) @ c for s in t])
+    step = scipy.linalg.expm(Acl.T * dt)  # e^{A'(T - t)} c, from t = T backwards
+    ET = np.empty((t.size, c.size))
+    ET[-1] = c
+    for k in range(t.size - 2, -1, -1):
+        ET[k] = step @ ET[k + 1]
     w = np.sqrt(E / (c @ W_T @ c)) * (ET @ gp.B1).ravel()
     energy = np.sum((w[1:]**2 + w[:-1]**2) / 2) * dt
     assert energy == pytest.approx(E, rel=1e-3)
@@ -233,12 +237,22 @@ def test_output_feedback_solves_the_weighted_benchmark_near_the_optimum(beta):
     assert d.controller.input_labels == ["travel", "heave_acc"]
 
 
-def test_two_riccati_optimum_agrees_with_hinfsyn():
-    pytest.importorskip("slycot")
+def test_two_riccati_optimum_agrees_with_slicot():
+    """SLICOT's sb10ad (Glover-Doyle formulas) finds a controller just above the
+    bisection's optimum and none just below it."""
+    slycot = pytest.importorskip("slycot")
     from suspctl.design import generalized_plant, riccati_gamma_output, weighted_quarter_car
 
     gp = generalized_plant(**weighted_quarter_car(Q002, 0.5).kwargs())
-    P = control.ss(gp.A, np.hstack([gp.B1, gp.B2]), np.vstack([gp.C1, gp.C2]),
-                   np.block([[gp.D11, gp.D12], [gp.D21, gp.D22]]))
-    _, cl, _, _ = control.hinfsyn(P, 2, 1)
-    assert hinf_norm(cl)[0] == pytest.approx(riccati_gamma_output(gp, rtol=1e-8), rel=1e-4)
+    opt = riccati_gamma_output(gp, rtol=1e-7)
+    B = np.hstack([gp.B1, gp.B2])
+    C = np.vstack([gp.C1, gp.C2])
+    D = np.block([[gp.D11, gp.D12], [gp.D21, gp.D22]])
+    args = (gp.n, B.shape[1], C.shape[0], 1, 2)
+    out = slycot.sb10ad(*args, opt * 1.002, gp.A, B, C, D, job=4)
+    cl = control.ss(*out[5:9])
+    assert hinf_norm(cl)[0] <= opt * 1.002
+    from slycot.exceptions import SlycotArithmeticError
+
+    with pytest.raises(SlycotArithmeticError):  # no controller below the optimum
+        slycot.sb10ad(*args, opt * 0.998, gp.A, B, C, D, job=4)
