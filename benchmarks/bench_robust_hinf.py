@@ -7,7 +7,9 @@ worst achieved norm on a dense grid.
 Range: the seed's 210 kg per corner is taken as the nominal (driver aboard); curb
 (empty, -10 %, 189 kg) to gross (+30 %, 273 kg): a passenger car's gross vehicle mass
 is about 1.35-1.45 times its curb mass, and almost all of the payload is sprung, so
-the sprung mass spans about 1.44x.  Performance: z = [heave_acc; 1e-3 force] per unit
+the sprung mass spans about 1.44x.  The scheduled gain is affine in theta =
+1/sprung_mass; "relative" minimises its worst ratio to each load's own optimum,
+"worst" its worst-case bound.  Performance: z = [heave_acc; 1e-3 force] per unit
 road velocity (the benchmarks' standard channel).  The plant is affine in
 theta = 1/sprung_mass, so the robust and the scheduled certificates hold for every
 mass in the range; the dense grid checks them.
@@ -22,7 +24,7 @@ import time
 import numpy as np
 
 from suspctl import presets
-from suspctl.design import hinf_scheduled, hinf_state_feedback
+from suspctl.design import hinf_scheduled, hinf_state_feedback, invariant_point_bound
 from suspctl.plants import plant
 from suspctl.robust import norms_over
 
@@ -55,17 +57,26 @@ def run(points: int = 81):
                  time.perf_counter() - t0))
     t0 = time.perf_counter()
     sched = hinf_scheduled(ends, [1 / hi, 1 / lo], DIST, PERF)
-    rows.append(("scheduled (1/m_s)", sched.gamma_lmi, sched.norms_at(grid, 1 / masses),
+    rows.append(("scheduled, relative", sched.gamma_lmi, sched.norms_at(grid, 1 / masses),
+                 time.perf_counter() - t0))
+    t0 = time.perf_counter()
+    worst = hinf_scheduled(ends, [1 / hi, 1 / lo], DIST, PERF, objective="worst")
+    rows.append(("scheduled, worst", worst.gamma_lmi, worst.norms_at(grid, 1 / masses),
                  time.perf_counter() - t0))
     print(f"study002 quarter car, sprung mass {lo:.0f}-{hi:.0f} kg ({RANGE[0]:+.0%} to "
           f"{RANGE[1]:+.0%} of {q.sprung_mass:g} kg), z = [heave_acc; 1e-3 force] / road_vel, "
           f"{points}-point grid")
     print(f"pointwise optimum over the range: {optimum.min():.5g} (gross) to "
-          f"{optimum.max():.5g} (curb) ({t_opt:.1f} s for {points} designs)")
+          f"{optimum.max():.5g} (curb) ({t_opt:.1f} s for {points} designs); no controller "
+          f"beats the invariant point at curb mass, "
+          f"{invariant_point_bound(dataclasses.replace(q, sprung_mass=lo))['bound']:.5g}, "
+          "so the worst case sits at the light end of the range by physics")
     head = (f"{'design':<20}{'certified':>11}{'worst on grid':>15}{'at m_s kg':>11}"
             f"{'worst/opt.':>12}{'time s':>8}")
     print(head)
     print("-" * len(head))
+    print("(worst/opt.: the largest ratio, over the grid, of the design's norm to that "
+          "mass's own optimal gamma)")
     for label, bound, norms, dt in rows:
         k = int(np.argmax(norms))
         cert = "-" if np.isnan(bound) else f"{bound:.5g}"

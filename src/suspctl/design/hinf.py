@@ -25,6 +25,12 @@ literature) are put on that same ``Q``: a signal ``s = c x + d u`` stays below
 actuator force.  Optional pole region: decay rate ``A_cl Q + Q A_cl' + 2α Q < 0`` and
 a damping cone (Chilali-Gahinet).
 
+Robust design: given a sequence of plants (the vertices of a polytope), one ``Q``
+and ``Y`` satisfy the lemma and every constraint at each vertex; the bound then holds
+for every plant in the convex hull of the vertices' matrices (see
+:func:`hinf_state_feedback`).  A gain scheduled on a measured load is in
+:mod:`.hinf_scheduled`.
+
 Numerics: states are balanced (diagonal similarity from
 :func:`scipy.linalg.matrix_balance`) and forces scaled to unit input columns before
 the LMI is built; results are mapped back to SI units.  A solver status other than
