@@ -4,6 +4,10 @@ achieved norm, with the LMI's build / compile / solve times.
 
     python benchmarks/bench_hinf.py
 
+control.hinfsyn's own gamma search ("hinfsyn rep./ach.") stops far from the optimum
+on these plants; SLICOT's sb10ad at a stated level 0.1 % above the LMI's gamma
+("sb10ad@+0.1%", achieved norm) is the meaningful cross-check.
+
 Performance: z = [heave_acc, pitch_acc, roll_acc (where modelled), 1e-3 * force],
 disturbances: every road velocity input.  The full car's road-warp integrator is
 removed from the synthesis model (see suspctl.design.generalized).
@@ -28,7 +32,8 @@ CASES = [
 
 def run(penalty: float = 1e-3):
     head = (f"{'design':<23}{'states':>7}{'LMI':>10}{'achieved':>10}{'Riccati':>10}"
-            f"{'hinfsyn rep.':>13}{'hinfsyn ach.':>13}{'build s':>9}{'compile s':>10}"
+            f"{'hinfsyn rep.':>13}{'hinfsyn ach.':>13}{'sb10ad@+0.1%':>13}{'build s':>9}"
+            f"{'compile s':>10}"
             f"{'solve s':>9}")
     print(head)
     print("-" * len(head))
@@ -47,9 +52,13 @@ def run(penalty: float = 1e-3):
             rep, ach = f"{hs['gamma_reported']:.5g}", f"{hs['gamma_achieved']:.5g}"
         except Exception as err:  # slycot missing or hinfsyn failure: say so
             rep, ach = "n/a", type(err).__name__
+        try:  # SLICOT at a stated level just above the LMI's gamma: must achieve <= it
+            at = f"{hinfsyn_check(d.generalized, gamma=1.001 * d.gamma_lmi)['gamma_achieved']:.5g}"
+        except Exception as err:
+            at = type(err).__name__
         tm = d.timings
         print(f"{label:<23}{d.generalized.n:>7}{d.gamma_lmi:>10.5g}{d.gamma_achieved:>10.5g}"
-              f"{ric:>10.5g}{rep:>13}{ach:>13}{tm['build_s']:>9.3f}{tm['compile_s']:>10.3f}"
+              f"{ric:>10.5g}{rep:>13}{ach:>13}{at:>13}{tm['build_s']:>9.3f}{tm['compile_s']:>10.3f}"
               f"{tm['solve_s']:>9.3f}   (total {total:.2f} s)")
         if name in ("study002", "sun2011_quarter_car"):
             b = invariant_point_bound(params)
@@ -117,7 +126,7 @@ def output_feedback_benchmark():
 
     print("\noutput feedback, weighted quarter car (study002), 9 states, y = [travel, heave_acc]")
     head = (f"{'beta':>6}{'LMI':>11}{'achieved':>11}{'DGKF opt.':>11}{'ach./opt.-1':>13}"
-            f"{'full-info':>11}{'hinfsyn ach.':>14}{'time s':>8}")
+            f"{'full-info':>11}{'hinfsyn ach.':>14}{'sb10ad@+0.1%':>14}{'time s':>8}")
     print(head)
     for beta in (0.01, 0.5, 0.99):
         problem = weighted_quarter_car(presets.get("study002").params, beta)
@@ -125,17 +134,26 @@ def output_feedback_benchmark():
         opt = riccati_gamma_output(gp, rtol=1e-8)
         fi = riccati_gamma(GeneralizedPlant(gp.A, gp.B1, gp.B2, gp.C1, gp.D11, gp.D12, gp.states,
                                             gp.disturbances, gp.controls, gp.performance))
+        B = np.hstack([gp.B1, gp.B2])
+        C = np.vstack([gp.C1, gp.C2])
+        D = np.block([[gp.D11, gp.D12], [gp.D21, gp.D22]])
         try:
-            P = control.ss(gp.A, np.hstack([gp.B1, gp.B2]), np.vstack([gp.C1, gp.C2]),
-                           np.block([[gp.D11, gp.D12], [gp.D21, gp.D22]]))
-            hs = f"{hinf_norm(control.hinfsyn(P, gp.C2.shape[0], gp.B2.shape[1])[1])[0]:.6g}"
+            hs = f"{hinf_norm(control.hinfsyn(control.ss(gp.A, B, C, D), 2, 1)[1])[0]:.6g}"
         except Exception as err:  # slycot missing or hinfsyn failure: say so
             hs = type(err).__name__
+        try:  # SLICOT's sb10ad at a level 0.1 % above the two-Riccati optimum
+            import slycot
+
+            out = slycot.sb10ad(gp.n, B.shape[1], C.shape[0], 1, 2, 1.001 * opt, gp.A, B, C, D,
+                                job=4)
+            at = f"{hinf_norm(control.ss(*out[5:9]))[0]:.6g}"
+        except Exception as err:
+            at = type(err).__name__
         t0 = time.perf_counter()
         d = hinf_output_feedback(**problem.kwargs())
         dt = time.perf_counter() - t0
         print(f"{beta:>6g}{d.gamma_lmi:>11.6g}{d.gamma_achieved:>11.6g}{opt:>11.6g}"
-              f"{d.gamma_achieved / opt - 1:>+13.3%}{fi:>11.6g}{hs:>14}{dt:>8.2f}")
+              f"{d.gamma_achieved / opt - 1:>+13.3%}{fi:>11.6g}{hs:>14}{at:>14}{dt:>8.2f}")
 
 
 if __name__ == "__main__":

@@ -256,3 +256,10 @@ def test_two_riccati_optimum_agrees_with_slicot():
 
     with pytest.raises(SlycotArithmeticError):  # no controller below the optimum
         slycot.sb10ad(*args, opt * 0.998, gp.A, B, C, D, job=4)
+
+
+def test_slicot_at_a_stated_level_achieves_it():
+    pytest.importorskip("slycot")
+    d = _design(Q002, wu=1e-3)
+    check = hinfsyn_check(d.generalized, gamma=1.001 * d.gamma_lmi)
+    assert d.gamma_achieved * (1 - 1e-6) <= check["gamma_achieved"] <= 1.001 * d.gamma_lmi

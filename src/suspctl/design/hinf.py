@@ -648,10 +648,16 @@ def invariant_point_bound(params, weight: float = 1.0) -> dict:
             "tyre_damping_ignored": float(params.tyre_damping)}
 
 
-def hinfsyn_check(gp: GeneralizedPlant, noise: float = 1e-4) -> dict:
-    """Cross-check with ``control.hinfsyn`` (slycot): the full-information problem
-    ``y = x + noise·n`` (hinfsyn needs a regular D21).  Returns the γ hinfsyn reports
-    and the norm its own controller achieves (independently computed).
+def hinfsyn_check(gp: GeneralizedPlant, noise: float = 1e-4, gamma: float | None = None) -> dict:
+    """Cross-check with SLICOT (slycot): the full-information problem
+    ``y = x + noise·n`` (a regular D21 is needed).  Returns the γ reported and the
+    norm the controller achieves (independently computed).
+
+    With ``gamma=None``, ``control.hinfsyn`` searches for the optimal γ itself (its
+    bisection stops on closed-loop stability and can end far from the optimum on
+    badly scaled plants: compare the achieved norm, not the reported γ).  With a
+    ``gamma`` (e.g. 1.001 × the LMI's), SLICOT's ``sb10ad`` computes a controller at
+    that level (``job=4``), whose achieved norm must not exceed it.
 
     Raises
     ------
@@ -659,7 +665,7 @@ def hinfsyn_check(gp: GeneralizedPlant, noise: float = 1e-4) -> dict:
         If slycot is not installed.
     """
     try:
-        import slycot  # noqa: F401
+        import slycot
     except ImportError as err:
         raise MissingDependencyError("control.hinfsyn needs slycot: pip install slycot "
                                      "(part of pip install 'suspctl[test]')") from err
@@ -669,10 +675,14 @@ def hinfsyn_check(gp: GeneralizedPlant, noise: float = 1e-4) -> dict:
     C = np.vstack([gp.C1, np.eye(n)])
     D = np.block([[gp.D11, np.zeros((gp.C1.shape[0], n)), gp.D12],
                   [np.zeros((n, nw)), noise * np.eye(n), np.zeros((n, m))]])
-    P = control.ss(gp.A, B, C, D)
-    K, CL, gam, rcond = control.hinfsyn(P, n, m)
-    # the loop hinfsyn's own controller closes, on the real (noise-free) channels
-    Kss = control.ss(K)
+    if gamma is None:
+        K, _, gam, _ = control.hinfsyn(control.ss(gp.A, B, C, D), n, m)
+        Kss = control.ss(K)
+    else:
+        out = slycot.sb10ad(n, B.shape[1], C.shape[0], m, n, float(gamma), gp.A, B, C, D, job=4)
+        gam = float(gamma)
+        Kss = control.ss(*out[1:5])
+    # the loop the controller closes, on the real (noise-free) channels
     plant_fi = control.ss(gp.A, np.hstack([gp.B1, gp.B2]), np.vstack([gp.C1, np.eye(n)]),
                           np.block([[gp.D11, gp.D12], [np.zeros((n, nw)), np.zeros((n, m))]]))
     cl = plant_fi.lft(Kss, nu=m, ny=n)
