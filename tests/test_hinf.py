@@ -1,5 +1,3 @@
-import dataclasses
-
 import control
 import numpy as np
 import pytest
