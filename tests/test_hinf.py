@@ -1,5 +1,3 @@
-import dataclasses
-
 import control
 import numpy as np
 import pytest
@@ -143,3 +141,123 @@ def test_hinfsyn_cross_check_reports_its_achieved_norm():
     # hinfsyn's own controller can never beat the state-feedback optimum
     assert check["gamma_achieved"] >= d.gamma_achieved * (1 - 1e-6)
     assert np.isfinite(check["gamma_reported"])
+
+
+# ------------------------------------------------ constrained bound (mu = gamma^2 form)
+def _comparison_quarter_constraints(travel=0.08, energy=0.01):
+    return [PeakConstraint("travel", travel, energy),
+            PeakConstraint("tyre_defl", Q002.static_wheel_load / Q002.tyre_stiffness, energy),
+            PeakConstraint("force", 2500.0, energy)]
+
+
+def _q002(**kw):
+    return hinf_state_feedback(plant(Q002, "velocity"), ["road_vel"],
+                               {"heave_acc": 1.0, "force": 1e-4}, **kw)
+
+
+def test_constrained_quarter_car_bound_is_tight_and_every_limit_is_met():
+    free = _q002()
+    d = _q002(constraints=_comparison_quarter_constraints())
+    assert d.gamma_achieved <= d.gamma_lmi * (1 + 1e-3)
+    assert d.gamma_lmi <= 1.01 * d.gamma_achieved  # was 70.8 against 8.416 (gamma form)
+    assert d.gamma_achieved >= free.gamma_achieved * (1 - 1e-6)  # never beats the optimum
+    assert set(d.peaks) == {"travel", "tyre_defl", "force"}
+    for pk in d.peaks.values():
+        assert 0 < pk["worst_case"] <= pk["limit"] * (1 + 1e-6)
+
+
+def test_constrained_full_car_bound_is_within_one_percent_of_achieved():
+    car = presets.get("study000").params
+    corners = ("fl", "fr", "rl", "rr")
+    cons = [PeakConstraint(f"travel_{c}", 0.08, 1e-4) for c in corners]
+    cons.append(PeakConstraint("force", 2500.0, 1e-4))
+    d = hinf_state_feedback(plant(car), [f"road_{c}" for c in corners],
+                            {"heave_acc": 1.0, "pitch_acc": 1.0, "roll_acc": 1.0, "force": 1e-3},
+                            constraints=cons)
+    assert d.gamma_achieved <= d.gamma_lmi * (1 + 1e-3)
+    assert d.gamma_lmi <= 1.01 * d.gamma_achieved  # was 81 488 against 508.3
+    assert len(d.peaks) == 8
+    assert all(pk["worst_case"] <= pk["limit"] * (1 + 1e-6) for pk in d.peaks.values())
+
+
+def test_worst_case_peak_is_reached_by_the_worst_disturbance():
+    """Second route for sqrt(E c W c'): drive the loop with the input that maximises
+    s(T) for energy E, w(t) = sqrt(E / c W_T c') B1' exp(A'(T - t)) c', and simulate."""
+    import scipy.linalg
+
+    E = 0.01
+    d = _q002(constraints=_comparison_quarter_constraints(travel=0.03, energy=E))
+    assert d.peaks["travel"]["worst_case"] == pytest.approx(0.03, rel=0.2)  # active
+    gp, K = d.generalized, d.K_reduced
+    Acl = gp.A + gp.B2 @ K
+    p = plant(Q002, "velocity")
+    c = np.asarray(p.C)[p.output_labels.index("travel")]
+    T, dt = 8.0, 1e-3
+    t = np.arange(0.0, T + dt / 2, dt)
+    W_T = scipy.linalg.solve_continuous_lyapunov(Acl, -gp.B1 @ gp.B1.T)
+    W_T -= scipy.linalg.expm(Acl * T) @ W_T @ scipy.linalg.expm(Acl * T).T
+    step = scipy.linalg.expm(Acl.T * dt)  # e^{A'(T - t)} c, from t = T backwards
+    ET = np.empty((t.size, c.size))
+    ET[-1] = c
+    for k in range(t.size - 2, -1, -1):
+        ET[k] = step @ ET[k + 1]
+    w = np.sqrt(E / (c @ W_T @ c)) * (ET @ gp.B1).ravel()
+    energy = np.sum((w[1:]**2 + w[:-1]**2) / 2) * dt
+    assert energy == pytest.approx(E, rel=1e-3)
+    resp = control.forced_response(control.ss(Acl, gp.B1, c[None, :], 0), t, w)
+    peak = np.abs(resp.outputs).max()
+    assert peak == pytest.approx(d.peaks["travel"]["worst_case"], rel=2e-3)
+
+
+# --------------------------------------------- output feedback on the weighted benchmark
+def _state_feedback_part(gp):
+    from suspctl.design.generalized import GeneralizedPlant
+
+    return GeneralizedPlant(gp.A, gp.B1, gp.B2, gp.C1, gp.D11, gp.D12, gp.states,
+                            gp.disturbances, gp.controls, gp.performance, n_plant=gp.n_plant)
+
+
+@pytest.mark.parametrize("beta", [0.01, 0.99])
+def test_output_feedback_solves_the_weighted_benchmark_near_the_optimum(beta):
+    from suspctl.design import generalized_plant, riccati_gamma_output, weighted_quarter_car
+
+    problem = weighted_quarter_car(Q002, beta)
+    gp = generalized_plant(**problem.kwargs())
+    assert gp.n == 9 and gp.C2.shape[0] == 2
+    optimum = riccati_gamma_output(gp, rtol=1e-7)  # two-Riccati bisection (DGKF)
+    lower = riccati_gamma(_state_feedback_part(gp))  # full information: a lower bound
+    assert lower < optimum
+    d = hinf_output_feedback(**problem.kwargs())  # the default path (refused before)
+    assert d.gamma_achieved <= d.gamma_lmi * (1 + 1e-3)
+    assert d.gamma_achieved >= optimum * (1 - 1e-6)  # nothing beats the optimum
+    assert d.gamma_achieved <= optimum * 1.005
+    assert np.linalg.eigvals(d.closed_loop.A).real.max() < 0
+    assert d.controller.input_labels == ["travel", "heave_acc"]
+
+
+def test_two_riccati_optimum_agrees_with_slicot():
+    """SLICOT's sb10ad (Glover-Doyle formulas) finds a controller just above the
+    bisection's optimum and none just below it."""
+    slycot = pytest.importorskip("slycot")
+    from suspctl.design import generalized_plant, riccati_gamma_output, weighted_quarter_car
+
+    gp = generalized_plant(**weighted_quarter_car(Q002, 0.5).kwargs())
+    opt = riccati_gamma_output(gp, rtol=1e-7)
+    B = np.hstack([gp.B1, gp.B2])
+    C = np.vstack([gp.C1, gp.C2])
+    D = np.block([[gp.D11, gp.D12], [gp.D21, gp.D22]])
+    args = (gp.n, B.shape[1], C.shape[0], 1, 2)
+    out = slycot.sb10ad(*args, opt * 1.002, gp.A, B, C, D, job=4)
+    cl = control.ss(*out[5:9])
+    assert hinf_norm(cl)[0] <= opt * 1.002
+    from slycot.exceptions import SlycotArithmeticError
+
+    with pytest.raises(SlycotArithmeticError):  # no controller below the optimum
+        slycot.sb10ad(*args, opt * 0.998, gp.A, B, C, D, job=4)
+
+
+def test_slicot_at_a_stated_level_achieves_it():
+    pytest.importorskip("slycot")
+    d = _design(Q002, wu=1e-3)
+    check = hinfsyn_check(d.generalized, gamma=1.001 * d.gamma_lmi)
+    assert d.gamma_achieved * (1 - 1e-6) <= check["gamma_achieved"] <= 1.001 * d.gamma_lmi

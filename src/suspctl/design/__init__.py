@@ -3,8 +3,10 @@ gains, sensors, info)."""
 
 from .generalized import GeneralizedPlant, generalized_plant
 from .hinf import (HinfDesign, PeakConstraint, PoleRegion, hinf_state_feedback, hinfsyn_check,
-                   invariant_point_bound, riccati_gamma)
+                   invariant_point_bound, riccati_gamma, riccati_gamma_output)
 from .hinf_output import hinf_output_feedback
+from .hinf_problems import WeightedProblem, weighted_quarter_car
+from .hinf_scheduled import ScheduledHinfDesign, hinf_scheduled
 from .idt import IDT, idt_for, idt_full, idt_pitch, idt_roll
 from .limits import LimitCheck, LimitSet, TunedToLimits, tune_to_limits
 from .lqr import lqr_design, lqr_weights, road_invariant_sensors
@@ -25,7 +27,8 @@ __all__ = [
     "LimitSet", "LimitCheck", "TunedToLimits", "tune_to_limits",
     "GeneralizedPlant", "generalized_plant", "HinfDesign", "PeakConstraint", "PoleRegion",
     "hinf_state_feedback", "hinf_output_feedback", "riccati_gamma", "invariant_point_bound",
-    "hinfsyn_check",
+    "hinfsyn_check", "riccati_gamma_output", "WeightedProblem", "weighted_quarter_car",
+    "ScheduledHinfDesign", "hinf_scheduled",
     "optimise_passive", "PassiveResult", "Objective", "Constraint", "Bump", "TimeRoad",
     "RandomRoad", "knee_point", "evaluate_objectives",
 ]

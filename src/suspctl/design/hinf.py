@@ -1,17 +1,22 @@
 """H-infinity synthesis by LMIs (cvxpy + clarabel), with the time-domain constraints
 real suspensions have, and every result checked independently.
 
-State feedback (:func:`hinf_state_feedback`), bounded-real lemma with ``Q = P^-1``,
-``Y = K Q``::
+State feedback (:func:`hinf_state_feedback`), bounded-real lemma in ``μ = γ²`` form
+with ``Q = P^-1``, ``Y = K Q``::
 
     [ A Q + Q A' + B2 Y + Y' B2'   B1     Q C1' + Y' D12' ]
-    [ B1'                         -γ I    D11'            ]  < 0,   Q > 0,
-    [ C1 Q + D12 Y                 D11   -γ I             ]
+    [ B1'                         -I      D11'            ]  < 0,   Q > 0,
+    [ C1 Q + D12 Y                 D11   -μ I             ]
 
-minimise γ; ``K = Y Q^-1``.  Constraints (multi-objective design with a common
-Lyapunov matrix, as in the suspension LMI literature): for disturbances of energy
-``||w||₂² <= E``, ``A_cl Q + Q A_cl' + B1 B1' <= 0`` makes ``x' Q^-1 x <= E`` along every
-trajectory from rest, so a signal ``s = c x + d u`` stays below ``s_max`` if
+minimise μ; ``γ = sqrt(μ)``, ``K = Y Q^-1``.  Its Schur complement (``D11 = 0``) is
+``A_cl Q + Q A_cl' + B1 B1' + Q C_cl' C_cl Q / μ < 0``, so ``Q`` is larger than the
+closed loop's controllability Gramian ``W`` and bounds the set reached by disturbances
+of energy ``||w||₂² <= E``: ``x' Q^-1 x <= E`` along every trajectory from rest.
+(Written with γ instead, ``Q`` would be that bound divided by γ, and a peak
+constraint on it would be conservative by about γ.)  Time-domain constraints
+(multi-objective design with a common Lyapunov matrix, as in the suspension LMI
+literature) are put on that same ``Q``: a signal ``s = c x + d u`` stays below
+``s_max`` if
 
     [ s_max² / E    c Q + d Y ]
     [ (c Q + d Y)'  Q         ]  >= 0        (generalised H2, energy-to-peak)
@@ -20,6 +25,12 @@ trajectory from rest, so a signal ``s = c x + d u`` stays below ``s_max`` if
 actuator force.  Optional pole region: decay rate ``A_cl Q + Q A_cl' + 2α Q < 0`` and
 a damping cone (Chilali-Gahinet).
 
+Robust design: given a sequence of plants (the vertices of a polytope), one ``Q``
+and ``Y`` satisfy the lemma and every constraint at each vertex; the bound then holds
+for every plant in the convex hull of the vertices' matrices (see
+:func:`hinf_state_feedback`).  A gain scheduled on a measured load is in
+:mod:`.hinf_scheduled`.
+
 Numerics: states are balanced (diagonal similarity from
 :func:`scipy.linalg.matrix_balance`) and forces scaled to unit input columns before
 the LMI is built; results are mapped back to SI units.  A solver status other than
@@ -27,7 +38,10 @@ the LMI is built; results are mapped back to SI units.  A solver status other th
 :class:`~suspctl.errors.InfeasibleDesignError` naming the constraints that cannot be
 met.  The γ of every design is compared with the H-infinity norm its closed loop
 actually achieves, computed independently (:func:`suspctl.analysis.norms.hinf_norm`);
-a disagreement above 1e-3 relative raises :class:`~suspctl.errors.NormMismatchError`.
+an achieved norm above the bound by more than 1e-3 relative raises
+:class:`~suspctl.errors.NormMismatchError` (below it is the expected case).  The exact
+worst-case peak of each constrained signal, ``sqrt(E · c_cl W c_cl')`` with the
+closed-loop Gramian ``W``, is reported beside its limit (``HinfDesign.peaks``).
 """
 
 from __future__ import annotations
@@ -52,8 +66,10 @@ __all__ = [
     "HinfDesign",
     "hinf_state_feedback",
     "riccati_gamma",
+    "riccati_gamma_output",
     "invariant_point_bound",
     "hinfsyn_check",
+    "worst_case_peaks",
 ]
 
 _EPS = 1e-7  # strictness margin of the LMIs (scaled units)
@@ -91,7 +107,14 @@ class PoleRegion:
 @dataclass(frozen=True)
 class HinfDesign(DesignResult):
     """An H-infinity design; ``gamma_lmi`` is the LMI bound and ``gamma_achieved`` the
-    norm the closed loop actually has (independently computed)."""
+    norm the closed loop actually has (independently computed).
+
+    ``peaks`` maps each constrained signal to ``{"limit", "worst_case", "energy"}``:
+    its limit, its exact worst-case peak over every disturbance of energy ``<= energy``
+    (``sqrt(E · c_cl W c_cl')``, ``W`` the closed loop's controllability Gramian) in
+    the signal's SI unit, and that energy bound.  ``vertex_gammas``: the achieved
+    norm on each plant of a robust (polytopic) design.
+    """
 
     gamma_lmi: float = float("nan")
     gamma_achieved: float = float("nan")
@@ -99,6 +122,8 @@ class HinfDesign(DesignResult):
     generalized: GeneralizedPlant | None = None
     K_reduced: np.ndarray | None = None
     timings: dict = field(default_factory=dict)
+    peaks: dict = field(default_factory=dict)
+    vertex_gammas: tuple = ()
 
 
 # --------------------------------------------------------------------- scaling
@@ -150,43 +175,50 @@ def _sym(M):
     return 0.5 * (M + M.T)
 
 
-def _lmi_problem(As, B1s, B2s, C1s, D11, D12s, constraints_s, pole_region, gamma=None,
-                 which=None):
-    """cvxpy problem for the scaled data.  ``which`` selects a subset of constraints
-    (for infeasibility diagnosis); ``gamma`` fixes γ (feasibility)."""
+def _lmi_problem(vertices, D11, constraints_s, pole_region, gamma=None, which=None):
+    """cvxpy problem for the scaled data, bounded-real lemma in ``μ = γ²`` form, with
+    one ``Q`` and ``Y`` common to every vertex.
+
+    ``vertices`` is a list of ``(A, B1, B2, C1, D12)`` (scaled); ``constraints_s[k]``
+    the list over vertices of the scaled ``(c, d, bound)`` of constraint ``k``.
+    ``which`` selects a subset of constraints (for infeasibility diagnosis); ``gamma``
+    fixes γ (feasibility).  Returns ``(problem, Q, Y, μ)``.
+    """
     import cvxpy as cp
 
-    n, m = As.shape[0], B2s.shape[1]
-    nw, nz = B1s.shape[1], C1s.shape[0]
+    As0, _, B2s0, _, _ = vertices[0]
+    n, m = As0.shape[0], B2s0.shape[1]
     Q = cp.Variable((n, n), symmetric=True)
     Y = cp.Variable((m, n))
-    g = cp.Variable() if gamma is None else gamma
-    AQ = As @ Q + B2s @ Y
-    brl = cp.bmat([
-        [AQ + AQ.T, B1s, Q @ C1s.T + Y.T @ D12s.T],
-        [B1s.T, -g * np.eye(nw), D11.T],
-        [C1s @ Q + D12s @ Y, D11, -g * np.eye(nz)],
-    ])
-    cons = [_sym(brl) << -_EPS * np.eye(n + nw + nz), Q >> _EPS * np.eye(n)]
+    mu = cp.Variable() if gamma is None else gamma**2
+    cons = [Q >> _EPS * np.eye(n)]
+    for As, B1s, B2s, C1s, D12s in vertices:
+        nw, nz = B1s.shape[1], C1s.shape[0]
+        AQ = As @ Q + B2s @ Y
+        # Schur complement: A_cl Q + Q A_cl' + B1 B1' + (C Q)' (C Q) / μ < 0 (D11 = 0),
+        # so Q bounds the reachable set of unit-energy disturbances: x' Q⁻¹ x <= ||w||₂²
+        brl = cp.bmat([
+            [AQ + AQ.T, B1s, Q @ C1s.T + Y.T @ D12s.T],
+            [B1s.T, -np.eye(nw), D11.T],
+            [C1s @ Q + D12s @ Y, D11, -mu * np.eye(nz)],
+        ])
+        cons.append(_sym(brl) << -_EPS * np.eye(n + nw + nz))
+        if pole_region is not None:
+            if pole_region.decay > 0:
+                cons.append(_sym(AQ + AQ.T + 2 * pole_region.decay * Q) << -_EPS * np.eye(n))
+            if pole_region.damping > 0:
+                th = np.arccos(np.clip(pole_region.damping, 0.0, 1.0))
+                sn, cs = np.sin(th), np.cos(th)
+                cone = cp.bmat([[sn * (AQ + AQ.T), cs * (AQ - AQ.T)],
+                                [cs * (AQ.T - AQ), sn * (AQ + AQ.T)]])
+                cons.append(_sym(cone) << -_EPS * np.eye(2 * n))
     chosen = range(len(constraints_s)) if which is None else which
-    if constraints_s:
-        energy_lmi = cp.bmat([[AQ + AQ.T, B1s], [B1s.T, -np.eye(nw)]])
-        cons.append(_sym(energy_lmi) << 0)
     for k in chosen:
-        c, d, bound = constraints_s[k]
-        row = c[None, :] @ Q + d[None, :] @ Y
-        cons.append(_sym(cp.bmat([[np.array([[bound]]), row], [row.T, Q]])) >> 0)
-    if pole_region is not None:
-        if pole_region.decay > 0:
-            cons.append(_sym(AQ + AQ.T + 2 * pole_region.decay * Q) << -_EPS * np.eye(n))
-        if pole_region.damping > 0:
-            th = np.arccos(np.clip(pole_region.damping, 0.0, 1.0))
-            s, c = np.sin(th), np.cos(th)
-            cone = cp.bmat([[s * (AQ + AQ.T), c * (AQ - AQ.T)],
-                            [c * (AQ.T - AQ), s * (AQ + AQ.T)]])
-            cons.append(_sym(cone) << -_EPS * np.eye(2 * n))
-    objective = cp.Minimize(g) if gamma is None else cp.Minimize(0)
-    return cp.Problem(objective, cons), Q, Y, g
+        for c, d, bound in constraints_s[k]:
+            row = c[None, :] @ Q + d[None, :] @ Y
+            cons.append(_sym(cp.bmat([[np.array([[bound]]), row], [row.T, Q]])) >> 0)
+    objective = cp.Minimize(mu) if gamma is None else cp.Minimize(0)
+    return cp.Problem(objective, cons), Q, Y, mu
 
 
 def _constraint_rows(plant, gp, constraints, P, t, su):
@@ -224,16 +256,72 @@ def _constraint_rows(plant, gp, constraints, P, t, su):
 
 
 # ---------------------------------------------------------------- public API
-def hinf_state_feedback(plant: control.StateSpace, disturbances, performance: dict,
+def _plant_list(plant) -> list:
+    """One plant, or a non-empty sequence of plants with identical signal names."""
+    if isinstance(plant, control.StateSpace):
+        return [plant]
+    try:
+        plants = list(plant)
+    except TypeError:
+        raise TypeError(f"plant must be a control.StateSpace or a sequence of them, got "
+                        f"{type(plant).__name__}") from None
+    if not plants:
+        raise ValueError("an empty sequence of plants: give at least one (the polytope's "
+                         "vertices)")
+    for k, p in enumerate(plants):
+        if not isinstance(p, control.StateSpace):
+            raise TypeError(f"plant {k} is a {type(p).__name__}, not a control.StateSpace")
+        for what in ("input_labels", "output_labels", "state_labels"):
+            if list(getattr(p, what)) != list(getattr(plants[0], what)):
+                raise ValueError(f"plant {k} has {what} {list(getattr(p, what))}, plant 0 has "
+                                 f"{list(getattr(plants[0], what))}: the vertices of a polytope "
+                                 "must have identical signals")
+    return plants
+
+
+def _common_reduction(gps_full, extras):
+    """Silent-integrator projection of the first vertex, checked to be exact at all."""
+    gp0, P, notes = remove_silent_integrators(gps_full[0], extras[0])
+    gps = [gp0]
+    if P.shape[0] == P.shape[1]:
+        return list(gps_full), P, notes
+    removed = np.eye(P.shape[1]) - P.T @ P
+    for k, g in enumerate(gps_full[1:], start=1):
+        outs = g.C1 if extras[k] is None else np.vstack([g.C1, extras[k]])
+        if np.abs(g.A @ removed).max() > 1e-9 * max(1.0, np.abs(g.A).max()) or \
+                np.abs(outs @ removed).max() > 1e-7 * max(1.0, np.abs(outs).max()):
+            raise InfeasibleDesignError(
+                f"vertex {k} does not share vertex 0's silent mode at s = 0, so no common "
+                "reduced model exists; use displacement-input plants")
+        gps.append(GeneralizedPlant(
+            P @ g.A @ P.T, P @ g.B1, P @ g.B2, g.C1 @ P.T, g.D11, g.D12, states=gp0.states,
+            disturbances=g.disturbances, controls=g.controls, performance=g.performance,
+            n_plant=gp0.n_plant, notes=g.notes))
+    return gps, P, notes
+
+
+def hinf_state_feedback(plant, disturbances, performance: dict,
                         controls=None, constraints=None, pole_region: PoleRegion | None = None,
                         scale: bool = True, name: str = "hinf") -> HinfDesign:
-    """H-infinity state feedback by LMIs (see module docstring).
+    """H-infinity state feedback by LMIs (see module docstring), for one plant or,
+    robustly, for a polytope of plants.
 
     Parameters
     ----------
-    plant : control.StateSpace
+    plant : control.StateSpace or sequence of control.StateSpace
         Named plant; usually the velocity form (``road="velocity"``) with tyre
-        deflection as a state.
+        deflection as a state.  A sequence of plants with identical signals (the
+        vertices of a polytope, e.g. the car at curb and at gross mass) gives a
+        robust design: one gain ``K`` and one Lyapunov matrix ``Q`` satisfy the
+        bounded-real lemma (and every constraint and pole region) at every vertex.
+        The LMI is affine in ``(A, B1, B2, C1, D12)``, so the certificate holds for
+        every plant in the convex hull of the vertices' matrices: for every value
+        between the vertices when the matrices are affine (or multi-affine, over a
+        box) in the uncertain quantities -- e.g. masses through their reciprocals
+        (``1/sprung_mass``), stiffness and damping directly.  When they are not (a
+        mass inside a non-diagonal mass matrix, a speed-dependent delay) the bound is
+        certified at the vertices only and must be checked on a grid
+        (:func:`suspctl.robust.worst_norm`).
     disturbances : list of str
         Disturbance inputs (e.g. ``["road_vel"]``).
     performance : dict
@@ -241,34 +329,49 @@ def hinf_state_feedback(plant: control.StateSpace, disturbances, performance: di
     controls : list of str, optional
         Actuators (default all ``force*`` inputs).
     constraints : list of PeakConstraint, optional
+        Imposed at every vertex.
     pole_region : PoleRegion, optional
     scale : bool
-        Scale states and forces before building the LMI (default True).
+        Scale states and forces before building the LMI (default True; one common
+        scaling, from the first vertex).
 
     Returns
     -------
     HinfDesign
+        ``gamma_lmi`` is the certified bound (worst case over the vertices),
+        ``gamma_achieved`` the worst achieved norm over the given plants,
+        ``vertex_gammas`` each plant's achieved norm; ``plant``/``closed_loop`` are of
+        the first plant, ``peaks`` the worst case over the vertices.
     """
+    plants = _plant_list(plant)
     for w in performance.values():
         if not isinstance(w, (int, float, np.floating)):
             raise ValueError("state feedback takes static performance weights; use "
                              "hinf_output_feedback for transfer-function weights")
     timings = {}
     t0 = time.perf_counter()
-    gp_full = generalized_plant(plant, disturbances, performance, controls)
+    gps_full = [generalized_plant(p, disturbances, performance, controls) for p in plants]
+    gp_full = gps_full[0]
     constraints = list(constraints or [])
     # constraint outputs must not see a silent integrator either
-    probe = _constraint_rows(plant, gp_full, constraints, np.eye(gp_full.n),
-                             np.ones(gp_full.n), np.ones(len(gp_full.controls)))
-    extra = np.array([c for c, *_ in probe]).reshape(-1, gp_full.n) if probe else None
-    gp, P, notes = remove_silent_integrators(gp_full, extra)
+    extras = []
+    for p, g in zip(plants, gps_full):
+        probe = _constraint_rows(p, g, constraints, np.eye(g.n), np.ones(g.n),
+                                 np.ones(len(g.controls)))
+        extras.append(np.array([c for c, *_ in probe]).reshape(-1, g.n) if probe else None)
+    gps, P, notes = _common_reduction(gps_full, extras)
+    gp = gps[0]
     t, su = _scaling(gp, scale)
-    sc = _scaled(gp, t, su)
-    As, B1s, B2s, C1s, D12s = sc["A"], sc["B1"], sc["B2"], sc["C1"], sc["D12"]
-    cons_s = [(c, d, b) for c, d, b, *_ in _constraint_rows(plant, gp_full, constraints, P, t, su)]
-    prob, Q, Y, g = _lmi_problem(As, B1s, B2s, C1s, gp.D11, D12s, cons_s, pole_region)
+    scaled = [_scaled(g, t, su) for g in gps]
+    vertices = [(sc["A"], sc["B1"], sc["B2"], sc["C1"], sc["D12"]) for sc in scaled]
+    rows_s = [_constraint_rows(p, g, constraints, P, t, su) for p, g in zip(plants, gps_full)]
+    cons_s = [[rows[k][:3] for rows in rows_s] for k in range(len(rows_s[0]))]
+    labels = [lab for *_, lab, _ in rows_s[0]]
+    prob, Q, Y, g = _lmi_problem(vertices, gp.D11, cons_s, pole_region)
     timings["build_s"] = time.perf_counter() - t0
-    total = _solve(prob, "H-infinity state-feedback LMI")
+    what = "H-infinity state-feedback LMI" + (f" ({len(plants)} vertices)" if len(plants) > 1
+                                              else "")
+    total = _solve(prob, what)
     # cvxpy's own split of the call: canonicalisation ("compile") and the solver's time
     timings["compile_s"] = float(getattr(prob, "compilation_time", None) or float("nan"))
     stats = getattr(prob, "solver_stats", None)
@@ -276,43 +379,66 @@ def hinf_state_feedback(plant: control.StateSpace, disturbances, performance: di
         is not None else total
     status = prob.status
     if status in ("infeasible", "infeasible_inaccurate") and constraints:
-        _diagnose(As, B1s, B2s, C1s, gp.D11, D12s, cons_s, pole_region,
-                  [lab for *_, lab, _ in _constraint_rows(plant, gp_full, constraints, P, t, su)])
-    if status != "optimal":
+        _diagnose(vertices, gp.D11, cons_s, pole_region, labels)
+    checked = status == "optimal_inaccurate" and Q.value is not None and \
+        _certificate_holds(vertices, gp.D11, Q.value, Y.value, float(g.value))
+    if status != "optimal" and not checked:
         raise SolverError(
             f"the H-infinity LMI solved to status {status!r}, which is not a result; "
             "check the plant for uncontrollable unstable modes or rescale the weights")
+    if checked:
+        notes = notes + ["the solver reported 'optimal_inaccurate'; the bounded-real "
+                         "inequality was verified a posteriori at every vertex (eigenvalues) "
+                         "and the peaks from the closed-loop Gramian"]
     Qv, Yv = Q.value, Y.value
-    gamma = float(g.value)
+    gamma = float(np.sqrt(g.value)) * (1 + _INACCURATE_MARGIN if checked else 1.0)
     K_scaled = Yv @ np.linalg.inv(Qv)
     K_red = (su[:, None] * K_scaled) / t[None, :]
     K_phys = K_red @ P  # on the plant's (and weights') states
-    cl_red = gp.closed_loop_state_feedback(K_red)
     t3 = time.perf_counter()
-    achieved, w_peak = hinf_norm(cl_red)
+    norms = [hinf_norm(gi.closed_loop_state_feedback(K_red)) for gi in gps]
     timings["verify_s"] = time.perf_counter() - t3
-    exact = not constraints and pole_region is None
-    if achieved > gamma * (1 + 1e-3) or (exact and achieved < gamma * (1 - 1e-3)):
+    worst = int(np.argmax([a for a, _ in norms]))
+    achieved, w_peak = norms[worst]
+    exact = not constraints and pole_region is None and len(plants) == 1
+    if achieved > gamma * (1 + 1e-3):
         raise NormMismatchError(
             f"the LMI claims gamma = {gamma:.6g} but the closed loop achieves "
-            f"{achieved:.6g} (independent Hamiltonian computation); not trusting the LMI")
+            f"{achieved:.6g}" + (f" on vertex {worst}" if len(plants) > 1 else "") +
+            " (independent Hamiltonian computation); not trusting the LMI")
+    peaks = {}
+    for p, g_full, gi in zip(plants, gps_full, gps):
+        rows = _constraint_rows(p, g_full, constraints, P, np.ones(gi.n),
+                                np.ones(len(gi.controls)))
+        for sig, pk in worst_case_peaks(gi, K_red, rows).items():
+            if sig not in peaks or pk["worst_case"] > peaks[sig]["worst_case"]:
+                peaks[sig] = pk
+    over = [sig for sig, pk in peaks.items() if pk["worst_case"] > pk["limit"] * (1 + 1e-6)]
+    if over:
+        raise SolverError(f"the LMI's controller exceeds the limit of {', '.join(over)} "
+                          "(exact worst-case peak from the closed-loop Gramian); the solve "
+                          f"({status}) is not trusted")
     # the physical controller: static gain on the plant's states
-    full = with_state_outputs(plant)
-    sensors = state_signal_names(plant)
+    full = with_state_outputs(plants[0])
+    sensors = state_signal_names(plants[0])
     controller = static_controller(K_phys[:, :gp_full.n_plant], sensors, list(gp.controls), name)
     loop = close_loop(full, controller, name=f"{name}_closed")
     lam = np.linalg.eigvals(np.asarray(loop.A))
     if lam.real.max() > 1e-9 * max(1.0, np.abs(lam).max()):
         raise SolverError(f"the H-infinity closed loop is unstable (pole {lam[np.argmax(lam.real)]:.4g})")
+    robust_note = [] if len(plants) == 1 else [
+        f"robust design over {len(plants)} vertices (one gain, one Lyapunov matrix): "
+        f"certified gamma {gamma:.4g} for every plant in the convex hull of the vertices' "
+        f"matrices; worst achieved at a vertex {achieved:.4g} (vertex {worst})"]
     info = {
         "disturbances": list(disturbances), "performance": dict(performance),
         "constraints": [c.__dict__ for c in constraints],
         "pole_region": None if pole_region is None else pole_region.__dict__,
         "conditioning_raw": _conditioning(gp.A, gp.B1, gp.B2, gp.C1, gp.D12),
-        "conditioning_scaled": _conditioning(As, B1s, B2s, C1s, D12s),
+        "conditioning_scaled": _conditioning(*vertices[0]),
         "cond_Q": float(np.linalg.cond(Qv)),
-        "solver_status": status,
-        "notes": notes + ([] if exact else [
+        "solver_status": status, "vertices": len(plants),
+        "notes": notes + robust_note + ([] if exact or len(plants) > 1 else [
             f"multi-objective design (common Lyapunov matrix): the LMI's gamma "
             f"{gamma:.4g} is a guaranteed bound, the closed loop achieves {achieved:.4g} "
             f"(conservatism x{gamma / achieved:.2f})"]),
@@ -324,15 +450,59 @@ def hinf_state_feedback(plant: control.StateSpace, disturbances, performance: di
         gains={"K": K_phys[:, :gp_full.n_plant]}, sensors=tuple(sensors),
         actuators=tuple(gp.controls), info=info, gamma_lmi=gamma, gamma_achieved=achieved,
         peak_frequency_hz=w_peak / (2 * np.pi), generalized=gp, K_reduced=K_red,
-        timings=timings,
+        timings=timings, peaks=peaks, vertex_gammas=tuple(float(a) for a, _ in norms),
     )
 
 
-def _diagnose(As, B1s, B2s, C1s, D11, D12s, cons_s, pole_region, labels):
+def worst_case_peaks(gp: GeneralizedPlant, K: np.ndarray, rows) -> dict:
+    """Exact worst-case peak of each constrained signal of the loop ``u = K x``.
+
+    For disturbances of energy ``||w||₂² <= E`` the largest ``|s(t)|`` of
+    ``s = (c + d K) x`` is ``sqrt(E · (c + d K) W (c + d K)')`` with ``W`` the
+    controllability Gramian of the closed loop (``A_cl W + W A_cl' + B1 B1' = 0``).
+    ``rows`` are the unscaled ``(r, q, _, name, constraint)`` of
+    :func:`_constraint_rows`, normalised by ``sqrt(E) / limit``.
+    """
+    if not rows:
+        return {}
+    Acl = gp.A + gp.B2 @ K
+    W = scipy.linalg.solve_continuous_lyapunov(Acl, -gp.B1 @ gp.B1.T)
+    out = {}
+    for r, q, _, name, con in rows:
+        k = np.sqrt(con.energy) / con.limit
+        c = (r + q @ K) / k
+        out[name] = {"limit": float(con.limit),
+                     "worst_case": float(np.sqrt(con.energy * max(c @ W @ c, 0.0))),
+                     "energy": float(con.energy)}
+    return out
+
+
+_INACCURATE_MARGIN = 1e-6  # γ inflation under which an inaccurate solve is re-verified
+
+
+def _certificate_holds(vertices, D11, Q, Y, mu) -> bool:
+    """A-posteriori check of the bounded-real inequality (μ form) at every vertex,
+    with ``μ`` inflated by ``2·_INACCURATE_MARGIN``, from the solver's ``Q, Y``."""
+    Q = 0.5 * (Q + Q.T)
+    if np.linalg.eigvalsh(Q).min() <= 0:
+        return False
+    mu = mu * (1 + _INACCURATE_MARGIN) ** 2
+    for A, B1, B2, C1, D12 in vertices:
+        AQ = A @ Q + B2 @ Y
+        nw, nz = B1.shape[1], C1.shape[0]
+        M = np.block([[AQ + AQ.T, B1, Q @ C1.T + Y.T @ D12.T],
+                      [B1.T, -np.eye(nw), D11.T],
+                      [C1 @ Q + D12 @ Y, D11, -mu * np.eye(nz)]])
+        if np.linalg.eigvalsh(0.5 * (M + M.T)).max() >= 0:
+            return False
+    return True
+
+
+def _diagnose(vertices, D11, cons_s, pole_region, labels):
     """Which constraints are infeasible on their own; raise naming them."""
     alone = []
     for k in range(len(cons_s)):
-        prob, *_ = _lmi_problem(As, B1s, B2s, C1s, D11, D12s, cons_s, pole_region, which=[k])
+        prob, *_ = _lmi_problem(vertices, D11, cons_s, pole_region, which=[k])
         try:
             _solve(prob, "feasibility check")
         except SolverError:
@@ -351,6 +521,44 @@ def _diagnose(As, B1s, B2s, C1s, D11, D12s, cons_s, pole_region, labels):
 
 
 # ---------------------------------------------------------------- cross-checks
+def _stabilising_care(A, B, Qm, R, S):
+    """Stabilising solution ``X >= 0`` of ``A'X + XA + Qm - (XB + S) R⁻¹ (B'X + S') = 0``
+    (``R`` may be indefinite), or ``None`` when there is none."""
+    try:
+        X = scipy.linalg.solve_continuous_are(A, B, Qm, R, s=S)
+    except (np.linalg.LinAlgError, ValueError):
+        return None
+    if not np.all(np.isfinite(X)):
+        return None
+    X = 0.5 * (X + X.T)
+    # below the optimum scipy may return a matrix that does not solve the equation
+    res = A.T @ X + X @ A - (X @ B + S) @ np.linalg.solve(R, B.T @ X + S.T) + Qm
+    if np.abs(res).max() > 1e-8 * max(1.0, np.abs(X).max(), np.abs(Qm).max()):
+        return None
+    if np.linalg.eigvalsh(X).min() < -1e-8 * max(1.0, np.abs(X).max()):
+        return None
+    F = np.linalg.solve(R, B.T @ X + S.T)
+    if np.linalg.eigvals(A - B @ F).real.max() >= 0:
+        return None
+    return X
+
+
+def _bisect(feasible, rtol, upper, what):
+    hi = upper or 1.0
+    while not feasible(hi):
+        hi *= 2.0
+        if hi > 1e12:
+            raise SolverError(f"{what} found no feasible gamma below 1e12")
+    lo = 0.0
+    while hi - lo > rtol * hi:
+        mid = 0.5 * (lo + hi)
+        if feasible(mid):
+            hi = mid
+        else:
+            lo = mid
+    return hi
+
+
 def riccati_gamma(gp: GeneralizedPlant, rtol: float = 1e-6, upper: float | None = None) -> float:
     """Optimal state-feedback γ by bisection on the H-infinity Riccati equation
     (needs ``D11 = 0`` and ``D12' D12 > 0``).
@@ -358,7 +566,8 @@ def riccati_gamma(gp: GeneralizedPlant, rtol: float = 1e-6, upper: float | None 
     For γ above the optimum,
     ``A'X + XA + C1'C1 - (XB2 + C1'D12) R⁻¹ (B2'X + D12'C1) + γ⁻² X B1 B1' X = 0``
     has a stabilising solution ``X >= 0`` (:func:`scipy.linalg.solve_continuous_are`
-    with the indefinite weight ``diag(D12'D12, -γ² I)``).
+    with the indefinite weight ``diag(D12'D12, -γ² I)``).  The same γ is the
+    full-information optimum, so it is a lower bound for any output feedback.
     """
     if np.any(np.abs(gp.D11) > 0):
         raise ValueError("riccati_gamma needs D11 = 0 (no direct disturbance feedthrough)")
@@ -372,38 +581,55 @@ def riccati_gamma(gp: GeneralizedPlant, rtol: float = 1e-6, upper: float | None 
 
     def feasible(gamma):
         R = scipy.linalg.block_diag(R1, -gamma**2 * np.eye(B1.shape[1]))
-        try:
-            X = scipy.linalg.solve_continuous_are(A, B, Qm, R, s=S)
-        except (np.linalg.LinAlgError, ValueError):
-            return False
-        if not np.all(np.isfinite(X)):
-            return False
-        X = 0.5 * (X + X.T)
-        # below the optimum scipy may return a matrix that does not solve the equation
-        res = A.T @ X + X @ A - (X @ B + S) @ np.linalg.solve(R, B.T @ X + S.T) + Qm
-        if np.abs(res).max() > 1e-8 * max(1.0, np.abs(X).max(), np.abs(Qm).max()):
-            return False
-        if np.linalg.eigvalsh(X).min() < -1e-8 * max(1.0, np.abs(X).max()):
-            return False
-        F = np.linalg.solve(R, B.T @ X + S.T)
-        if np.linalg.eigvals(A - B @ F).real.max() >= 0:
+        X = _stabilising_care(A, B, Qm, R, S)
+        if X is None:
             return False
         K = -np.linalg.solve(R1, B2.T @ X + gp.D12.T @ C1)
         return np.linalg.eigvals(A + B2 @ K).real.max() < 0
 
-    hi = upper or 1.0
-    while not feasible(hi):
-        hi *= 2.0
-        if hi > 1e12:
-            raise SolverError("Riccati bisection found no feasible gamma below 1e12")
-    lo = 0.0
-    while hi - lo > rtol * hi:
-        mid = 0.5 * (lo + hi)
-        if feasible(mid):
-            hi = mid
-        else:
-            lo = mid
-    return hi
+    return _bisect(feasible, rtol, upper, "Riccati bisection")
+
+
+def riccati_gamma_output(gp: GeneralizedPlant, rtol: float = 1e-6,
+                         upper: float | None = None) -> float:
+    """Optimal output-feedback γ by bisection on the two H-infinity Riccati
+    equations (Doyle, Glover, Khargonekar & Francis 1989; needs ``D11 = 0``,
+    ``D12' D12 > 0``, ``D21 D21' > 0``).
+
+    γ is achievable exactly when the control Riccati equation (as in
+    :func:`riccati_gamma`) and its dual, the filter equation
+    ``AY + YA' + B1B1' - (YC' + S) R⁻¹ (CY + S') = 0`` with ``C = [C2; C1]``,
+    ``R = diag(D21 D21', -γ² I)``, ``S = [B1 D21', 0]``, have stabilising solutions
+    ``X, Y >= 0`` with spectral radius ``ρ(XY) < γ²``.  Independent of any LMI solver.
+    """
+    if gp.C2 is None:
+        raise ValueError("riccati_gamma_output needs an output-feedback plant (C2, D21)")
+    if np.any(np.abs(gp.D11) > 0):
+        raise ValueError("riccati_gamma_output needs D11 = 0 (no direct disturbance feedthrough)")
+    R1 = gp.D12.T @ gp.D12
+    R2 = gp.D21 @ gp.D21.T
+    if np.linalg.eigvalsh(R1).min() <= 0 or np.linalg.eigvalsh(R2).min() <= 0:
+        raise ValueError("riccati_gamma_output needs D12'D12 > 0 and D21 D21' > 0 (a penalty "
+                         "on every force, noise on every measurement)")
+    A, B1, B2, C1, C2 = gp.A, gp.B1, gp.B2, gp.C1, gp.C2
+    n, nw, nz = A.shape[0], B1.shape[1], C1.shape[0]
+    Bx = np.hstack([B2, B1])
+    Sx = np.hstack([C1.T @ gp.D12, np.zeros((n, nw))])
+    Cy = np.vstack([C2, C1])
+    Sy = np.hstack([B1 @ gp.D21.T, np.zeros((n, nz))])
+
+    def feasible(gamma):
+        X = _stabilising_care(A, Bx, C1.T @ C1, scipy.linalg.block_diag(R1, -gamma**2 * np.eye(nw)),
+                              Sx)
+        if X is None:
+            return False
+        Y = _stabilising_care(A.T, Cy.T, B1 @ B1.T,
+                              scipy.linalg.block_diag(R2, -gamma**2 * np.eye(nz)), Sy)
+        if Y is None:
+            return False
+        return np.abs(np.linalg.eigvals(X @ Y)).max() < gamma**2
+
+    return _bisect(feasible, rtol, upper, "two-Riccati bisection")
 
 
 def invariant_point_bound(params, weight: float = 1.0) -> dict:
@@ -422,10 +648,16 @@ def invariant_point_bound(params, weight: float = 1.0) -> dict:
             "tyre_damping_ignored": float(params.tyre_damping)}
 
 
-def hinfsyn_check(gp: GeneralizedPlant, noise: float = 1e-4) -> dict:
-    """Cross-check with ``control.hinfsyn`` (slycot): the full-information problem
-    ``y = x + noise·n`` (hinfsyn needs a regular D21).  Returns the γ hinfsyn reports
-    and the norm its own controller achieves (independently computed).
+def hinfsyn_check(gp: GeneralizedPlant, noise: float = 1e-4, gamma: float | None = None) -> dict:
+    """Cross-check with SLICOT (slycot): the full-information problem
+    ``y = x + noise·n`` (a regular D21 is needed).  Returns the γ reported and the
+    norm the controller achieves (independently computed).
+
+    With ``gamma=None``, ``control.hinfsyn`` searches for the optimal γ itself (its
+    bisection stops on closed-loop stability and can end far from the optimum on
+    badly scaled plants: compare the achieved norm, not the reported γ).  With a
+    ``gamma`` (e.g. 1.001 × the LMI's), SLICOT's ``sb10ad`` computes a controller at
+    that level (``job=4``), whose achieved norm must not exceed it.
 
     Raises
     ------
@@ -433,7 +665,7 @@ def hinfsyn_check(gp: GeneralizedPlant, noise: float = 1e-4) -> dict:
         If slycot is not installed.
     """
     try:
-        import slycot  # noqa: F401
+        import slycot
     except ImportError as err:
         raise MissingDependencyError("control.hinfsyn needs slycot: pip install slycot "
                                      "(part of pip install 'suspctl[test]')") from err
@@ -443,10 +675,14 @@ def hinfsyn_check(gp: GeneralizedPlant, noise: float = 1e-4) -> dict:
     C = np.vstack([gp.C1, np.eye(n)])
     D = np.block([[gp.D11, np.zeros((gp.C1.shape[0], n)), gp.D12],
                   [np.zeros((n, nw)), noise * np.eye(n), np.zeros((n, m))]])
-    P = control.ss(gp.A, B, C, D)
-    K, CL, gam, rcond = control.hinfsyn(P, n, m)
-    # the loop hinfsyn's own controller closes, on the real (noise-free) channels
-    Kss = control.ss(K)
+    if gamma is None:
+        K, _, gam, _ = control.hinfsyn(control.ss(gp.A, B, C, D), n, m)
+        Kss = control.ss(K)
+    else:
+        out = slycot.sb10ad(n, B.shape[1], C.shape[0], m, n, float(gamma), gp.A, B, C, D, job=4)
+        gam = float(gamma)
+        Kss = control.ss(*out[1:5])
+    # the loop the controller closes, on the real (noise-free) channels
     plant_fi = control.ss(gp.A, np.hstack([gp.B1, gp.B2]), np.vstack([gp.C1, np.eye(n)]),
                           np.block([[gp.D11, gp.D12], [np.zeros((n, nw)), np.zeros((n, m))]]))
     cl = plant_fi.lft(Kss, nu=m, ny=n)
