@@ -7,10 +7,18 @@ and the three SAS variants (attitude, ride, attitude + ride) with the gain table
 4.1, 4.3, 4.5 and 4.7, through the input decoupling transformation of eq. (3.27).
 
 Readings: the step is 0.05 m at t = 1 s under the front wheel and a wheelbase later
-under the rear (appendix B); the sine is 0.05 sin(2π t) from t = 0 at the front (the
-report says "height 0.05 m, frequency 1 Hz"), the rear delayed likewise.  The tables'
-"peak" accelerations equal the first peaks of the report's passive figures, so first
-peaks are compared; displacements are the first maximum of the body heave.
+under the rear (appendix B).  The sine ("height 0.05 m, frequency 1 Hz") is
+0.05 sin(2π t) faded in by a raised-cosine window over its first second, so the road
+starts without a velocity jump (a plain sine from t = 0 hits every damper with a
+0.31 m/s velocity step; its first "peak" is that start-up transient, 0.07 s in, the
+same at both speeds and before the rear wheel even reaches the sine); the rear sees
+it a wheelbase later.  A sine figure is read once both axles ride the full-amplitude
+sine: the first peak after ``ramp + wheelbase/speed``, next to the exact steady-state
+amplitude from the frequency response.  The tables' "peak" accelerations equal the
+first peaks of the report's passive figures, so first peaks are compared;
+displacements are the first maximum of the body heave.  No reading of the sine test
+reproduces the report's four passive numbers (the script scans 36 literal readings
+and says which comes closest).
 """
 
 from __future__ import annotations
@@ -19,18 +27,22 @@ import numpy as np
 from scipy.signal import find_peaks
 
 from suspctl import presets, roads
-from suspctl.analysis import first_peak
+from suspctl.analysis import first_peak, steady_sine_amplitude
 from suspctl.design import GAINS_003, sas_design
 from suspctl.plants import plant
+from suspctl.sim import simulate, time_vector
 from suspctl.report import Report, add_bode, add_model, add_parameters, add_responses
 from suspctl.specs import PeakLimit, Scenario, Stable, evaluate_specs
 
 STUDY = "003"
+SINE_RAMP = 1.0  # s, raised-cosine fade-in of the sine (no velocity jump at the start)
 TESTS = {
     "step40": ("0.05 m step at 40 km/h", roads.Step(0.05, at=1.0, domain="time"), 40.0),
     "step100": ("0.05 m step at 100 km/h", roads.Step(0.05, at=1.0, domain="time"), 100.0),
-    "sine40": ("0.05 m, 1 Hz sine at 40 km/h", roads.Sine(0.05, 1.0, domain="time"), 40.0),
-    "sine100": ("0.05 m, 1 Hz sine at 100 km/h", roads.Sine(0.05, 1.0, domain="time"), 100.0),
+    "sine40": ("0.05 m, 1 Hz sine at 40 km/h",
+               roads.Sine(0.05, 1.0, domain="time", ramp_in=SINE_RAMP), 40.0),
+    "sine100": ("0.05 m, 1 Hz sine at 100 km/h",
+                roads.Sine(0.05, 1.0, domain="time", ramp_in=SINE_RAMP), 100.0),
 }
 # tables 4.2, 4.4, 4.6, 4.8: (acceleration first peak [m/s²], displacement peak [m])
 PAPER = {
@@ -52,6 +64,57 @@ def first_max(t, y):
     return float(y[i]), float(t[i])
 
 
+def after(t, y, t_on):
+    """The part of a signal from ``t_on`` on (both axles on the full sine)."""
+    keep = t >= t_on
+    return t[keep], y[keep]
+
+
+def literal_sine_readings(p, t, delays):
+    """The passive car under literal readings of "0.05 m, 1 Hz sine": road shape,
+    rad/s for Hz, rear delayed / in phase / flat, first peak or maximum.  Returns
+    ``[(worst relative error against the four passive numbers, reading, values)]``
+    sorted, best first."""
+    a = 0.05
+    shapes = {"0.05 sin(ωt)": lambda s, w: a * np.sin(w * s),
+              "0.05 cos(ωt)": lambda s, w: a * np.cos(w * s),
+              "0.05 (1 - cos ωt)": lambda s, w: a * (1 - np.cos(w * s)),
+              "0.025 (1 - cos ωt)": lambda s, w: 0.5 * a * (1 - np.cos(w * s)),
+              "0.05 + 0.05 sin(ωt)": lambda s, w: a + a * np.sin(w * s),
+              "0.05 sin(ωt), 1-cycle ramp": lambda s, w: a * np.sin(w * s) * np.where(
+                  s < 2 * np.pi / w, 0.5 * (1 - np.cos(w * s / 2)), 1.0)}
+    paper = [PAPER["sine40"]["passive"][0], PAPER["sine40"]["passive"][1],
+             PAPER["sine100"]["passive"][0], PAPER["sine100"]["passive"][1]]
+    rows = []
+    for wname, w in (("1 Hz", 2 * np.pi), ("1 rad/s", 1.0)):
+        for sname, shape in shapes.items():
+            def road(s):
+                return np.where(s >= 0, shape(np.maximum(s, 0.0), w), 0.0)
+            for rear in ("delayed", "in phase", "flat"):
+                runs = {}
+                for test, d in delays.items():
+                    u = {"road_front": road(t),
+                         "road_rear": {"delayed": road(t - d), "in phase": road(t),
+                                       "flat": 0 * t}[rear]}
+                    runs[test] = simulate(p, u, t)
+                for acc_rule in ("first peak", "maximum"):
+                    for disp_rule in ("first maximum", "maximum"):
+                        vals = []
+                        for test in ("sine40", "sine100"):
+                            r = runs[test]
+                            acc = (abs(first_peak(t, r["heave_acc"])[0])
+                                   if acc_rule == "first peak"
+                                   else float(np.abs(r["heave_acc"]).max()))
+                            disp = (first_max(t, r["heave"])[0] if disp_rule == "first maximum"
+                                    else float(r["heave"].max()))
+                            vals += [acc, disp]
+                        worst = max(abs(v - q) / q for v, q in zip(vals, paper))
+                        rows.append((worst, f"{sname} at {wname}, rear {rear}, acceleration "
+                                            f"{acc_rule}, displacement {disp_rule}", vals))
+    rows.sort(key=lambda r: r[0])
+    return rows
+
+
 def main(out_dir="reports", fast: bool = False):
     preset = presets.get("study003")
     car = preset.params
@@ -66,7 +129,17 @@ def main(out_dir="reports", fast: bool = False):
     add_parameters(rep, preset)
     rep.add_assumptions([
         "Step: 0.05 m at t = 1 s under the front wheel, a wheelbase (3.1 m) later under the rear.",
-        "Sine: 0.05 sin(2π·1 Hz·t) from t = 0 under the front wheel, delayed for the rear.",
+        f"Sine: 0.05 sin(2π·1 Hz·t) from t = 0 under the front wheel, faded in by "
+        f"(1 - cos(π t/{SINE_RAMP:g} s))/2 over the first {SINE_RAMP:g} s (height, velocity "
+        "and acceleration of the road continuous at the start), delayed for the rear. The "
+        "report does not say how its sine starts; a plain sine from rest starts with a "
+        "0.31 m/s road-velocity jump through the dampers, whose transient would be the "
+        "'first peak' (0.6246 m/s² at 0.071 s at both speeds: a figure that cannot depend "
+        "on speed).",
+        "Sine figures: 'first peak' is the first local maximum of |body acceleration| (and "
+        "the first maximum of heave) after both axles ride the full-amplitude sine, "
+        f"t >= {SINE_RAMP:g} s + wheelbase/speed; the steady-state amplitude beside it is "
+        "exact, |G_front(jω) + G_rear(jω) e^(-jωτ)| · 0.05 m from the frequency response.",
         "Simulations from rest over 10 s at 1 ms; SAS gains exactly as in tables 4.1-4.7.",
         "Compared 'peak' accelerations are first peaks (the tables' passive rows equal the "
         "first peaks quoted in section 4.2); displacements are first maxima.",
@@ -99,32 +172,54 @@ def main(out_dir="reports", fast: bool = False):
             designs[variant] = sas_design(car, p, GAINS_003[test][variant], variant)
             runs[f"SAS {variant}"] = sc.run(designs[variant].closed_loop)
         t = runs["passive"].t
+        sine = test.startswith("sine")
+        delay = roads.rear_delay(car.wheelbase, roads.kmh(kmh))
+        t_on = profile.steady_start + delay if sine else t[0]
         rows = []
         for key, res in runs.items():
             name = "passive" if key == "passive" else "sas_" + key.split()[1]
-            acc = abs(first_peak(t, res["heave_acc"])[0])
-            disp = first_max(t, res["heave"])[0]
+            acc = abs(first_peak(*after(t, res["heave_acc"], t_on))[0])
+            disp = first_max(*after(t, res["heave"], t_on))[0]
             pa, pd = PAPER[test][name]
-            rows.append((key, acc, pa, disp, pd, float(np.abs(res["pitch"]).max()),
+            loop = p if key == "passive" else designs[key.split()[1]].closed_loop
+            steady = ({o: steady_sine_amplitude(loop, o, 1.0 / profile.period, profile.amplitude,
+                                                {"road_rear": delay})
+                       for o in ("heave_acc", "heave")} if sine else {})
+            rows.append((key, acc, pa, disp, pd, steady.get("heave_acc", float("nan")),
+                         steady.get("heave", float("nan")), float(np.abs(res["pitch"]).max()),
                          float(np.abs(res["heave"]).max())))
             acc_id = "first_peak_heave_acc" if name == "passive" else "peak_heave_acc"
             acc_label = ("first peak of body acceleration" if name == "passive" else
                          "peak (first peak, as the tables) of body acceleration")
+            if sine:
+                acc_label += f" once both axles ride the sine (t >= {t_on:.3f} s)"
             rep.compare(f"{name}.{test}.{acc_id}", f"{key}, {label}: {acc_label}", "m/s²", acc,
                         pa, "our first acceleration peak differs by {pct}"
-                        + ("; the report's sine input is not fully specified (start, phase)"
-                           if test.startswith("sine") else
-                           "; the report's Simulink model is not available"))
+                        + ("; the report does not say how its sine starts, and no literal "
+                           "reading reproduces its four passive numbers (see the sine section)"
+                           if sine else "; the report's Simulink model is not available"))
             rep.compare(f"{name}.{test}.peak_heave", f"{key}, {label}: first maximum of body "
-                        "heave", "m", disp, pd, "our first heave maximum differs by {pct}"
+                        "heave" + (f" for t >= {t_on:.3f} s" if sine else ""), "m", disp, pd,
+                        "our first heave maximum differs by {pct}"
                         + ("; with a 1 Hz sine at the body's 1.0 Hz heave mode the response "
                            "builds up, so the first maximum depends on how the sine starts"
-                           if test.startswith("sine") else ""))
+                           if sine else ""))
+            if sine:
+                rep.compare(f"{name}.{test}.steady_heave_acc_amplitude",
+                            f"{key}, {label}: steady-state body acceleration amplitude "
+                            "(frequency response, both axles)", "m/s²", steady["heave_acc"])
+                rep.compare(f"{name}.{test}.steady_heave_amplitude",
+                            f"{key}, {label}: steady-state heave amplitude (frequency "
+                            "response, both axles)", "m", steady["heave"])
         rep.table(["design", "first peak acc [m/s²]", "(paper)", "first max heave [m]",
-                   "(paper)", "max |pitch| [rad]", "max |heave| [m]"], rows,
-                  caption="Ours against tables 4.2/4.4/4.6/4.8. Max |heave| over the whole "
-                          "run shows what a first-peak comparison hides for the sine (the "
-                          "1 Hz input is at the heave resonance).")
+                   "(paper)", "steady acc amplitude [m/s²]", "steady heave amplitude [m]",
+                   "max |pitch| [rad]", "max |heave| [m]"], rows,
+                  caption="Ours against tables 4.2/4.4/4.6/4.8. For the sine: first peaks "
+                          f"after both axles ride the full sine (t >= {t_on:.3f} s here), and "
+                          "the exact steady-state amplitudes, which depend on speed through "
+                          "the wheelbase delay. Max |heave| over the whole run shows what a "
+                          "first-peak comparison hides (the 1 Hz input is at the heave "
+                          "resonance).")
         add_responses(rep, runs, ["road_front", "heave", "heave_acc", "pitch"],
                       f"Passive and the three SAS variants (gains of the table for {label}).")
         if test == "step40":
@@ -138,6 +233,30 @@ def main(out_dir="reports", fast: bool = False):
             rep.text("Specs (below): the SAS (attitude + ride, table 4.1) must be stable and "
                      "lower the peak heave and pitch of the passive car on this test; the "
                      "limits are the passive car's own peaks.")
+    rep.section("Sine test: literal readings of the report")
+    t_lit = time_vector(t_end, 1e-3)
+    delays = {k: roads.rear_delay(car.wheelbase, roads.kmh(TESTS[k][2]))
+              for k in ("sine40", "sine100")}
+    readings = literal_sine_readings(p, t_lit, delays)
+    best = readings[0]
+    rep.text(
+        "An independent audit tried 90 literal readings of the report's sine test (start, "
+        "phase, units of the frequency, rear delay, which peak) and none matches all four "
+        "passive numbers (0.7437 m/s², 0.07393 m at 40 km/h; 0.8478 m/s², 0.07562 m at "
+        f"100 km/h) within 13 %. Our own scan of {len(readings)} readings agrees: the "
+        f"closest is '{best[1]}', whose worst error is {100 * best[0]:.1f} % "
+        f"(ours {', '.join(f'{v:.4g}' for v in best[2])}). A reading whose two speeds "
+        "give identical numbers (rear in phase or flat) cannot be the report's, whose "
+        "numbers differ by speed. We therefore publish the ramped sine above and do not "
+        "fit a reading to the printed numbers.")
+    rep.table(["reading", "worst error [%]", "acc 40", "heave 40", "acc 100", "heave 100"],
+              [(r[1], 100 * r[0], *r[2]) for r in readings[:6]],
+              caption="The six literal readings closest to the report's passive sine "
+                      "figures (worst relative error over the four numbers).")
+    rep.compare("sine.literal_readings", "literal readings of the sine test scanned", "-",
+                float(len(readings)))
+    rep.compare("sine.closest_reading_worst_error_pct", "worst error of the closest literal "
+                "reading over the four passive sine numbers", "%", 100 * best[0])
     rep.section("Frequency response")
     add_bode(rep, {"passive": p, "SAS both (table 4.1)": designs_step40["both"].closed_loop},
              "road_front", "heave_acc",

@@ -289,13 +289,21 @@ class CubicStepBump(Profile):
 class Sine(Profile):
     """``amplitude * sin(2π (s - start) / period)`` for s >= start (0 before), and for
     at most ``cycles`` periods when given.  ``period`` is a wavelength [m] in space or a
-    period [s] in time (``frequency = 1 / period``)."""
+    period [s] in time (``frequency = 1 / period``).
+
+    ``ramp_in`` (same unit as s, default 0) multiplies the sine by the raised-cosine
+    window ``(1 - cos(π (s - start) / ramp_in)) / 2`` over its first ``ramp_in``: the
+    height, its slope and the slope's derivative are then continuous at the start, so
+    a simulation from rest sees no velocity jump (a plain sine starts with slope
+    ``2π amplitude / period``, a velocity step through every damper and tyre).
+    """
 
     amplitude: float
     period: float
     start: float = 0.0
     cycles: float | None = None
     domain: str = "space"
+    ramp_in: float = 0.0
 
     def __post_init__(self):
         object.__setattr__(self, "amplitude", _positive("Sine.amplitude [m]", self.amplitude))
@@ -303,6 +311,10 @@ class Sine(Profile):
         object.__setattr__(self, "start", _finite("Sine.start", self.start))
         if self.cycles is not None:
             object.__setattr__(self, "cycles", _positive("Sine.cycles", self.cycles))
+        ramp = _finite("Sine.ramp_in", self.ramp_in)
+        if ramp < 0:
+            raise ValueError(f"Sine.ramp_in = {self.ramp_in!r}: must be >= 0 (0: no ramp)")
+        object.__setattr__(self, "ramp_in", ramp)
         _check_domain("Sine", self.domain)
 
     def _active(self, s):
@@ -312,14 +324,33 @@ class Sine(Profile):
             on &= s <= self.start + self.cycles * self.period
         return s, on
 
+    def _window(self, s):
+        """Ramp-in window and its derivative."""
+        if self.ramp_in <= 0:
+            return np.ones(s.shape), np.zeros(s.shape)
+        u = np.clip((s - self.start) / self.ramp_in, 0.0, 1.0)
+        inside = (u > 0) & (u < 1)
+        return (0.5 * (1 - np.cos(np.pi * u)),
+                np.where(inside, 0.5 * np.pi / self.ramp_in * np.sin(np.pi * u), 0.0))
+
     def height(self, s):
         s, on = self._active(s)
-        return np.where(on, self.amplitude * np.sin(2 * np.pi * (s - self.start) / self.period), 0.0)
+        win, _ = self._window(s)
+        return np.where(on, win * self.amplitude * np.sin(2 * np.pi * (s - self.start) / self.period),
+                        0.0)
 
     def slope(self, s):
         s, on = self._active(s)
         w = 2 * np.pi / self.period
-        return np.where(on, self.amplitude * w * np.cos(w * (s - self.start)), 0.0)
+        win, dwin = self._window(s)
+        phase = w * (s - self.start)
+        return np.where(on, self.amplitude * (win * w * np.cos(phase) + dwin * np.sin(phase)),
+                        0.0)
+
+    @property
+    def steady_start(self) -> float:
+        """Where the full-amplitude sine begins (``start + ramp_in``)."""
+        return self.start + self.ramp_in
 
 
 @dataclass(frozen=True)

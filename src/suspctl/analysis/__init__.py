@@ -3,6 +3,7 @@
 from .comfort import vdv, weighted_acceleration, weighted_rms, weighting, weighting_gain
 from .frequency import (FrequencyResponse, frequency_response, loop_margins, named_poles,
                         peak_gain, subsystem, transmissibility)
+from .harmonic import steady_sine_amplitude
 from .metrics import (StepMetrics, TransientMetrics, first_peak, peak, rms, settling_time,
                       step_metrics, transient_metrics, tyre_load_ratio, working_space)
 from .modes import ModalAnalysis, Mode, modes
@@ -13,5 +14,5 @@ __all__ = [
     "first_peak", "settling_time", "tyre_load_ratio", "working_space",
     "weighting", "weighting_gain", "weighted_acceleration", "weighted_rms", "vdv",
     "FrequencyResponse", "frequency_response", "transmissibility", "peak_gain",
-    "named_poles", "loop_margins", "subsystem",
+    "named_poles", "loop_margins", "subsystem", "steady_sine_amplitude",
 ]
