@@ -22,7 +22,10 @@ REQUIRED = {
     "003": [f"{d}.{t}.{m}" for t in ("step40", "step100", "sine40", "sine100")
             for d, m in (("passive", "first_peak_heave_acc"), ("passive", "peak_heave"),
                          ("sas_both", "peak_heave_acc"), ("sas_both", "peak_heave"))]
-           + ["modal.f_heave_hz", "modal.f_pitch_hz"],
+           + [f"{d}.{t}.{m}" for t in ("sine40", "sine100") for d in ("passive", "sas_both")
+              for m in ("steady_heave_acc_amplitude", "steady_heave_amplitude")]
+           + ["modal.f_heave_hz", "modal.f_pitch_hz", "sine.literal_readings",
+              "sine.closest_reading_worst_error_pct"],
     "004": ["passive.rms_roll_deg", "passive.rms_roll_rate_degs", "active.rms_roll_deg",
             "active.rms_roll_rate_degs", "pd.kp", "pd.kd", "pd.overshoot_pct", "pd.settling_s",
             "bode.peak_db"],
@@ -35,7 +38,10 @@ REQUIRED = {
                         "peak_roll_deg")],
     "comparison": [f"{d}.{car}.{m}" for d in ("passive", "skyhook", "pd", "sas", "lqr", "hinf")
                    for car in ("quarter", "full")
-                   for m in ("rms_heave_acc", "rms_travel", "rms_tyre_load_ratio", "peak_force")],
+                   for m in ("rms_heave_acc", "rms_travel", "rms_tyre_load_ratio", "peak_force",
+                             "within_limits", "peak_tyre_load_ratio")]
+                  + [f"hinf.{car}.{m}" for car in ("quarter", "full")
+                     for m in ("gamma_lmi", "gamma_achieved")],
 }
 
 

@@ -1,0 +1,157 @@
+"""After a road step every design family returns to zero travel with zero static force.
+
+A road step is a permanent change of road height.  A suspension that regulates
+deflections and velocities settles with the body a step higher, every spring back at
+its static length and no actuator force; one that regulates absolute height holds a
+static force for ever.  Each family is checked twice: the DC gain from the road (the
+same step under every wheel) to travel and to force is zero, and a simulation of a
+5 cm step, long enough for the slowest mode to decay by e^-20, ends there.
+"""
+
+import numpy as np
+import pytest
+
+from suspctl import presets, roads
+from suspctl.design import (GAINS_003, PeakConstraint, SasGains, hinf_state_feedback,
+                            lqr_design, pd_cascade, road_invariant_sensors, sas_design,
+                            skyhook_design)
+from suspctl.plants import plant
+from suspctl.sim import simulate, time_vector
+
+QC = presets.get("study002").params
+P003 = presets.get("study003").params
+P000 = presets.get("study000").params
+STEP = 0.05  # m
+
+
+def level_step_dc(loop) -> dict:
+    """DC gain of every output for the same unit step under every road input."""
+    A, B, C, D = (np.asarray(x, dtype=float) for x in (loop.A, loop.B, loop.C, loop.D))
+    roads_ = [i for i, n in enumerate(loop.input_labels) if n.startswith("road")]
+    G = D[:, roads_] - C @ np.linalg.solve(A, B[:, roads_])
+    return dict(zip(loop.output_labels, G.sum(axis=1)))
+
+
+def travels_and_forces(loop) -> list[str]:
+    return [n for n in loop.output_labels
+            if n == "travel" or (n.startswith("travel_") and not n.startswith("travel_vel"))
+            or n == "force" or n.startswith("force_")]
+
+
+def lqr_weights_for(p, params):
+    loads = params.static_wheel_loads() if hasattr(params, "static_wheel_loads") else \
+        {"": params.static_wheel_load}
+    corners = params.corners if hasattr(params, "corners") else {"": params.corner}
+    w = {a: 1.0 for a in ("heave_acc", "pitch_acc", "roll_acc") if a in p.output_labels}
+    for c, corner in corners.items():
+        sfx = f"_{c}" if c else ""
+        w[f"travel{sfx}"] = 1 / 0.08**2
+        w[f"tyre_defl{sfx}"] = 1 / (loads[c] / corner.tyre_stiffness) ** 2
+    return w
+
+
+def family(name, params):
+    p = plant(params)
+    if name == "passive":
+        return p
+    if name == "skyhook":
+        return skyhook_design(p, 3000.0).closed_loop
+    if name == "pd":
+        modes = {"heave": (2e4, 4e3)}
+        if hasattr(params, "pitch_inertia"):
+            modes["pitch"] = (2e4, 4e3)
+        return pd_cascade(params, p, modes, washout=2.0).closed_loop
+    if name == "sas":
+        gains = (GAINS_003["step40"]["both"] if params is P003 else
+                 SasGains(attitude={"heave": (2e3, 4e3)}, ride={"": (0.0, 300.0)}))
+        return sas_design(params, p, gains, "both", washout=2.0).closed_loop
+    if name == "lqr":
+        return lqr_design(p, lqr_weights_for(p, params), force_weight=1 / 2500.0**2).closed_loop
+    if name == "hinf":
+        pv = plant(params, road="velocity")
+        cons = [PeakConstraint("travel", 0.08, 0.01), PeakConstraint("force", 2500.0, 0.01)]
+        return hinf_state_feedback(pv, ["road_vel"], {"heave_acc": 1.0, "force": 1e-4},
+                                   constraints=cons).closed_loop
+    raise KeyError(name)
+
+
+CASES = [(f, QC) for f in ("passive", "skyhook", "pd", "sas", "lqr", "hinf")] + \
+        [(f, P003) for f in ("passive", "skyhook", "pd", "sas", "lqr")] + [("lqr", P000)]
+
+
+@pytest.mark.parametrize("name,params", CASES,
+                         ids=[f"{n}-{type(p).__name__}" for n, p in CASES])
+def test_road_step_leaves_no_static_travel_or_force(name, params):
+    loop = family(name, params)
+    velocity_input = any(n.startswith("road_vel") for n in loop.input_labels)
+    slowest = float(-np.linalg.eigvals(np.asarray(loop.A)).real.max())  # decay rate [1/s]
+    t = time_vector(max(30.0, 0.5 + 20.0 / slowest), 2e-3)  # e^-20 of the slowest mode
+    res = simulate(loop, roads.Step(STEP, at=0.5, domain="time") if not velocity_input
+                   else roads.CubicStepBump(STEP, rise=0.05, fall=1e9, at=0.5),
+                   t, delay=0.0)
+    watched = travels_and_forces(loop)
+    assert watched
+    if not velocity_input:  # velocity input: a step is an impulse, DC gain is moot
+        dc = level_step_dc(loop)
+        for n in watched:
+            scale = 1.0 if n.startswith("travel") else 1e3  # m per m, N per m
+            assert abs(dc[n]) < 1e-9 * scale, (n, dc[n])
+        assert dc["heave"] == pytest.approx(1.0, abs=1e-9)  # the body follows the road
+    for n in watched:
+        tol = 1e-6 if n.startswith("travel") else 1e-2  # 1 µm, 0.01 N at the end
+        assert abs(res[n][-1]) < tol, (n, res[n][-1])
+
+
+def test_absolute_attitude_springs_hold_the_hand_computed_static_force():
+    # without a washout, a heave spring K on absolute height is load levelling:
+    # z_s = k h / (k + K), travel = -K h / (k + K), F = -K k h / (k + K)
+    K = 5e3
+    loop = sas_design(QC, plant(QC), SasGains(attitude={"heave": (K, 0.0)}), "attitude").closed_loop
+    dc = level_step_dc(loop)
+    k = QC.spring_stiffness
+    assert dc["travel"] == pytest.approx(-K / (k + K), rel=1e-9)
+    assert dc["force"] == pytest.approx(-K * k / (k + K), rel=1e-9)
+    washed = sas_design(QC, plant(QC), SasGains(attitude={"heave": (K, 0.0)}), "attitude",
+                        washout=2.0).closed_loop
+    assert abs(level_step_dc(washed)["force"]) < 1e-9
+
+
+def test_lqr_on_deflections_is_the_velocity_form_design():
+    weights = lqr_weights_for(plant(QC), QC)
+    pd = lqr_design(plant(QC), weights, force_weight=1 / 2500.0**2)
+    pv = lqr_design(plant(QC, road="velocity"), weights, force_weight=1 / 2500.0**2)
+    np.testing.assert_allclose(np.sort_complex(pd.poles()), np.sort_complex(pv.poles()),
+                               rtol=1e-8)
+    for f in (0.5, 1.2, 8.0, 14.0):  # road velocity -> body acc = jω (road -> body acc)
+        s = 2j * np.pi * f
+        gd = complex(np.squeeze(pd.closed_loop(s)[pd.closed_loop.output_labels.index("heave_acc")]))
+        gv = complex(np.squeeze(pv.closed_loop(s)[pv.closed_loop.output_labels.index("heave_acc")]))
+        assert gd == pytest.approx(gv * s, rel=1e-8)
+    assert pd.info["coordinates"] == "deflection"
+    assert set(pd.sensors) <= {"travel", "tyre_defl", "heave_vel", "wheel_vel"}
+
+
+def test_lqr_absolute_coordinates_keep_the_old_static_force_and_refuse_height_weights():
+    weights = lqr_weights_for(plant(QC), QC)
+    old = lqr_design(plant(QC), weights, force_weight=1 / 2500.0**2, coordinates="absolute")
+    dc = level_step_dc(old.closed_loop)
+    assert dc["heave"] * STEP == pytest.approx(0.0303, abs=5e-4)  # body ends 30 mm up
+    assert dc["travel"] * STEP == pytest.approx(-0.0197, abs=5e-4)  # travel stays -20 mm
+    assert abs(dc["force"]) * STEP > 100.0  # a static force for ever
+    with pytest.raises(ValueError, match="absolute"):
+        lqr_design(plant(QC), {**weights, "heave": 1.0})
+    with pytest.raises(ValueError, match="coordinates"):
+        lqr_design(plant(QC), weights, coordinates="modal")
+
+
+def test_road_invariant_sensors_rebuild_the_deviation_from_the_road_equilibrium():
+    p = plant(P000)  # full car: a one-wheel step warps the body, deflections stay
+    sensors, M = road_invariant_sensors(p)
+    A, B, C, D = (np.asarray(x) for x in (p.A, p.B, p.C, p.D))
+    ri = [i for i, n in enumerate(p.input_labels) if n.startswith("road")]
+    rows = [p.output_labels.index(s) for s in sensors]
+    rng = np.random.default_rng(0)
+    x, r = rng.normal(size=A.shape[0]), rng.normal(size=len(ri))
+    y = C[rows] @ x + D[rows][:, ri] @ r
+    x_tilde = x + np.linalg.solve(A, B[:, ri] @ r)
+    np.testing.assert_allclose(M @ y, x_tilde, rtol=1e-8, atol=1e-10)
