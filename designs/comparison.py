@@ -26,8 +26,8 @@ import numpy as np
 from suspctl import presets, roads
 from suspctl.analysis import rms
 from suspctl.design import (LimitSet, PeakConstraint, SasGains, hinf_state_feedback, idt_for,
-                            lqr_design, pd_cascade, sas_design, skyhook_design, tune_pd,
-                            tune_to_limits)
+                            lqr_design, pd_cascade, sas_design, simulate_scenario,
+                            skyhook_design, tune_pd, tune_to_limits)
 from suspctl.errors import InfeasibleDesignError, SolverError, UnstableSystemError
 from suspctl.plants import plant
 from suspctl.plotting import plot_limits, plot_scatter
@@ -223,7 +223,7 @@ def main(out_dir="reports", fast: bool = False):
                 design, scale, on_bound, check = (tuned.design, tuned.scale, tuned.on_bound,
                                                   tuned.check)
             loop = getattr(design, "closed_loop", design)
-            res = sc.run(loop)
+            res = simulate_scenario(loop, sc)
             m = metrics(res, loads)
             tuned_text = "" if scale is None else (
                 f"; tuned scale {scale:.3g} (range {bounds[0]:g}-{bounds[1]:g}"

@@ -22,13 +22,39 @@ from typing import Callable
 import numpy as np
 
 from ..analysis.metrics import rms
+from ..roads import road_inputs
 from ..signals import base_of
+from ..sim import simulate, time_vector
 
-__all__ = ["LimitSet", "LimitCheck", "TunedToLimits", "tune_to_limits"]
+__all__ = ["LimitSet", "LimitCheck", "TunedToLimits", "tune_to_limits", "simulate_scenario"]
 
 
 def _loop_of(design):
     return getattr(design, "closed_loop", design)
+
+
+_ROADS: dict = {}  # (scenario, road input names) -> (t, {input: samples}); a few entries
+
+
+def simulate_scenario(design, scenario):
+    """``scenario.run(closed loop)`` with the road samples computed once per scenario and
+    set of road inputs (a tuning simulates the same road tens of times)."""
+    loop = _loop_of(design)
+    names = tuple(n for n in loop.input_labels if n.startswith("road"))
+    try:
+        key = (scenario, names)
+        hash(key)
+    except TypeError:  # an unhashable road: no cache
+        return scenario.run(loop)
+    if key not in _ROADS:
+        if len(_ROADS) >= 8:
+            _ROADS.pop(next(iter(_ROADS)))
+        t = time_vector(scenario.duration, scenario.dt)
+        _ROADS[key] = (t, road_inputs(list(names), t, scenario.road, speed=scenario.speed,
+                                      wheelbase=scenario.wheelbase, right=scenario.right,
+                                      delay=scenario.delay))
+    t, u = _ROADS[key]
+    return simulate(loop, u, t)
 
 
 @dataclass(frozen=True)
@@ -97,7 +123,7 @@ class LimitSet:
         static_loads : dict
             Static tyre load per corner suffix [N] (``""`` for the quarter car).
         """
-        return self.check_response(scenario.run(_loop_of(design)), static_loads)
+        return self.check_response(simulate_scenario(design, scenario), static_loads)
 
     def check_response(self, res, static_loads: dict) -> LimitCheck:
         """Check an already simulated response (see :meth:`check`)."""
