@@ -25,15 +25,33 @@ import numpy as np
 
 from suspctl import presets, roads
 from suspctl.analysis import rms
-from suspctl.design import (LimitSet, PeakConstraint, SasGains, hinf_state_feedback, idt_for,
-                            lqr_design, pd_cascade, sas_design, simulate_scenario,
-                            skyhook_design, tune_pd, tune_to_limits)
+from suspctl.design import (
+    LimitSet,
+    PeakConstraint,
+    SasGains,
+    hinf_state_feedback,
+    idt_for,
+    lqr_design,
+    pd_cascade,
+    sas_design,
+    simulate_scenario,
+    skyhook_design,
+    tune_pd,
+    tune_to_limits,
+)
 from suspctl.errors import InfeasibleDesignError, SolverError, UnstableSystemError
 from suspctl.plants import plant
 from suspctl.plotting import plot_limits, plot_scatter
 from suspctl.report import Report, add_parameters, lift_off_note
 from suspctl.signals import base_of
-from suspctl.specs import ForceLimit, PeakTravel, Scenario, Stable, TyreLoadRatio, evaluate_specs
+from suspctl.specs import (
+    ForceLimit,
+    PeakTravel,
+    Scenario,
+    Stable,
+    TyreLoadRatio,
+    evaluate_specs,
+)
 
 STUDY = "comparison"
 SEED = 7

@@ -17,7 +17,8 @@ sine: the first peak after ``ramp + wheelbase/speed``, next to the exact steady-
 amplitude from the frequency response.  The tables' "peak" accelerations equal the
 first peaks of the report's passive figures, so first peaks are compared;
 displacements are the first maximum of the body heave.  No reading of the sine test
-reproduces the report's four passive numbers (the script scans 36 literal readings
+reproduces the report's four passive numbers (the script scans 144 literal readings,
+36 roads times 4 ways to read the peaks,
 and says which comes closest).
 """
 
@@ -30,8 +31,8 @@ from suspctl import presets, roads
 from suspctl.analysis import first_peak, steady_sine_amplitude
 from suspctl.design import GAINS_003, sas_design
 from suspctl.plants import plant
-from suspctl.sim import simulate, time_vector
 from suspctl.report import Report, add_bode, add_model, add_parameters, add_responses
+from suspctl.sim import simulate, time_vector
 from suspctl.specs import PeakLimit, Scenario, Stable, evaluate_specs
 
 STUDY = "003"
@@ -88,7 +89,7 @@ def literal_sine_readings(p, t, delays):
     rows = []
     for wname, w in (("1 Hz", 2 * np.pi), ("1 rad/s", 1.0)):
         for sname, shape in shapes.items():
-            def road(s):
+            def road(s, shape=shape, w=w):
                 return np.where(s >= 0, shape(np.maximum(s, 0.0), w), 0.0)
             for rear in ("delayed", "in phase", "flat"):
                 runs = {}
@@ -163,6 +164,7 @@ def main(out_dir="reports", fast: bool = False):
     rep.compare("modal.f_heave_hz", "heave natural frequency", "Hz", an.find("heave").frequency_hz)
     rep.compare("modal.f_pitch_hz", "pitch natural frequency", "Hz", an.find("pitch").frequency_hz)
 
+    steady_passive: dict = {}
     for test, (label, profile, kmh) in TESTS.items():
         rep.section(f"Test: {label}")
         sc = Scenario(label, profile, duration=t_end, speed=roads.kmh(kmh), wheelbase=car.wheelbase)
@@ -205,6 +207,7 @@ def main(out_dir="reports", fast: bool = False):
                            "builds up, so the first maximum depends on how the sine starts"
                            if sine else ""))
             if sine:
+                steady_passive.setdefault(test, {})[name] = steady
                 rep.compare(f"{name}.{test}.steady_heave_acc_amplitude",
                             f"{key}, {label}: steady-state body acceleration amplitude "
                             "(frequency response, both axles)", "m/s²", steady["heave_acc"])
@@ -249,6 +252,19 @@ def main(out_dir="reports", fast: bool = False):
         "give identical numbers (rear in phase or flat) cannot be the report's, whose "
         "numbers differ by speed. We therefore publish the ramped sine above and do not "
         "fit a reading to the printed numbers.")
+    heave_mode = an.find("heave")
+    s40, s100 = steady_passive["sine40"]["passive"], steady_passive["sine100"]["passive"]
+    rep.text(
+        f"Why no reading fits: 1 Hz sits on the body's heave mode ({heave_mode.frequency_hz:.2f} "
+        f"Hz, ζ = {heave_mode.damping_ratio:.2f}). Once established, the passive car's "
+        f"steady amplitudes are {s40['heave_acc']:.3g} m/s² and {s40['heave']:.3g} m at "
+        f"40 km/h, {s100['heave_acc']:.3g} m/s² and {s100['heave']:.3g} m at 100 km/h "
+        f"({s40['heave_acc'] / PAPER['sine40']['passive'][0]:.0f} and "
+        f"{s100['heave_acc'] / PAPER['sine100']['passive'][0]:.0f} times the report's "
+        "accelerations). The report's figures can only be readings of the first fraction "
+        "of a second of a build-up, and such a reading depends on how the sine starts -- "
+        "which the report does not say. The steady amplitudes are the figures of the sine "
+        "test that depend on the car and the speed only.")
     rep.table(["reading", "worst error [%]", "acc 40", "heave 40", "acc 100", "heave 100"],
               [(r[1], 100 * r[0], *r[2]) for r in readings[:6]],
               caption="The six literal readings closest to the report's passive sine "

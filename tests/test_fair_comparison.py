@@ -13,7 +13,13 @@ from suspctl.design import LimitSet, lqr_design, skyhook_design, tune_to_limits
 from suspctl.plants import mechanics, plant
 from suspctl.report import LIFT_OFF, Report, lift_off_note
 from suspctl.sim import simulate, time_vector
-from suspctl.specs import ForceLimit, PeakTravel, Scenario, TyreLoadRatio, evaluate_specs
+from suspctl.specs import (
+    ForceLimit,
+    PeakTravel,
+    Scenario,
+    TyreLoadRatio,
+    evaluate_specs,
+)
 
 QC = presets.get("study002").params
 P003 = presets.get("study003").params

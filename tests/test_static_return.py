@@ -12,9 +12,17 @@ import numpy as np
 import pytest
 
 from suspctl import presets, roads
-from suspctl.design import (GAINS_003, PeakConstraint, SasGains, hinf_state_feedback,
-                            lqr_design, pd_cascade, road_invariant_sensors, sas_design,
-                            skyhook_design)
+from suspctl.design import (
+    GAINS_003,
+    PeakConstraint,
+    SasGains,
+    hinf_state_feedback,
+    lqr_design,
+    pd_cascade,
+    road_invariant_sensors,
+    sas_design,
+    skyhook_design,
+)
 from suspctl.plants import plant
 from suspctl.sim import simulate, time_vector
 

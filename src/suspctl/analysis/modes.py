@@ -161,8 +161,7 @@ def dof_of_velocity_state(label: str) -> str | None:
     ignored), ``travel_fl`` or ``ctrl_0`` -> None.
     """
     base = str(label).rsplit(".", 1)[-1]
-    if base.endswith("_shifted"):
-        base = base[: -len("_shifted")]
+    base = base.removesuffix("_shifted")
     m = _WHEEL_VEL.search(base)
     if m:
         return "wheel" + (m.group(1) or "")

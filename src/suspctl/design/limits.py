@@ -17,7 +17,7 @@ returned design is one that was simulated and checked, never an interpolation.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Callable
+from collections.abc import Callable
 
 import numpy as np
 

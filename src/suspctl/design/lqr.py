@@ -205,7 +205,7 @@ def lqr_design(plant: control.StateSpace, weights: dict, force_weight=1e-8,
                 "absolute height on purpose")
     A, B = np.asarray(plant.A), np.asarray(plant.B)[:, fi]
     try:
-        K, S, E = control.lqr(A, B, Q, R, N)
+        K, _, E = control.lqr(A, B, Q, R, N)
     except Exception as err:  # slycot/scipy raise various types
         raise ValueError(
             f"LQR has no stabilising solution for these weights ({err}); every "
