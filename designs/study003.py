@@ -18,8 +18,7 @@ amplitude from the frequency response.  The tables' "peak" accelerations equal t
 first peaks of the report's passive figures, so first peaks are compared;
 displacements are the first maximum of the body heave.  No reading of the sine test
 reproduces the report's four passive numbers (the script scans 144 literal readings,
-36 roads times 4 ways to read the peaks,
-and says which comes closest).
+36 roads times 4 ways to read the peaks, and says which comes closest).
 """
 
 from __future__ import annotations

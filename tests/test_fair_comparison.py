@@ -144,3 +144,32 @@ def test_steady_sine_amplitude_matches_a_long_simulation(kmh):
                    speed=roads.kmh(kmh), wheelbase=P003.wheelbase)
     last = np.abs(res["heave_acc"][t > 55.0]).max()
     assert last == pytest.approx(amp, rel=2e-3)
+
+
+# ---------------------------------------------------------------- the reports
+def _figures(fast_reports, study):
+    data = json.loads((fast_reports / study / "results.json").read_text())
+    return {f["id"]: f for f in data["figures"]}
+
+
+def test_003_sine_figures_depend_on_speed(fast_reports):
+    f = _figures(fast_reports, "003")
+    for d, m in (("passive", "first_peak_heave_acc"), ("passive", "steady_heave_acc_amplitude"),
+                 ("sas_both", "steady_heave_amplitude")):
+        a, b = f[f"{d}.sine40.{m}"]["ours"], f[f"{d}.sine100.{m}"]["ours"]
+        assert abs(a - b) > 0.05 * max(a, b), (d, m, a, b)  # the wheelbase delay matters
+    assert f["sine.closest_reading_worst_error_pct"]["ours"] > 10.0  # no reading fits
+
+
+def test_comparison_within_limits_follows_the_peaks(fast_reports):
+    f = _figures(fast_reports, "comparison")
+    html = (fast_reports / "comparison" / "index.html").read_text()
+    for d in ("passive", "skyhook", "pd", "sas", "lqr", "hinf"):
+        for car in ("quarter", "full"):
+            ratio = f[f"{d}.{car}.peak_tyre_load_ratio"]["ours"]
+            inside = (ratio < 1.0 and f[f"{d}.{car}.peak_force"]["ours"] <= 2500.0
+                      and f[f"{d}.{car}.peak_travel"]["ours"] <= 0.08)
+            assert f[f"{d}.{car}.within_limits"]["ours"] == (1.0 if inside else 0.0)
+            if ratio > 1.0:
+                assert "lifts off" in f[f"{d}.{car}.peak_tyre_load_ratio"]["note"]
+    assert "outside the limits" in html and "lifts off" in html
