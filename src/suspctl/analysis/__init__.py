@@ -14,6 +14,7 @@ does the same for any white-noise intensities::
 from .comfort import vdv, weighted_acceleration, weighted_rms, weighting, weighting_gain
 from .frequency import (FrequencyResponse, frequency_response, loop_margins, named_poles,
                         peak_gain, subsystem, transmissibility)
+from .harmonic import steady_sine_amplitude
 from .metrics import (StepMetrics, TransientMetrics, first_peak, peak, rms, settling_time,
                       step_metrics, transient_metrics, tyre_load_ratio, working_space)
 from .modes import ModalAnalysis, Mode, modes
@@ -25,6 +26,6 @@ __all__ = [
     "first_peak", "settling_time", "tyre_load_ratio", "working_space",
     "weighting", "weighting_gain", "weighted_acceleration", "weighted_rms", "vdv",
     "FrequencyResponse", "frequency_response", "transmissibility", "peak_gain",
-    "named_poles", "loop_margins", "subsystem",
+    "named_poles", "loop_margins", "subsystem", "steady_sine_amplitude",
     "iso8608_rms", "white_noise_rms",
 ]

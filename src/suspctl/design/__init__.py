@@ -8,7 +8,7 @@ from .hinf_output import hinf_output_feedback
 from .hinf_problems import WeightedProblem, weighted_quarter_car
 from .hinf_scheduled import ScheduledHinfDesign, hinf_scheduled
 from .idt import IDT, idt_for, idt_full, idt_pitch, idt_roll
-from .limits import LimitCheck, LimitSet, TunedToLimits, tune_to_limits
+from .limits import LimitCheck, LimitSet, TunedToLimits, simulate_scenario, tune_to_limits
 from .lqr import lqr_design, lqr_weights, road_invariant_sensors
 from .passive import (Bump, Constraint, Objective, PassiveResult, RandomRoad, TimeRoad,
                       evaluate_objectives, knee_point, optimise_passive)
@@ -24,7 +24,7 @@ __all__ = [
     "SasGains", "GAINS_003", "sas_controller", "sas_design", "pd_cascade",
     "skyhook_design", "clipped_skyhook", "SemiActiveSkyhook",
     "lqr_design", "lqr_weights", "road_invariant_sensors",
-    "LimitSet", "LimitCheck", "TunedToLimits", "tune_to_limits",
+    "LimitSet", "LimitCheck", "TunedToLimits", "tune_to_limits", "simulate_scenario",
     "GeneralizedPlant", "generalized_plant", "HinfDesign", "PeakConstraint", "PoleRegion",
     "hinf_state_feedback", "hinf_output_feedback", "riccati_gamma", "invariant_point_bound",
     "hinfsyn_check", "riccati_gamma_output", "WeightedProblem", "weighted_quarter_car",
