@@ -82,6 +82,10 @@ class Context:
         return self.cache[key]
 
 
+#: corner suffixes of signal names (typed here, not taken from suspctl.signals)
+CORNERS = {"fl", "fr", "rl", "rr", "front", "rear", "left", "right"}
+
+
 # --------------------------------------------------------------------------- helpers
 def forced(system: control.StateSpace, t: np.ndarray, inputs: dict) -> dict:
     """``control.forced_response`` of ``system`` with named inputs (others zero);
@@ -192,7 +196,7 @@ def profile_inputs(system, profile, t, *, speed=None, wheelbase=None, right="sam
         delay = 0.0 if wheelbase is None else wheelbase / speed
     out = {}
     for name in system.input_labels:
-        if not name.startswith("road_") or name.startswith("road_vel"):
+        if not (name == "road" or name.startswith("road_")) or name.startswith("road_vel"):
             continue
         corner = name[len("road_"):]
         tt = t - (delay if corner in ("rl", "rr", "rear") else 0.0)
@@ -473,7 +477,146 @@ def _s003_readings(ctx, fig):
     return fig["ours"]
 
 
+# --------------------------------------------------------------------------- comparison
+_FAMILY = {"passive": "passive", "skyhook": "skyhook", "pd": "PD", "sas": "SAS",
+           "lqr": "LQR", "hinf": "H∞"}
+_CARS = {"quarter": "study002", "full": "study000"}
+#: the H-infinity performance channel of each car in designs/comparison.py (stated
+#: there; duplicated here on purpose so that a change of it is noticed)
+_HINF_CHANNEL = {"quarter": (["road_vel"], {"heave_acc": 1.0, "force": 1e-4}),
+                 "full": (["road_fl", "road_fr", "road_rl", "road_rr"],
+                          {"heave_acc": 1.0, "pitch_acc": 1.0, "roll_acc": 1.0,
+                           "force": 1e-3})}
+
+
+def _cmp_design(ctx, fid, car):
+    """The family's design rebuilt at its published tuned scale (1 where none)."""
+    def build():
+        params = presets.get(_CARS[car]).params
+        fams, loads = ctx.cached(("families", car),
+                                 lambda: ctx.module.families_for(params, car, ctx.fast))
+        make = fams[_FAMILY[fid]][0]
+        scale_id = f"{fid}.{car}.limit_scale"
+        scale = ctx.value(scale_id) if scale_id in ctx.figures else 1.0
+        return make(scale), loads
+    return ctx.cached(("design", fid, car), build)
+
+
+def _cmp_run(ctx, fid, car):
+    """forced_response of the rebuilt loop on the comparison road, the four tracks
+    (full car: left/right independent, rear delayed) built here."""
+    def build():
+        mod = ctx.module
+        design, loads = _cmp_design(ctx, fid, car)
+        loop = getattr(design, "closed_loop", design)
+        params = presets.get(_CARS[car]).params
+        duration = 8.0 if ctx.fast else 20.0
+        t = np.arange(0.0, duration + 5e-4, 1e-3)
+        left = roads.ISO8608("C", seed=mod.SEED, fade_in=5.0)
+        right = roads.ISO8608("C", seed=mod.SEED + 1, fade_in=5.0)
+        kw = dict(speed=mod.SPEED)
+        if car == "full":
+            kw.update(wheelbase=params.wheelbase, right=right)
+        inputs = profile_inputs(loop, left, t, **kw)
+        for name in loop.input_labels:  # velocity-form loops: the road's velocity
+            if name.startswith("road_vel"):
+                corner = name[len("road_vel"):].lstrip("_")
+                track = left if corner in ("", "fl", "rl", "front", "rear", "left") else right
+                tt = t - (params.wheelbase / mod.SPEED if corner in ("rl", "rr") else 0.0)
+                inputs[name] = mod.SPEED * np.asarray(track.slope(mod.SPEED * tt))
+        out = forced(loop, t, inputs)
+        out["t"] = t
+        out["loads"] = loads
+        return out
+    return ctx.cached(("run", fid, car), build)
+
+
+def _cmp_figure(ctx, fig):
+    fid, car, metric = fig["id"].split(".")
+    r = _cmp_run(ctx, fid, car)
+    t, loads = r["t"], r["loads"]
+
+    def signals(base):
+        return {k: v for k, v in r.items()
+                if k == base or (k.startswith(base + "_") and k[len(base) + 1:] in CORNERS)}
+
+    travel, tyre, force = signals("travel"), signals("tyre_force"), signals("force")
+    ratio = {k: v / loads[k[len("tyre_force"):].lstrip("_")] for k, v in tyre.items()}
+    peak_travel = max(np.abs(v).max() for v in travel.values())
+    peak_ratio = max(np.abs(v).max() for v in ratio.values())
+    peak_force = max((np.abs(v).max() for v in force.values()), default=0.0)
+    if metric == "rms_heave_acc":
+        return rms_trapz(t, r["heave_acc"])
+    if metric == "rms_travel":
+        return max(rms_trapz(t, v) for v in travel.values())
+    if metric == "rms_tyre_load_ratio":
+        return max(rms_trapz(t, v) for v in ratio.values())
+    if metric == "peak_force":
+        return float(peak_force)
+    if metric == "peak_tyre_load_ratio":
+        return float(peak_ratio)
+    if metric == "peak_travel":
+        return float(peak_travel)
+    if metric == "within_limits":
+        mod = ctx.module
+        return float(peak_travel <= mod.STROKE and peak_ratio < 1.0
+                     and peak_force <= mod.FORCE * (1 + 1e-9))
+    raise KeyError(metric)
+
+
+def _cmp_scale(ctx, fig):
+    fid, car, _ = fig["id"].split(".")
+    params = presets.get(_CARS[car]).params
+    fams, _ = ctx.cached(("families", car),
+                         lambda: ctx.module.families_for(params, car, ctx.fast))
+    lo, hi = fams[_FAMILY[fid]][1]
+    v = fig["ours"]
+    assert lo * (1 - 1e-9) <= v <= hi * (1 + 1e-9), (v, lo, hi)
+    on_bound = min(abs(v - lo) / lo, abs(v - hi) / hi) <= 0.01
+    assert on_bound == ("bound" in fig["note"]), \
+        f"{fig['id']} = {v} in {lo}..{hi}: on a bound is {on_bound}, note {fig['note']!r}"
+    return v
+
+
+def _cmp_gamma(ctx, fig):
+    _, car, which = fig["id"].split(".")
+    design, _ = _cmp_design(ctx, "hinf", car)
+    disturbances, weights = _HINF_CHANNEL[car]
+    loop = design.closed_loop
+    rows = []
+    for name, w in weights.items():
+        names = [o for o in loop.output_labels
+                 if o == name or (o.startswith(name + "_") and o[len(name) + 1:] in CORNERS)]
+        rows += [(o, w) for o in names]
+    sub = loop[[loop.output_labels.index(o) for o, _ in rows],
+               [loop.input_labels.index(d) for d in disturbances]]
+    W = np.diag([w for _, w in rows])
+    weighted = control.ss(sub.A, sub.B, W @ sub.C, W @ sub.D)
+    achieved = float(control.norm(weighted, p="inf"))  # SLICOT ab13dd, not suspctl's
+    if which == "gamma_achieved":
+        return achieved
+    # the certificate: never below what is achieved, and within 1 % of it
+    assert fig["ours"] >= achieved * (1 - 1e-6), (fig["ours"], achieved)
+    return achieved
+
+
 ROUTES: list[Route] = [
+    # ----------------------------------------------------------- comparison
+    Route(("comparison:*.quarter.rms_*", "comparison:*.full.rms_*",
+           "comparison:*.quarter.peak_*", "comparison:*.full.peak_*",
+           "comparison:*.quarter.within_limits", "comparison:*.full.within_limits"),
+          "the design rebuilt at its published tuned scale, forced_response on the road "
+          "typed here (tracks, rear delay, road velocity), metrics and limits recomputed",
+          _cmp_figure, rtol=1e-6, atol=1e-12),
+    Route(("comparison:*.limit_scale",),
+          "inside the family's range, and said to be on a bound exactly when within 1 %",
+          _cmp_scale, rtol=0.0),
+    Route(("comparison:hinf.*.gamma_achieved",),
+          "SLICOT's H-infinity norm (control.norm, ab13dd) of the rebuilt closed loop's "
+          "weighted performance channel", _cmp_gamma, rtol=1e-4),
+    Route(("comparison:hinf.*.gamma_lmi",),
+          "not below SLICOT's achieved norm, and within 1 % of it (the issue's target)",
+          _cmp_gamma, rtol=1e-2),
     # ----------------------------------------------------------------- 003
     Route(("003:modal.f_*_hz",),
           "control.damp's natural frequency, its mode checked by kinetic energy to be the "
