@@ -7,6 +7,10 @@ III (Kp ≈ 1.6e5, Kd ≈ 2e5, overshoot <= 5 %, settling < 2 s), the RMS roll, 
 roll rate of table 1 over the ADAMS STEP bump under the left wheel, and the -18 dB
 resonance of fig. 20.
 
+Which limit sets the gains: with an ideal actuator the RMS falls monotonically with the
+gains, so the PD is tuned under an assumed actuator peak-force limit during the
+indicial response, and the optimum is traced against that limit (2 ... 20 kN).
+
 Which loop the gains act on: the outer attitude loop.  The PD regulates the body
 roll angle (measured, with a filtered derivative) to zero and commands a roll torque,
 which the input decoupling transformation turns into equal and opposite left/right
@@ -20,13 +24,16 @@ from __future__ import annotations
 import numpy as np
 
 from suspctl import presets, roads
-from suspctl.analysis import peak_gain, rms
-from suspctl.design import idt_for, pd_cascade, pid_controller, pid_sweep, tune_pd
+from suspctl.analysis import resonance, rms, step_metrics
+from suspctl.analysis.metrics import DEFAULT_TAIL_FRACTION
 from suspctl.closedloop import close_loop
+from suspctl.design import idt_for, pd_cascade, pid_controller, pid_sweep, tune_pd
+from suspctl.errors import SpecNotMetError
 from suspctl.plants import plant
-from suspctl.plotting import plot_gain_studies
+from suspctl.plotting import plot_gain_studies, plot_trace
 from suspctl.report import Report, add_bode, add_model, add_parameters, add_responses
-from suspctl.specs import (Overshoot, RmsLimit, Scenario, SettlingTime, Stable, evaluate_specs)
+from suspctl.specs import (ForceLimit, Overshoot, RmsLimit, Scenario, SettlingTime, Stable,
+                           evaluate_specs)
 
 STUDY = "004"
 SEED = 4
@@ -34,6 +41,9 @@ PAPER = {"passive": {"roll": 0.9394, "pitch": 0.2578, "roll_rate": 7.6409},
          "active": {"roll": 0.0578, "pitch": 0.0273, "roll_rate": 0.4878}}
 WINDOW = (0.0, 3.0)
 TAU = 0.005  # derivative filter [s]
+SEED_GAINS = (1.6e5, 2e5)  # 004's Kp [N·m/rad], Kd [N·m·s/rad]
+FORCE_LIMIT = 5e3  # assumed actuator peak force during the indicial response [N]
+TRACE_LIMITS = (2e3, 5e3, 1e4, 2e4)  # force limits the optimum is traced against [N]
 
 
 def main(out_dir="reports", fast: bool = False):
@@ -57,6 +67,12 @@ def main(out_dir="reports", fast: bool = False):
         "windows are tabulated.",
         "Bode plot of fig. 20 read as left road displacement -> body roll angle [rad/m] of "
         "the active car (004 does not name the channel).",
+        f"Actuator peak force limited to {FORCE_LIMIT / 1e3:g} kN per actuator during the "
+        "0.1 m indicial response (004 states no limit; with an ideal actuator the minimum-RMS "
+        "gains end on the search bound).  The optimum is traced against "
+        f"{', '.join(f'{x / 1e3:g}' for x in TRACE_LIMITS)} kN in the report.",
+        "Settling times: 2 % band around the final value from the loop's DC gain; a response "
+        "not inside it for the last 10 % of the window is 'not settled'.",
     ])
     add_model(rep, car, "passive roll-plane half car")
     idt = idt_for(car)
@@ -76,48 +92,168 @@ def main(out_dir="reports", fast: bool = False):
     rep.figure(plot_gain_studies(studies, "roll, 0-3 s",
                                  title="Parametric studies: roll after a 0.1 m left-wheel step"),
                "Each gain swept over 1 ... 1e6 with the other two zero; gaps are unstable "
-               "loops (integral alone) or responses that never settle.")
+               "loops, responses not settled within the window, or loops with integral "
+               "action, whose final roll (from the DC gain) is zero so that a percentage "
+               "overshoot is undefined.")
     rep.text("As in 004, the proportional and derivative gains dominate the RMS of the "
              "indicial response; the integral gain alone destabilises the loop at high values.")
 
     # ------------------------------------------------------------- tuning
-    rep.section("PD tuning: minimum RMS of the indicial response")
-    pd = tune_pd(p, seed=SEED, maxiter=20 if fast else 60, popsize=8 if fast else 12,
-                 overshoot_max=5.0, settling_max=2.0, **kw)
+    rep.section("PD tuning: minimum RMS of the indicial response under a force limit")
+    rep.text(
+        "With an ideal actuator the RMS of the roll indicial response keeps falling as Kp "
+        "grows (the steady roll is φ_road·k_r/(k_r + Kp)) and as Kd grows (a slower roll "
+        "keeps the angle small early), so a minimiser ends on the upper Kp bound with Kd "
+        "pinned only by the settling limit -- a bound, not an optimum.  A real actuator "
+        f"has a force limit: we tune under a peak force of {FORCE_LIMIT / 1e3:g} kN per "
+        "actuator during the indicial response (an assumption; 004 states none) and trace "
+        "the optimum against the limit below.  Settling times use the final value from "
+        "the loop's DC gain; a response that has not stayed in the 2 % band for the last "
+        f"{100 * DEFAULT_TAIL_FRACTION:g} % of the {WINDOW[1]:g} s window is 'not settled'.")
+    tune_kw = dict(seed=SEED, maxiter=12 if fast else 60, popsize=6 if fast else 12,
+                   overshoot_max=5.0, settling_max=2.0, progress=not fast, **kw)
+    trace = {}
+    for limit in (*TRACE_LIMITS, None):
+        try:
+            trace[limit] = tune_pd(p, force_max=limit, name="pd", **tune_kw)
+        except SpecNotMetError as err:
+            trace[limit] = err
+    pd = trace[FORCE_LIMIT]
+    if isinstance(pd, SpecNotMetError):
+        raise pd
+    ideal = trace[None]
     step = Scenario("0.1 m left-wheel step", roads.Step(0.1, domain="time"), duration=WINDOW[1],
                     right=None)
-    seed_ctrl = pid_controller(1.6e5, 0.0, 2e5, TAU, "roll", idt.actuators,
+    seed_ctrl = pid_controller(SEED_GAINS[0], 0.0, SEED_GAINS[1], TAU, "roll", idt.actuators,
                                idt.T[:, idt.modes.index("roll")], name="pd_seed")
     seed_loop = close_loop(p, seed_ctrl)
-    rows_seed = evaluate_specs(seed_loop, [Overshoot("roll", 5.0, step),
-                                           SettlingTime("roll", 2.0, step)])
-    bound = pd.info["bound_active"]
+    step_specs = [Overshoot("roll", 5.0, step), SettlingTime("roll", 2.0, step)]
+    rows_seed = evaluate_specs(seed_loop, step_specs)
+    rows_tuned = evaluate_specs(pd, step_specs)
+    # second route: the system's own step metrics, horizon extended until settled
+    long_seed = step_metrics(seed_loop, "road_left", "roll", amplitude=0.1)
+    long_tuned = step_metrics(pd.closed_loop, "road_left", "roll", amplitude=0.1)
+    seed_run = step.run(seed_loop)
+    seed_force = max(float(np.abs(seed_run[a]).max()) for a in idt.actuators)
+    seed_rate = max(float(np.abs(np.diff(seed_run[a])).max()) for a in idt.actuators) / (
+        seed_run.t[1] - seed_run.t[0])
+
+    def settle_text(row):
+        return f"{row.value:.4g}" if np.isfinite(row.value) else f"not settled within {WINDOW[1]:g} s"
+
     rep.table(["gains", "Kp [N·m/rad]", "Kd [N·m·s/rad]", "RMS roll [deg]", "overshoot [%]",
-               "settling [s]"],
-              [("tuned (ours)", pd.gains["kp"], pd.gains["kd"], np.degrees(pd.info["rms"]),
-                pd.info["overshoot_pct"], pd.info["settling_time"]),
-               ("004's gains in our model", 1.6e5, 2e5,
-                np.degrees(rms(*_roll(step.run(seed_loop)), WINDOW)),
-                rows_seed[0].value, rows_seed[1].value)],
-              caption=f"Differential evolution (seed {SEED}, {pd.info['evaluations']} "
-                      f"closed loops, {pd.info['wall_s']:.1f} s) over log-scaled Kp, Kd in "
-                      "[1, 1e6] with overshoot <= 5 % and 2 % settling < 2 s as constraints.")
-    kp_note = ("the minimum lies on the upper bound of the seed's range: the RMS keeps falling "
-               "as the roll 'spring to the sky' stiffens (a lower final roll angle); 004's "
-               "minimize_v is a gradient search from an initial guess, which can stop inside "
-               "the range"
-               if bound.get("kp") == "upper" else "our minimum of the same objective: {pct}")
-    rep.compare("pd.kp", "tuned proportional gain (roll)", "N·m/rad", pd.gains["kp"], 1.6e5,
-                kp_note)
-    rep.compare("pd.kd", "tuned derivative gain (roll)", "N·m·s/rad", pd.gains["kd"], 2e5,
-                "tuned jointly with Kp under the settling constraint; with 004's Kp and Kd our "
-                f"model settles in {rows_seed[1].value:.2f} s, outside the 2 s spec")
+               f"2 % settling in the {WINDOW[1]:g} s window [s]",
+               "2 % settling, horizon until settled [s]", "peak force [kN]",
+               "peak force rate [MN/s]"],
+              [(f"tuned, peak force <= {FORCE_LIMIT / 1e3:g} kN", pd.gains["kp"], pd.gains["kd"],
+                np.degrees(pd.info["rms"]), rows_tuned[0].value, settle_text(rows_tuned[1]),
+                long_tuned.settling_time, pd.info["peak_force"] / 1e3,
+                pd.info["peak_force_rate"] / 1e6),
+               ("004's gains in our model", *SEED_GAINS,
+                np.degrees(rms(seed_run.t, seed_run["roll"], WINDOW)), rows_seed[0].value,
+                settle_text(rows_seed[1]), long_seed.settling_time, seed_force / 1e3,
+                seed_rate / 1e6)],
+              caption=f"Differential evolution (seed {SEED}, {pd.info['evaluations']} closed "
+                      f"loops, {pd.info['wall_s']:.1f} s) over log-scaled Kp, Kd in [1, 1e6] "
+                      "with overshoot <= 5 %, 2 % settling < 2 s and the peak force as "
+                      "constraints.  The last settling column is a second route: the "
+                      "system's step response run until it has stayed settled for as long "
+                      "again (suspctl.analysis.step_metrics(system, input, output)).")
+
+    # ---- the optimum against the force limit
+    rows, finite = [], [lim for lim in TRACE_LIMITS if not isinstance(trace[lim], SpecNotMetError)]
+    for lim in (*TRACE_LIMITS, None):
+        d = trace[lim]
+        label = "none (ideal actuator)" if lim is None else f"{lim / 1e3:g}"
+        if isinstance(d, SpecNotMetError):
+            rows.append((label, None, None, None, None, None, None, f"infeasible: {d}"))
+            continue
+        rows.append((label, d.gains["kp"], d.gains["kd"], np.degrees(d.info["rms"]),
+                     d.info["overshoot_pct"], d.info["settling_time"], d.info["peak_force"] / 1e3,
+                     _what_sets(d)))
+    rep.table(["force limit [kN]", "Kp [N·m/rad]", "Kd [N·m·s/rad]", "RMS roll [deg]",
+               "overshoot [%]", "settling [s]", "peak force [kN]", "what sets the gains"], rows,
+              caption="The minimum-RMS PD against the actuator's peak-force limit (same seed, "
+                      "same overshoot and settling limits).  'On the Kp bound' means the "
+                      "tuning ended within 1 % of the search range's end: not an optimum.")
+    if finite:
+        ref = {} if isinstance(ideal, SpecNotMetError) else {
+            "gain": {"Kp, ideal actuator (on the bound)": ideal.gains["kp"]},
+            "RMS roll [deg]": {"ideal actuator": np.degrees(ideal.info["rms"])}}
+        ref.setdefault("gain", {}).update({"004's Kp": SEED_GAINS[0], "004's Kd": SEED_GAINS[1]})
+        rep.figure(plot_trace(
+            [lim / 1e3 for lim in finite],
+            {"gain": {"Kp [N·m/rad]": [trace[lim].gains["kp"] for lim in finite],
+                      "Kd [N·m·s/rad]": [trace[lim].gains["kd"] for lim in finite]},
+             "RMS roll [deg]": {"tuned": [np.degrees(trace[lim].info["rms"]) for lim in finite]},
+             "peak force [kN]": {"reached": [trace[lim].info["peak_force"] / 1e3
+                                             for lim in finite],
+                                 "limit": [lim / 1e3 for lim in finite]}},
+            "actuator peak-force limit [kN]", refs=ref, logy=("gain",),
+            title="Minimum-RMS PD gains against the actuator force limit"),
+            "Tuned gains, RMS roll and peak force against the force limit; dashed: the "
+            "ideal actuator's optimum and 004's gains.")
+    if not isinstance(ideal, SpecNotMetError):
+        rep.text(
+            f"With an ideal actuator the tuning ends at Kp = {ideal.gains['kp']:.4g} N·m/rad "
+            f"({'on' if ideal.info['on_bound'] else 'not on'} the search bound 1e6), Kd = "
+            f"{ideal.gains['kd']:.4g} N·m·s/rad, pinned by {_what_sets(ideal)}; its peak "
+            f"force is {ideal.info['peak_force'] / 1e3:.3g} kN, so every limit above that "
+            "leaves the gains on the bound.")
+    # ---- what 004's interior answer would need (stated, not fitted)
+    try:
+        at_seed_force = tune_pd(p, force_max=seed_force, name="pd_seed_force", **tune_kw)
+    except SpecNotMetError as err:
+        at_seed_force = err
+    need = [
+        f"004's gains (Kp {SEED_GAINS[0]:g}, Kd {SEED_GAINS[1]:g}) settle in "
+        f"{long_seed.settling_time:.3g} s in our model (final value from the DC gain; at "
+        f"{WINDOW[1]:g} s the roll is at {100 * np.interp(WINDOW[1], seed_run.t, seed_run['roll']) / long_seed.final_value:.1f} % "
+        "of it), so they fail the 2 % / 2 s spec they were tuned to meet: they would need a "
+        f"settling limit of at least {long_seed.settling_time:.3g} s.",
+        f"Their own indicial response needs a peak force of {seed_force / 1e3:.3g} kN and "
+        f"{seed_rate / 1e6:.3g} MN/s.",
+    ]
+    if not isinstance(at_seed_force, SpecNotMetError):
+        need.append(
+            f"Under that same peak force ({seed_force / 1e3:.3g} kN) and 004's overshoot and "
+            f"settling limits, the minimum-RMS gains are Kp = {at_seed_force.gains['kp']:.4g}, "
+            f"Kd = {at_seed_force.gains['kd']:.4g} ({_what_sets(at_seed_force)}), RMS roll "
+            f"{np.degrees(at_seed_force.info['rms']):.3g}° against "
+            f"{np.degrees(rms(seed_run.t, seed_run['roll'], WINDOW)):.3g}° for 004's gains: a "
+            "force limit alone does not make 004's point the optimum.  It would need another "
+            "objective or a model whose roll settles faster at those gains (004's ADAMS car "
+            "has bushings and a non-linear tyre we do not model).")
+    rep.text("What 004's interior answer would need (we do not fit to it):")
+    rep.bullets(need)
+    on_bound_note = (" The tuning ended on a search bound (within 1 %): not an interior optimum."
+                     if pd.info["on_bound"] else "")
+    rep.compare("pd.kp", "tuned proportional gain (roll)", "N·m/rad", pd.gains["kp"], SEED_GAINS[0],
+                f"minimum RMS under a {FORCE_LIMIT / 1e3:g} kN peak-force limit (our assumption; "
+                f"set by {_what_sets(pd)}); 004's gains fail its own settling spec in our "
+                "model (see the table)" + on_bound_note)
+    rep.compare("pd.kd", "tuned derivative gain (roll)", "N·m·s/rad", pd.gains["kd"],
+                SEED_GAINS[1], "tuned jointly with Kp; with 004's Kp and Kd our model settles in "
+                f"{long_seed.settling_time:.3g} s, outside the 2 s spec")
+    rep.compare("pd.on_bound", "tuned gains within 1 % of a search bound (1 yes, 0 no)", "-",
+                float(pd.info["on_bound"]), None, "")
     rep.compare("pd.overshoot_pct", "overshoot of the tuned loop", "%", pd.info["overshoot_pct"],
                 None, "004 states only the limit (5 %)")
     rep.compare("pd.settling_s", "2 % settling time of the tuned loop", "s",
-                pd.info["settling_time"], None, "004 states only the limit (< 2 s)")
-    rep.add_specs(evaluate_specs(pd, [Stable(), Overshoot("roll", 5.0, step),
-                                      SettlingTime("roll", 2.0, step)]))
+                pd.info["settling_time"], None,
+                "final value from the loop's DC gain; 004 states only the limit (< 2 s); "
+                f"a run until settled gives {long_tuned.settling_time:.4g} s")
+    rep.compare("pd.peak_force_n", "peak actuator force of the tuned indicial response", "N",
+                pd.info["peak_force"], None, f"limit {FORCE_LIMIT:g} N (our assumption)")
+    rep.compare("pd.seed_settling_s", "2 % settling time with 004's gains (run until settled)",
+                "s", long_seed.settling_time, None,
+                "004 claims < 2 s for these gains; in the 3 s window they are not settled")
+    if not isinstance(ideal, SpecNotMetError):
+        rep.compare("pd.ideal.kp", "minimum-RMS Kp with an ideal actuator", "N·m/rad",
+                    ideal.gains["kp"], None, "the search bound is 1e6")
+        rep.compare("pd.ideal.on_bound", "ideal-actuator tuning on a search bound (1 yes, 0 no)",
+                    "-", float(ideal.info["on_bound"]), None, "")
+    rep.add_specs(evaluate_specs(pd, [Stable(), *step_specs, ForceLimit(FORCE_LIMIT, step)]))
 
     # ---------------------------------------------------------- cascade
     rep.section("Cascade SAS over the left-wheel bump (table 1)")
@@ -154,20 +290,41 @@ def main(out_dir="reports", fast: bool = False):
                       f"{PAPER['active']['roll_rate']}°/s.")
     rep.add_specs(evaluate_specs(active.closed_loop, [
         RmsLimit("roll", rms(runs["passive"].t, runs["passive"]["roll"], WINDOW), bump, WINDOW)]))
+    rep.add_specs(evaluate_specs(active.closed_loop, [ForceLimit(FORCE_LIMIT, bump)],
+                                 prefix="cascade"))
 
     # ---------------------------------------------------------- Bode
     rep.section("Frequency response (fig. 20)")
-    curves = add_bode(rep, {"passive": p, "active": active.closed_loop}, "road_left", "roll",
-                      "Left road displacement to body roll [rad/m].")
-    g, f = peak_gain(active.closed_loop, "road_left", "roll", f=curves["active"].f)
-    rep.compare("bode.peak_db", "resonance peak of the active system", "dB", 20 * np.log10(g),
-                -18.0, "004 does not say which input and output its Bode plot shows; ours is "
-                f"left road -> roll, peaking at {f:.2f} Hz ({{pct}})")
+    add_bode(rep, {"passive": p, "active": active.closed_loop}, "road_left", "roll",
+             "Left road displacement to body roll [rad/m].")
+    res = resonance(active.closed_loop, "road_left", "roll")
+    rep.compare("bode.has_resonance", "the active system's |G| has an interior maximum "
+                "(1 yes, 0 no)", "-", float(res.has_resonance), None,
+                f"searched {res.f_range[0]:.3g}-{res.f_range[1]:.3g} Hz: {res.describe()}")
+    rep.compare("bode.dc_gain_db", "DC gain of the active system (left road -> roll)", "dB",
+                res.dc_gain_db, None, "the static roll per metre of left-wheel lift")
+    if res.has_resonance:
+        rep.compare("bode.peak_db", "resonance peak of the active system", "dB", res.peak_db,
+                    -18.0, "004 does not say which input and output its Bode plot shows; ours "
+                    f"is left road -> roll, an interior maximum at {res.peak_hz:.3g} Hz "
+                    f"({{pct}}){'; the curve is higher at DC' if res.peak_gain < res.dc_gain else ''}")
+        rep.compare("bode.peak_hz", "frequency of the resonance peak", "Hz", res.peak_hz, None,
+                    "refined by a bounded scalar search between grid points")
+    else:
+        rep.text("The active left-road-to-roll curve falls from DC and has no resonance, so "
+                 "004's '-18 dB resonance' has no counterpart in our model; the DC gain is "
+                 f"{res.dc_gain_db:.3g} dB.")
     return rep.write(out_dir)
 
 
-def _roll(res):
-    return res.t, res["roll"]
+def _what_sets(design) -> str:
+    """Which limits (within 1 %) and search bounds pin a tuned PD."""
+    words = {"overshoot": "overshoot 5 %", "settling": "settling 2 s",
+             "peak_force": "peak force", "peak_force_rate": "force rate"}
+    parts = [words[k] for k in design.info["active_constraints"]]
+    parts += [f"the {side} {gain.capitalize()} bound"
+              for gain, side in design.info["bound_active"].items() if side]
+    return ", ".join(parts) or "an interior minimum"
 
 
 if __name__ == "__main__":

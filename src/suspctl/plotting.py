@@ -24,6 +24,7 @@ __all__ = [
     "plot_pareto",
     "plot_scatter",
     "plot_gain_studies",
+    "plot_trace",
     "figure_svg",
     "figure_png",
 ]
@@ -203,6 +204,33 @@ def plot_gain_studies(studies: dict, response_label: str, degrees: bool = True,
     for ax in (ax1, ax2):
         ax.grid(True, which="both", alpha=0.3)
     ax1.legend(fontsize=8)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    return fig
+
+
+def plot_trace(x, panels: dict, xlabel: str, refs: dict | None = None, logy=(),
+               title: str | None = None) -> Figure:
+    """Results traced against one parameter (e.g. tuned gains against a force limit).
+
+    ``panels = {ylabel: {label: y values}}`` draws one panel per entry (log x axis,
+    log y for the panels named in ``logy``); ``refs = {ylabel: {label: value}}`` adds
+    dashed horizontal reference lines (e.g. a published value)."""
+    x = np.asarray(x, dtype=float)
+    fig = Figure(figsize=(7.0, 2.3 * len(panels) + 0.6), layout="constrained")
+    axes = fig.subplots(len(panels), 1, sharex=True, squeeze=False)[:, 0]
+    for ax, (ylabel, series) in zip(axes, panels.items()):
+        for lab, y in series.items():
+            ax.plot(x, np.asarray(y, dtype=float), "o-", ms=4, label=lab)
+        for lab, v in (refs or {}).get(ylabel, {}).items():
+            ax.axhline(v, ls="--", lw=1.0, color="0.4", label=lab)
+        ax.set_xscale("log")
+        if ylabel in logy:
+            ax.set_yscale("log")
+        ax.set_ylabel(ylabel, fontsize=8)
+        ax.grid(True, which="both", alpha=0.3)
+        ax.legend(fontsize=7)
+    axes[-1].set_xlabel(xlabel)
     if title:
         fig.suptitle(title, fontsize=10)
     return fig

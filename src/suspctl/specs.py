@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 import control
 import numpy as np
 
-from .analysis.metrics import peak, rms, step_metrics
+from .analysis.metrics import DEFAULT_TAIL_FRACTION, peak, rms, step_metrics
 from .analysis.frequency import loop_margins
 from .errors import unknown
 from .roads import Profile
@@ -107,6 +107,7 @@ class _Context:
             raise TypeError("specs evaluate a DesignResult or a closed-loop StateSpace, "
                             f"got {type(target).__name__}")
         self._runs: dict[int, Response] = {}
+        self._dcgain = None
 
     def run(self, scenario: Scenario) -> Response:
         key = id(scenario)
@@ -119,6 +120,32 @@ class _Context:
         if name not in res:
             raise unknown("output", name, res.output_names)
         return res.t, res[name]
+
+    def stable(self) -> bool:
+        A = np.asarray(self.system.A)
+        return A.size == 0 or bool(np.linalg.eigvals(A).real.max() < 0)
+
+    def step_final(self, scenario: Scenario, name: str, t_step: float) -> float:
+        """Final value of output ``name`` after the scenario's road has come to rest:
+        the stable loop's DC gain times the inputs' final values (from the model,
+        never the window's last sample of the output)."""
+        res = self.run(scenario)
+        if name not in self.system.output_labels:
+            raise unknown("output", name, self.system.output_labels)
+        if self._dcgain is None:
+            A, B = np.asarray(self.system.A), np.asarray(self.system.B)
+            C, D = np.asarray(self.system.C), np.asarray(self.system.D)
+            self._dcgain = D - C @ np.linalg.solve(A, B) if A.size else D
+        u = res.inputs
+        tail = res.t >= t_step + (1 - DEFAULT_TAIL_FRACTION) * (res.t[-1] - t_step) - 1e-12
+        scale = max(float(np.abs(u).max()), 1e-300)
+        if np.abs(u[:, tail] - u[:, -1:]).max() > 1e-9 * scale:
+            raise ValueError(
+                f"scenario {scenario.name!r}: the road is still changing over the last "
+                f"{100 * DEFAULT_TAIL_FRACTION:g} % of the window, so there is no final value "
+                "for overshoot or settling; use a step-like road (roads.Step) or a longer "
+                "duration")
+        return float(self._dcgain[self.system.output_labels.index(name)] @ u[:, -1])
 
 
 @dataclass(frozen=True)
@@ -143,9 +170,21 @@ class Stable(Spec):
                        worst, limit, worst < limit, "1/s")
 
 
+def _step_of(ctx, scenario, output, threshold, t_step, tail):
+    """Step metrics of ``output`` in a step scenario, final value from the model;
+    None if the loop is unstable (no final value)."""
+    if not ctx.stable():
+        return None
+    t, y = ctx.signal(scenario, output)
+    final = ctx.step_final(scenario, output, t_step)
+    return step_metrics(t, y, final_value=final, settling_threshold=threshold, t_step=t_step,
+                        tail=tail)
+
+
 @dataclass(frozen=True)
 class Overshoot(Spec):
-    """Classical overshoot [%] of ``output`` in a step scenario <= ``limit``."""
+    """Classical overshoot [%] of ``output`` in a step scenario <= ``limit``; the final
+    value is the loop's DC gain times the road's final height (fails if unstable)."""
 
     output: str
     limit: float
@@ -153,30 +192,46 @@ class Overshoot(Spec):
     t_step: float = 0.0
 
     def evaluate(self, ctx):
-        t, y = ctx.signal(self.scenario, self.output)
-        value = step_metrics(t, y, t_step=self.t_step).overshoot_pct
-        return SpecRow(f"overshoot.{self.output}",
-                       f"overshoot of {self.output} on {self.scenario.name}", value,
-                       self.limit, value <= self.limit, "%")
+        m = _step_of(ctx, self.scenario, self.output, 0.02, self.t_step, None)
+        what = f"overshoot of {self.output} on {self.scenario.name}"
+        if m is None:
+            return SpecRow(f"overshoot.{self.output}", what + ": closed loop unstable",
+                           float("inf"), self.limit, False, "%")
+        value = m.overshoot_pct
+        return SpecRow(f"overshoot.{self.output}", what + " (final value from the DC gain)",
+                       value, self.limit, value <= self.limit, "%")
 
 
 @dataclass(frozen=True)
 class SettlingTime(Spec):
-    """Settling time [s] (``threshold`` of the final value) of ``output`` < ``limit``."""
+    """Settling time [s] (band ``threshold`` of the final value) of ``output`` <
+    ``limit``, by :func:`suspctl.analysis.metrics.settling`: the final value is the
+    loop's DC gain times the road's final height, and a response that has not stayed
+    in the band for ``tail`` seconds (default: the last 10 % of the window after the
+    step) before the scenario ends fails as "not settled within T"."""
 
     output: str
     limit: float
     scenario: Scenario
     threshold: float = 0.02
     t_step: float = 0.0
+    tail: float | None = None
 
     def evaluate(self, ctx):
-        t, y = ctx.signal(self.scenario, self.output)
-        value = step_metrics(t, y, settling_threshold=self.threshold,
-                             t_step=self.t_step).settling_time
-        return SpecRow(f"settling.{self.output}",
-                       f"{100 * self.threshold:g} % settling time of {self.output} on "
-                       f"{self.scenario.name}", value, self.limit, value < self.limit, "s")
+        m = _step_of(ctx, self.scenario, self.output, self.threshold, self.t_step, self.tail)
+        what = (f"{100 * self.threshold:g} % settling time of {self.output} on "
+                f"{self.scenario.name}")
+        if m is None:
+            return SpecRow(f"settling.{self.output}", what + ": closed loop unstable",
+                           float("inf"), self.limit, False, "s")
+        if not m.settled:
+            what += (f": not settled within {m.horizon:.4g} s (it must stay inside the band "
+                     f"for the last {m.tail:.3g} s)")
+        else:
+            what += " (final value from the DC gain)"
+        value = m.settling_time
+        return SpecRow(f"settling.{self.output}", what, value, self.limit,
+                       bool(m.settled and value < self.limit), "s")
 
 
 @dataclass(frozen=True)

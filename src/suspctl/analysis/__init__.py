@@ -2,7 +2,7 @@
 
 from .comfort import vdv, weighted_acceleration, weighted_rms, weighting, weighting_gain
 from .frequency import (FrequencyResponse, frequency_response, loop_margins, named_poles,
-                        peak_gain, subsystem, transmissibility)
+                        Resonance, peak_gain, resonance, subsystem, transmissibility)
 from .metrics import (StepMetrics, TransientMetrics, first_peak, peak, rms, settling_time,
                       step_metrics, transient_metrics, tyre_load_ratio, working_space)
 from .modes import ModalAnalysis, Mode, modes
@@ -13,5 +13,6 @@ __all__ = [
     "first_peak", "settling_time", "tyre_load_ratio", "working_space",
     "weighting", "weighting_gain", "weighted_acceleration", "weighted_rms", "vdv",
     "FrequencyResponse", "frequency_response", "transmissibility", "peak_gain",
+    "Resonance", "resonance",
     "named_poles", "loop_margins", "subsystem",
 ]

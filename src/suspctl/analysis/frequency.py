@@ -18,6 +18,8 @@ __all__ = [
     "frequency_response",
     "transmissibility",
     "peak_gain",
+    "Resonance",
+    "resonance",
     "named_poles",
     "loop_margins",
     "subsystem",
@@ -104,8 +106,12 @@ def transmissibility(plant: control.StateSpace, output: str = "heave_acc",
 
 def peak_gain(system: control.StateSpace, input: str, output: str, f=None,
               refine: bool = True) -> tuple[float, float]:
-    """Peak |G| and its frequency [Hz], refined by a bounded search around the grid
-    maximum (so a sharp resonance between grid points is not missed)."""
+    """Largest |G| over the grid ``f`` and its frequency [Hz], refined by a bounded
+    search around the grid maximum (so a sharp resonance between grid points is not
+    missed).
+
+    This is the maximum over the grid, not a resonance: for a curve falling from DC it
+    is the grid's first point.  Use :func:`resonance` to publish a resonance peak."""
     from scipy.optimize import minimize_scalar
 
     fr = frequency_response(system, input, output, f)
@@ -124,6 +130,139 @@ def peak_gain(system: control.StateSpace, input: str, output: str, f=None,
     if -res.fun > g:
         return float(-res.fun), float(10**res.x)
     return g, fk
+
+
+@dataclass(frozen=True)
+class Resonance:
+    """Whether a channel has a resonance, and where (see :func:`resonance`).
+
+    Attributes
+    ----------
+    input, output : str
+    has_resonance : bool
+        True if |G| has an interior local maximum over the searched range.
+    peak_gain : float
+        |G| at the highest interior local maximum [output unit / input unit]; NaN
+        without a resonance.
+    peak_hz : float
+        Its frequency [Hz]; NaN without a resonance.
+    dc_gain : float
+        |G(0)| [output unit / input unit] (inf with a pole at the origin).
+    peaks : tuple of (float, float)
+        Every interior local maximum as (frequency [Hz], |G|), by frequency.
+    f_range : (float, float)
+        Searched frequencies [Hz].
+    """
+
+    input: str
+    output: str
+    has_resonance: bool
+    peak_gain: float
+    peak_hz: float
+    dc_gain: float
+    peaks: tuple
+    f_range: tuple
+
+    @property
+    def peak_db(self) -> float:
+        return float(20 * np.log10(self.peak_gain)) if self.has_resonance else float("nan")
+
+    @property
+    def dc_gain_db(self) -> float:
+        with np.errstate(divide="ignore"):
+            return float(20 * np.log10(self.dc_gain))
+
+    def describe(self) -> str:
+        """``"resonance 1.23 Hz, -10.2 dB (DC gain -49.9 dB)"`` or ``"no resonance (|G|
+        has no interior maximum); DC gain -49.9 dB"``."""
+        dc = f"DC gain {self.dc_gain_db:.3g} dB" if np.isfinite(self.dc_gain) else "DC gain ∞"
+        if not self.has_resonance:
+            return f"no resonance (|G| has no interior maximum); {dc}"
+        below = ", below the DC gain" if self.peak_gain < self.dc_gain else ""
+        return f"resonance {self.peak_hz:.3g} Hz, {self.peak_db:.3g} dB{below} ({dc})"
+
+
+def _characteristic_frequencies(sub: control.StateSpace) -> np.ndarray:
+    """|p| and |Im p| / 2π of the channel's poles (and zeros when available) [Hz]."""
+    w = [np.linalg.eigvals(np.asarray(sub.A))] if np.asarray(sub.A).size else []
+    try:
+        w.append(np.atleast_1d(control.zeros(sub)))
+    except Exception:  # pragma: no cover - zeros of odd realisations; poles suffice
+        pass
+    w = np.concatenate(w) if w else np.zeros(0)
+    w = w[np.isfinite(w)]
+    f = np.concatenate([np.abs(w), np.abs(w.imag)]) / (2 * np.pi)
+    return f[f > 0]
+
+
+def resonance(system: control.StateSpace, input: str, output: str, f=None,
+              points_per_decade: int = 200, prominence_db: float = 1e-3) -> Resonance:
+    """Resonance of the channel ``input -> output``: the highest *interior* local
+    maximum of |G(j 2π f)|, or none.
+
+    A curve that falls from DC has no resonance, whatever plotting grid is used: its
+    maximum is at the grid's left edge, which says where the grid starts, not where
+    the system resonates.  The search covers two decades beyond every pole (and
+    zero) frequency and the range of ``f``, on a log grid of ``points_per_decade``
+    that also holds every pole's natural and damped frequency (a sharp resonance is
+    always sampled); each interior maximum (by :func:`scipy.signal.find_peaks`, with
+    at least ``prominence_db`` of prominence, so numerical ripple is not one) is
+    refined by a bounded scalar search between its neighbours.  This one function
+    decides "resonance or not" for every Bode figure a report publishes.
+
+    Parameters
+    ----------
+    system : control.StateSpace
+    input, output : str
+    f : array_like, optional
+        Frequencies [Hz] the search must cover (e.g. the plot's grid).
+    points_per_decade : int
+    prominence_db : float
+        Smallest prominence [dB] of a local maximum that counts.
+
+    Returns
+    -------
+    Resonance
+    """
+    from scipy.optimize import minimize_scalar
+    from scipy.signal import find_peaks
+
+    sub = subsystem(system, input, output)
+    fc = _characteristic_frequencies(sub)
+    edges = list(fc) + ([] if f is None else list(np.asarray(f, dtype=float).ravel()))
+    edges = np.asarray([e for e in edges if np.isfinite(e) and e > 0])
+    if edges.size == 0:
+        edges = np.array([1.0])
+    f_lo, f_hi = edges.min() / 100.0, edges.max() * 100.0
+    decades = np.log10(f_hi / f_lo)
+    grid = np.logspace(np.log10(f_lo), np.log10(f_hi), int(np.ceil(decades * points_per_decade)) + 1)
+    grid = np.unique(np.concatenate([grid, fc[(fc > f_lo) & (fc < f_hi)]]))
+    mag = np.abs(np.asarray(control.frequency_response(sub, 2 * np.pi * grid).complex).reshape(-1))
+    with np.errstate(divide="ignore"):
+        mag_db = 20 * np.log10(mag)
+    idx, _ = find_peaks(np.where(np.isfinite(mag_db), mag_db, -1e300), prominence=prominence_db)
+
+    def neg_gain(log_f):
+        return -abs(complex(np.squeeze(control.evalfr(sub, 2j * np.pi * 10**log_f))))
+
+    peaks = []
+    for k in idx:
+        res = minimize_scalar(neg_gain, bounds=(np.log10(grid[k - 1]), np.log10(grid[k + 1])),
+                              method="bounded", options={"xatol": 1e-10})
+        if -res.fun >= mag[k]:
+            peaks.append((float(10**res.x), float(-res.fun)))
+        else:
+            peaks.append((float(grid[k]), float(mag[k])))
+    A = np.asarray(sub.A)
+    if A.size and np.any(np.abs(np.linalg.eigvals(A)) < 1e-12):
+        dc = float("inf")
+    else:
+        dc = float(np.abs(np.squeeze(control.dcgain(sub))))
+    if not peaks:
+        return Resonance(input, output, False, float("nan"), float("nan"), dc, (),
+                         (float(f_lo), float(f_hi)))
+    fp, gp = max(peaks, key=lambda fg: fg[1])
+    return Resonance(input, output, True, gp, fp, dc, tuple(peaks), (float(f_lo), float(f_hi)))
 
 
 def named_poles(system, mechanics_model=None) -> ModalAnalysis:

@@ -14,7 +14,9 @@ lead-lag block), which also keeps the loop proper.
 Tuning (:func:`tune_pd`) minimises the RMS of the response ``response`` to a step of
 ``step_height`` on ``step_input`` over a stated window, subject to overshoot and
 settling-time limits on that response (classical step metrics by
-:func:`control.step_info`, via :func:`suspctl.analysis.step_metrics`), enforced as
+:func:`control.step_info`, via :func:`suspctl.analysis.step_metrics`, with the final
+value from each loop's DC gain and the library's one settling rule) and, optionally,
+limits on the peak actuator force and force rate of the same response, enforced as
 constraints of :func:`scipy.optimize.differential_evolution`, whose whole population
 is simulated at once (:func:`suspctl.closedloop.closed_loop_batch`,
 :func:`suspctl.simulate_batch`).  No feasible gains -> :class:`SpecNotMetError`
@@ -37,7 +39,8 @@ from ..errors import SpecNotMetError, unknown
 from ..sim import simulate_batch, time_vector
 from .result import DesignResult, finish
 
-__all__ = ["pid_controller", "pid_matrices", "PidStudy", "pid_sweep", "tune_pd", "step_response_metrics"]
+__all__ = ["pid_controller", "pid_matrices", "PidStudy", "pid_sweep", "tune_pd", "step_response_metrics",
+           "ON_BOUND_REL"]
 
 
 def _check_gain(name: str, value: float) -> float:
@@ -116,27 +119,50 @@ def _step_inputs(plant, step_input: str, height: float, t: np.ndarray) -> np.nda
     return u
 
 
-def step_response_metrics(t, y, window, settling_threshold=0.02):
+def step_response_metrics(t, y, window, settling_threshold=0.02, final=None, tail=None):
     """RMS over ``window``, overshoot [%] and settling time [s] of each row of y
-    (a response to a step at t = 0); non-settling responses get inf."""
+    (a response to a step at t = 0), by :func:`suspctl.analysis.step_metrics`.
+
+    ``final`` holds each row's final value from the model (the loop's DC gain times
+    the step); without it the last sample is used.  Rows that have not settled (see
+    :func:`suspctl.analysis.metrics.settling`, ``tail``) or have no final value get
+    inf."""
     y = np.atleast_2d(y)
     rms = np.atleast_1d(rms_metric(t, y, window))
     over = np.full(y.shape[0], np.inf)
     settle = np.full(y.shape[0], np.inf)
+    finals = (None,) * y.shape[0] if final is None else np.broadcast_to(final, y.shape[:1])
     for k in range(y.shape[0]):
         if not np.all(np.isfinite(y[k])):
             continue
         try:
             with np.errstate(invalid="ignore", divide="ignore"):
-                m = step_metrics(t, y[k], settling_threshold=settling_threshold)
+                m = step_metrics(t, y[k], final_value=finals[k],
+                                 settling_threshold=settling_threshold, tail=tail)
         except ValueError:
             continue
         over[k], settle[k] = m.overshoot_pct, m.settling_time
     return rms, over, settle
 
 
+@dataclass(frozen=True)
+class _Batch:
+    """Step-response figures of a batch of gains (all arrays of shape (N,))."""
+
+    rms: np.ndarray
+    overshoot: np.ndarray
+    settling: np.ndarray
+    stable: np.ndarray
+    final: np.ndarray
+    peak_force: np.ndarray
+    peak_force_rate: np.ndarray
+
+
 class _Evaluator:
-    """Batched closed-loop step responses for arrays of gains (cached per batch)."""
+    """Batched closed-loop step responses for arrays of gains (cached per batch).
+
+    The final value of each loop's response is its DC gain times the step (from the
+    model); the settling rule is :func:`suspctl.analysis.metrics.settling`."""
 
     def __init__(self, plant, measurement, actuators, output_map, response, step_input,
                  height, window, tau, dt, settling_threshold, ki):
@@ -146,29 +172,57 @@ class _Evaluator:
         self.window, self.threshold, self.ki = window, settling_threshold, ki
         self.t = time_vector(window[1], dt)
         self.u = _step_inputs(plant, step_input, height, self.t)
+        roads = [n for n in plant.input_labels if n.startswith("road")]
+        self.i_step, self.height = roads.index(step_input), float(height)
         self.evaluations = 0
-        self._key, self._val = None, None
+        self._memo: dict[tuple, tuple] = {}
 
-    def __call__(self, kp, kd, ki=None):
+    def __call__(self, kp, kd, ki=None) -> _Batch:
+        """Figures of the loops with gains (kp, kd, ki); each gain triple is simulated
+        once (differential evolution asks for the constraints and the objective of
+        overlapping populations)."""
         ki = self.ki if ki is None else ki
-        key = (np.asarray(kp).tobytes(), np.asarray(kd).tobytes(), np.asarray(ki).tobytes())
-        if key == self._key:
-            return self._val
-        if np.size(kp) == 0:  # differential_evolution may ask for an empty population
-            empty = np.zeros(0)
-            return empty, empty, empty, np.zeros(0, bool)
+        kp, kd, ki = np.broadcast_arrays(*(np.atleast_1d(np.asarray(v, float)) for v in (kp, kd, ki)))
+        keys = [(a, b, c) for a, b, c in zip(kp.tolist(), kd.tolist(), ki.tolist())]
+        todo = [i for i, k in enumerate(keys) if k not in self._memo]
+        if todo:
+            todo = list(dict.fromkeys(todo))
+            new = self._simulate(kp[todo], kd[todo], ki[todo])
+            for j, i in enumerate(todo):
+                self._memo[keys[i]] = tuple(getattr(new, f)[j] for f in _Batch.__dataclass_fields__)
+        rows = [self._memo[k] for k in keys]
+        cols = list(zip(*rows)) if rows else [()] * len(_Batch.__dataclass_fields__)
+        return _Batch(*(np.asarray(c, dtype=bool if f == "stable" else float)
+                        for f, c in zip(_Batch.__dataclass_fields__, cols)))
+
+    def _simulate(self, kp, kd, ki) -> _Batch:
         A, B, C, D = pid_matrices(kp, ki, kd, self.tau)
         Cm = self.map[None, :, None] * C  # (N, a, q)
         Dm = self.map[None, :, None] * D
         batch = closed_loop_batch(self.plant, A, B, Cm, Dm, [self.measurement], self.actuators)
         stable = np.linalg.eigvals(batch.A).real.max(axis=1) < 0
-        y = simulate_batch(batch, self.t, self.u, outputs=[self.response])[self.response]
-        y = np.where(stable[:, None] & np.isfinite(y), y, 0.0)  # unstable: judged below
-        rms, over, settle = step_response_metrics(self.t, y, self.window, self.threshold)
+        io = batch.output_index(self.response)
+        final = np.full(len(stable), np.nan)
+        if np.any(stable):  # DC gain D - C A^-1 B of the step's channel, stable loops only
+            As, Bs = batch.A[stable], batch.B[stable][:, :, [self.i_step]]
+            x = np.linalg.solve(As, Bs)[..., 0]
+            final[stable] = self.height * (batch.D[stable][:, io, self.i_step]
+                                           - np.einsum("nj,nj->n", batch.C[stable][:, io], x))
+        sim = simulate_batch(batch, self.t, self.u, outputs=[self.response, *self.actuators])
+        y = sim[self.response]
+        ok = stable[:, None] & np.isfinite(y)
+        y = np.where(ok, y, 0.0)  # unstable: judged below
+        rms, over, settle = step_response_metrics(self.t, y, self.window, self.threshold,
+                                                  final=np.where(stable, final, 0.0))
+        forces = np.stack([sim[a] for a in self.actuators], axis=1)  # (N, a, T)
+        forces = np.where(stable[:, None, None] & np.isfinite(forces), forces, np.inf)
+        peak_force = np.abs(forces).max(axis=(1, 2))
+        with np.errstate(invalid="ignore"):
+            rate = np.abs(np.diff(forces, axis=2)).max(axis=(1, 2)) / (self.t[1] - self.t[0])
+        rate = np.where(stable, rate, np.inf)
         rms, over, settle = (np.where(stable, v, np.inf) for v in (rms, over, settle))
         self.evaluations += len(stable)
-        self._key, self._val = key, (rms, over, settle, stable)
-        return self._val
+        return _Batch(rms, over, settle, stable, final, peak_force, rate)
 
 
 @dataclass(frozen=True)
@@ -185,6 +239,8 @@ class PidStudy:
     stable : ndarray of bool
     base : dict
         The other gains, held fixed.
+    peak_force : ndarray, optional
+        Peak |actuator force| of the step response [N] (inf where unstable).
     """
 
     gain: str
@@ -194,6 +250,7 @@ class PidStudy:
     settling_time: np.ndarray
     stable: np.ndarray
     base: dict
+    peak_force: np.ndarray | None = None
 
 
 def pid_sweep(plant, gain: str, values, *, measurement: str, actuators, output_map=None,
@@ -210,18 +267,59 @@ def pid_sweep(plant, gain: str, values, *, measurement: str, actuators, output_m
     out_map = np.ones(len(actuators)) if output_map is None else output_map
     ev = _Evaluator(plant, measurement, actuators, out_map, response, step_input, step_height,
                     window, tau, dt, settling_threshold, 0.0)
-    rms, over, settle, stable = ev(gains["kp"], gains["kd"], gains["ki"])
-    return PidStudy(gain, values, rms, over, settle, stable,
-                    {k: v for k, v in base.items() if k != gain})
+    r = ev(gains["kp"], gains["kd"], gains["ki"])
+    return PidStudy(gain, values, r.rms, r.overshoot, r.settling, r.stable,
+                    {k: v for k, v in base.items() if k != gain}, r.peak_force)
+
+
+def _polish(x0, objective, constraints, upper, lo, hi) -> np.ndarray:
+    """SLSQP from the evolution's best point on the log gains; returns the better of
+    the two feasible points (the start when the refinement fails or is infeasible)."""
+    from scipy.optimize import minimize
+
+    scale = np.asarray(upper, dtype=float)
+    f0 = float(objective(x0)[0])
+
+    def slack(x):  # >= 0 where feasible, scaled by each limit
+        return 1.0 - constraints(x)[:, 0] / scale
+
+    def feasible(x):
+        return bool(np.all(slack(x) >= -1e-9))
+
+    try:
+        res = minimize(lambda x: float(objective(x)[0]) / f0, x0, method="SLSQP",
+                       bounds=list(zip(lo, hi)), constraints=[{"type": "ineq", "fun": slack}],
+                       options={"maxiter": 50, "ftol": 1e-10, "eps": 1e-6})
+    except (ValueError, FloatingPointError):  # pragma: no cover - keep the DE point
+        return x0
+    x = np.clip(res.x, lo, hi)
+    if np.all(np.isfinite(x)) and feasible(x) and float(objective(x)[0]) < f0:
+        return x
+    return x0
+
+
+ON_BOUND_REL = 0.01
+"""A tuned gain within this fraction of a search bound is reported as on the bound."""
+
+
+def _bound_side(value: float, lo: float, hi: float) -> str | None:
+    if abs(value - lo) <= ON_BOUND_REL * lo:
+        return "lower"
+    if abs(value - hi) <= ON_BOUND_REL * hi:
+        return "upper"
+    return None
 
 
 def tune_pd(plant, *, measurement: str, actuators, output_map=None, response: str,
             step_input: str, step_height: float = 0.1, window=(0.0, 3.0),
             overshoot_max: float = 5.0, settling_max: float = 2.0,
-            settling_threshold: float = 0.02, bounds=((1.0, 1e6), (1.0, 1e6)),
+            settling_threshold: float = 0.02, force_max: float | None = None,
+            force_rate_max: float | None = None, bounds=((1.0, 1e6), (1.0, 1e6)),
             ki: float = 0.0, tau: float = 0.005, dt: float = 1e-3, seed: int = 0,
-            maxiter: int = 60, popsize: int = 12, name: str = "pd") -> DesignResult:
-    """PD gains minimising the RMS of a step response under overshoot/settling limits.
+            maxiter: int = 60, popsize: int = 12, polish: bool = True, progress: bool = True,
+            name: str = "pd") -> DesignResult:
+    """PD gains minimising the RMS of a step response under overshoot, settling and
+    (optionally) actuator-force limits.
 
     Parameters
     ----------
@@ -239,19 +337,37 @@ def tune_pd(plant, *, measurement: str, actuators, output_map=None, response: st
     overshoot_max : float
         Overshoot limit [%] (classical, relative to the final value).
     settling_max : float
-        Settling-time limit [s] (band ``settling_threshold`` of the final value).
+        Settling-time limit [s] (band ``settling_threshold`` of the final value, final
+        value from the loop's DC gain; a response not settled within the window, with
+        the default tail of :func:`suspctl.analysis.metrics.settling`, is infeasible).
+    force_max : float, optional
+        Limit on the peak |actuator force| of the step response [N] (every actuator).
+        With an ideal actuator the RMS keeps falling as the gains grow, so without a
+        force limit the optimum sits on the search bound.
+    force_rate_max : float, optional
+        Limit on the peak |d force / dt| of the step response [N/s].
     bounds : ((kp_min, kp_max), (kd_min, kd_max))
         Search ranges (searched on a log scale).
     ki : float
         A fixed integral gain (0: PD).
     seed : int
         Seed of the differential evolution (same seed -> same gains).
+    polish : bool
+        Refine the evolution's best point by SLSQP on the log gains (kept only if it is
+        feasible and lowers the RMS), so that an optimum on a bound or on a constraint
+        is found to well within 1 % rather than wherever the population stopped.
+    progress : bool
+        Show a tqdm progress bar (one tick per generation).
 
     Returns
     -------
     DesignResult
-        ``gains = {"kp", "kd", "ki", "tau"}``; ``info`` holds the objective, the metrics,
-        the evaluation count, wall time and whether a bound is active.
+        ``gains = {"kp", "kd", "ki", "tau"}``; ``info`` holds the objective, the metrics
+        (``rms``, ``overshoot_pct``, ``settling_time``, ``final_value``, ``peak_force``,
+        ``peak_force_rate``), the limits, ``on_bound`` (True when a gain ends within 1 %
+        of a search bound: then it is not an interior optimum), ``bound_active`` (which
+        bound per gain), ``active_constraints`` (limits met within 1 %), the
+        evaluation count and the wall time.
 
     Raises
     ------
@@ -262,6 +378,9 @@ def tune_pd(plant, *, measurement: str, actuators, output_map=None, response: st
     hi = np.log10([b[1] for b in bounds])
     if np.any(~np.isfinite(lo)) or np.any(~np.isfinite(hi)) or np.any(hi <= lo):
         raise ValueError(f"bounds = {bounds!r}: need 0 < lower < upper, finite")
+    for label, lim in (("force_max", force_max), ("force_rate_max", force_rate_max)):
+        if lim is not None and not (np.isfinite(lim) and lim > 0):
+            raise ValueError(f"{label} = {lim!r}: must be finite and > 0 (or None: no limit)")
     actuators = list(actuators)
     out_map = np.ones(len(actuators)) if output_map is None else np.asarray(output_map, float)
     ev = _Evaluator(plant, measurement, actuators, out_map, response, step_input, step_height,
@@ -273,38 +392,67 @@ def tune_pd(plant, *, measurement: str, actuators, output_map=None, response: st
         return 10.0 ** x[0], 10.0 ** x[1]
 
     def objective(x):
-        kp, kd = unpack(x)
-        rms = ev(kp, kd)[0]
-        return np.where(np.isfinite(rms), rms, 1e6)
+        r = ev(*unpack(x))
+        return np.where(np.isfinite(r.rms), r.rms, 1e6)
+
+    limits = [("overshoot", overshoot_max), ("settling", settling_max * (1 - 1e-9))]
+    if force_max is not None:
+        limits.append(("peak_force", float(force_max)))
+    if force_rate_max is not None:
+        limits.append(("peak_force_rate", float(force_rate_max)))
+
+    def constraint_values(r: _Batch) -> list:
+        values = {"overshoot": r.overshoot, "settling": r.settling,
+                  "peak_force": r.peak_force, "peak_force_rate": r.peak_force_rate}
+        return [values[k] for k, _ in limits]
 
     def constraints(x):
-        kp, kd = unpack(x)
-        _, over, settle, _ = ev(kp, kd)
-        return np.vstack([np.minimum(over, 1e6), np.minimum(settle, 1e6)])
+        return np.minimum(np.vstack(constraint_values(ev(*unpack(x)))), 1e12)
+
+    bar = None
+    if progress:
+        from tqdm.auto import tqdm
+
+        limit_text = "" if force_max is None else f", peak force <= {force_max:g} N"
+        bar = tqdm(total=maxiter, desc=f"tune_pd {name}{limit_text}", unit="gen", leave=False)
+
+    def tick(intermediate_result):
+        if bar is not None:
+            bar.update(1)
+            bar.set_postfix(rms=f"{intermediate_result.fun:.4g}", refresh=False)
 
     start = time.perf_counter()
-    res = differential_evolution(
-        objective, bounds=list(zip(lo, hi)), seed=seed, maxiter=maxiter, popsize=popsize,
-        tol=1e-8, polish=False, vectorized=True, updating="deferred",
-        # "settling < settling_max" is strict: settling times sit on the sample grid
-        constraints=[NonlinearConstraint(constraints, [-np.inf, -np.inf],
-                                         [overshoot_max, settling_max - 0.5 * dt])],
-    )
+    try:
+        res = differential_evolution(
+            objective, bounds=list(zip(lo, hi)), seed=seed, maxiter=maxiter, popsize=popsize,
+            tol=1e-8, polish=False, vectorized=True, updating="deferred", callback=tick,
+            constraints=[NonlinearConstraint(constraints, -np.inf, [v for _, v in limits])],
+        )
+    finally:
+        if bar is not None:
+            bar.close()
+    x_best = np.asarray(res.x, dtype=float)
+    if polish:
+        x_best = _polish(x_best, objective, constraints, [v for _, v in limits], lo, hi)
     wall = time.perf_counter() - start
-    kp, kd = (float(v) for v in 10.0 ** res.x)
-    r_, o_, s_, st_ = ev(np.array([kp]), np.array([kd]))
-    rms, over, settle, stable = float(r_[0]), float(o_[0]), float(s_[0]), bool(st_[0])
-    feasible = stable and over <= overshoot_max + 1e-9 and settle < settling_max
-    if not feasible:
-        failing = []
+    kp, kd = (float(v) for v in 10.0 ** x_best)
+    r = ev(np.array([kp]), np.array([kd]))
+    got = {"overshoot": float(r.overshoot[0]), "settling": float(r.settling[0]),
+           "peak_force": float(r.peak_force[0]), "peak_force_rate": float(r.peak_force_rate[0])}
+    stable = bool(r.stable[0])
+    failing_keys = [k for k, v in limits if not got[k] <= v * (1 + 1e-9)]
+    if not stable or failing_keys:
         pop = 10.0 ** res.population
-        _, pov, pst, _ = ev(pop[:, 0], pop[:, 1])
-        if over > overshoot_max:
-            failing.append(f"overshoot <= {overshoot_max:g} % (lowest reached "
-                           f"{np.nanmin(pov):.3g} %)")
-        if settle >= settling_max:
-            failing.append(f"settling time < {settling_max:g} s (shortest reached "
-                           f"{np.nanmin(pst):.3g} s)")
+        best = dict(zip([k for k, _ in limits], constraint_values(ev(pop[:, 0], pop[:, 1]))))
+        words = {"overshoot": ("overshoot <= {:g} %", "lowest reached {:.3g} %"),
+                 "settling": ("settling time < {:g} s", "shortest reached {:.3g} s"),
+                 "peak_force": ("peak force <= {:g} N", "lowest reached {:.4g} N"),
+                 "peak_force_rate": ("peak force rate <= {:g} N/s", "lowest reached {:.4g} N/s")}
+        failing = []
+        for k in failing_keys:
+            lim = dict(limits)[k] if k != "settling" else settling_max
+            spec, reached = words[k]
+            failing.append(f"{spec.format(lim)} ({reached.format(np.nanmin(best[k]))})")
         if not stable:
             failing.append("closed-loop stability")
         raise SpecNotMetError(
@@ -312,18 +460,19 @@ def tune_pd(plant, *, measurement: str, actuators, output_map=None, response: st
             f"{step_height:g} m step on {step_input!r}: " + "; ".join(failing)
             + f"; best point kp={kp:.4g}, kd={kd:.4g}")
     controller = pid_controller(kp, ki, kd, tau, measurement, actuators, out_map, name=name)
-    at_bound = {
-        "kp": "lower" if np.isclose(res.x[0], lo[0], atol=1e-3) else
-              "upper" if np.isclose(res.x[0], hi[0], atol=1e-3) else None,
-        "kd": "lower" if np.isclose(res.x[1], lo[1], atol=1e-3) else
-              "upper" if np.isclose(res.x[1], hi[1], atol=1e-3) else None,
-    }
+    at_bound = {"kp": _bound_side(kp, *bounds[0]), "kd": _bound_side(kd, *bounds[1])}
+    active = [k for k, v in limits if got[k] >= (1 - ON_BOUND_REL) * v]
     info = {
         "objective": f"RMS of {response} over {window} s after a {step_height} m step on "
                      f"{step_input}",
-        "rms": rms, "overshoot_pct": over, "settling_time": settle,
+        "rms": float(r.rms[0]), "overshoot_pct": got["overshoot"],
+        "settling_time": got["settling"], "final_value": float(r.final[0]),
+        "peak_force": got["peak_force"], "peak_force_rate": got["peak_force_rate"],
+        "overshoot_max": overshoot_max, "settling_max": settling_max,
+        "force_max": force_max, "force_rate_max": force_rate_max, "bounds": tuple(bounds),
         "evaluations": ev.evaluations, "wall_s": wall, "seed": seed,
-        "bound_active": at_bound, "measurement": measurement,
+        "on_bound": any(v is not None for v in at_bound.values()),
+        "bound_active": at_bound, "active_constraints": active, "measurement": measurement,
         "loop": f"PD on {measurement} -> {actuators} (map {out_map.tolist()})",
     }
     return finish(name, plant, controller, {"kp": kp, "kd": kd, "ki": ki, "tau": tau}, info)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..analysis import frequency_response, modes
+from ..analysis import frequency_response, modes, resonance
 from ..plotting import plot_frequency_responses, plot_poles, plot_responses
 from .document import Report, parameters_rows
 
@@ -53,8 +53,14 @@ def add_responses(report: Report, responses: dict, outputs: list[str], caption: 
 
 def add_bode(report: Report, systems: dict, input: str, output: str, caption: str,
              f=None, title: str | None = None) -> dict:
-    """Bode plot of ``input -> output`` for several systems; returns the responses."""
+    """Bode plot of ``input -> output`` for several systems; returns the responses.
+
+    The caption gains, per curve, what :func:`suspctl.analysis.resonance` finds (the
+    interior peak, or "no resonance" and the DC gain), so no reader takes the edge of
+    the plotted range for a resonance."""
     f = np.logspace(-1, 1.7, 500) if f is None else f
     curves = {label: frequency_response(sys, input, output, f) for label, sys in systems.items()}
-    report.figure(plot_frequency_responses(curves, title=title), caption)
+    found = "; ".join(f"{label}: {resonance(sys, input, output, f=f).describe()}"
+                      for label, sys in systems.items())
+    report.figure(plot_frequency_responses(curves, title=title), f"{caption} {found}.")
     return curves
