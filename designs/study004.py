@@ -27,7 +27,8 @@ from suspctl import presets, roads
 from suspctl.analysis import resonance, rms, step_metrics
 from suspctl.analysis.metrics import DEFAULT_TAIL_FRACTION
 from suspctl.closedloop import close_loop
-from suspctl.design import idt_for, pd_cascade, pid_controller, pid_sweep, tune_pd
+from suspctl.design import (DesignResult, idt_for, pd_cascade, pid_controller, pid_sweep,
+                            tune_pd)
 from suspctl.errors import SpecNotMetError
 from suspctl.plants import plant
 from suspctl.plotting import plot_gain_studies, plot_trace
@@ -110,10 +111,15 @@ def main(out_dir="reports", fast: bool = False):
         "the optimum against the limit below.  Settling times use the final value from "
         "the loop's DC gain; a response that has not stayed in the 2 % band for the last "
         f"{100 * DEFAULT_TAIL_FRACTION:g} % of the {WINDOW[1]:g} s window is 'not settled'.")
-    tune_kw = dict(seed=SEED, maxiter=12 if fast else 60, popsize=6 if fast else 12,
+    tune_kw = dict(seed=SEED, maxiter=8 if fast else 60, popsize=6 if fast else 12,
                    overshoot_max=5.0, settling_max=2.0, progress=not fast, **kw)
     trace = {}
-    for limit in (*TRACE_LIMITS, None):
+    for limit in (None, *TRACE_LIMITS):
+        ideal = trace.get(None)
+        if limit is not None and isinstance(ideal, DesignResult) and \
+                ideal.info["peak_force"] <= limit:
+            trace[limit] = ideal  # the limit is inactive at the ideal optimum: same gains
+            continue
         try:
             trace[limit] = tune_pd(p, force_max=limit, name="pd", **tune_kw)
         except SpecNotMetError as err:
@@ -174,8 +180,10 @@ def main(out_dir="reports", fast: bool = False):
     rep.table(["force limit [kN]", "Kp [N·m/rad]", "Kd [N·m·s/rad]", "RMS roll [deg]",
                "overshoot [%]", "settling [s]", "peak force [kN]", "what sets the gains"], rows,
               caption="The minimum-RMS PD against the actuator's peak-force limit (same seed, "
-                      "same overshoot and settling limits).  'On the Kp bound' means the "
-                      "tuning ended within 1 % of the search range's end: not an optimum.")
+                      "same overshoot and settling limits; a limit above the ideal actuator's "
+                      "peak force is inactive and leaves its gains).  'The upper Kp bound' "
+                      "means the tuning ended within 1 % of the search range's end: not an "
+                      "optimum.  A limit counts as setting the gains when it is met within 1 %.")
     if finite:
         ref = {} if isinstance(ideal, SpecNotMetError) else {
             "gain": {"Kp, ideal actuator (on the bound)": ideal.gains["kp"]},

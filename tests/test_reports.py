@@ -25,7 +25,9 @@ REQUIRED = {
            + ["modal.f_heave_hz", "modal.f_pitch_hz"],
     "004": ["passive.rms_roll_deg", "passive.rms_roll_rate_degs", "active.rms_roll_deg",
             "active.rms_roll_rate_degs", "pd.kp", "pd.kd", "pd.overshoot_pct", "pd.settling_s",
-            "bode.peak_db"],
+            "pd.on_bound", "bode.has_resonance", "bode.dc_gain_db"],
+    # bode.peak_db is published only when the curve has a resonance (an interior maximum),
+    # so it is not always required: see test_004_publishes_a_peak_only_for_a_resonance
     "001": ["modal.f_heave_hz", "modal.f_pitch_hz", "modal.f_roll_hz", "modal.f_seat_hz"]
            + [f"{i}.{m}" for i in ("step", "pulse", "square", "triangle", "gaussian", "sine")
               for m in ("peak_heave", "peak_pitch_deg", "peak_roll_deg", "peak_seat")],
@@ -74,6 +76,20 @@ def test_results_json_follows_the_contract(fast_reports, study):
     for fetch in ('src="http', "src='http", 'href="http', "url(http", "@import", "<link"):
         assert fetch not in html, fetch  # nothing fetched from a network
     assert "<script" not in html
+
+
+def test_004_publishes_a_peak_only_for_a_resonance(fast_reports):
+    figures = {f["id"]: f for f in
+               json.loads((fast_reports / "004" / "results.json").read_text())["figures"]}
+    has = figures["bode.has_resonance"]["ours"]
+    assert has in (0.0, 1.0)
+    assert ("bode.peak_db" in figures) == (has == 1.0)
+    if has:  # an interior maximum is never the left edge of the plotted grid (0.1 Hz)
+        assert figures["bode.peak_hz"]["ours"] > 0.1 * 1.01
+    # on_bound says whether a tuned gain ended within 1 % of the search range [1, 1e6]
+    on_bound = any(abs(figures[g]["ours"] - b) <= 0.01 * b
+                   for g in ("pd.kp", "pd.kd") for b in (1.0, 1e6))
+    assert figures["pd.on_bound"]["ours"] == float(on_bound)
 
 
 def test_index_links_every_study(fast_reports):

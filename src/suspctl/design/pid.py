@@ -40,7 +40,7 @@ from ..sim import simulate_batch, time_vector
 from .result import DesignResult, finish
 
 __all__ = ["pid_controller", "pid_matrices", "PidStudy", "pid_sweep", "tune_pd", "step_response_metrics",
-           "ON_BOUND_REL"]
+           "ON_BOUND_REL", "LIMIT_MARGIN"]
 
 
 def _check_gain(name: str, value: float) -> float:
@@ -283,12 +283,15 @@ def _polish(x0, objective, constraints, upper, lo, hi) -> np.ndarray:
     def slack(x):  # >= 0 where feasible, scaled by each limit
         return 1.0 - constraints(x)[:, 0] / scale
 
+    def target(x):  # SLSQP meets its constraints to ~1e-6: aim a little inside
+        return slack(x) - LIMIT_MARGIN
+
     def feasible(x):
         return bool(np.all(slack(x) >= -1e-9))
 
     try:
         res = minimize(lambda x: float(objective(x)[0]) / f0, x0, method="SLSQP",
-                       bounds=list(zip(lo, hi)), constraints=[{"type": "ineq", "fun": slack}],
+                       bounds=list(zip(lo, hi)), constraints=[{"type": "ineq", "fun": target}],
                        options={"maxiter": 50, "ftol": 1e-10, "eps": 1e-6})
     except (ValueError, FloatingPointError):  # pragma: no cover - keep the DE point
         return x0
@@ -300,6 +303,9 @@ def _polish(x0, objective, constraints, upper, lo, hi) -> np.ndarray:
 
 ON_BOUND_REL = 0.01
 """A tuned gain within this fraction of a search bound is reported as on the bound."""
+
+LIMIT_MARGIN = 1e-6
+"""Relative margin by which :func:`tune_pd` stays inside each limit it is given."""
 
 
 def _bound_side(value: float, lo: float, hi: float) -> str | None:
@@ -395,11 +401,14 @@ def tune_pd(plant, *, measurement: str, actuators, output_map=None, response: st
         r = ev(*unpack(x))
         return np.where(np.isfinite(r.rms), r.rms, 1e6)
 
-    limits = [("overshoot", overshoot_max), ("settling", settling_max * (1 - 1e-9))]
+    # each limit is aimed at with a relative margin of LIMIT_MARGIN, so that a spec
+    # evaluated on the tuned loop by another route (specs.py) passes at an active limit
+    limits = [("overshoot", overshoot_max), ("settling", settling_max)]
     if force_max is not None:
         limits.append(("peak_force", float(force_max)))
     if force_rate_max is not None:
         limits.append(("peak_force_rate", float(force_rate_max)))
+    limits = [(k, v * (1 - LIMIT_MARGIN)) for k, v in limits]
 
     def constraint_values(r: _Batch) -> list:
         values = {"overshoot": r.overshoot, "settling": r.settling,
@@ -450,7 +459,7 @@ def tune_pd(plant, *, measurement: str, actuators, output_map=None, response: st
                  "peak_force_rate": ("peak force rate <= {:g} N/s", "lowest reached {:.4g} N/s")}
         failing = []
         for k in failing_keys:
-            lim = dict(limits)[k] if k != "settling" else settling_max
+            lim = dict(limits)[k] / (1 - LIMIT_MARGIN)
             spec, reached = words[k]
             failing.append(f"{spec.format(lim)} ({reached.format(np.nanmin(best[k]))})")
         if not stable:
@@ -461,7 +470,7 @@ def tune_pd(plant, *, measurement: str, actuators, output_map=None, response: st
             + f"; best point kp={kp:.4g}, kd={kd:.4g}")
     controller = pid_controller(kp, ki, kd, tau, measurement, actuators, out_map, name=name)
     at_bound = {"kp": _bound_side(kp, *bounds[0]), "kd": _bound_side(kd, *bounds[1])}
-    active = [k for k, v in limits if got[k] >= (1 - ON_BOUND_REL) * v]
+    active = [k for k, v in limits if got[k] >= (1 - ON_BOUND_REL) * v]  # within 1 %
     info = {
         "objective": f"RMS of {response} over {window} s after a {step_height} m step on "
                      f"{step_input}",
