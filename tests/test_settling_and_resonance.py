@@ -118,9 +118,9 @@ def test_settling_spec_refuses_a_road_that_has_not_come_to_rest():
 # -------------------------------------------------------------- PD tuning
 def _kw():
     idt = idt_for(P004)
-    return dict(measurement="roll", actuators=idt.actuators,
-                output_map=idt.T[:, idt.modes.index("roll")], response="roll",
-                step_input="road_left", step_height=0.1, window=(0.0, 3.0))
+    return {"measurement": "roll", "actuators": idt.actuators,
+            "output_map": idt.T[:, idt.modes.index("roll")], "response": "roll",
+            "step_input": "road_left", "step_height": 0.1, "window": (0.0, 3.0)}
 
 
 def test_rms_falls_monotonically_with_kp_for_an_ideal_actuator():
@@ -174,7 +174,7 @@ def test_resonance_of_a_lightly_damped_second_order_system():
 def test_a_curve_falling_from_dc_has_no_resonance(den):
     sys = _named(control.tf([den[-1]], den))
     f = np.logspace(-1, 1.7, 500)  # starts at 0.1 Hz: the grid max is its left edge
-    g, fk = peak_gain(sys, "u", "y", f=f)
+    _, fk = peak_gain(sys, "u", "y", f=f)
     assert fk == pytest.approx(f[0])
     r = resonance(sys, "u", "y", f=f)
     assert not r.has_resonance and np.isnan(r.peak_db)

@@ -216,20 +216,27 @@ def plot_trace(x, panels: dict, xlabel: str, refs: dict | None = None, logy=(),
     ``panels = {ylabel: {label: y values}}`` draws one panel per entry (log x axis,
     log y for the panels named in ``logy``); ``refs = {ylabel: {label: value}}`` adds
     dashed horizontal reference lines (e.g. a published value)."""
+    from matplotlib.ticker import NullFormatter, ScalarFormatter
+
     x = np.asarray(x, dtype=float)
     fig = Figure(figsize=(7.0, 2.3 * len(panels) + 0.6), layout="constrained")
     axes = fig.subplots(len(panels), 1, sharex=True, squeeze=False)[:, 0]
+    dashes = [(5, 2), (2, 2), (6, 2, 1, 2), (1, 1)]
     for ax, (ylabel, series) in zip(axes, panels.items()):
         for lab, y in series.items():
             ax.plot(x, np.asarray(y, dtype=float), "o-", ms=4, label=lab)
-        for lab, v in (refs or {}).get(ylabel, {}).items():
-            ax.axhline(v, ls="--", lw=1.0, color="0.4", label=lab)
+        for k, (lab, v) in enumerate((refs or {}).get(ylabel, {}).items()):
+            ax.axhline(v, lw=1.2, color=f"C{len(series) + k}", dashes=dashes[k % len(dashes)],
+                       label=lab)
         ax.set_xscale("log")
         if ylabel in logy:
             ax.set_yscale("log")
         ax.set_ylabel(ylabel, fontsize=8)
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=7)
+    axes[-1].set_xticks(x)
+    axes[-1].xaxis.set_major_formatter(ScalarFormatter())
+    axes[-1].xaxis.set_minor_formatter(NullFormatter())
     axes[-1].set_xlabel(xlabel)
     if title:
         fig.suptitle(title, fontsize=10)

@@ -187,8 +187,8 @@ def _characteristic_frequencies(sub: control.StateSpace) -> np.ndarray:
     w = [np.linalg.eigvals(np.asarray(sub.A))] if np.asarray(sub.A).size else []
     try:
         w.append(np.atleast_1d(control.zeros(sub)))
-    except Exception:  # pragma: no cover - zeros of odd realisations; poles suffice
-        pass
+    except (ValueError, np.linalg.LinAlgError, ImportError):  # pragma: no cover
+        w.append(np.zeros(0))  # zeros of an odd realisation: the poles suffice
     w = np.concatenate(w) if w else np.zeros(0)
     w = w[np.isfinite(w)]
     f = np.concatenate([np.abs(w), np.abs(w.imag)]) / (2 * np.pi)
