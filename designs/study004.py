@@ -284,6 +284,9 @@ def main(out_dir="reports", fast: bool = False):
                            for o in ("roll", "pitch", "roll_rate")]))
         note = ("RMS values depend on the unstated window (see table); "
                 "our linear model without bushings or bump stops gives {pct}")
+        if key == "active":
+            note += (f", with the PD tuned under our {FORCE_LIMIT / 1e3:g} kN force limit "
+                     "(the gains, and so these figures, depend on that limit: see the trace)")
         rep.compare(f"{key}.rms_roll_deg", f"{label}: RMS roll angle", "deg", vals["roll"],
                     PAPER[key]["roll"], note)
         rep.compare(f"{key}.rms_pitch_deg", f"{label}: RMS pitch angle", "deg", vals["pitch"],
