@@ -13,19 +13,21 @@ does the same for any white-noise intensities::
 
 from .comfort import vdv, weighted_acceleration, weighted_rms, weighting, weighting_gain
 from .frequency import (FrequencyResponse, frequency_response, loop_margins, named_poles,
-                        peak_gain, subsystem, transmissibility)
+                        Resonance, peak_gain, resonance, subsystem, transmissibility)
 from .harmonic import steady_sine_amplitude
-from .metrics import (StepMetrics, TransientMetrics, first_peak, peak, rms, settling_time,
-                      step_metrics, transient_metrics, tyre_load_ratio, working_space)
+from .metrics import (Settling, StepMetrics, TransientMetrics, first_peak, peak, rms, settling,
+                      settling_time, step_metrics, transient_metrics, tyre_load_ratio,
+                      working_space)
 from .modes import ModalAnalysis, Mode, modes
 from ..rms import iso8608_rms, white_noise_rms
 
 __all__ = [
     "Mode", "ModalAnalysis", "modes",
     "StepMetrics", "TransientMetrics", "step_metrics", "transient_metrics", "rms", "peak",
-    "first_peak", "settling_time", "tyre_load_ratio", "working_space",
+    "first_peak", "settling_time", "Settling", "settling", "tyre_load_ratio", "working_space",
     "weighting", "weighting_gain", "weighted_acceleration", "weighted_rms", "vdv",
     "FrequencyResponse", "frequency_response", "transmissibility", "peak_gain",
+    "Resonance", "resonance",
     "named_poles", "loop_margins", "subsystem", "steady_sine_amplitude",
     "iso8608_rms", "white_noise_rms",
 ]
