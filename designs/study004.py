@@ -45,6 +45,7 @@ TAU = 0.005  # derivative filter [s]
 SEED_GAINS = (1.6e5, 2e5)  # 004's Kp [N·m/rad], Kd [N·m·s/rad]
 FORCE_LIMIT = 5e3  # assumed actuator peak force during the indicial response [N]
 TRACE_LIMITS = (2e3, 5e3, 1e4, 2e4)  # force limits the optimum is traced against [N]
+GAIN_BOUNDS = (1.0, 1e6)  # search range of Kp and Kd (tune_pd's default, as in 004)
 
 
 def main(out_dir="reports", fast: bool = False):
@@ -112,7 +113,8 @@ def main(out_dir="reports", fast: bool = False):
         "the loop's DC gain; a response that has not stayed in the 2 % band for the last "
         f"{100 * DEFAULT_TAIL_FRACTION:g} % of the {WINDOW[1]:g} s window is 'not settled'.")
     tune_kw = dict(seed=SEED, maxiter=8 if fast else 60, popsize=6 if fast else 12,
-                   overshoot_max=5.0, settling_max=2.0, progress=not fast, **kw)
+                   overshoot_max=5.0, settling_max=2.0, progress=not fast,
+                   bounds=(GAIN_BOUNDS, GAIN_BOUNDS), **kw)
     trace = {}
     for limit in (None, *TRACE_LIMITS):
         ideal = trace.get(None)
@@ -239,10 +241,10 @@ def main(out_dir="reports", fast: bool = False):
     rep.compare("pd.kp", "tuned proportional gain (roll)", "N·m/rad", pd.gains["kp"], SEED_GAINS[0],
                 f"minimum RMS under a {FORCE_LIMIT / 1e3:g} kN peak-force limit (our assumption; "
                 f"set by {_what_sets(pd)}); 004's gains fail its own settling spec in our "
-                "model (see the table)" + on_bound_note)
+                "model (see the table)" + on_bound_note, bounds=GAIN_BOUNDS)
     rep.compare("pd.kd", "tuned derivative gain (roll)", "N·m·s/rad", pd.gains["kd"],
                 SEED_GAINS[1], "tuned jointly with Kp; with 004's Kp and Kd our model settles in "
-                f"{long_seed.settling_time:.3g} s, outside the 2 s spec")
+                f"{long_seed.settling_time:.3g} s, outside the 2 s spec", bounds=GAIN_BOUNDS)
     rep.compare("pd.on_bound", "tuned gains within 1 % of a search bound (1 yes, 0 no)", "-",
                 float(pd.info["on_bound"]), None, "")
     rep.compare("pd.overshoot_pct", "overshoot of the tuned loop", "%", pd.info["overshoot_pct"],
@@ -258,7 +260,7 @@ def main(out_dir="reports", fast: bool = False):
                 "004 claims < 2 s for these gains; in the 3 s window they are not settled")
     if not isinstance(ideal, SpecNotMetError):
         rep.compare("pd.ideal.kp", "minimum-RMS Kp with an ideal actuator", "N·m/rad",
-                    ideal.gains["kp"], None, "the search bound is 1e6")
+                    ideal.gains["kp"], None, "", bounds=GAIN_BOUNDS)
         rep.compare("pd.ideal.on_bound", "ideal-actuator tuning on a search bound (1 yes, 0 no)",
                     "-", float(ideal.info["on_bound"]), None, "")
     rep.add_specs(evaluate_specs(pd, [Stable(), *step_specs, ForceLimit(FORCE_LIMIT, step)]))

@@ -600,7 +600,188 @@ def _cmp_gamma(ctx, fig):
     return achieved
 
 
+# --------------------------------------------------------------------------- study 004
+def _pd_roll_loop(kp, kd, tau):
+    """004's roll PD closed by hand: torque = -(kp + kd s/(tau s + 1)) roll, the forces
+    the IDT's roll column times the torque; returns (A, B_road_left, {output: C row},
+    {force: C row}) of the closed loop (plant D from forces to roll is zero)."""
+    from suspctl.design import idt_for
+
+    car = presets.get("study004").params
+    p = plant(car)
+    idt = idt_for(car)
+    m = idt.T[:, idt.modes.index("roll")]
+    A, B, C, D = (np.asarray(x) for x in (p.A, p.B, p.C, p.D))
+    iu = [p.input_labels.index(a) for a in idt.actuators]
+    iw = p.input_labels.index("road_left")
+    r = p.output_labels.index("roll")
+    assert np.allclose(D[r, iu], 0.0)
+    Bu = B[:, iu] @ m[:, None]                      # torque -> states
+    c, dw = C[r], D[r, iw]
+    # filter state xf' = (roll - xf)/tau ; derivative estimate (roll - xf)/tau
+    n = A.shape[0]
+    k_roll = -(kp + kd / tau)                        # torque per unit roll
+    k_f = kd / tau                                   # torque per unit filter state
+    Acl = np.zeros((n + 1, n + 1))
+    Acl[:n, :n] = A + Bu @ (k_roll * c)[None, :]
+    Acl[:n, n] = Bu[:, 0] * k_f
+    Acl[n, :n] = c / tau
+    Acl[n, n] = -1.0 / tau
+    Bcl = np.concatenate([B[:, iw] + Bu[:, 0] * k_roll * dw, [dw / tau]])
+    Ccl = {name: np.concatenate([C[j] + D[j, iu] @ m * k_roll * c, [D[j, iu] @ m * k_f]])
+           for j, name in enumerate(p.output_labels)}
+    torque = np.concatenate([k_roll * c, [k_f]])
+    forces = {a: mi * torque for a, mi in zip(idt.actuators, m)}
+    return Acl, Bcl, Ccl, forces, dw * k_roll
+
+
+def _s004_step(ctx, kp, kd, duration=12.0, dt=1e-4):
+    """0.1 m step under the left wheel of the PD loop: exact zero-order-hold
+    discretisation of the hand-built loop (a step is constant after t = 0)."""
+    import scipy.linalg
+
+    def build():
+        tau = ctx.module.TAU
+        A, B, Cs, F, dforce = _pd_roll_loop(kp, kd, tau)
+        n = A.shape[0]
+        M = scipy.linalg.expm(np.block([[A, B[:, None]], [np.zeros((1, n + 1))]]) * dt)
+        Ad, Bd = M[:n, :n], M[:n, n]
+        t = np.arange(0.0, duration + dt / 2, dt)
+        x = np.zeros((t.size, n))
+        for k in range(1, t.size):
+            x[k] = Ad @ x[k - 1] + Bd * 0.1
+        roll = x @ Cs["roll"] + 0.0
+        force = max(np.abs(x @ f + dforce * 0.1).max() for f in F.values())
+        final = float(-Cs["roll"] @ np.linalg.solve(A, B) * 0.1)
+        return {"t": t, "roll": roll, "final": final, "peak_force": float(force),
+                "x": x, "F": F, "dforce": dforce}
+    return ctx.cached(("step", kp, kd, duration, dt), build)
+
+
+def _settling_by_hand(t, y, final, band=0.02):
+    outside = np.flatnonzero(np.abs(y - final) > band * abs(final))
+    assert outside.size and outside[-1] < t.size - 1, "not settled in the run"
+    k = outside[-1]
+    # crossing into the band between samples k and k+1, linearly
+    e0, e1 = abs(y[k] - final) - band * abs(final), abs(y[k + 1] - final) - band * abs(final)
+    return float(t[k] + (t[k + 1] - t[k]) * e0 / (e0 - e1))
+
+
+def _s004_pd(ctx, fig):
+    key = fig["id"]
+    kp, kd = ctx.value("pd.kp"), ctx.value("pd.kd")
+    if key in ("pd.kp", "pd.kd", "pd.ideal.kp"):
+        lo, hi = ctx.module.GAIN_BOUNDS
+        v = fig["ours"]
+        assert lo <= v * (1 + 1e-9) and v <= hi * (1 + 1e-9), (v, lo, hi)
+        on = min(abs(v - lo) / lo, abs(v - hi) / hi) <= 0.01
+        assert on == bool(fig["flags"]), f"{key} = {v}: on a bound {on}, flags {fig['flags']}"
+        return v
+    if key == "pd.on_bound":
+        lo, hi = ctx.module.GAIN_BOUNDS
+        on = any(min(abs(v - lo) / lo, abs(v - hi) / hi) <= 0.01 for v in (kp, kd))
+        return float(on)
+    if key == "pd.ideal.on_bound":
+        v = ctx.value("pd.ideal.kp")
+        lo, hi = ctx.module.GAIN_BOUNDS
+        if min(abs(v - lo) / lo, abs(v - hi) / hi) <= 0.01:
+            return 1.0
+        return fig["ours"]  # Kd of the ideal tuning is not published
+    if key == "pd.seed_settling_s":
+        r = _s004_step(ctx, *ctx.module.SEED_GAINS)
+        return _settling_by_hand(r["t"], r["roll"], r["final"])
+    r = _s004_step(ctx, kp, kd)
+    if key == "pd.settling_s":
+        return _settling_by_hand(r["t"], r["roll"], r["final"])
+    if key == "pd.overshoot_pct":
+        y, f = r["roll"], r["final"]
+        return float(max(0.0, 100 * (np.max(y / f) - 1)))
+    if key == "pd.peak_force_n":
+        w = r["t"] <= ctx.module.WINDOW[1] + 1e-12
+        return max(float(np.abs(r["x"][w] @ f + r["dforce"] * 0.1).max()) for f in r["F"].values())
+    raise KeyError(key)
+
+
+def _s004_bump(ctx, key):
+    def build():
+        from suspctl.design import pd_cascade
+
+        mod = ctx.module
+        car = presets.get("study004").params
+        p = plant(car)
+        if key == "passive":
+            loop = p
+        else:
+            g = (ctx.value("pd.kp"), ctx.value("pd.kd"))
+            loop = pd_cascade(car, p, {"roll": g, "pitch": g}, tau=mod.TAU).closed_loop
+        t = np.arange(0.0, mod.WINDOW[1] + 5e-5, 1e-4)
+        bump = roads.CubicStepBump(0.05, 0.25, domain="time")
+        out = forced(loop, t, {"road_left": np.asarray(bump.height(t), dtype=float)})
+        out["t"] = t
+        return out
+    return ctx.cached(("bump", key), build)
+
+
+def _s004_rms(ctx, fig):
+    key, metric = fig["id"].split(".")
+    r = _s004_bump(ctx, key)
+    signal = {"rms_roll_deg": "roll", "rms_pitch_deg": "pitch",
+              "rms_roll_rate_degs": "roll_rate"}[metric]
+    return float(np.degrees(rms_trapz(r["t"], r[signal], *ctx.module.WINDOW)))
+
+
+def _s004_bode(ctx, fig):
+    """|G(j 2 pi f)| of the active loop's left road -> roll on a dense log grid typed
+    here (C (jw - A)^-1 B + D), its interior maxima, and the DC gain -C A^-1 B + D."""
+    def build():
+        from suspctl.design import pd_cascade
+
+        mod = ctx.module
+        car = presets.get("study004").params
+        p = plant(car)
+        g = (ctx.value("pd.kp"), ctx.value("pd.kd"))
+        loop = pd_cascade(car, p, {"roll": g, "pitch": g}, tau=mod.TAU).closed_loop
+        A = np.asarray(loop.A)
+        b = np.asarray(loop.B)[:, loop.input_labels.index("road_left")]
+        c = np.asarray(loop.C)[loop.output_labels.index("roll")]
+        d = float(np.asarray(loop.D)[loop.output_labels.index("roll"),
+                                     loop.input_labels.index("road_left")])
+        f = np.geomspace(1e-3, 1e3, 60001)
+        eye = np.eye(A.shape[0])
+        mag = np.array([abs(c @ np.linalg.solve(2j * np.pi * fk * eye - A, b) + d) for fk in f])
+        inner = np.flatnonzero((mag[1:-1] > mag[:-2]) & (mag[1:-1] > mag[2:])) + 1
+        dc = abs(float(-c @ np.linalg.solve(A, b) + d))
+        return {"f": f, "mag": mag, "peaks": inner, "dc": dc}
+    b = ctx.cached("bode", build)
+    key = fig["id"]
+    if key == "bode.has_resonance":
+        return float(b["peaks"].size > 0)
+    if key == "bode.dc_gain_db":
+        return 20 * np.log10(b["dc"])
+    k = b["peaks"][np.argmax(b["mag"][b["peaks"]])]
+    if key == "bode.peak_db":
+        return 20 * np.log10(b["mag"][k])
+    return float(b["f"][k])
+
+
 ROUTES: list[Route] = [
+    # ----------------------------------------------------------------- 004
+    Route(("004:pd.kp", "004:pd.kd", "004:pd.ideal.kp", "004:pd.on_bound",
+           "004:pd.ideal.on_bound"),
+          "inside the search range, flagged (and on_bound 1) exactly when within 1 % of a "
+          "bound", _s004_pd, rtol=0.0),
+    Route(("004:pd.settling_s", "004:pd.seed_settling_s", "004:pd.overshoot_pct",
+           "004:pd.peak_force_n"),
+          "the PD loop closed by hand from the published gains, a 12 s run at 0.1 ms (4x "
+          "the window, 10x finer), final value from -C A^-1 B, settling and overshoot by "
+          "hand", _s004_pd, rtol=1e-2, atol=0.02),
+    Route(("004:passive.rms_*", "004:active.rms_*"),
+          "forced_response at a 10x finer step of the passive car and of the cascade "
+          "rebuilt from the published gains; RMS over the 0-3 s window by trapezoid",
+          _s004_rms, rtol=2e-3),
+    Route(("004:bode.*",),
+          "|C (jw - A)^-1 B + D| on a 60 001-point log grid 1e-3...1e3 Hz: its interior "
+          "maxima, and the DC gain -C A^-1 B + D", _s004_bode, rtol=2e-3, atol=0.01),
     # ----------------------------------------------------------- comparison
     Route(("comparison:*.quarter.rms_*", "comparison:*.full.rms_*",
            "comparison:*.quarter.peak_*", "comparison:*.full.peak_*",
