@@ -195,9 +195,10 @@ def plot_limits(points: dict, xlabel: str, title: str | None = None) -> Figure:
     """
     fig = Figure(figsize=(6.5, 4.4), layout="constrained")
     ax = fig.subplots()
-    for lab, (x, y, within) in points.items():
+    for i, (lab, (x, y, within)) in enumerate(points.items()):
+        colour = f"C{i % 10}"
         ax.scatter([x], [y], s=60, marker="o" if within else "X", alpha=0.85,
-                   facecolors=None if within else "none", edgecolors=None if within else "C3",
+                   facecolors=colour if within else "none", edgecolors=colour,
                    label=lab if within else f"{lab} (outside limits)")
         ax.annotate(lab, (x, y), fontsize=8, xytext=(5, 5), textcoords="offset points")
     ax.axhline(1.0, color="k", lw=1, ls="--")
