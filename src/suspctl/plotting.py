@@ -204,9 +204,13 @@ def plot_frequency_responses(curves: dict, title: str | None = None, db: bool = 
         m = (margins or {}).get(lab)
         if m:
             _mark_margins(axes, fr, m, db, phase, line.get_color())
+    units.discard("? per ?")  # a loop transfer (inject -> loop): dimensionless
     unit_text = " | ".join(sorted(units))
-    axes[0].set_ylabel(f"magnitude [dB re 1 {unit_text}]" if db else f"magnitude [{unit_text}]",
-                       fontsize=8)
+    if not unit_text:
+        axes[0].set_ylabel("loop gain [dB]" if db else "loop gain [-]", fontsize=8)
+    else:
+        axes[0].set_ylabel(f"magnitude [dB re 1 {unit_text}]" if db
+                           else f"magnitude [{unit_text}]", fontsize=8)
     if phase:
         axes[1].set_ylabel("phase [deg]")
     axes[-1].set_xlabel("frequency [Hz]")
@@ -224,13 +228,15 @@ def _mark_margins(axes, fr, m: dict, db: bool, phase: bool, color) -> None:
     """Gain-margin and phase-margin markers (dashed lines, text in dB / deg)."""
     f_pc, f_gc = m.get("phase_crossover_hz"), m.get("gain_crossover_hz")
     gm_db, pm = m.get("gain_margin_db"), m.get("phase_margin_deg")
-    if f_pc is not None and np.isfinite(f_pc) and f_pc > 0 and np.isfinite(gm_db):
+    if f_pc is not None and np.isfinite(f_pc) and f_pc >= 0 and np.isfinite(gm_db):
         mag_at = -gm_db if db else 10 ** (-gm_db / 20)
+        f_pc = f_pc if f_pc > 0 else float(fr.f[0])  # crossover at DC: mark the left end
         axes[0].axvline(f_pc, color=color, ls="--", lw=0.8)
         axes[0].axhline(0.0 if db else 1.0, color="0.4", lw=0.6)
         axes[0].annotate("", (f_pc, 0.0 if db else 1.0), xytext=(f_pc, mag_at),
                          arrowprops={"arrowstyle": "<->", "color": color, "lw": 1.0})
-        axes[0].annotate(f"GM {gm_db:.1f} dB at {f_pc:.3g} Hz", (f_pc, mag_at),
+        where = "0 Hz" if m.get("phase_crossover_hz") == 0 else f"{f_pc:.3g} Hz"
+        axes[0].annotate(f"GM {gm_db:.1f} dB at {where}", (f_pc, mag_at),
                          xytext=(5, -10), textcoords="offset points", fontsize=7, color=color)
     if phase and f_gc is not None and np.isfinite(f_gc) and f_gc > 0 and np.isfinite(pm):
         ph = np.interp(np.log10(f_gc), np.log10(fr.f), fr.phase_deg)
