@@ -312,7 +312,7 @@ def test_implausible_speeds_warn_and_name_kmh():
 
 def test_profiles_name_their_fields_alike():
     s = roads.Sine(0.01, 2.0, at=0.5)
-    with pytest.warns(DeprecationWarning, match="at="):
+    with pytest.warns(DeprecationWarning, match="is now"):
         old = roads.Sine(amplitude=0.01, period=2.0, start=0.5)
     assert old == s and s.start == 0.5 and s.amplitude == 0.01
     for cls in (roads.Step, roads.HalfSineBump, roads.CosineBump, roads.Sine, roads.PulseTrain,
