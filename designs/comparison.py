@@ -20,7 +20,7 @@ from suspctl.design import (PeakConstraint, SasGains, hinf_state_feedback, idt_f
 from suspctl.plants import plant
 from suspctl.plotting import plot_scatter
 from suspctl.signals import base_of
-from suspctl.report import Report, add_parameters
+from suspctl.report import Report, add_design_modes, add_parameters
 from suspctl.specs import ForceLimit, Scenario, Stable, TyreLoadRatio, evaluate_specs
 
 STUDY = "comparison"
@@ -166,6 +166,7 @@ def main(out_dir="reports", fast: bool = False):
         rows, points, sizes = [], {}, {}
         rep.section(f"{label} car: results")
         rep.bullets([f"{k}: {v}" for k, v in notes.items()])
+        add_design_modes(rep, loops, params=params)
         for family, loop in loops.items():
             res = sc.run(loop)
             m = metrics(res, loads)

@@ -20,12 +20,13 @@ from __future__ import annotations
 import numpy as np
 
 from suspctl import presets, roads
-from suspctl.analysis import peak_gain, rms
+from suspctl.analysis import modes, peak_gain, rms
 from suspctl.design import idt_for, pd_cascade, pid_controller, pid_sweep, tune_pd
 from suspctl.closedloop import close_loop
 from suspctl.plants import plant
 from suspctl.plotting import plot_gain_studies
-from suspctl.report import Report, add_bode, add_model, add_parameters, add_responses
+from suspctl.report import (Report, add_bode, add_design_modes, add_model, add_parameters,
+                            add_responses)
 from suspctl.specs import (Overshoot, RmsLimit, Scenario, SettlingTime, Stable, evaluate_specs)
 
 STUDY = "004"
@@ -152,6 +153,8 @@ def main(out_dir="reports", fast: bool = False):
                       f"{PAPER['passive']['pitch']}°, {PAPER['passive']['roll_rate']}°/s; "
                       f"active {PAPER['active']['roll']}°, {PAPER['active']['pitch']}°, "
                       f"{PAPER['active']['roll_rate']}°/s.")
+    add_design_modes(rep, {"PD (roll loop)": pd, "cascade SAS": active}, passive=modes(car),
+                     params=car)
     rep.add_specs(evaluate_specs(active.closed_loop, [
         RmsLimit("roll", rms(runs["passive"].t, runs["passive"]["roll"], WINDOW), bump, WINDOW)]))
 

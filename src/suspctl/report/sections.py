@@ -114,17 +114,22 @@ def add_model(report: Report, params, label: str, closed_loops: dict | None = No
     return an
 
 
-def add_design_modes(report: Report, analyses: dict, passive=None) -> None:
+def add_design_modes(report: Report, analyses: dict, passive=None, params=None) -> None:
     """One table of closed-loop modes (f_n, ζ) with a column per design.
 
     ``analyses`` maps design labels to a :class:`~suspctl.analysis.ModalAnalysis`, a
     closed-loop StateSpace or a DesignResult (whose states are named after the plant's
-    DOFs).  Controller states that are not a vibration mode (real poles of filters)
-    are listed by name and frequency like the others."""
+    DOFs, in displacement or velocity form); ``params`` (the car) names the modes by
+    kinetic energy.  Controller states that are not a vibration mode (real poles of
+    filters) are listed by name and frequency like the others."""
+    from ..plants import mechanics
+
+    model = None if params is None else mechanics(params)
+
     def as_modes(x):
         if hasattr(x, "damped"):
             return x
-        return modes(getattr(x, "closed_loop", x))
+        return modes(getattr(x, "closed_loop", x), mechanics_model=model)
 
     columns = {k: as_modes(v) for k, v in analyses.items()}
     if passive is not None:
