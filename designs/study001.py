@@ -23,11 +23,11 @@ STUDY = "001"
 A = 0.05  # input amplitude [m], assumed
 INPUTS = {
     "step": roads.Step(A, at=0.5, domain="time"),
-    "pulse": roads.PulseTrain(A, width=0.1, period=1.0, start=0.5, count=1, domain="time"),
-    "square": roads.Square(A, period=2.0, start=0.5, domain="time"),
-    "triangle": roads.Triangle(A, period=2.0, start=0.5, domain="time"),
+    "pulse": roads.PulseTrain(A, width=0.1, period=1.0, at=0.5, count=1, domain="time"),
+    "square": roads.Square(A, period=2.0, at=0.5, domain="time"),
+    "triangle": roads.Triangle(A, period=2.0, at=0.5, domain="time"),
     "gaussian": roads.GaussianPulse(A, width=0.1, at=1.0, domain="time"),
-    "sine": roads.Sine(A, period=1.0, start=0.5, domain="time"),
+    "sine": roads.Sine(A, period=1.0, at=0.5, domain="time"),
 }
 
 

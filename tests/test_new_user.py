@@ -15,10 +15,9 @@ import sys
 from pathlib import Path
 
 import pytest
+from conftest import ROOT
 
 import suspctl
-
-from conftest import ROOT
 
 pytestmark = pytest.mark.slow
 
@@ -26,7 +25,7 @@ pytestmark = pytest.mark.slow
 def _readme_path_block() -> str:
     readme = (ROOT / "README.md").read_text(encoding="utf-8")
     own = readme.split("## Write your own study", 1)[1].split("\n## ", 1)[0]
-    blocks = re.findall(r"```sh\n(.*?)```", own, flags=re.S)
+    blocks = re.findall(r"```sh\n(.*?)```", own, flags=re.DOTALL)
     block = next(b for b in blocks if "suspctl report --designs" in b)
     return block
 

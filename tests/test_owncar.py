@@ -4,11 +4,11 @@ displays, specs with units, defaults that do not surprise."""
 import json
 import math
 import warnings
-from pathlib import Path
 
 import control
 import numpy as np
 import pytest
+from conftest import ROOT
 from matplotlib.figure import Figure
 
 from suspctl import presets, roads, simulate
@@ -22,10 +22,15 @@ from suspctl.params import QuarterCar
 from suspctl.plants import mechanics, quarter_car
 from suspctl.report import Report, add_parameters
 from suspctl.sim import time_vector
-from suspctl.specs import (ComfortLimit, PeakLimit, PeakTravel, Scenario, Stable,
-                           assert_specs, evaluate_specs)
-
-from conftest import ROOT
+from suspctl.specs import (
+    ComfortLimit,
+    PeakLimit,
+    PeakTravel,
+    Scenario,
+    Stable,
+    assert_specs,
+    evaluate_specs,
+)
 
 PICKUP = ROOT / "examples" / "pickup" / "pickup.toml"
 
@@ -343,8 +348,7 @@ def test_errors_do_not_leak_internals(pickup):
 
 
 def test_iso8608_rms_is_reachable_from_analysis():
-    import suspctl.analysis as analysis
-    import suspctl.rms as rms
+    from suspctl import analysis, rms
 
     assert analysis.iso8608_rms is rms.iso8608_rms and "Lyapunov" in analysis.__doc__
 

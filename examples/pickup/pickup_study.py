@@ -15,16 +15,28 @@ from __future__ import annotations
 from pathlib import Path
 
 from suspctl import presets, roads
+from suspctl.analysis import (
+    frequency_response,
+    iso8608_rms,
+    loop_margins,
+    rms,
+    weighted_rms,
+)
 from suspctl.closedloop import displacement_form
-from suspctl.analysis import (frequency_response, iso8608_rms, loop_margins, rms,
-                              weighted_rms)
 from suspctl.design import PeakConstraint, hinf_state_feedback, lqr_design
 from suspctl.plants import quarter_car
 from suspctl.plotting import plot_frequency_responses
 from suspctl.report import Report, add_bode, add_model, add_parameters, add_responses
 from suspctl.sim import simulate, time_vector
-from suspctl.specs import (ComfortLimit, ForceLimit, PeakTravel, Scenario, Stable,
-                           TyreLoadRatio, evaluate_specs)
+from suspctl.specs import (
+    ComfortLimit,
+    ForceLimit,
+    PeakTravel,
+    Scenario,
+    Stable,
+    TyreLoadRatio,
+    evaluate_specs,
+)
 
 STUDY = "pickup"
 CAR_FILE = Path(__file__).with_name("pickup.toml")

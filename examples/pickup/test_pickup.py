@@ -6,8 +6,14 @@ from pathlib import Path
 import pytest
 
 from suspctl import presets, roads
-from suspctl.specs import (ComfortLimit, PeakTravel, Scenario, Stable, TyreLoadRatio,
-                           assert_specs)
+from suspctl.specs import (
+    ComfortLimit,
+    PeakTravel,
+    Scenario,
+    Stable,
+    TyreLoadRatio,
+    assert_specs,
+)
 
 HERE = Path(__file__).parent
 _spec = importlib.util.spec_from_file_location("pickup_study", HERE / "pickup_study.py")

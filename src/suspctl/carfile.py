@@ -36,9 +36,17 @@ import tomllib
 from pathlib import Path
 
 from .errors import CarFileError
-from .params import Absorber, Corner, FullCar, HalfCarPitch, HalfCarRoll, QuarterCar, Seat
+from .params import (
+    Absorber,
+    Corner,
+    FullCar,
+    HalfCarPitch,
+    HalfCarRoll,
+    QuarterCar,
+    Seat,
+)
 
-__all__ = ["CAR_TABLES", "load_car", "load_preset", "car_toml", "save_car"]
+__all__ = ["CAR_TABLES", "car_toml", "load_car", "load_preset", "save_car"]
 
 #: Top-level table name -> parameter class.
 CAR_TABLES = {

@@ -15,9 +15,20 @@ import math
 
 import numpy as np
 
-__all__ = ["html_table", "modes_repr", "modes_html", "design_repr", "design_html",
-           "response_repr", "response_html", "frequency_repr", "frequency_html",
-           "spec_rows_repr", "spec_rows_html", "require_pandas"]
+__all__ = [
+    "design_html",
+    "design_repr",
+    "frequency_html",
+    "frequency_repr",
+    "html_table",
+    "modes_html",
+    "modes_repr",
+    "require_pandas",
+    "response_html",
+    "response_repr",
+    "spec_rows_html",
+    "spec_rows_repr",
+]
 
 _STYLE = ("border-collapse:collapse;font-size:12px;margin:4px 0",
           "border:1px solid #ccd;padding:2px 6px;text-align:left",

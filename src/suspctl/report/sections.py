@@ -62,8 +62,13 @@ def add_parameters(report: Report, car, heading: str | None = None) -> None:
         if diff:
             report.table(["field", "value", "unit"], diff, title="Fields that differ")
     else:
+        elsewhere = preset.study is not None and preset.study != report.study
+        if elsewhere:
+            report.text(f"The car of study {preset.study}; its report has the same table "
+                        "with the reading of the source and the assumptions.")
         report.table(["field", "value", "unit"], rows,
-                     title=f"{type(preset.params).__name__} fields of {preset.name}")
+                     title=f"{type(preset.params).__name__} fields of {preset.name}",
+                     collapsed=True if elsewhere else None)
     listed.append((preset.name, {r[0]: r[1] for r in rows}))
     report._parameter_sets = listed
     if preset.notes:
