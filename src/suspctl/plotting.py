@@ -88,15 +88,22 @@ def _place_labels(ax, points, fontsize: float = 7.0, avoid=()) -> None:
     ax.autoscale_view()
     dpi = fig.dpi
     h = fontsize * dpi / 72.0 * 1.3
-    r = 5 * dpi / 72.0
-    placed = [(px - r, py - r, px + r, py + r)
-              for px, py in (ax.transData.transform(p) for p in avoid)]
-    offsets = [(4, 4), (4, -12), (-4, 8), (4, 16), (-4, -20), (4, 28), (4, -32), (4, 40)]
-    for x, y, text in points:
+    placed = []
+    for p in avoid:  # (x, y) or (x, y, radius [pt])
+        px, py = ax.transData.transform(p[:2])
+        r = (p[2] if len(p) > 2 else 5.0) * dpi / 72.0
+        placed.append((px - r, py - r, px + r, py + r))
+    offsets = [(4, 4), (4, -12), (-4, 8), (4, 16), (-4, -20), (4, 28), (4, -32), (4, 40),
+               (16, 0), (-16, 0), (16, -14), (-16, 14), (24, 10), (-24, -10)]
+    for x, y, text, *radius in points:
+        if radius:  # start outside the point's own marker
+            offsets_here = [(dx + np.sign(dx) * radius[0], dy) for dx, dy in offsets]
+        else:
+            offsets_here = offsets
         px, py = ax.transData.transform((x, y))
         w = 0.62 * fontsize * dpi / 72.0 * len(text)
-        best = offsets[0]
-        for dx, dy in offsets:
+        best = offsets_here[0]
+        for dx, dy in offsets_here:
             ox, oy = px + dx * dpi / 72.0, py + dy * dpi / 72.0
             x0, x1 = (ox, ox + w) if dx >= 0 else (ox - w, ox)
             box = (x0, oy, x1, oy + h)
@@ -383,11 +390,14 @@ def plot_scatter(points: dict, xlabel: str, ylabel: str, size: dict | None = Non
     road-holding trade-off; ``size`` optionally encodes a third metric.  Labels are
     moved apart where points lie close together."""
     fig, (ax,) = _axes(ax, 1, (6.5, 4.4))
+    radius = {}
     for lab, (x, y) in points.items():
         s = 40 if size is None else 40 + 400 * size[lab] / max(size.values())
         ax.scatter([x], [y], s=s, label=lab, alpha=0.8)
+        radius[lab] = 0.5 * np.sqrt(s)  # marker radius [pt]
     ax.margins(0.12)
-    _place_labels(ax, [(x, y, lab) for lab, (x, y) in points.items()], fontsize=8)
+    _place_labels(ax, [(x, y, lab, radius[lab]) for lab, (x, y) in points.items()],
+                  fontsize=8, avoid=[(x, y, radius[lab]) for lab, (x, y) in points.items()])
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.grid(True, alpha=0.3)
