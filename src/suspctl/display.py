@@ -147,8 +147,25 @@ def _design_facts(d) -> list[tuple[str, str]]:
     return facts
 
 
+def _sensor_matrix(d, value):
+    """A gain matrix laid out as actuators x sensors, or None."""
+    arr = np.asarray(value) if not isinstance(value, (str, dict)) else None
+    if arr is None or arr.dtype == object or arr.ndim != 2:
+        return None
+    if arr.shape == (len(d.actuators), len(d.sensors)):
+        return arr
+    return None
+
+
 def design_repr(d) -> str:
-    gains = ", ".join(f"{k}={_gain_text(v)}" for k, v in list(d.gains.items())[:6])
+    def text(k, v):
+        m = _sensor_matrix(d, v)
+        if m is not None and m.shape[0] == 1 and m.shape[1] <= 8:
+            return f"{k}[{d.actuators[0]}]=(" + ", ".join(
+                f"{s} {_num(g)}" for s, g in zip(d.sensors, m[0])) + ")"
+        return f"{k}={_gain_text(v)}"
+
+    gains = ", ".join(text(k, v) for k, v in list(d.gains.items())[:6])
     more = "" if len(d.gains) <= 6 else f", … ({len(d.gains)} gains)"
     gamma = getattr(d, "gamma_achieved", None)
     g = f" γ={gamma:.4g}" if gamma is not None and np.isfinite(gamma) else ""
@@ -158,9 +175,19 @@ def design_repr(d) -> str:
 
 def design_html(d) -> str:
     facts = html_table(["", ""], _design_facts(d), caption=f"{type(d).__name__} {d.name}")
-    gains = html_table(["gain", "value"], [(k, _gain_text(v)) for k, v in d.gains.items()],
-                       caption="gains (SI)") if d.gains else ""
-    return facts + gains
+    plain = [(k, _gain_text(v)) for k, v in d.gains.items() if _sensor_matrix(d, v) is None]
+    out = facts
+    if plain:
+        out += html_table(["gain", "value"], plain, caption="gains (SI)")
+    for k, v in d.gains.items():
+        m = _sensor_matrix(d, v)
+        if m is not None and m.shape[1] <= 24:
+            out += html_table([f"{k}: actuator \\ sensor", *d.sensors],
+                              [(a, *row) for a, row in zip(d.actuators, m)],
+                              caption=f"{k} (actuators × sensors, SI)")
+        elif m is not None:
+            out += html_table(["gain", "value"], [(k, _gain_text(v))], caption="gains (SI)")
+    return out
 
 
 # -------------------------------------------------------------- responses
