@@ -93,7 +93,8 @@ def main(out_dir, fast: bool = False) -> Path:
         rep.record(f"bump.{key}.peak_travel", f"{label}: peak |travel| on the bump", "m",
                    abs(res["travel"]).max())
         rep.record(f"bump.{key}.comfort_aw", f"{label}: ISO 2631 Wk-weighted RMS body "
-                   "acceleration on the bump", "m/s²", weighted_rms(t, res["heave_acc"]))
+                   f"acceleration on the bump, 0-{t[-1]:g} s", "m/s²",
+                   weighted_rms(t, res["heave_acc"]))
 
     rep.section("Rough road (ISO 8608 class C)")
     t_rough = time_vector(20.0 if fast else 60.0, 2e-3)
@@ -136,7 +137,7 @@ def main(out_dir, fast: bool = False) -> Path:
     rep.record("lqr.gain_crossover_hz", "LQR loop gain crossover", "Hz",
                margins["gain_crossover_hz"])
 
-    bump_test = Scenario("bump", bump, duration=3.0, speed=SPEED)
+    bump_test = Scenario("bump", bump, duration=float(t[-1]), speed=SPEED)  # as the plots
     specs = [Stable(), PeakTravel(STROKE, bump_test), ForceLimit(FORCE, bump_test),
              TyreLoadRatio({"": car.static_wheel_load}, bump_test),
              ComfortLimit(1.0, bump_test)]
