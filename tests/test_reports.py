@@ -65,8 +65,9 @@ def test_results_json_follows_the_contract(fast_reports, study):
             if abs(f["ours"] - f["paper"]) > 0.05 * abs(f["paper"]):
                 assert f["note"].strip(), f"{f['id']} differs by > 5 % without a note"
     for s in data["specs"]:
-        assert set(s) == {"id", "description", "value", "limit", "passed"}
+        assert set(s) == {"id", "description", "value", "limit", "passed", "unit", "relation"}
         assert isinstance(s["passed"], bool)
+        assert s["relation"] in ("<", "<=", ">=") and isinstance(s["unit"], str)
     html = (fast_reports / study / "index.html").read_text()
     for f in data["figures"]:
         assert f["id"] in html  # every figure appears in the report
