@@ -42,7 +42,7 @@ from suspctl.design import (
 from suspctl.errors import InfeasibleDesignError, SolverError, UnstableSystemError
 from suspctl.plants import plant
 from suspctl.plotting import plot_limits, plot_scatter
-from suspctl.report import Report, add_parameters, lift_off_note
+from suspctl.report import Report, add_design_modes, add_parameters, lift_off_note
 from suspctl.signals import base_of
 from suspctl.specs import (
     ForceLimit,
@@ -226,7 +226,7 @@ def main(out_dir="reports", fast: bool = False):
         if label == "full":
             sc_kwargs.update(wheelbase=params.wheelbase, right=right)
         sc = Scenario(f"ISO 8608 class C at {SPEED * 3.6:.0f} km/h", left, **sc_kwargs)
-        rows, points, sizes, limit_points, ranked = [], {}, {}, {}, []
+        rows, points, sizes, limit_points, ranked, loops = [], {}, {}, {}, [], {}
         rep.section(f"{label} car: results")
         notes = []
         for family, (build, bounds, note) in fams.items():
@@ -241,6 +241,7 @@ def main(out_dir="reports", fast: bool = False):
                 design, scale, on_bound, check = (tuned.design, tuned.scale, tuned.on_bound,
                                                   tuned.check)
             loop = getattr(design, "closed_loop", design)
+            loops[family] = design
             res = simulate_scenario(loop, sc)
             m = metrics(res, loads)
             tuned_text = "" if scale is None else (
@@ -284,6 +285,7 @@ def main(out_dir="reports", fast: bool = False):
                 specs.append(ForceLimit(FORCE, sc))
             rep.add_specs(evaluate_specs(loop, specs, prefix=f"{fid}.{label}"))
         rep.bullets(notes)
+        add_design_modes(rep, loops, params=params)
         rep.table(["family", "RMS body acc [m/s²]", "RMS travel [m]", "RMS tyre-load ratio [-]",
                    "peak tyre-load ratio [-]", "peak travel [m]", "peak force [N]", "limits",
                    "validity"], rows,

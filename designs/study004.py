@@ -24,7 +24,7 @@ from __future__ import annotations
 import numpy as np
 
 from suspctl import presets, roads
-from suspctl.analysis import resonance, rms, step_metrics
+from suspctl.analysis import modes, resonance, rms, step_metrics
 from suspctl.analysis.metrics import DEFAULT_TAIL_FRACTION
 from suspctl.closedloop import close_loop
 from suspctl.design import (DesignResult, idt_for, pd_cascade, pid_controller, pid_sweep,
@@ -32,7 +32,8 @@ from suspctl.design import (DesignResult, idt_for, pd_cascade, pid_controller, p
 from suspctl.errors import SpecNotMetError
 from suspctl.plants import plant
 from suspctl.plotting import plot_gain_studies, plot_trace
-from suspctl.report import Report, add_bode, add_model, add_parameters, add_responses
+from suspctl.report import (Report, add_bode, add_design_modes, add_model, add_parameters,
+                            add_responses)
 from suspctl.specs import (ForceLimit, Overshoot, RmsLimit, Scenario, SettlingTime, Stable,
                            evaluate_specs)
 
@@ -301,6 +302,8 @@ def main(out_dir="reports", fast: bool = False):
                       f"{PAPER['passive']['pitch']}°, {PAPER['passive']['roll_rate']}°/s; "
                       f"active {PAPER['active']['roll']}°, {PAPER['active']['pitch']}°, "
                       f"{PAPER['active']['roll_rate']}°/s.")
+    add_design_modes(rep, {"PD (roll loop)": pd, "cascade SAS": active}, passive=modes(car),
+                     params=car)
     rep.add_specs(evaluate_specs(active.closed_loop, [
         RmsLimit("roll", rms(runs["passive"].t, runs["passive"]["roll"], WINDOW), bump, WINDOW)]))
     rep.add_specs(evaluate_specs(active.closed_loop, [ForceLimit(FORCE_LIMIT, bump)],

@@ -15,16 +15,28 @@ from __future__ import annotations
 from pathlib import Path
 
 from suspctl import presets, roads
+from suspctl.analysis import (
+    frequency_response,
+    iso8608_rms,
+    loop_margins,
+    rms,
+    weighted_rms,
+)
 from suspctl.closedloop import displacement_form
-from suspctl.analysis import (frequency_response, iso8608_rms, loop_margins, rms,
-                              weighted_rms)
 from suspctl.design import PeakConstraint, hinf_state_feedback, lqr_design
 from suspctl.plants import quarter_car
 from suspctl.plotting import plot_frequency_responses
 from suspctl.report import Report, add_bode, add_model, add_parameters, add_responses
 from suspctl.sim import simulate, time_vector
-from suspctl.specs import (ComfortLimit, ForceLimit, PeakTravel, Scenario, Stable,
-                           TyreLoadRatio, evaluate_specs)
+from suspctl.specs import (
+    ComfortLimit,
+    ForceLimit,
+    PeakTravel,
+    Scenario,
+    Stable,
+    TyreLoadRatio,
+    evaluate_specs,
+)
 
 STUDY = "pickup"
 CAR_FILE = Path(__file__).with_name("pickup.toml")
@@ -81,7 +93,8 @@ def main(out_dir, fast: bool = False) -> Path:
         rep.record(f"bump.{key}.peak_travel", f"{label}: peak |travel| on the bump", "m",
                    abs(res["travel"]).max())
         rep.record(f"bump.{key}.comfort_aw", f"{label}: ISO 2631 Wk-weighted RMS body "
-                   "acceleration on the bump", "m/s²", weighted_rms(t, res["heave_acc"]))
+                   f"acceleration on the bump, 0-{t[-1]:g} s", "m/s²",
+                   weighted_rms(t, res["heave_acc"]))
 
     rep.section("Rough road (ISO 8608 class C)")
     t_rough = time_vector(20.0 if fast else 60.0, 2e-3)
@@ -124,7 +137,7 @@ def main(out_dir, fast: bool = False) -> Path:
     rep.record("lqr.gain_crossover_hz", "LQR loop gain crossover", "Hz",
                margins["gain_crossover_hz"])
 
-    bump_test = Scenario("bump", bump, duration=3.0, speed=SPEED)
+    bump_test = Scenario("bump", bump, duration=float(t[-1]), speed=SPEED)  # as the plots
     specs = [Stable(), PeakTravel(STROKE, bump_test), ForceLimit(FORCE, bump_test),
              TyreLoadRatio({"": car.static_wheel_load}, bump_test),
              ComfortLimit(1.0, bump_test)]

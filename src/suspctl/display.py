@@ -15,9 +15,20 @@ import math
 
 import numpy as np
 
-__all__ = ["html_table", "modes_repr", "modes_html", "design_repr", "design_html",
-           "response_repr", "response_html", "frequency_repr", "frequency_html",
-           "spec_rows_repr", "spec_rows_html", "require_pandas"]
+__all__ = [
+    "design_html",
+    "design_repr",
+    "frequency_html",
+    "frequency_repr",
+    "html_table",
+    "modes_html",
+    "modes_repr",
+    "require_pandas",
+    "response_html",
+    "response_repr",
+    "spec_rows_html",
+    "spec_rows_repr",
+]
 
 _STYLE = ("border-collapse:collapse;font-size:12px;margin:4px 0",
           "border:1px solid #ccd;padding:2px 6px;text-align:left",
@@ -136,8 +147,25 @@ def _design_facts(d) -> list[tuple[str, str]]:
     return facts
 
 
+def _sensor_matrix(d, value):
+    """A gain matrix laid out as actuators x sensors, or None."""
+    arr = np.asarray(value) if not isinstance(value, (str, dict)) else None
+    if arr is None or arr.dtype == object or arr.ndim != 2:
+        return None
+    if arr.shape == (len(d.actuators), len(d.sensors)):
+        return arr
+    return None
+
+
 def design_repr(d) -> str:
-    gains = ", ".join(f"{k}={_gain_text(v)}" for k, v in list(d.gains.items())[:6])
+    def text(k, v):
+        m = _sensor_matrix(d, v)
+        if m is not None and m.shape[0] == 1 and m.shape[1] <= 8:
+            return f"{k}[{d.actuators[0]}]=(" + ", ".join(
+                f"{s} {_num(g)}" for s, g in zip(d.sensors, m[0])) + ")"
+        return f"{k}={_gain_text(v)}"
+
+    gains = ", ".join(text(k, v) for k, v in list(d.gains.items())[:6])
     more = "" if len(d.gains) <= 6 else f", … ({len(d.gains)} gains)"
     gamma = getattr(d, "gamma_achieved", None)
     g = f" γ={gamma:.4g}" if gamma is not None and np.isfinite(gamma) else ""
@@ -147,9 +175,19 @@ def design_repr(d) -> str:
 
 def design_html(d) -> str:
     facts = html_table(["", ""], _design_facts(d), caption=f"{type(d).__name__} {d.name}")
-    gains = html_table(["gain", "value"], [(k, _gain_text(v)) for k, v in d.gains.items()],
-                       caption="gains (SI)") if d.gains else ""
-    return facts + gains
+    plain = [(k, _gain_text(v)) for k, v in d.gains.items() if _sensor_matrix(d, v) is None]
+    out = facts
+    if plain:
+        out += html_table(["gain", "value"], plain, caption="gains (SI)")
+    for k, v in d.gains.items():
+        m = _sensor_matrix(d, v)
+        if m is not None and m.shape[1] <= 24:
+            out += html_table([f"{k}: actuator \\ sensor", *d.sensors],
+                              [(a, *row) for a, row in zip(d.actuators, m)],
+                              caption=f"{k} (actuators × sensors, SI)")
+        elif m is not None:
+            out += html_table(["gain", "value"], [(k, _gain_text(v))], caption="gains (SI)")
+    return out
 
 
 # -------------------------------------------------------------- responses

@@ -90,15 +90,22 @@ def _place_labels(ax, points, fontsize: float = 7.0, avoid=()) -> None:
     ax.autoscale_view()
     dpi = fig.dpi
     h = fontsize * dpi / 72.0 * 1.3
-    r = 5 * dpi / 72.0
-    placed = [(px - r, py - r, px + r, py + r)
-              for px, py in (ax.transData.transform(p) for p in avoid)]
-    offsets = [(4, 4), (4, -12), (-4, 8), (4, 16), (-4, -20), (4, 28), (4, -32), (4, 40)]
-    for x, y, text in points:
+    placed = []
+    for p in avoid:  # (x, y) or (x, y, radius [pt])
+        px, py = ax.transData.transform(p[:2])
+        r = (p[2] if len(p) > 2 else 5.0) * dpi / 72.0
+        placed.append((px - r, py - r, px + r, py + r))
+    offsets = [(4, 4), (4, -12), (-4, 8), (4, 16), (-4, -20), (4, 28), (4, -32), (4, 40),
+               (16, 0), (-16, 0), (16, -14), (-16, 14), (24, 10), (-24, -10)]
+    for x, y, text, *radius in points:
+        if radius:  # start outside the point's own marker
+            offsets_here = [(dx + np.sign(dx) * radius[0], dy) for dx, dy in offsets]
+        else:
+            offsets_here = offsets
         px, py = ax.transData.transform((x, y))
         w = 0.62 * fontsize * dpi / 72.0 * len(text)
-        best = offsets[0]
-        for dx, dy in offsets:
+        best = offsets_here[0]
+        for dx, dy in offsets_here:
             ox, oy = px + dx * dpi / 72.0, py + dy * dpi / 72.0
             x0, x1 = (ox, ox + w) if dx >= 0 else (ox - w, ox)
             box = (x0, oy, x1, oy + h)
@@ -206,9 +213,13 @@ def plot_frequency_responses(curves: dict, title: str | None = None, db: bool = 
         m = (margins or {}).get(lab)
         if m:
             _mark_margins(axes, fr, m, db, phase, line.get_color())
+    units.discard("? per ?")  # a loop transfer (inject -> loop): dimensionless
     unit_text = " | ".join(sorted(units))
-    axes[0].set_ylabel(f"magnitude [dB re 1 {unit_text}]" if db else f"magnitude [{unit_text}]",
-                       fontsize=8)
+    if not unit_text:
+        axes[0].set_ylabel("loop gain [dB]" if db else "loop gain [-]", fontsize=8)
+    else:
+        axes[0].set_ylabel(f"magnitude [dB re 1 {unit_text}]" if db
+                           else f"magnitude [{unit_text}]", fontsize=8)
     if phase:
         axes[1].set_ylabel("phase [deg]")
     axes[-1].set_xlabel("frequency [Hz]")
@@ -226,13 +237,15 @@ def _mark_margins(axes, fr, m: dict, db: bool, phase: bool, color) -> None:
     """Gain-margin and phase-margin markers (dashed lines, text in dB / deg)."""
     f_pc, f_gc = m.get("phase_crossover_hz"), m.get("gain_crossover_hz")
     gm_db, pm = m.get("gain_margin_db"), m.get("phase_margin_deg")
-    if f_pc is not None and np.isfinite(f_pc) and f_pc > 0 and np.isfinite(gm_db):
+    if f_pc is not None and np.isfinite(f_pc) and f_pc >= 0 and np.isfinite(gm_db):
         mag_at = -gm_db if db else 10 ** (-gm_db / 20)
+        f_pc = f_pc if f_pc > 0 else float(fr.f[0])  # crossover at DC: mark the left end
         axes[0].axvline(f_pc, color=color, ls="--", lw=0.8)
         axes[0].axhline(0.0 if db else 1.0, color="0.4", lw=0.6)
         axes[0].annotate("", (f_pc, 0.0 if db else 1.0), xytext=(f_pc, mag_at),
                          arrowprops={"arrowstyle": "<->", "color": color, "lw": 1.0})
-        axes[0].annotate(f"GM {gm_db:.1f} dB at {f_pc:.3g} Hz", (f_pc, mag_at),
+        where = "0 Hz" if m.get("phase_crossover_hz") == 0 else f"{f_pc:.3g} Hz"
+        axes[0].annotate(f"GM {gm_db:.1f} dB at {where}", (f_pc, mag_at),
                          xytext=(5, -10), textcoords="offset points", fontsize=7, color=color)
     if phase and f_gc is not None and np.isfinite(f_gc) and f_gc > 0 and np.isfinite(pm):
         ph = np.interp(np.log10(f_gc), np.log10(fr.f), fr.phase_deg)
@@ -379,11 +392,14 @@ def plot_scatter(points: dict, xlabel: str, ylabel: str, size: dict | None = Non
     road-holding trade-off; ``size`` optionally encodes a third metric.  Labels are
     moved apart where points lie close together."""
     fig, (ax,) = _axes(ax, 1, (6.5, 4.4))
+    radius = {}
     for lab, (x, y) in points.items():
         s = 40 if size is None else 40 + 400 * size[lab] / max(size.values())
         ax.scatter([x], [y], s=s, label=lab, alpha=0.8)
+        radius[lab] = 0.5 * np.sqrt(s)  # marker radius [pt]
     ax.margins(0.12)
-    _place_labels(ax, [(x, y, lab) for lab, (x, y) in points.items()], fontsize=8)
+    _place_labels(ax, [(x, y, lab, radius[lab]) for lab, (x, y) in points.items()],
+                  fontsize=8, avoid=[(x, y, radius[lab]) for lab, (x, y) in points.items()])
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.grid(True, alpha=0.3)

@@ -62,8 +62,13 @@ def add_parameters(report: Report, car, heading: str | None = None) -> None:
         if diff:
             report.table(["field", "value", "unit"], diff, title="Fields that differ")
     else:
+        elsewhere = preset.study is not None and preset.study != report.study
+        if elsewhere:
+            report.text(f"The car of study {preset.study}; its report has the same table "
+                        "with the reading of the source and the assumptions.")
         report.table(["field", "value", "unit"], rows,
-                     title=f"{type(preset.params).__name__} fields of {preset.name}")
+                     title=f"{type(preset.params).__name__} fields of {preset.name}",
+                     collapsed=True if elsewhere else None)
     listed.append((preset.name, {r[0]: r[1] for r in rows}))
     report._parameter_sets = listed
     if preset.notes:
@@ -114,17 +119,22 @@ def add_model(report: Report, params, label: str, closed_loops: dict | None = No
     return an
 
 
-def add_design_modes(report: Report, analyses: dict, passive=None) -> None:
+def add_design_modes(report: Report, analyses: dict, passive=None, params=None) -> None:
     """One table of closed-loop modes (f_n, ζ) with a column per design.
 
     ``analyses`` maps design labels to a :class:`~suspctl.analysis.ModalAnalysis`, a
     closed-loop StateSpace or a DesignResult (whose states are named after the plant's
-    DOFs).  Controller states that are not a vibration mode (real poles of filters)
-    are listed by name and frequency like the others."""
+    DOFs, in displacement or velocity form); ``params`` (the car) names the modes by
+    kinetic energy.  Controller states that are not a vibration mode (real poles of
+    filters) are listed by name and frequency like the others."""
+    from ..plants import mechanics
+
+    model = None if params is None else mechanics(params)
+
     def as_modes(x):
         if hasattr(x, "damped"):
             return x
-        return modes(getattr(x, "closed_loop", x))
+        return modes(getattr(x, "closed_loop", x), mechanics_model=model)
 
     columns = {k: as_modes(v) for k, v in analyses.items()}
     if passive is not None:
