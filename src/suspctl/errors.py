@@ -10,6 +10,7 @@ __all__ = [
     "SolverError",
     "NormMismatchError",
     "MissingDependencyError",
+    "SimulationDivergedError",
 ]
 
 
@@ -48,3 +49,7 @@ class NormMismatchError(RuntimeError):
 
 class MissingDependencyError(ImportError):
     """An optional package is needed; the message says which extra installs it."""
+
+
+class SimulationDivergedError(SolverError):
+    """A time simulation grew without bound; the message names the time and signal."""

@@ -1,0 +1,26 @@
+"""The nonlinear car: tyre lift-off, travel stops, actuator saturation, rate limit and
+bandwidth, semi-active damper bounds -- for every plant, open loop or closed by any
+suspctl design (:func:`simulate`, batched: :func:`simulate_batch`), with a
+``solve_ivp`` reference (:func:`reference_simulate`) that the tests hold it to."""
+
+from .limits import Limits, Stop
+from .reference import reference_simulate
+from .simulate import (DIVERGENCE_LIMIT, NonlinearBatchResponse, NonlinearResponse,
+                       crossing_times, negative_time, simulate, simulate_batch)
+from .system import NonlinearSystem, assemble, static_tyre_loads
+
+__all__ = [
+    "Limits",
+    "Stop",
+    "simulate",
+    "simulate_batch",
+    "reference_simulate",
+    "NonlinearResponse",
+    "NonlinearBatchResponse",
+    "NonlinearSystem",
+    "assemble",
+    "static_tyre_loads",
+    "crossing_times",
+    "negative_time",
+    "DIVERGENCE_LIMIT",
+]

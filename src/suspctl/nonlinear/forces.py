@@ -1,0 +1,102 @@
+"""The nonlinear forces ν = φ(s) of the limits (shared by the fast stepper and the
+``solve_ivp`` reference, so both integrate the same equations)."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .system import NonlinearSystem
+
+__all__ = ["ForceLaw", "force_law"]
+
+
+@dataclass
+class ForceLaw:
+    """Per-corner / per-actuator limit values as arrays (``inf`` where off)."""
+
+    lift_off: bool
+    loads: np.ndarray  # (N, nc)
+    comp_clear: np.ndarray  # (nc,)
+    comp_k: np.ndarray
+    comp_c: np.ndarray
+    reb_clear: np.ndarray
+    reb_k: np.ndarray
+    reb_c: np.ndarray
+    f_max: np.ndarray  # (na,)
+    rate: np.ndarray  # (na,)
+    c_min: np.ndarray  # (na,), nan where not semi-active
+    c_max: np.ndarray
+    omega: float
+    sys: NonlinearSystem
+
+    def __call__(self, s: np.ndarray, nu: np.ndarray | None = None) -> np.ndarray:
+        """Deviations ν = [δ, ρ, stop, tyre] (N, nν) from switching signals s (N, ns)."""
+        sysm = self.sys
+        r = sysm.srows
+        travel, tvel = s[:, r["travel"]], s[:, r["travel_vel"]]
+        parts = []
+        na = len(sysm.actuators)
+        if na:
+            f_lin = s[:, r["f_lin"]]
+            f = np.clip(f_lin, -self.f_max, self.f_max)
+            semi = np.isfinite(self.c_max)
+            if semi.any():
+                v = tvel[:, sysm.actuator_corner]
+                cmx = np.where(semi, self.c_max, 0.0)
+                lo = np.where(semi, np.minimum(-cmx * v, -self.c_min * v), -np.inf)
+                hi = np.where(semi, np.maximum(-cmx * v, -self.c_min * v), np.inf)
+                f = np.clip(f, lo, hi)
+            parts.append(f - f_lin)
+            if sysm.cols["rho"].stop > sysm.cols["rho"].start:
+                demand = self.omega * (s[:, r["command"]] - f_lin)
+                parts.append(np.clip(demand, -self.rate, self.rate) - demand)
+        pc = np.where(np.isfinite(self.comp_clear), -self.comp_clear - travel, -1.0)
+        stop = np.where(pc > 0, np.maximum(self.comp_k * pc - self.comp_c * tvel, 0.0), 0.0)
+        pr = np.where(np.isfinite(self.reb_clear), travel - self.reb_clear, -1.0)
+        stop = stop - np.where(pr > 0, np.maximum(self.reb_k * pr + self.reb_c * tvel, 0.0), 0.0)
+        parts.append(stop)
+        if self.lift_off:
+            parts.append(np.maximum(s[:, r["tyre_element"]] - self.loads, 0.0))
+        else:
+            parts.append(np.zeros_like(stop))
+        return np.concatenate(parts, axis=1)
+
+    def margins(self, s: np.ndarray) -> dict:
+        """Switching functions (zero at a switch) by kind, each (N, k)."""
+        r = self.sys.srows
+        travel = s[:, r["travel"]]
+        out = {"lift_off": self.loads - s[:, r["tyre_element"]],
+               "compression_stop": -self.comp_clear - travel,
+               "rebound_stop": travel - self.reb_clear}
+        return out
+
+
+def force_law(sysm: NonlinearSystem) -> ForceLaw:
+    lim = sysm.limits
+    corners = sysm.corners
+
+    def stops(name):
+        per = lim.per_corner(name, corners)
+        clear = np.array([np.inf if per[c] is None else per[c].clearance for c in corners])
+        k = np.array([0.0 if per[c] is None else per[c].stiffness for c in corners])
+        cc = np.array([0.0 if per[c] is None else per[c].damping for c in corners])
+        return clear, k, cc
+
+    comp = stops("compression_stop")
+    reb = stops("rebound_stop")
+    act_c = [corners[i] for i in sysm.actuator_corner]
+
+    def per_act(name, default):
+        per = lim.per_corner(name, corners)
+        return np.array([default if per[c] is None else per[c] for c in act_c], dtype=float)
+
+    f_max = per_act("force_limit", np.inf)
+    rate = per_act("force_rate_limit", np.inf)
+    bounds = lim.per_corner("damper_bounds", corners)
+    c_min = np.array([np.nan if bounds[c] is None else bounds[c][0] for c in act_c])
+    c_max = np.array([np.inf if bounds[c] is None else bounds[c][1] for c in act_c])
+    c_min = np.where(np.isfinite(c_max), c_min, 0.0)
+    omega = 2 * np.pi * lim.bandwidth_hz if lim.bandwidth_hz is not None else 0.0
+    return ForceLaw(lim.lift_off, sysm.loads, *comp, *reb, f_max, rate, c_min, c_max, omega, sysm)

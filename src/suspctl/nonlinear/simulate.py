@@ -1,0 +1,393 @@
+"""Time simulation of the nonlinear car, batched over designs and cars.
+
+Integrator
+----------
+The car is the linear closed loop plus the limit forces ν (see :mod:`.system`).  One
+step of length ``dt`` is the exact first-order-hold discretisation of the linear part
+(:func:`suspctl.sim.discretise`, as the linear :func:`suspctl.simulate` uses) with ν
+taken linear across the step:
+
+    z(k+1) = Ad z(k) + Bd0 w(k) + Bd1 w(k+1),   w = [road, road slope, ν],
+
+and the end value ν(k+1) = φ(s(k+1)) found by fixed-point iteration (an exponential
+trapezoidal rule).  Why this one:
+
+* with every limit off ν ≡ 0 and the recursion *is* the linear one (same matrices),
+  so the linear responses are reproduced to rounding;
+* while no limit is reached the same holds, exactly: a limit only changes the
+  response from the step in which it acts;
+* the limit forces are continuous functions of the state (a lift-off or a stop
+  without damping starts from zero force), so the error is second order in ``dt``
+  across a switch and zero in between; at 1 ms it agrees with ``solve_ivp`` with
+  event location to well within 0.5 % on peaks (``tests/test_nonlinear.py``);
+* the iteration contracts by about ``dt² k / (6 m)`` (stiffness k of a stop on mass
+  m) -- 1e-3 for a 200 kN/m stop on a 40 kg wheel at 1 ms; when it does not converge
+  the step is too long and the error says so;
+* every step is a few batched products for all designs at once (a Python loop over
+  time, none over designs).
+
+Switching times (a wheel leaving the road, a stop closing) are located between
+samples by linear interpolation of the switching functions.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import SimulationDivergedError, SolverError, unknown
+from ..roads import Profile, road_inputs
+from ..sim import BatchResponse, Response, _check_time, discretise
+from .forces import force_law
+from .limits import Limits
+from .system import NonlinearSystem, assemble
+
+__all__ = ["simulate", "simulate_batch", "NonlinearResponse", "NonlinearBatchResponse",
+           "DIVERGENCE_LIMIT"]
+
+#: A plant state beyond this magnitude (m, m/s, rad, rad/s) counts as diverged.
+DIVERGENCE_LIMIT = 1e3
+_BLOCK = 256
+_MAX_ITER = 60
+
+
+@dataclass(frozen=True)
+class NonlinearBatchResponse(BatchResponse):
+    """Responses of N nonlinear cars: ``outputs`` (N, p, T) by name, plus the
+    switching functions ``margins[name]`` (N, T) -- ``lift_off_<c>`` (static load minus
+    tyre element force [N], < 0 airborne), ``compression_stop_<c>`` and
+    ``rebound_stop_<c>`` (penetration [m], > 0 in contact) -- and ``saturated``
+    (N, n_actuators, T), 1 where an actuator limit is active."""
+
+    margins: dict = field(default_factory=dict)
+    saturated: np.ndarray | None = None
+    corners: tuple = ()
+    actuators: tuple = ()
+
+    def member(self, i: int) -> "NonlinearResponse":
+        return NonlinearResponse(self.t, self.outputs[i], self.output_names,
+                                 np.zeros((0, self.t.size)), (), f"member {i}",
+                                 None if self.final_state is None else self.final_state[i],
+                                 margins={k: v[i] for k, v in self.margins.items()},
+                                 saturated=None if self.saturated is None else self.saturated[i],
+                                 corners=self.corners, actuators=self.actuators)
+
+
+@dataclass(frozen=True)
+class NonlinearResponse(Response):
+    """Response of one nonlinear car (a :class:`suspctl.sim.Response` with every
+    linear output by name, ``contact_<c>``, ``tyre_force_total_<c>``, ``stop_force_<c>``),
+    the switching functions ``margins`` and the actuator ``saturated`` flags."""
+
+    margins: dict = field(default_factory=dict)
+    saturated: np.ndarray | None = None
+    corners: tuple = ()
+    actuators: tuple = ()
+    events: dict = field(default_factory=dict)
+
+    def switching_times(self, name: str) -> np.ndarray:
+        """Times [s] at which switching function ``name`` (a key of ``margins``, e.g.
+        ``"lift_off"`` or ``"compression_stop_fl"``) changes sign, located by linear
+        interpolation between samples."""
+        if name not in self.margins:
+            raise unknown("switching function", name, self.margins)
+        return crossing_times(self.t, self.margins[name])
+
+    def airborne_s(self, corner: str = "") -> float:
+        """Time the wheel of ``corner`` spends off the road [s]."""
+        return negative_time(self.t, self.margins[_key("lift_off", corner)])
+
+    def stop_contacts(self, corner: str = "") -> int:
+        """Number of times a stop of ``corner`` closes (compression + rebound)."""
+        n = 0
+        for kind in ("compression_stop", "rebound_stop"):
+            m = self.margins[_key(kind, corner)]
+            n += int(np.count_nonzero((m[1:] > 0) & (m[:-1] <= 0)) + (m[0] > 0))
+        return n
+
+    def saturated_fraction(self) -> float:
+        """Fraction of the time in which any actuator limit is active [-]."""
+        if self.saturated is None or self.saturated.size == 0:
+            return 0.0
+        return float(np.mean(np.any(self.saturated > 0, axis=0)))
+
+
+def _key(kind: str, corner: str) -> str:
+    return f"{kind}_{corner}" if corner else kind
+
+
+def crossing_times(t: np.ndarray, g: np.ndarray) -> np.ndarray:
+    """Zero crossings of samples ``g`` at times ``t``, linearly interpolated [s]."""
+    g = np.asarray(g, float)
+    s = g > 0
+    k = np.flatnonzero(s[1:] != s[:-1])
+    g0, g1 = g[k], g[k + 1]
+    frac = np.where(g1 != g0, g0 / (g0 - g1), 0.0)
+    return t[k] + frac * (t[k + 1] - t[k])
+
+
+def negative_time(t: np.ndarray, g: np.ndarray) -> float:
+    """Total time with ``g < 0`` [s], crossings interpolated linearly."""
+    g = np.asarray(g, float)
+    g0, g1 = g[:-1], g[1:]
+    h = np.diff(t)
+    both = (g0 < 0) & (g1 < 0)
+    mixed = (g0 < 0) != (g1 < 0)
+    neg = np.where(g0 < 0, -g0, -g1)
+    span = np.abs(g0) + np.abs(g1)
+    frac = np.where(mixed & (span > 0), neg / np.where(span > 0, span, 1.0), 0.0)
+    return float(np.sum(h * (both + frac)))
+
+
+def _road(sysm: NonlinearSystem, road, t, speed, wheelbase, right) -> np.ndarray:
+    names = list(sysm.road_inputs)
+    if isinstance(road, Profile):
+        sig = road_inputs(names, t, road, speed=speed, wheelbase=wheelbase, right=right)
+        R = np.array([sig[n] for n in names], dtype=float)
+    elif isinstance(road, dict):
+        R = np.zeros((len(names), t.size))
+        for k, v in road.items():
+            if k not in names:
+                raise unknown("road input", k, names)
+            R[names.index(k)] = np.broadcast_to(np.asarray(v, dtype=float), t.shape)
+    else:
+        R = np.asarray(road, dtype=float)
+        if R.ndim == 1 and len(names) == 1:
+            R = R[None]
+        if R.shape != (len(names), t.size):
+            raise ValueError(f"road samples must have shape ({len(names)}, {t.size}) for "
+                             f"inputs {names}, got {R.shape}")
+    bad = ~np.isfinite(R)
+    if bad.any():
+        i, k = np.argwhere(bad)[0]
+        raise ValueError(f"the road is not finite: {names[i]} = {R[i, k]} at t = {t[k]:.6g} s; "
+                         "give finite road heights")
+    return R
+
+
+def _mv(M, v):
+    return (M @ v[..., None])[..., 0]
+
+
+def simulate_batch(car, road, t, *, limits: Limits, designs=None, speed=None,
+                   wheelbase=None, right="same", outputs=None) -> NonlinearBatchResponse:
+    """Simulate N nonlinear cars at once (see :func:`simulate`).
+
+    Parameters
+    ----------
+    car : parameter set, list of parameter sets or (batched) SecondOrderModel
+    road : Profile, dict or array
+        A road profile (mapped by :func:`suspctl.roads.road_inputs` with ``speed``,
+        ``wheelbase``, ``right``), ``{road_input: samples}`` or samples (n_road, T).
+    t : array_like
+        Evenly spaced, increasing times [s].
+    limits : Limits
+    designs : DesignResult, list of DesignResult or None
+        One controller for all cars, one per car (same structure), or open loop.
+    outputs : list of str, optional
+        Keep only these outputs (saves memory on large batches).
+
+    Returns
+    -------
+    NonlinearBatchResponse
+    """
+    sysm = assemble(car, limits, designs)
+    law = force_law(sysm)
+    t, dt = _check_time(t)
+    R = _road(sysm, road, t, speed, wheelbase, right)
+    T = t.size
+    N, nz, nw = sysm.N, sysm.nz, sysm.nw
+    cols = sysm.cols
+    nu_sl = sysm.nu_slice
+    has_slope = cols["slope"].stop > cols["slope"].start
+    slope = np.diff(R, axis=1) / dt if has_slope else None
+    Ad, Bd0, Bd1 = discretise(sysm.Az, sysm.Bw, dt, "foh")
+    kn = slice(0, nu_sl.start)  # known exogenous columns: road (+ slope)
+    Bd0k, Bd1k = Bd0[..., kn], Bd1[..., kn]
+    Bd0n, Bd1n = Bd0[..., nu_sl], Bd1[..., nu_sl]
+    Szk, Swk, Swn = sysm.Sz, sysm.Sw[..., kn], sysm.Sw[..., nu_sl]
+    Gn = Szk @ Bd1n + Swn  # ds/dν at the end of a step
+    nonlinear = limits.any and (nu_sl.stop > nu_sl.start)
+    # outputs
+    all_names = list(sysm.output_names)
+    corners, acts = sysm.corners, sysm.actuators
+    extra = ([_key("contact", c) for c in corners] + [_key("tyre_force_total", c) for c in corners]
+             + [_key("stop_force", c) for c in corners])
+    names = all_names + extra
+    keep = names if outputs is None else list(outputs)
+    for o in keep:
+        if o not in names:
+            raise unknown("output", o, names)
+    lin_idx = [all_names.index(o) for o in keep if o in all_names]
+    Yz = np.ascontiguousarray(sysm.Yz[:, lin_idx].transpose(0, 2, 1))
+    Yw = np.ascontiguousarray(sysm.Yw[:, lin_idx].transpose(0, 2, 1))
+    Y = np.empty((T, N, len(keep)))
+    margin_names = [_key(k, c) for k in ("lift_off", "compression_stop", "rebound_stop")
+                    for c in corners]
+    margins = np.empty((T, N, len(margin_names)))
+    na = len(acts)
+    sat = np.zeros((T, N, na))
+    pos = {o: i for i, o in enumerate(keep)}
+
+    def wknown(k_node, k_slope):
+        w = np.zeros((R.shape[0] * (2 if has_slope else 1),))
+        w[:R.shape[0]] = R[:, k_node]
+        if has_slope:
+            w[R.shape[0]:] = slope[:, min(k_slope, T - 2)]
+        return w
+
+    def solve_nu(s0, nu, G, when):
+        for _ in range(_MAX_ITER):
+            new = law(s0 + _mv(G, nu))
+            err = np.abs(new - nu).max() if new.size else 0.0
+            nu = new
+            if err <= 1e-9 * (1.0 + np.abs(nu).max()):
+                return nu
+        raise SolverError(f"the limit forces did not converge at t = {when:.6g} s (fixed-point "
+                          f"iteration, last change {err:.3g} N): the step dt = {dt:g} s is too "
+                          "long for the stop stiffness or the controller gains; use a shorter dt")
+
+    z = np.zeros((N, nz))
+    nu = np.zeros((N, nu_sl.stop - nu_sl.start))
+    w0 = wknown(0, 0)
+    if nonlinear:
+        nu = solve_nu(_mv(Szk, z) + Swk @ w0, nu, Swn, t[0])
+    Zb = np.empty((_BLOCK, N, nz))
+    Wb = np.empty((_BLOCK, N, nw))
+    Zb[0], Wb[0, :, kn], Wb[0, :, nu_sl] = z, w0, nu
+    start, j = 0, 1
+    for k in range(T - 1):
+        w_plus = wknown(k, k)  # road at k, slope of interval k
+        w_minus = wknown(k + 1, k)  # road at k+1, same slope
+        base = _mv(Ad, z) + Bd0k @ w_plus + Bd1k @ w_minus
+        if nonlinear:
+            base += _mv(Bd0n, nu)
+            s0 = _mv(Szk, base) + Swk @ w_minus
+            nu_end = solve_nu(s0, nu, Gn, t[k + 1])
+            z = base + _mv(Bd1n, nu_end)
+            if has_slope and k + 1 < T - 1 and np.any(slope[:, k + 1] != slope[:, k]):
+                nu = solve_nu(_mv(Szk, z) + Swk @ wknown(k + 1, k + 1), nu_end, Swn, t[k + 1])
+            else:
+                nu = nu_end
+        else:
+            z = base
+            nu_end = nu
+        Zb[j], Wb[j, :, kn], Wb[j, :, nu_sl] = z, w_minus, nu_end
+        j += 1
+        if j == _BLOCK or k == T - 2:
+            _flush(sysm, law, t, start, j, Zb, Wb, Yz, Yw, Y, margins, sat, pos, keep,
+                   all_names, lin_idx)
+            start += j
+            j = 0
+    final = z
+    outputs_arr = np.moveaxis(Y, 0, -1)
+    return NonlinearBatchResponse(
+        t, outputs_arr, tuple(keep), final,
+        margins={n: margins[:, :, i].T.copy() for i, n in enumerate(margin_names)},
+        saturated=np.moveaxis(sat, 0, -1), corners=corners, actuators=acts)
+
+
+def _flush(sysm, law, t, start, nb, Zb, Wb, Yz, Yw, Y, margins, sat, pos, keep, all_names,
+           lin_idx) -> None:
+    """Outputs, switching functions and saturation flags of a block of stored steps;
+    stops with an error at the first diverged state."""
+    Z, W = Zb[:nb], Wb[:nb]
+    xs = Z[:, :, :sysm.n_plant]
+    bad = ~np.isfinite(xs) | (np.abs(xs) > DIVERGENCE_LIMIT)
+    if bad.any():
+        k, i, s = np.argwhere(bad)[0]
+        raise SimulationDivergedError(
+            f"the nonlinear simulation diverged at t = {t[start + k]:.6g} s: state "
+            f"{sysm.state_names[s]!r} of car/design {i} reached {Z[k, i, s]:.3g} "
+            f"(limit {DIVERGENCE_LIMIT:g} in SI units); the controller does not stabilise "
+            "this car with these limits -- check its gains, or the limits")
+    sl = slice(start, start + nb)
+    Zt, Wt = Z.transpose(1, 0, 2), W.transpose(1, 0, 2)  # (N, nb, .)
+    if lin_idx:
+        Y[sl, :, :len(lin_idx)] = (Zt @ Yz + Wt @ Yw).transpose(1, 0, 2)
+    S = (Zt @ sysm.Sz.transpose(0, 2, 1) + Wt @ sysm.Sw.transpose(0, 2, 1))  # (N, nb, ns)
+    Sf = S.reshape(-1, S.shape[-1])
+    N = Zt.shape[0]
+    law_n = law
+    lift = np.repeat(law_n.loads, nb, axis=0)
+    f_e = Sf[:, sysm.srows["tyre_element"]]
+    travel = Sf[:, sysm.srows["travel"]]
+    m_lift = lift - f_e
+    m_comp = -law_n.comp_clear - travel
+    m_reb = travel - law_n.reb_clear
+    if not sysm.limits.lift_off:
+        total = lift - f_e
+        contact = np.ones_like(f_e)
+    else:
+        total = np.maximum(lift - f_e, 0.0)
+        contact = (m_lift > 0).astype(float)
+    nu = W[:, :, sysm.nu_slice].transpose(1, 0, 2).reshape(N * nb, -1)
+    c = sysm.cols
+    off = sysm.nu_slice.start
+    stop = nu[:, c["stop"].start - off:c["stop"].stop - off]
+    margins[sl] = np.concatenate([m_lift, m_comp, m_reb], axis=1).reshape(N, nb, -1).transpose(1, 0, 2)
+    na = len(sysm.actuators)
+    if na:
+        delta = nu[:, c["delta"].start - off:c["delta"].stop - off]
+        flag = np.abs(delta) > 1e-9 * (1.0 + np.abs(Sf[:, sysm.srows["f_lin"]]))
+        if c["rho"].stop > c["rho"].start:
+            rho = nu[:, c["rho"].start - off:c["rho"].stop - off]
+            flag |= np.abs(rho) > 1e-9 * (1.0 + law_n.rate)
+        sat[sl] = flag.reshape(N, nb, na).transpose(1, 0, 2)
+    extras = {}
+    for jc, corner in enumerate(sysm.corners):
+        extras[_key("contact", corner)] = contact[:, jc]
+        extras[_key("tyre_force_total", corner)] = total[:, jc]
+        extras[_key("stop_force", corner)] = stop[:, jc]
+    for o, i in pos.items():
+        if o in extras:
+            Y[sl, :, i] = extras[o].reshape(N, nb).T
+
+
+def simulate(car, road, t, *, limits: Limits, design=None, speed=None, wheelbase=None,
+             right="same", outputs=None) -> NonlinearResponse:
+    """Simulate one car with tyre lift-off, travel stops and actuator limits.
+
+    Parameters
+    ----------
+    car : parameter set (e.g. ``QuarterCar``) or SecondOrderModel
+        The car, as validated parameters or its second-order model.
+    road : Profile, dict or array
+        Road profile (with ``speed`` [m/s] for space profiles and ``wheelbase`` [m]
+        for cars with rear wheels; ``right`` as in :func:`suspctl.roads.road_inputs`),
+        or road samples by input name.
+    t : array_like
+        Evenly spaced, increasing times [s] (:func:`suspctl.sim.time_vector`).
+    limits : Limits
+        ``Limits()`` (all off) reproduces the linear :func:`suspctl.simulate`.
+    design : DesignResult, optional
+        Closes the loop with the design's controller as designed; its sensors are
+        taken from the nonlinear car by name, its actuators are ``force_<c>``.
+    outputs : list of str, optional
+
+    Returns
+    -------
+    NonlinearResponse
+        Every output of the linear plant (closed loop: plus the applied actuator
+        forces ``force_<c>``), ``tyre_force_<c>`` (dynamic part, compression +, of the
+        actual tyre force), ``tyre_force_total_<c>`` [N], ``contact_<c>`` (1/0) and
+        ``stop_force_<c>`` [N, extension +].
+
+    Raises
+    ------
+    SimulationDivergedError
+        If a state grows beyond :data:`DIVERGENCE_LIMIT` (names the time and state).
+    """
+    if isinstance(car, (list, tuple)):
+        raise TypeError("simulate takes one car; use suspctl.nonlinear.simulate_batch for many")
+    b = simulate_batch(car, road, t, limits=limits, designs=design, speed=speed,
+                       wheelbase=wheelbase, right=right, outputs=outputs)
+    if len(b) != 1:
+        raise ValueError("simulate takes one car and one design; use simulate_batch")
+    tt = np.asarray(t, float)
+    sysm_inputs = ()
+    return NonlinearResponse(b.t, b.outputs[0], b.output_names, np.zeros((0, tt.size)),
+                             sysm_inputs, "nonlinear", b.final_state[0],
+                             margins={k: v[0] for k, v in b.margins.items()},
+                             saturated=b.saturated[0], corners=b.corners, actuators=b.actuators)
