@@ -31,8 +31,9 @@ class ForceLaw:
     omega: float
     sys: NonlinearSystem
 
-    def __call__(self, s: np.ndarray, nu: np.ndarray | None = None) -> np.ndarray:
-        """Deviations ν = [δ, ρ, stop, tyre] (N, nν) from switching signals s (N, ns)."""
+    def __call__(self, s: np.ndarray, rows=None) -> np.ndarray:
+        """Deviations ν = [δ, ρ, stop, tyre] (N, nν) from switching signals s (N, ns)
+        (of the members ``rows`` of the batch, if given)."""
         sysm = self.sys
         r = sysm.srows
         travel, tvel = s[:, r["travel"]], s[:, r["travel_vel"]]
@@ -58,7 +59,8 @@ class ForceLaw:
         stop = stop - np.where(pr > 0, np.maximum(self.reb_k * pr + self.reb_c * tvel, 0.0), 0.0)
         parts.append(stop)
         if self.lift_off:
-            parts.append(np.maximum(s[:, r["tyre_element"]] - self.loads, 0.0))
+            loads = self.loads if rows is None else self.loads[rows]
+            parts.append(np.maximum(s[:, r["tyre_element"]] - loads, 0.0))
         else:
             parts.append(np.zeros_like(stop))
         return np.concatenate(parts, axis=1)

@@ -50,6 +50,30 @@ __all__ = ["simulate", "simulate_batch", "NonlinearResponse", "NonlinearBatchRes
 DIVERGENCE_LIMIT = 1e3
 _BLOCK = 256
 _MAX_ITER = 60
+_SUBSTEPS = 16
+
+
+def _substep_matrices(sysm, h, kn, nu_sl):
+    Ad, Bd0, Bd1 = discretise(sysm.Az, sysm.Bw, h, "foh")
+    Bd1n = Bd1[..., nu_sl]
+    return {"Ad": Ad, "Bd0k": Bd0[..., kn], "Bd1k": Bd1[..., kn], "Bd0n": Bd0[..., nu_sl],
+            "Bd1n": Bd1n, "Szk": sysm.Sz, "Swk": sysm.Sw[..., kn],
+            "Gn": sysm.Sz @ Bd1n + sysm.Sw[..., nu_sl]}
+
+
+def _substeps(sub, z, nu, idx, w_plus, w_minus, solve_nu, when):
+    """One step of the members ``idx`` in _SUBSTEPS exact-discretisation substeps (the
+    road is linear across the step, so its samples in between are interpolated): a
+    switch inside the step then costs 1/_SUBSTEPS² of the error of a full step."""
+    M = {k: v[idx] if v.ndim == 3 and v.shape[0] > 1 else v for k, v in sub.items()}
+    for i in range(_SUBSTEPS):
+        a, b = i / _SUBSTEPS, (i + 1) / _SUBSTEPS
+        wa = w_plus + a * (w_minus - w_plus)
+        wb = w_plus + b * (w_minus - w_plus)
+        base = _mv(M["Ad"], z) + M["Bd0k"] @ wa + M["Bd1k"] @ wb + _mv(M["Bd0n"], nu)
+        nu = solve_nu(_mv(M["Szk"], base) + M["Swk"] @ wb, nu, M["Gn"], when, idx)
+        z = base + _mv(M["Bd1n"], nu)
+    return z, nu
 
 
 @dataclass(frozen=True)
@@ -237,9 +261,9 @@ def simulate_batch(car, road, t, *, limits: Limits, designs=None, speed=None,
             w[R.shape[0]:] = slope[:, min(k_slope, T - 2)]
         return w
 
-    def solve_nu(s0, nu, G, when):
+    def solve_nu(s0, nu, G, when, rows=None):
         for _ in range(_MAX_ITER):
-            new = law(s0 + _mv(G, nu))
+            new = law(s0 + _mv(G, nu), rows)
             err = np.abs(new - nu).max() if new.size else 0.0
             nu = new
             if err <= 1e-9 * (1.0 + np.abs(nu).max()):
@@ -250,6 +274,7 @@ def simulate_batch(car, road, t, *, limits: Limits, designs=None, speed=None,
 
     z = np.zeros((N, nz))
     nu = np.zeros((N, nu_sl.stop - nu_sl.start))
+    sub = None
     w0 = wknown(0, 0)
     if nonlinear:
         nu = solve_nu(_mv(Szk, z) + Swk @ w0, nu, Swn, t[0])
@@ -265,7 +290,15 @@ def simulate_batch(car, road, t, *, limits: Limits, designs=None, speed=None,
             base += _mv(Bd0n, nu)
             s0 = _mv(Szk, base) + Swk @ w_minus
             nu_end = solve_nu(s0, nu, Gn, t[k + 1])
-            z = base + _mv(Bd1n, nu_end)
+            z_new = base + _mv(Bd1n, nu_end)
+            changed = np.any((nu != 0) != (nu_end != 0), axis=1)
+            if changed.any():  # a limit engaged or released in this step: substeps
+                idx = np.flatnonzero(changed)
+                if sub is None:
+                    sub = _substep_matrices(sysm, dt / _SUBSTEPS, kn, nu_sl)
+                z_new[idx], nu_end[idx] = _substeps(sub, z[idx], nu[idx], idx, w_plus, w_minus,
+                                                    solve_nu, t[k] + dt)
+            z = z_new
             if has_slope and k + 1 < T - 1 and np.any(slope[:, k + 1] != slope[:, k]):
                 nu = solve_nu(_mv(Szk, z) + Swk @ wknown(k + 1, k + 1), nu_end, Swn, t[k + 1])
             else:
