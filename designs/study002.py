@@ -257,6 +257,13 @@ def main(out_dir="reports", fast: bool = False):
     rows = evaluate_specs(plant(kp), [Stable(), PeakTravel(0.1, sc),
                                       TyreLoadRatio({"": kp.static_wheel_load}, sc)])
     rep.add_specs(rows)
+
+    # ------------------------------------------------ beyond the linear model
+    from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
+
+    add_nonlinear_section(rep, {"passive": car, "ga_knee": kp}, car,
+                          roads.HalfSineBump(HEIGHT, 1.0), t, limits=typical_limits(car),
+                          speed=SPEED, road_label="the thesis bump (0.1 m, 1 m, 10 km/h)")
     return rep.write(out_dir)
 
 

@@ -17,6 +17,9 @@ name                          unit     meaning
 ``travel_vel_<c>``            m/s      its rate
 ``tyre_defl_<c>``             m        wheel minus road
 ``tyre_force_<c>``            N        dynamic tyre force, compression +
+``tyre_force_total_<c>``      N        static + dynamic tyre force (nonlinear car)
+``contact_<c>``               -        1 while the tyre touches the road (nonlinear car)
+``stop_force_<c>``            N        travel-stop force, + pushes body up (nonlinear car)
 ``wheel_<c>``/``_vel``/``_acc``  m, m/s, m/s²  wheel (unsprung) vertical motion
 ``seat``/``seat_vel``/``seat_acc``  m, m/s, m/s²  seat mass
 ``absorber``/... ``absorber_defl``  m ...   vibration absorber mass
@@ -50,6 +53,7 @@ _UNITS = {
     "absorber": "m", "absorber_vel": "m/s", "absorber_acc": "m/s²", "absorber_defl": "m",
     "axle_heave": "m", "axle_heave_vel": "m/s", "axle_roll": "rad", "axle_roll_rate": "rad/s",
     "tyre_load_ratio": "-", "body_vel": "m/s",
+    "tyre_force_total": "N", "contact": "-", "stop_force": "N",
 }
 
 _LABELS = {
@@ -68,6 +72,8 @@ _LABELS = {
     "absorber": "absorber displacement", "absorber_vel": "absorber velocity",
     "absorber_acc": "absorber acceleration", "absorber_defl": "absorber deflection",
     "tyre_load_ratio": "dynamic tyre-load ratio", "body_vel": "body corner velocity",
+    "tyre_force_total": "total tyre force", "contact": "tyre contact (1 on the road)",
+    "stop_force": "travel-stop force",
 }
 
 
