@@ -21,6 +21,8 @@ from suspctl.plants import plant
 from suspctl.plotting import plot_scatter
 from suspctl.signals import base_of
 from suspctl.report import Report, add_parameters
+from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
+from suspctl.sim import time_vector
 from suspctl.specs import ForceLimit, Scenario, Stable, TyreLoadRatio, evaluate_specs
 
 STUDY = "comparison"
@@ -62,7 +64,8 @@ def designs_for(params, label, fast):
     c_sky = {("force" if c == "" else f"force_{c}"):
              2 * ZETA_SKY * np.sqrt(corner.spring_stiffness * share)
              for c, corner in corners.items()}
-    loops["skyhook"] = skyhook_design(p, c_sky).closed_loop
+    found = {"skyhook": skyhook_design(p, c_sky)}
+    loops["skyhook"] = found["skyhook"].closed_loop
     notes["skyhook"] = (f"c_sky = 2·{ZETA_SKY}·sqrt(k·m_s/n) per corner "
                         f"({', '.join(f'{v:.0f}' for v in c_sky.values())} N·s/m)")
     # PD on heave by the 004 method; pitch/roll gains scaled by inertia/mass
@@ -77,14 +80,16 @@ def designs_for(params, label, fast):
     m_body = modal["heave"][0]
     pd_gains = {mode: (kp * inertia / m_body, kd * inertia / m_body)
                 for mode, (inertia, _) in modal.items()}
-    loops["PD"] = pd_cascade(params, p, pd_gains).closed_loop
+    found["PD"] = pd_cascade(params, p, pd_gains)
+    loops["PD"] = found["PD"].closed_loop
     notes["PD"] = (f"heave PD tuned on a 0.1 m step under {step_inputs[0]}: Kp = {kp:.3g} N/m, "
                    f"Kd = {kd:.3g} N·s/m (pitch/roll gains scaled by inertia/mass)")
     # SAS: skyhook (zeta 0.7) and a small spring on each body mode, extra ride damping
     gains = SasGains(attitude={mode: (0.05 * k, 2 * ZETA_SKY * np.sqrt(k * inertia))
                                for mode, (inertia, k) in modal.items()},
                      ride={c: (0.0, 0.2 * corner.damping) for c, corner in corners.items()})
-    loops["SAS"] = sas_design(params, p, gains, "both").closed_loop
+    found["SAS"] = sas_design(params, p, gains, "both")
+    loops["SAS"] = found["SAS"].closed_loop
     notes["SAS"] = ("attitude: spring 5 % of each mode's stiffness, skyhook ζ = 0.7; ride: "
                     "20 % extra damping per corner")
     # LQR with Bryson weights (1 / allowed value²)
@@ -98,7 +103,8 @@ def designs_for(params, label, fast):
     for extra in ("pitch_acc", "roll_acc"):
         if extra in p.output_labels:
             w[extra] = 1.0
-    loops["LQR"] = lqr_design(p, w, force_weight=1 / FORCE**2).closed_loop
+    found["LQR"] = lqr_design(p, w, force_weight=1 / FORCE**2)
+    loops["LQR"] = found["LQR"].closed_loop
     notes["LQR"] = "Bryson weights: 1/(1 m/s²)², 1/stroke², 1/(static tyre deflection)², 1/F_max²"
     # H-infinity with peak constraints
     if label == "quarter":
@@ -122,7 +128,30 @@ def designs_for(params, label, fast):
                        f"for road-displacement energy <= {E} m²·s; tyre load checked in "
                        f"simulation; achieved γ = {h.gamma_achieved:.4g}")
     loops["H∞"] = h.closed_loop
-    return loops, notes, loads
+    found["H∞"] = h
+    return loops, notes, loads, found
+
+
+def nonlinear_designs(params, found):
+    """Every family, plus semi-active (clipped) skyhook, groundhook and LQR through
+    damper bounds and an anti-windup PD, for "Beyond the linear model"."""
+    from suspctl.design import groundhook_design
+
+    label = "quarter" if not hasattr(params, "corners") else "full"
+    ids = {"skyhook": "skyhook", "PD": "pd", "SAS": "sas", "LQR": "lqr", "H∞": "hinf"}
+    lim = typical_limits(params)
+    corners = params.corners if hasattr(params, "corners") else {"": params.corner}
+    c_pass = float(np.mean([c.damping for c in corners.values()]))
+    semi = lim.semi_active(0.2 * c_pass, 3.0 * c_pass)
+    ground = groundhook_design(found["skyhook"].plant, 0.5 * c_pass)
+    out = {f"passive.{label}": None}
+    out.update({f"{ids[k]}.{label}": d for k, d in found.items()})
+    out[f"groundhook.{label}"] = ground
+    out[f"skyhook_semi_active.{label}"] = (found["skyhook"], semi)
+    out[f"groundhook_semi_active.{label}"] = (ground, semi)
+    out[f"lqr_semi_active.{label}"] = (found["LQR"], semi)
+    out[f"pd_anti_windup.{label}"] = (found["PD"], lim.saturation_aware())
+    return out
 
 
 def metrics(res, loads):
@@ -158,7 +187,7 @@ def main(out_dir="reports", fast: bool = False):
     for label, preset in cars.items():
         add_parameters(rep, preset, heading=f"{label} car: {preset.name}")
         params = preset.params
-        loops, notes, loads = designs_for(params, label, fast)
+        loops, notes, loads, found = designs_for(params, label, fast)
         sc_kwargs = dict(duration=duration, speed=SPEED)
         if label == "full":
             sc_kwargs.update(wheelbase=params.wheelbase, right=right)
@@ -190,6 +219,11 @@ def main(out_dir="reports", fast: bool = False):
                                       "(marker area ~ RMS travel)"),
                    "Lower-left is better on both axes; larger markers use more suspension "
                    "travel.")
+        add_nonlinear_section(rep, nonlinear_designs(params, found), params, left,
+                              time_vector(duration, 1e-3), limits=typical_limits(params), speed=SPEED,
+                              wheelbase=sc_kwargs.get("wheelbase"),
+                              right=sc_kwargs.get("right", "same"),
+                              heading=f"Beyond the linear model: {label} car", road_label=sc.name)
     return rep.write(out_dir)
 
 

@@ -162,6 +162,14 @@ def main(out_dir="reports", fast: bool = False):
     rep.text("RMS roll angle against the passive car: " + "; ".join(
         f"{label} {pct:+.3f} %" for label, pct in change.items()) + ".")
     rep.add_specs(evaluate_specs(plant(best), [Stable()]))
+
+    from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
+
+    add_nonlinear_section(rep, {"passive": car, "ga_absorber": best,
+                                "paper_absorber": paper_preset.params}, car, left,
+                          runs["passive"].t, limits=typical_limits(car), speed=SPEED,
+                          wheelbase=car.wheelbase, right=right, headline="roll",
+                          road_label=sc.name)
     return rep.write(out_dir)
 
 

@@ -88,6 +88,13 @@ def main(out_dir="reports", fast: bool = False):
     rep.section("Frequency response")
     add_bode(rep, {"front-left road": p}, "road_fl", "seat_acc",
              "Front-left road displacement to seat acceleration.")
+
+    from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
+    from suspctl.sim import time_vector
+
+    add_nonlinear_section(rep, {"passive": None}, car, INPUTS["step"],
+                          time_vector(duration, 1e-3), limits=typical_limits(car), delay=0.0,
+                          headline="seat_acc", road_label=f"the {A} m step on all four wheels")
     return rep.write(out_dir)
 
 

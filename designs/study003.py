@@ -143,6 +143,14 @@ def main(out_dir="reports", fast: bool = False):
              "road_front", "heave_acc",
              "Front road displacement to body acceleration: the skyhook heave term flattens "
              "the 1 Hz heave resonance.")
+
+    from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
+    from suspctl.sim import time_vector
+
+    label, profile, kmh = TESTS["step40"]
+    add_nonlinear_section(rep, {"passive": None, **{f"sas_{v}": d for v, d in designs_step40.items()}},
+                          car, profile, time_vector(t_end, 1e-3), limits=typical_limits(car),
+                          speed=roads.kmh(kmh), wheelbase=car.wheelbase, road_label=label)
     return rep.write(out_dir)
 
 

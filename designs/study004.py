@@ -163,6 +163,13 @@ def main(out_dir="reports", fast: bool = False):
     rep.compare("bode.peak_db", "resonance peak of the active system", "dB", 20 * np.log10(g),
                 -18.0, "004 does not say which input and output its Bode plot shows; ours is "
                 f"left road -> roll, peaking at {f:.2f} Hz ({{pct}})")
+
+    from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
+
+    add_nonlinear_section(rep, {"passive": None, "pd_cascade": active}, car,
+                          roads.CubicStepBump(0.05, 0.25, domain="time"), runs["passive"].t,
+                          limits=typical_limits(car), right=None, headline="roll",
+                          road_label="the 50 mm left-wheel bump")
     return rep.write(out_dir)
 
 

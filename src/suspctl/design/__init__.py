@@ -2,6 +2,7 @@
 gains, sensors, info)."""
 
 from .generalized import GeneralizedPlant, generalized_plant
+from .groundhook import groundhook_design
 from .hinf import (HinfDesign, PeakConstraint, PoleRegion, hinf_state_feedback, hinfsyn_check,
                    invariant_point_bound, riccati_gamma)
 from .hinf_output import hinf_output_feedback
@@ -19,7 +20,7 @@ __all__ = [
     "IDT", "idt_for", "idt_full", "idt_pitch", "idt_roll",
     "pid_controller", "pid_sweep", "tune_pd", "PidStudy",
     "SasGains", "GAINS_003", "sas_controller", "sas_design", "pd_cascade",
-    "skyhook_design", "clipped_skyhook", "SemiActiveSkyhook",
+    "skyhook_design", "clipped_skyhook", "SemiActiveSkyhook", "groundhook_design",
     "lqr_design", "lqr_weights",
     "GeneralizedPlant", "generalized_plant", "HinfDesign", "PeakConstraint", "PoleRegion",
     "hinf_state_feedback", "hinf_output_feedback", "riccati_gamma", "invariant_point_bound",

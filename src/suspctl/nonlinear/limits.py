@@ -171,6 +171,23 @@ class Limits:
                 "the car's corners")
         return dict(value)
 
+    def semi_active(self, c_min, c_max=None) -> "Limits":
+        """These limits with the actuators made controllable dampers: ``(c_min, c_max)``
+        [N·s/m] for every corner (or a per-corner dict as ``c_min``).  The clipped
+        (semi-active) version of any design is that design under these limits."""
+        import dataclasses
+
+        bounds = c_min if c_max is None else (c_min, c_max)
+        return dataclasses.replace(self, damper_bounds=bounds)
+
+    def saturation_aware(self, rate: float = 50.0) -> "Limits":
+        """These limits with anti-windup back-calculation at ``rate`` [1/s] (see
+        ``anti_windup``): the command of a dynamic controller follows what the
+        saturated actuator delivers instead of winding up."""
+        import dataclasses
+
+        return dataclasses.replace(self, anti_windup=rate)
+
     def describe(self) -> list[str]:
         """The limits as sentences (for a report's assumptions)."""
         out = [("Tyre lift-off: the total tyre force (static + dynamic) is clipped at 0."

@@ -28,7 +28,7 @@ __all__ = ["reference_simulate"]
 
 
 def reference_simulate(car, road, t, *, limits: Limits, design=None, speed=None,
-                       wheelbase=None, right="same", rtol: float = 1e-10, atol: float = 1e-12,
+                       wheelbase=None, right="same", delay=None, rtol: float = 1e-10, atol: float = 1e-12,
                        method: str = "RK45", per_sample: bool = True) -> NonlinearResponse:
     """One car (one design) by ``solve_ivp`` with event-located switching.
 
@@ -41,7 +41,7 @@ def reference_simulate(car, road, t, *, limits: Limits, design=None, speed=None,
         raise ValueError("reference_simulate takes one car and one design")
     law = force_law(sysm)
     t, dt = _check_time(t)
-    R = _road(sysm, road, t, speed, wheelbase, right)
+    R = _road(sysm, road, t, speed, wheelbase, right, delay)
     nr = R.shape[0]
     cols, nu_sl = sysm.cols, sysm.nu_slice
     has_slope = cols["slope"].stop > cols["slope"].start

@@ -164,10 +164,11 @@ def negative_time(t: np.ndarray, g: np.ndarray) -> float:
     return float(np.sum(h * (both + frac)))
 
 
-def _road(sysm: NonlinearSystem, road, t, speed, wheelbase, right) -> np.ndarray:
+def _road(sysm: NonlinearSystem, road, t, speed, wheelbase, right, delay=None) -> np.ndarray:
     names = list(sysm.road_inputs)
     if isinstance(road, Profile):
-        sig = road_inputs(names, t, road, speed=speed, wheelbase=wheelbase, right=right)
+        sig = road_inputs(names, t, road, speed=speed, wheelbase=wheelbase, right=right,
+                          delay=delay)
         R = np.array([sig[n] for n in names], dtype=float)
     elif isinstance(road, dict):
         R = np.zeros((len(names), t.size))
@@ -195,7 +196,8 @@ def _mv(M, v):
 
 
 def simulate_batch(car, road, t, *, limits: Limits, designs=None, speed=None,
-                   wheelbase=None, right="same", outputs=None) -> NonlinearBatchResponse:
+                   wheelbase=None, right="same", delay=None,
+                   outputs=None) -> NonlinearBatchResponse:
     """Simulate N nonlinear cars at once (see :func:`simulate`).
 
     Parameters
@@ -203,7 +205,8 @@ def simulate_batch(car, road, t, *, limits: Limits, designs=None, speed=None,
     car : parameter set, list of parameter sets or (batched) SecondOrderModel
     road : Profile, dict or array
         A road profile (mapped by :func:`suspctl.roads.road_inputs` with ``speed``,
-        ``wheelbase``, ``right``), ``{road_input: samples}`` or samples (n_road, T).
+        ``wheelbase``, ``right``, ``delay``), ``{road_input: samples}`` or samples
+        (n_road, T).
     t : array_like
         Evenly spaced, increasing times [s].
     limits : Limits
@@ -219,7 +222,7 @@ def simulate_batch(car, road, t, *, limits: Limits, designs=None, speed=None,
     sysm = assemble(car, limits, designs)
     law = force_law(sysm)
     t, dt = _check_time(t)
-    R = _road(sysm, road, t, speed, wheelbase, right)
+    R = _road(sysm, road, t, speed, wheelbase, right, delay)
     T = t.size
     N, nz, nw = sysm.N, sysm.nz, sysm.nw
     cols = sysm.cols
@@ -379,7 +382,7 @@ def _flush(sysm, law, t, start, nb, Zb, Wb, Yz, Yw, Y, margins, sat, pos, keep, 
 
 
 def simulate(car, road, t, *, limits: Limits, design=None, speed=None, wheelbase=None,
-             right="same", outputs=None) -> NonlinearResponse:
+             right="same", delay=None, outputs=None) -> NonlinearResponse:
     """Simulate one car with tyre lift-off, travel stops and actuator limits.
 
     Parameters
@@ -388,7 +391,8 @@ def simulate(car, road, t, *, limits: Limits, design=None, speed=None, wheelbase
         The car, as validated parameters or its second-order model.
     road : Profile, dict or array
         Road profile (with ``speed`` [m/s] for space profiles and ``wheelbase`` [m]
-        for cars with rear wheels; ``right`` as in :func:`suspctl.roads.road_inputs`),
+        for cars with rear wheels; ``right`` and ``delay`` as in
+        :func:`suspctl.roads.road_inputs`),
         or road samples by input name.
     t : array_like
         Evenly spaced, increasing times [s] (:func:`suspctl.sim.time_vector`).
@@ -415,7 +419,7 @@ def simulate(car, road, t, *, limits: Limits, design=None, speed=None, wheelbase
     if isinstance(car, (list, tuple)):
         raise TypeError("simulate takes one car; use suspctl.nonlinear.simulate_batch for many")
     b = simulate_batch(car, road, t, limits=limits, designs=design, speed=speed,
-                       wheelbase=wheelbase, right=right, outputs=outputs)
+                       wheelbase=wheelbase, right=right, delay=delay, outputs=outputs)
     if len(b) != 1:
         raise ValueError("simulate takes one car and one design; use simulate_batch")
     tt = np.asarray(t, float)

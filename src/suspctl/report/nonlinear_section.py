@@ -74,8 +74,10 @@ def verdict(airborne: dict, contacts: int, saturated: float, change: float,
 
 
 def add_nonlinear_section(report: Report, designs: dict, car, road, t, *, limits: Limits,
-                          speed=None, wheelbase=None, right="same", headline: str = "heave_acc",
-                          traces: int = 3, road_label: str = "the study's road") -> dict:
+                          speed=None, wheelbase=None, right="same", delay=None,
+                          headline: str = "heave_acc",
+                          traces: int = 3, road_label: str = "the study's road",
+                          heading: str = "Beyond the linear model") -> dict:
     """Add "Beyond the linear model" to ``report`` and record its results.json ids.
 
     Parameters
@@ -88,13 +90,15 @@ def add_nonlinear_section(report: Report, designs: dict, car, road, t, *, limits
         car), or ``(design, Limits)`` to simulate it under its own limits (e.g. a
         semi-active version with damper bounds).
     car : parameter set
-    road : Profile (or road samples), with ``speed``, ``wheelbase``, ``right``
+    road : Profile (or road samples), with ``speed``, ``wheelbase``, ``right``, ``delay``
     t : array_like
         Times [s], evenly spaced.
     limits : Limits
         The limits that apply (stated as assumptions).
     headline : str
         The output whose peak is the headline figure (default body acceleration).
+    heading : str
+        Section heading (a report with two cars has two sections).
     traces : int
         Linear/nonlinear traces are drawn for up to this many designs (those whose
         headline figure changes most).
@@ -105,7 +109,7 @@ def add_nonlinear_section(report: Report, designs: dict, car, road, t, *, limits
         ``{id: {"airborne_s", "stop_contacts", "saturated_fraction", "peak_heave_acc",
         "linear_holds", "verdict", "linear": Response, "nonlinear": Response}}``.
     """
-    report.section("Beyond the linear model")
+    report.section(heading)
     report.add_assumptions([f"Nonlinear check: {s}" for s in limits.describe()])
     report.text(
         f"Each design on {road_label} again, now on the nonlinear car "
@@ -114,7 +118,7 @@ def add_nonlinear_section(report: Report, designs: dict, car, road, t, *, limits
         "switch, held to solve_ivp with event-located switching in the tests). The "
         "limits are typical values, not the study's: "
         + " ".join(limits.describe()))
-    kw = dict(speed=speed, wheelbase=wheelbase, right=right)
+    kw = dict(speed=speed, wheelbase=wheelbase, right=right, delay=delay)
     out, rows = {}, []
     headline_label = f"peak |{headline}|"
     for key, entry in designs.items():
