@@ -11,8 +11,14 @@ from suspctl import presets, roads
 from suspctl.design import clipped_skyhook, lqr_design, pd_cascade, skyhook_design
 from suspctl.design.result import finish, static_controller
 from suspctl.errors import SimulationDivergedError, UnknownNameError
-from suspctl.nonlinear import (Limits, Stop, reference_simulate, simulate, simulate_batch,
-                               static_tyre_loads)
+from suspctl.nonlinear import (
+    Limits,
+    Stop,
+    reference_simulate,
+    simulate,
+    simulate_batch,
+    static_tyre_loads,
+)
 from suspctl.plants import mechanics, plant
 from suspctl.sim import simulate as linear_simulate
 from suspctl.sim import time_vector
@@ -230,3 +236,67 @@ def test_a_diverging_simulation_names_the_time_and_the_state():
     t = time_vector(20.0, 1e-3)
     with pytest.raises(SimulationDivergedError, match=r"t = [0-9.]+ s: state '\w+'"):
         simulate(QC, BUMP, t, limits=Limits(lift_off=True), design=bad, speed=SPEED)
+
+
+# ------------------------------------------------------- GA objectives
+def test_ga_objective_on_the_nonlinear_car_is_the_nonlinear_simulation_of_its_design():
+    from suspctl.design import (
+        NonlinearRoad,
+        Objective,
+        TimeRoad,
+        evaluate_objectives,
+        optimise_passive,
+    )
+
+    lim = Limits(lift_off=True, compression_stop=Stop(0.05, 10 * QC.spring_stiffness))
+    road = NonlinearRoad(BUMP, duration=1.0, limits=lim, speed=SPEED)
+    objs = [Objective("peak acc", "heave_acc", road, metric="peak"),
+            Objective("peak tyre", "tyre_force_total", road, metric="peak")]
+    ga = optimise_passive(QC, {"damping": (500.0, 3000.0), "spring_stiffness": (8000.0, 20000.0)},
+                          objs, pop_size=8, generations=3, seed=1, progress=False)
+    t = time_vector(1.0, 1e-3)
+    for x, f, params in zip(ga.X, ga.F, ga.params):
+        res = simulate(params, BUMP, t, limits=lim, speed=SPEED)
+        assert f[0] == pytest.approx(np.abs(res["heave_acc"]).max(), rel=1e-9)
+        assert f[1] == pytest.approx(np.abs(res["tyre_force_total"]).max(), rel=1e-9)
+    # with the limits off the nonlinear objective is the linear one
+    off = NonlinearRoad(BUMP, duration=1.0, limits=Limits(), speed=SPEED)
+    lin = TimeRoad(BUMP, duration=1.0, speed=SPEED)
+    a = evaluate_objectives([QC], [Objective("a", "heave_acc", off, metric="peak")])
+    b = evaluate_objectives([QC], [Objective("a", "heave_acc", lin, metric="peak")])
+    assert a[0, 0] == pytest.approx(b[0, 0], rel=1e-9)
+
+
+# ------------------------------------------------------------- reports
+def test_every_report_has_its_beyond_the_linear_model_section(fast_reports):
+    import json
+
+    for folder in sorted(p for p in fast_reports.iterdir() if (p / "results.json").exists()):
+        html = (folder / "index.html").read_text(encoding="utf-8")
+        assert "Beyond the linear model" in html, folder.name
+        ids = {f["id"]: f["ours"] for f in json.loads((folder / "results.json").read_text())["figures"]}
+        designs = {i[: -len(".nonlinear.linear_holds")] for i in ids if i.endswith(".nonlinear.linear_holds")}
+        assert designs, folder.name
+        for d in designs:
+            for key in ("airborne_s", "stop_contacts", "saturated_fraction", "peak_heave_acc"):
+                assert f"{d}.nonlinear.{key}" in ids, (folder.name, d, key)
+            assert ids[f"{d}.nonlinear.linear_holds"] in (0, 1)
+        assert any(d.startswith("passive") for d in designs), folder.name
+
+
+def test_the_section_says_when_the_linear_figures_hold_and_when_not():
+    from suspctl.report import Report
+    from suspctl.report.nonlinear_section import add_nonlinear_section
+
+    rep = Report("x", "x", "x")
+    t = time_vector(1.5, 1e-3)
+    out = add_nonlinear_section(rep, {"gentle": None}, QC, roads.HalfSineBump(0.01, 1.0), t,
+                                limits=Limits(lift_off=True, compression_stop=Stop(0.05, 2e5)),
+                                speed=SPEED)
+    assert out["gentle"]["linear_holds"] == 1 and out["gentle"]["verdict"] == "the linear figures hold"
+    out = add_nonlinear_section(Report("y", "y", "y"), {"harsh": None}, QC, BUMP, t,
+                                limits=Limits(lift_off=True, compression_stop=Stop(0.05, 2e5)),
+                                speed=SPEED)
+    harsh = out["harsh"]
+    assert harsh["linear_holds"] == 0 and harsh["airborne_s"] > 0 and harsh["stop_contacts"] >= 1
+    assert "lift-off" in harsh["verdict"] and "stops" in harsh["verdict"]

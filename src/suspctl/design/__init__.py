@@ -8,7 +8,8 @@ from .hinf import (HinfDesign, PeakConstraint, PoleRegion, hinf_state_feedback, 
 from .hinf_output import hinf_output_feedback
 from .idt import IDT, idt_for, idt_full, idt_pitch, idt_roll
 from .lqr import lqr_design, lqr_weights
-from .passive import (Bump, Constraint, Objective, PassiveResult, RandomRoad, TimeRoad,
+from .passive import (Bump, Constraint, NonlinearRoad, Objective, PassiveResult, RandomRoad,
+                      TimeRoad,
                       evaluate_objectives, knee_point, optimise_passive)
 from .pid import PidStudy, pid_controller, pid_sweep, tune_pd
 from .result import DesignResult, combine_controllers, static_controller
@@ -26,5 +27,5 @@ __all__ = [
     "hinf_state_feedback", "hinf_output_feedback", "riccati_gamma", "invariant_point_bound",
     "hinfsyn_check",
     "optimise_passive", "PassiveResult", "Objective", "Constraint", "Bump", "TimeRoad",
-    "RandomRoad", "knee_point", "evaluate_objectives",
+    "RandomRoad", "NonlinearRoad", "knee_point", "evaluate_objectives",
 ]

@@ -9,6 +9,8 @@ constraints are metrics of named outputs on a road:
   without time stepping (:func:`suspctl.rms.bump_energy`, Van Loan);
 * :class:`TimeRoad` -- RMS or peak over a simulated road (any profile, wheelbase
   delay, independent tracks), all designs in one :func:`suspctl.simulate_batch`;
+* :class:`NonlinearRoad` -- RMS or peak on the nonlinear car (tyre lift-off, travel
+  stops: :mod:`suspctl.nonlinear`), the population in one batched simulation;
 * :class:`RandomRoad` -- stationary RMS on an ISO 8608 road by the Lyapunov equation.
 
 A whole population is one batch (:func:`suspctl.plants.plant_batch`), so a
@@ -36,6 +38,7 @@ from ..sim import simulate_batch, time_vector
 __all__ = [
     "Bump",
     "TimeRoad",
+    "NonlinearRoad",
     "RandomRoad",
     "Objective",
     "Constraint",
@@ -69,6 +72,22 @@ class TimeRoad:
     right: object = "same"
     window: tuple | None = None
     road: str = "displacement"
+
+
+@dataclass(frozen=True)
+class NonlinearRoad:
+    """A simulated road on the nonlinear car (:func:`suspctl.nonlinear.simulate_batch`):
+    tyre lift-off, travel stops (``limits``), the whole population in one batch.
+    Objectives on it may be plant outputs or ``tyre_force_total``, ``stop_force`` ..."""
+
+    profile: Profile
+    duration: float
+    limits: object
+    dt: float = 1e-3
+    speed: float | None = None
+    wheelbase: float | None = None
+    right: object = "same"
+    window: tuple | None = None
 
 
 @dataclass(frozen=True)
@@ -152,6 +171,25 @@ def _evaluate_metrics(template, field_values: dict, items: list, params_list=Non
             vals = np.zeros((N, len(ks)))
             for j, k in enumerate(ks):
                 y = res[output_name(items[k].output)]
+                if items[k].metric == "rms":
+                    vals[:, j] = rms_metric(t, y, road.window)
+                else:
+                    vals[:, j] = peak_metric(t, y, road.window)[0]
+        elif isinstance(road, NonlinearRoad):
+            from ..nonlinear import simulate_batch as nonlinear_batch
+            from ..plants.batch import mechanics_batch
+
+            if any(not isinstance(items[k].output, str) for k in ks):
+                raise ValueError("NonlinearRoad objectives take output names, not combinations")
+            cars = mechanics_batch(params_list if params_list is not None else template,
+                                   None if params_list is not None else field_values)
+            t = time_vector(road.duration, road.dt)
+            res = nonlinear_batch(cars, road.profile, t, limits=road.limits, speed=road.speed,
+                                  wheelbase=road.wheelbase, right=road.right,
+                                  outputs=sorted(set(outputs)))
+            vals = np.zeros((N, len(ks)))
+            for j, k in enumerate(ks):
+                y = res[items[k].output]
                 if items[k].metric == "rms":
                     vals[:, j] = rms_metric(t, y, road.window)
                 else:

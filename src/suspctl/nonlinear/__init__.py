@@ -5,22 +5,29 @@ suspctl design (:func:`simulate`, batched: :func:`simulate_batch`), with a
 
 from .limits import Limits, Stop
 from .reference import reference_simulate
-from .simulate import (DIVERGENCE_LIMIT, NonlinearBatchResponse, NonlinearResponse,
-                       crossing_times, negative_time, simulate, simulate_batch)
+from .simulate import (
+                       DIVERGENCE_LIMIT,
+                       NonlinearBatchResponse,
+                       NonlinearResponse,
+                       crossing_times,
+                       negative_time,
+                       simulate,
+                       simulate_batch,
+)
 from .system import NonlinearSystem, assemble, static_tyre_loads
 
 __all__ = [
-    "Limits",
-    "Stop",
-    "simulate",
-    "simulate_batch",
-    "reference_simulate",
-    "NonlinearResponse",
-    "NonlinearBatchResponse",
-    "NonlinearSystem",
-    "assemble",
-    "static_tyre_loads",
-    "crossing_times",
-    "negative_time",
-    "DIVERGENCE_LIMIT",
+                       "DIVERGENCE_LIMIT",
+                       "Limits",
+                       "NonlinearBatchResponse",
+                       "NonlinearResponse",
+                       "NonlinearSystem",
+                       "Stop",
+                       "assemble",
+                       "crossing_times",
+                       "negative_time",
+                       "reference_simulate",
+                       "simulate",
+                       "simulate_batch",
+                       "static_tyre_loads",
 ]

@@ -17,7 +17,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass, fields
 
-__all__ = ["Stop", "Limits"]
+__all__ = ["Limits", "Stop"]
 
 
 def _number(owner: str, name: str, value, rule: str) -> float:
@@ -148,7 +148,7 @@ class Limits:
 
     # ------------------------------------------------------------------ use
     @classmethod
-    def off(cls) -> "Limits":
+    def off(cls) -> Limits:
         """No limit at all: the nonlinear car is the linear car."""
         return cls()
 
@@ -171,7 +171,7 @@ class Limits:
                 "the car's corners")
         return dict(value)
 
-    def semi_active(self, c_min, c_max=None) -> "Limits":
+    def semi_active(self, c_min, c_max=None) -> Limits:
         """These limits with the actuators made controllable dampers: ``(c_min, c_max)``
         [N·s/m] for every corner (or a per-corner dict as ``c_min``).  The clipped
         (semi-active) version of any design is that design under these limits."""
@@ -180,7 +180,7 @@ class Limits:
         bounds = c_min if c_max is None else (c_min, c_max)
         return dataclasses.replace(self, damper_bounds=bounds)
 
-    def saturation_aware(self, rate: float = 50.0) -> "Limits":
+    def saturation_aware(self, rate: float = 50.0) -> Limits:
         """These limits with anti-windup back-calculation at ``rate`` [1/s] (see
         ``anti_windup``): the command of a dynamic controller follows what the
         saturated actuator delivers instead of winding up."""

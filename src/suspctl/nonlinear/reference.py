@@ -12,8 +12,6 @@ be: it is the yardstick of the tests and the benchmark.
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 from scipy.integrate import solve_ivp
 

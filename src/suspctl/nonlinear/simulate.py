@@ -43,8 +43,13 @@ from .forces import force_law
 from .limits import Limits
 from .system import NonlinearSystem, assemble
 
-__all__ = ["simulate", "simulate_batch", "NonlinearResponse", "NonlinearBatchResponse",
-           "DIVERGENCE_LIMIT"]
+__all__ = [
+    "DIVERGENCE_LIMIT",
+    "NonlinearBatchResponse",
+    "NonlinearResponse",
+    "simulate",
+    "simulate_batch",
+]
 
 #: A plant state beyond this magnitude (m, m/s, rad, rad/s) counts as diverged.
 DIVERGENCE_LIMIT = 1e3
@@ -89,7 +94,7 @@ class NonlinearBatchResponse(BatchResponse):
     corners: tuple = ()
     actuators: tuple = ()
 
-    def member(self, i: int) -> "NonlinearResponse":
+    def member(self, i: int) -> NonlinearResponse:
         return NonlinearResponse(self.t, self.outputs[i], self.output_names,
                                  np.zeros((0, self.t.size)), (), f"member {i}",
                                  None if self.final_state is None else self.final_state[i],

@@ -174,7 +174,7 @@ def assemble(car, limits: Limits, designs=None) -> NonlinearSystem:
         for s in d.sensors:
             if s in ext_names:
                 continue
-            st = s[len("state_"):] if s.startswith("state_") else s
+            st = s.removeprefix("state_")
             if st not in m.states:
                 raise unknown(f"sensor of design {d.name!r} (a signal of the {form}-form car)",
                               s, ext_names + [f"state_{x}" for x in m.states])

@@ -28,7 +28,7 @@ from ..errors import unknown
 from ._assembly import SecondOrderModel
 from .models import mechanics
 
-__all__ = ["PlantBatch", "plant_batch", "replace_field", "as_batch"]
+__all__ = ["PlantBatch", "plant_batch", "mechanics_batch", "replace_field", "as_batch"]
 
 _LINEAR_UNITS = {"kg", "kg·m²", "N/m", "N·s/m"}
 
@@ -209,9 +209,14 @@ def plant_batch(params, road: str = "displacement", fields: dict | None = None) 
     -------
     PlantBatch
     """
+    return PlantBatch.from_model(mechanics_batch(params, fields), road)
+
+
+def mechanics_batch(params, fields: dict | None = None) -> SecondOrderModel:
+    """The batched :class:`SecondOrderModel` behind :func:`plant_batch` (same
+    arguments, without ``road``): what the nonlinear car is built from."""
     if fields is None:
-        models = [mechanics(p) for p in params]
-        return PlantBatch.from_model(SecondOrderModel.stack(models), road)
+        return SecondOrderModel.stack([mechanics(p) for p in params])
     template = params
     base = mechanics(template)
     values = {k: np.asarray(v, dtype=float).reshape(-1) for k, v in fields.items()}
@@ -241,8 +246,7 @@ def plant_batch(params, road: str = "displacement", fields: dict | None = None) 
         for name, arr in arrays.items():
             d = getattr(bumped, name) - getattr(base, name)
             arr += delta.reshape((N,) + (1,) * d.ndim) * d
-    model = dataclasses.replace(base, **arrays)
-    return PlantBatch.from_model(model, road)
+    return dataclasses.replace(base, **arrays)
 
 
 def _get(params, path: str) -> float:

@@ -23,7 +23,7 @@ from ..nonlinear import Limits, Stop, simulate
 from ..plotting import plot_responses
 from .document import Report
 
-__all__ = ["add_nonlinear_section", "typical_limits", "HOLD_TOLERANCE", "verdict"]
+__all__ = ["HOLD_TOLERANCE", "add_nonlinear_section", "typical_limits", "verdict"]
 
 #: Relative change of the headline figure below which the linear figures "hold".
 HOLD_TOLERANCE = 0.02
@@ -47,6 +47,14 @@ def typical_limits(car, compression: float = 0.07, rebound: float = 0.09,
                   rebound_stop=Stop(rebound, k), force_limit=force_limit,
                   bandwidth_hz=bandwidth_hz,
                   force_rate_limit=force_rate_limit if bandwidth_hz is not None else None)
+
+
+def _lag_stable(car, bandwidth_hz: float, design) -> bool:
+    """Is the linear closed loop with only the actuator lag stable?"""
+    from ..nonlinear import assemble
+
+    A = assemble(car, Limits(bandwidth_hz=bandwidth_hz), design).Az[0]
+    return bool(np.linalg.eigvals(A).real.max() < 0)
 
 
 def _corner_label(c: str) -> str:
@@ -136,6 +144,10 @@ def add_nonlinear_section(report: Report, designs: dict, car, road, t, *, limits
         p_nl = float(np.abs(res[headline]).max())
         change = (p_nl - p_lin) / p_lin if p_lin > 0 else 0.0
         holds, text = verdict(airborne, contacts, sat, change, headline_label)
+        if design is not None and lim.bandwidth_hz is not None and not _lag_stable(
+                own_car, lim.bandwidth_hz, design):
+            text += (f"; with the actuator's {lim.bandwidth_hz:g} Hz lag alone the closed loop "
+                     "is unstable (it oscillates, bounded only by the limits)")
         worst_air = max(airborne.values()) if airborne else 0.0
         out[key] = {"airborne_s": worst_air, "stop_contacts": contacts,
                     "saturated_fraction": sat, "peak_heave_acc": float(np.abs(res["heave_acc"]).max()),
