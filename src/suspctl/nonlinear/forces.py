@@ -31,39 +31,56 @@ class ForceLaw:
     omega: float
     sys: NonlinearSystem
 
+    def __post_init__(self):
+        sysm = self.sys
+        off = sysm.nu_slice.start
+        c = sysm.cols
+        self._delta = slice(c["delta"].start - off, c["delta"].stop - off)
+        self._rho = slice(c["rho"].start - off, c["rho"].stop - off)
+        self._stop = slice(c["stop"].start - off, c["stop"].stop - off)
+        self._tyre = slice(c["tyre"].start - off, c["tyre"].stop - off)
+        self._n = sysm.nu_slice.stop - off
+        self._comp = np.flatnonzero(np.isfinite(self.comp_clear))
+        self._reb = np.flatnonzero(np.isfinite(self.reb_clear))
+        self._sat = bool(np.isfinite(self.f_max).any())
+        self._semi = np.isfinite(self.c_max)
+        self._has_rate = self._rho.stop > self._rho.start
+
     def __call__(self, s: np.ndarray, rows=None) -> np.ndarray:
         """Deviations ν = [δ, ρ, stop, tyre] (N, nν) from switching signals s (N, ns)
         (of the members ``rows`` of the batch, if given)."""
         sysm = self.sys
         r = sysm.srows
-        travel, tvel = s[:, r["travel"]], s[:, r["travel_vel"]]
-        parts = []
-        na = len(sysm.actuators)
-        if na:
+        out = np.zeros((s.shape[0], self._n))
+        tr0, tv0 = r["travel"].start, r["travel_vel"].start
+        if sysm.actuators:
             f_lin = s[:, r["f_lin"]]
-            f = np.clip(f_lin, -self.f_max, self.f_max)
-            semi = np.isfinite(self.c_max)
-            if semi.any():
-                v = tvel[:, sysm.actuator_corner]
+            f = np.clip(f_lin, -self.f_max, self.f_max) if self._sat else f_lin
+            if self._semi.any():
+                semi = self._semi
+                v = s[:, tv0 + sysm.actuator_corner]
                 cmx = np.where(semi, self.c_max, 0.0)
                 lo = np.where(semi, np.minimum(-cmx * v, -self.c_min * v), -np.inf)
                 hi = np.where(semi, np.maximum(-cmx * v, -self.c_min * v), np.inf)
                 f = np.clip(f, lo, hi)
-            parts.append(f - f_lin)
-            if sysm.cols["rho"].stop > sysm.cols["rho"].start:
+            out[:, self._delta] = f - f_lin
+            if self._has_rate:
                 demand = self.omega * (s[:, r["command"]] - f_lin)
-                parts.append(np.clip(demand, -self.rate, self.rate) - demand)
-        pc = np.where(np.isfinite(self.comp_clear), -self.comp_clear - travel, -1.0)
-        stop = np.where(pc > 0, np.maximum(self.comp_k * pc - self.comp_c * tvel, 0.0), 0.0)
-        pr = np.where(np.isfinite(self.reb_clear), travel - self.reb_clear, -1.0)
-        stop = stop - np.where(pr > 0, np.maximum(self.reb_k * pr + self.reb_c * tvel, 0.0), 0.0)
-        parts.append(stop)
+                out[:, self._rho] = np.clip(demand, -self.rate, self.rate) - demand
+        if self._comp.size:
+            j = self._comp
+            pc = -self.comp_clear[j] - s[:, tr0 + j]
+            force = np.maximum(self.comp_k[j] * pc - self.comp_c[j] * s[:, tv0 + j], 0.0)
+            out[:, self._stop.start + j] += np.where(pc > 0, force, 0.0)
+        if self._reb.size:
+            j = self._reb
+            pr = s[:, tr0 + j] - self.reb_clear[j]
+            force = np.maximum(self.reb_k[j] * pr + self.reb_c[j] * s[:, tv0 + j], 0.0)
+            out[:, self._stop.start + j] -= np.where(pr > 0, force, 0.0)
         if self.lift_off:
             loads = self.loads if rows is None else self.loads[rows]
-            parts.append(np.maximum(s[:, r["tyre_element"]] - loads, 0.0))
-        else:
-            parts.append(np.zeros_like(stop))
-        return np.concatenate(parts, axis=1)
+            out[:, self._tyre] = np.maximum(s[:, r["tyre_element"]] - loads, 0.0)
+        return out
 
     def margins(self, s: np.ndarray) -> dict:
         """Switching functions (zero at a switch) by kind, each (N, k)."""

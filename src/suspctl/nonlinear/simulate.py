@@ -240,6 +240,8 @@ def simulate_batch(car, road, t, *, limits: Limits, designs=None, speed=None,
     Bd0n, Bd1n = Bd0[..., nu_sl], Bd1[..., nu_sl]
     Szk, Swk, Swn = sysm.Sz, sysm.Sw[..., kn], sysm.Sw[..., nu_sl]
     Gn = Szk @ Bd1n + Swn  # ds/dν at the end of a step
+    # the road slope enters the switching signals only through tyre damping
+    slope_matters = has_slope and bool(np.any(sysm.Sw[..., cols["slope"]] != 0))
     nonlinear = limits.any and (nu_sl.stop > nu_sl.start)
     # outputs
     all_names = list(sysm.output_names)
@@ -307,7 +309,7 @@ def simulate_batch(car, road, t, *, limits: Limits, designs=None, speed=None,
                 z_new[idx], nu_end[idx] = _substeps(sub, z[idx], nu[idx], idx, w_plus, w_minus,
                                                     solve_nu, t[k] + dt)
             z = z_new
-            if has_slope and k + 1 < T - 1 and np.any(slope[:, k + 1] != slope[:, k]):
+            if slope_matters and k + 1 < T - 1 and np.any(slope[:, k + 1] != slope[:, k]):
                 nu = solve_nu(_mv(Szk, z) + Swk @ wknown(k + 1, k + 1), nu_end, Swn, t[k + 1])
             else:
                 nu = nu_end
