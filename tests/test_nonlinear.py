@@ -123,11 +123,11 @@ def test_saturated_lagging_rate_limited_lqr_agrees_with_solve_ivp():
     assert 0 < res.saturated_fraction() < 1
 
 
-def test_half_car_with_tyre_damping_agrees_with_solve_ivp():
+def test_full_car_with_seat_and_damped_tyres_agrees_with_solve_ivp():
     car = presets.get("study000").params  # full car with seat, damped tyres
     t = time_vector(0.6, 1e-3)
     lim = Limits(lift_off=True, compression_stop=Stop(0.04, 2e5))
-    kw = dict(speed=SPEED, wheelbase=car.wheelbase, right=None)
+    kw = {"speed": SPEED, "wheelbase": car.wheelbase, "right": None}
     res = simulate(car, BUMP, t, limits=lim, **kw)
     ref = reference_simulate(car, BUMP, t, limits=lim, **kw)
     _agree(res, ref, ["heave_acc", "seat_acc", "travel_fl", "tyre_force_total_fl"])

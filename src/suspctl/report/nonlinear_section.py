@@ -77,6 +77,9 @@ def verdict(airborne: dict, contacts: int, saturated: float, change: float,
         return True, "the linear figures hold"
     if not broken:
         broken.append("the actuator's lag")
+    if abs(change) < HOLD_TOLERANCE:
+        return False, (f"limits reached ({', '.join(broken)}), but the {headline_label} "
+                       f"changes by only {100 * change:+.1f} %")
     return False, (f"broken by {', '.join(broken)}: the {headline_label} changes by "
                    f"{100 * change:+.1f} %")
 
@@ -126,7 +129,7 @@ def add_nonlinear_section(report: Report, designs: dict, car, road, t, *, limits
         "switch, held to solve_ivp with event-located switching in the tests). The "
         "limits are typical values, not the study's: "
         + " ".join(limits.describe()))
-    kw = dict(speed=speed, wheelbase=wheelbase, right=right, delay=delay)
+    kw = {"speed": speed, "wheelbase": wheelbase, "right": right, "delay": delay}
     out, rows = {}, []
     headline_label = f"peak |{headline}|"
     for key, entry in designs.items():
