@@ -220,7 +220,8 @@ def main(out_dir="reports", fast: bool = False):
                    "Lower-left is better on both axes; larger markers use more suspension "
                    "travel.")
         add_nonlinear_section(rep, nonlinear_designs(params, found), params, left,
-                              time_vector(duration, 1e-3), limits=typical_limits(params), speed=SPEED,
+                              time_vector(duration, 2e-3 if fast else 1e-3),
+                              limits=typical_limits(params), speed=SPEED,
                               wheelbase=sc_kwargs.get("wheelbase"),
                               right=sc_kwargs.get("right", "same"),
                               heading=f"Beyond the linear model: {label} car", road_label=sc.name)
