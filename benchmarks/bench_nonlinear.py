@@ -23,6 +23,7 @@ import numpy as np
 
 from suspctl import presets, roads
 from suspctl.nonlinear import Limits, Stop, reference_simulate, simulate_batch
+from suspctl.plants.batch import mechanics_batch
 from suspctl.sim import time_vector
 
 BUMP = roads.HalfSineBump(0.1, 1.0, at=0.5)
@@ -45,13 +46,15 @@ def main(argv=None):
     base = presets.get("study002").params
     rng = np.random.default_rng(0)
     scale = rng.uniform(0.7, 1.3, size=(args.n, 2))
-    cars = [dataclasses.replace(base, spring_stiffness=base.spring_stiffness * a,
-                                damping=base.damping * b) for a, b in scale]
+    fields = {"spring_stiffness": base.spring_stiffness * scale[:, 0],
+              "damping": base.damping * scale[:, 1]}
+    cars = [dataclasses.replace(base, spring_stiffness=k, damping=c)
+            for k, c in zip(fields["spring_stiffness"], fields["damping"])]
     t = time_vector(args.duration, args.dt)
     lim = limits_for(base)
 
-    def batch():
-        return simulate_batch(cars, BUMP, t, limits=lim, speed=SPEED)
+    def batch():  # the population as one batched model, as the GA builds it
+        return simulate_batch(mechanics_batch(base, fields), BUMP, t, limits=lim, speed=SPEED)
 
     batch()
     t0 = time.perf_counter()
