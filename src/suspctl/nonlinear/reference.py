@@ -181,7 +181,7 @@ def reference_simulate(car, road, t, *, limits: Limits, design=None, speed=None,
                     for c in sysm.corners]
     margins = np.empty((t.size, 1, len(margin_names)))
     sat = np.zeros((t.size, 1, len(sysm.actuators)))
-    _flush(sysm, law, t, 0, t.size, Z[:, None], W[:, None], Yz, Yw, Y, margins, sat,
+    _flush(sysm, law, t, 0, t.size, Z[None], W[None], Yz, Yw, Y, margins, sat,
            {o: i for i, o in enumerate(keep)}, keep, names, list(range(len(names))))
     return NonlinearResponse(t, Y[:, 0].T.copy(), tuple(keep), np.zeros((0, t.size)), (),
                              "solve_ivp reference", z,

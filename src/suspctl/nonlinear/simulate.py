@@ -197,7 +197,10 @@ def _road(sysm: NonlinearSystem, road, t, speed, wheelbase, right, delay=None) -
 
 
 def _mv(M, v):
-    return (M @ v[..., None])[..., 0]
+    """Batched matrix-vector product (one shared matrix: a single GEMM)."""
+    if M.shape[0] == 1:
+        return v @ M[0].T
+    return np.einsum("nij,nj->ni", M, v)
 
 
 def simulate_batch(car, road, t, *, limits: Limits, designs=None, speed=None,
@@ -288,9 +291,10 @@ def simulate_batch(car, road, t, *, limits: Limits, designs=None, speed=None,
     w0 = wknown(0, 0)
     if nonlinear:
         nu = solve_nu(_mv(Szk, z) + Swk @ w0, nu, Swn, t[0])
-    Zb = np.empty((_BLOCK, N, nz))
-    Wb = np.empty((_BLOCK, N, nw))
-    Zb[0], Wb[0, :, kn], Wb[0, :, nu_sl] = z, w0, nu
+    # member-major buffers: each block's outputs are then one batched product
+    Zb = np.empty((N, _BLOCK, nz))
+    Wb = np.empty((N, _BLOCK, nw))
+    Zb[:, 0], Wb[:, 0, kn], Wb[:, 0, nu_sl] = z, w0, nu
     start, j = 0, 1
     for k in range(T - 1):
         w_plus = wknown(k, k)  # road at k, slope of interval k
@@ -316,7 +320,7 @@ def simulate_batch(car, road, t, *, limits: Limits, designs=None, speed=None,
         else:
             z = base
             nu_end = nu
-        Zb[j], Wb[j, :, kn], Wb[j, :, nu_sl] = z, w_minus, nu_end
+        Zb[:, j], Wb[:, j, kn], Wb[:, j, nu_sl] = z, w_minus, nu_end
         j += 1
         if j == _BLOCK or k == T - 2:
             _flush(sysm, law, t, start, j, Zb, Wb, Yz, Yw, Y, margins, sat, pos, keep,
@@ -335,18 +339,18 @@ def _flush(sysm, law, t, start, nb, Zb, Wb, Yz, Yw, Y, margins, sat, pos, keep, 
            lin_idx) -> None:
     """Outputs, switching functions and saturation flags of a block of stored steps;
     stops with an error at the first diverged state."""
-    Z, W = Zb[:nb], Wb[:nb]
-    xs = Z[:, :, :sysm.n_plant]
+    Zt, Wt = Zb[:, :nb], Wb[:, :nb]  # (N, nb, .)
+    xs = Zt[:, :, :sysm.n_plant]
     bad = ~np.isfinite(xs) | (np.abs(xs) > DIVERGENCE_LIMIT)
     if bad.any():
-        k, i, s = np.argwhere(bad)[0]
+        first = np.argwhere(bad)
+        i, k, s = first[np.argmin(first[:, 1])]
         raise SimulationDivergedError(
             f"the nonlinear simulation diverged at t = {t[start + k]:.6g} s: state "
-            f"{sysm.state_names[s]!r} of car/design {i} reached {Z[k, i, s]:.3g} "
+            f"{sysm.state_names[s]!r} of car/design {i} reached {Zt[i, k, s]:.3g} "
             f"(limit {DIVERGENCE_LIMIT:g} in SI units); the controller does not stabilise "
             "this car with these limits -- check its gains, or the limits")
     sl = slice(start, start + nb)
-    Zt, Wt = Z.transpose(1, 0, 2), W.transpose(1, 0, 2)  # (N, nb, .)
     if lin_idx:
         Y[sl, :, :len(lin_idx)] = (Zt @ Yz + Wt @ Yw).transpose(1, 0, 2)
     S = (Zt @ sysm.Sz.transpose(0, 2, 1) + Wt @ sysm.Sw.transpose(0, 2, 1))  # (N, nb, ns)
@@ -365,7 +369,7 @@ def _flush(sysm, law, t, start, nb, Zb, Wb, Yz, Yw, Y, margins, sat, pos, keep, 
     else:
         total = np.maximum(lift - f_e, 0.0)
         contact = (m_lift > 0).astype(float)
-    nu = W[:, :, sysm.nu_slice].transpose(1, 0, 2).reshape(N * nb, -1)
+    nu = Wt[:, :, sysm.nu_slice].reshape(N * nb, -1)
     c = sysm.cols
     off = sysm.nu_slice.start
     stop = nu[:, c["stop"].start - off:c["stop"].stop - off]
