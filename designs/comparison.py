@@ -43,7 +43,9 @@ from suspctl.errors import InfeasibleDesignError, SolverError, UnstableSystemErr
 from suspctl.plants import plant
 from suspctl.plotting import plot_limits, plot_scatter
 from suspctl.report import Report, add_design_modes, add_parameters, lift_off_note
+from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
 from suspctl.signals import base_of
+from suspctl.sim import time_vector
 from suspctl.specs import (
     ForceLimit,
     PeakTravel,
@@ -176,6 +178,28 @@ def families_for(params, label, fast):
                 "through the tuning on the road")
     out["H∞"] = (hinf, (0.3, 3.0), note)
     return out, loads
+
+
+def nonlinear_designs(params, found):
+    """Every family, plus semi-active (clipped) skyhook, groundhook and LQR through
+    damper bounds and an anti-windup PD, for "Beyond the linear model"."""
+    from suspctl.design import groundhook_design
+
+    label = "quarter" if not hasattr(params, "corners") else "full"
+    ids = {"skyhook": "skyhook", "PD": "pd", "SAS": "sas", "LQR": "lqr", "H∞": "hinf"}
+    lim = typical_limits(params)
+    corners = params.corners if hasattr(params, "corners") else {"": params.corner}
+    c_pass = float(np.mean([c.damping for c in corners.values()]))
+    semi = lim.semi_active(0.2 * c_pass, 3.0 * c_pass)
+    ground = groundhook_design(found["skyhook"].plant, 0.5 * c_pass)
+    out = {f"passive.{label}": None}
+    out.update({f"{ids[k]}.{label}": d for k, d in found.items()})
+    out[f"groundhook.{label}"] = ground
+    out[f"skyhook_semi_active.{label}"] = (found["skyhook"], semi)
+    out[f"groundhook_semi_active.{label}"] = (ground, semi)
+    out[f"lqr_semi_active.{label}"] = (found["LQR"], semi)
+    out[f"pd_anti_windup.{label}"] = (found["PD"], lim.saturation_aware())
+    return out
 
 
 def metrics(res, loads):
@@ -311,6 +335,13 @@ def main(out_dir="reports", fast: bool = False):
                                       "(marker area ~ RMS travel)"),
                    "Lower-left is better on both axes; larger markers use more suspension "
                    "travel.")
+        found = {k: v for k, v in loops.items() if k != "passive"}
+        add_nonlinear_section(rep, nonlinear_designs(params, found), params, left,
+                              time_vector(duration, 2e-3 if fast else 1e-3),
+                              limits=typical_limits(params), speed=SPEED,
+                              wheelbase=sc_kwargs.get("wheelbase"),
+                              right=sc_kwargs.get("right", "same"),
+                              heading=f"Beyond the linear model: {label} car", road_label=sc.name)
     return rep.write(out_dir)
 
 

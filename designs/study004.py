@@ -330,6 +330,13 @@ def main(out_dir="reports", fast: bool = False):
         rep.text("The active left-road-to-roll curve falls from DC and has no resonance, so "
                  "004's '-18 dB resonance' has no counterpart in our model; the DC gain is "
                  f"{res.dc_gain_db:.3g} dB.")
+
+    from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
+
+    add_nonlinear_section(rep, {"passive": None, "pd_cascade": active}, car,
+                          roads.CubicStepBump(0.05, 0.25, domain="time"), runs["passive"].t,
+                          limits=typical_limits(car), right=None, headline="roll",
+                          road_label="the 50 mm left-wheel bump")
     return rep.write(out_dir)
 
 

@@ -11,6 +11,7 @@ __all__ = [
     "NormMismatchError",
     "MissingDependencyError",
     "CarFileError",
+    "SimulationDivergedError",
 ]
 
 
@@ -51,5 +52,7 @@ class MissingDependencyError(ImportError):
     """An optional package is needed; the message says which extra installs it."""
 
 
-class CarFileError(ValueError):
-    """A TOML car file that does not describe a valid car; names the file and the key."""
+    "CarFileError",
+
+
+    "SimulationDivergedError",

@@ -2,6 +2,7 @@
 gains, sensors, info)."""
 
 from .generalized import GeneralizedPlant, generalized_plant
+from .groundhook import groundhook_design
 from .hinf import (HinfDesign, PeakConstraint, PoleRegion, hinf_state_feedback, hinfsyn_check,
                    invariant_point_bound, riccati_gamma, riccati_gamma_output)
 from .hinf_output import hinf_output_feedback
@@ -10,7 +11,8 @@ from .hinf_scheduled import ScheduledHinfDesign, hinf_scheduled
 from .idt import IDT, idt_for, idt_full, idt_pitch, idt_roll
 from .limits import LimitCheck, LimitSet, TunedToLimits, simulate_scenario, tune_to_limits
 from .lqr import lqr_design, lqr_weights, road_invariant_sensors
-from .passive import (Bump, Constraint, Objective, PassiveResult, RandomRoad, TimeRoad,
+from .passive import (Bump, Constraint, NonlinearRoad, Objective, PassiveResult, RandomRoad,
+                      TimeRoad,
                       evaluate_objectives, knee_point, optimise_passive)
 from .pid import PidStudy, pid_controller, pid_sweep, tune_pd
 from .result import DesignResult, combine_controllers, static_controller
@@ -22,7 +24,7 @@ __all__ = [
     "IDT", "idt_for", "idt_full", "idt_pitch", "idt_roll",
     "pid_controller", "pid_sweep", "tune_pd", "PidStudy",
     "SasGains", "GAINS_003", "sas_controller", "sas_design", "pd_cascade",
-    "skyhook_design", "clipped_skyhook", "SemiActiveSkyhook",
+    "skyhook_design", "clipped_skyhook", "SemiActiveSkyhook", "groundhook_design",
     "lqr_design", "lqr_weights", "road_invariant_sensors",
     "LimitSet", "LimitCheck", "TunedToLimits", "tune_to_limits", "simulate_scenario",
     "GeneralizedPlant", "generalized_plant", "HinfDesign", "PeakConstraint", "PoleRegion",
@@ -30,5 +32,5 @@ __all__ = [
     "hinfsyn_check", "riccati_gamma_output", "WeightedProblem", "weighted_quarter_car",
     "ScheduledHinfDesign", "hinf_scheduled",
     "optimise_passive", "PassiveResult", "Objective", "Constraint", "Bump", "TimeRoad",
-    "RandomRoad", "knee_point", "evaluate_objectives",
+    "RandomRoad", "NonlinearRoad", "knee_point", "evaluate_objectives",
 ]
