@@ -52,7 +52,10 @@ class MissingDependencyError(ImportError):
     """An optional package is needed; the message says which extra installs it."""
 
 
-    "CarFileError",
+class CarFileError(ValueError):
+    """A TOML car file that does not describe a valid car; names the file and the key."""
 
 
-    "SimulationDivergedError",
+class SimulationDivergedError(SolverError):
+    """A time simulation grew without bound; the message names the time and signal."""
+
