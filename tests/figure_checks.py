@@ -764,7 +764,146 @@ def _s004_bode(ctx, fig):
     return float(b["f"][k])
 
 
+# ------------------------------------------------------------- beyond the linear model
+def _nl_cases(ctx) -> dict:
+    """``{D: (car, design entry, road, t, road keywords, headline)}`` of the study's
+    "Beyond the linear model" section, rebuilt from presets and published figures."""
+    import dataclasses
+
+    from suspctl.design import GAINS_003, pd_cascade, sas_design
+
+    mod, study = ctx.module, ctx.study
+    if study == "000":
+        car = presets.get("study000").params
+        template = presets.get("study000_absorber").params
+        ab = dataclasses.replace(template.absorber, mass=ctx.value("absorber.mass"),
+                                 stiffness=ctx.value("absorber.stiffness"),
+                                 damping=ctx.value("absorber.damping"))
+        left = roads.ISO8608(mod.ROAD_CLASS, seed=mod.SEED, fade_in=5.0)
+        right = roads.ISO8608(mod.ROAD_CLASS, seed=mod.SEED + 1, fade_in=5.0)
+        t = np.arange(0.0, mod.LENGTH / mod.SPEED + 5e-4, 1e-3)
+        kw = dict(speed=mod.SPEED, wheelbase=car.wheelbase, right=right)
+        designs = {"passive": car, "ga_absorber": dataclasses.replace(template, absorber=ab),
+                   "paper_absorber": template}
+        return {d: (car, e, left, t, kw, "roll") for d, e in designs.items()}
+    if study == "001":
+        car = presets.get("study001").params
+        t = np.arange(0.0, (6.0 if ctx.fast else 10.0) + 5e-4, 1e-3)
+        return {"passive": (car, None, mod.INPUTS["step"], t, dict(delay=0.0), "seat_acc")}
+    if study == "002":
+        car = presets.get("study002").params
+        t = np.arange(0.0, 5.0 + 1e-5, 5e-4 if ctx.fast else 1e-4)
+        road = roads.HalfSineBump(mod.HEIGHT, 1.0)
+        kw = dict(speed=mod.SPEED)
+        return {"passive": (car, car, road, t, kw, "heave_acc"),
+                "ga_knee": (car, _s002_knee_car(ctx), road, t, kw, "heave_acc")}
+    if study == "003":
+        car = presets.get("study003").params
+        p = plant(car)
+        _, profile, kmh = mod.TESTS["step40"]
+        t = np.arange(0.0, (6.0 if ctx.fast else 10.0) + 5e-4, 1e-3)
+        kw = dict(speed=kmh / 3.6, wheelbase=car.wheelbase)
+        out = {"passive": (car, None, profile, t, kw, "heave_acc")}
+        for v in ("ride", "attitude", "both"):
+            out[f"sas_{v}"] = (car, sas_design(car, p, GAINS_003["step40"][v], v), profile, t,
+                               kw, "heave_acc")
+        return out
+    if study == "004":
+        car = presets.get("study004").params
+        g = (ctx.value("pd.kp"), ctx.value("pd.kd"))
+        active = pd_cascade(car, plant(car), {"roll": g, "pitch": g}, tau=mod.TAU)
+        t = np.arange(0.0, mod.WINDOW[1] + 5e-4, 1e-3)
+        road = roads.CubicStepBump(0.05, 0.25, domain="time")
+        return {d: (car, e, road, t, dict(right=None), "roll")
+                for d, e in (("passive", None), ("pd_cascade", active))}
+    if study == "comparison":
+        out = {}
+        duration = 8.0 if ctx.fast else 20.0
+        t = np.arange(0.0, duration + 1e-4, 2e-3 if ctx.fast else 1e-3)
+        left = roads.ISO8608("C", seed=mod.SEED, fade_in=5.0)
+        right = roads.ISO8608("C", seed=mod.SEED + 1, fade_in=5.0)
+        for car_label, preset in _CARS.items():
+            params = presets.get(preset).params
+            found = {_FAMILY[f]: _cmp_design(ctx, f, car_label)[0]
+                     for f in ("skyhook", "pd", "sas", "lqr", "hinf")}
+            kw = dict(speed=mod.SPEED)
+            if car_label == "full":
+                kw.update(wheelbase=params.wheelbase, right=right)
+            for d, e in mod.nonlinear_designs(params, found).items():
+                out[d] = (params, e, left, t, kw, "heave_acc")
+        return out
+    raise KeyError(study)
+
+
+def _nl_run(ctx, d, factor):
+    """The nonlinear run of design ``d`` at 1/``factor`` of its time step (the road
+    keeps its samples' definition: profiles are evaluated on the finer grid)."""
+    from suspctl.nonlinear import Limits, simulate
+    from suspctl.report.nonlinear_section import typical_limits
+
+    def build():
+        car, entry, road, t, kw, headline = ctx.cached("nl_cases", lambda: _nl_cases(ctx))[d]
+        design, lim = entry if isinstance(entry, tuple) else (entry, typical_limits(car))
+        own = car
+        if design is not None and not hasattr(design, "controller"):
+            own, design = design, None
+        dt = (t[1] - t[0]) / factor
+        tf = np.arange(0.0, t[-1] + dt / 2, dt)
+        lin = simulate(own, road, tf, limits=Limits(), design=design, **kw)
+        res = simulate(own, road, tf, limits=lim, design=design, **kw)
+        return {"lin": lin, "res": res, "t": tf, "headline": headline, "lim": lim}
+    return ctx.cached(("nl", d, factor), build)
+
+
+def _nl_figure(ctx, fig):
+    d, metric = fig["id"].rsplit(".nonlinear.", 1)
+    factor = 2 if ctx.study in ("000", "comparison") else 5
+    r = _nl_run(ctx, d, factor)
+    res, lin, t = r["res"], r["lin"], r["t"]
+    dt = t[1] - t[0]
+    names = list(res.output_names)
+    totals = {k: res[k] for k in names if k.startswith("tyre_force_total")}
+    airborne = max((float(np.sum(v <= 0.0) * dt) if r["lim"].lift_off else 0.0
+                    for v in totals.values()), default=0.0)
+    stops = {k: res[k] for k in names if k.startswith("stop_force")}
+    contacts = sum(int(np.count_nonzero((v[1:] != 0) & (v[:-1] == 0)) + (v[0] != 0))
+                   for v in stops.values())
+    saturated = res.saturated_fraction()
+    if metric == "airborne_s":
+        return airborne
+    if metric == "stop_contacts":
+        return float(contacts)
+    if metric == "saturated_fraction":
+        return saturated
+    if metric == "peak_heave_acc":
+        return float(np.abs(res["heave_acc"]).max())
+    if metric == "linear_holds":
+        h = r["headline"]
+        p_lin, p_nl = float(np.abs(lin[h]).max()), float(np.abs(res[h]).max())
+        change = (p_nl - p_lin) / p_lin if p_lin > 0 else 0.0
+        from suspctl.report.nonlinear_section import HOLD_TOLERANCE
+        return float(airborne == 0 and contacts == 0 and saturated == 0
+                     and abs(change) < HOLD_TOLERANCE)
+    raise KeyError(metric)
+
+
 ROUTES: list[Route] = [
+    # ------------------------------------------------------ beyond the linear model
+    Route(("*:*.nonlinear.peak_heave_acc",),
+          "the nonlinear car at a 5x finer step (2x for the long random-road runs)",
+          _nl_figure, rtol=2e-2),
+    Route(("*:*.nonlinear.airborne_s",),
+          "time with zero total tyre force in the finer run", _nl_figure, atol=5e-3,
+          rtol=2e-2),
+    Route(("*:*.nonlinear.stop_contacts",),
+          "closings of a stop (its force becoming non-zero) in the finer run", _nl_figure,
+          atol=0.0, rtol=0.0),
+    Route(("*:*.nonlinear.saturated_fraction",),
+          "fraction of the finer run's samples with an actuator limit active", _nl_figure,
+          atol=1e-2),
+    Route(("*:*.nonlinear.linear_holds",),
+          "no limit reached in the finer run and its headline peak within 2 % of the "
+          "linear one", _nl_figure, rtol=0.0),
     # ----------------------------------------------------------------- 004
     Route(("004:pd.kp", "004:pd.kd", "004:pd.ideal.kp", "004:pd.on_bound",
            "004:pd.ideal.on_bound"),
