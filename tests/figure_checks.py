@@ -861,10 +861,11 @@ def _nl_figure(ctx, fig):
     r = _nl_run(ctx, d, factor)
     res, lin, t = r["res"], r["lin"], r["t"]
     dt = t[1] - t[0]
-    totals = {k: v for k, v in res.items() if k.startswith("tyre_force_total")}
+    names = list(res.output_names)
+    totals = {k: res[k] for k in names if k.startswith("tyre_force_total")}
     airborne = max((float(np.sum(v <= 0.0) * dt) if r["lim"].lift_off else 0.0
                     for v in totals.values()), default=0.0)
-    stops = {k: v for k, v in res.items() if k.startswith("stop_force")}
+    stops = {k: res[k] for k in names if k.startswith("stop_force")}
     contacts = sum(int(np.count_nonzero((v[1:] != 0) & (v[:-1] == 0)) + (v[0] != 0))
                    for v in stops.values())
     saturated = res.saturated_fraction()
