@@ -1,20 +1,34 @@
 """Per-design simulation time: suspctl.simulate_batch against a loop of
-control.forced_response, in the same run.
+control.forced_response, in the same run, and the streaming-metrics path.
 
-    python benchmarks/bench_simulate.py            # N = 1000, 5 s at 1 ms
-    python benchmarks/bench_simulate.py --n 200 --loop 50
+    python benchmarks/bench_simulate.py                 # N = 1000, 5 s at 1 ms
+    python benchmarks/bench_simulate.py --n 200 --loop 20 --stream-n 2000
+    python benchmarks/bench_simulate.py --only stream   # N = 10 000 full cars, reduce=
 
-Both compute every output of every design (and, as a second figure, only the three
-outputs an optimiser typically reads).  The forced_response loop is timed on ``--loop``
-designs and reported per design; the batch on all ``--n``.  Each is run once untimed
-first (first-touch memory and caches), then timed as the best of ``--repeat`` runs.
+Every variant computes every output of every design (and, as a second figure, only the
+three outputs an optimiser typically reads): with the numba kernel and with pure numpy,
+into fresh memory and into a reused ``out=`` buffer.  The machine is shared, so the
+rounds are interleaved (loop, then each batch variant, ``--rounds`` times); the ratio is
+the best loop time over the best batch time, and the spread is the range of the
+per-round ratios.  The forced_response loop is timed on ``--loop`` designs and reported
+per design.  Memory: the bytes the call itself allocates at its peak (tracemalloc,
+numpy's allocations included) and the process's peak resident set.
+
+The streaming figure (``stream``) runs in a fresh process per path so that each peak
+resident set is its own: RMS and peak of three outputs of N = 10 000 full cars with
+``reduce=``, against the unreduced path (outputs of the three, then
+``analysis.metrics.rms``/``peak``); both per design, and their largest difference.
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import resource
+import subprocess
+import sys
 import time
+import tracemalloc
 
 import control
 import numpy as np
@@ -23,52 +37,148 @@ from suspctl import presets, roads
 from suspctl.plants import plant_batch
 from suspctl.sim import simulate_batch, time_vector
 
-
-def _best(fn, repeat):
-    fn()
-    times = []
-    for _ in range(repeat):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return min(times)
+CASES = {
+    "quarter": ("study002", "damping", ["heave_acc", "travel", "tyre_force"]),
+    "full": ("study001", "fl.damping", ["heave_acc", "travel_fl", "seat_acc"]),
+}
 
 
-def run(name, field, n, n_loop, repeat, subset):
+def _setup(case, n):
+    name, field, subset = CASES[case]
     car = presets.get(name).params
-    base = eval(f"car.{field}")  # noqa: S307 - attribute path from this script only
-    values = base * np.linspace(0.5, 1.5, n)
-    batch = plant_batch(car, fields={field: values})
+    obj = car
+    for part in field.split("."):
+        obj = getattr(obj, part)
+    batch = plant_batch(car, fields={field: float(obj) * np.linspace(0.5, 1.5, n)})
     t = time_vector(5.0, 1e-3)
     u = np.zeros((len(batch.inputs), t.size))
     u[0] = roads.HalfSineBump(0.05, 1.0, at=5.0).height(10.0 * t)  # 50 mm bump at 10 m/s
+    return batch, t, u, subset
+
+
+def _timed(fn):
+    t0 = time.perf_counter()
+    fn()
+    return time.perf_counter() - t0
+
+
+def _peak_alloc(fn) -> float:
+    tracemalloc.start()
+    fn()
+    peak = tracemalloc.get_traced_memory()[1]
+    tracemalloc.stop()
+    return peak / 2**20
+
+
+def run(case, n, n_loop, rounds, engines):
+    batch, t, u, subset = _setup(case, n)
     systems = [batch.system(k) for k in range(n_loop)]
+    p = len(batch.outputs)
+    bufs = {"all": np.empty((n, p, t.size)), "3": np.empty((n, len(subset), t.size))}
+    for b in bufs.values():
+        b.fill(0.0)  # touch the pages once: out= then measures reuse
+    variants = {}
+    for eng in engines:
+        variants[f"{eng} all outputs"] = lambda e=eng: simulate_batch(batch, t, u, engine=e)
+        variants[f"{eng} all outputs out="] = lambda e=eng: simulate_batch(
+            batch, t, u, engine=e, out=bufs["all"])
+        variants[f"{eng} 3 outputs"] = lambda e=eng: simulate_batch(batch, t, u, engine=e,
+                                                                   outputs=subset)
+        variants[f"{eng} 3 outputs out="] = lambda e=eng: simulate_batch(
+            batch, t, u, engine=e, outputs=subset, out=bufs["3"])
 
     def loop():
         for s in systems:
             control.forced_response(s, t, u)
 
-    t_loop = _best(loop, max(1, repeat - 1)) / n_loop
-    t_batch = _best(lambda: simulate_batch(batch, t, u), repeat) / n
-    t_sub = _best(lambda: simulate_batch(batch, t, u, outputs=subset), repeat) / n
-    print(f"{name:10s} states {batch.nstates:2d} outputs {len(batch.outputs):2d} "
-          f"N {n}: forced_response {1e3 * t_loop:7.3f} ms/design | simulate_batch "
-          f"{1e3 * t_batch:6.3f} ms/design (x{t_loop / t_batch:5.1f}) | "
-          f"{len(subset)} outputs {1e3 * t_sub:6.3f} ms/design (x{t_loop / t_sub:5.1f})")
+    # exactness on the timed problem, every output, against forced_response
+    ref = np.stack([control.forced_response(s, t, u).outputs for s in systems[:5]])
+    for eng in engines:
+        y = simulate_batch(batch, t, u, engine=eng).outputs[:5]
+        scale = np.maximum(np.abs(ref).max(axis=-1, keepdims=True), 1e-300)
+        err = np.where(np.abs(ref).max(axis=-1, keepdims=True) < 1e-14, np.abs(y - ref),
+                       np.abs(y - ref) / scale).max()
+        print(f"{case}: {eng} max relative error vs forced_response (5 designs, every "
+              f"output) {err:.1e}")
+    for fn in variants.values():  # warm-up: compile, caches
+        fn()
+    loop_t, var_t = [], {k: [] for k in variants}
+    for _ in range(rounds):
+        loop_t.append(_timed(loop) / n_loop)
+        for k, fn in variants.items():
+            var_t[k].append(_timed(fn) / n)
+    print(f"{case}: states {batch.nstates} outputs {p} N {n} T {t.size}; forced_response "
+          f"{1e3 * min(loop_t):.3f} ms/design (rounds {', '.join(f'{1e3 * x:.2f}' for x in loop_t)})")
+    for k, ts in var_t.items():
+        ratios = [lt / bt for lt, bt in zip(loop_t, ts)]
+        print(f"  {k:26s} {1e3 * min(ts):7.3f} ms/design  x{min(loop_t) / min(ts):6.1f} "
+              f"(per-round x{min(ratios):.0f}-{max(ratios):.0f})")
+    for k in (f"{engines[0]} all outputs", f"{engines[0]} all outputs out="):
+        print(f"  peak allocated by '{k}': {_peak_alloc(variants[k]):.0f} MB "
+              f"(output array {bufs['all'].nbytes / 2**20:.0f} MB)")
+
+
+def stream(n, path):
+    """One streaming measurement in this process: prints a JSON line."""
+    from suspctl.analysis.metrics import peak, rms
+    from suspctl.streaming import Peak, Rms
+
+    batch, t, u, subset = _setup("full", n)
+    base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    t0 = time.perf_counter()
+    if path == "reduce":
+        res = simulate_batch(batch, t, u, reduce=[Rms(o) for o in subset] + [Peak(o) for o in subset])
+        vals = np.column_stack([res[f"rms_{o}"] for o in subset] + [res[f"peak_{o}"] for o in subset])
+    else:
+        y = simulate_batch(batch, t, u, outputs=subset).outputs
+        vals = np.column_stack([rms(t, y[:, k]) for k in range(len(subset))]
+                               + [peak(t, y[:, k])[0] for k in range(len(subset))])
+    dt = time.perf_counter() - t0
+    np.save(f"/tmp/bench_stream_{path}.npy", vals)
+    print(json.dumps({"path": path, "ms_per_design": 1e3 * dt / n, "base_mb": base,
+                      "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+
+
+def run_stream(n, rounds):
+    res = {"reduce": [], "unreduced": []}
+    for _ in range(rounds):
+        for path in ("reduce", "unreduced"):
+            cp = subprocess.run([sys.executable, __file__, "--stream-child", path, "--stream-n",
+                                 str(n)], capture_output=True, text=True, check=True)
+            res[path].append(json.loads(cp.stdout.strip().splitlines()[-1]))
+    a, b = np.load("/tmp/bench_stream_reduce.npy"), np.load("/tmp/bench_stream_unreduced.npy")
+    rel = np.abs(a - b).max() / np.abs(b).max()
+    print(f"stream: full car N {n}, 5 s at 1 ms, RMS + peak of 3 outputs")
+    for path, rs in res.items():
+        ms = [r["ms_per_design"] for r in rs]
+        print(f"  {path:9s} {min(ms):6.3f} ms/design (rounds {', '.join(f'{x:.3f}' for x in ms)}) "
+              f"peak resident {max(r['peak_mb'] for r in rs):.0f} MB (after imports and "
+              f"building the batch {max(r['base_mb'] for r in rs):.0f} MB)")
+    print(f"  reduce vs unreduced: max difference / max value {rel:.1e}; per-design time "
+          f"ratio unreduced/reduce x{min(r['ms_per_design'] for r in res['unreduced']) / min(r['ms_per_design'] for r in res['reduce']):.2f}")
 
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--n", type=int, default=1000, help="designs in the batch")
-    ap.add_argument("--loop", type=int, default=100, help="designs timed in the loop")
-    ap.add_argument("--repeat", type=int, default=3)
+    ap.add_argument("--loop", type=int, default=50, help="designs timed in the loop")
+    ap.add_argument("--rounds", type=int, default=3)
+    ap.add_argument("--engines", default="numba,numpy")
+    ap.add_argument("--only", choices=["quarter", "full", "stream"], action="append")
+    ap.add_argument("--stream-n", type=int, default=10000)
+    ap.add_argument("--stream-child", choices=["reduce", "unreduced"], help=argparse.SUPPRESS)
     args = ap.parse_args()
-    run("study002", "damping", args.n, args.loop, args.repeat,
-        ["heave_acc", "travel", "tyre_force"])
-    run("study001", "fl.damping", args.n, args.loop, args.repeat,
-        ["heave_acc", "travel_fl", "seat_acc"])
-    peak_mb = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
-    print(f"peak resident memory {peak_mb:.0f} MB")
+    if args.stream_child:
+        stream(args.stream_n, args.stream_child)
+        return
+    todo = args.only or ["quarter", "full", "stream"]
+    for case in ("quarter", "full"):
+        if case in todo:
+            run(case, args.n, args.loop, args.rounds, args.engines.split(","))
+    if "stream" in todo:
+        run_stream(args.stream_n, args.rounds)
+    print(f"peak resident memory of this process "
+          f"{resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
 
 
 if __name__ == "__main__":

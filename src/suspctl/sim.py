@@ -15,9 +15,13 @@ controller would.
 :func:`simulate_batch` discretises N plants with one stacked matrix exponential and
 runs the recursion for all of them together.  The recursion is done in the modal
 coordinates of ``Ad`` (diagonal, so each step is one element-wise multiply-add over
-all designs and states); where an eigenvector basis is ill-conditioned it falls back
-to dense batched products.  Either way the result agrees with
-``control.forced_response`` to rounding (tested to 1e-9 relative).
+all designs and states; a numba kernel when installed, else a numpy loop); where an
+eigenvector basis is ill-conditioned (cond > 1e4) it falls back to dense batched
+products.  The state recursion only fills a tile of regressors ``[z, u]``; the
+outputs of a whole tile are one batched matrix product ``y = [CV, D] [z; u]``
+written straight into the result (or an ``out=`` buffer, or handed to streaming
+metrics).  Either way the result agrees with ``control.forced_response`` to
+rounding (tested to 1e-9 relative).
 """
 
 from __future__ import annotations
@@ -28,7 +32,8 @@ import control
 import numpy as np
 import scipy.linalg
 
-from .errors import unknown
+from . import _kernels
+from .errors import MissingDependencyError, unknown
 from .plants.batch import PlantBatch, as_batch
 from .roads import Profile, road_inputs
 
@@ -41,8 +46,14 @@ __all__ = [
     "time_vector",
 ]
 
-_MODAL_COND_LIMIT = 1e8
-_BLOCK_BYTES = 16 * 2**20
+# largest eigenvector condition number the modal recursion accepts: its error grows
+# with cond(V) (near critical damping 2e-7 at 2e6); above this the dense recursion runs
+_MODAL_COND_LIMIT = 1e4
+# designs discretised and simulated together, and the regressor buffer of one time
+# tile: measured (CPU time, N = 1000 full cars) the compiled kernel likes small chunks
+# that stay in cache, the numpy loop long ones (fewer interpreted steps per design)
+_CHUNK = {"numba": 128, "numpy": 1024}
+_TILE_BYTES = {"numba": 4 * 2**20, "numpy": 32 * 2**20}
 
 
 def time_vector(duration: float, dt: float, start: float = 0.0) -> np.ndarray:
@@ -119,117 +130,148 @@ def _pairs(pattern: np.ndarray) -> np.ndarray:
     return np.array(keep, dtype=int)
 
 
-def _propagate(Ad, Bd0, Bd1, C, D, u, x0) -> tuple[np.ndarray, np.ndarray]:
-    """Outputs (N, p, T) and final states (N, n) of ``x+ = Ad x + Bd0 u + Bd1 u+``,
-    ``y = C x + D u``.
+class _ModalGroup:
+    """Designs that share one real/complex eigenvalue pattern, in modal coordinates.
 
-    Designs are grouped by the real/complex pattern of their eigenvalues; in each group
-    the recursion runs on one modal coordinate per conjugate pair (the other is its
-    conjugate), one element-wise multiply-add per time step for the whole group.  The
-    outputs of a block of steps are then one batched real matrix product
-    ``[2 Re(CV), -2 Im(CV), D] @ [Re z; Im z; u]``.  Groups whose eigenvector basis is
-    ill-conditioned use dense batched products instead.
+    ``W`` (Ng, p, 2r + m) maps a regressor row ``[Re z0, Im z0, ..., u]`` to the
+    outputs: conjugate pairs count twice (``x = Σ 2 Re(v z)``), and ``Re(c z) =
+    Re(c) Re(z) - Im(c) Im(z)``; the last m columns are D.
     """
-    N, n = Ad.shape[:2]
+
+    dense = False
+
+    def __init__(self, lam, V, Bd0, Bd1, C, D, x0):
+        keep = _pairs(lam[0].imag == 0)
+        weight = np.where(lam[0, keep].imag == 0, 1.0, 2.0)
+        Vi = np.linalg.inv(V)[:, keep]
+        self.lam = np.ascontiguousarray(lam[:, keep])
+        self.G0 = np.ascontiguousarray(Vi @ Bd0)
+        self.G1 = np.ascontiguousarray(Vi @ Bd1)
+        Ng, r, m = self.G0.shape
+        self.G01T = np.concatenate([self.G0.reshape(Ng * r, m).T,
+                                    self.G1.reshape(Ng * r, m).T])
+        self.Vw = V[:, :, keep] * weight
+        CV = C @ self.Vw  # (Ng, p, r)
+        p = C.shape[1]
+        self.W = np.empty((Ng, p, 2 * r + m))
+        self.W[:, :, 0:2 * r:2] = CV.real
+        self.W[:, :, 1:2 * r:2] = -CV.imag
+        self.W[:, :, 2 * r:] = D
+        self.state = np.ascontiguousarray((Vi @ x0[..., None])[..., 0].astype(complex))
+
+    def advance(self, engine, u, u_prev, has_prev, Z, nb):
+        kernel = _kernels.modal_numba if engine == "numba" else _kernels.modal_numpy
+        kernel(self.lam, self.G0, self.G1, self.G01T, u, u_prev, has_prev, self.state, Z, nb)
+
+    def final_state(self):
+        return (self.Vw @ self.state[..., None])[..., 0].real
+
+
+class _DenseGroup:
+    """Designs whose eigenvector basis is ill-conditioned: dense recursion, ``W = [C D]``."""
+
+    dense = True
+
+    def __init__(self, Ad, Bd0, Bd1, C, D, x0):
+        self.Ad, self.Bd0, self.Bd1 = Ad, Bd0, Bd1
+        self.W = np.concatenate([C, D], axis=2)
+        self.state = x0.copy()
+
+    def advance(self, engine, u, u_prev, has_prev, Z, nb):
+        _kernels.dense_numpy(self.Ad, self.Bd0, self.Bd1, u, u_prev, has_prev, self.state, Z, nb)
+
+    def final_state(self):
+        return self.state
+
+
+def _groups(Ad, Bd0, Bd1, C, D, x0):
+    """Split N discretised designs into groups that share one recursion:
+    ``[(positions, group), ...]``, positions a slice when the group is all of them."""
+    N = Ad.shape[0]
+    lam, V = np.linalg.eig(Ad)
+    cond = np.linalg.cond(V)
+    well = np.isfinite(cond) & (cond < _MODAL_COND_LIMIT)
+    members: dict[bytes, list[int]] = {}
+    for i in range(N):
+        key = (lam[i].imag == 0).tobytes() if well[i] else b"dense"
+        members.setdefault(key, []).append(i)
+    out = []
+    for key, idx in members.items():
+        sel = slice(0, N) if len(idx) == N else np.array(idx)
+        if key == b"dense":
+            grp = _DenseGroup(Ad[sel], Bd0[sel], Bd1[sel], C[sel], D[sel], x0[sel])
+        else:
+            grp = _ModalGroup(lam[sel], V[sel], Bd0[sel], Bd1[sel], C[sel], D[sel], x0[sel])
+        out.append((sel, grp))
+    return out
+
+
+def _resolve_engine(engine: str) -> str:
+    if engine not in ("auto", "numba", "numpy"):
+        raise ValueError(f"engine = {engine!r}: must be 'auto' (numba when installed), "
+                         "'numba' or 'numpy'")
+    if engine == "numba" and not _kernels.HAVE_NUMBA:
+        raise MissingDependencyError("engine='numba' needs the numba package: "
+                                     "python3 -m pip install numba (or use engine='numpy')")
+    if engine == "auto":
+        return "numba" if _kernels.HAVE_NUMBA else "numpy"
+    return engine
+
+
+class _ArraySink:
+    """Writes every output tile straight into an (N, p, T) array."""
+
+    def __init__(self, out):
+        self.out = out
+        self._scratch = None
+
+    def target(self, designs, s, e, shape):
+        if isinstance(designs, slice):
+            return self.out[designs, :, s:e]
+        if self._scratch is None or self._scratch.size < np.prod(shape):
+            self._scratch = np.empty(int(np.prod(shape)))
+        return self._scratch[:int(np.prod(shape))].reshape(shape)
+
+    def done(self, designs, s, e, tile):
+        if not isinstance(designs, slice):
+            self.out[designs, :, s:e] = tile
+
+
+def _run(A, B, C, D, u, x0, dt, method, engine, sink, chunk) -> np.ndarray:
+    """Discretise and simulate design chunk by design chunk, time tile by time tile,
+    handing each output tile (designs, p, samples) to ``sink``; returns final states."""
+    N, n = A.shape[:2]
+    T = u.shape[-1]
     shared = u.ndim == 2
     if shared:  # inputs that stay zero contribute nothing: drop them (exact)
         active = np.flatnonzero(np.any(u != 0, axis=1))
         if active.size < u.shape[0]:
-            u, Bd0, Bd1, D = u[active], Bd0[..., active], Bd1[..., active], D[..., active]
-    p, m, T = C.shape[1], u.shape[-2], u.shape[-1]
-    # time-major storage: each block is written to one contiguous stretch of fresh
-    # memory (first-touch page faults in sequence); returned as an (N, p, T) view
-    Y_tm = np.empty((T, N, p))
-    Y = np.moveaxis(Y_tm, 0, -1)
+            u, B, D = u[active], B[..., active], D[..., active]
+    p = C.shape[1]
     x_final = np.empty((N, n))
-    lam, V = np.linalg.eig(Ad)
-    cond = np.linalg.cond(V)
-    well = np.isfinite(cond) & (cond < _MODAL_COND_LIMIT)
-    groups: dict[bytes, list[int]] = {}
-    for i in range(N):
-        key = (lam[i].imag == 0).tobytes() if well[i] else b"dense"
-        groups.setdefault(key, []).append(i)
-    for key, members in groups.items():
-        idx = np.array(members)
-        sel = slice(None) if idx.size == N else idx
-        ug = u if shared else u[sel]
-        if key == b"dense":
-            Y[sel], x_final[sel] = _propagate_dense(Ad[sel], Bd0[sel], Bd1[sel], C[sel],
-                                                     D[sel], ug, x0[sel])
-            continue
-        keep = _pairs(lam[idx[0]].imag == 0)
-        weight = np.where(lam[idx[0], keep].imag == 0, 1.0, 2.0)
-        Vg = V[sel]
-        Vi = np.linalg.inv(Vg)[:, keep]
-        l = lam[sel][:, keep]
-        G0, G1 = Vi @ Bd0[sel], Vi @ Bd1[sel]  # (Ng, r, m)
-        CV = (C[sel] @ Vg[:, :, keep]) * weight  # (Ng, p, r)
-        # output map on the interleaved real view [Re z0, Im z0, Re z1, ...] of z:
-        # Re(c z) = Re(c) Re(z) - Im(c) Im(z)
-        Ng, r = idx.size, keep.size
-        W = np.empty((Ng, 2 * r, p))
-        W[:, 0::2, :] = CV.real.transpose(0, 2, 1)
-        W[:, 1::2, :] = -CV.imag.transpose(0, 2, 1)
-        DT = np.ascontiguousarray(np.swapaxes(D[sel], -1, -2))  # (Ng, m, p)
-        z = (Vi @ x0[sel][..., None])[..., 0].astype(complex)
-        L = int(max(16, min(T, _BLOCK_BYTES // max(1, Ng * (2 * r + p) * 8))))
-        # every per-block buffer is allocated once: repeated large temporaries would
-        # be returned to the OS and page-faulted back in on every block
-        Zt = np.empty((L, Ng, r), dtype=complex)
-        g_buf = np.empty((L, Ng, r), dtype=complex)
-        Yb = np.empty((Ng, L, p))
-        if shared:  # input projection of a block as one GEMM: [u(k-1), u(k)] @ [G0; G1]
-            G01 = np.concatenate([G0.reshape(Ng * r, m).T, G1.reshape(Ng * r, m).T])
-            U2 = np.empty((L, 2 * m), dtype=complex)
-        for s in range(0, T, L):
-            e = min(T, s + L)
-            nb = e - s
-            j0 = 0
-            if s == 0:
-                Zt[0] = z
-                j0 = 1
-            n_new = nb - j0
-            if n_new:
-                g = g_buf[:n_new]
-                if shared:
-                    U2[:n_new, :m] = ug[:, s + j0 - 1:e - 1].T
-                    U2[:n_new, m:] = ug[:, s + j0:e].T
-                    np.matmul(U2[:n_new], G01, out=g.reshape(n_new, Ng * r))
-                else:
-                    g[:] = np.moveaxis(G0 @ ug[..., s + j0 - 1:e - 1] + G1 @ ug[..., s + j0:e],
-                                       -1, 0)
-                for j in range(n_new):
-                    np.multiply(l, z, out=z)
-                    z += g[j]
-                    Zt[j0 + j] = z
-            Zv = Zt[:nb].view(float)  # (nb, Ng, 2r), no copy
-            np.matmul(Zv.transpose(1, 0, 2), W, out=Yb[:, :nb])
-            if m:
-                if shared:
-                    Yb[:, :nb] += ug[:, s:e].T @ DT
-                else:
-                    Yb[:, :nb] += np.swapaxes(ug[..., s:e], -1, -2) @ DT
-            if idx.size == N:
-                Y_tm[s:e] = Yb[:, :nb].transpose(1, 0, 2)
-            else:
-                Y_tm[s:e, idx] = Yb[:, :nb].transpose(1, 0, 2)
-        # final state x = V z (conjugate pairs: x = 2 Re(v z) summed over kept modes)
-        x_final[sel] = ((Vg[:, :, keep] * weight) @ z[..., None])[..., 0].real
-    return Y, x_final
-
-
-def _propagate_dense(Ad, Bd0, Bd1, C, D, u, x0):
-    """Dense batched recursion (used where the eigenvector basis is ill-conditioned)."""
-    N, n = Ad.shape[:2]
-    T = u.shape[-1]
-    X = np.empty((N, n, T))
-    x = x0.copy()
-    X[:, :, 0] = x
-    g_all = Bd0 @ u[..., :-1] + Bd1 @ u[..., 1:]  # (N, n, T-1)
-    for k in range(1, T):
-        x = (Ad @ x[..., None])[..., 0] + g_all[..., k - 1]
-        X[:, :, k] = x
-    return C @ X + D @ u, x
+    Z = None
+    for a in range(0, N, chunk):
+        b = min(N, a + chunk)
+        Ad, Bd0, Bd1 = discretise(A[a:b], B[a:b], dt, method)
+        for sel, grp in _groups(Ad, Bd0, Bd1, C[a:b], D[a:b], x0[a:b]):
+            glob = slice(a + sel.start, a + sel.stop) if isinstance(sel, slice) else a + sel
+            Ng, K = grp.W.shape[0], grp.W.shape[2]
+            L = int(max(16, min(T, _TILE_BYTES[engine] // max(1, 8 * Ng * K))))
+            if Z is None or Z.size < L * Ng * K:  # one buffer, reused: no fresh pages
+                Z = np.empty(L * Ng * K)
+            Zt = Z[:L * Ng * K].reshape(L, Ng, K)
+            u_prev = None
+            for s in range(0, T, L):
+                e = min(T, s + L)
+                nb = e - s
+                ut = u[None, :, s:e] if shared else u[glob, :, s:e]
+                grp.advance(engine, ut, u_prev, s > 0, Zt, nb)
+                tile = sink.target(glob, s, e, (Ng, p, nb))
+                np.matmul(grp.W, Zt[:nb].transpose(1, 2, 0), out=tile)
+                sink.done(glob, s, e, tile)
+                u_prev = ut[:, :, -1]
+            x_final[glob] = grp.final_state()
+    return x_final
 
 
 @dataclass(frozen=True)
@@ -307,7 +349,8 @@ class BatchResponse:
 
 
 def simulate_batch(plants, t, u, x0=None, method: str = "foh",
-                   outputs: list[str] | None = None) -> BatchResponse:
+                   outputs: list[str] | None = None, *, out: np.ndarray | None = None,
+                   reduce=None, engine: str = "auto", chunk: int | None = None):
     """Simulate N plants of identical structure in one vectorised pass.
 
     Parameters
@@ -323,12 +366,25 @@ def simulate_batch(plants, t, u, x0=None, method: str = "foh",
     method : {"foh", "zoh"}
         Input interpolation between samples (``"foh"`` as ``forced_response``).
     outputs : list of str, optional
-        Compute only these outputs (saves memory on large batches).
+        Compute only these outputs (saves memory and time on large batches).
+    out : ndarray, shape (N, p, T), float64, optional
+        Write the outputs here instead of into a new array (reusing one buffer
+        across calls saves the first touch of fresh memory, 0.4-2.5 s per GiB).
+    reduce : list of streaming metrics, optional
+        Per-design metrics (:class:`suspctl.streaming.Rms`, ``Peak``, ``FirstPeak``,
+        ``WeightedRms``, ``TyreLoadRatio``) computed tile by tile, without ever
+        holding N x p x T outputs; returns a :class:`suspctl.streaming.ReducedResponse`.
+    engine : {"auto", "numba", "numpy"}
+        Recursion kernel: numba when installed (``"auto"``), or pure numpy; both
+        give the same result to rounding.
+    chunk : int, optional
+        Designs discretised and simulated together (memory ~ chunk; default 128
+        with numba, 1024 with numpy).
 
     Returns
     -------
-    BatchResponse
-        ``outputs`` of shape (N, p, T).
+    BatchResponse or streaming.ReducedResponse
+        ``outputs`` of shape (N, p, T) (``out`` itself when given).
     """
     batch = as_batch(plants)
     t, dt = _check_time(t)
@@ -348,13 +404,35 @@ def simulate_batch(plants, t, u, x0=None, method: str = "foh",
         x0 = np.zeros((N, n))
     else:
         x0 = np.broadcast_to(np.asarray(x0, dtype=float), (N, n)).copy()
+    engine = _resolve_engine(engine)
+    if chunk is None:
+        chunk = _CHUNK[engine]
+    if not (isinstance(chunk, (int, np.integer)) and chunk >= 1):
+        raise ValueError(f"chunk = {chunk!r}: must be an integer >= 1 (designs per chunk)")
+    if reduce is not None:
+        if out is not None or outputs is not None:
+            raise ValueError("reduce= computes its own outputs: give no out= or outputs=")
+        from .streaming import ReduceSink
+
+        sink = ReduceSink(reduce, batch, t)
+        idx = [batch.output_index(o) for o in sink.outputs]
+        xf = _run(batch.A, batch.B, batch.C[:, idx], batch.D[:, idx], u, x0, dt, method,
+                  engine, sink, int(chunk))
+        return sink.result(xf)
     C, D, names = batch.C, batch.D, batch.outputs
     if outputs is not None:
         idx = [batch.output_index(o) for o in outputs]
         C, D, names = C[:, idx], D[:, idx], tuple(outputs)
-    Ad, Bd0, Bd1 = discretise(batch.A, batch.B, dt, method)
-    Y, xf = _propagate(Ad, Bd0, Bd1, np.asarray(C), np.asarray(D), u, x0)
-    return BatchResponse(t, Y, tuple(names), xf)
+    shape = (N, len(names), t.size)
+    if out is None:
+        out = np.empty(shape)
+    elif not (isinstance(out, np.ndarray) and out.shape == shape and out.dtype == np.float64
+              and out.flags.writeable):
+        raise ValueError(f"out must be a writeable float64 array of shape {shape} (designs, "
+                         f"outputs, times), got {getattr(out, 'dtype', type(out).__name__)} "
+                         f"{getattr(out, 'shape', '')}")
+    xf = _run(batch.A, batch.B, C, D, u, x0, dt, method, engine, _ArraySink(out), int(chunk))
+    return BatchResponse(t, out, tuple(names), xf)
 
 
 def _input_array(system, road_or_inputs, t, road_kwargs) -> np.ndarray:
