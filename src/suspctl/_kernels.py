@@ -72,6 +72,8 @@ def modal_numpy(lam, G0, G1, G01T, u, u_prev, has_prev, state, Z, nb):
         u_now = u[:, :, j0:nb]
         u_before = _previous_inputs(u, u_prev, has_prev, j0, nb)
         if u.shape[0] == 1:  # shared inputs: the forcing of the whole tile is one GEMM
+            if G01T is None:
+                G01T = np.concatenate([G0.reshape(Nc * r, m).T, G1.reshape(Nc * r, m).T])
             U2 = np.concatenate([u_before[0], u_now[0]]).T  # (n_new, 2m)
             g = (U2 @ G01T).reshape(n_new, Nc, r)
         else:
