@@ -37,7 +37,18 @@ __all__ = [
 
 
 def lyapunov_covariance(A, B, W) -> np.ndarray:
-    """Stationary covariance P of ``x' = A x + B w`` (batched over leading axes).
+    """Stationary covariance P of ``x' = A x + B w`` (batched over leading axes), any
+    state count.
+
+    ``A P + P A^T + B W B^T = 0`` is solved for all N systems at once: a Cayley
+    transform ``Ac = (A - pI)^-1 (A + pI)`` (shift ``p = |det A|^(1/n)``, the geometric
+    mean of the eigenvalue magnitudes) turns it into the Stein equation
+    ``P = Ac P Ac^T + 2p S Q S^T`` with ``S = (A - pI)^-1``, which the squared Smith
+    iteration ``P += Ak P Ak^T, Ak = Ak²`` sums in ~log2(1/(1 - ρ(Ac))) batched matrix
+    products.  Designs that have not converged after 60 squarings (eigenvalues
+    almost on the imaginary axis, or spread over many decades) are solved one by one
+    with :func:`scipy.linalg.solve_continuous_lyapunov`.  Agrees with it to 1e-8
+    relative (tested).
 
     Parameters
     ----------
@@ -52,34 +63,77 @@ def lyapunov_covariance(A, B, W) -> np.ndarray:
     suspctl.errors.UnstableSystemError
         If some A is not Hurwitz (the variance would be infinite).
     """
-    from .errors import UnstableSystemError
-
     A = np.asarray(A, dtype=float)
     B = np.asarray(B, dtype=float)
     W = np.asarray(W, dtype=float)
     single = A.ndim == 2
     if single:
         A, B = A[None], B[None]
-    eig_max = np.linalg.eigvals(A).real.max(axis=-1)
-    if np.any(eig_max >= 0):
-        bad = int(np.argmax(eig_max))
-        raise UnstableSystemError(
-            f"system {bad} has an eigenvalue with real part {eig_max[bad]:.3g} >= 0: "
-            "a stationary variance exists only for asymptotically stable systems "
-            "(for the full car in velocity form, remove the road-warp integrator first)"
-        )
+    lead = A.shape[:-2]
+    n = A.shape[-1]
+    A = A.reshape((-1, n, n))
+    B = B.reshape((A.shape[0], n, -1))
     Q = B @ W @ np.swapaxes(B, -1, -2)
-    N, n = A.shape[:2]
-    if n <= 12:
-        # vec(A P + P A^T) = (I ⊗ A + A ⊗ I) vec(P): one batched solve
-        I = np.eye(n)
-        Kr = np.einsum("ij,nkl->nikjl", I, A).reshape(N, n * n, n * n) + np.einsum(
-            "nij,kl->nikjl", A, I).reshape(N, n * n, n * n)
-        P = np.linalg.solve(Kr, -Q.reshape(N, n * n, 1)).reshape(N, n, n)
-    else:
-        P = np.stack([scipy.linalg.solve_continuous_lyapunov(A[i], -Q[i]) for i in range(N)])
+    P = _stein_smith(A, Q)
     P = 0.5 * (P + np.swapaxes(P, -1, -2))
+    P = P.reshape(lead + (n, n))
     return P[0] if single else P
+
+
+def _unstable_error(A, bad: np.ndarray):
+    from .errors import SolverError, UnstableSystemError
+
+    eig_max = np.linalg.eigvals(A[bad]).real.max(axis=-1)
+    worst = int(np.argmax(eig_max))
+    if eig_max[worst] < 0:
+        return SolverError(f"the Lyapunov iteration failed for system {int(bad[worst])} "
+                           "although it is stable; please report this case")
+    return UnstableSystemError(
+        f"system {int(bad[worst])} has an eigenvalue with real part {eig_max[worst]:.3g} >= 0: "
+        "a stationary variance exists only for asymptotically stable systems "
+        "(for the full car in velocity form, remove the road-warp integrator first)"
+    )
+
+
+def _stein_smith(A, Q, max_squarings: int = 60) -> np.ndarray:
+    """Batched ``A P + P A^T + Q = 0`` by Cayley transform and squared Smith iteration."""
+    N, n = A.shape[:2]
+    if n == 0:
+        return np.zeros((N, 0, 0))
+    sign, logdet = np.linalg.slogdet(A)
+    if np.any(sign == 0) or not np.all(np.isfinite(logdet)):
+        raise _unstable_error(A, np.flatnonzero((sign == 0) | ~np.isfinite(logdet)))
+    shift = np.exp(logdet / n)[:, None, None]
+    eye = np.eye(n)
+    try:
+        S = np.linalg.inv(A - shift * eye)
+    except np.linalg.LinAlgError:  # an eigenvalue at +shift: not Hurwitz
+        raise _unstable_error(A, np.arange(N)) from None
+    Ak = S @ (A + shift * eye)
+    P = (2.0 * shift) * (S @ Q @ np.swapaxes(S, -1, -2))
+    todo = np.arange(N)
+    for _ in range(max_squarings):
+        every = todo.size == N  # views while all designs still iterate, else copies
+        Pa, Aa = (P, Ak) if every else (P[todo], Ak[todo])
+        inc = Aa @ Pa @ np.swapaxes(Aa, -1, -2)
+        Pa += inc
+        size = np.abs(Pa).max(axis=(1, 2))
+        done = (np.abs(inc).max(axis=(1, 2)) <= 1e-17 * size) | (size == 0)
+        Aa = Aa @ Aa
+        if every:
+            Ak = Aa
+        else:
+            P[todo], Ak[todo] = Pa, Aa
+        todo = todo[~done]
+        if not todo.size:
+            break
+    if todo.size:  # not converged: unstable, or too close to the axis for the iteration
+        eig_max = np.linalg.eigvals(A[todo]).real.max(axis=-1)
+        if np.any(eig_max >= 0):
+            raise _unstable_error(A, todo)
+        for i in todo:
+            P[i] = scipy.linalg.solve_continuous_lyapunov(A[i], -Q[i])
+    return P
 
 
 def white_noise_rms(plants, intensity: dict, outputs: list[str] | None = None) -> dict:
@@ -145,15 +199,16 @@ def iso8608_velocity_intensity(road_class: str, speed: float, n0: float = 0.1) -
     return 2.0 * np.pi**2 * ISO8608_CLASSES[road_class] * n0**2 * float(speed)
 
 
-def iso8608_rms(plant: control.StateSpace, road_class: str, speed: float,
+def iso8608_rms(plant, road_class: str, speed: float,
                 outputs: list[str] | None = None, tracks: str = "identical",
                 wheelbase: float | None = None, pade_order: int = 6) -> dict:
     """Stationary RMS of a velocity-input plant on an ISO 8608 road.
 
     Parameters
     ----------
-    plant : control.StateSpace
+    plant : control.StateSpace, list of them, or PlantBatch
         With ``road_vel_<c>`` inputs (``road="velocity"``), asymptotically stable.
+        A batch is solved in one batched Lyapunov computation (delay included).
     road_class : str
         "A" ... "H".
     speed : float
@@ -169,13 +224,15 @@ def iso8608_rms(plant: control.StateSpace, road_class: str, speed: float,
     Returns
     -------
     dict
-        ``{output: rms}`` in SI units.
+        ``{output: rms}`` in SI units (floats for one system, arrays (N,) for a batch).
     """
     q = iso8608_velocity_intensity(road_class, speed)
-    roads = [n for n in plant.input_labels if n.startswith("road_vel")]
+    inputs = (list(plant.input_labels) if isinstance(plant, control.StateSpace)
+              else list(as_batch(plant).inputs))
+    roads = [n for n in inputs if n.startswith("road_vel")]
     if not roads:
         raise ValueError("iso8608_rms needs a velocity-input plant (road='velocity'); "
-                         f"inputs are {plant.input_labels}")
+                         f"inputs are {inputs}")
     if tracks not in ("identical", "independent"):
         raise ValueError(f"tracks = {tracks!r}: must be 'identical' or 'independent'")
     rear, sources = iso8608_sources(roads, tracks)
@@ -211,36 +268,42 @@ def _front_of(name: str) -> str:
     raise ValueError(f"{name!r} is not a rear input")
 
 
-def _delay_rear_inputs(plant: control.StateSpace, rear: list[str], delay: float,
-                       order: int) -> control.StateSpace:
-    """The plant with each rear input driven by its front input through a Padé delay."""
+def _delay_rear_inputs(plant, rear: list[str], delay: float, order: int):
+    """The plant (StateSpace or PlantBatch) with each rear input driven by its front
+    input through a Padé delay (batched: the delay is the same for every design)."""
     num, den = control.pade(delay, order)
     d = control.ss(control.tf(num, den))
     Ad, Bd, Cd, Dd = (np.asarray(x) for x in (d.A, d.B, d.C, d.D))
-    A, B, C, D = (np.asarray(x) for x in (plant.A, plant.B, plant.C, plant.D))
-    names = list(plant.input_labels)
-    keep = [k for k, n in enumerate(names) if n not in rear]
+    single = isinstance(plant, control.StateSpace)
+    b = as_batch(plant)
+    A, B, C, D = b.A, b.B, b.C, b.D
+    N, n = A.shape[:2]
+    names = list(b.inputs)
+    keep = [k for k, nm in enumerate(names) if nm not in rear]
     nd = Ad.shape[0]
-    A_aug, B_aug, C_aug, D_aug = A, B[:, keep].copy(), C, D[:, keep].copy()
-    states = list(plant.state_labels)
-    for n in rear:
-        j, i = names.index(n), names.index(_front_of(n))
+    A_aug, B_aug, C_aug, D_aug = A, B[:, :, keep].copy(), C, D[:, :, keep].copy()
+    states = list(b.states)
+    for nm in rear:
+        j, i = names.index(nm), names.index(_front_of(nm))
         col = keep.index(i)
-        n0 = A_aug.shape[0]
-        A_new = np.zeros((n0 + nd, n0 + nd))
-        A_new[:n0, :n0] = A_aug
-        A_new[:n0, n0:] = np.vstack([B[:, [j]], np.zeros((n0 - A.shape[0], 1))]) @ Cd
-        A_new[n0:, n0:] = Ad
-        B_new = np.vstack([B_aug, np.zeros((nd, len(keep)))])
-        B_new[:A.shape[0], col] += B[:, j] * Dd[0, 0]
-        B_new[n0:, col] = Bd[:, 0]
-        C_new = np.hstack([C_aug, D[:, [j]] @ Cd])
-        D_aug[:, col] += D[:, j] * Dd[0, 0]
+        n0 = A_aug.shape[1]
+        A_new = np.zeros((N, n0 + nd, n0 + nd))
+        A_new[:, :n0, :n0] = A_aug
+        A_new[:, :n, n0:] = B[:, :, [j]] @ Cd
+        A_new[:, n0:, n0:] = Ad
+        B_new = np.concatenate([B_aug, np.zeros((N, nd, len(keep)))], axis=1)
+        B_new[:, :n, col] += B[:, :, j] * Dd[0, 0]
+        B_new[:, n0:, col] = Bd[:, 0]
+        C_new = np.concatenate([C_aug, D[:, :, [j]] @ Cd], axis=2)
+        D_aug[:, :, col] += D[:, :, j] * Dd[0, 0]
         A_aug, B_aug, C_aug = A_new, B_new, C_new
-        states += [f"delay_{n}_{k}" for k in range(nd)]
-    return control.ss(A_aug, B_aug, C_aug, D_aug, states=states,
-                      inputs=[names[k] for k in keep], outputs=list(plant.output_labels),
-                      name=f"{plant.name}_delayed")
+        states += [f"delay_{nm}_{k}" for k in range(nd)]
+    out = PlantBatch(A_aug, B_aug, C_aug, D_aug, tuple(states),
+                     tuple(names[k] for k in keep), b.outputs, f"{b.name}_delayed")
+    if single:
+        return control.ss(out.A[0], out.B[0], out.C[0], out.D[0], states=states,
+                          inputs=list(out.inputs), outputs=list(out.outputs), name=out.name)
+    return out
 
 
 def _van_loan(A, Qm, T):

@@ -135,8 +135,7 @@ def _evaluate_metrics(template, field_values: dict, items: list, params_list=Non
             batches[road_form] = b.with_combinations(combos) if combos else b
         return batches[road_form]
 
-    from ..rms import (bump_energy, iso8608_rms, iso8608_sources, iso8608_velocity_intensity,
-                       white_noise_rms)
+    from ..rms import bump_energy, iso8608_rms
 
     for ks in groups.values():
         road = items[ks[0]].road
@@ -158,18 +157,10 @@ def _evaluate_metrics(template, field_values: dict, items: list, params_list=Non
                     vals[:, j] = peak_metric(t, y, road.window)[0]
         elif isinstance(road, RandomRoad):
             b = batch("velocity")
-            roads_in = [n for n in b.inputs if n.startswith("road_vel")]
-            rear, sources = iso8608_sources(roads_in, road.tracks)
-            if not rear:  # one batched Lyapunov solve for the population
-                q = iso8608_velocity_intensity(road.road_class, road.speed)
-                r = white_noise_rms(b, {tuple(v): q for v in sources.values()}, outputs)
-                vals = np.column_stack([r[o] for o in outputs])
-            else:  # the Padé wheelbase delay is built per design
-                vals = np.zeros((N, len(ks)))
-                for i in range(N):
-                    r = iso8608_rms(b.system(i), road.road_class, road.speed, outputs=outputs,
-                                    tracks=road.tracks, wheelbase=road.wheelbase)
-                    vals[i] = [r[o] for o in outputs]
+            # one batched Lyapunov solve for the population (Padé wheelbase delay included)
+            r = iso8608_rms(b, road.road_class, road.speed, outputs=outputs,
+                            tracks=road.tracks, wheelbase=road.wheelbase)
+            vals = np.column_stack([r[o] for o in outputs])
         else:
             raise TypeError(f"unknown road type {type(road).__name__}")
         for j, k in enumerate(ks):
