@@ -145,3 +145,105 @@ def test_bad_inputs_are_clear_errors():
         discretise(sys.A, sys.B, 1e-3, method="tustin")
     with pytest.raises(ValueError, match="differs in structure"):
         PlantBatch.from_systems([sys, plant(presets.get("study003").params)])
+
+
+# --- issue 13: kernels, out= buffers, near-critical damping -------------------------
+
+def _bump_batch(name, field, n, duration=1.0):
+    car = presets.get(name).params
+    obj = car
+    for part in field.split("."):
+        obj = getattr(obj, part)
+    batch = plant_batch(car, fields={field: float(obj) * np.linspace(0.5, 1.5, n)})
+    t = time_vector(duration, 1e-3)
+    u = np.zeros((len(batch.inputs), t.size))
+    u[0] = roads.HalfSineBump(0.05, 1.0, at=1.0).height(10.0 * t)
+    u[-1] = 300.0 * np.sin(2 * np.pi * 3.0 * t)  # an actuator force too [N]
+    return batch, t, u
+
+
+@pytest.mark.parametrize("small_tiles", [False, True])
+def test_numba_and_numpy_engines_agree_and_match_forced_response(monkeypatch, small_tiles):
+    import suspctl._kernels as kernels
+    import suspctl.sim as sim
+
+    if not kernels.HAVE_NUMBA:
+        pytest.skip("numba not installed")
+    if small_tiles:  # many time tiles and design chunks: state carried across both
+        monkeypatch.setattr(sim, "_TILE_BYTES", {"numba": 5000, "numpy": 7000})
+    batch, t, u = _bump_batch("study001", "fl.damping", 7)
+    a = simulate_batch(batch, t, u, engine="numba", chunk=3)
+    b = simulate_batch(batch, t, u, engine="numpy", chunk=4)
+    scale = np.abs(b.outputs).max(axis=-1, keepdims=True) + 1e-300
+    assert (np.abs(a.outputs - b.outputs) / scale).max() < 1e-12
+    np.testing.assert_allclose(a.final_state, b.final_state, rtol=1e-10, atol=1e-14)
+    for k in (0, 6):
+        ref = control.forced_response(batch.system(k), t, u).outputs
+        assert _rel_err(a.outputs[k], ref) < 1e-9
+        assert _rel_err(b.outputs[k], ref) < 1e-9
+    # per-design inputs through both engines
+    U = np.stack([u * (1 + 0.1 * k) for k in range(len(batch))])
+    a = simulate_batch(batch, t, U, engine="numba", chunk=2)
+    b = simulate_batch(batch, t, U, engine="numpy")
+    ref = control.forced_response(batch.system(5), t, U[5]).outputs
+    assert _rel_err(a.outputs[5], ref) < 1e-9 and _rel_err(b.outputs[5], ref) < 1e-9
+
+
+def test_out_buffer_is_filled_in_place_and_checked():
+    batch, t, u = _bump_batch("study002", "damping", 4)
+    ref = simulate_batch(batch, t, u, outputs=["heave_acc", "travel"])
+    buf = np.full((4, 2, t.size), np.nan)
+    res = simulate_batch(batch, t, u, outputs=["heave_acc", "travel"], out=buf)
+    assert res.outputs is buf
+    np.testing.assert_array_equal(buf, ref.outputs)
+    with pytest.raises(ValueError, match=r"out must be a writeable float64 array of shape \(4, 2"):
+        simulate_batch(batch, t, u, outputs=["heave_acc", "travel"], out=np.empty((4, 3, t.size)))
+    with pytest.raises(ValueError, match="engine"):
+        simulate_batch(batch, t, u, engine="cuda")
+
+
+def test_mixed_batch_scatters_modal_and_dense_groups(monkeypatch):
+    import suspctl.sim as sim
+
+    # a design with an ill-conditioned basis amid well-conditioned ones: two groups,
+    # written back to the right rows (the non-contiguous scatter path)
+    cstar = _critical_damping()
+    cars = [dataclasses.replace(QC, damping=c) for c in (1500.0, cstar * (1 - 1e-10), 800.0)]
+    systems = [quarter_car(c) for c in cars]
+    t = time_vector(1.0, 1e-3)
+    u = np.vstack([0.05 * (t > 0.1), 100.0 * (t > 0.5)])
+    res = simulate_batch(systems, t, u)
+    for k, s in enumerate(systems):
+        assert _rel_err(res.outputs[k], control.forced_response(s, t, u).outputs) < 1e-9
+
+
+def _critical_damping() -> float:
+    """Damping [N·s/m] at which the study-002 quarter car's body mode turns from
+    oscillatory to two real modes (bisection on the eigenvalues)."""
+    def n_real(c):
+        A = np.asarray(quarter_car(dataclasses.replace(QC, damping=c)).A)
+        return int(np.sum(np.linalg.eigvals(A).imag == 0))
+
+    lo, hi = 2000.0, 5000.0
+    assert n_real(lo) != n_real(hi)
+    for _ in range(100):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if n_real(mid) == n_real(lo) else (lo, mid)
+    return lo
+
+
+@pytest.mark.parametrize("offset", [1e-4, 1e-6, 1e-8, 1e-10, 1e-12, -1e-6, -1e-10])
+def test_near_critically_damped_cars_stay_exact(offset):
+    """At critical damping the eigenvectors of a mode pair merge: cond(V) reaches 1e4
+    to 1e8 here, where the modal recursion loses 1e-10 .. 1e-4 (measured); the dense
+    fallback must take over and keep 1e-9."""
+    c = _critical_damping() * (1 - offset)
+    sys = quarter_car(dataclasses.replace(QC, damping=c))
+    Ad, _, _ = discretise(np.asarray(sys.A), np.asarray(sys.B), 1e-3)
+    cond = np.linalg.cond(np.linalg.eig(Ad)[1])
+    assert cond > 5e3  # really near-defective
+    t = time_vector(2.0, 1e-3)
+    u = np.vstack([0.05 * (t > 0.1), 200.0 * np.sin(2 * np.pi * t)])
+    ref = control.forced_response(sys, t, u).outputs
+    for engine in ("numpy", "auto"):
+        assert _rel_err(simulate_batch([sys], t, u, engine=engine).outputs[0], ref) < 1e-9

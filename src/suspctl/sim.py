@@ -53,7 +53,7 @@ _MODAL_COND_LIMIT = 1e4
 # tile: measured (CPU time, N = 1000 full cars) the compiled kernel likes small chunks
 # that stay in cache, the numpy loop long ones (fewer interpreted steps per design)
 _CHUNK = {"numba": 128, "numpy": 1024}
-_TILE_BYTES = {"numba": 4 * 2**20, "numpy": 32 * 2**20}
+_TILE_BYTES = {"numba": 4 * 2**20, "numpy": 8 * 2**20}
 
 
 def time_vector(duration: float, dt: float, start: float = 0.0) -> np.ndarray:
