@@ -112,21 +112,27 @@ def _stein_smith(A, Q, max_squarings: int = 60) -> np.ndarray:
     Ak = S @ (A + shift * eye)
     P = (2.0 * shift) * (S @ Q @ np.swapaxes(S, -1, -2))
     todo = np.arange(N)
+    failed = [np.zeros(0, dtype=int)]
     for _ in range(max_squarings):
         every = todo.size == N  # views while all designs still iterate, else copies
         Pa, Aa = (P, Ak) if every else (P[todo], Ak[todo])
-        inc = Aa @ Pa @ np.swapaxes(Aa, -1, -2)
-        Pa += inc
-        size = np.abs(Pa).max(axis=(1, 2))
-        done = (np.abs(inc).max(axis=(1, 2)) <= 1e-17 * size) | (size == 0)
-        Aa = Aa @ Aa
+        with np.errstate(over="ignore", invalid="ignore"):  # unstable designs diverge
+            inc = Aa @ Pa @ np.swapaxes(Aa, -1, -2)
+            Pa += inc
+            size = np.abs(Pa).max(axis=(1, 2))
+            step = np.abs(inc).max(axis=(1, 2))
+            Aa = Aa @ Aa
+        bad = ~(np.isfinite(size) & np.isfinite(step))
+        done = ((step <= 1e-17 * size) | (size == 0)) & ~bad
         if every:
             Ak = Aa
         else:
             P[todo], Ak[todo] = Pa, Aa
-        todo = todo[~done]
+        failed.append(todo[bad])
+        todo = todo[~done & ~bad]
         if not todo.size:
             break
+    todo = np.sort(np.concatenate(failed + [todo]))
     if todo.size:  # not converged: unstable, or too close to the axis for the iteration
         eig_max = np.linalg.eigvals(A[todo]).real.max(axis=-1)
         if np.any(eig_max >= 0):
