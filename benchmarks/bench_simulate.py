@@ -14,6 +14,11 @@ per-round ratios.  The forced_response loop is timed on ``--loop`` designs and r
 per design.  Memory: the bytes the call itself allocates at its peak (tracemalloc,
 numpy's allocations included) and the process's peak resident set.
 
+BLAS runs single-threaded (``OPENBLAS_NUM_THREADS=1`` unless already set): on this
+shared 2-core machine a multi-threaded OpenBLAS made small-matrix work (``expm``,
+``forced_response`` itself) up to 40x slower under load, which would distort both
+sides of every ratio.
+
 The streaming figure (``stream``) runs in a fresh process per path so that each peak
 resident set is its own: RMS and peak of three outputs of N = 10 000 full cars with
 ``reduce=``, against the unreduced path (outputs of the three, then
@@ -24,11 +29,14 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import resource
 import subprocess
 import sys
 import time
 import tracemalloc
+
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
 import control
 import numpy as np

@@ -88,7 +88,7 @@ def test_parameter_field_batch_equals_rebuilt_plants():
 
 
 def test_dense_fallback_is_exact_too(monkeypatch):
-    import suspctl.sim as sim
+    from suspctl import sim
 
     monkeypatch.setattr(sim, "_MODAL_COND_LIMIT", 0.0)  # force the dense path
     sys = quarter_car(QC)
@@ -165,7 +165,7 @@ def _bump_batch(name, field, n, duration=1.0):
 @pytest.mark.parametrize("small_tiles", [False, True])
 def test_numba_and_numpy_engines_agree_and_match_forced_response(monkeypatch, small_tiles):
     import suspctl._kernels as kernels
-    import suspctl.sim as sim
+    from suspctl import sim
 
     if not kernels.HAVE_NUMBA:
         pytest.skip("numba not installed")
@@ -203,7 +203,6 @@ def test_out_buffer_is_filled_in_place_and_checked():
 
 
 def test_mixed_batch_scatters_modal_and_dense_groups(monkeypatch):
-    import suspctl.sim as sim
 
     # a design with an ill-conditioned basis amid well-conditioned ones: two groups,
     # written back to the right rows (the non-contiguous scatter path)

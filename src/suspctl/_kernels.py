@@ -27,7 +27,7 @@ try:  # optional compiled kernel: same recursion, no per-step interpreter overhe
 except ImportError:  # pragma: no cover - numba is a declared dependency
     numba = None
 
-__all__ = ["HAVE_NUMBA", "modal_numpy", "modal_numba", "dense_numpy"]
+__all__ = ["HAVE_NUMBA", "dense_numpy", "modal_numba", "modal_numpy"]
 
 HAVE_NUMBA = numba is not None
 

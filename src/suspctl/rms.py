@@ -28,11 +28,11 @@ from .roads import ISO8608_CLASSES
 
 __all__ = [
     "bump_energy",
-    "lyapunov_covariance",
-    "white_noise_rms",
-    "iso8608_velocity_intensity",
     "iso8608_rms",
     "iso8608_sources",
+    "iso8608_velocity_intensity",
+    "lyapunov_covariance",
+    "white_noise_rms",
 ]
 
 

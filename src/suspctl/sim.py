@@ -34,15 +34,15 @@ import scipy.linalg
 
 from . import _kernels
 from .errors import MissingDependencyError, unknown
-from .plants.batch import PlantBatch, as_batch
+from .plants.batch import as_batch
 from .roads import Profile, road_inputs
 
 __all__ = [
+    "BatchResponse",
+    "Response",
     "discretise",
     "simulate",
     "simulate_batch",
-    "Response",
-    "BatchResponse",
     "time_vector",
 ]
 
@@ -308,7 +308,7 @@ class Response:
     def __contains__(self, name: str) -> bool:
         return name in self.output_names or name in self.input_names
 
-    def window(self, t0: float | None = None, t1: float | None = None) -> "Response":
+    def window(self, t0: float | None = None, t1: float | None = None) -> Response:
         """The part of the response with ``t0 <= t <= t1``."""
         keep = np.ones(self.t.shape, bool)
         if t0 is not None:

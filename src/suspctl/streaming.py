@@ -26,8 +26,15 @@ import numpy as np
 
 from .errors import unknown
 
-__all__ = ["Rms", "Peak", "FirstPeak", "WeightedRms", "TyreLoadRatio", "ReducedResponse",
-           "ReduceSink"]
+__all__ = [
+    "FirstPeak",
+    "Peak",
+    "ReduceSink",
+    "ReducedResponse",
+    "Rms",
+    "TyreLoadRatio",
+    "WeightedRms",
+]
 
 
 def _window_range(t: np.ndarray, window) -> tuple[int, int]:
