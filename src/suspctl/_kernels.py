@@ -20,16 +20,16 @@ arithmetic up to the order of the sums (tested equal to 1e-12).
 
 from __future__ import annotations
 
-import numpy as np
+import importlib.util
 
-try:  # optional compiled kernel: same recursion, no per-step interpreter overhead
-    import numba
-except ImportError:  # pragma: no cover - numba is a declared dependency
-    numba = None
+import numpy as np
 
 __all__ = ["HAVE_NUMBA", "dense_numpy", "modal_numba", "modal_numpy"]
 
-HAVE_NUMBA = numba is not None
+# numba is imported (and the kernel compiled, or loaded from its cache) on first use
+# only: importing it costs about a second, which every CLI call would pay
+HAVE_NUMBA = importlib.util.find_spec("numba") is not None
+_compiled = None
 
 
 def _previous_inputs(u, u_prev, has_prev, j0, nb):
@@ -119,32 +119,72 @@ def dense_numpy(Ad, Bd0, Bd1, u, u_prev, has_prev, state, Z, nb):
     state[:] = X[nb - 1]
 
 
-if HAVE_NUMBA:
+def _modal_loop(lam, G0, G1, u, u_prev, has_prev, state, Z, nb):  # pragma: no cover
+    """The modal recursion as plain loops, compiled by numba (:func:`modal_numba`).
 
-    @numba.njit(cache=True, nogil=True)
-    def _modal_numba_kernel(lam, G0, G1, u, u_prev, has_prev, state, Z, nb):  # pragma: no cover
-        Nc, r = lam.shape
-        Nu, m = u.shape[0], u.shape[1]
-        for k in range(nb):
+    Real and imaginary parts are split into mode-major planes (r, Nc) so that the
+    innermost loop runs over designs on contiguous memory (SIMD-friendly)."""
+    Nc, r = lam.shape
+    Nu, m = u.shape[0], u.shape[1]
+    lr = np.empty((r, Nc))
+    li = np.empty((r, Nc))
+    sr = np.empty((r, Nc))
+    si = np.empty((r, Nc))
+    g0r = np.empty((m, r, Nc))
+    g0i = np.empty((m, r, Nc))
+    g1r = np.empty((m, r, Nc))
+    g1i = np.empty((m, r, Nc))
+    for i in range(Nc):
+        for j in range(r):
+            lr[j, i] = lam[i, j].real
+            li[j, i] = lam[i, j].imag
+            sr[j, i] = state[i, j].real
+            si[j, i] = state[i, j].imag
+            for q in range(m):
+                g0r[q, j, i] = G0[i, j, q].real
+                g0i[q, j, i] = G0[i, j, q].imag
+                g1r[q, j, i] = G1[i, j, q].real
+                g1i[q, j, i] = G1[i, j, q].imag
+    ub = np.empty((m, Nc))
+    un = np.empty((m, Nc))
+    for k in range(nb):
+        for q in range(m):
             for i in range(Nc):
                 iu = 0 if Nu == 1 else i
-                if k > 0 or has_prev:
-                    for j in range(r):
-                        acc = lam[i, j] * state[i, j]
-                        for q in range(m):
-                            before = u_prev[iu, q] if k == 0 else u[iu, q, k - 1]
-                            acc += G0[i, j, q] * before + G1[i, j, q] * u[iu, q, k]
-                        state[i, j] = acc
-                for j in range(r):
-                    Z[k, i, 2 * j] = state[i, j].real
-                    Z[k, i, 2 * j + 1] = state[i, j].imag
-                for q in range(m):
-                    Z[k, i, 2 * r + q] = u[iu, q, k]
+                ub[q, i] = u_prev[iu, q] if k == 0 else u[iu, q, k - 1]
+                un[q, i] = u[iu, q, k]
+        step = k > 0 or has_prev
+        for j in range(r):
+            if step:
+                for i in range(Nc):
+                    a = sr[j, i]
+                    b = si[j, i]
+                    nr = lr[j, i] * a - li[j, i] * b
+                    ni = lr[j, i] * b + li[j, i] * a
+                    for q in range(m):
+                        nr += g0r[q, j, i] * ub[q, i] + g1r[q, j, i] * un[q, i]
+                        ni += g0i[q, j, i] * ub[q, i] + g1i[q, j, i] * un[q, i]
+                    sr[j, i] = nr
+                    si[j, i] = ni
+            for i in range(Nc):
+                Z[k, i, 2 * j] = sr[j, i]
+                Z[k, i, 2 * j + 1] = si[j, i]
+        for i in range(Nc):
+            for q in range(m):
+                Z[k, i, 2 * r + q] = un[q, i]
+    for i in range(Nc):
+        for j in range(r):
+            state[i, j] = complex(sr[j, i], si[j, i])
 
 
 def modal_numba(lam, G0, G1, G01T, u, u_prev, has_prev, state, Z, nb):
     """:func:`modal_numpy` as one compiled loop (numba); same arguments."""
+    global _compiled
+    if _compiled is None:
+        import numba
+
+        _compiled = numba.njit(cache=True, nogil=True, fastmath=False)(_modal_loop)
     if u_prev is None:
         u_prev = np.zeros(u.shape[:2])
-    _modal_numba_kernel(lam, G0, G1, np.ascontiguousarray(u), np.ascontiguousarray(u_prev),
+    _compiled(lam, G0, G1, np.ascontiguousarray(u), np.ascontiguousarray(u_prev),
                         bool(has_prev), state, Z, int(nb))
