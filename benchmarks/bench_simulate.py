@@ -126,13 +126,26 @@ def run(case, n, n_loop, rounds, engines):
               f"(output array {bufs['all'].nbytes / 2**20:.0f} MB)")
 
 
+def _peak_rss_mb() -> float:
+    """Peak resident set of this process [MB]: VmHWM (reset by exec, unlike
+    ru_maxrss, which a child started from a large parent inherits)."""
+    try:
+        with open("/proc/self/status") as f:
+            for line in f:
+                if line.startswith("VmHWM:"):
+                    return int(line.split()[1]) / 1024
+    except OSError:
+        pass
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+
+
 def stream(n, path):
     """One streaming measurement in this process: prints a JSON line."""
     from suspctl.analysis.metrics import peak, rms
     from suspctl.streaming import Peak, Rms
 
     batch, t, u, subset = _setup("full", n)
-    base = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
+    base = _peak_rss_mb()
     t0 = time.perf_counter()
     if path == "reduce":
         res = simulate_batch(batch, t, u, reduce=[Rms(o) for o in subset] + [Peak(o) for o in subset])
@@ -144,7 +157,7 @@ def stream(n, path):
     dt = time.perf_counter() - t0
     np.save(f"/tmp/bench_stream_{path}.npy", vals)
     print(json.dumps({"path": path, "ms_per_design": 1e3 * dt / n, "base_mb": base,
-                      "peak_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+                      "peak_mb": _peak_rss_mb()}))
 
 
 def run_stream(n, rounds):
@@ -180,13 +193,12 @@ def main():
         stream(args.stream_n, args.stream_child)
         return
     todo = args.only or ["quarter", "full", "stream"]
+    if "stream" in todo:
+        run_stream(args.stream_n, args.rounds)
     for case in ("quarter", "full"):
         if case in todo:
             run(case, args.n, args.loop, args.rounds, args.engines.split(","))
-    if "stream" in todo:
-        run_stream(args.stream_n, args.rounds)
-    print(f"peak resident memory of this process "
-          f"{resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024:.0f} MB")
+    print(f"peak resident memory of this process {_peak_rss_mb():.0f} MB")
 
 
 if __name__ == "__main__":
