@@ -69,10 +69,10 @@ def lyapunov_covariance(A, B, W) -> np.ndarray:
     single = A.ndim == 2
     if single:
         A, B = A[None], B[None]
-    lead = A.shape[:-2]
+    lead = np.broadcast_shapes(A.shape[:-2], B.shape[:-2])
     n = A.shape[-1]
-    A = A.reshape((-1, n, n))
-    B = B.reshape((A.shape[0], n, -1))
+    A = np.broadcast_to(A, lead + (n, n)).reshape((-1, n, n))
+    B = np.broadcast_to(B, lead + B.shape[-2:]).reshape((A.shape[0], n, -1))
     Q = B @ W @ np.swapaxes(B, -1, -2)
     P = _stein_smith(A, Q)
     P = 0.5 * (P + np.swapaxes(P, -1, -2))
