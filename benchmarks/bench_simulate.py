@@ -10,7 +10,8 @@ three outputs an optimiser typically reads): with the numba kernel and with pure
 into fresh memory and into a reused ``out=`` buffer.  The machine is shared, so the
 rounds are interleaved (loop, then each batch variant, ``--rounds`` times); the ratio is
 the best loop time over the best batch time, and the spread is the range of the
-per-round ratios.  The forced_response loop is timed on ``--loop`` designs and reported
+per-round ratios; the same ratio of CPU times (process_time, less sensitive to
+other engineers' jobs taking the cores) is printed beside it.  The forced_response loop is timed on ``--loop`` designs and reported
 per design.  Memory: the bytes the call itself allocates at its peak (tracemalloc,
 numpy's allocations included) and the process's peak resident set.
 
@@ -65,9 +66,10 @@ def _setup(case, n):
 
 
 def _timed(fn):
-    t0 = time.perf_counter()
+    """(wall, CPU) seconds of one call."""
+    t0, c0 = time.perf_counter(), time.process_time()
     fn()
-    return time.perf_counter() - t0
+    return time.perf_counter() - t0, time.process_time() - c0
 
 
 def _peak_alloc(fn) -> float:
@@ -110,17 +112,23 @@ def run(case, n, n_loop, rounds, engines):
               f"output) {err:.1e}")
     for fn in variants.values():  # warm-up: compile, caches
         fn()
-    loop_t, var_t = [], {k: [] for k in variants}
+    loop_t, var_t, loop_c, var_c = [], {k: [] for k in variants}, [], {k: [] for k in variants}
     for _ in range(rounds):
-        loop_t.append(_timed(loop) / n_loop)
+        w, c = _timed(loop)
+        loop_t.append(w / n_loop)
+        loop_c.append(c / n_loop)
         for k, fn in variants.items():
-            var_t[k].append(_timed(fn) / n)
+            w, c = _timed(fn)
+            var_t[k].append(w / n)
+            var_c[k].append(c / n)
     print(f"{case}: states {batch.nstates} outputs {p} N {n} T {t.size}; forced_response "
-          f"{1e3 * min(loop_t):.3f} ms/design (rounds {', '.join(f'{1e3 * x:.2f}' for x in loop_t)})")
+          f"{1e3 * min(loop_t):.3f} ms/design (rounds {', '.join(f'{1e3 * x:.2f}' for x in loop_t)}"
+          f"; CPU {1e3 * min(loop_c):.3f})")
     for k, ts in var_t.items():
         ratios = [lt / bt for lt, bt in zip(loop_t, ts)]
         print(f"  {k:26s} {1e3 * min(ts):7.3f} ms/design  x{min(loop_t) / min(ts):6.1f} "
-              f"(per-round x{min(ratios):.0f}-{max(ratios):.0f})")
+              f"(per-round x{min(ratios):.0f}-{max(ratios):.0f}) | CPU time "
+              f"{1e3 * min(var_c[k]):.3f} ms, x{min(loop_c) / min(var_c[k]):.1f}")
     for k in (f"{engines[0]} all outputs", f"{engines[0]} all outputs out="):
         print(f"  peak allocated by '{k}': {_peak_alloc(variants[k]):.0f} MB "
               f"(output array {bufs['all'].nbytes / 2**20:.0f} MB)")
