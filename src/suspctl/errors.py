@@ -10,6 +10,8 @@ __all__ = [
     "SolverError",
     "NormMismatchError",
     "MissingDependencyError",
+    "InvalidRangeError",
+    "SchedulerUnreachableError",
 ]
 
 
@@ -48,3 +50,12 @@ class NormMismatchError(RuntimeError):
 
 class MissingDependencyError(ImportError):
     """An optional package is needed; the message says which extra installs it."""
+
+
+class InvalidRangeError(ValueError):
+    """An uncertainty range that cannot describe a physical car (a bound outside the
+    field's rule, lower > upper, a relative range crossing zero, no samples)."""
+
+
+class SchedulerUnreachableError(ConnectionError):
+    """A Dask scheduler address that did not answer within the stated timeout."""

@@ -50,6 +50,37 @@ class DesignResult:
     def poles(self) -> np.ndarray:
         return np.linalg.eigvals(np.asarray(self.closed_loop.A))
 
+    def close(self, plant: control.StateSpace) -> control.StateSpace:
+        """The same controller closed on another plant with the same signals (e.g. a
+        perturbed car), by name.
+
+        A state-feedback controller whose sensors are the plant's states (``state_<s>``)
+        is closed on :func:`~suspctl.closedloop.with_state_outputs` of ``plant``.
+
+        Raises
+        ------
+        UnknownNameError
+            A sensor or actuator of the controller is not a signal of ``plant`` (for
+            instance a displacement-form design on a velocity-form plant).
+        """
+        from ..closedloop import with_state_outputs
+        from ..errors import UnknownNameError
+
+        if not isinstance(plant, control.StateSpace):
+            raise TypeError(f"plant must be a control.StateSpace, got {type(plant).__name__}")
+        target = plant
+        if any(s not in plant.output_labels for s in self.sensors):
+            target = with_state_outputs(plant)
+        missing = [s for s in self.sensors if s not in target.output_labels]
+        missing += [a for a in self.actuators if a not in plant.input_labels]
+        if missing:
+            raise UnknownNameError(
+                f"design {self.name!r} cannot be closed on plant {plant.name!r}: its "
+                f"signals {missing} are not outputs/inputs of that plant (outputs: "
+                f"{', '.join(plant.output_labels)}; inputs: {', '.join(plant.input_labels)}); "
+                f"build the plant in the design's form (inputs {list(self.plant.input_labels)})")
+        return close_loop(target, self.controller, name=f"{self.name}_closed_{plant.name}")
+
     def simulate(self, road, t, **road_kwargs):
         """Closed-loop response on a road (see :func:`suspctl.simulate`)."""
         from ..sim import simulate

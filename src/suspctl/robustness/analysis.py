@@ -1,0 +1,592 @@
+"""Monte Carlo and worst-case analysis of any design over an uncertain car.
+
+:func:`analyse` closes the design's controller on every sampled plant (one batched
+closed loop per chunk, :func:`~suspctl.robustness.batch.close_batch`) and computes per
+sample
+
+* ``stable`` (1/0), ``worst_damping`` (smallest damping ratio of the closed-loop
+  poles), ``spectral_abscissa`` [1/s];
+* on the ISO 8608 random road of the sample's class and speed, by one batched
+  Lyapunov solve per chunk (:class:`~suspctl.robustness.batch.RoadFilter`):
+  ``rms_heave_acc`` [m/s²], ``rms_heave_acc_wk`` (ISO 2631-1 Wk weighted, by a
+  Sylvester cascade through the weighting filter), ``rms_pitch_acc`` [rad/s²] (half
+  car), ``rms_travel`` [m] and ``rms_tyre_load_ratio`` [-] (worst corner),
+  ``rms_force`` [N] (largest actuator);
+* on a stated deterministic road (:attr:`Analysis.bump`, at the sample's speed), by
+  one :func:`suspctl.simulate_batch` per chunk: ``peak_tyre_load_ratio`` (largest
+  dynamic tyre force over the static wheel load of the sample, worst corner),
+  ``peak_tyre_force`` [N], ``peak_travel`` [m], ``peak_force`` [N];
+* ``gamma``: the H-infinity norm of the performance channel -- every road velocity
+  input, independently, to the design's weighted performance outputs -- by a batched
+  certified search (:func:`~suspctl.robustness.batch.hinf_norm_batch`).  A
+  displacement-form loop ``G(s)`` is taken from road velocity exactly as ``G(s)/s``;
+  it is infinite (reported ``inf``) when road height has a static effect on the
+  performance outputs (e.g. a force fed back from absolute body height).
+
+Unstable samples get ``inf`` for every response metric (they fail every spec).
+
+:func:`worst_case` finds the worst case like MATLAB's ``wcgain``: every vertex of the
+uncertainty box, then a bounded derivative-free local search (Powell) from the worst
+vertex; the result says which step found it.
+"""
+
+from __future__ import annotations
+
+import functools
+import math
+from dataclasses import dataclass, field
+
+import control
+import numpy as np
+import scipy.optimize
+
+from ..errors import InvalidRangeError, unknown
+from ..rms import lyapunov_covariance
+from ..roads import HalfSineBump, Profile
+from ..uncertain import Samples, UncertainCar, sample_rows, _structured
+from .batch import (RoadFilter, close_batch, controller_arrays, hinf_norm_batch, road_shaping,
+                    sampled_plants)
+from .executor import run_chunks
+
+__all__ = [
+    "Analysis",
+    "Requirement",
+    "RobustResult",
+    "WorstCase",
+    "analyse",
+    "evaluate",
+    "worst_case",
+    "worst_versus",
+    "passive_design",
+    "METRICS",
+    "GROUPS",
+]
+
+#: Metric groups and the metrics each computes.
+GROUPS = {
+    "stability": ("stable", "worst_damping", "spectral_abscissa"),
+    "rms": ("rms_heave_acc", "rms_heave_acc_wk", "rms_pitch_acc", "rms_travel",
+            "rms_tyre_load_ratio", "rms_force"),
+    "peak": ("peak_tyre_load_ratio", "peak_tyre_force", "peak_travel", "peak_force"),
+    "hinf": ("gamma",),
+}
+#: Units of every metric.
+METRICS = {
+    "stable": "-", "worst_damping": "-", "spectral_abscissa": "1/s",
+    "rms_heave_acc": "m/s²", "rms_heave_acc_wk": "m/s²", "rms_pitch_acc": "rad/s²",
+    "rms_travel": "m", "rms_tyre_load_ratio": "-", "rms_force": "N",
+    "peak_tyre_load_ratio": "-", "peak_tyre_force": "N", "peak_travel": "m", "peak_force": "N",
+    "gamma": "-",
+}
+
+
+@dataclass(frozen=True)
+class Analysis:
+    """What :func:`analyse` computes, and on which roads.
+
+    Attributes
+    ----------
+    groups : tuple of str
+        Metric groups (:data:`GROUPS`); ``"stability"`` is always computed.
+    road_filter : RoadFilter
+        The random road of the RMS metrics.
+    bump : Profile
+        The stated road of the peak metrics (default: half-sine bump 0.05 m high and
+        2 m long starting 1 m ahead), at each sample's speed.
+    duration, dt : float
+        Simulation window and step of the peak metrics [s].
+    performance : dict or None
+        Weighted performance outputs of ``gamma`` (``{"heave_acc": 1.0, "force": 1e-4}``);
+        default: the design's own H-infinity weights, or ``{"heave_acc": 1.0}``.
+    """
+
+    groups: tuple = ("stability", "rms", "peak", "hinf")
+    road_filter: RoadFilter = field(default_factory=RoadFilter)
+    bump: Profile = field(default_factory=lambda: HalfSineBump(0.05, 2.0, at=1.0))
+    duration: float = 3.0
+    dt: float = 0.002
+    performance: dict | None = None
+
+    def __post_init__(self):
+        groups = tuple(self.groups)
+        for g in groups:
+            if g not in GROUPS:
+                raise unknown("metric group", g, GROUPS)
+        if "stability" not in groups:
+            groups = ("stability",) + groups
+        object.__setattr__(self, "groups", groups)
+        for label in ("duration", "dt"):
+            v = getattr(self, label)
+            if not (math.isfinite(v) and v > 0):
+                raise ValueError(f"Analysis.{label} = {v!r}: must be > 0 [s]")
+
+
+@dataclass(frozen=True)
+class Requirement:
+    """A spec on one metric: ``metric <= limit`` (``sense="<="``) or ``>=``."""
+
+    metric: str
+    limit: float
+    sense: str = "<="
+    label: str = ""
+
+    def __post_init__(self):
+        if self.metric not in METRICS:
+            raise unknown("metric", self.metric, METRICS)
+        if self.sense not in ("<=", ">="):
+            raise ValueError(f"Requirement.sense = {self.sense!r}: must be '<=' or '>='")
+
+    def passes(self, values: np.ndarray) -> np.ndarray:
+        v = np.asarray(values, float)
+        ok = v <= self.limit if self.sense == "<=" else v >= self.limit
+        return ok & np.isfinite(v)
+
+    @property
+    def text(self) -> str:
+        return self.label or f"{self.metric} {self.sense} {self.limit:g} {METRICS[self.metric]}"
+
+
+@dataclass(frozen=True)
+class WorstCase:
+    """The worst value of a metric over the uncertainty box and where it occurs."""
+
+    metric: str
+    value: float
+    params: dict
+    how: str
+    vertex_value: float
+    evaluations: int
+
+
+@dataclass(frozen=True)
+class RobustResult:
+    """Per-sample metrics of one design over samples of an uncertain car."""
+
+    design: str
+    car: UncertainCar
+    values: np.ndarray
+    metrics: dict
+    method: str
+    seed: int | None
+    info: dict = field(default_factory=dict)
+
+    def __len__(self) -> int:
+        return self.values.shape[0]
+
+    def percentiles(self, metric: str, q=(5, 50, 95)) -> dict:
+        """``{q: value}`` over the samples (unstable samples count as +inf)."""
+        v = self._metric(metric)
+        return {p: float(np.percentile(v, p)) for p in q}
+
+    def yield_of(self, requirements) -> dict:
+        """Fraction of samples meeting each requirement, and ``"all"`` of them."""
+        out, every = {}, np.ones(len(self), bool)
+        for r in requirements:
+            ok = r.passes(self._metric(r.metric))
+            out[r.text] = float(ok.mean())
+            every &= ok
+        out["all"] = float(every.mean())
+        return out
+
+    def worst(self, metric: str, sense: str = "max") -> tuple:
+        """(value, ``{quantity: value}``) of the worst sample."""
+        v = self._metric(metric)
+        k = int(np.argmax(v) if sense == "max" else np.argmin(v))
+        return float(v[k]), self.car.describe(self.values[k])
+
+    def _metric(self, metric: str) -> np.ndarray:
+        if metric not in self.metrics:
+            raise unknown("computed metric", metric, self.metrics)
+        return self.metrics[metric]
+
+
+def passive_design(plant: control.StateSpace):
+    """The passive car as a design (a zero-gain controller on the first actuator), so
+    it runs through the same analysis as every active design."""
+    from ..design.result import finish, static_controller
+
+    forces = [n for n in plant.input_labels if n.startswith("force")]
+    sensor = [n for n in plant.output_labels if n.startswith("travel")][0]
+    ctrl = static_controller(np.zeros((len(forces), 1)), [sensor], forces, "passive")
+    return finish("passive", plant, ctrl, {})
+
+
+@dataclass(frozen=True)
+class _Job:
+    """Everything a worker needs to analyse rows of samples (picklable, small)."""
+
+    name: str
+    car: UncertainCar
+    controller: tuple
+    road_form: str
+    performance: dict
+    analysis: Analysis
+
+
+def _job(design, car: UncertainCar, analysis: Analysis) -> _Job:
+    if not isinstance(car, UncertainCar):
+        raise TypeError(f"car must be an UncertainCar, got {type(car).__name__}")
+    ctrl = controller_arrays(design.controller)
+    form = "velocity" if any(n.startswith("road_vel") for n in design.plant.input_labels) \
+        else "displacement"
+    # fail early, in this process, if the controller does not fit the sampled plants
+    probe = sampled_plants(car, car.nominal_row()[None], form, ctrl[4])
+    close_batch(probe, *ctrl)
+    perf = analysis.performance
+    if perf is None:
+        perf = dict(design.info.get("performance") or {"heave_acc": 1.0})
+    return _Job(design.name, car, ctrl, form, perf, analysis)
+
+
+def _static_loads(car: UncertainCar, values: np.ndarray) -> dict:
+    """Static wheel load of each corner [N] per sample (linear in the masses)."""
+    from ..plants.batch import replace_field
+
+    def loads(p):
+        if hasattr(p, "static_wheel_loads"):
+            return p.static_wheel_loads()
+        return {"": p.static_wheel_load}
+
+    base = loads(car.params)
+    out = {c: np.full(values.shape[0], v) for c, v in base.items()}
+    for f, v in car.fields_of(values).items():
+        cur = _field(car.params, f)
+        bumped = loads(replace_field(car.params, f, cur + 1.0))
+        for c in out:
+            out[c] = out[c] + (v - cur) * (bumped[c] - base[c])
+    return out
+
+
+def _field(p, path):
+    for part in path.split("."):
+        p = getattr(p, part)
+    return float(p)
+
+
+def _corner_of(name: str, base: str) -> str:
+    return name[len(base):].lstrip("_")
+
+
+@functools.lru_cache(maxsize=1)
+def _wk_matrices():
+    from ..analysis.comfort import weighting
+
+    W = control.ss(weighting("Wk"))
+    return tuple(np.asarray(x, float) for x in (W.A, W.B, W.C, W.D))
+
+
+def _wk_variance(A, B, C_acc, P11) -> np.ndarray:
+    """Variance of the ISO 2631 Wk-weighted signal ``C_acc x`` (Sylvester cascade)."""
+    Aw, Bw, Cw, Dw = _wk_matrices()
+    N, n = A.shape[:2]
+    lam, V = np.linalg.eig(Aw.T)  # Aw' = V diag(lam) V^-1
+    Q12 = (P11 @ np.swapaxes(C_acc, 1, 2)) @ Bw.T[None]  # (N, n, nw)
+    R = -(Q12 @ V)  # (N, n, nw) complex
+    M = A[:, None] + lam[None, :, None, None] * np.eye(n)[None, None]  # (N, nw, n, n)
+    Y = np.linalg.solve(M, np.swapaxes(R, 1, 2)[..., None])[..., 0]  # (N, nw, n)
+    P12 = np.real(np.swapaxes(Y, 1, 2) @ np.linalg.inv(V))  # (N, n, nw)
+    Q22 = Bw[None] @ C_acc @ P12
+    Q22 = Q22 + np.swapaxes(Q22, 1, 2)
+    mu, U = np.linalg.eig(Aw)
+    Ui = np.linalg.inv(U)
+    Qt = Ui[None] @ Q22 @ Ui.conj().T[None]
+    Pt = -Qt / (mu[:, None] + mu.conj()[None, :])[None]
+    P22 = np.real(U[None] @ Pt @ U.conj().T[None])
+    var = (Cw[None] @ P22 @ Cw.T[None])[:, 0, 0]
+    if np.any(Dw):
+        var = var + 2 * Dw[0, 0] * (C_acc @ P12 @ Cw.T[None])[:, 0, 0] \
+            + Dw[0, 0] ** 2 * (C_acc @ P11 @ np.swapaxes(C_acc, 1, 2))[:, 0, 0]
+    return var
+
+
+def _rms_metrics(job: _Job, closed, values, loads, out, ok):
+    car = job.car
+    speeds = car.speeds(values)[ok]
+    classes = np.array(car.road_classes(values), dtype=object)[ok]
+    scale = np.sqrt(np.array([job.analysis.road_filter.intensity(c, v)
+                              for c, v in zip(classes, speeds)]))
+    names = list(closed.outputs)
+    travel = [o for o in names if o == "travel" or o.startswith("travel_") and
+              not o.startswith("travel_vel")]
+    tyre = [o for o in names if o == "tyre_force" or o.startswith("tyre_force_")]
+    force = [o for o in names[len(names) - len(job.controller[5]):]]
+    extra = ["pitch_acc"] if "pitch_acc" in names else []
+    outputs = ["heave_acc"] + extra + travel + tyre + force
+    wheelbase = getattr(car.params, "wheelbase", None)
+    A, B, C = road_shaping(_subset(closed, ok), speeds, scale, wheelbase,
+                           job.analysis.road_filter, outputs)
+    P = lyapunov_covariance(A, B, np.eye(1))
+    var = np.einsum("npi,nij,npj->np", C, P, C)
+    sd = np.sqrt(np.maximum(var, 0.0))
+    col = {o: sd[:, k] for k, o in enumerate(outputs)}
+    out["rms_heave_acc"][ok] = col["heave_acc"]
+    if extra:
+        out["rms_pitch_acc"][ok] = col["pitch_acc"]
+    out["rms_travel"][ok] = np.max([col[o] for o in travel], axis=0)
+    out["rms_tyre_load_ratio"][ok] = np.max(
+        [col[o] / loads[_corner_of(o, "tyre_force")][ok] for o in tyre], axis=0)
+    out["rms_force"][ok] = np.max([col[o] for o in force], axis=0) if force else 0.0
+    out["rms_heave_acc_wk"][ok] = np.sqrt(np.maximum(
+        _wk_variance(A, B, C[:, :1], P), 0.0))
+
+
+def _subset(b, ok):
+    from ..plants.batch import PlantBatch
+
+    return PlantBatch(b.A[ok], b.B[ok], b.C[ok], b.D[ok], b.states, b.inputs, b.outputs, b.name)
+
+
+def _bump_inputs(job: _Job, closed, speeds, t):
+    """Road inputs (N, m, T) of the stated bump at each sample's speed."""
+    prof = job.analysis.bump
+    wheelbase = getattr(job.car.params, "wheelbase", None)
+    u = np.zeros((speeds.size, len(closed.inputs), t.size))
+    for k, name in enumerate(closed.inputs):
+        rear = name.rsplit("_", 1)[-1] in ("rear", "rl", "rr")
+        delay = (wheelbase / speeds) if rear else np.zeros_like(speeds)
+        if prof.domain == "space":
+            s = speeds[:, None] * (t[None, :] - delay[:, None])
+            u[:, k] = prof.slope(s) * speeds[:, None] if name.startswith("road_vel") \
+                else prof.height(s)
+        else:
+            s = t[None, :] - delay[:, None]
+            u[:, k] = prof.slope(s) if name.startswith("road_vel") else prof.height(s)
+    return u
+
+
+def _peak_metrics(job: _Job, closed, values, loads, out, ok):
+    from ..sim import simulate_batch, time_vector
+
+    names = list(closed.outputs)
+    travel = [o for o in names if o == "travel" or (o.startswith("travel_") and
+                                                    not o.startswith("travel_vel"))]
+    tyre = [o for o in names if o == "tyre_force" or o.startswith("tyre_force_")]
+    force = names[len(names) - len(job.controller[5]):]
+    t = time_vector(job.analysis.duration, job.analysis.dt)
+    speeds = job.car.speeds(values)[ok]
+    u = _bump_inputs(job, closed, speeds, t)
+    res = simulate_batch(_subset(closed, ok), t, u, outputs=travel + tyre + force)
+    pk = np.abs(res.outputs).max(axis=2)  # (N, p)
+    col = {o: pk[:, k] for k, o in enumerate(res.output_names)}
+    out["peak_travel"][ok] = np.max([col[o] for o in travel], axis=0)
+    out["peak_tyre_force"][ok] = np.max([col[o] for o in tyre], axis=0)
+    out["peak_tyre_load_ratio"][ok] = np.max(
+        [col[o] / loads[_corner_of(o, "tyre_force")][ok] for o in tyre], axis=0)
+    out["peak_force"][ok] = np.max([col[o] for o in force], axis=0) if force else 0.0
+
+
+def _performance_rows(closed, perf: dict, actuators):
+    rows, d_rows = [], []
+    for sig, w in perf.items():
+        names = list(actuators) if sig == "force" else [sig]
+        for nm in names:
+            k = closed.output_index(nm)
+            rows.append(float(w) * closed.C[:, k])
+            d_rows.append(float(w) * closed.D[:, k])
+    return np.stack(rows, axis=1), np.stack(d_rows, axis=1)
+
+
+def _hinf_metrics(job: _Job, closed, values, out, ok):
+    b = _subset(closed, ok)
+    Cz, Dz = _performance_rows(b, job.performance, job.controller[5])
+    A, B = b.A, b.B
+    gamma = np.full(len(b), np.inf)
+    keep = np.ones(len(b), bool)
+    if job.road_form == "displacement":
+        # from road velocity: G(s)/s = Cz (sI - A)^-1 (A^-1 B) + G(0)/s -- finite only if
+        # the road displacement has no static effect on z (G(0) = 0), exact otherwise
+        AiB = np.linalg.solve(A, B)
+        G0 = Dz - Cz @ AiB
+        scale = np.abs(Cz) @ np.abs(AiB) + np.abs(Dz) + 1e-300  # round-off scale
+        keep = (np.abs(G0) <= 1e-8 * scale).all(axis=(1, 2))
+        B, Dz = AiB, np.zeros_like(Dz)
+    nfb = 0
+    if keep.any():
+        g, _, nfb = hinf_norm_batch(A[keep], B[keep], Cz[keep], Dz[keep])
+        gamma[keep] = g
+    out["gamma"][ok] = gamma
+    return nfb
+
+
+def _analyse_values(job: _Job, values: np.ndarray) -> dict:
+    """Every metric of the job for sample rows ``values`` (N, d)."""
+    values = np.atleast_2d(np.asarray(values, float))
+    N = values.shape[0]
+    wanted = [m for g in job.analysis.groups for m in GROUPS[g]]
+    out = {m: np.full(N, np.inf) for m in wanted}
+    Ac, Bc, Cc, Dc, sensors, actuators = job.controller
+    plants = sampled_plants(job.car, values, job.road_form, sensors)
+    closed = close_batch(plants, Ac, Bc, Cc, Dc, sensors, actuators)
+    lam = np.linalg.eigvals(closed.A)
+    absc = lam.real.max(axis=1)
+    mag = np.abs(lam)
+    zeta = np.where(mag > 0, -lam.real / np.where(mag > 0, mag, 1.0), 1.0).min(axis=1)
+    ok = absc < 0
+    out["stable"] = ok.astype(float)
+    out["worst_damping"] = zeta
+    out["spectral_abscissa"] = absc
+    fallbacks = 0
+    if ok.any():
+        loads = _static_loads(job.car, values)
+        if "rms" in job.analysis.groups:
+            _rms_metrics(job, closed, values, loads, out, ok)
+            if "pitch_acc" not in closed.outputs:
+                out["rms_pitch_acc"][:] = np.nan
+        if "peak" in job.analysis.groups:
+            _peak_metrics(job, closed, values, loads, out, ok)
+        if "hinf" in job.analysis.groups:
+            fallbacks = _hinf_metrics(job, closed, values, out, ok)
+    out["_fallbacks"] = np.array([fallbacks])
+    return out
+
+
+def _chunk_task(job: _Job, n, method, seed, levels, start, stop, values=None):
+    if values is None:
+        values = sample_rows(job.car, n, method, seed, start, stop, levels)
+    res = _analyse_values(job, values)
+    res["_values"] = values
+    return res
+
+
+def _run(job: _Job, tasks, executor, progress, label) -> tuple:
+    parts = run_chunks(_chunk_task, tasks, executor=executor, progress=progress, label=label)
+    values = np.concatenate([p.pop("_values") for p in parts])
+    fallbacks = int(sum(int(p.pop("_fallbacks")[0]) for p in parts))
+    metrics = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+    return values, metrics, fallbacks
+
+
+def analyse(design, car: UncertainCar, n: int | None = None, method: str = "random",
+            seed: int = 0, samples: Samples | None = None, analysis: Analysis | None = None,
+            chunk_size: int = 2048, levels: int = 5, executor=None,
+            progress: bool | None = None) -> RobustResult:
+    """Metrics of ``design`` on every sample of ``car`` (see module docstring).
+
+    Parameters
+    ----------
+    design : DesignResult
+        Its controller is closed on each sampled plant (same signal names; plants in
+        the design's road form, displacement or velocity).
+    car : UncertainCar
+    n, method, seed, levels :
+        The samples, as :func:`suspctl.uncertain.sample` (ignored with ``samples``).
+    samples : Samples, optional
+        Given samples instead.
+    analysis : Analysis, optional
+    chunk_size : int
+        Samples per task; bounds the memory of a chunk (not of the result).
+    executor : None, "local", scheduler address or dask.distributed.Client
+    progress : bool, optional
+
+    Returns
+    -------
+    RobustResult
+
+    Raises
+    ------
+    InvalidRangeError
+        Zero samples.
+    UnknownNameError
+        The controller's sensors or actuators are not signals of the sampled plant.
+    """
+    from ..uncertain import _count
+
+    analysis = analysis or Analysis()
+    job = _job(design, car, analysis)
+    chunk_size = _count(chunk_size, "samples per chunk")
+    if samples is not None:
+        if len(samples) == 0:
+            raise InvalidRangeError("no samples to analyse")
+        tasks = [(job, None, None, None, levels, a, a + chunk_size,
+                  samples.values[a:a + chunk_size]) for a in range(0, len(samples), chunk_size)]
+        method, seed = samples.method, samples.seed
+    else:
+        if method in ("vertices", "grid"):
+            total = len(_structured(car, method, _count(levels, "grid levels")))
+        else:
+            total = _count(n)
+        tasks = [(job, total, method, seed, levels, a, min(a + chunk_size, total))
+                 for a in range(0, total, chunk_size)]
+    values, metrics, fb = _run(job, tasks, executor, progress, f"{design.name}: {method}")
+    return RobustResult(design.name, car, values, metrics, method, seed,
+                        info={"hinf_fallbacks": fb, "road_form": job.road_form,
+                              "performance": job.performance})
+
+
+def evaluate(design, car: UncertainCar, values, analysis: Analysis | None = None) -> dict:
+    """Metrics of ``design`` at given sample rows ``values`` (N, d), in-process."""
+    job = _job(design, car, analysis or Analysis())
+    res = _analyse_values(job, np.atleast_2d(np.asarray(values, float)))
+    res.pop("_fallbacks")
+    return res
+
+
+def worst_case(design, car: UncertainCar, metric: str, analysis: Analysis | None = None,
+               local_search: bool = True, maxfev: int = 80, executor=None,
+               chunk_size: int = 256) -> WorstCase:
+    """Worst (largest) value of ``metric`` over the uncertainty box.
+
+    Every vertex of the box (and every road class) is evaluated -- on ``executor`` --
+    then, from the worst vertex, a bounded Powell search over the continuous
+    quantities (in-process; each step is one small batch) looks for a worse interior
+    or edge point.  ``how`` says which step found the returned value.
+    """
+    if metric not in METRICS:
+        raise unknown("metric", metric, METRICS)
+    analysis = analysis or Analysis(groups=tuple(g for g, ms in GROUPS.items() if metric in ms))
+    res = analyse(design, car, method="vertices", analysis=analysis, executor=executor,
+                  chunk_size=chunk_size, progress=False)
+    v = np.where(np.isfinite(res.metrics[metric]), res.metrics[metric], np.inf)
+    k = int(np.argmax(v))
+    nv = len(res)
+    best_row, best = res.values[k].copy(), float(v[k])
+    how = f"vertex {k + 1} of {nv}"
+    evals = nv
+    cont = [i for i, d in enumerate(car.dims) if not d.discrete and d.high > d.low]
+    if local_search and cont and np.isfinite(best):
+        job = _job(design, car, analysis)
+        lo = np.array([car.dims[i].low for i in cont])
+        hi = np.array([car.dims[i].high for i in cont])
+        span = hi - lo
+        count = [0]
+
+        def objective(x):
+            row = best_row.copy()
+            row[cont] = lo + np.clip(x, 0.0, 1.0) * span
+            count[0] += 1
+            val = float(_analyse_values(job, row[None])[metric][0])
+            return -val if np.isfinite(val) else -1e300
+
+        x0 = (best_row[cont] - lo) / span
+        opt = scipy.optimize.minimize(objective, x0, method="Powell",
+                                      bounds=[(0.0, 1.0)] * len(cont),
+                                      options={"maxfev": maxfev, "xtol": 1e-3, "ftol": 1e-6})
+        evals += count[0]
+        if -opt.fun > best * (1 + 1e-9):
+            gain = -opt.fun / best - 1 if best > 0 else float("inf")
+            best = float(-opt.fun)
+            best_row[cont] = lo + np.clip(opt.x, 0.0, 1.0) * span
+            how = (f"local search (Powell, {count[0]} evaluations) from vertex {k + 1} of "
+                   f"{nv}: {gain:+.2%} over the vertex")
+        else:
+            how += f"; a local search ({count[0]} evaluations) found nothing worse"
+    return WorstCase(metric, best, car.describe(best_row), how, float(v[k]), evals)
+
+
+def worst_versus(design, car: UncertainCar, quantity: str, metric: str, levels: int = 9,
+                 analysis: Analysis | None = None, executor=None) -> tuple:
+    """Worst ``metric`` over the vertices of the other quantities, at ``levels``
+    values of ``quantity`` spanning its range.  Returns (values, worst) arrays."""
+    if quantity not in car.names:
+        raise unknown("uncertain quantity", quantity, car.names)
+    j = car.names.index(quantity)
+    d = car.dims[j]
+    xs = np.linspace(d.low, d.high, levels)
+    verts = _structured(car, "vertices", 2)
+    verts = np.unique(np.delete(verts, j, axis=1), axis=0)
+    rows = np.concatenate([np.insert(verts, j, x, axis=1) for x in xs])
+    analysis = analysis or Analysis(groups=tuple(g for g, ms in GROUPS.items() if metric in ms))
+    res = analyse(design, car, samples=Samples(car, rows, "grid"), analysis=analysis,
+                  executor=executor, progress=False)
+    v = res.metrics[metric].reshape(levels, -1)
+    return xs, v.max(axis=1)

@@ -1,0 +1,298 @@
+"""Batched building blocks: sampled plants, one controller closed on all of them, the
+random road as a shaping filter, and H-infinity norms of a whole batch.
+
+Everything here works on stacked arrays (a leading sample axis) so one chunk of
+samples costs a handful of vectorised linear-algebra calls, not a Python loop.
+"""
+
+from __future__ import annotations
+
+import control
+import numpy as np
+
+from ..errors import UnstableSystemError, unknown
+from ..plants.batch import PlantBatch, plant_batch
+from ..roads import ISO8608_CLASSES
+
+__all__ = [
+    "sampled_plants",
+    "close_batch",
+    "RoadFilter",
+    "road_shaping",
+    "hinf_norm_batch",
+    "controller_arrays",
+]
+
+
+def controller_arrays(controller) -> tuple:
+    """``(A, B, C, D, sensors, actuators)`` of a controller as plain arrays."""
+    c = controller if isinstance(controller, control.StateSpace) else control.ss(controller)
+    return (np.asarray(c.A, float).reshape(c.nstates, c.nstates),
+            np.asarray(c.B, float).reshape(c.nstates, c.ninputs),
+            np.asarray(c.C, float).reshape(c.noutputs, c.nstates),
+            np.asarray(c.D, float).reshape(c.noutputs, c.ninputs),
+            tuple(c.input_labels), tuple(c.output_labels))
+
+
+def _add_state_outputs(b: PlantBatch, wanted) -> PlantBatch:
+    """The batch with ``state_<s>`` (or bare state-name) outputs for missing sensors."""
+    extra_C, names = [], []
+    for s in wanted:
+        if s in b.outputs:
+            continue
+        state = s[len("state_"):] if s.startswith("state_") else s
+        if state not in b.states:
+            raise unknown("sensor (output of the sampled plant)", s, b.outputs)
+        row = np.zeros((len(b), 1, b.nstates))
+        row[:, 0, b.states.index(state)] = 1.0
+        extra_C.append(row)
+        names.append(s)
+    if not names:
+        return b
+    return PlantBatch(b.A, b.B, np.concatenate([b.C] + extra_C, axis=1),
+                      np.concatenate([b.D, np.zeros((len(b), len(names), b.D.shape[2]))], axis=1),
+                      b.states, b.inputs, b.outputs + tuple(names), b.name)
+
+
+def sampled_plants(car, values, road: str, sensors=()) -> PlantBatch:
+    """Open-loop plants of sample rows ``values`` (N, d) of an :class:`UncertainCar`.
+
+    ``road`` is ``"displacement"`` or ``"velocity"`` (the design's plant form);
+    sensors that are states rather than outputs get state outputs.
+    """
+    fields = car.fields_of(values)
+    N = np.atleast_2d(values).shape[0]
+    if not fields:  # only speed / road class uncertain: the nominal plant N times
+        one = plant_batch([car.params], road)
+        b = PlantBatch(*(np.repeat(x, N, axis=0) for x in (one.A, one.B, one.C, one.D)),
+                       one.states, one.inputs, one.outputs, one.name)
+    else:
+        b = plant_batch(car.params, road, fields)
+    return _add_state_outputs(b, sensors)
+
+
+def close_batch(plants: PlantBatch, Ac, Bc, Cc, Dc, sensors, actuators) -> PlantBatch:
+    """One controller closed on N plants (exact, algebraic loops solved).
+
+    Returns a batch with the plants' road inputs, outputs = plant outputs + actuator
+    forces, states = plant states + controller states (as
+    :func:`suspctl.closedloop.close_loop`).
+    """
+    for s in sensors:
+        if s not in plants.outputs:
+            raise unknown("sensor (output of the sampled plant)", s, plants.outputs)
+    for a in actuators:
+        if a not in plants.inputs:
+            forces = [n for n in plants.inputs if n.startswith("force")]
+            raise unknown("actuator (force input of the sampled plant)", a, forces)
+    A, B, C, D = plants.A, plants.B, plants.C, plants.D
+    N, n = A.shape[:2]
+    q = Ac.shape[0]
+    roads = [i for i, nm in enumerate(plants.inputs) if nm.startswith("road")]
+    ia = [plants.inputs.index(a) for a in actuators]
+    iy = [plants.outputs.index(s) for s in sensors]
+    Bw, Bu = B[:, :, roads], B[:, :, ia]
+    Cs, Dsw, Dsu = C[:, iy], D[:, iy][:, :, roads], D[:, iy][:, :, ia]
+    M = np.eye(len(ia))[None] - Dc[None] @ Dsu
+    Mi = np.linalg.inv(M)
+    Ku_x = Mi @ (Dc[None] @ Cs)
+    Ku_c = Mi @ Cc[None]
+    Ku_w = Mi @ (Dc[None] @ Dsw)
+    ys_x = Cs + Dsu @ Ku_x
+    ys_c = Dsu @ Ku_c
+    ys_w = Dsw + Dsu @ Ku_w
+    Acl = np.zeros((N, n + q, n + q))
+    Acl[:, :n, :n] = A + Bu @ Ku_x
+    Acl[:, :n, n:] = Bu @ Ku_c
+    Acl[:, n:, :n] = Bc[None] @ ys_x
+    Acl[:, n:, n:] = Ac[None] + Bc[None] @ ys_c
+    Bcl = np.concatenate([Bw + Bu @ Ku_w, Bc[None] @ ys_w], axis=1)
+    Du = D[:, :, ia]
+    Ccl = np.concatenate([np.concatenate([C + Du @ Ku_x, Du @ Ku_c], axis=2),
+                          np.concatenate([Ku_x, Ku_c], axis=2)], axis=1)
+    Dcl = np.concatenate([D[:, :, roads] + Du @ Ku_w, Ku_w], axis=1)
+    return PlantBatch(Acl, Bcl, Ccl, Dcl,
+                      states=plants.states + tuple(f"ctrl_{k}" for k in range(q)),
+                      inputs=tuple(plants.inputs[i] for i in roads),
+                      outputs=plants.outputs + tuple(actuators), name=f"{plants.name}_closed")
+
+
+class RoadFilter:
+    """The ISO 8608 road (waviness 2) as white noise through a first-order filter.
+
+    Road height under the front wheel: ``z' = -a z + w`` with ``a = 2π n_c v`` and
+    ``w`` white of two-sided intensity ``q = 2π² Gd(n0) n0² v`` (the road-velocity
+    intensity of :func:`suspctl.rms.iso8608_velocity_intensity`), so the height PSD is
+    ``Gd(n0) n0² / (n² + n_c²)``: ISO 8608's ``Gd(n0) (n/n0)^-2`` above the cut-on
+    ``n_c`` (default 0.011 cycles/m, the standard's lower band edge and that of
+    :class:`suspctl.roads.ISO8608`), finite below it.  The road velocity is
+    ``z' = -a z + w``.  Rear wheels (``road_rear``) see the front road ``L / v`` later
+    through a Padé approximant (all-pass: exact magnitude).
+    """
+
+    def __init__(self, n_c: float = 0.011, n0: float = 0.1, pade_order: int = 4):
+        if not (np.isfinite(n_c) and n_c > 0):
+            raise ValueError(f"n_c = {n_c!r}: the road filter's cut-on must be > 0 [cycles/m]")
+        self.n_c, self.n0, self.pade_order = float(n_c), float(n0), int(pade_order)
+
+    def intensity(self, road_class: str, speed) -> np.ndarray:
+        """Two-sided intensity of w [m²/s] at ``speed`` [m/s]."""
+        if road_class not in ISO8608_CLASSES:
+            raise unknown("ISO 8608 road class", road_class, ISO8608_CLASSES)
+        return 2.0 * np.pi**2 * ISO8608_CLASSES[road_class] * self.n0**2 * np.asarray(speed)
+
+
+def _is_rear(name: str) -> bool:
+    return name.rsplit("_", 1)[-1] in ("rear", "rl", "rr")
+
+
+def road_shaping(closed: PlantBatch, speeds, scale, wheelbase: float | None,
+                 road_filter: RoadFilter, outputs) -> tuple:
+    """Closed loops driven by the road filter's white noise (for Lyapunov and norms).
+
+    Parameters
+    ----------
+    closed : PlantBatch
+        Closed loops with road inputs ``road[_c]`` or ``road_vel[_c]``; one track
+        (front and rear on the same profile).
+    speeds : ndarray (N,)
+    scale : ndarray (N,)
+        Multiplies the noise input (``sqrt(intensity)`` for unit-intensity noise).
+    wheelbase : float or None
+        Front-to-rear distance [m] when there are rear road inputs.
+    outputs : list of str
+
+    Returns
+    -------
+    (A, B, C) : arrays (N, n', n'), (N, n', 1), (N, p, n')
+        Augmented state [closed-loop states, road height, Padé states]; the outputs
+        have no feedthrough of the noise (checked).
+    """
+    N, n = len(closed), closed.nstates
+    speeds = np.asarray(speeds, float)
+    a = 2 * np.pi * road_filter.n_c * speeds  # (N,)
+    velocity = [nm.startswith("road_vel") for nm in closed.inputs]
+    if len(set(velocity)) != 1:
+        raise ValueError(f"mixed displacement and velocity road inputs {closed.inputs}")
+    velocity = velocity[0]
+    rear = [k for k, nm in enumerate(closed.inputs) if _is_rear(nm)]
+    front = [k for k in range(len(closed.inputs)) if k not in rear]
+    # source signal s (height or velocity) as rows over [z] and [w]
+    s_x = -a if velocity else np.ones(N)  # coefficient of z
+    s_w = np.ones(N) if velocity else np.zeros(N)
+    nd = road_filter.pade_order if rear else 0
+    na = n + 1 + nd
+    A = np.zeros((N, na, na))
+    Bn = np.zeros((N, na, 1))
+    A[:, :n, :n] = closed.A
+    A[:, n, n] = -a
+    Bn[:, n, 0] = 1.0
+    Bf = closed.B[:, :, front].sum(axis=2)  # (N, n)
+    Df = closed.D[:, :, front].sum(axis=2)  # (N, p)
+    A[:, :n, n] += Bf * s_x[:, None]
+    Bn[:, :n, 0] += Bf * s_w[:, None]
+    idx = [closed.output_index(o) for o in outputs]
+    C = np.zeros((N, len(idx), na))
+    C[:, :, :n] = closed.C[:, idx]
+    C[:, :, n] += Df[:, idx] * s_x[:, None]
+    Dn = Df[:, idx] * s_w[:, None]
+    if rear:
+        if wheelbase is None:
+            raise ValueError("the plant has rear wheels: give the wheelbase [m]")
+        num, den = control.pade(1.0, nd)
+        d1 = control.ss(control.tf(num, den))
+        Ap, Bp, Cp, Dp = (np.asarray(x, float) for x in (d1.A, d1.B, d1.C, d1.D))
+        tau = float(wheelbase) / speeds  # Padé of delay tau: (A/tau, B/tau, C, D)
+        Br = closed.B[:, :, rear].sum(axis=2)
+        Dr = closed.D[:, :, rear].sum(axis=2)
+        P = slice(n + 1, na)
+        A[:, P, P] = Ap[None] / tau[:, None, None]
+        A[:, P, n] = (Bp[:, 0][None] / tau[:, None]) * s_x[:, None]
+        Bn[:, P, 0] = (Bp[:, 0][None] / tau[:, None]) * s_w[:, None]
+        # rear input r = Cp xp + Dp s
+        A[:, :n, P] += Br[:, :, None] * Cp[0][None, None, :]
+        A[:, :n, n] += Br * Dp[0, 0] * s_x[:, None]
+        Bn[:, :n, 0] += Br * Dp[0, 0] * s_w[:, None]
+        C[:, :, P] += Dr[:, idx, None] * Cp[0][None, None, :]
+        C[:, :, n] += Dr[:, idx] * Dp[0, 0] * s_x[:, None]
+        Dn = Dn + Dr[:, idx] * Dp[0, 0] * s_w[:, None]
+    if np.any(np.abs(Dn) > 0):
+        bad = [outputs[k] for k in np.flatnonzero(np.abs(Dn).max(axis=0) > 0)]
+        raise ValueError(f"outputs {bad} feed the road's white noise straight through "
+                         "(infinite variance)")
+    Bn *= np.asarray(scale, float).reshape(N, 1, 1)
+    return A, Bn, C
+
+
+def _sigma(A, B, C, D, w):
+    """σ_max of G(jw) for a batch: A (N,n,n), ..., w (N, F) -> (N, F)."""
+    N, n = A.shape[:2]
+    F = w.shape[1]
+    M = 1j * w[:, :, None, None] * np.eye(n)[None, None] - A[:, None]
+    X = np.linalg.solve(M, np.broadcast_to(B[:, None], (N, F) + B.shape[1:]).astype(complex))
+    G = C[:, None] @ X + D[:, None]
+    return np.linalg.svd(G, compute_uv=False)[..., 0]
+
+
+def hinf_norm_batch(A, B, C, D, rtol: float = 1e-6, grid: int = 60) -> tuple:
+    """H-infinity norms of N stable systems, certified.
+
+    A frequency grid (log-spaced, plus each system's pole magnitudes) brackets the
+    peak, a batched golden-section search in log-frequency refines it, and the
+    Hamiltonian test certifies the result: at ``γ (1 + 10 rtol)`` no imaginary-axis
+    eigenvalue may remain.  Systems that fail the certificate (a second, missed peak)
+    are recomputed by :func:`suspctl.analysis.norms.hinf_norm` one by one.
+
+    Returns
+    -------
+    (norm, omega, n_fallback) : ndarray (N,), ndarray (N,), int
+        Norms, peak frequencies [rad/s] and how many needed the fallback.
+    """
+    from ..analysis.norms import hinf_norm
+
+    A, B, C, D = (np.asarray(x, float) for x in (A, B, C, D))
+    N, n = A.shape[:2]
+    lam = np.linalg.eigvals(A)
+    if np.any(lam.real.max(axis=1) >= 0):
+        raise UnstableSystemError("H-infinity norm of an unstable system is infinite")
+    base = np.logspace(-2, 4, grid)
+    w = np.concatenate([np.broadcast_to(base, (N, grid)), np.abs(lam), np.abs(lam.imag)],
+                       axis=1)
+    w = np.maximum(w, 1e-3)
+    sv = _sigma(A, B, C, D, w)
+    k = np.argmax(sv, axis=1)
+    w0 = w[np.arange(N), k]
+    lo, hi = np.log(w0 / 1.3), np.log(w0 * 1.3)
+    g = (np.sqrt(5) - 1) / 2
+    x1, x2 = hi - g * (hi - lo), lo + g * (hi - lo)
+    f1 = _sigma(A, B, C, D, np.exp(x1)[:, None])[:, 0]
+    f2 = _sigma(A, B, C, D, np.exp(x2)[:, None])[:, 0]
+    for _ in range(40):
+        left = f1 > f2
+        hi, lo = np.where(left, x2, hi), np.where(left, lo, x1)
+        x1, x2 = (np.where(left, hi - g * (hi - lo), x2), np.where(left, x1, lo + g * (hi - lo)))
+        new = _sigma(A, B, C, D, np.exp(np.where(left, x1, x2))[:, None])[:, 0]
+        f1, f2 = np.where(left, new, f2), np.where(left, f1, new)
+    fpk = np.maximum.reduce([f1, f2, sv.max(axis=1)])
+    wpk = np.where(f1 >= f2, np.exp(x1), np.exp(x2))
+    wpk = np.where(sv.max(axis=1) >= np.maximum(f1, f2), w0, wpk)
+    norm = fpk
+    # certificate: Hamiltonian at gamma*(1+10 rtol) has no imaginary-axis eigenvalue
+    gam = norm * (1 + 10 * rtol)
+    p, m = D.shape[1:]
+    Dt = np.swapaxes(D, 1, 2)
+    R = Dt @ D - gam[:, None, None] ** 2 * np.eye(m)
+    S = D @ Dt - gam[:, None, None] ** 2 * np.eye(p)
+    Ri, Si = np.linalg.inv(R), np.linalg.inv(S)
+    Bt, Ct = np.swapaxes(B, 1, 2), np.swapaxes(C, 1, 2)
+    H = np.concatenate([
+        np.concatenate([A - B @ Ri @ Dt @ C, -gam[:, None, None] * B @ Ri @ Bt], axis=2),
+        np.concatenate([gam[:, None, None] * Ct @ Si @ C,
+                        -np.swapaxes(A, 1, 2) + Ct @ D @ Ri @ Bt], axis=2)], axis=1)
+    ev = np.linalg.eigvals(H)
+    scale = np.maximum(1.0, np.abs(ev).max(axis=1))
+    bad = np.flatnonzero((np.abs(ev.real) < 1e-8 * scale[:, None]).any(axis=1))
+    for i in bad:
+        sys = control.ss(A[i], B[i], C[i], D[i])
+        norm[i], wpk[i] = hinf_norm(sys, rtol=rtol)
+    return norm, wpk, int(bad.size)
