@@ -26,19 +26,20 @@ sample
 Unstable samples get ``inf`` for every response metric (they fail every spec).
 
 :func:`worst_case` finds the worst case like MATLAB's ``wcgain``: every vertex of the
-uncertainty box, then a bounded derivative-free local search (Powell) from the worst
-vertex; the result says which step found it.
+uncertainty box, then a bounded pattern search from the worst vertex (each poll of
+``±step`` along every continuous axis is one batch; the step halves when no poll is
+worse); the result says which step found it.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 import math
 from dataclasses import dataclass, field
 
 import control
 import numpy as np
-import scipy.optimize
 
 from ..errors import InvalidRangeError, unknown
 from ..rms import lyapunov_covariance
@@ -206,7 +207,7 @@ def passive_design(plant: control.StateSpace):
     from ..design.result import finish, static_controller
 
     forces = [n for n in plant.input_labels if n.startswith("force")]
-    sensor = [n for n in plant.output_labels if n.startswith("travel")][0]
+    sensor = next(n for n in plant.output_labels if n.startswith("travel"))
     ctrl = static_controller(np.zeros((len(forces), 1)), [sensor], forces, "passive")
     return finish("passive", plant, ctrl, {})
 
@@ -278,7 +279,7 @@ def _wk_matrices():
 def _wk_variance(A, B, C_acc, P11) -> np.ndarray:
     """Variance of the ISO 2631 Wk-weighted signal ``C_acc x`` (Sylvester cascade)."""
     Aw, Bw, Cw, Dw = _wk_matrices()
-    N, n = A.shape[:2]
+    n = A.shape[1]
     lam, V = np.linalg.eig(Aw.T)  # Aw' = V diag(lam) V^-1
     Q12 = (P11 @ np.swapaxes(C_acc, 1, 2)) @ Bw.T[None]  # (N, n, nw)
     R = -(Q12 @ V)  # (N, n, nw) complex
@@ -527,13 +528,14 @@ def worst_case(design, car: UncertainCar, metric: str, analysis: Analysis | None
     """Worst (largest) value of ``metric`` over the uncertainty box.
 
     Every vertex of the box (and every road class) is evaluated -- on ``executor`` --
-    then, from the worst vertex, a bounded Powell search over the continuous
-    quantities (in-process; each step is one small batch) looks for a worse interior
-    or edge point.  ``how`` says which step found the returned value.
+    then, from the worst vertex, a bounded pattern search over the continuous
+    quantities (in-process; each poll is one batch of ``2 d`` points, at most
+    ``maxfev`` evaluations) looks for a worse interior or edge point.  ``how`` says which step found the returned value.
     """
     if metric not in METRICS:
         raise unknown("metric", metric, METRICS)
-    analysis = analysis or Analysis(groups=tuple(g for g, ms in GROUPS.items() if metric in ms))
+    needed = tuple(g for g, ms in GROUPS.items() if metric in ms)
+    analysis = dataclasses.replace(analysis or Analysis(), groups=needed)
     res = analyse(design, car, method="vertices", analysis=analysis, executor=executor,
                   chunk_size=chunk_size, progress=False)
     v = np.where(np.isfinite(res.metrics[metric]), res.metrics[metric], np.inf)
@@ -547,29 +549,34 @@ def worst_case(design, car: UncertainCar, metric: str, analysis: Analysis | None
         job = _job(design, car, analysis)
         lo = np.array([car.dims[i].low for i in cont])
         hi = np.array([car.dims[i].high for i in cont])
-        span = hi - lo
-        count = [0]
-
-        def objective(x):
-            row = best_row.copy()
-            row[cont] = lo + np.clip(x, 0.0, 1.0) * span
-            count[0] += 1
-            val = float(_analyse_values(job, row[None])[metric][0])
-            return -val if np.isfinite(val) else -1e300
-
-        x0 = (best_row[cont] - lo) / span
-        opt = scipy.optimize.minimize(objective, x0, method="Powell",
-                                      bounds=[(0.0, 1.0)] * len(cont),
-                                      options={"maxfev": maxfev, "xtol": 1e-3, "ftol": 1e-6})
-        evals += count[0]
-        if -opt.fun > best * (1 + 1e-9):
-            gain = -opt.fun / best - 1 if best > 0 else float("inf")
-            best = float(-opt.fun)
-            best_row[cont] = lo + np.clip(opt.x, 0.0, 1.0) * span
-            how = (f"local search (Powell, {count[0]} evaluations) from vertex {k + 1} of "
-                   f"{nv}: {gain:+.2%} over the vertex")
+        x = (best_row[cont] - lo) / (hi - lo)  # unit box
+        step, polls, moved = 0.25, 0, False
+        while step >= 1e-3 and polls < maxfev:
+            # poll +-step along every continuous axis, all in one batch
+            cand = np.repeat(x[None], 2 * len(cont), axis=0)
+            for j in range(len(cont)):
+                cand[2 * j, j] += step
+                cand[2 * j + 1, j] -= step
+            cand = np.unique(np.clip(cand, 0.0, 1.0), axis=0)
+            cand = cand[np.any(np.abs(cand - x) > 0, axis=1)]
+            rows = np.repeat(best_row[None], len(cand), axis=0)
+            rows[:, cont] = lo + cand * (hi - lo)
+            val = _analyse_values(job, rows)[metric]
+            val = np.where(np.isfinite(val), val, np.inf)
+            polls += len(cand)
+            j = int(np.argmax(val))
+            if val[j] > best * (1 + 1e-9):
+                best, x, moved = float(val[j]), cand[j], True
+                best_row = rows[j].copy()
+            else:
+                step /= 2
+        evals += polls
+        if moved:
+            gain = best / float(v[k]) - 1 if v[k] > 0 else float("inf")
+            how = (f"local search (batched pattern search, {polls} evaluations) from vertex "
+                   f"{k + 1} of {nv}: {gain:+.2%} over the vertex")
         else:
-            how += f"; a local search ({count[0]} evaluations) found nothing worse"
+            how += f"; a local search ({polls} evaluations) found nothing worse"
     return WorstCase(metric, best, car.describe(best_row), how, float(v[k]), evals)
 
 
@@ -585,7 +592,8 @@ def worst_versus(design, car: UncertainCar, quantity: str, metric: str, levels: 
     verts = _structured(car, "vertices", 2)
     verts = np.unique(np.delete(verts, j, axis=1), axis=0)
     rows = np.concatenate([np.insert(verts, j, x, axis=1) for x in xs])
-    analysis = analysis or Analysis(groups=tuple(g for g, ms in GROUPS.items() if metric in ms))
+    needed = tuple(g for g, ms in GROUPS.items() if metric in ms)
+    analysis = dataclasses.replace(analysis or Analysis(), groups=needed)
     res = analyse(design, car, samples=Samples(car, rows, "grid"), analysis=analysis,
                   executor=executor, progress=False)
     v = res.metrics[metric].reshape(levels, -1)

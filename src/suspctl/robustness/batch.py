@@ -40,7 +40,7 @@ def _add_state_outputs(b: PlantBatch, wanted) -> PlantBatch:
     for s in wanted:
         if s in b.outputs:
             continue
-        state = s[len("state_"):] if s.startswith("state_") else s
+        state = s.removeprefix("state_")
         if state not in b.states:
             raise unknown("sensor (output of the sampled plant)", s, b.outputs)
         row = np.zeros((len(b), 1, b.nstates))
@@ -251,7 +251,7 @@ def hinf_norm_batch(A, B, C, D, rtol: float = 1e-6, grid: int = 60) -> tuple:
     from ..analysis.norms import hinf_norm
 
     A, B, C, D = (np.asarray(x, float) for x in (A, B, C, D))
-    N, n = A.shape[:2]
+    N = A.shape[0]
     lam = np.linalg.eigvals(A)
     if np.any(lam.real.max(axis=1) >= 0):
         raise UnstableSystemError("H-infinity norm of an unstable system is infinite")

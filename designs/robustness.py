@@ -1,0 +1,272 @@
+"""Robustness: every controller family over an uncertain quarter car and half car.
+
+Each design of the comparison (passive, ideal skyhook, PD, cascade SAS, LQR and
+constrained H-infinity, built by the comparison's rules on the nominal car) is
+closed on thousands of sampled cars: study 002's quarter car and study 003's
+pitch-plane half car, from curb to gross sprung mass, with tyre-stiffness and damper
+tolerances, over a speed range on an ISO 8608 class C road.  Per design and car:
+yield per spec (Monte Carlo, Latin hypercube), percentiles, worst cases found by
+vertices plus a local search (as MATLAB's wcgain), histograms and the worst case
+against the sprung mass.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from suspctl import presets
+from suspctl.design import (PeakConstraint, SasGains, hinf_state_feedback, idt_for, lqr_design,
+                            pd_cascade, sas_design, skyhook_design, tune_pd)
+from suspctl.plants import plant
+from suspctl.report import Report, add_parameters
+from suspctl.robustness import (Analysis, Requirement, analyse, passive_design, worst_case,
+                                worst_versus)
+from suspctl.robustness.plots import plot_histograms, plot_worst_versus
+from suspctl.uncertain import Range, UncertainCar
+
+STUDY = "robustness"
+SEED = 7
+SPEED = 20.0  # m/s, nominal (the comparison's 72 km/h)
+SPEED_RANGE = (10.0, 30.0)  # m/s (36 - 108 km/h)
+ROAD_CLASS = "C"
+STROKE = 0.08  # m, travel limit (LQR weights, H-inf constraints, travel spec)
+FORCE = 2500.0  # N, actuator limit per corner
+ENERGY = 0.01  # m²/s, road-velocity energy bound of the H-inf peak constraints
+ZETA_SKY = 0.7
+PAYLOAD = 450.0  # kg, curb -> gross: 4 occupants x 75 kg + 150 kg luggage
+TYRE_TOL = 0.10  # tyre stiffness ±10 % (inflation pressure, wear, temperature)
+DAMPER_TOL = 0.15  # damping ±15 % (production tolerance and wear)
+FAMILIES = ("passive", "skyhook", "pd", "sas", "lqr", "hinf_nominal")
+COMFORT = 1.25  # m/s², ISO 2631-1 Annex C: above ~1.25 "very uncomfortable"
+
+
+def uncertain_car(label: str, params) -> UncertainCar:
+    """The stated uncertainty of one car (see the report's assumptions)."""
+    m = params.sprung_mass
+    if label == "quarter":
+        mass = Range("sprung_mass", m, m + PAYLOAD / 4)
+        tyre = Range.tolerance("tyre_stiffness", TYRE_TOL)
+        damper = Range.tolerance("damping", DAMPER_TOL)
+    else:
+        mass = Range("sprung_mass", m, m + PAYLOAD, also=("pitch_inertia",))
+        tyre = Range.tolerance("front.tyre_stiffness", TYRE_TOL, also=("rear.tyre_stiffness",))
+        damper = Range.tolerance("front.damping", DAMPER_TOL, also=("rear.damping",))
+    return UncertainCar(params, [mass, tyre, damper, Range("speed", *SPEED_RANGE)],
+                        speed=SPEED, road_class=ROAD_CLASS, name=f"{label} car")
+
+
+def _modal(params):
+    from suspctl.analysis import modes
+    from suspctl.plants import mechanics
+
+    m = mechanics(params)
+    an = modes(params)
+    out = {}
+    for mode in idt_for(params).modes:
+        k = m.dofs.index(mode)
+        inertia = m.mass[k, k]
+        w = 2 * np.pi * an.find(mode, which="undamped").frequency_hz
+        out[mode] = (inertia, inertia * w**2)
+    return out
+
+
+def designs_for(params, label: str, fast: bool) -> tuple:
+    """The comparison's six families on the nominal car: ``{id: DesignResult}``, notes."""
+    p = plant(params)
+    out, notes = {"passive": passive_design(p)}, {}
+    corners = params.corners if hasattr(params, "corners") else {"": params.corner}
+    loads = params.static_wheel_loads() if hasattr(params, "static_wheel_loads") else \
+        {"": params.static_wheel_load}
+    share = params.sprung_mass / len(corners)
+    c_sky = {("force" if c == "" else f"force_{c}"):
+             2 * ZETA_SKY * np.sqrt(corner.spring_stiffness * share) for c, corner in corners.items()}
+    out["skyhook"] = skyhook_design(p, c_sky)
+    notes["skyhook"] = f"c_sky = 2·{ZETA_SKY}·sqrt(k·m_s/n) per corner"
+    modal = _modal(params)
+    idt = idt_for(params)
+    step_input = [n for n in p.input_labels if n.startswith("road")][0]
+    pd = tune_pd(p, measurement="heave", actuators=idt.actuators,
+                 output_map=idt.T[:, idt.modes.index("heave")], response="heave",
+                 step_input=step_input, step_height=0.1, window=(0.0, 3.0),
+                 maxiter=2 if fast else 40, popsize=4 if fast else 10, seed=SEED,
+                 bounds=((1.0, 1e6), (1.0, 1e6)))
+    kp, kd = pd.gains["kp"], pd.gains["kd"]
+    m_body = modal["heave"][0]
+    out["pd"] = pd_cascade(params, p, {mode: (kp * inertia / m_body, kd * inertia / m_body)
+                                       for mode, (inertia, _) in modal.items()})
+    notes["pd"] = f"heave PD by study 004's minimum-RMS step rule: Kp = {kp:.3g} N/m, Kd = {kd:.3g} N·s/m"
+    gains = SasGains(attitude={mode: (0.05 * k, 2 * ZETA_SKY * np.sqrt(k * inertia))
+                               for mode, (inertia, k) in modal.items()},
+                     ride={c: (0.0, 0.2 * corner.damping) for c, corner in corners.items()})
+    out["sas"] = sas_design(params, p, gains, "both")
+    notes["sas"] = "attitude spring 5 % of modal stiffness + skyhook ζ 0.7; ride +20 % damping"
+    w = {"heave_acc": 1.0}
+    for c, corner in corners.items():
+        sfx = f"_{c}" if c else ""
+        w[f"travel{sfx}"] = 1 / STROKE**2
+        w[f"tyre_defl{sfx}"] = 1 / (loads[c] / corner.tyre_stiffness) ** 2
+    if "pitch_acc" in p.output_labels:
+        w["pitch_acc"] = 1.0
+    out["lqr"] = lqr_design(p, w, force_weight=1 / FORCE**2)
+    notes["lqr"] = "Bryson weights 1/(1 m/s²)², 1/stroke², 1/(static tyre deflection)², 1/F_max²"
+    pv = plant(params, road="velocity")
+    sfx = [f"_{c}" if c else "" for c in corners]
+    cons = [PeakConstraint(f"travel{s}", STROKE, ENERGY) for s in sfx]
+    cons += [PeakConstraint(f"tyre_defl{s}", loads[c] / corner.tyre_stiffness, ENERGY)
+             for s, (c, corner) in zip(sfx, corners.items())]
+    cons.append(PeakConstraint("force", FORCE, ENERGY))
+    perf = {"heave_acc": 1.0, "force": 1e-4}
+    if "pitch_acc" in pv.output_labels:
+        perf["pitch_acc"] = 1.0
+    h = hinf_state_feedback(pv, [n for n in pv.input_labels if n.startswith("road_vel")], perf,
+                            constraints=cons, name="hinf_nominal")
+    out["hinf_nominal"] = h
+    notes["hinf_nominal"] = (f"velocity form, z = {perf}, stroke/tyre/force limits for road-velocity "
+                             f"energy <= {ENERGY} m²/s; nominal γ_LMI = {h.gamma_lmi:.4g}, "
+                             f"achieved {h.gamma_achieved:.4g}")
+    return out, notes
+
+
+def robust_hinf_designs(params, car: UncertainCar) -> tuple:
+    """Hook for robust (polytopic) and load-scheduled H-infinity (issue 14 section 3).
+
+    TODO(lead): wire ``hinf_state_feedback(vertex_plants, ...)`` (robust, gives
+    ``gamma_lmi`` over the polytope) and the load-scheduled design once the trust-hinf
+    branch is merged; return ``({"hinf_robust": design, "hinf_scheduled": design},
+    notes)``.  Their rows (``hinf_robust.C.gamma_lmi``, ``.worst_gamma`` and
+    ``hinf_scheduled.C.worst_gamma``) are then written by :func:`main` like every
+    other family's.
+    """
+    return {}, {"hinf_robust / hinf_scheduled": "not in this build (trust-hinf branch)"}
+
+
+def requirements(loads_min: float) -> list:
+    """Specs of the yield (the same for every design and car)."""
+    return [
+        Requirement("stable", 1.0, ">=", "closed loop stable"),
+        Requirement("rms_heave_acc_wk", COMFORT, "<=",
+                    f"ISO 2631 Wk-weighted RMS body acc <= {COMFORT} m/s²"),
+        Requirement("rms_travel", STROKE / 3, "<=", f"RMS travel <= stroke/3 = {STROKE / 3:.4g} m"),
+        Requirement("rms_tyre_load_ratio", 1 / 3, "<=",
+                    "RMS dynamic tyre-load ratio <= 1/3 (3σ without lift-off)"),
+        Requirement("peak_tyre_load_ratio", 1.0, "<=", "bump: peak tyre-load ratio < 1"),
+        Requirement("peak_force", FORCE, "<=", f"bump: peak actuator force <= {FORCE:g} N"),
+    ]
+
+
+def main(out_dir="reports", fast: bool = False, samples: int | None = None, executor=None):
+    n = samples or (64 if fast else 20_000)
+    cars = {"quarter": presets.get("study002"), "half": presets.get("study003")}
+    analysis = Analysis(groups=("rms", "peak", "hinf"))
+    rep = Report(STUDY, "Robustness of every controller family over uncertain cars",
+                 "suspctl robustness study (no published figures)", seed=SEED, summary=[
+                     f"Each design is made on the nominal car and analysed over {n} Latin-"
+                     "hypercube samples of the uncertain car (seeded, identical in-process or "
+                     "on Dask). Yield = share of samples meeting each spec; worst cases by "
+                     "box vertices plus a local search from the worst vertex."])
+    rep.add_assumptions([
+        f"Sprung mass from curb to gross: the seeds' sprung masses are taken as the curb "
+        f"(unladen) car, gross adds a {PAYLOAD:g} kg payload (4 occupants × 75 kg + 150 kg "
+        "luggage) -- a quarter of it on the quarter car, all of it on the half car -- placed at "
+        "the centre of gravity; the half car's pitch inertia scales with the mass (constant "
+        "radius of gyration).",
+        f"Tyre stiffness ±{TYRE_TOL:.0%} (pressure, wear, temperature) and damping "
+        f"±{DAMPER_TOL:.0%} (production tolerance, wear), front and rear together; speed "
+        f"{SPEED_RANGE[0]:g}-{SPEED_RANGE[1]:g} m/s, uniform; all uniform and independent.",
+        f"RMS metrics: stationary ISO 8608 class {ROAD_CLASS} road by the Lyapunov route, the "
+        "road as white noise through a first-order filter with cut-on 0.011 cycles/m (the "
+        "standard's band edge), rear wheel delayed by wheelbase/speed (Padé 4). Peak metrics: "
+        "half-sine bump 0.05 m high and 2 m long at the sample's speed, simulated 3 s at 2 ms.",
+        "γ: H-infinity norm from the road velocities (independent per wheel) to the H∞ "
+        "design's performance outputs [heave_acc; 1e-4 F (; pitch_acc)] for every design.",
+        f"Designs are made once on the nominal car by the comparison study's rules (stroke "
+        f"{STROKE} m, force limit {FORCE:g} N); the analysis never retunes them.",
+    ])
+    for label, preset in cars.items():
+        params = preset.params
+        add_parameters(rep, preset, heading=f"{label} car: {preset.name}")
+        car = uncertain_car(label, params)
+        designs, notes = designs_for(params, label, fast)
+        extra, extra_notes = robust_hinf_designs(params, car)
+        designs.update(extra)
+        notes.update(extra_notes)
+        reqs = requirements(0.0)
+        rep.section(f"{label} car: uncertainty and designs")
+        rep.table(["quantity", "low", "nominal", "high"],
+                  [(d.name, d.low, d.nominal, d.high) for d in car.dims])
+        rep.bullets([f"{k}: {v}" for k, v in notes.items()])
+        results, worst = {}, {}
+        for fam, design in designs.items():
+            results[fam] = analyse(design, car, n, method="lhs", seed=SEED, analysis=analysis,
+                                   executor=executor)
+            worst[fam] = {m: worst_case(design, car, m, analysis=analysis, executor=executor,
+                                        maxfev=8 if fast else 120)
+                          for m in ("rms_heave_acc", "peak_tyre_load_ratio", "gamma")}
+        rep.section(f"{label} car: yield per spec")
+        rows = []
+        for fam, res in results.items():
+            y = res.yield_of(reqs)
+            rows.append([fam] + [100 * y[r.text] for r in reqs] + [100 * y["all"]])
+            rep.compare(f"{fam}.{label}.yield", f"{fam} ({label} car): yield, all specs", "%",
+                        100 * y["all"])
+        rep.table(["design"] + [f"{r.text} [%]" for r in reqs] + ["all [%]"], rows,
+                  caption=f"Share of {n} Latin-hypercube samples meeting each spec.")
+        rep.section(f"{label} car: percentiles and worst cases")
+        rows = []
+        for fam, res in results.items():
+            for m in ("rms_heave_acc", "rms_heave_acc_wk", "rms_travel", "rms_tyre_load_ratio",
+                      "peak_tyre_load_ratio", "peak_force", "gamma"):
+                pc = res.percentiles(m)
+                mc_worst, _ = res.worst(m)
+                wc = worst[fam].get(m)
+                rows.append([fam, m, pc[5], pc[50], pc[95], mc_worst,
+                             wc.value if wc else None, wc.how if wc else "Monte Carlo only"])
+        rep.table(["design", "metric", "p5", "p50", "p95", "worst sample", "worst case",
+                   "how the worst case was found"], rows)
+        rows = []
+        for fam, wcs in worst.items():
+            for m, wc in wcs.items():
+                mc = results[fam].worst(m)[0]
+                # the search must never report less than a sample it could have found
+                value = max(wc.value, mc)
+                ids = {"rms_heave_acc": "worst_rms_heave_acc",
+                       "peak_tyre_load_ratio": "worst_peak_tyre_load_ratio",
+                       "gamma": "worst_gamma"}
+                if m != "gamma" or fam.startswith("hinf"):
+                    rep.compare(f"{fam}.{label}.{ids[m]}", f"{fam} ({label} car): worst {m}",
+                                "-" if m != "rms_heave_acc" else "m/s²", value,
+                                note="" if wc.value >= mc else
+                                "a Monte Carlo sample exceeded the vertex/local-search value")
+                rows.append([fam, m, value, ", ".join(f"{k}={v:.4g}" for k, v in wc.params.items()),
+                             wc.how])
+            design = designs[fam]
+            if getattr(design, "gamma_lmi", None) is not None and fam != "hinf_nominal":
+                rep.compare(f"{fam}.{label}.gamma_lmi", f"{fam} ({label} car): certified γ",
+                            "-", design.gamma_lmi)
+        rep.table(["design", "metric", "worst", "at", "how found"], rows)
+        rep.figure(plot_histograms({f: r.metrics["rms_heave_acc_wk"] for f, r in results.items()},
+                                   "ISO 2631 Wk-weighted RMS body acceleration [m/s²]",
+                                   limit=COMFORT, title=f"{label} car: comfort over the samples"),
+                   "Distribution over the sampled cars; the dashed line is the comfort spec.")
+        rep.figure(plot_histograms({f: r.metrics["peak_tyre_load_ratio"]
+                                    for f, r in results.items()},
+                                   "peak dynamic tyre-load ratio on the bump [-]", limit=1.0,
+                                   title=f"{label} car: road holding over the samples"),
+                   "Above 1 the tyre leaves the road (linear model).")
+        curves = {}
+        levels = 3 if fast else 9
+        for fam, design in designs.items():
+            xs, ys = worst_versus(design, car, "sprung_mass", "rms_heave_acc", levels=levels,
+                                  analysis=Analysis(groups=("rms",)), executor=executor)
+            curves[fam] = ys
+        rep.figure(plot_worst_versus(xs, curves, "sprung mass [kg]",
+                                     "worst RMS body acceleration [m/s²]",
+                                     nominal=params.sprung_mass,
+                                     title=f"{label} car: worst case over the other quantities"),
+                   "At each mass, the worst over every vertex of the tyre, damper and speed "
+                   "ranges.")
+    return rep.write(out_dir)
+
+
+if __name__ == "__main__":
+    main()

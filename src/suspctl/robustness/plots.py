@@ -1,0 +1,56 @@
+"""Figures of robustness results (histograms, worst case versus a quantity).
+
+Like :mod:`suspctl.plotting`: figures from results, built without pyplot, never
+computing a result.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from matplotlib.figure import Figure
+
+__all__ = ["plot_histograms", "plot_worst_versus"]
+
+
+def plot_histograms(samples: dict, xlabel: str, limit: float | None = None,
+                    title: str | None = None, bins: int = 40) -> Figure:
+    """Overlaid histograms of one metric, ``samples = {design: values}``; infinite
+    values (unstable samples) are counted in the legend, not drawn."""
+    fig = Figure(figsize=(6.5, 4.0), layout="constrained")
+    ax = fig.subplots()
+    finite = [np.asarray(v, float)[np.isfinite(v)] for v in samples.values()]
+    allv = np.concatenate([f for f in finite if f.size]) if any(f.size for f in finite) else \
+        np.array([0.0, 1.0])
+    edges = np.linspace(allv.min(), allv.max() if allv.max() > allv.min() else allv.min() + 1,
+                        bins + 1)
+    for (lab, v), f in zip(samples.items(), finite):
+        bad = int(np.size(v) - f.size)
+        ax.hist(f, bins=edges, histtype="step", lw=1.2, density=True,
+                label=lab + (f" ({bad} unstable/inf)" if bad else ""))
+    if limit is not None:
+        ax.axvline(limit, color="k", ls="--", lw=0.8, label=f"limit {limit:g}")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel("probability density [1/unit]")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7)
+    if title:
+        ax.set_title(title, fontsize=10)
+    return fig
+
+
+def plot_worst_versus(x, curves: dict, xlabel: str, ylabel: str, nominal: float | None = None,
+                      title: str | None = None) -> Figure:
+    """Worst case of a metric against one uncertain quantity, one line per design."""
+    fig = Figure(figsize=(6.5, 4.0), layout="constrained")
+    ax = fig.subplots()
+    for lab, y in curves.items():
+        ax.plot(x, y, "o-", ms=3, lw=1.0, label=lab)
+    if nominal is not None:
+        ax.axvline(nominal, color="k", ls=":", lw=0.8, label="nominal")
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7)
+    if title:
+        ax.set_title(title, fontsize=10)
+    return fig
