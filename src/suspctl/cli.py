@@ -4,6 +4,8 @@
 ``suspctl modes PRESET [...]``   modal table of presets (``--all`` for every one)
 ``suspctl report [STUDY ...]``   run design scripts and write the HTML reports
 ``suspctl show STUDY [...]``     print a report's paper-vs-ours table and specs
+``suspctl robust STUDY --samples N [--scheduler ADDRESS|local] [--out DIR]``
+                                 a robustness study with N samples, in-process or on Dask
 
 Unknown names exit with status 2 and a message listing the valid ones (no traceback).
 """
@@ -14,7 +16,7 @@ import argparse
 import sys
 
 from . import presets
-from .errors import UnknownNameError
+from .errors import InvalidRangeError, SchedulerUnreachableError, UnknownNameError
 
 __all__ = ["main"]
 
@@ -84,6 +86,47 @@ def _cmd_show(args) -> int:
     return 0
 
 
+def _cmd_robust(args) -> int:
+    import inspect
+    from contextlib import ExitStack
+
+    from .report import write_index
+    from .report.runner import load_study
+    from .robustness.executor import connect
+    from .studies import find_studies, select_studies
+
+    (study,) = select_studies(find_studies(args.designs), [args.study])
+    module = load_study(study)
+    wanted = {"samples", "executor"}
+    if not wanted <= set(inspect.signature(module.main).parameters):
+        raise UnknownNameError(
+            f"study {args.study!r} has no robustness analysis (its main() takes no samples= "
+            "and executor=); robustness studies: robustness")
+    if args.samples < 1:
+        raise InvalidRangeError(f"--samples {args.samples}: need at least one sample")
+    with ExitStack() as stack:
+        client = None
+        if args.scheduler == "local":
+            import os
+
+            from distributed import Client, LocalCluster
+
+            cluster = stack.enter_context(LocalCluster(
+                n_workers=os.cpu_count() or 1, threads_per_worker=1, processes=True,
+                host="127.0.0.1", dashboard_address=None))
+            client = stack.enter_context(Client(cluster, set_as_default=False))
+        elif args.scheduler:
+            client = stack.enter_context(connect(args.scheduler, timeout=args.timeout))
+        where = "in-process" if client is None else f"on {len(client.scheduler_info()['workers'])} " \
+            f"Dask workers ({args.scheduler})"
+        print(f"robustness study {study.id}: {args.samples} samples per design, {where}",
+              file=sys.stderr)
+        path = module.main(args.out, samples=args.samples, executor=client)
+    write_index(args.out)
+    print(f"report: {path / 'index.html' if hasattr(path, '__truediv__') else path}")
+    return 0
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="suspctl",
@@ -115,6 +158,21 @@ def _parser() -> argparse.ArgumentParser:
     p_show.add_argument("studies", nargs="+", metavar="STUDY")
     p_show.add_argument("--out", default="reports", help="report folder (default: reports)")
     p_show.set_defaults(func=_cmd_show)
+
+    p_rob = sub.add_parser("robust", help="robustness study: Monte Carlo and worst case, "
+                                          "in-process or on a Dask cluster")
+    p_rob.add_argument("study", metavar="STUDY", help="a robustness study id (robustness)")
+    p_rob.add_argument("--samples", type=int, required=True, metavar="N",
+                       help="Monte Carlo samples per design and car")
+    p_rob.add_argument("--scheduler", default=None, metavar="ADDRESS|local",
+                       help="Dask scheduler address (tcp://host:8786), or 'local' for a "
+                            "LocalCluster on this machine (default: in-process)")
+    p_rob.add_argument("--timeout", type=float, default=10.0, metavar="SECONDS",
+                       help="how long to wait for the scheduler to answer (default 10 s)")
+    p_rob.add_argument("--out", default="reports", help="output folder (default: reports)")
+    p_rob.add_argument("--designs", default="designs",
+                       help="folder of design scripts (default: ./designs)")
+    p_rob.set_defaults(func=_cmd_robust)
     return parser
 
 
@@ -129,6 +187,9 @@ def main(argv: list[str] | None = None) -> int:
         print(f"suspctl: {err}", file=sys.stderr)
         return 2
     except FileNotFoundError as err:
+        print(f"suspctl: {err}", file=sys.stderr)
+        return 2
+    except (SchedulerUnreachableError, InvalidRangeError) as err:
         print(f"suspctl: {err}", file=sys.stderr)
         return 2
 

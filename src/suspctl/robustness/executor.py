@@ -124,7 +124,7 @@ def run_chunks(fn, tasks, executor=None, progress: bool | None = None, label: st
             futures = [client.submit(fn, *args, pure=False) for args in tasks]
             index = {f.key: k for k, f in enumerate(futures)}
             out = [None] * len(tasks)
-            for fut in distributed.as_completed(futures):
+            for fut in distributed.as_completed(futures, loop=client.loop):
                 out[index[fut.key]] = fut.result()
                 bar.update(1)
             return out
