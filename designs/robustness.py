@@ -140,7 +140,7 @@ def robust_hinf_designs(params, car: UncertainCar) -> tuple:
     return {}, {"hinf_robust / hinf_scheduled": "not in this build (trust-hinf branch)"}
 
 
-def requirements(loads_min: float) -> list:
+def requirements() -> list:
     """Specs of the yield (the same for every design and car)."""
     return [
         Requirement("stable", 1.0, ">=", "closed loop stable"),
@@ -157,7 +157,6 @@ def requirements(loads_min: float) -> list:
 def main(out_dir="reports", fast: bool = False, samples: int | None = None, executor=None):
     n = samples or (64 if fast else 20_000)
     cars = {"quarter": presets.get("study002"), "half": presets.get("study003")}
-    analysis = Analysis(groups=("rms", "peak", "hinf"))
     rep = Report(STUDY, "Robustness of every controller family over uncertain cars",
                  "suspctl robustness study (no published figures)", seed=SEED, summary=[
                      f"Each design is made on the nominal car and analysed over {n} Latin-"
@@ -178,7 +177,10 @@ def main(out_dir="reports", fast: bool = False, samples: int | None = None, exec
         "standard's band edge), rear wheel delayed by wheelbase/speed (Padé 4). Peak metrics: "
         "half-sine bump 0.05 m high and 2 m long at the sample's speed, simulated 3 s at 2 ms.",
         "γ: H-infinity norm from the road velocities (independent per wheel) to the H∞ "
-        "design's performance outputs [heave_acc; 1e-4 F (; pitch_acc)] for every design.",
+        "design's performance outputs [heave_acc; 1e-4 F (; pitch_acc)], the same channel for "
+        "every design; it is infinite (inf) for a design whose force responds statically to "
+        "road height (PD and SAS feed back absolute body heave/pitch: a ramp road needs an "
+        "ever-growing force).",
         f"Designs are made once on the nominal car by the comparison study's rules (stroke "
         f"{STROKE} m, force limit {FORCE:g} N); the analysis never retunes them.",
     ])
@@ -190,7 +192,10 @@ def main(out_dir="reports", fast: bool = False, samples: int | None = None, exec
         extra, extra_notes = robust_hinf_designs(params, car)
         designs.update(extra)
         notes.update(extra_notes)
-        reqs = requirements(0.0)
+        reqs = requirements()
+        # gamma of every design on the same channel: the H-infinity design's outputs
+        analysis = Analysis(groups=("rms", "peak", "hinf"),
+                            performance=dict(designs["hinf_nominal"].info["performance"]))
         rep.section(f"{label} car: uncertainty and designs")
         rep.table(["quantity", "low", "nominal", "high"],
                   [(d.name, d.low, d.nominal, d.high) for d in car.dims])

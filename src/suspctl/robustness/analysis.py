@@ -277,19 +277,40 @@ def _wk_matrices():
 
 
 def _wk_variance(A, B, C_acc, P11) -> np.ndarray:
-    """Variance of the ISO 2631 Wk-weighted signal ``C_acc x`` (Sylvester cascade)."""
+    """Variance of the ISO 2631 Wk-weighted signal ``C_acc x`` (Sylvester cascade).
+
+    With the weighting filter ``(Aw, Bw, Cw, Dw)`` driven by ``C_acc x``, the joint
+    covariance has blocks ``P11`` (given), ``P12`` solving
+    ``A P12 + P12 Aw' + P11 C' Bw' = 0`` and ``P22`` solving
+    ``Aw P22 + P22 Aw' + Bw C P12 + (Bw C P12)' = 0``.  Both are solved in the
+    eigenbases of ``A`` (per sample) and ``Aw`` (once): element-wise divisions by
+    ``λ_i + μ_j``.  Samples whose eigenvector basis is ill-conditioned are solved by
+    columns instead (one small linear solve per filter mode).
+    """
     Aw, Bw, Cw, Dw = _wk_matrices()
     n = A.shape[1]
-    lam, V = np.linalg.eig(Aw.T)  # Aw' = V diag(lam) V^-1
-    Q12 = (P11 @ np.swapaxes(C_acc, 1, 2)) @ Bw.T[None]  # (N, n, nw)
-    R = -(Q12 @ V)  # (N, n, nw) complex
-    M = A[:, None] + lam[None, :, None, None] * np.eye(n)[None, None]  # (N, nw, n, n)
-    Y = np.linalg.solve(M, np.swapaxes(R, 1, 2)[..., None])[..., 0]  # (N, nw, n)
-    P12 = np.real(np.swapaxes(Y, 1, 2) @ np.linalg.inv(V))  # (N, n, nw)
-    Q22 = Bw[None] @ C_acc @ P12
-    Q22 = Q22 + np.swapaxes(Q22, 1, 2)
     mu, U = np.linalg.eig(Aw)
     Ui = np.linalg.inv(U)
+    Q12 = (P11 @ np.swapaxes(C_acc, 1, 2)) @ Bw.T[None]  # (N, n, nw)
+    # A X + X Aw' = -Q12 with A = V diag(lam) V^-1, Aw' = Ui' diag(mu) U'
+    lam, V = np.linalg.eig(A)
+    Vi = np.linalg.inv(V)
+    cond = np.linalg.norm(V, axis=(1, 2)) * np.linalg.norm(Vi, axis=(1, 2))  # >= 2-norm cond
+    good = np.isfinite(cond) & (cond < 1e8)
+    P12 = np.empty(Q12.shape)
+    if good.any():
+        Qt = Vi[good] @ Q12[good] @ Ui.T[None]  # V^-1 Q12 Ui'
+        Xt = -Qt / (lam[good][:, :, None] + mu[None, None, :])
+        P12[good] = np.real(V[good] @ Xt @ U.T[None])
+    if (~good).any():
+        bad = ~good
+        lam_w, Vw = np.linalg.eig(Aw.T)
+        R = -(Q12[bad] @ Vw)
+        M = A[bad][:, None] + lam_w[None, :, None, None] * np.eye(n)[None, None]
+        Y = np.linalg.solve(M, np.swapaxes(R, 1, 2)[..., None])[..., 0]
+        P12[bad] = np.real(np.swapaxes(Y, 1, 2) @ np.linalg.inv(Vw))
+    Q22 = Bw[None] @ C_acc @ P12
+    Q22 = Q22 + np.swapaxes(Q22, 1, 2)
     Qt = Ui[None] @ Q22 @ Ui.conj().T[None]
     Pt = -Qt / (mu[:, None] + mu.conj()[None, :])[None]
     P22 = np.real(U[None] @ Pt @ U.conj().T[None])
@@ -304,8 +325,10 @@ def _rms_metrics(job: _Job, closed, values, loads, out, ok):
     car = job.car
     speeds = car.speeds(values)[ok]
     classes = np.array(car.road_classes(values), dtype=object)[ok]
-    scale = np.sqrt(np.array([job.analysis.road_filter.intensity(c, v)
-                              for c, v in zip(classes, speeds)]))
+    scale = np.empty(speeds.size)
+    for c in set(classes):
+        sel = classes == c
+        scale[sel] = np.sqrt(job.analysis.road_filter.intensity(c, speeds[sel]))
     names = list(closed.outputs)
     travel = [o for o in names if o == "travel" or o.startswith("travel_") and
               not o.startswith("travel_vel")]
