@@ -238,10 +238,14 @@ def main(out_dir="reports", fast: bool = False, samples: int | None = None, exec
                        "peak_tyre_load_ratio": "worst_peak_tyre_load_ratio",
                        "gamma": "worst_gamma"}
                 if m != "gamma" or fam.startswith("hinf"):
+                    note = ""
+                    if not np.isfinite(value):
+                        note = ("infinite (null in results.json): the closed loop is unstable "
+                                "at some sampled car, or γ is unbounded (see the notes)")
+                    elif wc.value < mc:
+                        note = "a Monte Carlo sample exceeded the vertex/local-search value"
                     rep.compare(f"{fam}.{label}.{ids[m]}", f"{fam} ({label} car): worst {m}",
-                                "-" if m != "rms_heave_acc" else "m/s²", value,
-                                note="" if wc.value >= mc else
-                                "a Monte Carlo sample exceeded the vertex/local-search value")
+                                "-" if m != "rms_heave_acc" else "m/s²", value, note=note)
                 rows.append([fam, m, value, ", ".join(f"{k}={v:.4g}" for k, v in wc.params.items()),
                              wc.how])
             design = designs[fam]

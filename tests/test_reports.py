@@ -36,12 +36,18 @@ REQUIRED = {
     "comparison": [f"{d}.{car}.{m}" for d in ("passive", "skyhook", "pd", "sas", "lqr", "hinf")
                    for car in ("quarter", "full")
                    for m in ("rms_heave_acc", "rms_travel", "rms_tyre_load_ratio", "peak_force")],
+    "robustness": [f"{d}.{car}.{m}" for d in ("passive", "skyhook", "pd", "sas", "lqr",
+                                              "hinf_nominal")
+                   for car in ("quarter", "half")
+                   for m in ("worst_rms_heave_acc", "yield", "worst_peak_tyre_load_ratio")]
+                  + [f"hinf_nominal.{car}.worst_gamma" for car in ("quarter", "half")],
 }
 
 
 def test_every_study_has_a_design_script_with_docstring_and_main():
     studies = find_studies(DESIGNS)
-    assert [s.id for s in studies] == ["000", "001", "002", "003", "004", "comparison"]
+    assert [s.id for s in studies] == ["000", "001", "002", "003", "004", "comparison",
+                                       "robustness"]
     for s in studies:
         module = load_study(s)
         assert module.__doc__ and len(module.__doc__) > 200

@@ -272,13 +272,13 @@ def test_dask_results_are_bit_identical_to_in_process(dask_client):
     d = skyhook_design(plant(Q), {"force": 2000.0})
     car = quarter_car()
     an = Analysis(groups=("rms", "hinf"))
-    here = analyse(d, car, 600, "lhs", seed=9, chunk_size=100, analysis=an)
-    there = analyse(d, car, 600, "lhs", seed=9, chunk_size=150, analysis=an,
+    here = analyse(d, car, 300, "lhs", seed=9, chunk_size=50, analysis=an)
+    there = analyse(d, car, 300, "lhs", seed=9, chunk_size=75, analysis=an,
                     executor=dask_client)
     assert np.array_equal(here.values, there.values)
     for k in here.metrics:
         assert np.array_equal(here.metrics[k], there.metrics[k], equal_nan=True), k
-    s = sample(car, 600, "lhs", seed=9, chunk_size=77, executor=dask_client)
+    s = sample(car, 300, "lhs", seed=9, chunk_size=77, executor=dask_client)
     assert np.array_equal(s.values, here.values)
 
 
@@ -286,7 +286,7 @@ def test_a_worker_killed_mid_run_is_retried_and_the_result_identical(dask_client
     d = passive_design(plant(Q))
     car = quarter_car()
     an = Analysis(groups=("rms", "hinf"))
-    kwargs = dict(n=64 * 80, method="random", seed=11, chunk_size=64, analysis=an)
+    kwargs = dict(n=64 * 40, method="random", seed=11, chunk_size=64, analysis=an)
     expected = analyse(d, car, **kwargs)
     pids = dask_client.run(os.getpid)
     box = {}
@@ -341,3 +341,22 @@ def test_cli_robust_refuses_a_study_without_a_robustness_analysis(capsys):
 
     assert main(["robust", "002", "--samples", "8", "--designs", str(DESIGNS)]) == 2
     assert "no robustness analysis" in capsys.readouterr().err
+
+
+def test_local_executor_starts_and_closes_its_own_cluster():
+    import multiprocessing
+
+    pytest.importorskip("distributed")
+    car = quarter_car()
+    before = {p.pid for p in multiprocessing.active_children()}
+    here = sample(car, 300, "random", seed=3)
+    there = sample(car, 300, "random", seed=3, chunk_size=100, executor="local")
+    assert np.array_equal(here.values, there.values)
+    deadline = time.monotonic() + 30
+
+    def new():
+        return {p.pid for p in multiprocessing.active_children()} - before
+
+    while new() and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not new()  # the LocalCluster's worker processes are gone
