@@ -130,9 +130,10 @@ def designs_for(params, label: str, fast: bool) -> tuple:
 def robust_hinf_designs(params, car: UncertainCar) -> tuple:
     """Hook for robust (polytopic) and load-scheduled H-infinity (issue 14 section 3).
 
-    TODO(lead): wire ``hinf_state_feedback(vertex_plants, ...)`` (robust, gives
-    ``gamma_lmi`` over the polytope) and the load-scheduled design once the trust-hinf
-    branch is merged; return ``({"hinf_robust": design, "hinf_scheduled": design},
+    TODO(lead): wire ``hinf_state_feedback(vertex_plants, ...)`` with
+    ``vertex_plants = [plant(p, road="velocity") for p in car.vertex_params()]`` (the
+    mass x tyre x damper box: 8 vertices; robust, gives ``gamma_lmi`` over the
+    polytope) and the load-scheduled design once the trust-hinf branch is merged; return ``({"hinf_robust": design, "hinf_scheduled": design},
     notes)``.  Their rows (``hinf_robust.C.gamma_lmi``, ``.worst_gamma`` and
     ``hinf_scheduled.C.worst_gamma``) are then written by :func:`main` like every
     other family's.

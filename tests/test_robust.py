@@ -106,6 +106,15 @@ def test_latin_hypercube_blocks_are_stratified():
         assert np.array_equal(np.sort(strata), np.arange(SEED_BLOCK))
 
 
+def test_vertex_params_span_the_plant_box():
+    car = quarter_car()
+    ps = car.vertex_params()
+    assert len(ps) == 8  # mass x tyre x damper; speed does not change the plant
+    assert {p.sprung_mass for p in ps} == {Q.sprung_mass, Q.sprung_mass + 112.5}
+    assert {round(p.damping, 6) for p in ps} == {round(0.85 * Q.damping, 6),
+                                                 round(1.15 * Q.damping, 6)}
+
+
 def test_vertices_and_grid():
     car = UncertainCar(Q, [Range.tolerance("damping", 0.15), Range("speed", 10.0, 30.0),
                            Choice("road_class", ("B", "C"))])

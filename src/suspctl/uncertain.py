@@ -304,6 +304,20 @@ class UncertainCar:
             p = replace_field(p, f, float(v[0]))
         return p
 
+    def vertex_params(self) -> list:
+        """Parameter sets at every vertex of the box of the *plant* fields (speed and
+        road class left out): the vertices of a polytope of plants for robust
+        synthesis, e.g. ``[plant(p, road="velocity") for p in car.vertex_params()]``."""
+        fields = [k for k, d in enumerate(self.dims) if d.name not in SPECIAL]
+        rows = _structured(self, "vertices", 2)
+        keep = np.unique(rows[:, fields], axis=0) if fields else np.zeros((1, 0))
+        out = []
+        for r in keep:
+            row = self.nominal_row()
+            row[fields] = r
+            out.append(self.params_at(row))
+        return out
+
     def describe(self, row) -> dict:
         """``{quantity: value}`` of one sample row (road class by name)."""
         row = np.asarray(row, dtype=float)
