@@ -141,18 +141,20 @@ def robust_hinf_designs(params, car: UncertainCar) -> tuple:
     return {}, {"hinf_robust / hinf_scheduled": "not in this build (trust-hinf branch)"}
 
 
-def requirements() -> list:
-    """Specs of the yield (the same for every design and car)."""
-    return [
-        Requirement("stable", 1.0, ">=", "closed loop stable"),
-        Requirement("rms_heave_acc_wk", COMFORT, "<=",
-                    f"ISO 2631 Wk-weighted RMS body acc <= {COMFORT} m/s²"),
-        Requirement("rms_travel", STROKE / 3, "<=", f"RMS travel <= stroke/3 = {STROKE / 3:.4g} m"),
-        Requirement("rms_tyre_load_ratio", 1 / 3, "<=",
-                    "RMS dynamic tyre-load ratio <= 1/3 (3σ without lift-off)"),
-        Requirement("peak_tyre_load_ratio", 1.0, "<=", "bump: peak tyre-load ratio < 1"),
-        Requirement("peak_force", FORCE, "<=", f"bump: peak actuator force <= {FORCE:g} N"),
-    ]
+def requirements() -> dict:
+    """Specs of the yield (the same for every design and car), by short id."""
+    return {
+        "stable": Requirement("stable", 1.0, ">=", "closed loop stable"),
+        "comfort": Requirement("rms_heave_acc_wk", COMFORT, "<=",
+                               f"ISO 2631 Wk-weighted RMS body acc <= {COMFORT} m/s²"),
+        "travel": Requirement("rms_travel", STROKE / 3, "<=",
+                              f"RMS travel <= stroke/3 = {STROKE / 3:.4g} m"),
+        "tyre_rms": Requirement("rms_tyre_load_ratio", 1 / 3, "<=",
+                                "RMS dynamic tyre-load ratio <= 1/3 (3σ without lift-off)"),
+        "tyre_bump": Requirement("peak_tyre_load_ratio", 1.0, "<=",
+                                 "bump: peak tyre-load ratio < 1"),
+        "force": Requirement("peak_force", FORCE, "<=", f"bump: peak actuator force <= {FORCE:g} N"),
+    }
 
 
 def main(out_dir="reports", fast: bool = False, samples: int | None = None, executor=None):
@@ -211,11 +213,14 @@ def main(out_dir="reports", fast: bool = False, samples: int | None = None, exec
         rep.section(f"{label} car: yield per spec")
         rows = []
         for fam, res in results.items():
-            y = res.yield_of(reqs)
-            rows.append([fam] + [100 * y[r.text] for r in reqs] + [100 * y["all"]])
+            y = res.yield_of(reqs.values())
+            rows.append([fam] + [100 * y[r.text] for r in reqs.values()] + [100 * y["all"]])
             rep.compare(f"{fam}.{label}.yield", f"{fam} ({label} car): yield, all specs", "%",
                         100 * y["all"])
-        rep.table(["design"] + [f"{r.text} [%]" for r in reqs] + ["all [%]"], rows,
+            for key, r in reqs.items():
+                rep.compare(f"{fam}.{label}.yield_{key}", f"{fam} ({label} car): yield, {r.text}",
+                            "%", 100 * y[r.text])
+        rep.table(["design"] + [f"{r.text} [%]" for r in reqs.values()] + ["all [%]"], rows,
                   caption=f"Share of {n} Latin-hypercube samples meeting each spec.")
         rep.section(f"{label} car: percentiles and worst cases")
         rows = []

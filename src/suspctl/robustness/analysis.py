@@ -175,9 +175,10 @@ class RobustResult:
         return self.values.shape[0]
 
     def percentiles(self, metric: str, q=(5, 50, 95)) -> dict:
-        """``{q: value}`` over the samples (unstable samples count as +inf)."""
+        """``{q: value}`` over the samples (unstable samples count as +inf); each
+        percentile is a sample value (inverted CDF, no interpolation across inf)."""
         v = self._metric(metric)
-        return {p: float(np.percentile(v, p)) for p in q}
+        return {p: float(np.percentile(v, p, method="inverted_cdf")) for p in q}
 
     def yield_of(self, requirements) -> dict:
         """Fraction of samples meeting each requirement, and ``"all"`` of them."""
@@ -566,6 +567,8 @@ def worst_case(design, car: UncertainCar, metric: str, analysis: Analysis | None
     nv = len(res)
     best_row, best = res.values[k].copy(), float(v[k])
     how = f"vertex {k + 1} of {nv}"
+    if not np.isfinite(best):
+        how += " (infinite there: unstable closed loop or unbounded norm; no local search)"
     evals = nv
     cont = [i for i, d in enumerate(car.dims) if not d.discrete and d.high > d.low]
     if local_search and cont and np.isfinite(best):
