@@ -369,3 +369,19 @@ def test_local_executor_starts_and_closes_its_own_cluster():
     while new() and time.monotonic() < deadline:
         time.sleep(0.1)
     assert not new()  # the LocalCluster's worker processes are gone
+
+
+@pytest.mark.slow
+def test_cli_robust_writes_the_report(tmp_path, capsys):
+    import json
+
+    from suspctl.cli import main
+
+    from conftest import DESIGNS
+
+    assert main(["robust", "robustness", "--samples", "16", "--fast", "--out", str(tmp_path),
+                 "--designs", str(DESIGNS)]) == 0
+    data = json.loads((tmp_path / "robustness" / "results.json").read_text())
+    ids = {f["id"] for f in data["figures"]}
+    assert {"passive.quarter.yield", "hinf_nominal.half.worst_gamma"} <= ids
+    assert (tmp_path / "index.html").exists()

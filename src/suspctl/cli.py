@@ -117,13 +117,13 @@ def _cmd_robust(args) -> int:
             client = stack.enter_context(Client(cluster, set_as_default=False))
         elif args.scheduler:
             client = stack.enter_context(connect(args.scheduler, timeout=args.timeout))
-        where = "in-process" if client is None else f"on {len(client.scheduler_info()['workers'])} " \
-            f"Dask workers ({args.scheduler})"
+        where = ("in-process" if client is None else
+                 f"on {len(client.scheduler_info()['workers'])} Dask workers ({args.scheduler})")
         print(f"robustness study {study.id}: {args.samples} samples per design, {where}",
               file=sys.stderr)
-        path = module.main(args.out, samples=args.samples, executor=client)
+        path = module.main(args.out, fast=args.fast, samples=args.samples, executor=client)
     write_index(args.out)
-    print(f"report: {path / 'index.html' if hasattr(path, '__truediv__') else path}")
+    print(f"report: {path}")
     return 0
 
 
@@ -172,6 +172,8 @@ def _parser() -> argparse.ArgumentParser:
     p_rob.add_argument("--out", default="reports", help="output folder (default: reports)")
     p_rob.add_argument("--designs", default="designs",
                        help="folder of design scripts (default: ./designs)")
+    p_rob.add_argument("--fast", action="store_true",
+                       help="short design tuning and worst-case searches (quick check)")
     p_rob.set_defaults(func=_cmd_robust)
     return parser
 

@@ -522,6 +522,9 @@ def analyse(design, car: UncertainCar, n: int | None = None, method: str = "rand
     if samples is not None:
         if len(samples) == 0:
             raise InvalidRangeError("no samples to analyse")
+        if samples.car.names != car.names:
+            raise InvalidRangeError(f"the samples are of quantities {samples.car.names}, the "
+                                    f"car's are {car.names}; sample this car")
         tasks = [(job, None, None, None, levels, a, a + chunk_size,
                   samples.values[a:a + chunk_size]) for a in range(0, len(samples), chunk_size)]
         method, seed = samples.method, samples.seed
@@ -554,7 +557,8 @@ def worst_case(design, car: UncertainCar, metric: str, analysis: Analysis | None
     Every vertex of the box (and every road class) is evaluated -- on ``executor`` --
     then, from the worst vertex, a bounded pattern search over the continuous
     quantities (in-process; each poll is one batch of ``2 d`` points, at most
-    ``maxfev`` evaluations) looks for a worse interior or edge point.  ``how`` says which step found the returned value.
+    ``maxfev`` evaluations) looks for a worse interior or edge point.  ``how`` says
+    which step found the returned value.
     """
     if metric not in METRICS:
         raise unknown("metric", metric, METRICS)
