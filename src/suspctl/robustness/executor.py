@@ -70,7 +70,7 @@ def _client(executor):
         if executor == "local":
             n = os.cpu_count() or 1
             with distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                          dashboard_address=None, host="127.0.0.1") as cluster, \
+                                          dashboard_address=":0", host="127.0.0.1") as cluster, \
                     distributed.Client(cluster, set_as_default=False) as client:
                 yield client
             return
