@@ -10,7 +10,9 @@ Targets (issue 14): 100 000 samples in < 10 s on this 2-core machine; 2 workers 
 one worker; memory bounded by the chunk size (the traced peak grows with N only by the
 per-sample results, ~15 floats per sample).  Cluster start-up is not timed; each
 configuration is warmed up once (imports on the workers) before the timed run, and
-results are checked identical to the in-process run.
+results are checked identical to the in-process run.  CPU seconds are printed next
+to wall time: on a shared machine the wall-clock rates measure the share of the cores
+this run got, the samples per CPU-second what the code costs.
 
 Run:  PYTHONPATH=src python3 benchmarks/bench_robust.py [--samples 100000] [--chunk 4096]
 """
@@ -55,8 +57,11 @@ def main():
     n, chunk = args.samples, args.chunk
     print(f"cores: {os.cpu_count()}, load average {os.getloadavg()[0]:.1f} (shared machine)")
     timed(design, car, analysis, chunk, chunk)  # warm-up
+    c0 = time.process_time()
     t_in, ref = timed(design, car, analysis, n, chunk)
-    print(f"in-process : {n} samples in {t_in:6.2f} s = {n / t_in:9.0f} samples/s")
+    cpu_in = time.process_time() - c0
+    print(f"in-process : {n} samples in {t_in:6.2f} s = {n / t_in:9.0f} samples/s "
+          f"(CPU {cpu_in:.2f} s: {n / cpu_in:.0f} samples per CPU-second)")
     # memory: traced peak for N and 4N samples at the same chunk size
     peaks = {}
     for m in (n // 4, n):
@@ -76,12 +81,15 @@ def main():
                 Client(cluster, set_as_default=False) as client:
             client.wait_for_workers(workers, timeout=60)
             timed(design, car, analysis, workers * chunk, chunk, client)  # warm-up
+            cpu0 = sum(client.run(time.process_time).values())
             t, res = timed(design, car, analysis, n, chunk, client)
+            cpu = sum(client.run(time.process_time).values()) - cpu0
             same = all(np.array_equal(res.metrics[k], ref.metrics[k], equal_nan=True)
                        for k in ref.metrics)
             rates[workers] = n / t
             print(f"{workers} worker{'s' if workers > 1 else ' '}  : {n} samples in {t:6.2f} s = "
-                  f"{n / t:9.0f} samples/s (identical to in-process: {same})")
+                  f"{n / t:9.0f} samples/s (workers' CPU {cpu:.2f} s: {n / cpu:.0f} samples "
+                  f"per CPU-second; identical to in-process: {same})")
     print(f"speed-up 2 workers / 1 worker: {rates[2] / rates[1]:.2f}x (target >= 1.6x); "
           f"100 000 samples in-process: {100_000 / (n / t_in):.1f} s (target < 10 s)")
 
