@@ -166,6 +166,9 @@ def main(out_dir="reports", fast: bool = False, samples: int | None = None, exec
                      "hypercube samples of the uncertain car (seeded, identical in-process or "
                      "on Dask). Yield = share of samples meeting each spec; worst cases by "
                      "box vertices plus a local search from the worst vertex."])
+    if fast:
+        rep.add_assumptions(["FAST MODE (a quick check, not the study): few samples, short "
+                             "design tuning and searches, bump simulated at 5 ms."])
     rep.add_assumptions([
         f"Sprung mass from curb to gross: the seeds' sprung masses are taken as the curb "
         f"(unladen) car, gross adds a {PAYLOAD:g} kg payload (4 occupants × 75 kg + 150 kg "
@@ -197,7 +200,7 @@ def main(out_dir="reports", fast: bool = False, samples: int | None = None, exec
         notes.update(extra_notes)
         reqs = requirements()
         # gamma of every design on the same channel: the H-infinity design's outputs
-        analysis = Analysis(groups=("rms", "peak", "hinf"),
+        analysis = Analysis(groups=("rms", "peak", "hinf"), dt=0.005 if fast else 0.002,
                             performance=dict(designs["hinf_nominal"].info["performance"]))
         rep.section(f"{label} car: uncertainty and designs")
         rep.table(["quantity", "low", "nominal", "high"],
@@ -279,7 +282,10 @@ def main(out_dir="reports", fast: bool = False, samples: int | None = None, exec
                                      nominal=params.sprung_mass,
                                      title=f"{label} car: worst case over the other quantities"),
                    "At each mass, the worst over every vertex of the tyre, damper and speed "
-                   "ranges.")
+                   "ranges." + "".join(
+                       f" {f}: unstable at some vertex for {int(np.sum(~np.isfinite(y)))} of "
+                       f"{len(y)} masses (infinite, not drawn)."
+                       for f, y in curves.items() if not np.all(np.isfinite(y))))
     return rep.write(out_dir)
 
 
