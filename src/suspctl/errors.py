@@ -12,6 +12,8 @@ __all__ = [
     "MissingDependencyError",
     "CarFileError",
     "SimulationDivergedError",
+    "InvalidRangeError",
+    "SchedulerUnreachableError",
 ]
 
 
@@ -59,3 +61,11 @@ class CarFileError(ValueError):
 class SimulationDivergedError(SolverError):
     """A time simulation grew without bound; the message names the time and signal."""
 
+
+class InvalidRangeError(ValueError):
+    """An uncertainty range that cannot describe a physical car (a bound outside the
+    field's rule, lower > upper, a relative range crossing zero, no samples)."""
+
+
+class SchedulerUnreachableError(ConnectionError):
+    """A Dask scheduler address that did not answer within the stated timeout."""
