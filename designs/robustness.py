@@ -110,6 +110,21 @@ def designs_for(params, label: str, fast: bool) -> tuple:
     out["lqr"] = lqr_design(p, w, force_weight=1 / FORCE**2)
     notes["lqr"] = "Bryson weights 1/(1 m/s²)², 1/stroke², 1/(static tyre deflection)², 1/F_max²"
     pv = plant(params, road="velocity")
+    dist, perf, cons = hinf_channel(params, pv)
+    h = hinf_state_feedback(pv, dist, perf, constraints=cons, name="hinf_nominal")
+    out["hinf_nominal"] = h
+    notes["hinf_nominal"] = (f"velocity form, z = {perf}, stroke/tyre/force limits for road-velocity "
+                             f"energy <= {ENERGY} m²/s; nominal γ_LMI = {h.gamma_lmi:.4g}, "
+                             f"achieved {h.gamma_achieved:.4g}")
+    return out, notes
+
+
+def hinf_channel(params, pv) -> tuple:
+    """Disturbances, performance weights and peak constraints of every H-infinity
+    design of this study (nominal, robust, scheduled) on the velocity-form plant."""
+    corners = params.corners if hasattr(params, "corners") else {"": params.corner}
+    loads = params.static_wheel_loads() if hasattr(params, "static_wheel_loads") else \
+        {"": params.static_wheel_load}
     sfx = [f"_{c}" if c else "" for c in corners]
     cons = [PeakConstraint(f"travel{s}", STROKE, ENERGY) for s in sfx]
     cons += [PeakConstraint(f"tyre_defl{s}", loads[c] / corner.tyre_stiffness, ENERGY)
@@ -118,27 +133,73 @@ def designs_for(params, label: str, fast: bool) -> tuple:
     perf = {"heave_acc": 1.0, "force": 1e-4}
     if "pitch_acc" in pv.output_labels:
         perf["pitch_acc"] = 1.0
-    h = hinf_state_feedback(pv, [n for n in pv.input_labels if n.startswith("road_vel")], perf,
-                            constraints=cons, name="hinf_nominal")
-    out["hinf_nominal"] = h
-    notes["hinf_nominal"] = (f"velocity form, z = {perf}, stroke/tyre/force limits for road-velocity "
-                             f"energy <= {ENERGY} m²/s; nominal γ_LMI = {h.gamma_lmi:.4g}, "
-                             f"achieved {h.gamma_achieved:.4g}")
-    return out, notes
+    return [n for n in pv.input_labels if n.startswith("road_vel")], perf, cons
+
+
+def mass_grid(car: UncertainCar, levels: int) -> tuple:
+    """Parameter sets over the sprung-mass range at every vertex of the other plant
+    fields: ``(masses, [[params at each vertex] per mass])``."""
+    k = car.names.index("sprung_mass")
+    d = car.dims[k]
+    masses = np.linspace(d.low, d.high, levels)
+    vertices = car.vertex_params()
+    rows = []
+    for m in masses:
+        at = []
+        for v in vertices:
+            row = car.nominal_row()
+            for j, dim in enumerate(car.dims):
+                if dim.name != "sprung_mass" and dim.name not in ("speed", "road_class"):
+                    row[j] = _field(v, dim.name)
+            row[k] = m
+            at.append(car.params_at(row))
+        rows.append(at)
+    return masses, rows
+
+
+def _field(params, name: str) -> float:
+    obj = params
+    for part in name.split("."):
+        obj = getattr(obj, part)
+    return float(obj)
 
 
 def robust_hinf_designs(params, car: UncertainCar) -> tuple:
-    """Hook for robust (polytopic) and load-scheduled H-infinity (issue 14 section 3).
+    """Robust (polytopic) and load-scheduled H-infinity on the study's channel.
 
-    TODO(lead): wire ``hinf_state_feedback(vertex_plants, ...)`` with
-    ``vertex_plants = [plant(p, road="velocity") for p in car.vertex_params()]`` (the
-    mass x tyre x damper box: 8 vertices; robust, gives ``gamma_lmi`` over the
-    polytope) and the load-scheduled design once the trust-hinf branch is merged; return ``({"hinf_robust": design, "hinf_scheduled": design},
-    notes)``.  Their rows (``hinf_robust.C.gamma_lmi``, ``.worst_gamma`` and
-    ``hinf_scheduled.C.worst_gamma``) are then written by :func:`main` like every
-    other family's.
+    ``hinf_robust``: one gain, one Lyapunov matrix at every vertex of the box of
+    sprung mass x tyre stiffness x damping (``gamma_lmi`` certified over the polytope:
+    the plant matrices are affine in the damping and tyre stiffness and in
+    1/sprung mass, so the certificate holds between vertices along those directions
+    and on the grid in general).  ``hinf_scheduled``: ``u = (K0 + K1/m_s) x`` designed
+    on the nominal tyre and damper at curb and gross mass (the sprung mass, or the
+    static load, measured); its gain depends on the sample, so it is reported by its
+    worst achieved norm over the mass grid (see :func:`main`), not by the Monte Carlo
+    analysis of fixed-gain designs.
     """
-    return {}, {"hinf_robust / hinf_scheduled": "not in this build (trust-hinf branch)"}
+    from suspctl.design import hinf_scheduled
+
+    pv = plant(params, road="velocity")
+    dist, perf, cons = hinf_channel(params, pv)
+    vertices = [plant(p, road="velocity") for p in car.vertex_params()]
+    robust = hinf_state_feedback(vertices, dist, perf, constraints=cons, name="hinf_robust")
+    k = car.names.index("sprung_mass")
+    lo, hi = car.dims[k].low, car.dims[k].high
+    ends = []
+    for m in (hi, lo):  # theta = 1/m_s increasing
+        row = car.nominal_row()
+        row[k] = m
+        ends.append(car.params_at(row))
+    sched = hinf_scheduled([plant(p, road="velocity") for p in ends], [1 / hi, 1 / lo], dist,
+                           perf, name="hinf_scheduled")
+    notes = {"hinf_robust": (f"one gain over the {len(vertices)} vertices of the mass x tyre x "
+                             f"damper box, same channel and limits as the nominal design; "
+                             f"certified γ = {robust.gamma_lmi:.4g}, worst vertex "
+                             f"{robust.gamma_achieved:.4g}"),
+             "hinf_scheduled": ("u = (K0 + K1/m_s) x on the nominal tyre and damper, curb to "
+                                f"gross; certified γ over the mass range {sched.gamma_lmi:.4g} "
+                                "(no peak constraints: the scheduled LMI takes none)")}
+    return {"hinf_robust": robust}, {"scheduled": sched}, notes
 
 
 def requirements() -> dict:
@@ -195,7 +256,7 @@ def main(out_dir="reports", fast: bool = False, samples: int | None = None, exec
         add_parameters(rep, preset, heading=f"{label} car: {preset.name}")
         car = uncertain_car(label, params)
         designs, notes = designs_for(params, label, fast)
-        extra, extra_notes = robust_hinf_designs(params, car)
+        extra, scheduled, extra_notes = robust_hinf_designs(params, car)
         designs.update(extra)
         notes.update(extra_notes)
         reqs = requirements()
@@ -262,6 +323,36 @@ def main(out_dir="reports", fast: bool = False, samples: int | None = None, exec
                 rep.compare(f"{fam}.{label}.gamma_lmi", f"{fam} ({label} car): certified γ",
                             "-", design.gamma_lmi)
         rep.table(["design", "metric", "worst", "at", "how found"], rows)
+        # nominal / robust / scheduled H-infinity over the same mass grid x vertices
+        from suspctl.robust import worst_norm
+
+        masses, grid = mass_grid(car, 5 if fast else 17)
+        sched = scheduled["scheduled"]
+        worst_by_mass = {"hinf_nominal": [], "hinf_robust": [], "hinf_scheduled": []}
+        for m, at in zip(masses, grid):
+            pvs = [plant(q, road="velocity") for q in at]
+            worst_by_mass["hinf_nominal"].append(worst_norm(designs["hinf_nominal"], pvs))
+            worst_by_mass["hinf_robust"].append(worst_norm(designs["hinf_robust"], pvs))
+            worst_by_mass["hinf_scheduled"].append(float(np.max(sched.norms_at(pvs, [1 / m] * len(pvs)))))
+        worst_s = max(worst_by_mass["hinf_scheduled"])
+        rep.compare(f"hinf_scheduled.{label}.worst_gamma", f"hinf_scheduled ({label} car): worst "
+                    "achieved γ over the mass grid x tyre/damper vertices", "-", worst_s,
+                    note="" if worst_s <= sched.gamma_lmi else
+                    f"above the certified {sched.gamma_lmi:.4g}, which holds at the nominal tyre "
+                    "and damper only: the tyre and damper tolerances are not in the scheduled "
+                    "design's certificate")
+        rep.compare(f"hinf_scheduled.{label}.gamma_lmi", f"hinf_scheduled ({label} car): "
+                    "certified γ over the mass range (nominal tyre and damper)", "-",
+                    sched.gamma_lmi)
+        rep.table(["sprung mass [kg]", "nominal H∞: worst γ", "robust H∞: worst γ",
+                   "scheduled H∞: worst γ"],
+                  [(m, *(worst_by_mass[f][i] for f in worst_by_mass)) for i, m in enumerate(masses)],
+                  title="H∞ designs over the mass range",
+                  caption="Worst achieved γ over the vertices of the tyre and damper ranges at "
+                          "each mass (speed does not enter γ). Certified bounds: robust "
+                          f"{designs['hinf_robust'].gamma_lmi:.4g} over the whole box; "
+                          f"scheduled {sched.gamma_lmi:.4g} over the mass range at nominal "
+                          "tyre and damper.")
         rep.figure(plot_histograms({f: r.metrics["rms_heave_acc_wk"] for f, r in results.items()},
                                    "ISO 2631 Wk-weighted RMS body acceleration [m/s²]",
                                    limit=COMFORT, title=f"{label} car: comfort over the samples"),

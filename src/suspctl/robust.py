@@ -1,8 +1,12 @@
-"""Robustness of a design over a set of plants.
+"""Robustness of a design over a set of plants, and the public face of the
+robustness tools.
 
 :func:`worst_norm` closes a design's controller on every plant of a list (e.g. a
 dense grid over a sprung-mass range, or samples of an uncertain car) and returns the
-worst H-infinity norm of the design's performance channel.
+worst H-infinity norm of the design's performance channel.  The Monte Carlo and
+worst-case analysis of any design over an uncertain car (batched, in-process or on
+Dask) lives in :mod:`suspctl.robustness` and :mod:`suspctl.uncertain`; its main names
+are re-exported here so that ``from suspctl import robust`` reaches all of it.
 """
 
 from __future__ import annotations
@@ -13,7 +17,13 @@ from .analysis.norms import hinf_norm
 from .closedloop import with_state_outputs
 from .design.generalized import generalized_plant
 
-__all__ = ["worst_norm", "norms_over"]
+from .robustness import (Analysis, Requirement, RobustResult, WorstCase, analyse, evaluate,
+                         worst_case, worst_versus)
+from .uncertain import Choice, Range, UncertainCar, sample
+
+__all__ = ["worst_norm", "norms_over", "Analysis", "Requirement", "RobustResult", "WorstCase",
+           "analyse", "evaluate", "worst_case", "worst_versus", "Range", "Choice",
+           "UncertainCar", "sample"]
 
 
 def _channel(design, disturbances, performance):
