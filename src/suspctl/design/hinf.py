@@ -58,6 +58,7 @@ from ..closedloop import close_loop, state_signal_names, with_state_outputs
 from ..errors import (InfeasibleDesignError, MissingDependencyError, NormMismatchError,
                       SolverError, unknown)
 from .generalized import GeneralizedPlant, generalized_plant, remove_silent_integrators
+from .lqr import _road_dc_gain, _road_inputs, road_invariant_sensors
 from .result import DesignResult, static_controller
 
 __all__ = [
@@ -255,6 +256,48 @@ def _constraint_rows(plant, gp, constraints, P, t, su):
     return out
 
 
+
+# ----------------------------------------------------- deflection coordinates
+def _road_vel_name(name: str) -> str:
+    """``road`` -> ``road_vel``, ``road_fl`` -> ``road_vel_fl``."""
+    return "road_vel" if name == "road" else "road_vel_" + name[len("road_"):]
+
+
+def _deflection_form(p: control.StateSpace, disturbances, watched) -> control.StateSpace:
+    """The displacement-input plant in deflection coordinates.
+
+    With ``x̃ = x + A⁻¹ B_r r`` (the deviation from the passive car's static state on
+    the road), ``dx̃/dt = A x̃ + B_u u + A⁻¹ B_r ṙ`` and every output is
+    ``y = C x̃ + G0 r + D_u u`` (``G0`` the road-to-output DC gain): the road enters
+    through its velocity, named ``road_vel_<c>``, as in the velocity-input form.  The
+    ``G0 r`` term (zero for accelerations and forces, and for travel and tyre
+    deflection on a level road) is the static state on a warped road; outputs are
+    measured from it.  ``watched`` (performance and constrained outputs) that follow
+    a level road step statically (absolute heights) are refused.
+    """
+    A, B, C, D = (np.asarray(x, dtype=float) for x in (p.A, p.B, p.C, p.D))
+    road_idx = _road_inputs(p)
+    G0 = _road_dc_gain(p, road_idx)
+    level = G0.sum(axis=1)
+    bad = [o for o in watched if o in p.output_labels and
+           abs(level[p.output_labels.index(o)]) > 1e-9]
+    if bad:
+        raise ValueError(
+            f"performance/constraint signals {bad} follow a road step statically (absolute "
+            "heights), so a controller that keeps them small must hold a static force "
+            "after every step; use deflections (travel, tyre_defl), velocities or "
+            "accelerations instead, or pass coordinates='absolute' to regulate absolute "
+            "height on purpose")
+    Bn, names = B.copy(), list(p.input_labels)
+    for i in road_idx:
+        Bn[:, i] = np.linalg.solve(A, B[:, i])
+        names[i] = _road_vel_name(names[i])
+    Dn = D.copy()
+    Dn[:, road_idx] = 0.0
+    return control.ss(A, Bn, C, Dn, inputs=names, outputs=list(p.output_labels),
+                      states=list(p.state_labels), name=f"{p.name}_deflection")
+
+
 # ---------------------------------------------------------------- public API
 def _plant_list(plant) -> list:
     """One plant, or a non-empty sequence of plants with identical signal names."""
@@ -302,7 +345,8 @@ def _common_reduction(gps_full, extras):
 
 def hinf_state_feedback(plant, disturbances, performance: dict,
                         controls=None, constraints=None, pole_region: PoleRegion | None = None,
-                        scale: bool = True, name: str = "hinf") -> HinfDesign:
+                        scale: bool = True, name: str = "hinf",
+                        coordinates: str = "deflection") -> HinfDesign:
     """H-infinity state feedback by LMIs (see module docstring), for one plant or,
     robustly, for a polytope of plants.
 
@@ -334,6 +378,22 @@ def hinf_state_feedback(plant, disturbances, performance: dict,
     scale : bool
         Scale states and forces before building the LMI (default True; one common
         scaling, from the first vertex).
+    coordinates : {"deflection", "absolute"}
+        Only matters for displacement-input plants (inputs ``road``/``road_<c>``).
+        ``"deflection"`` (default): design on the deviation from the passive car's
+        static state on the road, ``x̃ = x + A⁻¹ B_r r`` -- the coordinates of the
+        velocity-input form, without its road-warp integrator -- with the road
+        disturbances entering as their velocities (``road_<c>`` is designed as
+        ``road_vel_<c>``: γ is a road-velocity-to-performance norm and a
+        constraint's ``energy`` bounds ``||ṙ||₂²`` [m²/s], as on the velocity
+        form).  The law ``u = K x̃`` is built from named outputs (travel, tyre
+        deflection, velocities; :func:`~suspctl.design.lqr.road_invariant_sensors`),
+        so after any road step the loop returns to zero travel with zero static force
+        (on a warped road, to the passive car's static deflections).  Signals that
+        follow a level road step statically (absolute heights) are refused.
+        ``"absolute"``: state feedback on the absolute positions with the road
+        displacements as disturbances (γ a road-displacement norm); the loop then
+        holds a static force after a road step.
 
     Returns
     -------
@@ -343,14 +403,28 @@ def hinf_state_feedback(plant, disturbances, performance: dict,
         ``vertex_gammas`` each plant's achieved norm; ``plant``/``closed_loop`` are of
         the first plant, ``peaks`` the worst case over the vertices.
     """
-    plants = _plant_list(plant)
+    if coordinates not in ("deflection", "absolute"):
+        raise ValueError(f"coordinates = {coordinates!r}: must be 'deflection' (design on "
+                         "deflections; the default) or 'absolute' (absolute positions)")
+    originals = _plant_list(plant)
+    disturbances = list(disturbances)
+    road_names = [originals[0].input_labels[i] for i in _road_inputs(originals[0])]
+    deflection = coordinates == "deflection" and bool(road_names)
+    if deflection:
+        watched = list(performance) + [c.signal for c in (constraints or [])]
+        plants = [_deflection_form(p, disturbances, watched) for p in originals]
+        design_disturbances = [_road_vel_name(d) if d in road_names else d
+                               for d in disturbances]
+    else:
+        plants, design_disturbances = originals, disturbances
     for w in performance.values():
         if not isinstance(w, (int, float, np.floating)):
             raise ValueError("state feedback takes static performance weights; use "
                              "hinf_output_feedback for transfer-function weights")
     timings = {}
     t0 = time.perf_counter()
-    gps_full = [generalized_plant(p, disturbances, performance, controls) for p in plants]
+    gps_full = [generalized_plant(p, design_disturbances, performance, controls)
+                for p in plants]
     gp_full = gps_full[0]
     constraints = list(constraints or [])
     # constraint outputs must not see a silent integrator either
@@ -418,20 +492,44 @@ def hinf_state_feedback(plant, disturbances, performance: dict,
         raise SolverError(f"the LMI's controller exceeds the limit of {', '.join(over)} "
                           "(exact worst-case peak from the closed-loop Gramian); the solve "
                           f"({status}) is not trusted")
-    # the physical controller: static gain on the plant's states
-    full = with_state_outputs(plants[0])
-    sensors = state_signal_names(plants[0])
-    controller = static_controller(K_phys[:, :gp_full.n_plant], sensors, list(gp.controls), name)
+    K_plant = K_phys[:, :gp_full.n_plant]
+    if deflection:
+        # u = K x̃ = K M y_s from travel, tyre deflection and velocities (road-invariant)
+        full = originals[0]
+        sensors, M = road_invariant_sensors(full)
+        for k, p in enumerate(originals[1:], start=1):
+            s_k, M_k = road_invariant_sensors(p)
+            if s_k != sensors or not np.allclose(M_k, M, rtol=1e-9,
+                                                 atol=1e-12 * float(np.abs(M).max())):
+                raise InfeasibleDesignError(
+                    f"vertex {k} maps its sensors to deflection coordinates differently "
+                    "from vertex 0, so one gain on x̃ is not one controller; use "
+                    "velocity-input plants (road='velocity') or coordinates='absolute'")
+        controller = static_controller(K_plant @ M, sensors, list(gp.controls), name)
+    else:
+        # the physical controller: static gain on the plant's states
+        full = with_state_outputs(plants[0])
+        sensors = state_signal_names(plants[0])
+        controller = static_controller(K_plant, sensors, list(gp.controls), name)
     loop = close_loop(full, controller, name=f"{name}_closed")
     lam = np.linalg.eigvals(np.asarray(loop.A))
     if lam.real.max() > 1e-9 * max(1.0, np.abs(lam).max()):
         raise SolverError(f"the H-infinity closed loop is unstable (pole {lam[np.argmax(lam.real)]:.4g})")
+    # the loop built from named signals has the poles the LMI designed (second route)
+    designed = np.linalg.eigvals(gp.A + gp.B2 @ K_red)
+    gap = max(np.abs(lam - z).min() / max(1.0, abs(z)) for z in designed)
+    if gap > 1e-6:
+        raise SolverError(f"the controller built from {', '.join(sensors[:4])}... does not "
+                          f"close the loop the LMI designed (pole mismatch {gap:.3g})")
     robust_note = [] if len(plants) == 1 else [
         f"robust design over {len(plants)} vertices (one gain, one Lyapunov matrix): "
         f"certified gamma {gamma:.4g} for every plant in the convex hull of the vertices' "
         f"matrices; worst achieved at a vertex {achieved:.4g} (vertex {worst})"]
     info = {
-        "disturbances": list(disturbances), "performance": dict(performance),
+        "disturbances": list(disturbances), "design_disturbances": design_disturbances,
+        "coordinates": "deflection" if deflection else
+        ("absolute" if road_names else "deflection (velocity-input plant)"),
+        "performance": dict(performance),
         "constraints": [c.__dict__ for c in constraints],
         "pole_region": None if pole_region is None else pole_region.__dict__,
         "conditioning_raw": _conditioning(gp.A, gp.B1, gp.B2, gp.C1, gp.D12),
@@ -445,6 +543,15 @@ def hinf_state_feedback(plant, disturbances, performance: dict,
         "measurability": "full-state feedback: every plant state must be measured or "
                          "estimated (tyre deflection needs an observer)",
     }
+    if deflection:
+        info["notes"] = info["notes"] + [
+            f"designed on deflection coordinates: disturbances {', '.join(disturbances)} "
+            f"enter as their velocities ({', '.join(design_disturbances)}), so gamma is a "
+            "road-velocity norm and the constraint energies bound ||road velocity||^2 "
+            "[m^2/s]; the controller acts on travel, tyre deflection and velocities, "
+            "so a road step leaves no static travel or force"]
+        info["measurability"] = ("static gain on " + ", ".join(sensors) + " (tyre "
+                                 "deflection needs an observer)")
     return HinfDesign(
         name=name, plant=full, controller=controller, closed_loop=loop,
         gains={"K": K_phys[:, :gp_full.n_plant]}, sensors=tuple(sensors),
