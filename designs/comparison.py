@@ -59,7 +59,9 @@ SPEED = 20.0  # m/s (72 km/h)
 STROKE = 0.08  # m, travel limit
 FORCE = 2500.0  # N, actuator limit (per corner)
 LIMITS = LimitSet(stroke=STROKE, force=FORCE, tyre_load_ratio=1.0)
-ENERGY = {"quarter": 0.01, "full": 1e-4}  # H-inf design energy bounds (road vel / road disp)
+# H-inf design energy bounds of the road velocity [m²/s]: the quarter car's 0.01 under
+# each of the full car's four wheels (its H-inf design is on deflection coordinates)
+ENERGY = {"quarter": 0.01, "full": 0.04}
 ZETA_SKY = 0.7
 WASHOUT = 2.0  # s, washout on the absolute attitude of PD and SAS (no static force)
 # a scale at which the family has no (stable, solvable) design counts as infeasible
@@ -171,8 +173,10 @@ def families_for(params, label, fast):
                                        {"heave_acc": 1.0, "pitch_acc": 1.0, "roll_acc": 1.0,
                                         "force": 1e-3}, constraints=cons)
 
-        note = (f"displacement input (no road-warp integrator), stroke and force limits "
-                f"for road-displacement energy <= {E:g}/scale m²·s; tyre load only "
+        note = (f"displacement-input plant designed on deflection coordinates (state "
+                f"feedback on travel, tyre deflection and velocities: no static force "
+                f"after a road step), z = [body accelerations; 1e-3 F], stroke and force "
+                f"limits for road-velocity energy <= {E:g}/scale m²/s; tyre load only "
                 "through the tuning on the road")
     out["H∞"] = (hinf, (0.3, 3.0), note)
     return out, loads

@@ -166,16 +166,25 @@ def test_constrained_quarter_car_bound_is_tight_and_every_limit_is_met():
         assert 0 < pk["worst_case"] <= pk["limit"] * (1 + 1e-6)
 
 
-def test_constrained_full_car_bound_is_within_one_percent_of_achieved():
+@pytest.mark.parametrize("coordinates,energy", [("deflection", 0.04), ("absolute", 1e-4)])
+def test_constrained_full_car_bound_is_within_one_percent_of_achieved(coordinates, energy):
+    # the comparison's design: on deflection coordinates (the default) the road enters as
+    # its velocity (energy in m^2/s); on absolute positions as its height (m^2 s)
     car = presets.get("study000").params
     corners = ("fl", "fr", "rl", "rr")
-    cons = [PeakConstraint(f"travel_{c}", 0.08, 1e-4) for c in corners]
-    cons.append(PeakConstraint("force", 2500.0, 1e-4))
+    cons = [PeakConstraint(f"travel_{c}", 0.08, energy) for c in corners]
+    cons.append(PeakConstraint("force", 2500.0, energy))
     d = hinf_state_feedback(plant(car), [f"road_{c}" for c in corners],
                             {"heave_acc": 1.0, "pitch_acc": 1.0, "roll_acc": 1.0, "force": 1e-3},
-                            constraints=cons)
+                            constraints=cons, coordinates=coordinates)
+    assert d.info["coordinates"] == coordinates
     assert d.gamma_achieved <= d.gamma_lmi * (1 + 1e-3)
-    assert d.gamma_lmi <= 1.01 * d.gamma_achieved  # was 81 488 against 508.3
+    assert d.gamma_lmi <= 1.01 * d.gamma_achieved  # was 81 488 against 508.3 (absolute)
+    if coordinates == "deflection":  # the velocity-form problem, whose optimum is known
+        free = hinf_state_feedback(plant(car, "velocity"), [f"road_vel_{c}" for c in corners],
+                                   {"heave_acc": 1.0, "pitch_acc": 1.0, "roll_acc": 1.0,
+                                    "force": 1e-3})
+        assert d.gamma_achieved >= free.gamma_achieved * (1 - 1e-6)
     assert len(d.peaks) == 8
     assert all(pk["worst_case"] <= pk["limit"] * (1 + 1e-6) for pk in d.peaks.values())
 

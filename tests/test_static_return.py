@@ -19,6 +19,7 @@ from suspctl.design import (
     hinf_state_feedback,
     lqr_design,
     pd_cascade,
+    riccati_gamma,
     road_invariant_sensors,
     sas_design,
     skyhook_design,
@@ -75,6 +76,13 @@ def family(name, params):
         return sas_design(params, p, gains, "both", washout=2.0).closed_loop
     if name == "lqr":
         return lqr_design(p, lqr_weights_for(p, params), force_weight=1 / 2500.0**2).closed_loop
+    if name == "hinf" and params is P000:  # the comparison's full-car design
+        corners = ("fl", "fr", "rl", "rr")
+        cons = [PeakConstraint(f"travel_{c}", 0.08, 0.04) for c in corners]
+        cons.append(PeakConstraint("force", 2500.0, 0.04))
+        return hinf_state_feedback(p, [f"road_{c}" for c in corners],
+                                   {"heave_acc": 1.0, "pitch_acc": 1.0, "roll_acc": 1.0,
+                                    "force": 1e-3}, constraints=cons).closed_loop
     if name == "hinf":
         pv = plant(params, road="velocity")
         cons = [PeakConstraint("travel", 0.08, 0.01), PeakConstraint("force", 2500.0, 0.01)]
@@ -84,7 +92,8 @@ def family(name, params):
 
 
 CASES = [(f, QC) for f in ("passive", "skyhook", "pd", "sas", "lqr", "hinf")] + \
-        [(f, P003) for f in ("passive", "skyhook", "pd", "sas", "lqr")] + [("lqr", P000)]
+        [(f, P003) for f in ("passive", "skyhook", "pd", "sas", "lqr")] + \
+        [("lqr", P000), ("hinf", P000)]
 
 
 @pytest.mark.parametrize("name,params", CASES,
@@ -163,3 +172,56 @@ def test_road_invariant_sensors_rebuild_the_deviation_from_the_road_equilibrium(
     y = C[rows] @ x + D[rows][:, ri] @ r
     x_tilde = x + np.linalg.solve(A, B[:, ri] @ r)
     np.testing.assert_allclose(M @ y, x_tilde, rtol=1e-8, atol=1e-10)
+
+
+def _full_car_hinf(coordinates="deflection", energy=0.04):
+    """The comparison's full-car design (energy of the road velocity, m²/s; of the road
+    displacement, m²·s, on absolute coordinates)."""
+    corners = ("fl", "fr", "rl", "rr")
+    cons = [PeakConstraint(f"travel_{c}", 0.08, energy) for c in corners]
+    cons.append(PeakConstraint("force", 2500.0, energy))
+    return hinf_state_feedback(plant(P000), [f"road_{c}" for c in corners],
+                               {"heave_acc": 1.0, "pitch_acc": 1.0, "roll_acc": 1.0,
+                                "force": 1e-3}, constraints=cons, coordinates=coordinates)
+
+
+def _road_dc(loop) -> tuple[list[str], np.ndarray]:
+    A, B, C, D = (np.asarray(x, dtype=float) for x in (loop.A, loop.B, loop.C, loop.D))
+    ri = [i for i, n in enumerate(loop.input_labels) if n.startswith("road")]
+    return list(loop.output_labels), D[:, ri] - C @ np.linalg.solve(A, B[:, ri])
+
+
+def test_full_car_hinf_leaves_no_static_force_after_any_one_wheel_step():
+    # a one-wheel step warps the car: the passive springs keep their static warp
+    # deflection, but the actuators must not push against it
+    d = _full_car_hinf()
+    names, G = _road_dc(d.closed_loop)
+    pnames, Gp = _road_dc(plant(P000))
+    for c in ("fl", "fr", "rl", "rr"):
+        assert np.abs(G[names.index(f"force_{c}")]).max() < 1e-9 * 1e3
+        np.testing.assert_allclose(G[names.index(f"travel_{c}")],
+                                   Gp[pnames.index(f"travel_{c}")], atol=1e-9)
+    assert d.info["coordinates"] == "deflection"
+    assert not {"heave", "pitch", "roll"} & set(d.sensors)  # no absolute heights fed back
+
+
+def test_full_car_hinf_on_absolute_positions_holds_a_static_force():
+    # the old law: a level 5 cm step leaves about 0.1 kN and 7 mm travel at a corner
+    d = _full_car_hinf("absolute", energy=1e-4)
+    dc = level_step_dc(d.closed_loop)
+    assert abs(dc["force_fl"]) * STEP > 10.0
+    assert abs(dc["travel_fl"]) * STEP > 1e-3
+
+
+def test_hinf_on_deflections_is_the_velocity_form_design():
+    perf = {"heave_acc": 1.0, "force": 1e-4}
+    pd = hinf_state_feedback(plant(QC), ["road"], perf)
+    pv = hinf_state_feedback(plant(QC, road="velocity"), ["road_vel"], perf)
+    # the same problem: the same optimum (the optimal gain itself is not unique)
+    assert pd.gamma_achieved == pytest.approx(pv.gamma_achieved, rel=1e-6)
+    assert pd.gamma_achieved == pytest.approx(riccati_gamma(pv.generalized), rel=1e-3)
+    assert abs(level_step_dc(pd.closed_loop)["force"]) < 1e-9 * 1e3
+    with pytest.raises(ValueError, match="absolute"):
+        hinf_state_feedback(plant(QC), ["road"], {**perf, "heave": 1.0})
+    with pytest.raises(ValueError, match="coordinates"):
+        hinf_state_feedback(plant(QC), ["road"], perf, coordinates="modal")
