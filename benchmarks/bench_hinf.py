@@ -70,8 +70,8 @@ def run(penalty: float = 1e-3):
 def constrained_designs():
     """The comparison study's constrained designs (designs/comparison.py): the quarter
     car of study 002 (road velocity, energy 0.01 m²/s; stroke 0.08 m, static tyre
-    deflection, 2500 N) and the full car (road displacement, energy 1e-4 m²·s; stroke
-    0.08 m and 2500 N per corner) of study 000 and, with the same set, study 001.
+    deflection, 2500 N) and the full car (displacement-input plant on deflection
+    coordinates, road-velocity energy 0.04 m²/s; stroke 0.08 m and 2500 N per corner) of study 000 and, with the same set, study 001.
     Prints the LMI bound, the achieved γ, the unconstrained optimum and each limit
     beside its exact worst-case peak (closed-loop Gramian)."""
     from suspctl.design import PeakConstraint
@@ -86,8 +86,10 @@ def constrained_designs():
                    PeakConstraint("tyre_defl", q.static_wheel_load / q.tyre_stiffness, E),
                    PeakConstraint("force", 2500.0, E)]))
     for name in ("study000", "study001"):
-        cons = [PeakConstraint(f"travel_{c}", 0.08, 1e-4) for c in corners]
-        cons.append(PeakConstraint("force", 2500.0, 1e-4))
+        # displacement-input plant, designed on deflection coordinates (the default): the
+        # road enters as its velocity, energy 0.04 m^2/s as in designs/comparison.py
+        cons = [PeakConstraint(f"travel_{c}", 0.08, 0.04) for c in corners]
+        cons.append(PeakConstraint("force", 2500.0, 0.04))
         cases.append((f"full car ({name})", plant(presets.get(name).params),
                       [f"road_{c}" for c in corners],
                       {"heave_acc": 1.0, "pitch_acc": 1.0, "roll_acc": 1.0, "force": 1e-3},

@@ -25,6 +25,17 @@ literature) are put on that same ``Q``: a signal ``s = c x + d u`` stays below
 actuator force.  Optional pole region: decay rate ``A_cl Q + Q A_cl' + 2α Q < 0`` and
 a damping cone (Chilali-Gahinet).
 
+Coordinates.  On a displacement-input plant (inputs ``road_<c>``) a state feedback on
+the absolute positions pulls the car back to its height before a road step and holds
+a static force for ever.  By default (``coordinates="deflection"``) the design is
+made on the deviation from the passive car's static state on the road,
+``x̃ = x + A⁻¹ B_r r`` (element deflections and velocities, the velocity-input form's
+coordinates without its road-warp integrator), where the road enters through its
+velocity; the law ``u = K x̃`` is implemented from travel, tyre deflection and
+velocity outputs (:func:`~suspctl.design.lqr.road_invariant_sensors`), so after any
+road step the loop returns to zero travel with zero static force, as
+:func:`~suspctl.design.lqr_design` does.
+
 Robust design: given a sequence of plants (the vertices of a polytope), one ``Q``
 and ``Y`` satisfy the lemma and every constraint at each vertex; the bound then holds
 for every plant in the convex hull of the vertices' matrices (see
