@@ -19,6 +19,7 @@ from suspctl.design import Objective, TimeRoad, optimise_passive
 from suspctl.plants import plant
 from suspctl.plotting import plot_pareto
 from suspctl.report import Report, add_model, add_parameters, add_responses
+from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
 from suspctl.specs import Scenario, Stable, evaluate_specs
 
 STUDY = "000"
@@ -163,7 +164,6 @@ def main(out_dir="reports", fast: bool = False):
         f"{label} {pct:+.3f} %" for label, pct in change.items()) + ".")
     rep.add_specs(evaluate_specs(plant(best), [Stable()]))
 
-    from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
 
     add_nonlinear_section(rep, {"passive": car, "ga_absorber": best,
                                 "paper_absorber": paper_preset.params}, car, left,

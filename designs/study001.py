@@ -14,9 +14,11 @@ from __future__ import annotations
 import numpy as np
 
 from suspctl import presets, roads
-from suspctl.analysis import modes, weighted_rms
+from suspctl.analysis import weighted_rms
 from suspctl.plants import plant
 from suspctl.report import Report, add_bode, add_model, add_parameters, add_responses
+from suspctl.sim import time_vector
+from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
 from suspctl.specs import Scenario, Stable, TyreLoadRatio, evaluate_specs
 
 STUDY = "001"
@@ -89,8 +91,6 @@ def main(out_dir="reports", fast: bool = False):
     add_bode(rep, {"front-left road": p}, "road_fl", "seat_acc",
              "Front-left road displacement to seat acceleration.")
 
-    from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
-    from suspctl.sim import time_vector
 
     add_nonlinear_section(rep, {"passive": None}, car, INPUTS["step"],
                           time_vector(duration, 1e-3), limits=typical_limits(car), delay=0.0,

@@ -23,11 +23,12 @@ from __future__ import annotations
 import numpy as np
 
 from suspctl import presets, roads
-from suspctl.analysis import first_peak, modes, rms, settling_time, transient_metrics
+from suspctl.analysis import first_peak, rms, settling_time
 from suspctl.design import Bump, Objective, evaluate_objectives, optimise_passive
 from suspctl.plants import plant
 from suspctl.plotting import plot_pareto
 from suspctl.report import Report, add_bode, add_model, add_parameters, add_responses
+from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
 from suspctl.sim import simulate, time_vector
 from suspctl.specs import PeakTravel, Scenario, Stable, TyreLoadRatio, evaluate_specs
 
@@ -264,7 +265,6 @@ def main(out_dir="reports", fast: bool = False):
     rep.add_specs(rows)
 
     # ------------------------------------------------ beyond the linear model
-    from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
 
     add_nonlinear_section(rep, {"passive": car, "ga_knee": kp}, car,
                           roads.HalfSineBump(HEIGHT, 1.0), t, limits=typical_limits(car),

@@ -31,6 +31,7 @@ from suspctl.analysis import first_peak, steady_sine_amplitude
 from suspctl.design import GAINS_003, sas_design
 from suspctl.plants import plant
 from suspctl.report import Report, add_bode, add_model, add_parameters, add_responses
+from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
 from suspctl.sim import simulate, time_vector
 from suspctl.specs import PeakLimit, Scenario, Stable, evaluate_specs
 
@@ -278,8 +279,6 @@ def main(out_dir="reports", fast: bool = False):
              "Front road displacement to body acceleration: the skyhook heave term flattens "
              "the 1 Hz heave resonance.")
 
-    from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
-    from suspctl.sim import time_vector
 
     label, profile, kmh = TESTS["step40"]
     add_nonlinear_section(rep, {"passive": None, **{f"sas_{v}": d for v, d in designs_step40.items()}},

@@ -34,6 +34,7 @@ from suspctl.plants import plant
 from suspctl.plotting import plot_gain_studies, plot_trace
 from suspctl.report import (Report, add_bode, add_design_modes, add_model, add_parameters,
                             add_responses)
+from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
 from suspctl.specs import (ForceLimit, Overshoot, RmsLimit, Scenario, SettlingTime, Stable,
                            evaluate_specs)
 
@@ -331,7 +332,6 @@ def main(out_dir="reports", fast: bool = False):
                  "004's '-18 dB resonance' has no counterpart in our model; the DC gain is "
                  f"{res.dc_gain_db:.3g} dB.")
 
-    from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
 
     add_nonlinear_section(rep, {"passive": None, "pd_cascade": active}, car,
                           roads.CubicStepBump(0.05, 0.25, domain="time"), runs["passive"].t,

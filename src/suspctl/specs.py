@@ -15,7 +15,7 @@ that use them.
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import control
 import numpy as np

@@ -21,7 +21,6 @@ shows a progress bar.  :func:`optimise_passive` returns a :class:`PassiveResult`
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 import time
 from dataclasses import dataclass, field
