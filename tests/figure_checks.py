@@ -887,7 +887,126 @@ def _nl_figure(ctx, fig):
     raise KeyError(metric)
 
 
+# --------------------------------------------------------------------------- robustness
+_ROB_CARS = {"quarter": "study002", "half": "study003"}
+
+
+def _rob_designs(ctx, car_label):
+    """The study's designs on the nominal car, its uncertain car and samples."""
+    def build():
+        mod = ctx.module
+        params = presets.get(_ROB_CARS[car_label]).params
+        designs, _ = mod.designs_for(params, car_label, ctx.fast)
+        car = mod.uncertain_car(car_label, params)
+        extra, scheduled, _ = mod.robust_hinf_designs(params, car)
+        designs.update(extra)
+        return designs, scheduled["scheduled"], car, params
+    return ctx.cached(("rob", car_label), build)
+
+
+def _slicot_norm(design, plant_v) -> float:
+    """SLICOT's H-infinity norm (control.norm) of the design's controller closed on
+    ``plant_v`` (by its own close()), on the design's recorded channel."""
+    loop = design.close(plant_v)
+    dist = list(design.info["disturbances"])
+    perf = dict(design.info["performance"])
+    rows = []
+    for name, w in perf.items():
+        rows += [(o, w) for o in loop.output_labels
+                 if o == name or (o.startswith(name + "_") and o[len(name) + 1:] in CORNERS)]
+    sub = loop[[loop.output_labels.index(o) for o, _ in rows],
+               [loop.input_labels.index(d) for d in dist]]
+    if np.linalg.eigvals(np.asarray(sub.A)).real.max() >= 0:
+        return float("inf")
+    W = np.diag([w for _, w in rows])
+    return float(control.norm(control.ss(sub.A, sub.B, W @ sub.C, W @ sub.D), p="inf"))
+
+
+def _rob_gamma(ctx, fig):
+    fam, car_label, which = fig["id"].split(".")
+    designs, sched, car, params = _rob_designs(ctx, car_label)
+    if fam == "hinf_scheduled":
+        masses, grid = ctx.module.mass_grid(car, 5 if ctx.fast else 17)
+        if which == "worst_gamma":  # over the mass grid x tyre/damper vertices
+            return max(_slicot_norm(sched.close_at(plant(q, road="velocity"), 1 / m),
+                                    plant(q, road="velocity"))
+                       for m, at in zip(masses, grid) for q in at)
+        # the certificate: at the nominal tyre and damper, never below the frozen loops
+        k = car.names.index("sprung_mass")
+        worst = 0.0
+        for m in masses:
+            row = car.nominal_row()
+            row[k] = m
+            q = plant(car.params_at(row), road="velocity")
+            worst = max(worst, _slicot_norm(sched.close_at(q, 1 / m), q))
+        assert fig["ours"] >= worst * (1 - 1e-6), (fig["ours"], worst)
+        return fig["ours"]
+    design = designs[fam]
+    vertex_norms = [_slicot_norm(design, plant(q, road="velocity")) for q in car.vertex_params()]
+    lower = max(vertex_norms)
+    assert fig["ours"] >= lower * (1 - 1e-6), \
+        f"{fig['id']} = {fig['ours']} below SLICOT's norm at a vertex ({lower})"
+    if which == "gamma_lmi":  # certified over the polytope: above every vertex
+        return fig["ours"]
+    # a worst case found by vertices and a local search cannot be far above the
+    # worst vertex on this box (the norm is monotone in the mass, see the report)
+    assert fig["ours"] <= lower * 1.05, (fig["ours"], lower)
+    return fig["ours"]
+
+
+def _rob_yield(ctx, fig):
+    fam, car_label, key = fig["id"].split(".")
+    figs = ctx.figures
+    prefix = f"{fam}.{car_label}."
+    n = 64 if ctx.fast else 20_000
+    v = fig["ours"]
+    assert 0.0 <= v <= 100.0
+    assert abs(v * n / 100 - round(v * n / 100)) < 1e-6, f"{v} % is not a count of {n} samples"
+    parts = [f["ours"] for k, f in figs.items() if k.startswith(prefix + "yield_")]
+    if key == "yield":
+        assert v <= min(parts) + 1e-9, (v, parts)
+        assert v >= 100 - sum(100 - x for x in parts) - 1e-9, (v, parts)
+        return v
+    if key == "yield_stable" and ctx.fast:
+        # every sample closed by design.close() on its own plant, poles by numpy
+        from suspctl.uncertain import sample_rows
+
+        designs, _, car, _ = _rob_designs(ctx, car_label)
+        rows = sample_rows(car, n, method="lhs", seed=ctx.module.SEED)
+        design = designs[fam]
+        base = getattr(design, "plant", None)
+        velocity = base is not None and any(i.startswith("road_vel") for i in base.input_labels)
+        stable = 0
+        for row in rows:
+            q = plant(car.params_at(row), road="velocity" if velocity else "displacement")
+            loop = design.close(q) if hasattr(design, "controller") else q
+            stable += np.linalg.eigvals(np.asarray(loop.A)).real.max() < 0
+        return 100.0 * stable / n
+    return v
+
+
+def _rob_worst(ctx, fig):
+    v = fig["ours"]
+    assert v is None or v > 0, v
+    return v
+
+
 ROUTES: list[Route] = [
+    # ----------------------------------------------------------- robustness
+    Route(("robustness:hinf_*.gamma_lmi", "robustness:hinf_*.worst_gamma"),
+          "SLICOT's norm (control.norm) of the design closed by its own close() at every "
+          "vertex of the box (a certified or worst value is never below it); the scheduled "
+          "design frozen at each mass of the grid", _rob_gamma, rtol=1e-4),
+    Route(("robustness:*.yield_stable",),
+          "each of the 64 Latin-hypercube samples closed one by one with design.close() and "
+          "its poles computed by numpy (fast mode); otherwise a count of samples",
+          _rob_yield, rtol=0.0, atol=1e-9),
+    Route(("robustness:*.yield", "robustness:*.yield_*"),
+          "consistency only: a count of the samples, the all-spec yield at most each spec's "
+          "and at least the Bonferroni bound", _rob_yield, rtol=0.0),
+    Route(("robustness:*.worst_rms_heave_acc", "robustness:*.worst_peak_tyre_load_ratio"),
+          "consistency only: positive (null where a sampled loop is unstable); the worst "
+          "case's search is tested in tests/test_robust.py", _rob_worst, rtol=0.0),
     # ------------------------------------------------------ beyond the linear model
     Route(("*:*.nonlinear.peak_heave_acc",),
           "the nonlinear car at a 5x finer step (2x for the long random-road runs)",
