@@ -18,7 +18,9 @@ from suspctl import presets
 from suspctl.design import (PeakConstraint, SasGains, hinf_state_feedback, idt_for, lqr_design,
                             pd_cascade, sas_design, skyhook_design, tune_pd)
 from suspctl.plants import plant
+from suspctl.sim import time_vector
 from suspctl.report import Report, add_parameters
+from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
 from suspctl.robustness import (Analysis, Requirement, analyse, passive_design, worst_case,
                                 worst_versus)
 from suspctl.robustness.plots import plot_histograms, plot_worst_versus
@@ -377,6 +379,16 @@ def main(out_dir="reports", fast: bool = False, samples: int | None = None, exec
                        f" {f}: unstable at some vertex for {int(np.sum(~np.isfinite(y)))} of "
                        f"{len(y)} masses (infinite, not drawn)."
                        for f, y in curves.items() if not np.all(np.isfinite(y))))
+        # every design made on the nominal car, on the nonlinear car, on the analysis' bump
+        # (the robust gain was made on the polytope's vertices, not on this car)
+        add_nonlinear_section(rep, {f"{fam}.{label}": (None if fam == "passive" else d)
+                                    for fam, d in designs.items() if fam != "hinf_robust"},
+                              params, analysis.bump,
+                              time_vector(4.0, 2e-3 if fast else 1e-3),
+                              limits=typical_limits(params), speed=SPEED,
+                              wheelbase=getattr(params, "wheelbase", None),
+                              heading=f"Beyond the linear model: {label} car (nominal)",
+                              road_label=f"the analysis' bump at {SPEED:g} m/s")
     return rep.write(out_dir)
 
 

@@ -1,3 +1,10 @@
+import os
+
+# One BLAS thread per test process: on a 2-core machine threaded OpenBLAS contends with
+# itself (SciPy's batched expm measured 40x slower threaded under load); set before
+# numpy is first imported.  A value set by the caller is kept.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+
 import matplotlib
 
 matplotlib.use("Agg")

@@ -842,6 +842,19 @@ def _nl_cases(ctx) -> dict:
             for d, e in mod.nonlinear_designs(params, found).items():
                 out[d] = (params, e, left, t, kw, "heave_acc")
         return out
+    if study == "robustness":
+        from suspctl.robustness import Analysis
+
+        out = {}
+        t = np.arange(0.0, 4.0 + 1e-4, 2e-3 if ctx.fast else 1e-3)
+        for car_label in _ROB_CARS:
+            designs, _, _, params = _rob_designs(ctx, car_label)
+            kw = dict(speed=mod.SPEED, wheelbase=getattr(params, "wheelbase", None))
+            for fam, design in designs.items():
+                if fam != "hinf_robust":
+                    out[f"{fam}.{car_label}"] = (params, None if fam == "passive" else design,
+                                                 Analysis().bump, t, kw, "heave_acc")
+        return out
     raise KeyError(study)
 
 
@@ -867,7 +880,7 @@ def _nl_run(ctx, d, factor):
 
 def _nl_figure(ctx, fig):
     d, metric = fig["id"].rsplit(".nonlinear.", 1)
-    factor = 2 if ctx.study in ("000", "comparison") else 5
+    factor = 2 if ctx.study in ("000", "comparison", "robustness") else 5
     r = _nl_run(ctx, d, factor)
     res, lin, t = r["res"], r["lin"], r["t"]
     dt = t[1] - t[0]

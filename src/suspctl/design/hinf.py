@@ -418,7 +418,7 @@ def hinf_state_feedback(plant, disturbances, performance: dict,
         raise ValueError(f"coordinates = {coordinates!r}: must be 'deflection' (design on "
                          "deflections; the default) or 'absolute' (absolute positions)")
     originals = _plant_list(plant)
-    disturbances = list(disturbances)
+    disturbances = [disturbances] if isinstance(disturbances, str) else list(disturbances)
     road_names = [originals[0].input_labels[i] for i in _road_inputs(originals[0])]
     deflection = coordinates == "deflection" and bool(road_names)
     if deflection:
