@@ -340,12 +340,20 @@ def main(out_dir="reports", fast: bool = False):
                    "Lower-left is better on both axes; larger markers use more suspension "
                    "travel.")
         found = {k: v for k, v in loops.items() if k != "passive"}
-        add_nonlinear_section(rep, nonlinear_designs(params, found), params, left,
-                              time_vector(duration, 2e-3 if fast else 1e-3),
-                              limits=typical_limits(params), speed=SPEED,
-                              wheelbase=sc_kwargs.get("wheelbase"),
-                              right=sc_kwargs.get("right", "same"),
-                              heading=f"Beyond the linear model: {label} car", road_label=sc.name)
+        checked = add_nonlinear_section(
+            rep, nonlinear_designs(params, found), params, left,
+            time_vector(duration, 2e-3 if fast else 1e-3), limits=typical_limits(params),
+            speed=SPEED, wheelbase=sc_kwargs.get("wheelbase"),
+            right=sc_kwargs.get("right", "same"),
+            heading=f"Beyond the linear model: {label} car", road_label=sc.name)
+        broken = [(f, checked[f"{FIDS[f]}.{label}"]["verdict"]) for _, f in ranked
+                  if not checked[f"{FIDS[f]}.{label}"]["linear_holds"]]
+        rep.text("The ranking above is that of the linear model under the limit set. On the "
+                 "nonlinear car (tyre lift-off, stops, actuator limits and lag) "
+                 + ("every ranked design keeps its linear figures." if not broken else
+                    "these ranked designs do not keep them, so their rank holds only as far as "
+                    "the linear model does: " + "; ".join(f"{f}: {v}" for f, v in broken)
+                    + "."))
     return rep.write(out_dir)
 
 

@@ -260,6 +260,7 @@ def main(out_dir="reports", fast: bool = False, samples: int | None = None, exec
         designs, notes = designs_for(params, label, fast)
         extra, scheduled, extra_notes = robust_hinf_designs(params, car)
         designs.update(extra)
+        designs["hinf_scheduled"] = scheduled["scheduled"]  # gain at each sample's mass
         notes.update(extra_notes)
         reqs = requirements()
         # gamma of every design on the same channel: the H-infinity design's outputs
@@ -337,15 +338,11 @@ def main(out_dir="reports", fast: bool = False, samples: int | None = None, exec
             worst_by_mass["hinf_robust"].append(worst_norm(designs["hinf_robust"], pvs))
             worst_by_mass["hinf_scheduled"].append(float(np.max(sched.norms_at(pvs, [1 / m] * len(pvs)))))
         worst_s = max(worst_by_mass["hinf_scheduled"])
-        rep.compare(f"hinf_scheduled.{label}.worst_gamma", f"hinf_scheduled ({label} car): worst "
-                    "achieved γ over the mass grid x tyre/damper vertices", "-", worst_s,
-                    note="" if worst_s <= sched.gamma_lmi else
-                    f"above the certified {sched.gamma_lmi:.4g}, which holds at the nominal tyre "
-                    "and damper only: the tyre and damper tolerances are not in the scheduled "
-                    "design's certificate")
-        rep.compare(f"hinf_scheduled.{label}.gamma_lmi", f"hinf_scheduled ({label} car): "
-                    "certified γ over the mass range (nominal tyre and damper)", "-",
-                    sched.gamma_lmi)
+        if worst_s > sched.gamma_lmi:
+            rep.text(f"The scheduled design's worst γ over the mass grid and the tyre/damper "
+                     f"vertices, {worst_s:.4g}, is above its certified {sched.gamma_lmi:.4g}: "
+                     "that certificate holds at the nominal tyre and damper only (the "
+                     "scheduled LMI spans the mass range), so the tolerances are outside it.")
         rep.table(["sprung mass [kg]", "nominal H∞: worst γ", "robust H∞: worst γ",
                    "scheduled H∞: worst γ"],
                   [(m, *(worst_by_mass[f][i] for f in worst_by_mass)) for i, m in enumerate(masses)],
@@ -379,10 +376,20 @@ def main(out_dir="reports", fast: bool = False, samples: int | None = None, exec
                        f" {f}: unstable at some vertex for {int(np.sum(~np.isfinite(y)))} of "
                        f"{len(y)} masses (infinite, not drawn)."
                        for f, y in curves.items() if not np.all(np.isfinite(y))))
-        # every design made on the nominal car, on the nonlinear car, on the analysis' bump
-        # (the robust gain was made on the polytope's vertices, not on this car)
+        # every design on the nonlinear nominal car, on the analysis' bump: the robust gain
+        # (made on the polytope's vertices) and the scheduled gain (at the nominal mass)
+        # closed on the nominal car
+        import dataclasses
+
+        pv_nominal = plant(params, road="velocity")
+        on_nominal = dict(designs)
+        on_nominal["hinf_robust"] = dataclasses.replace(
+            designs["hinf_robust"], plant=pv_nominal,
+            closed_loop=designs["hinf_robust"].close(pv_nominal))
+        on_nominal["hinf_scheduled"] = scheduled["scheduled"].close_at(
+            pv_nominal, 1 / params.sprung_mass)
         add_nonlinear_section(rep, {f"{fam}.{label}": (None if fam == "passive" else d)
-                                    for fam, d in designs.items() if fam != "hinf_robust"},
+                                    for fam, d in on_nominal.items()},
                               params, analysis.bump,
                               time_vector(4.0, 2e-3 if fast else 1e-3),
                               limits=typical_limits(params), speed=SPEED,

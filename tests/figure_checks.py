@@ -850,10 +850,16 @@ def _nl_cases(ctx) -> dict:
         for car_label in _ROB_CARS:
             designs, _, _, params = _rob_designs(ctx, car_label)
             kw = dict(speed=mod.SPEED, wheelbase=getattr(params, "wheelbase", None))
+            import dataclasses
+
+            pv = plant(params, road="velocity")
             for fam, design in designs.items():
-                if fam != "hinf_robust":
-                    out[f"{fam}.{car_label}"] = (params, None if fam == "passive" else design,
-                                                 Analysis().bump, t, kw, "heave_acc")
+                if fam == "hinf_robust":  # made on the vertices: closed on the nominal car
+                    design = dataclasses.replace(design, plant=pv, closed_loop=design.close(pv))
+                elif fam == "hinf_scheduled":
+                    design = design.close_at(pv, 1 / params.sprung_mass)
+                out[f"{fam}.{car_label}"] = (params, None if fam == "passive" else design,
+                                             Analysis().bump, t, kw, "heave_acc")
         return out
     raise KeyError(study)
 
@@ -923,6 +929,7 @@ def _rob_designs(ctx, car_label):
         car = mod.uncertain_car(car_label, params)
         extra, scheduled, _ = mod.robust_hinf_designs(params, car)
         designs.update(extra)
+        designs["hinf_scheduled"] = scheduled["scheduled"]
         return designs, scheduled["scheduled"], car, params
     return ctx.cached(("rob", car_label), build)
 
@@ -998,11 +1005,16 @@ def _rob_yield(ctx, fig):
         rows = sample_rows(car, n, method="lhs", seed=ctx.module.SEED)
         design = designs[fam]
         base = getattr(design, "plant", None)
-        velocity = base is not None and any(i.startswith("road_vel") for i in base.input_labels)
+        velocity = (any(i.startswith("road_vel") for i in base.input_labels) if base is not None
+                    else any(d.startswith("road_vel") for d in design.info["disturbances"]))
         stable = 0
         for row in rows:
-            q = plant(car.params_at(row), road="velocity" if velocity else "displacement")
-            loop = design.close(q) if hasattr(design, "controller") else q
+            q_params = car.params_at(row)
+            q = plant(q_params, road="velocity" if velocity else "displacement")
+            if hasattr(design, "close_at"):  # scheduled: the gain at this sample's mass
+                loop = design.close_at(q, 1 / q_params.sprung_mass).closed_loop
+            else:
+                loop = design.close(q) if hasattr(design, "controller") else q
             stable += np.linalg.eigvals(np.asarray(loop.A)).real.max() < 0
         return 100.0 * stable / n
     return v

@@ -125,3 +125,22 @@ def test_scheduling_on_the_mass_itself_is_refused():
     with pytest.raises(ValueError, match="not affine"):
         hinf_scheduled([_at(m) for m in masses][::-1], sorted(masses), ["road_vel"], PERF,
                        segments=1, eps=[1e-2])
+
+
+def test_worst_norm_of_a_deflection_coordinate_design_is_its_own_gamma():
+    """A design on road-height inputs states its γ per unit road velocity; worst_norm
+    must measure that channel too (not the road-displacement one, ~100x larger)."""
+    import dataclasses
+
+    from suspctl import presets, robust
+    from suspctl.design import hinf_state_feedback
+    from suspctl.plants import plant
+
+    car = presets.get("study002").params
+    plants = [plant(car), plant(dataclasses.replace(car, sprung_mass=250.0))]
+    perf = {"heave_acc": 1.0, "travel": 10.0, "tyre_defl": 10.0, "force": 1e-3}
+    one = hinf_state_feedback(plants[0], ["road"], perf)
+    assert robust.worst_norm(one, plants[:1]) == pytest.approx(one.gamma_achieved, rel=1e-6)
+    poly = hinf_state_feedback(plants, ["road"], perf)
+    assert robust.worst_norm(poly, plants) == pytest.approx(poly.gamma_achieved, rel=1e-6)
+    assert robust.worst_norm(poly, plants) <= poly.gamma_lmi * (1 + 1e-6)

@@ -249,6 +249,7 @@ def save_car(car, path: str | Path, name: str | None = None,
     try:
         with os.fdopen(fd, "w", encoding="utf-8") as fh:
             fh.write(text)
+            os.fchmod(fh.fileno(), 0o644)  # mkstemp's file is private to its owner
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)

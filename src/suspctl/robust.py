@@ -51,7 +51,11 @@ def norms_over(design, plants, disturbances=None, performance=None) -> np.ndarra
     plants : sequence of control.StateSpace
         Plants with the signals the controller needs.
     disturbances : list of str, optional
-        Default: the design's ``info["disturbances"]`` (H-infinity designs).
+        Default: the design's ``info["disturbances"]`` (H-infinity designs).  A design
+        made on deflection coordinates from road-height inputs states its γ per unit
+        road velocity; by default its norm is then taken the same way,
+        ``(G(s) - G(0)) / s`` (``inf`` if the loop holds a static output after a
+        road step).
     performance : dict, optional
         ``{signal: weight}`` with numeric weights; default the design's
         ``info["performance"]``.  Sensor noise channels of an output-feedback design
@@ -62,6 +66,11 @@ def norms_over(design, plants, disturbances=None, performance=None) -> np.ndarra
     ndarray
         One norm per plant (``inf`` where the closed loop is unstable).
     """
+    info = getattr(design, "info", {}) or {}
+    # a design on deflection coordinates states its γ per unit road velocity while
+    # its plants take road heights (info["design_disturbances"] names road_vel_*)
+    by_velocity = (disturbances is None and info.get("design_disturbances") is not None
+                   and list(info["design_disturbances"]) != list(info.get("disturbances", [])))
     disturbances, performance = _channel(design, disturbances, performance)
     controller = design.controller
     noise = dict((getattr(design, "info", {}) or {}).get("sensor_noise", {}) or {})
@@ -83,8 +92,27 @@ def norms_over(design, plants, disturbances=None, performance=None) -> np.ndarra
         if A.size and np.linalg.eigvals(A).real.max() >= 0:
             out.append(np.inf)
             continue
+        if by_velocity:
+            cl = _per_road_velocity(cl)
+            if cl is None:  # a static weighted output after a road step: unbounded
+                out.append(np.inf)
+                continue
         out.append(hinf_norm(cl)[0])
     return np.array(out, dtype=float)
+
+
+def _per_road_velocity(cl):
+    """``(G(s) - G(0)) / s`` of a road-displacement loop ``G`` whose static gain is
+    zero: the same channel driven by the road *velocity* (how an H-infinity design on
+    deflection coordinates states its γ); None when ``G(0) != 0``."""
+    import control
+
+    A, B, C, D = (np.asarray(x, dtype=float) for x in (cl.A, cl.B, cl.C, cl.D))
+    AiB = np.linalg.solve(A, B)
+    static = D - C @ AiB
+    if np.abs(static).max() > 1e-9 * max(1.0, np.abs(D).max(), np.abs(C @ AiB).max()):
+        return None
+    return control.ss(A, AiB, C, np.zeros_like(D))
 
 
 def worst_norm(design, plants, disturbances=None, performance=None) -> float:

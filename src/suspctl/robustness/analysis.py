@@ -223,11 +223,35 @@ class _Job:
     road_form: str
     performance: dict
     analysis: Analysis
+    schedule: tuple | None = None  # (K0, K1, column of the sprung mass): u = (K0 + K1/m) x
+
+
+def _scheduled_job(design, car: UncertainCar, analysis: Analysis) -> _Job:
+    """A load-scheduled state feedback ``u = (K0 + θ K1) x`` with θ = 1/sprung mass
+    (:class:`suspctl.design.ScheduledHinfDesign`), evaluated at each sample's mass."""
+    if "sprung_mass" not in car.names:
+        raise ValueError(f"design {design.name!r} is scheduled on 1/sprung_mass, but the "
+                         f"uncertain car does not vary it (quantities: {list(car.names)})")
+    K0 = np.asarray(design.K0, float)
+    m, p = K0.shape
+    ctrl = (np.zeros((0, 0)), np.zeros((0, p)), np.zeros((m, 0)), K0, tuple(design.sensors),
+            tuple(design.actuators))
+    dist = list(design.info.get("disturbances", []))
+    form = "velocity" if any(d.startswith("road_vel") for d in dist) else "displacement"
+    probe = sampled_plants(car, car.nominal_row()[None], form, ctrl[4])
+    close_batch(probe, *ctrl)
+    perf = analysis.performance
+    if perf is None:
+        perf = dict(design.info.get("performance") or {"heave_acc": 1.0})
+    return _Job(design.name, car, ctrl, form, perf, analysis,
+                schedule=(K0, np.asarray(design.K1, float), car.names.index("sprung_mass")))
 
 
 def _job(design, car: UncertainCar, analysis: Analysis) -> _Job:
     if not isinstance(car, UncertainCar):
         raise TypeError(f"car must be an UncertainCar, got {type(car).__name__}")
+    if hasattr(design, "gain_at") and hasattr(design, "K1"):
+        return _scheduled_job(design, car, analysis)
     ctrl = controller_arrays(design.controller)
     form = "velocity" if any(n.startswith("road_vel") for n in design.plant.input_labels) \
         else "displacement"
@@ -440,6 +464,9 @@ def _analyse_values(job: _Job, values: np.ndarray) -> dict:
     wanted = [m for g in job.analysis.groups for m in GROUPS[g]]
     out = {m: np.full(N, np.inf) for m in wanted}
     Ac, Bc, Cc, Dc, sensors, actuators = job.controller
+    if job.schedule is not None:  # the gain at each sample's measured sprung mass
+        K0, K1, k = job.schedule
+        Dc = K0[None] + (1.0 / values[:, k])[:, None, None] * K1[None]
     plants = sampled_plants(job.car, values, job.road_form, sensors)
     closed = close_batch(plants, Ac, Bc, Cc, Dc, sensors, actuators)
     lam = np.linalg.eigvals(closed.A)
@@ -563,6 +590,8 @@ def worst_case(design, car: UncertainCar, metric: str, analysis: Analysis | None
     if metric not in METRICS:
         raise unknown("metric", metric, METRICS)
     needed = tuple(g for g, ms in GROUPS.items() if metric in ms)
+    if "stability" in GROUPS and "stability" not in needed:
+        needed += ("stability",)  # to say why a worst value is infinite
     analysis = dataclasses.replace(analysis or Analysis(), groups=needed)
     res = analyse(design, car, method="vertices", analysis=analysis, executor=executor,
                   chunk_size=chunk_size, progress=False)
@@ -572,7 +601,13 @@ def worst_case(design, car: UncertainCar, metric: str, analysis: Analysis | None
     best_row, best = res.values[k].copy(), float(v[k])
     how = f"vertex {k + 1} of {nv}"
     if not np.isfinite(best):
-        how += " (infinite there: unstable closed loop or unbounded norm; no local search)"
+        stable = res.metrics.get("stable")
+        if stable is not None and bool(np.asarray(stable)[k]):
+            how += (" (infinite there although the loop is stable: the norm is unbounded, "
+                    "e.g. a force that follows the static road height has an infinite "
+                    "road-velocity norm; no local search)")
+        else:
+            how += " (infinite there: the closed loop is unstable; no local search)"
     evals = nv
     cont = [i for i, d in enumerate(car.dims) if not d.discrete and d.high > d.low]
     if local_search and cont and np.isfinite(best):

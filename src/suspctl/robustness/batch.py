@@ -74,6 +74,9 @@ def sampled_plants(car, values, road: str, sensors=()) -> PlantBatch:
 def close_batch(plants: PlantBatch, Ac, Bc, Cc, Dc, sensors, actuators) -> PlantBatch:
     """One controller closed on N plants (exact, algebraic loops solved).
 
+    ``Dc`` may also be (N, m, p): a static gain scheduled per plant (e.g. a
+    load-scheduled H-infinity gain evaluated at each sample's sprung mass).
+
     Returns a batch with the plants' road inputs, outputs = plant outputs + actuator
     forces, states = plant states + controller states (as
     :func:`suspctl.closedloop.close_loop`).
@@ -93,11 +96,12 @@ def close_batch(plants: PlantBatch, Ac, Bc, Cc, Dc, sensors, actuators) -> Plant
     iy = [plants.outputs.index(s) for s in sensors]
     Bw, Bu = B[:, :, roads], B[:, :, ia]
     Cs, Dsw, Dsu = C[:, iy], D[:, iy][:, :, roads], D[:, iy][:, :, ia]
-    M = np.eye(len(ia))[None] - Dc[None] @ Dsu
+    Dcb = Dc if Dc.ndim == 3 else Dc[None]  # (N, m, p): a gain scheduled per plant
+    M = np.eye(len(ia))[None] - Dcb @ Dsu
     Mi = np.linalg.inv(M)
-    Ku_x = Mi @ (Dc[None] @ Cs)
+    Ku_x = Mi @ (Dcb @ Cs)
     Ku_c = Mi @ Cc[None]
-    Ku_w = Mi @ (Dc[None] @ Dsw)
+    Ku_w = Mi @ (Dcb @ Dsw)
     ys_x = Cs + Dsu @ Ku_x
     ys_c = Dsu @ Ku_c
     ys_w = Dsw + Dsu @ Ku_w
