@@ -43,3 +43,18 @@ def test_library_never_uses_pyplot():
         text = path.read_text()
         for banned in ("import matplotlib.pyplot", "from matplotlib import pyplot", "plt.show"):
             assert banned not in text, (path, banned)
+
+
+def test_limit_and_robustness_plots_draw_on_a_given_axes():
+    import numpy as np
+    from matplotlib.figure import Figure
+
+    from suspctl.plotting import plot_limits
+    from suspctl.robustness.plots import plot_histograms, plot_worst_versus
+
+    fig = Figure()
+    ax = fig.subplots()
+    assert plot_limits({"lqr": (1.0, 0.9, True)}, "comfort", ax=ax) is fig
+    assert plot_histograms({"lqr": np.array([1.0, 2.0, np.inf])}, "x", ax=ax) is fig
+    assert plot_worst_versus([210.0, 320.0], {"lqr": [1.0, 1.2]}, "m", "y", ax=ax) is fig
+    assert len(fig.axes) == 1

@@ -409,15 +409,15 @@ def plot_scatter(points: dict, xlabel: str, ylabel: str, size: dict | None = Non
     return fig
 
 
-def plot_limits(points: dict, xlabel: str, title: str | None = None) -> Figure:
+def plot_limits(points: dict, xlabel: str, title: str | None = None, ax=None) -> Figure:
     """Comfort against the use of the limit set, one marker per design.
 
     ``points = {label: (comfort, usage, within)}``: ``usage`` is the largest ratio of a
     peak to its limit (travel/stroke, tyre-load ratio/1, force/force limit), so the
     line at 1 is the limit set; filled markers meet every limit, hollow ones do not.
+    ``ax``: draw on this Axes instead of a new Figure.
     """
-    fig = Figure(figsize=(6.5, 4.4), layout="constrained")
-    ax = fig.subplots()
+    fig, (ax,) = _axes(ax, 1, (6.5, 4.4))
     for i, (lab, (x, y, within)) in enumerate(points.items()):
         colour = f"C{i % 10}"
         ax.scatter([x], [y], s=60, marker="o" if within else "X", alpha=0.85,
