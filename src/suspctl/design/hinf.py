@@ -69,7 +69,8 @@ from ..closedloop import close_loop, state_signal_names, with_state_outputs
 from ..errors import (InfeasibleDesignError, MissingDependencyError, NormMismatchError,
                       SolverError, unknown)
 from .generalized import GeneralizedPlant, generalized_plant, remove_silent_integrators
-from .lqr import _road_dc_gain, _road_inputs, road_invariant_sensors
+from .lqr import (road_dc_gain, road_displacement_inputs, road_invariant_sensors,
+                  static_road_followers)
 from .result import DesignResult, static_controller
 
 __all__ = [
@@ -287,11 +288,9 @@ def _deflection_form(p: control.StateSpace, disturbances, watched) -> control.St
     a level road step statically (absolute heights) are refused.
     """
     A, B, C, D = (np.asarray(x, dtype=float) for x in (p.A, p.B, p.C, p.D))
-    road_idx = _road_inputs(p)
-    G0 = _road_dc_gain(p, road_idx)
-    level = G0.sum(axis=1)
-    bad = [o for o in watched if o in p.output_labels and
-           abs(level[p.output_labels.index(o)]) > 1e-9]
+    road_idx = road_displacement_inputs(p)
+    G0 = road_dc_gain(p, road_idx)
+    bad = static_road_followers(p, watched, road_idx, G0)
     if bad:
         raise ValueError(
             f"performance/constraint signals {bad} follow a road step statically (absolute "
@@ -419,7 +418,7 @@ def hinf_state_feedback(plant, disturbances, performance: dict,
                          "deflections; the default) or 'absolute' (absolute positions)")
     originals = _plant_list(plant)
     disturbances = [disturbances] if isinstance(disturbances, str) else list(disturbances)
-    road_names = [originals[0].input_labels[i] for i in _road_inputs(originals[0])]
+    road_names = [originals[0].input_labels[i] for i in road_displacement_inputs(originals[0])]
     deflection = coordinates == "deflection" and bool(road_names)
     if deflection:
         watched = list(performance) + [c.signal for c in (constraints or [])]

@@ -37,7 +37,8 @@ from ..closedloop import state_signal_names, with_state_outputs
 from ..errors import unknown
 from .result import DesignResult, finish, static_controller
 
-__all__ = ["lqr_weights", "lqr_design", "road_invariant_sensors"]
+__all__ = ["lqr_weights", "lqr_design", "road_invariant_sensors", "road_displacement_inputs",
+           "road_dc_gain", "static_road_followers"]
 
 # how each kind of state would be measured on a car
 _MEASURABLE = {
@@ -90,13 +91,34 @@ def lqr_weights(plant: control.StateSpace, weights: dict, force_weight) -> tuple
     return Q, R, N
 
 
-def _road_inputs(plant) -> list[int]:
+def road_displacement_inputs(plant) -> list[int]:
     """Indices of road-displacement inputs (``road``/``road_<c>``, not ``road_vel``)."""
     return [i for i, n in enumerate(plant.input_labels)
             if (n == "road" or n.startswith("road_")) and not n.startswith("road_vel")]
 
 
-def _road_dc_gain(plant, road_idx: list[int]) -> np.ndarray:
+def static_road_followers(plant, names, road_idx=None, G0=None) -> list[str]:
+    """The outputs among ``names`` that follow a level road step statically (an
+    absolute height: the static response to the same step under every wheel is not
+    zero); a regulator that keeps them small must hold a static force after a step.
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        Plant with road-displacement inputs.
+    names : iterable of str
+        Output names to check (names that are not plant outputs are ignored).
+    road_idx, G0 : optional
+        Road-input indices and :func:`road_dc_gain`, if already computed.
+    """
+    road_idx = road_displacement_inputs(plant) if road_idx is None else road_idx
+    G0 = road_dc_gain(plant, road_idx) if G0 is None else G0
+    level = G0.sum(axis=1)
+    outputs = list(plant.output_labels)
+    return [o for o in names if o in outputs and abs(level[outputs.index(o)]) > 1e-9]
+
+
+def road_dc_gain(plant, road_idx: list[int]) -> np.ndarray:
     """DC gain from the road displacements to every output, ``D_r - C A⁻¹ B_r``."""
     A, B, C, D = (np.asarray(x, dtype=float) for x in (plant.A, plant.B, plant.C, plant.D))
     try:
@@ -135,9 +157,9 @@ def road_invariant_sensors(plant: control.StateSpace) -> tuple[list[str], np.nda
     """
     A, B, C, D = (np.asarray(x, dtype=float) for x in (plant.A, plant.B, plant.C, plant.D))
     n = A.shape[0]
-    road_idx = _road_inputs(plant)
+    road_idx = road_displacement_inputs(plant)
     force_idx = [i for i, s in enumerate(plant.input_labels) if s.startswith("force")]
-    G0 = _road_dc_gain(plant, road_idx)
+    G0 = road_dc_gain(plant, road_idx)
     labels = list(plant.output_labels)
     scale = max(1.0, float(np.abs(C).max()))
     cand = [k for k, name in enumerate(labels)
@@ -195,13 +217,11 @@ def lqr_design(plant: control.StateSpace, weights: dict, force_weight=1e-8,
             "inputs")
     fi = [plant.input_labels.index(f) for f in forces]
     Q, R, N = lqr_weights(plant, weights, force_weight)
-    road_idx = _road_inputs(plant)
+    road_idx = road_displacement_inputs(plant)
     deflection = coordinates == "deflection" and bool(road_idx)
     if deflection:
-        G0 = _road_dc_gain(plant, road_idx)
-        level = G0.sum(axis=1)  # static response to the same step under every wheel
-        bad = [o for o, w in weights.items() if w > 0 and
-               abs(level[plant.output_labels.index(o)]) > 1e-9]
+        bad = static_road_followers(plant, [o for o, w in weights.items() if w > 0],
+                                    road_idx)
         if bad:
             raise ValueError(
                 f"weights on {bad}: these outputs follow a road step statically (absolute "
