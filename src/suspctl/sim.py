@@ -432,7 +432,13 @@ def simulate_batch(plants, t, u, x0=None, method: str = "foh",
     if x0 is None:
         x0 = np.zeros((N, n))
     else:
-        x0 = np.broadcast_to(np.asarray(x0, dtype=float), (N, n)).copy()
+        x0 = np.asarray(x0, dtype=float)
+        if x0.shape not in ((n,), (N, n)):
+            raise ValueError(f"x0 must have shape ({n},) or ({N}, {n}) for the states "
+                             f"{list(batch.states)}, got {x0.shape}")
+        if not np.all(np.isfinite(x0)):
+            raise ValueError("x0 contains NaN or infinite values")
+        x0 = np.broadcast_to(x0, (N, n)).copy()
     engine = _resolve_engine(engine)
     if chunk is None:
         chunk = _CHUNK[engine]

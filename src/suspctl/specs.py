@@ -163,10 +163,9 @@ class _Context:
         res = self.run(scenario)
         if name not in self.system.output_labels:
             raise unknown("output", name, self.system.output_labels)
-        if self._dcgain is None:
-            A, B = np.asarray(self.system.A), np.asarray(self.system.B)
-            C, D = np.asarray(self.system.C), np.asarray(self.system.D)
-            self._dcgain = D - C @ np.linalg.solve(A, B) if A.size else D
+        if self._dcgain is None:  # outputs x inputs (the loop is known to be stable)
+            self._dcgain = np.asarray(control.dcgain(self.system), dtype=float).reshape(
+                self.system.noutputs, self.system.ninputs)
         u = res.inputs
         tail = res.t >= t_step + (1 - DEFAULT_TAIL_FRACTION) * (res.t[-1] - t_step) - 1e-12
         scale = max(float(np.abs(u).max()), 1e-300)
@@ -240,8 +239,12 @@ class Overshoot(Spec):
             return SpecRow(f"overshoot.{self.output}", what + ": closed loop unstable",
                            float("inf"), self.limit, False, "%")
         value = m.overshoot_pct
-        return SpecRow(f"overshoot.{self.output}", what + " (final value from the DC gain)",
-                       value, self.limit, value <= self.limit, "%")
+        if not np.isfinite(value):
+            what += ": still above its final value at the window's end (peak not reached)"
+        else:
+            what += " (final value from the DC gain)"
+        return SpecRow(f"overshoot.{self.output}", what, value, self.limit,
+                       bool(value <= self.limit), "%")
 
 
 @dataclass(frozen=True)

@@ -231,6 +231,11 @@ class UncertainCar:
         else:
             self._check_value(q.name, low, q)
             self._check_value(q.name, high, q)
+            if q.also and nominal == 0:
+                raise InvalidRangeError(
+                    f"{q.name!r}: its nominal value is 0, so the fields {list(q.also)} "
+                    "cannot be scaled with it (also= scales by value/nominal); give them "
+                    "their own Range")
             for f in q.also:
                 fn = self._field_nominal(f)
                 for v in (low, high):

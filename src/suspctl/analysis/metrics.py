@@ -69,6 +69,8 @@ def _arrays(t, y) -> tuple[np.ndarray, np.ndarray]:
                          "last axis of y must be time")
     if not (np.all(np.isfinite(t)) and np.all(np.isfinite(y))):
         raise ValueError("t or y contains NaN or infinite values")
+    if t.size < 2:
+        raise ValueError(f"t has {t.size} sample(s): a metric needs at least 2 times [s]")
     return t, y
 
 
@@ -274,9 +276,15 @@ def _metrics_of_arrays(t, y, yf, threshold, rise_limits, tail, source) -> StepMe
         over, rise, pk, tpk = 0.0, math.nan, float(abs(y[k])), float(t[k])
         low = float(np.min(sign * y))
         under = float(-100 * low / abs(yf)) if low < 0 else 0.0
-    if int(np.argmax(np.abs(y))) == y.size - 1 and abs(y[-1]) <= abs(yf):
-        # still rising at the window's end: the "peak" is the final value, not reached
-        pk, tpk = float(abs(yf)), math.nan
+    if int(np.argmax(np.abs(y))) == y.size - 1:
+        if abs(y[-1]) <= abs(yf):
+            # still rising at the window's end: the "peak" is the final value, not reached
+            pk, tpk = float(abs(yf)), math.nan
+        else:
+            # still climbing *above* the final value at the window's end: the peak lies
+            # beyond the window, so the overshoot is unknown (at least the last sample's);
+            # inf, so that an overshoot limit fails instead of passing on a window edge
+            pk, tpk, over = float(abs(y[-1])), math.nan, math.inf
     return StepMetrics(overshoot_pct=over, rise_time=rise, settling_time=st.time, peak=pk,
                        peak_time=tpk, final_value=float(yf), undershoot_pct=under,
                        settled=st.settled, horizon=st.window_end, tail=st.tail,
@@ -359,6 +367,10 @@ def step_metrics(t, y=None, output=None, *, final_value: float | None = None,
                                     max_horizon=max_horizon)
     t, y = _arrays(t, y)
     after = t >= t_step - 1e-12
+    if int(after.sum()) < 2:
+        raise ValueError(f"t_step = {t_step!r} s leaves {int(after.sum())} sample(s) of t "
+                         f"[{t[0]:g}, {t[-1]:g}] s after the step; give t_step inside the "
+                         "window")
     t, y = t[after] - t_step, y[after]
     source = "last sample" if final_value is None else "given"
     yf = float(y[-1]) if final_value is None else float(final_value)

@@ -110,7 +110,8 @@ class LimitSet:
     def __post_init__(self):
         for name in ("stroke", "force", "tyre_load_ratio"):
             v = getattr(self, name)
-            if isinstance(v, bool) or not (np.isfinite(v) and v > 0):
+            if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)) \
+                    or not (np.isfinite(v) and v > 0):
                 raise ValueError(f"LimitSet.{name} = {v!r}: must be finite and > 0")
 
     def check(self, design, scenario, static_loads: dict) -> LimitCheck:

@@ -182,7 +182,16 @@ def _field_unit(params, path: str) -> str:
     obj = params
     parts = path.split(".")
     for part in parts[:-1]:
-        obj = getattr(obj, part)
+        names = [f.name for f in dataclasses.fields(obj)]
+        sub = getattr(obj, part, None) if part in names else None
+        if sub is None or not dataclasses.is_dataclass(sub):
+            nested = [n for n in names if dataclasses.is_dataclass(getattr(obj, n))]
+            if not nested:
+                raise unknown(f"field of {type(obj).__name__} (it has no nested parts, so "
+                              f"{path!r} cannot be a dotted path)", part, names)
+            raise unknown(f"part of {type(obj).__name__} (in field path {path!r})", part,
+                          nested)
+        obj = sub
     for f in dataclasses.fields(obj):
         if f.name == parts[-1]:
             return f.metadata.get("unit", "")
