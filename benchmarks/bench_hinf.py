@@ -50,11 +50,11 @@ def run(penalty: float = 1e-3):
         try:
             hs = hinfsyn_check(d.generalized)
             rep, ach = f"{hs['gamma_reported']:.5g}", f"{hs['gamma_achieved']:.5g}"
-        except Exception as err:  # slycot missing or hinfsyn failure: say so
+        except Exception as err:  # noqa: BLE001 -- slycot missing or hinfsyn failure: say so
             rep, ach = "n/a", type(err).__name__
         try:  # SLICOT at a stated level just above the LMI's gamma: must achieve <= it
             at = f"{hinfsyn_check(d.generalized, gamma=1.001 * d.gamma_lmi)['gamma_achieved']:.5g}"
-        except Exception as err:
+        except Exception as err:  # noqa: BLE001 -- print the failure's name
             at = type(err).__name__
         tm = d.timings
         print(f"{label:<23}{d.generalized.n:>7}{d.gamma_lmi:>10.5g}{d.gamma_achieved:>10.5g}"
@@ -83,7 +83,7 @@ def constrained_designs():
     cases.append(("quarter (study002)", plant(q, road="velocity"), ["road_vel"],
                   {"heave_acc": 1.0, "force": 1e-4},
                   [PeakConstraint("travel", 0.08, E),
-                   PeakConstraint("tyre_defl", q.static_wheel_load / q.tyre_stiffness, E),
+                   PeakConstraint("tyre_defl", q.static_wheel_loads()[""] / q.tyre_stiffness, E),
                    PeakConstraint("force", 2500.0, E)]))
     for name in ("study000", "study001"):
         # displacement-input plant, designed on deflection coordinates (the default): the
@@ -117,14 +117,17 @@ def output_feedback_benchmark():
     car, actuator lag, shaped road, weighted command, two noisy measurements; 9
     states) for three comfort/handling blends: the LMI bound, the achieved norm, the
     two-Riccati (DGKF) optimum, the full-information lower bound and hinfsyn."""
+    import control
     import numpy as np
 
     from suspctl.analysis.norms import hinf_norm
-    from suspctl.design import (generalized_plant, hinf_output_feedback, riccati_gamma_output,
-                                weighted_quarter_car)
+    from suspctl.design import (
+        generalized_plant,
+        hinf_output_feedback,
+        riccati_gamma_output,
+        weighted_quarter_car,
+    )
     from suspctl.design.generalized import GeneralizedPlant
-
-    import control
 
     print("\noutput feedback, weighted quarter car (study002), 9 states, y = [travel, heave_acc]")
     head = (f"{'beta':>6}{'LMI':>11}{'achieved':>11}{'DGKF opt.':>11}{'ach./opt.-1':>13}"
@@ -141,7 +144,7 @@ def output_feedback_benchmark():
         D = np.block([[gp.D11, gp.D12], [gp.D21, gp.D22]])
         try:
             hs = f"{hinf_norm(control.hinfsyn(control.ss(gp.A, B, C, D), 2, 1)[1])[0]:.6g}"
-        except Exception as err:  # slycot missing or hinfsyn failure: say so
+        except Exception as err:  # noqa: BLE001 -- slycot missing or hinfsyn failure: say so
             hs = type(err).__name__
         try:  # SLICOT's sb10ad at a level 0.1 % above the two-Riccati optimum
             import slycot
@@ -149,7 +152,7 @@ def output_feedback_benchmark():
             out = slycot.sb10ad(gp.n, B.shape[1], C.shape[0], 1, 2, 1.001 * opt, gp.A, B, C, D,
                                 job=4)
             at = f"{hinf_norm(control.ss(*out[5:9]))[0]:.6g}"
-        except Exception as err:
+        except Exception as err:  # noqa: BLE001 -- print the failure's name
             at = type(err).__name__
         t0 = time.perf_counter()
         d = hinf_output_feedback(**problem.kwargs())

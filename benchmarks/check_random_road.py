@@ -9,6 +9,8 @@
    simulation on a generated profile.
 """
 
+import itertools
+
 import numpy as np
 import scipy.signal
 
@@ -30,7 +32,7 @@ def psd_check():
     G = np.mean(est, axis=0)
     print("ISO 8608 class C: generated / standard PSD, octave averages")
     edges = 0.05 * 2.0 ** np.arange(0, 6)
-    for lo, hi in zip(edges[:-1], edges[1:]):
+    for lo, hi in itertools.pairwise(edges):
         sel = (n >= lo) & (n < hi)
         ratio = np.mean(G[sel] / roads.ISO8608("C").psd(n[sel]))
         print(f"  {lo:5.2f}-{hi:5.2f} cycles/m: {ratio:.3f}  ({100 * (ratio - 1):+.1f} %)")

@@ -94,9 +94,8 @@ def families_for(params, label, fast):
     """The families for one car: ``{family: (build(scale), bounds, note)}`` (passive:
     ``build`` ignores the scale), and the static tyre loads."""
     p = plant(params)
-    corners = params.corners if hasattr(params, "corners") else {"": params.corner}
-    loads = params.static_wheel_loads() if hasattr(params, "static_wheel_loads") else \
-        {"": params.static_wheel_load}
+    corners = params.corners
+    loads = params.static_wheel_loads()
     modal = _modal(params)
     out = {"passive": (lambda s: p, None, "the car's own springs and dampers")}
     # ideal skyhook: zeta 0.7 on the corner's share of the body, times the scale
@@ -189,10 +188,10 @@ def nonlinear_designs(params, found):
     damper bounds and an anti-windup PD, for "Beyond the linear model"."""
     from suspctl.design import groundhook_design
 
-    label = "quarter" if not hasattr(params, "corners") else "full"
+    label = "quarter" if params.corners.keys() == {""} else "full"
     ids = {"skyhook": "skyhook", "PD": "pd", "SAS": "sas", "LQR": "lqr", "H∞": "hinf"}
     lim = typical_limits(params)
-    corners = params.corners if hasattr(params, "corners") else {"": params.corner}
+    corners = params.corners
     c_pass = float(np.mean([c.damping for c in corners.values()]))
     semi = lim.semi_active(0.2 * c_pass, 3.0 * c_pass)
     ground = groundhook_design(found["skyhook"].plant, 0.5 * c_pass)

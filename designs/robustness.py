@@ -15,15 +15,30 @@ from __future__ import annotations
 import numpy as np
 
 from suspctl import presets
-from suspctl.design import (PeakConstraint, SasGains, hinf_state_feedback, idt_for, lqr_design,
-                            pd_cascade, sas_design, skyhook_design, tune_pd)
+from suspctl.design import (
+    PeakConstraint,
+    SasGains,
+    hinf_state_feedback,
+    idt_for,
+    lqr_design,
+    pd_cascade,
+    sas_design,
+    skyhook_design,
+    tune_pd,
+)
 from suspctl.plants import plant
-from suspctl.sim import time_vector
 from suspctl.report import Report, add_parameters
 from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
-from suspctl.robustness import (Analysis, Requirement, analyse, passive_design, worst_case,
-                                worst_versus)
+from suspctl.robustness import (
+    Analysis,
+    Requirement,
+    analyse,
+    passive_design,
+    worst_case,
+    worst_versus,
+)
 from suspctl.robustness.plots import plot_histograms, plot_worst_versus
+from suspctl.sim import time_vector
 from suspctl.uncertain import Range, UncertainCar
 
 STUDY = "robustness"
@@ -76,9 +91,8 @@ def designs_for(params, label: str, fast: bool) -> tuple:
     """The comparison's six families on the nominal car: ``{id: DesignResult}``, notes."""
     p = plant(params)
     out, notes = {"passive": passive_design(p)}, {}
-    corners = params.corners if hasattr(params, "corners") else {"": params.corner}
-    loads = params.static_wheel_loads() if hasattr(params, "static_wheel_loads") else \
-        {"": params.static_wheel_load}
+    corners = params.corners
+    loads = params.static_wheel_loads()
     share = params.sprung_mass / len(corners)
     c_sky = {("force" if c == "" else f"force_{c}"):
              2 * ZETA_SKY * np.sqrt(corner.spring_stiffness * share) for c, corner in corners.items()}
@@ -86,7 +100,7 @@ def designs_for(params, label: str, fast: bool) -> tuple:
     notes["skyhook"] = f"c_sky = 2·{ZETA_SKY}·sqrt(k·m_s/n) per corner"
     modal = _modal(params)
     idt = idt_for(params)
-    step_input = [n for n in p.input_labels if n.startswith("road")][0]
+    step_input = next(n for n in p.input_labels if n.startswith("road"))
     pd = tune_pd(p, measurement="heave", actuators=idt.actuators,
                  output_map=idt.T[:, idt.modes.index("heave")], response="heave",
                  step_input=step_input, step_height=0.1, window=(0.0, 3.0),
@@ -124,9 +138,8 @@ def designs_for(params, label: str, fast: bool) -> tuple:
 def hinf_channel(params, pv) -> tuple:
     """Disturbances, performance weights and peak constraints of every H-infinity
     design of this study (nominal, robust, scheduled) on the velocity-form plant."""
-    corners = params.corners if hasattr(params, "corners") else {"": params.corner}
-    loads = params.static_wheel_loads() if hasattr(params, "static_wheel_loads") else \
-        {"": params.static_wheel_load}
+    corners = params.corners
+    loads = params.static_wheel_loads()
     sfx = [f"_{c}" if c else "" for c in corners]
     cons = [PeakConstraint(f"travel{s}", STROKE, ENERGY) for s in sfx]
     cons += [PeakConstraint(f"tyre_defl{s}", loads[c] / corner.tyre_stiffness, ENERGY)

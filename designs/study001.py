@@ -17,8 +17,8 @@ from suspctl import presets, roads
 from suspctl.analysis import weighted_rms
 from suspctl.plants import plant
 from suspctl.report import Report, add_bode, add_model, add_parameters, add_responses
-from suspctl.sim import time_vector
 from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
+from suspctl.sim import time_vector
 from suspctl.specs import Scenario, Stable, TyreLoadRatio, evaluate_specs
 
 STUDY = "001"

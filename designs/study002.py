@@ -261,7 +261,7 @@ def main(out_dir="reports", fast: bool = False):
     sc = Scenario("thesis bump (0.1 m, 1 m, 10 km/h)", roads.HalfSineBump(HEIGHT, 1.0),
                   duration=5.0, speed=SPEED)
     rows = evaluate_specs(plant(kp), [Stable(), PeakTravel(0.1, sc),
-                                      TyreLoadRatio({"": kp.static_wheel_load}, sc)])
+                                      TyreLoadRatio(kp.static_wheel_loads(), sc)])
     rep.add_specs(rows)
 
     # ------------------------------------------------ beyond the linear model

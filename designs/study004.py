@@ -27,16 +27,28 @@ from suspctl import presets, roads
 from suspctl.analysis import modes, resonance, rms, step_metrics
 from suspctl.analysis.metrics import DEFAULT_TAIL_FRACTION
 from suspctl.closedloop import close_loop
-from suspctl.design import (DesignResult, idt_for, pd_cascade, pid_controller, pid_sweep,
-                            tune_pd)
+from suspctl.design import DesignResult, idt_for, pd_cascade, pid_controller, pid_sweep, tune_pd
 from suspctl.errors import SpecNotMetError
 from suspctl.plants import plant
 from suspctl.plotting import plot_gain_studies, plot_trace
-from suspctl.report import (Report, add_bode, add_design_modes, add_model, add_parameters,
-                            add_responses)
+from suspctl.report import (
+    Report,
+    add_bode,
+    add_design_modes,
+    add_model,
+    add_parameters,
+    add_responses,
+)
 from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
-from suspctl.specs import (ForceLimit, Overshoot, RmsLimit, Scenario, SettlingTime, Stable,
-                           evaluate_specs)
+from suspctl.specs import (
+    ForceLimit,
+    Overshoot,
+    RmsLimit,
+    Scenario,
+    SettlingTime,
+    Stable,
+    evaluate_specs,
+)
 
 STUDY = "004"
 SEED = 4
@@ -54,7 +66,6 @@ def main(out_dir="reports", fast: bool = False):
     preset = presets.get("study004")
     car = preset.params
     p = plant(car)
-    T = car.strut_track
     rep = Report(STUDY, "Roll-plane half car: PD by minimum-RMS step response, cascade SAS",
                  preset.source, seed=SEED, summary=[
                      "The rear axle of a compact car as a roll-plane half car whose body "

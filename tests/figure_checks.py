@@ -22,8 +22,8 @@ from __future__ import annotations
 
 import fnmatch
 import functools
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import control
 import numpy as np
@@ -955,7 +955,7 @@ def _slicot_norm(design, plant_v) -> float:
 
 def _rob_gamma(ctx, fig):
     fam, car_label, which = fig["id"].split(".")
-    designs, sched, car, params = _rob_designs(ctx, car_label)
+    designs, sched, car, _params = _rob_designs(ctx, car_label)
     if fam == "hinf_scheduled":
         masses, grid = ctx.module.mass_grid(car, 5 if ctx.fast else 17)
         if which == "worst_gamma":  # never below the mass grid x tyre/damper vertices
@@ -1172,7 +1172,7 @@ ROUTES: list[Route] = [
 ]
 
 
-@functools.lru_cache(maxsize=None)
+@functools.cache
 def _index() -> tuple:
     return tuple(ROUTES)
 

@@ -3,9 +3,23 @@ import numpy as np
 import pytest
 
 from suspctl import presets, roads
-from suspctl.analysis import (first_peak, frequency_response, loop_margins, peak, peak_gain, rms,
-                              settling_time, step_metrics, transient_metrics, transmissibility,
-                              tyre_load_ratio, vdv, weighted_rms, weighting_gain, working_space)
+from suspctl.analysis import (
+    first_peak,
+    frequency_response,
+    loop_margins,
+    peak,
+    peak_gain,
+    rms,
+    settling_time,
+    step_metrics,
+    transient_metrics,
+    transmissibility,
+    tyre_load_ratio,
+    vdv,
+    weighted_rms,
+    weighting_gain,
+    working_space,
+)
 from suspctl.plants import plant, quarter_car
 from suspctl.rms import iso8608_rms, iso8608_velocity_intensity, white_noise_rms
 from suspctl.sim import simulate, time_vector

@@ -64,9 +64,9 @@ def test_report_renders_without_errors(browser, fast_reports, page_path):
 def test_every_link_from_the_index_resolves(browser, fast_reports):
     page, errors, _ = _open(browser, fast_reports / "index.html")
     links = page.evaluate("Array.from(document.querySelectorAll('a')).map(a => a.href)")
-    from suspctl.studies import find_studies
-
     from conftest import DESIGNS
+
+    from suspctl.studies import find_studies
 
     assert len(links) == len(find_studies(DESIGNS))  # one link per design script
     for href in links:

@@ -1,21 +1,43 @@
-import dataclasses
 
-import control
+import itertools
+
 import numpy as np
 import pytest
 
 from suspctl import presets, roads
 from suspctl.analysis import first_peak
 from suspctl.closedloop import close_loop, closed_loop_batch
-from suspctl.design import (GAINS_003, clipped_skyhook, idt_for, idt_full, idt_pitch, idt_roll,
-                            lqr_design, pid_controller, pid_sweep, sas_design, skyhook_design,
-                            tune_pd)
+from suspctl.design import (
+    GAINS_003,
+    clipped_skyhook,
+    idt_for,
+    idt_full,
+    idt_pitch,
+    idt_roll,
+    lqr_design,
+    pid_controller,
+    pid_sweep,
+    sas_design,
+    skyhook_design,
+    tune_pd,
+)
 from suspctl.errors import SpecNotMetError
 from suspctl.plants import mechanics, plant
 from suspctl.rms import iso8608_rms
 from suspctl.sim import simulate, time_vector
-from suspctl.specs import (ForceLimit, GainMargin, Overshoot, PeakTravel, PhaseMargin, Scenario,
-                           SettlingTime, Stable, TyreLoadRatio, assert_specs, evaluate_specs)
+from suspctl.specs import (
+    ForceLimit,
+    GainMargin,
+    Overshoot,
+    PeakTravel,
+    PhaseMargin,
+    Scenario,
+    SettlingTime,
+    Stable,
+    TyreLoadRatio,
+    assert_specs,
+    evaluate_specs,
+)
 
 P003 = presets.get("study003").params
 P004 = presets.get("study004").params
@@ -176,7 +198,7 @@ def test_lqr_comfort_weight_lowers_rms_body_acceleration():
     for w in (0.1, 1.0, 10.0, 100.0):
         d = lqr_design(p, {"heave_acc": w, "travel": 1e3, "tyre_defl": 1e4}, force_weight=1e-6)
         values.append(iso8608_rms(d.closed_loop, "C", 20.0, outputs=["heave_acc"])["heave_acc"])
-    assert all(b < a for a, b in zip(values, values[1:])), values
+    assert all(b < a for a, b in itertools.pairwise(values)), values
 
 
 # --------------------------------------------------------------------- skyhook
@@ -203,7 +225,7 @@ def test_specs_rows_margins_and_readable_failures():
     p = plant(QC)
     d = skyhook_design(p, 2500.0)
     bump = Scenario("20 mm bump", roads.HalfSineBump(0.02, 2.0, at=0.5), duration=3.0, speed=10.0)
-    loads = {"": QC.static_wheel_load}
+    loads = QC.static_wheel_loads()
     rows = evaluate_specs(d, [Stable(), PeakTravel(0.08, bump), TyreLoadRatio(loads, bump),
                               ForceLimit(1e5, bump), GainMargin("force", 6.0),
                               PhaseMargin("force", 30.0)])

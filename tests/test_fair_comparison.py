@@ -23,7 +23,7 @@ from suspctl.specs import (
 
 QC = presets.get("study002").params
 P003 = presets.get("study003").params
-LOADS = {"": QC.static_wheel_load}
+LOADS = QC.static_wheel_loads()
 ROAD = Scenario("class C", roads.ISO8608("C", seed=3, fade_in=5.0), duration=6.0, speed=20.0)
 
 

@@ -4,12 +4,11 @@
 import json
 
 import pytest
+from conftest import DESIGNS
+from figure_checks import ROUTES, Context, route_for
 
 from suspctl.report.runner import load_study
 from suspctl.studies import find_studies
-
-from conftest import DESIGNS
-from figure_checks import ROUTES, Context, route_for
 
 STUDIES = [s.id for s in find_studies(DESIGNS)]
 

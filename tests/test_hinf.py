@@ -5,8 +5,15 @@ import pytest
 from suspctl import presets, roads
 from suspctl.analysis.comfort import weighting
 from suspctl.analysis.norms import hinf_norm, sigma_max
-from suspctl.design import (PeakConstraint, PoleRegion, hinf_output_feedback, hinf_state_feedback,
-                            hinfsyn_check, invariant_point_bound, riccati_gamma)
+from suspctl.design import (
+    PeakConstraint,
+    PoleRegion,
+    hinf_output_feedback,
+    hinf_state_feedback,
+    hinfsyn_check,
+    invariant_point_bound,
+    riccati_gamma,
+)
 from suspctl.errors import InfeasibleDesignError
 from suspctl.plants import plant
 from suspctl.sim import time_vector
@@ -15,7 +22,7 @@ SUN = presets.get("sun2011_quarter_car").params
 Q002 = presets.get("study002").params  # no tyre damping: the invariant point is exact
 BUMP = roads.CosineBump(0.1, 5.0, at=1.0)
 V = roads.kmh(45)
-TYRE = SUN.static_wheel_load / SUN.tyre_stiffness  # tyre deflection at which the load is lost
+TYRE = SUN.static_wheel_loads()[""] / SUN.tyre_stiffness  # tyre deflection at which the load is lost
 
 
 def _design(params=SUN, wu=1e-3, **kw):
@@ -26,7 +33,7 @@ def _design(params=SUN, wu=1e-3, **kw):
 def test_hinf_norm_matches_a_dense_sweep_and_slycot():
     sys = plant(SUN, "velocity")
     sub = control.ss(sys.A, np.asarray(sys.B)[:, :1], np.asarray(sys.C), np.asarray(sys.D)[:, :1])
-    g, w = hinf_norm(sub)
+    g, _w = hinf_norm(sub)
     dense = sigma_max(sub, np.logspace(-1, 3, 20000)).max()
     assert g >= dense * (1 - 1e-12) and g == pytest.approx(dense, rel=1e-4)
     pytest.importorskip("slycot")
@@ -146,7 +153,7 @@ def test_hinfsyn_cross_check_reports_its_achieved_norm():
 # ------------------------------------------------ constrained bound (mu = gamma^2 form)
 def _comparison_quarter_constraints(travel=0.08, energy=0.01):
     return [PeakConstraint("travel", travel, energy),
-            PeakConstraint("tyre_defl", Q002.static_wheel_load / Q002.tyre_stiffness, energy),
+            PeakConstraint("tyre_defl", Q002.static_wheel_loads()[""] / Q002.tyre_stiffness, energy),
             PeakConstraint("force", 2500.0, energy)]
 
 

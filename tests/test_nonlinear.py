@@ -147,7 +147,7 @@ def test_clipped_skyhook_is_the_semi_active_skyhook():
 
 # ------------------------------------------------------------- physics
 def test_static_tyre_loads_are_the_weights_they_carry():
-    assert static_tyre_loads(mechanics(QC)).ravel()[0] == pytest.approx(QC.static_wheel_load, rel=1e-12)
+    assert static_tyre_loads(mechanics(QC)).ravel()[0] == pytest.approx(QC.static_wheel_loads()[""], rel=1e-12)
     pitch = presets.get("study003").params
     loads = static_tyre_loads(mechanics(pitch)).ravel()
     expect = pitch.static_wheel_loads()
@@ -164,11 +164,11 @@ def test_a_wheel_in_the_air_carries_no_load():
     total, contact = res["tyre_force_total"], res["contact"]
     assert total.min() >= 0.0
     assert np.all(total[contact == 0] == 0.0) and np.all(total[contact == 1] > 0)
-    assert res["tyre_force"] == pytest.approx(total - QC.static_wheel_load, abs=1e-9)
+    assert res["tyre_force"] == pytest.approx(total - QC.static_wheel_loads()[""], abs=1e-9)
     assert res.airborne_s() > 0.01
     # the linear tyre pulls the wheel down through the same interval
     lin = linear_simulate(plant(QC), BUMP, t, speed=SPEED)
-    assert (QC.static_wheel_load + lin["tyre_force"]).min() < 0
+    assert (QC.static_wheel_loads()[""] + lin["tyre_force"]).min() < 0
 
 
 def test_a_stop_limits_the_travel():
@@ -255,7 +255,7 @@ def test_ga_objective_on_the_nonlinear_car_is_the_nonlinear_simulation_of_its_de
     ga = optimise_passive(QC, {"damping": (500.0, 3000.0), "spring_stiffness": (8000.0, 20000.0)},
                           objs, pop_size=8, generations=3, seed=1, progress=False)
     t = time_vector(1.0, 1e-3)
-    for x, f, params in zip(ga.X, ga.F, ga.params):
+    for _x, f, params in zip(ga.X, ga.F, ga.params):
         res = simulate(params, BUMP, t, limits=lim, speed=SPEED)
         assert f[0] == pytest.approx(np.abs(res["heave_acc"]).max(), rel=1e-9)
         assert f[1] == pytest.approx(np.abs(res["tyre_force_total"]).max(), rel=1e-9)

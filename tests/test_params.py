@@ -5,8 +5,16 @@ import math
 
 import pytest
 
-from suspctl.params import (Absorber, Corner, FullCar, HalfCarPitch, HalfCarRoll,
-                            QuarterCar, Seat, units)
+from suspctl.params import (
+    Absorber,
+    Corner,
+    FullCar,
+    HalfCarPitch,
+    HalfCarRoll,
+    QuarterCar,
+    Seat,
+    units,
+)
 
 CORNER = Corner(unsprung_mass=40.0, spring_stiffness=20e3, damping=1e3, tyre_stiffness=2e5)
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from suspctl import presets, roads
-from suspctl.design import (Bump, Constraint, Objective, TimeRoad, knee_point, optimise_passive)
+from suspctl.design import Bump, Constraint, Objective, TimeRoad, knee_point, optimise_passive
 from suspctl.errors import UnknownNameError
 from suspctl.plants import plant_batch
 from suspctl.rms import bump_energy

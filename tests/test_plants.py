@@ -10,9 +10,24 @@ from hypothesis import strategies as st
 
 from suspctl import presets
 from suspctl.analysis import modes
-from suspctl.params import GRAVITY, Corner, FullCar, HalfCarPitch, HalfCarRoll, QuarterCar, Seat, Absorber
-from suspctl.plants import (full_car, half_car_pitch, half_car_roll, mechanics, plant,
-                            quarter_car, quarter_car_mechanics)
+from suspctl.params import (
+    GRAVITY,
+    Absorber,
+    Corner,
+    FullCar,
+    HalfCarPitch,
+    HalfCarRoll,
+    QuarterCar,
+    Seat,
+)
+from suspctl.plants import (
+    full_car,
+    half_car_pitch,
+    mechanics,
+    plant,
+    quarter_car,
+    quarter_car_mechanics,
+)
 
 QC = QuarterCar(sprung_mass=300.0, unsprung_mass=40.0, spring_stiffness=20e3,
                 damping=1.2e3, tyre_stiffness=180e3)
@@ -45,8 +60,8 @@ def test_equal_unit_road_steps_lift_everything_by_one(preset):
     sys = plant(preset.params)
     roads = _road_names(sys)
     lifted = [o for o in sys.output_labels
-              if o in ("heave", "seat", "absorber") or o.startswith("wheel_") and "vel" not in o
-              and "acc" not in o or o == "wheel"]
+              if o in ("heave", "seat", "absorber") or (o.startswith("wheel_") and "vel" not in o
+              and "acc" not in o) or o == "wheel"]
     np.testing.assert_allclose(_dc(sys, lifted, roads), 1.0, rtol=1e-9)
     pivot = getattr(preset.params, "pitch_arm", None)
     still = [o for o in sys.output_labels if o.startswith("travel") or o.startswith("tyre_")

@@ -3,8 +3,13 @@ import numpy as np
 from suspctl import presets, roads
 from suspctl.analysis import modes, transmissibility
 from suspctl.plants import plant
-from suspctl.plotting import (figure_png, figure_svg, plot_frequency_responses, plot_poles,
-                              plot_responses)
+from suspctl.plotting import (
+    figure_png,
+    figure_svg,
+    plot_frequency_responses,
+    plot_poles,
+    plot_responses,
+)
 from suspctl.sim import simulate, time_vector
 
 
@@ -46,7 +51,6 @@ def test_library_never_uses_pyplot():
 
 
 def test_limit_and_robustness_plots_draw_on_a_given_axes():
-    import numpy as np
     from matplotlib.figure import Figure
 
     from suspctl.plotting import plot_limits

@@ -1,17 +1,14 @@
 """Design scripts in fast mode, reports, results.json contract, CLI, safe writing."""
 
 import json
-import shutil
-from pathlib import Path
 
 import pytest
+from conftest import DESIGNS, ROOT
 
 from suspctl.cli import main as cli
 from suspctl.report import Report, write_index
-from suspctl.report.runner import load_study, run_studies
+from suspctl.report.runner import load_study
 from suspctl.studies import find_studies, select_studies
-
-from conftest import DESIGNS, ROOT
 
 REQUIRED = {
     "002": ["modal.f_body_hz", "modal.f_wheel_hz", "modal.zeta_body", "modal.zeta_wheel",

@@ -1,3 +1,4 @@
+import itertools
 import math
 
 import numpy as np
@@ -148,7 +149,7 @@ def test_iso8608_psd_matches_the_class_within_10_percent():
     ratio = G[band] / target
     # average over octave bands (Welch bins are noisy individually)
     edges = 0.05 * 2.0 ** np.arange(0, 6)
-    for lo, hi in zip(edges[:-1], edges[1:]):
+    for lo, hi in itertools.pairwise(edges):
         sel = (n[band] >= lo) & (n[band] < hi)
         assert abs(np.mean(ratio[sel]) - 1) < 0.10, (lo, hi, np.mean(ratio[sel]))
     assert roads.ISO8608("C").psd(0.1) == pytest.approx(256e-6)

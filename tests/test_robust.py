@@ -20,8 +20,17 @@ from suspctl.design import PeakConstraint, hinf_state_feedback, lqr_design, skyh
 from suspctl.errors import InvalidRangeError, SchedulerUnreachableError, UnknownNameError
 from suspctl.plants import plant
 from suspctl.rms import iso8608_rms, iso8608_velocity_intensity, white_noise_rms
-from suspctl.robustness import (Analysis, Requirement, RoadFilter, analyse, connect, evaluate,
-                                passive_design, worst_case, worst_versus)
+from suspctl.robustness import (
+    Analysis,
+    Requirement,
+    RoadFilter,
+    analyse,
+    connect,
+    evaluate,
+    passive_design,
+    worst_case,
+    worst_versus,
+)
 from suspctl.sim import simulate, time_vector
 from suspctl.uncertain import SEED_BLOCK, Choice, Range, UncertainCar, sample
 
@@ -135,7 +144,7 @@ def test_rms_matches_the_closed_form_route():
     ref = iso8608_rms(plant(Q, road="velocity"), "C", 20.0, ["heave_acc", "travel", "tyre_force"])
     assert m["rms_heave_acc"][0] == pytest.approx(ref["heave_acc"], rel=1e-6)
     assert m["rms_travel"][0] == pytest.approx(ref["travel"], rel=1e-5)
-    assert m["rms_tyre_load_ratio"][0] == pytest.approx(ref["tyre_force"] / Q.static_wheel_load,
+    assert m["rms_tyre_load_ratio"][0] == pytest.approx(ref["tyre_force"] / Q.static_wheel_loads()[""],
                                                         rel=1e-6)
     # Wk-weighted: the whole cascade (plant + ISO 2631 filter) in one Lyapunov solve
     pv = plant(Q, road="velocity")
@@ -185,7 +194,7 @@ def test_peaks_match_a_time_simulation_of_the_closed_loop():
                      speed=car.speeds(row)[0])
         assert m["peak_tyre_force"][k] == pytest.approx(np.abs(r["tyre_force"]).max(), rel=1e-9)
         assert m["peak_tyre_load_ratio"][k] == pytest.approx(
-            np.abs(r["tyre_force"]).max() / p.static_wheel_load, rel=1e-9)
+            np.abs(r["tyre_force"]).max() / p.static_wheel_loads()[""], rel=1e-9)
         assert m["peak_force"][k] == pytest.approx(np.abs(r["force"]).max(), rel=1e-9)
 
 
@@ -208,9 +217,9 @@ def test_static_loads_follow_the_sampled_mass():
     d = passive_design(plant(Q))
     m = evaluate(d, car, rows, Analysis(groups=("peak",)))
     p = car.params_at(rows[0])
-    assert p.static_wheel_load == pytest.approx(9.81 * (250.0 + Q.unsprung_mass))
+    assert p.static_wheel_loads()[""] == pytest.approx(9.81 * (250.0 + Q.unsprung_mass))
     assert m["peak_tyre_load_ratio"][0] == pytest.approx(
-        m["peak_tyre_force"][0] / p.static_wheel_load)
+        m["peak_tyre_force"][0] / p.static_wheel_loads()[""])
 
 
 # ------------------------------------------------------------- design protocol
@@ -238,7 +247,7 @@ def test_yield_percentiles_and_unstable_samples_fail():
     y = res.yield_of([Requirement("rms_heave_acc", lim)])
     assert y["all"] == pytest.approx(0.5, abs=0.01)
     assert not Requirement("rms_travel", 1.0).passes(np.array([np.inf]))[0]
-    value, where = res.worst("rms_heave_acc")
+    _value, where = res.worst("rms_heave_acc")
     assert set(where) == {"sprung_mass", "tyre_stiffness", "damping", "speed"}
 
 
@@ -332,9 +341,9 @@ def test_unreachable_scheduler_fails_fast_naming_the_address():
 
 
 def test_cli_robust_reports_an_unreachable_scheduler(capsys):
-    from suspctl.cli import main
-
     from conftest import DESIGNS
+
+    from suspctl.cli import main
 
     code = main(["robust", "robustness", "--samples", "8", "--scheduler", "tcp://127.0.0.1:9",
                  "--timeout", "2", "--designs", str(DESIGNS)])
@@ -344,9 +353,9 @@ def test_cli_robust_reports_an_unreachable_scheduler(capsys):
 
 
 def test_cli_robust_refuses_a_study_without_a_robustness_analysis(capsys):
-    from suspctl.cli import main
-
     from conftest import DESIGNS
+
+    from suspctl.cli import main
 
     assert main(["robust", "002", "--samples", "8", "--designs", str(DESIGNS)]) == 2
     assert "no robustness analysis" in capsys.readouterr().err
@@ -375,9 +384,9 @@ def test_local_executor_starts_and_closes_its_own_cluster():
 def test_cli_robust_writes_the_report(tmp_path, capsys):
     import json
 
-    from suspctl.cli import main
-
     from conftest import DESIGNS
+
+    from suspctl.cli import main
 
     assert main(["robust", "robustness", "--samples", "16", "--fast", "--out", str(tmp_path),
                  "--designs", str(DESIGNS)]) == 0

@@ -6,8 +6,12 @@ import numpy as np
 import pytest
 
 from suspctl import presets
-from suspctl.design import (PeakConstraint, hinf_scheduled, hinf_state_feedback,
-                            invariant_point_bound)
+from suspctl.design import (
+    PeakConstraint,
+    hinf_scheduled,
+    hinf_state_feedback,
+    invariant_point_bound,
+)
 from suspctl.plants import plant
 from suspctl.robust import norms_over, worst_norm
 
@@ -40,7 +44,7 @@ def test_the_plant_is_affine_in_one_over_the_sprung_mass():
 
 
 def test_robust_design_certifies_the_whole_range(robust, dense):
-    masses, grid = dense
+    _masses, grid = dense
     assert robust.info["vertices"] == 2 and len(robust.vertex_gammas) == 2
     assert robust.gamma_achieved == pytest.approx(max(robust.vertex_gammas))
     assert robust.gamma_achieved <= robust.gamma_lmi * (1 + 1e-6)

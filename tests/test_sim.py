@@ -76,7 +76,6 @@ def test_batch_of_one_agrees_with_forced_response_and_per_design_inputs():
 
 
 def test_parameter_field_batch_equals_rebuilt_plants():
-    t = time_vector(1.0, 1e-3)
     vals = np.array([15.0, 21.0, 40.0])
     batch = plant_batch(QC, fields={"unsprung_mass": vals, "tyre_stiffness": 12 * QC.spring_stiffness * vals / 21})
     for k, m in enumerate(vals):

@@ -48,9 +48,8 @@ def travels_and_forces(loop) -> list[str]:
 
 
 def lqr_weights_for(p, params):
-    loads = params.static_wheel_loads() if hasattr(params, "static_wheel_loads") else \
-        {"": params.static_wheel_load}
-    corners = params.corners if hasattr(params, "corners") else {"": params.corner}
+    loads = params.static_wheel_loads()
+    corners = params.corners
     w = {a: 1.0 for a in ("heave_acc", "pitch_acc", "roll_acc") if a in p.output_labels}
     for c, corner in corners.items():
         sfx = f"_{c}" if c else ""

@@ -52,7 +52,7 @@ def designs(car):
     plant_v = quarter_car(car, road="velocity")
     lqr = lqr_design(plant_v, {"heave_acc": 1.0, "travel": (1 / STROKE) ** 2,
                              "tyre_defl": 1e4}, force_weight=1 / FORCE**2)
-    static = car.static_wheel_load
+    static = car.static_wheel_loads()[""]
     # peak limits guaranteed for road-velocity energy up to a 35 mm bump's (the LMI
     # bound is conservative); the specs then test the real 50 mm bump
     energy = roads.CosineBump(0.035, 2.0).velocity_energy(SPEED)
@@ -139,7 +139,7 @@ def main(out_dir, fast: bool = False) -> Path:
 
     bump_test = Scenario("bump", bump, duration=float(t[-1]), speed=SPEED)  # as the plots
     specs = [Stable(), PeakTravel(STROKE, bump_test), ForceLimit(FORCE, bump_test),
-             TyreLoadRatio({"": car.static_wheel_load}, bump_test),
+             TyreLoadRatio(car.static_wheel_loads(), bump_test),
              ComfortLimit(1.0, bump_test)]
     for label, d in active.items():
         rep.add_specs(evaluate_specs(d, specs, prefix="hinf" if label == "H∞" else "lqr"))

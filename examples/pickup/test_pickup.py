@@ -31,5 +31,5 @@ def test_active_designs_meet_the_specs(car, name):
     _, _, active = study.designs(car)
     bump = Scenario("bump", roads.CosineBump(0.05, 2.0), duration=3.0, speed=study.SPEED)
     assert_specs(active[name], [Stable(), PeakTravel(study.STROKE, bump),
-                                TyreLoadRatio({"": car.static_wheel_load}, bump),
+                                TyreLoadRatio(car.static_wheel_loads(), bump),
                                 ComfortLimit(1.0, bump)])

@@ -128,7 +128,7 @@ def state_signal_names(plant: control.StateSpace) -> list[str]:
     full = with_state_outputs(plant)
     out = []
     C = np.asarray(full.C)
-    for k, s in enumerate(plant.state_labels):
+    for k, _s in enumerate(plant.state_labels):
         e = np.zeros(C.shape[1])
         e[k] = 1.0
         hits = [i for i, row in enumerate(C) if np.allclose(row, e) and

@@ -133,20 +133,21 @@ class QuarterCar:
         _validate(self)
 
     @property
-    def corner(self) -> Corner:
-        """The strut and tyre of this quarter car as a :class:`Corner`."""
-        return Corner(
+    def corners(self) -> dict[str, Corner]:
+        """The strut and tyre as the car's one corner, suffix ``""`` (as the half and
+        full cars give theirs)."""
+        return {"": Corner(
             unsprung_mass=self.unsprung_mass,
             spring_stiffness=self.spring_stiffness,
             damping=self.damping,
             tyre_stiffness=self.tyre_stiffness,
             tyre_damping=self.tyre_damping,
-        )
+        )}
 
-    @property
-    def static_wheel_load(self) -> float:
-        """Static tyre load (sprung + unsprung weight) [N], with g = 9.81 m/s²."""
-        return GRAVITY * (self.sprung_mass + self.unsprung_mass)
+    def static_wheel_loads(self) -> dict[str, float]:
+        """Static tyre load of the one corner [N]: sprung plus unsprung weight, with
+        g = 9.81 m/s²."""
+        return {"": GRAVITY * (self.sprung_mass + self.unsprung_mass)}
 
 
 #: Standard gravity used for static loads [m/s²].

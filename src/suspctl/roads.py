@@ -220,7 +220,7 @@ class HalfSineBump(Profile):
         w = np.pi / self.length
         return np.where(inside, self.height_m * w * np.cos(w * (s - self.at)), 0.0)
 
-    def exosystem(self, speed: float | None = None) -> "Exosystem":
+    def exosystem(self, speed: float | None = None) -> Exosystem:
         """The bump as the output of an autonomous linear system (for exact RMS)."""
         k = _time_scale(self, speed)
         w = np.pi / self.length * k
@@ -260,7 +260,7 @@ class CosineBump(Profile):
         w = 2 * np.pi / self.length
         return np.where(inside, 0.5 * self.height_m * w * np.sin(w * (s - self.at)), 0.0)
 
-    def exosystem(self, speed: float | None = None) -> "Exosystem":
+    def exosystem(self, speed: float | None = None) -> Exosystem:
         """The bump as the output of an autonomous linear system (for exact RMS)."""
         k = _time_scale(self, speed)
         w = 2 * np.pi / self.length * k
@@ -691,7 +691,7 @@ def _sample(profile: Profile, t: np.ndarray, speed: float | None, delay: float,
 
 
 def road_inputs(inputs, t, left: Profile, *, speed: float | None = None,
-                wheelbase: float | None = None, right: Profile | None | str = "same",
+                wheelbase: float | None = None, right: Profile | str | None = "same",
                 delay: float | None = None) -> dict[str, np.ndarray]:
     """Road signals for every road input of a plant.
 

@@ -16,9 +16,16 @@ import numpy as np
 from .analysis.norms import hinf_norm
 from .closedloop import with_state_outputs
 from .design.generalized import generalized_plant
-
-from .robustness import (Analysis, Requirement, RobustResult, WorstCase, analyse, evaluate,
-                         worst_case, worst_versus)
+from .robustness import (
+    Analysis,
+    Requirement,
+    RobustResult,
+    WorstCase,
+    analyse,
+    evaluate,
+    worst_case,
+    worst_versus,
+)
 from .uncertain import Choice, Range, UncertainCar, sample
 
 __all__ = ["worst_norm", "norms_over", "Analysis", "Requirement", "RobustResult", "WorstCase",

@@ -62,7 +62,7 @@ def time_vector(duration: float, dt: float, start: float = 0.0) -> np.ndarray:
         raise ValueError(f"duration = {duration!r}: must be finite and > 0 [s]")
     if not (np.isfinite(dt) and 0 < dt <= duration):
         raise ValueError(f"dt = {dt!r}: must be finite, > 0 and <= duration [s]")
-    n = int(round(duration / dt))
+    n = round(duration / dt)
     return start + dt * np.arange(n + 1)
 
 

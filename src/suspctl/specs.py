@@ -20,8 +20,8 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
-from .analysis.metrics import DEFAULT_TAIL_FRACTION, peak, rms, step_metrics
 from .analysis.frequency import loop_margins
+from .analysis.metrics import DEFAULT_TAIL_FRACTION, peak, rms, step_metrics
 from .errors import unknown
 from .roads import Profile
 from .sim import Response, simulate, time_vector

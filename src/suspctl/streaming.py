@@ -268,7 +268,10 @@ class WeightedRms(Rms):
 
         f = self._filter
         Ng, nb = y.shape
-        rep = (lambda x: np.ascontiguousarray(np.broadcast_to(x, (Ng,) + x.shape[1:])))
+
+        def rep(x):
+            return np.ascontiguousarray(np.broadcast_to(x, (Ng,) + x.shape[1:]))
+
         state = np.ascontiguousarray(self._state[designs])
         u = np.ascontiguousarray(y[:, None, :])
         K = f.W.shape[2]

@@ -108,7 +108,7 @@ class Range:
         object.__setattr__(self, "also", tuple(self.also))
 
     @classmethod
-    def tolerance(cls, name: str, fraction: float, **kwargs) -> "Range":
+    def tolerance(cls, name: str, fraction: float, **kwargs) -> Range:
         """``nominal · (1 ± fraction)``, e.g. ``Range.tolerance("damping", 0.15)``."""
         if not (math.isfinite(fraction) and fraction >= 0):
             raise InvalidRangeError(f"tolerance of {name!r} = {fraction!r}: must be >= 0")

@@ -11,15 +11,35 @@ does the same for any white-noise intensities::
                 outputs=["heave_acc", "travel"])      # {"heave_acc": ..., "travel": ...}
 """
 
-from .comfort import vdv, weighted_acceleration, weighted_rms, weighting, weighting_gain
-from .frequency import (FrequencyResponse, frequency_response, loop_margins, named_poles,
-                        Resonance, peak_gain, resonance, subsystem, transmissibility)
-from .harmonic import steady_sine_amplitude
-from .metrics import (Settling, StepMetrics, TransientMetrics, first_peak, peak, rms, settling,
-                      settling_time, step_metrics, transient_metrics, tyre_load_ratio,
-                      working_space)
-from .modes import ModalAnalysis, Mode, modes
 from ..rms import iso8608_rms, white_noise_rms
+from .comfort import vdv, weighted_acceleration, weighted_rms, weighting, weighting_gain
+from .frequency import (
+                        FrequencyResponse,
+                        Resonance,
+                        frequency_response,
+                        loop_margins,
+                        named_poles,
+                        peak_gain,
+                        resonance,
+                        subsystem,
+                        transmissibility,
+)
+from .harmonic import steady_sine_amplitude
+from .metrics import (
+                        Settling,
+                        StepMetrics,
+                        TransientMetrics,
+                        first_peak,
+                        peak,
+                        rms,
+                        settling,
+                        settling_time,
+                        step_metrics,
+                        transient_metrics,
+                        tyre_load_ratio,
+                        working_space,
+)
+from .modes import ModalAnalysis, Mode, modes
 
 __all__ = [
     "Mode", "ModalAnalysis", "modes",

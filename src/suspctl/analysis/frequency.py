@@ -315,7 +315,7 @@ def named_poles(system, mechanics_model=None) -> ModalAnalysis:
 def loop_margins(loop: control.StateSpace | control.TransferFunction) -> dict:
     """Gain margin [-, and dB], phase margin [deg] and crossover frequencies [Hz] of a
     SISO loop transfer ``L(s)`` (negative feedback), via ``control.stability_margins``."""
-    gm, pm, sm, wpc, wgc, wms = control.stability_margins(loop)
+    gm, pm, sm, wpc, wgc, _wms = control.stability_margins(loop)
     return {
         "gain_margin": float(gm),
         "gain_margin_db": float(20 * np.log10(gm)) if np.isfinite(gm) and gm > 0 else float("inf"),

@@ -35,9 +35,8 @@ All times are in s, amplitudes in the signal's SI unit.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import math
+from dataclasses import dataclass
 
 import control
 import numpy as np

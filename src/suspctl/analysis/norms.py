@@ -116,7 +116,7 @@ def hinf_norm_slycot(sys) -> float:
         raise MissingDependencyError(
             "slycot is not installed: pip install 'suspctl[test]' (or pip install slycot) "
             "for the SLICOT cross-check") from err
-    gpeak, fpeak = control.linfnorm(sys)
+    gpeak, _fpeak = control.linfnorm(sys)
     return float(gpeak)
 
 

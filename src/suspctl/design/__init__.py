@@ -3,17 +3,34 @@ gains, sensors, info)."""
 
 from .generalized import GeneralizedPlant, generalized_plant
 from .groundhook import groundhook_design
-from .hinf import (HinfDesign, PeakConstraint, PoleRegion, hinf_state_feedback, hinfsyn_check,
-                   invariant_point_bound, riccati_gamma, riccati_gamma_output)
+from .hinf import (
+                   HinfDesign,
+                   PeakConstraint,
+                   PoleRegion,
+                   hinf_state_feedback,
+                   hinfsyn_check,
+                   invariant_point_bound,
+                   riccati_gamma,
+                   riccati_gamma_output,
+)
 from .hinf_output import hinf_output_feedback
 from .hinf_problems import WeightedProblem, weighted_quarter_car
 from .hinf_scheduled import ScheduledHinfDesign, hinf_scheduled
 from .idt import IDT, idt_for, idt_full, idt_pitch, idt_roll
 from .limits import LimitCheck, LimitSet, TunedToLimits, simulate_scenario, tune_to_limits
 from .lqr import lqr_design, lqr_weights, road_invariant_sensors
-from .passive import (Bump, Constraint, NonlinearRoad, Objective, PassiveResult, RandomRoad,
-                      TimeRoad,
-                      evaluate_objectives, knee_point, optimise_passive)
+from .passive import (
+                   Bump,
+                   Constraint,
+                   NonlinearRoad,
+                   Objective,
+                   PassiveResult,
+                   RandomRoad,
+                   TimeRoad,
+                   evaluate_objectives,
+                   knee_point,
+                   optimise_passive,
+)
 from .pid import PidStudy, pid_controller, pid_sweep, tune_pd
 from .result import DesignResult, combine_controllers, static_controller
 from .sas import GAINS_003, SasGains, pd_cascade, sas_controller, sas_design

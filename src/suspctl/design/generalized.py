@@ -119,7 +119,7 @@ def generalized_plant(plant: control.StateSpace, disturbances, performance: dict
     iu = [plant.input_labels.index(n) for n in controls]
     A, B = np.asarray(plant.A, float), np.asarray(plant.B, float)
     n = A.shape[0]
-    blocks_A, rows_C, rows_Dw, rows_Du, znames = [A], [], [], [], []
+    rows_C, rows_Dw, rows_Du, znames = [], [], [], []
     extra_B = []  # weight states are driven by the weighted signal
     states = list(plant.state_labels)
     n_total = n

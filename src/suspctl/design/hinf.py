@@ -66,11 +66,20 @@ import scipy.linalg
 
 from ..analysis.norms import hinf_norm
 from ..closedloop import close_loop, state_signal_names, with_state_outputs
-from ..errors import (InfeasibleDesignError, MissingDependencyError, NormMismatchError,
-                      SolverError, unknown)
+from ..errors import (
+    InfeasibleDesignError,
+    MissingDependencyError,
+    NormMismatchError,
+    SolverError,
+    unknown,
+)
 from .generalized import GeneralizedPlant, generalized_plant, remove_silent_integrators
-from .lqr import (road_dc_gain, road_displacement_inputs, road_invariant_sensors,
-                  static_road_followers)
+from .lqr import (
+    road_dc_gain,
+    road_displacement_inputs,
+    road_invariant_sensors,
+    static_road_followers,
+)
 from .result import DesignResult, static_controller
 
 __all__ = [

@@ -138,7 +138,7 @@ def hinf_output_feedback(plant: control.StateSpace, disturbances, performance: d
     t0 = time.perf_counter()
     gp_full = generalized_plant(plant, disturbances, performance, controls,
                                 measurements=measurements, sensor_noise=sensor_noise)
-    gp, P, notes = remove_silent_integrators(gp_full, gp_full.C2)
+    gp, _P, notes = remove_silent_integrators(gp_full, gp_full.C2)
     D22 = gp.D22
     # design for y' = y - D22 u (D22 = 0), closed around D22 afterwards
     t, su = _scaling(gp, scale)

@@ -44,8 +44,17 @@ from ..analysis.norms import hinf_norm
 from ..closedloop import close_loop, state_signal_names, with_state_outputs
 from ..errors import NormMismatchError, SolverError
 from .generalized import GeneralizedPlant, generalized_plant
-from .hinf import (_EPS, HinfDesign, _common_reduction, _plant_list, _scaled, _scaling, _solve,
-                   _sym, riccati_gamma)
+from .hinf import (
+    _EPS,
+    HinfDesign,
+    _common_reduction,
+    _plant_list,
+    _scaled,
+    _scaling,
+    _solve,
+    _sym,
+    riccati_gamma,
+)
 from .result import static_controller
 
 __all__ = ["ScheduledHinfDesign", "hinf_scheduled"]

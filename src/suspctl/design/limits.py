@@ -16,8 +16,8 @@ returned design is one that was simulated and checked, never an interpolation.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from collections.abc import Callable
+from dataclasses import dataclass, field
 
 import numpy as np
 

@@ -155,7 +155,7 @@ def road_invariant_sensors(plant: control.StateSpace) -> tuple[list[str], np.nda
     M : ndarray, shape (n_states, len(sensors))
         ``x̃ = M y_s``.
     """
-    A, B, C, D = (np.asarray(x, dtype=float) for x in (plant.A, plant.B, plant.C, plant.D))
+    A, _B, C, D = (np.asarray(x, dtype=float) for x in (plant.A, plant.B, plant.C, plant.D))
     n = A.shape[0]
     road_idx = road_displacement_inputs(plant)
     force_idx = [i for i, s in enumerate(plant.input_labels) if s.startswith("force")]

@@ -410,7 +410,7 @@ def optimise_passive(template, variables: dict, objectives: list, *, ties: dict 
             F = opt.get("F")
             history.append({"generation": int(algorithm.n_gen),
                             "evaluations": int(algorithm.evaluator.n_eval),
-                            "best": np.min(F, axis=0).tolist(), "front_size": int(len(F))})
+                            "best": np.min(F, axis=0).tolist(), "front_size": len(F)})
             if bar is not None:
                 bar.update(1)
 

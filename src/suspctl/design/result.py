@@ -32,6 +32,9 @@ class DesignResult:
     sensors, actuators : tuple of str
     info : dict
         Method-specific details (tuning history, weights, notes on measurability).
+    timings : dict
+        Wall-clock seconds of the design's phases by name; ``"wall_s"`` is the whole
+        design (every result of :mod:`suspctl.design` has it).
     """
 
     name: str
@@ -42,6 +45,7 @@ class DesignResult:
     sensors: tuple
     actuators: tuple
     info: dict = field(default_factory=dict)
+    timings: dict = field(default_factory=dict)
 
     def __init_subclass__(cls, **kwargs):
         # keep the short repr in subclasses: @dataclass only writes a __repr__ the

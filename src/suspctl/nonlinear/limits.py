@@ -21,7 +21,7 @@ __all__ = ["Limits", "Stop"]
 
 
 def _number(owner: str, name: str, value, rule: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)) and not hasattr(value, "__float__"):
+    if isinstance(value, bool) or (not isinstance(value, (int, float)) and not hasattr(value, "__float__")):
         raise ValueError(f"{owner}.{name} = {value!r}: must be a real number")
     v = float(value)
     ok = {"positive": math.isfinite(v) and v > 0,

@@ -342,7 +342,7 @@ def assemble(car, limits: Limits, designs=None) -> NonlinearSystem:
     blocks = [("travel", Yz_p[:, i_tr], Yw_p[:, i_tr]), ("travel_vel", Yz_p[:, i_tv], Yw_p[:, i_tv]),
               ("tyre_element", fz, fw), ("f_lin", Lz, Lw), ("command", Uz, Uw)]
     srows, k = {}, 0
-    for name, Z, W in blocks:
+    for name, Z, _W in blocks:
         srows[name] = slice(k, k + Z.shape[1])
         k += Z.shape[1]
     Sz = np.concatenate([b[1] for b in blocks], axis=1)

@@ -138,7 +138,7 @@ class SecondOrderModel:
         return control.ss(m.A, m.B, m.C, m.D, states=list(m.states),
                           inputs=list(m.inputs), outputs=list(m.outputs), name=self.name)
 
-    def matrices(self, road: str = "displacement") -> "StateMatrices":
+    def matrices(self, road: str = "displacement") -> StateMatrices:
         """State-space matrices (batched when the model is) and signal names."""
         if road == "displacement":
             return self._displacement_form()
@@ -159,7 +159,7 @@ class SecondOrderModel:
         Dm, E = self.deflection_map[e], self.road_map[e]
         return o.q + k * Dm, o.v + c * Dm, o.a + 0 * k, o.r - k * E, o.rv - c * E
 
-    def _displacement_form(self) -> "StateMatrices":
+    def _displacement_form(self) -> StateMatrices:
         n = len(self.dofs)
         bs = self.batch_shape
         Minv = np.linalg.inv(self.mass)
@@ -202,7 +202,7 @@ class SecondOrderModel:
         return StateMatrices(A + 0.0, B + 0.0, C + 0.0, D + 0.0, tuple(states),
                              tuple(self.road_inputs + self.force_inputs), tuple(names))
 
-    def _velocity_form(self) -> "StateMatrices":
+    def _velocity_form(self) -> StateMatrices:
         n = len(self.dofs)
         ne = len(self.elements)
         bs = self.batch_shape
@@ -253,7 +253,7 @@ class SecondOrderModel:
 
     # --------------------------------------------------------------- batching
     @staticmethod
-    def stack(models: "list[SecondOrderModel]") -> "SecondOrderModel":
+    def stack(models: list[SecondOrderModel]) -> SecondOrderModel:
         """Stack models of identical structure into one batched model (leading axis)."""
         if not models:
             raise ValueError("stack needs at least one model")

@@ -79,7 +79,7 @@ class PlantBatch:
         return self.A.shape[1]
 
     @classmethod
-    def from_systems(cls, systems) -> "PlantBatch":
+    def from_systems(cls, systems) -> PlantBatch:
         """Stack ``control.StateSpace`` systems with identical signal names."""
         systems = list(systems)
         if not systems:
@@ -109,7 +109,7 @@ class PlantBatch:
         )
 
     @classmethod
-    def from_model(cls, model: SecondOrderModel, road: str = "displacement") -> "PlantBatch":
+    def from_model(cls, model: SecondOrderModel, road: str = "displacement") -> PlantBatch:
         """A batched :class:`SecondOrderModel` (or a single one, as a batch of 1)."""
         if not model.batch_shape:
             model = SecondOrderModel.stack([model])
@@ -122,7 +122,7 @@ class PlantBatch:
                           states=list(self.states), inputs=list(self.inputs),
                           outputs=list(self.outputs), name=f"{self.name}[{index}]")
 
-    def with_combinations(self, combos: dict) -> "PlantBatch":
+    def with_combinations(self, combos: dict) -> PlantBatch:
         """A batch with extra outputs that are linear combinations of existing ones,
         ``{new_name: {output: coefficient, ...}}`` (e.g. body minus road =
         ``{"travel": 1, "tyre_defl": 1}``)."""

@@ -59,7 +59,7 @@ def quarter_car_mechanics(p: QuarterCar) -> SecondOrderModel:
     asm.dof("heave", p.sprung_mass)
     asm.dof("wheel", p.unsprung_mass)
     add_body_outputs(asm, ("heave",))
-    add_corner(asm, "", p.corner, body_point={"heave": 1.0}, wheel_point={"wheel": 1.0})
+    add_corner(asm, "", p.corners[""], body_point={"heave": 1.0}, wheel_point={"wheel": 1.0})
     return asm.build()
 
 

@@ -1,6 +1,14 @@
 """HTML study reports (self-contained, autoescaped) and ``results.json``."""
 
-from .document import REL_TOL_NOTE, Report, atomic_write, fmt, parameters_rows, versions, write_index
+from .document import (
+           REL_TOL_NOTE,
+           Report,
+           atomic_write,
+           fmt,
+           parameters_rows,
+           versions,
+           write_index,
+)
 from .sections import add_bode, add_design_modes, add_model, add_parameters, add_responses
 from .validity import LIFT_OFF, is_tyre_load_ratio, lift_off_note, lifts_off
 

@@ -247,7 +247,7 @@ class Report:
             anchor, k = f"{base}-{k}", k + 1
         return anchor
 
-    def section(self, heading: str) -> "Report":
+    def section(self, heading: str) -> Report:
         """Start a new section (listed in the table of contents); following blocks
         are added to it."""
         self.sections.append({"heading": heading, "anchor": self._anchor(heading),
@@ -259,16 +259,16 @@ class Report:
             self.section("Results")
         return self.sections[-1]["blocks"]
 
-    def text(self, *paragraphs: str) -> "Report":
+    def text(self, *paragraphs: str) -> Report:
         self._current().append({"kind": "text", "paragraphs": [str(p) for p in paragraphs]})
         return self
 
-    def bullets(self, items) -> "Report":
+    def bullets(self, items) -> Report:
         self._current().append({"kind": "list", "entries": [str(i) for i in items]})
         return self
 
     def table(self, columns, rows, title: str | None = None, caption: str | None = None,
-              digits: int = 4, collapsed: bool | None = None) -> "Report":
+              digits: int = 4, collapsed: bool | None = None) -> Report:
         """A table; numeric cells are formatted to ``digits`` significant figures.
 
         ``collapsed`` folds the table into a ``<details>`` element the reader opens
@@ -288,7 +288,7 @@ class Report:
                                 "collapsed": bool(collapsed)})
         return self
 
-    def figure(self, fig, caption: str) -> "Report":
+    def figure(self, fig, caption: str) -> Report:
         """A matplotlib Figure, embedded as inline SVG (the figure is closed)."""
         from ..plotting import figure_svg
 
@@ -297,7 +297,7 @@ class Report:
         self._current().append({"kind": "figure", "svg": svg, "caption": caption})
         return self
 
-    def add_assumptions(self, items) -> "Report":
+    def add_assumptions(self, items) -> Report:
         for a in items:
             if a not in self.assumptions:
                 self.assumptions.append(str(a))
@@ -366,7 +366,7 @@ class Report:
                              "paper": paper_v, "note": note, "rel": rel, "flags": flags})
         return rel
 
-    def add_specs(self, rows) -> "Report":
+    def add_specs(self, rows) -> Report:
         """Closed-loop spec rows (:class:`suspctl.specs.SpecRow`)."""
         for r in rows:
             d = r.as_dict() if hasattr(r, "as_dict") else dict(r)

@@ -38,7 +38,7 @@ def run_studies(studies, out_dir: str | Path = "reports", fast: bool = False) ->
         t0 = time.perf_counter()
         try:
             load_study(study).main(out_dir, fast=fast)
-        except Exception:  # keep going: one broken study must not hide the others
+        except Exception:  # noqa: BLE001 -- keep going: one broken study must not hide the others
             failures.append(study.id)
             print(f"\nstudy {study.id} failed:\n{traceback.format_exc()}", file=sys.stderr)
             continue

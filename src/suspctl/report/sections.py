@@ -3,9 +3,8 @@ table and pole map), time responses and Bode plots."""
 
 from __future__ import annotations
 
-import numpy as np
-
 import control
+import numpy as np
 
 from ..analysis import frequency_response, modes, resonance, subsystem
 from ..plotting import plot_frequency_responses, plot_poles, plot_responses

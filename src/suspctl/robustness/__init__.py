@@ -6,8 +6,19 @@
 * :mod:`.executor` -- in-process, ``"local"`` LocalCluster, or any Dask scheduler.
 """
 
-from .analysis import (GROUPS, METRICS, Analysis, Requirement, RobustResult, WorstCase, analyse,
-                       evaluate, passive_design, worst_case, worst_versus)
+from .analysis import (
+                       GROUPS,
+                       METRICS,
+                       Analysis,
+                       Requirement,
+                       RobustResult,
+                       WorstCase,
+                       analyse,
+                       evaluate,
+                       passive_design,
+                       worst_case,
+                       worst_versus,
+)
 from .batch import RoadFilter, close_batch, hinf_norm_batch, sampled_plants
 from .executor import CONNECT_TIMEOUT, connect, run_chunks
 

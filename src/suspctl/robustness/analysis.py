@@ -44,9 +44,15 @@ import numpy as np
 from ..errors import InvalidRangeError, unknown
 from ..rms import lyapunov_covariance
 from ..roads import HalfSineBump, Profile
-from ..uncertain import Samples, UncertainCar, sample_rows, _structured
-from .batch import (RoadFilter, close_batch, controller_arrays, hinf_norm_batch, road_shaping,
-                    sampled_plants)
+from ..uncertain import Samples, UncertainCar, _structured, sample_rows
+from .batch import (
+    RoadFilter,
+    close_batch,
+    controller_arrays,
+    hinf_norm_batch,
+    road_shaping,
+    sampled_plants,
+)
 from .executor import run_chunks
 
 __all__ = [
@@ -271,7 +277,7 @@ def _static_loads(car: UncertainCar, values: np.ndarray) -> dict:
     def loads(p):
         if hasattr(p, "static_wheel_loads"):
             return p.static_wheel_loads()
-        return {"": p.static_wheel_load}
+        return p.static_wheel_loads()
 
     base = loads(car.params)
     out = {c: np.full(values.shape[0], v) for c, v in base.items()}
@@ -355,8 +361,8 @@ def _rms_metrics(job: _Job, closed, values, loads, out, ok):
         sel = classes == c
         scale[sel] = np.sqrt(job.analysis.road_filter.intensity(c, speeds[sel]))
     names = list(closed.outputs)
-    travel = [o for o in names if o == "travel" or o.startswith("travel_") and
-              not o.startswith("travel_vel")]
+    travel = [o for o in names if o == "travel" or (o.startswith("travel_") and
+              not o.startswith("travel_vel"))]
     tyre = [o for o in names if o == "tyre_force" or o.startswith("tyre_force_")]
     force = [o for o in names[len(names) - len(job.controller[5]):]]
     extra = ["pitch_acc"] if "pitch_acc" in names else []
