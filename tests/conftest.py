@@ -33,3 +33,11 @@ def fast_reports(tmp_path_factory):
 @pytest.fixture(params=presets.names())
 def preset(request):
     return presets.get(request.param)
+
+
+def pytest_collection_modifyitems(items):
+    """Mark ``slow`` every test that needs the studies run end to end (``fast_reports``),
+    so ``-m 'not slow'`` leaves out exactly the tests the marker describes."""
+    for item in items:
+        if "fast_reports" in getattr(item, "fixturenames", ()):
+            item.add_marker(pytest.mark.slow)

@@ -1,9 +1,10 @@
 """suspctl: a control-design workbench for vehicle suspensions.
 
-Data flows one way: parameters (:mod:`suspctl.params`, :mod:`suspctl.presets`) ->
-plants (:mod:`suspctl.plants`) -> roads and simulation (:mod:`suspctl.roads`,
-:mod:`suspctl.sim`, :mod:`suspctl.rms`) -> designs -> closed loops -> analysis
-(:mod:`suspctl.analysis`) -> plots and reports.
+Data flows one way: `params`/`presets` -> `plants` -> `roads`/`sim`/`rms`/`closedloop` ->
+`analysis` -> `design` -> `specs` -> `plotting` -> `report`. Parameters build plants;
+roads, simulation, covariances and closed loops use plants; designs use the analyses;
+specs measure designs; reports draw them. The README says the same, and
+tests/test_packaging.py checks both against the imports.
 """
 
 from . import params, plants, presets, roads, signals

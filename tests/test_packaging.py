@@ -1,0 +1,155 @@
+"""Packaging and README claims that can go stale: the version written once, ``py.typed``
+shipped, the README's library snippet runs as printed, and its layering sentence ("Data
+flows one way: ...") matches the imports in ``src/suspctl``.
+
+Both README tests read the README when they run, so editing the text is enough to
+change what they check.
+"""
+
+import ast
+import re
+import tomllib
+from collections import defaultdict
+
+from conftest import ROOT
+
+import suspctl
+
+SRC = ROOT / "src" / "suspctl"
+README = ROOT / "README.md"
+
+# Imported from any layer: the typed errors and the signal-name vocabulary.
+EVERYWHERE = {"errors", "signals"}
+# The one sanctioned upstream import: a ``.plot()`` convenience method on a response
+# imports the plotting module when it is called (never at import time).
+LAZY_ALLOWED = {"plotting", "display"}
+
+
+def _pyproject():
+    return tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))
+
+
+def _readme_section(title: str) -> str:
+    text = README.read_text(encoding="utf-8")
+    assert f"## {title}" in text, f"README has no section {title!r}"
+    return text.split(f"## {title}", 1)[1].split("\n## ", 1)[0]
+
+
+def test_version_is_written_once():
+    project = _pyproject()["project"]
+    assert "version" not in project and "version" in project["dynamic"]
+    attr = _pyproject()["tool"]["setuptools"]["dynamic"]["version"]["attr"]
+    assert attr == "suspctl.__version__"
+    assert re.fullmatch(r"\d+\.\d+\.\d+", suspctl.__version__)
+    # No second copy anywhere in the package.
+    copies = [p for p in SRC.rglob("*.py")
+              if re.search(r"__version__\s*=", p.read_text(encoding="utf-8"))]
+    assert copies == [SRC / "__init__.py"]
+
+
+def test_py_typed_is_shipped():
+    assert (SRC / "py.typed").is_file()
+    assert "py.typed" in _pyproject()["tool"]["setuptools"]["package-data"]["suspctl"]
+
+
+def test_numpydoc_is_in_the_test_extra():
+    extra = _pyproject()["project"]["optional-dependencies"]["test"]
+    assert any(re.match(r"numpydoc\b", req) for req in extra)
+
+
+def test_the_readme_library_snippet_runs(tmp_path, monkeypatch, capsys):
+    blocks = re.findall(r"```python\n(.*?)```", _readme_section("Using the library"),
+                        flags=re.DOTALL)
+    assert blocks, "the README's 'Using the library' section has no python block"
+    monkeypatch.chdir(tmp_path)  # whatever it writes goes to a scratch folder
+    for block in blocks:
+        exec(compile(block, str(README), "exec"), {"__name__": "__readme__"})
+    assert capsys.readouterr().out.strip(), "the snippet prints its results"
+
+
+def _layers(text: str | None = None) -> list[set[str]]:
+    """The layering sentence "Data flows one way: `a`/`b` -> `c` -> ..." (the README's
+    unless ``text`` is given) as one set of module names per step."""
+    if text is None:
+        text = " ".join(_readme_section("Using the library").split())
+    match = re.search(r"Data flows one way: (.*?)(?:\(|\.\s|\.$)", text)
+    assert match, "the README's layering sentence ('Data flows one way: ...') is gone"
+    steps = [set(re.findall(r"`([\w.]+)`", step)) for step in match.group(1).split("->")]
+    assert len(steps) >= 4 and all(steps), steps
+    return steps
+
+
+def _imports() -> tuple[dict, dict]:
+    """(import-time, inside-a-function) imports between top-level parts of suspctl:
+    part -> {imported part: [file:line, ...]}."""
+    eager, lazy = defaultdict(dict), defaultdict(dict)
+    for path in sorted(SRC.rglob("*.py")):
+        parts = list(path.relative_to(SRC).with_suffix("").parts)
+        package = parts[:-1]
+        if parts[-1] == "__init__":
+            parts = parts[:-1]
+        if not parts:
+            continue
+        here = parts[0]
+        tree = ast.parse(path.read_text(encoding="utf-8"))
+
+        def visit(node, in_function, here=here, package=package, path=path):
+            for child in ast.iter_child_nodes(node):
+                inner = in_function or isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef))
+                targets = []
+                if isinstance(child, ast.ImportFrom):
+                    if child.level:
+                        base = package[:len(package) - (child.level - 1)]
+                        mod = base + (child.module.split(".") if child.module else [])
+                        targets = mod[:1] if mod else [a.name for a in child.names]
+                    elif child.module == "suspctl":
+                        targets = [a.name for a in child.names]
+                    elif child.module and child.module.startswith("suspctl."):
+                        targets = [child.module.split(".")[1]]
+                elif isinstance(child, ast.Import):
+                    targets = [a.name.split(".")[1] for a in child.names
+                               if a.name.startswith("suspctl.")]
+                for target in targets:
+                    if target != here:
+                        where = (lazy if inner else eager)[here].setdefault(target, [])
+                        where.append(f"{path.relative_to(SRC)}:{child.lineno}")
+                visit(child, inner)
+
+        visit(tree, False)
+    return eager, lazy
+
+
+def test_the_readme_layering_sentence_names_real_modules():
+    for step in _layers():
+        for name in step:
+            assert (SRC / f"{name}.py").is_file() or (SRC / name / "__init__.py").is_file(), (
+                f"the README's layering sentence names `{name}`, which is not a module of "
+                "suspctl")
+
+
+def test_the_readme_layering_sentence_is_true():
+    layers = _layers()
+    step_of = {name: i for i, step in enumerate(layers) for name in step}
+    eager, lazy = _imports()
+    upstream = []
+    for kind, graph in (("imports", eager), ("imports inside a function", lazy)):
+        for here, targets in graph.items():
+            for target, where in targets.items():
+                if target in EVERYWHERE or here not in step_of or target not in step_of:
+                    continue
+                if kind != "imports" and target in LAZY_ALLOWED:
+                    continue
+                if step_of[target] > step_of[here]:
+                    upstream.append(f"{here} {kind} {target} ({', '.join(where)})")
+    assert not upstream, ("the README says data flows one way, but:\n" + "\n".join(upstream))
+
+
+def test_the_import_check_sees_imports():
+    # A parser that found nothing would make the layering test vacuous.
+    eager, _ = _imports()
+    assert "plants" in eager["sim"] and "plants" in eager["closedloop"]
+
+
+def test_the_package_docstring_states_the_same_layering():
+    package = " ".join((suspctl.__doc__ or "").split())
+    assert _layers(package) == _layers(), "suspctl/__init__.py and the README disagree"
