@@ -137,11 +137,29 @@ def test_peak_gain_refines_between_grid_points():
 
 
 def test_loop_margins_of_a_known_loop():
-    L = control.tf([2], [1, 2, 1]) * control.tf([1], [0.1, 1])
-    m = loop_margins(L)
-    gm, pm, *_ = control.stability_margins(L)
-    assert m["gain_margin"] == pytest.approx(gm)
-    assert m["phase_margin_deg"] == pytest.approx(pm)
+    # L = k / (s (s + 1) (s + 2)), by hand. Phase -90 - atan(w) - atan(w/2) = -180 where
+    # w * w/2 = 1: w_pc = sqrt(2) rad/s, |L| = k / (sqrt2 sqrt3 sqrt6) = k / 6 there, so the
+    # gain margin is 6 / k. Gain crossover: w^2 (w^2 + 1)(w^2 + 4) = k^2, a cubic in w^2.
+    k = 2.0
+    m = loop_margins(control.tf([k], [1, 3, 2, 0]))
+    assert m["gain_margin"] == pytest.approx(6 / k, rel=1e-6)
+    assert m["gain_margin_db"] == pytest.approx(20 * np.log10(3.0), rel=1e-6)  # 9.542 dB
+    assert m["phase_crossover_hz"] == pytest.approx(np.sqrt(2) / (2 * np.pi), rel=1e-6)
+    x = max(r.real for r in np.roots([1, 5, 4, -k**2]) if abs(r.imag) < 1e-12 and r.real > 0)
+    w_gc = np.sqrt(x)
+    assert m["gain_crossover_hz"] == pytest.approx(w_gc / (2 * np.pi), rel=1e-6)
+    pm = 180 - 90 - np.degrees(np.arctan(w_gc) + np.arctan(w_gc / 2))
+    assert m["phase_margin_deg"] == pytest.approx(pm, rel=1e-6)  # about 32.6 deg
+    # Stability margin: the closest approach of L(jw) to -1, on a dense grid by hand.
+    w = np.linspace(0.05, 10, 200001)
+    s = 1j * w
+    assert m["stability_margin"] == pytest.approx(np.abs(1 + k / (s * (s + 1) * (s + 2))).min(),
+                                                  rel=1e-6)
+    # A first-order loop never reaches -180 deg: infinite gain margin, in dB too.
+    first = loop_margins(control.tf([5.0], [1, 1]))
+    assert first["gain_margin"] == np.inf and first["gain_margin_db"] == np.inf
+    assert first["phase_margin_deg"] == pytest.approx(180 - np.degrees(np.arctan(np.sqrt(24))),
+                                                      rel=1e-6)
 
 
 # -------------------------------------------------------------------- RMS

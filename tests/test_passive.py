@@ -88,6 +88,14 @@ def test_constraints_are_respected_by_every_returned_design():
 
 
 def test_time_simulated_objectives_on_a_full_car():
+    # Every returned design is re-simulated one at a time with control.forced_response
+    # (not suspctl's batched simulator) on the same road samples; its peak |roll| [rad]
+    # and RMS roll acceleration [rad/s^2] (trapezoid, by hand) must be the objectives
+    # the GA reports, and the design must be the one its decision vector X names.
+    import control
+
+    from suspctl.plants import plant
+
     car = presets.get("study000_absorber").params
     road = TimeRoad(roads.ISO8608("C", seed=1, fade_in=5.0), duration=3.0, dt=2e-3, speed=roads.kmh(80),
                     wheelbase=car.wheelbase, right=roads.ISO8608("C", seed=2, fade_in=5.0))
@@ -96,9 +104,22 @@ def test_time_simulated_objectives_on_a_full_car():
                            [Objective("roll", "roll", road, metric="peak"),
                             Objective("roll acc", "roll_acc", road)],
                            pop_size=12, generations=3, seed=0, progress=False)
-    assert res.F.shape[1] == 2 and np.all(np.isfinite(res.F))
-    for p in res.params:
-        assert 1 <= p.absorber.mass <= 10
+    t = time_vector(road.duration, road.dt)
+    assert len(res.params) == len(res.F) >= 1
+    for x, f, p in zip(res.X, res.F, res.params):
+        a = p.absorber
+        assert (a.mass, a.stiffness, a.damping) == tuple(x)
+        assert p.fl == car.fl and p.sprung_mass == car.sprung_mass  # only the absorber moves
+        sys = plant(p)
+        sig = road_inputs(sys, t, road.profile, speed=road.speed, wheelbase=road.wheelbase,
+                          right=road.right)
+        u = np.array([sig.get(n, np.zeros_like(t)) for n in sys.input_labels])
+        y = control.forced_response(sys, t, u).outputs
+        roll = y[list(sys.output_labels).index("roll")]
+        acc = y[list(sys.output_labels).index("roll_acc")]
+        by_hand_rms = np.sqrt(np.sum((acc[1:] ** 2 + acc[:-1] ** 2) / 2 * np.diff(t)) / t[-1])
+        assert f[0] == pytest.approx(np.abs(roll).max(), rel=1e-6)
+        assert f[1] == pytest.approx(by_hand_rms, rel=1e-6)
 
 
 def test_bad_bounds_and_unknown_fields_are_clear_errors():
@@ -119,24 +140,76 @@ def test_knee_point_of_a_known_front():
     assert F[k, 0] == pytest.approx(0.25, abs=0.02)
 
 
-def test_random_road_objectives_are_batched_lyapunov_rms():
+# ISO 8608 by hand: class C's geometric-mean Gd(n0) = 256e-6 m^3 at n0 = 0.1 cycles/m,
+# waviness 2. At speed v the one-sided PSD of the road *velocity* in temporal frequency f
+# is flat, (2 pi f)^2 Gd(f / v) / v = 4 pi^2 Gd(n0) n0^2 v, so by Parseval
+# var = int_0^inf |H(j w)|^2 4 pi^2 Gd(n0) n0^2 v dw / (2 pi) = 2 pi Gd(n0) n0^2 v int |H|^2 dw.
+GD_C, N0 = 256e-6, 0.1
+OMEGA = np.exp(np.linspace(np.log(1e-3), np.log(1e5), 40001))  # rad/s, log-spaced
+
+
+def _parseval_rms(h, speed):
+    """RMS from |H(j w)| on OMEGA (H from road velocity) on a class-C road at ``speed``."""
+    from scipy.integrate import simpson
+
+    integral = simpson(np.abs(h) ** 2 * OMEGA, x=np.log(OMEGA))  # dw = w d(ln w)
+    return np.sqrt(2 * np.pi * GD_C * N0 ** 2 * speed * integral)
+
+
+def test_random_road_objectives_match_parseval_on_hand_derived_transfer_functions():
+    # The objectives come from one batched Lyapunov solve; the reference here is a
+    # frequency-domain integral of the quarter car's transfer functions written out from
+    # its two equations of motion (no plant, no Lyapunov):
+    #   ms s^2 zs = -(c s + k)(zs - zu),  mu s^2 zu = (c s + k)(zs - zu) - kt (zu - zr)
+    #   D = (ms s^2 + c s + k)(mu s^2 + c s + k + kt) - (c s + k)^2
+    #   heave_acc / zr_dot = s kt (c s + k) / D,   travel / zr_dot = -s kt ms / D.
+    from suspctl.design import RandomRoad, evaluate_objectives
+
+    speed = 20.0
+    assert CAR.tyre_damping == 0.0
+    cars = [dataclasses.replace(CAR, damping=c) for c in (700.0, 1400.0, 2800.0)]
+    got = evaluate_objectives(cars, [Objective("acc", "heave_acc", RandomRoad("C", speed)),
+                                     Objective("travel", "travel", RandomRoad("C", speed))])
+    s = 1j * OMEGA
+    for k, car in enumerate(cars):
+        ms, mu, kk, c, kt = (car.sprung_mass, car.unsprung_mass, car.spring_stiffness,
+                             car.damping, car.tyre_stiffness)
+        d = (ms * s**2 + c * s + kk) * (mu * s**2 + c * s + kk + kt) - (c * s + kk) ** 2
+        assert got[k, 0] == pytest.approx(_parseval_rms(s * kt * (c * s + kk) / d, speed),
+                                          rel=1e-6)
+        assert got[k, 1] == pytest.approx(_parseval_rms(-s * kt * ms / d, speed), rel=1e-6)
+    # More damping: less travel on a random road (physics, not just agreement).
+    assert got[0, 1] > got[1, 1] > got[2, 1]
+
+
+def test_random_road_objective_of_a_half_car_delays_the_rear_wheels():
+    # The rear wheels see the front profile wheelbase / v later. The library uses a Padé
+    # approximant inside the Lyapunov solve; the reference is the exact delay in the
+    # frequency domain: H = H_front + H_rear exp(-j w L / v), from the plant's own
+    # frequency response.
+    from suspctl.analysis import iso8608_rms
     from suspctl.design import RandomRoad, evaluate_objectives
     from suspctl.plants import plant
-    from suspctl.rms import iso8608_rms
 
-    road = RandomRoad("C", 20.0)
-    cars = [dataclasses.replace(CAR, damping=c) for c in (700.0, 1400.0, 2800.0)]
-    got = evaluate_objectives(cars, [Objective("acc", "heave_acc", road),
-                                     Objective("travel", "travel", road)])
-    for k, car in enumerate(cars):
-        ref = iso8608_rms(plant(car, road="velocity"), "C", 20.0)
-        assert got[k, 0] == pytest.approx(ref["heave_acc"], rel=1e-9)
-        assert got[k, 1] == pytest.approx(ref["travel"], rel=1e-9)
-    half = presets.get("study003").params  # rear wheels: per-design Padé delay path
+    half, speed = presets.get("study003").params, 20.0
     val = evaluate_objectives([half], [Objective("acc", "heave_acc",
-                                                 RandomRoad("C", 20.0, wheelbase=half.wheelbase))])
-    ref = iso8608_rms(plant(half, road="velocity"), "C", 20.0, wheelbase=half.wheelbase)
-    assert val[0, 0] == pytest.approx(ref["heave_acc"], rel=1e-9)
+                                                 RandomRoad("C", speed, wheelbase=half.wheelbase))])
+    sys = plant(half, road="velocity")
+    out = list(sys.output_labels).index("heave_acc")
+    front, rear = (list(sys.input_labels).index(n) for n in ("road_vel_front", "road_vel_rear"))
+    A, B, C, D = (np.asarray(m) for m in (sys.A, sys.B, sys.C, sys.D))
+    eye = np.eye(A.shape[0])
+    h = np.array([C[out] @ np.linalg.solve(1j * w * eye - A, B[:, [front, rear]]) + D[out, [front, rear]]
+                  for w in OMEGA])
+    delayed = h[:, 0] + h[:, 1] * np.exp(-1j * OMEGA * half.wheelbase / speed)
+    exact = _parseval_rms(delayed, speed)
+    assert val[0, 0] == pytest.approx(exact, rel=5e-3)  # order-6 Padé: 0.21 % here
+    # ... and the Lyapunov route converges to the exact delay as the Padé order grows.
+    fine = iso8608_rms(sys, "C", speed, outputs=["heave_acc"], wheelbase=half.wheelbase,
+                       pade_order=12)["heave_acc"]
+    assert fine == pytest.approx(exact, rel=1e-7)
+    # The delay matters: both wheels in phase would give a different figure.
+    assert abs(_parseval_rms(h[:, 0] + h[:, 1], speed) / val[0, 0] - 1) > 0.05
 
 
 def test_exact_bump_rms_refuses_plants_with_rear_wheels():
