@@ -101,15 +101,64 @@ def test_batched_closed_loop_equals_interconnect():
     assert cl.output_labels[-2:] == ["force_front", "force_rear"]
 
 
+def _same_eigenvalues(a, b, rtol=1e-7):
+    """The two spectra agree, matched one to one (close pairs included)."""
+    from scipy.optimize import linear_sum_assignment
+
+    a, b = np.linalg.eigvals(a), np.linalg.eigvals(b)
+    assert a.shape == b.shape
+    rows, cols = linear_sum_assignment(np.abs(a[:, None] - b[None, :]))
+    np.testing.assert_allclose(a[rows], b[cols], rtol=rtol, atol=rtol * np.abs(a).max())
+
+
 @pytest.mark.parametrize("params", [QC, P003, P004, P001], ids=["quarter", "pitch", "roll", "full"])
-def test_skyhook_and_lqr_stabilise_every_model(params):
+def test_skyhook_is_a_dashpot_to_the_sky_at_every_corner(params):
+    # Ideal skyhook F_c = -c_sky v_c, v_c the body velocity above corner c, the force
+    # pushing the body up and the wheel down. In second-order form that is the passive
+    # car plus the damping matrix c_sky * F * J, F the corner-force input matrix and
+    # J = (F's body rows)^T the body-point velocities: the loop's poles must be those of
+    # the passive car with that extra damping (signs, sensors and the corner geometry
+    # all enter; a wrong one moves the poles).
+    c_sky = 3000.0
+    m = mechanics(params)
+    F = np.asarray(m.force_input, dtype=float)
+    J = np.where(np.isin(m.dofs, ("heave", "pitch", "roll"))[:, None], F, 0.0).T
+    M, C, K = (np.asarray(x, dtype=float) for x in (m.mass, m.damping, m.stiffness))
+    n = len(m.dofs)
+
+    def first_order(damping):
+        return np.block([[np.zeros((n, n)), np.eye(n)],
+                         [-np.linalg.solve(M, K), -np.linalg.solve(M, damping)]])
+
+    sky = skyhook_design(plant(params), c_sky)
+    _same_eigenvalues(np.asarray(sky.closed_loop.A), first_order(C + c_sky * F @ J))
+    # and it damps the body: the slowest-decaying body mode decays faster than passive
+    assert (np.linalg.eigvals(np.asarray(sky.closed_loop.A)).real.max()
+            < np.linalg.eigvals(first_order(C)).real.max())
+
+
+@pytest.mark.parametrize("params", [QC, P003, P004, P001], ids=["quarter", "pitch", "roll", "full"])
+def test_lqr_poles_are_those_of_the_riccati_solution(params):
+    # J = int sum_i w_i y_i^2 + r |u|^2 dt with y = C x + D u: Q = C' W C, N = C' W D,
+    # R = r I + D' W D, written out here and solved with SciPy's CARE (not control.lqr),
+    # K = R^-1 (B' P + N'). With no road input the deflection-coordinate law acts on the
+    # same state, so the loop's poles must be eig(A - B K).
+    from scipy.linalg import solve_continuous_are
+
     p = plant(params)
-    sky = skyhook_design(p, 3000.0)
-    assert np.linalg.eigvals(sky.closed_loop.A).real.max() < 0
     weights = {"heave_acc": 1.0}
     weights.update({o: 1e4 for o in p.output_labels if o.startswith("travel") and "vel" not in o})
-    lqr = lqr_design(p, weights, force_weight=1e-7)
-    assert np.linalg.eigvals(lqr.closed_loop.A).real.max() < 0
+    r = 1e-7
+    lqr = lqr_design(p, weights, force_weight=r)
+    forces = [i for i, name in enumerate(p.input_labels) if name.startswith("force")]
+    A, B = np.asarray(p.A), np.asarray(p.B)[:, forces]
+    rows = [list(p.output_labels).index(o) for o in weights]
+    Cw, Dw = np.asarray(p.C)[rows], np.asarray(p.D)[rows][:, forces]
+    W = np.diag(list(weights.values()))
+    Q, N, R = Cw.T @ W @ Cw, Cw.T @ W @ Dw, r * np.eye(len(forces)) + Dw.T @ W @ Dw
+    P = solve_continuous_are(A, B, Q, R, s=N)
+    K = np.linalg.solve(R, B.T @ P + N.T)
+    _same_eigenvalues(np.asarray(lqr.closed_loop.A), A - B @ K, rtol=1e-6)
     assert "measurability" in lqr.info
 
 
@@ -125,11 +174,25 @@ def test_sas_stabilises_every_multi_corner_model(params):
         assert np.linalg.eigvals(d.closed_loop.A).real.max() < 0
 
 
-def test_sas_gain_tables_of_study_003_are_read_as_printed():
-    both = GAINS_003["step40"]["both"]
-    assert both.attitude == {"heave": (130, 11000), "pitch": (700, 10)}
-    assert both.ride == {"front": (10, 80), "rear": (900, 20)}
-    assert GAINS_003["sine100"]["attitude"].attitude["heave"] == (7000, 40000)
+@pytest.mark.parametrize("test", ["step40", "step100", "sine40", "sine100"])
+def test_sas_gain_tables_of_study_003_damp_the_heave_they_were_tuned_for(test):
+    # Each of study 003's tables (4.1/4.3/4.5/4.7) was tuned on its own road: a 5 cm step,
+    # or a 5 cm, 1 Hz sine -- the heave mode's own frequency (0.998 Hz), where the passive
+    # body amplifies the road about fourfold. Their heave loop (attitude, and both) must
+    # cut the peak heave on that road: by over 30 % on the step, by over 90 % on the
+    # resonant sine. A misread table (a gain on the wrong mode, P and D swapped) does not.
+    p = plant(P003)
+    road = (roads.Step(0.05, at=1.0, domain="time") if test.startswith("step")
+            else roads.Sine(0.05, 1.0, domain="time", ramp_in=2.0))
+    speed = roads.kmh(float("".join(filter(str.isdigit, test))))  # "sine40" -> 40 km/h
+    t = time_vector(6.0, 1e-3)
+    passive = np.abs(simulate(p, road, t, speed=speed, wheelbase=P003.wheelbase)["heave"]).max()
+    if test.startswith("sine"):
+        assert passive > 3 * 0.05  # at resonance
+    for variant in ("attitude", "both"):
+        d = sas_design(P003, p, GAINS_003[test][variant], variant)
+        heave = np.abs(d.simulate(road, t, speed=speed, wheelbase=P003.wheelbase)["heave"]).max()
+        assert heave < (0.7 if test.startswith("step") else 0.1) * passive, (variant, heave)
     assert set(GAINS_003) == {"step40", "step100", "sine40", "sine100"}
 
 
