@@ -38,18 +38,29 @@ def psd_check():
         print(f"  {lo:5.2f}-{hi:5.2f} cycles/m: {ratio:.3f}  ({100 * (ratio - 1):+.1f} %)")
 
 
-def lyapunov_check():
+OUTPUTS = ("travel_front", "travel_rear", "heave_acc", "pitch_acc", "heave_vel")
+
+
+def lyapunov_against_simulation(outputs=OUTPUTS, speed=20.0, duration=200.0) -> dict:
+    """``{output: (Lyapunov RMS, simulated RMS)}`` of study 003's half car (velocity
+    form) on a class-C road at ``speed`` [m/s]: the Lyapunov route with the Padé
+    wheelbase delay against a ``duration`` [s] simulation on a generated profile (the
+    first 10 s dropped). tests/test_analysis.py asserts these agree within 2 %."""
     car = presets.get("study003").params
     sys = plant(car, road="velocity")
-    v = 20.0
-    closed = iso8608_rms(sys, "C", v, wheelbase=car.wheelbase)
-    t = time_vector(200.0, 2e-3)
-    res = simulate(sys, roads.ISO8608("C", seed=3, dn=0.005), t, speed=v, wheelbase=car.wheelbase)
+    closed = iso8608_rms(sys, "C", speed, wheelbase=car.wheelbase)
+    t = time_vector(duration, 2e-3)
+    # harmonic spacing fine enough to resolve the lightly damped body modes at 20 m/s
+    res = simulate(sys, roads.ISO8608("C", seed=3, dn=0.005), t, speed=speed,
+                   wheelbase=car.wheelbase)
+    return {out: (closed[out], rms(t, res[out], (10.0, duration))) for out in outputs}
+
+
+def lyapunov_check():
     print("Lyapunov RMS against a 200 s simulation (class C, 20 m/s)")
-    for out in ("travel_front", "travel_rear", "heave_acc", "pitch_acc", "heave_vel"):
-        s = rms(t, res[out], (10.0, 200.0))
-        print(f"  {out:<13} Lyapunov {closed[out]:.5g}  simulation {s:.5g}  "
-              f"({100 * (s / closed[out] - 1):+.2f} %)")
+    for out, (closed, s) in lyapunov_against_simulation().items():
+        print(f"  {out:<13} Lyapunov {closed:.5g}  simulation {s:.5g}  "
+              f"({100 * (s / closed - 1):+.2f} %)")
 
 
 if __name__ == "__main__":

@@ -1026,6 +1026,28 @@ def _rob_worst(ctx, fig):
     return v
 
 
+# Study 002's half-sine bump figures, each recomputed by _bump_value from one
+# forced_response at a 10x finer step: (metric, more patterns, the route, tolerance).
+_FINER = "forced_response at a 10x finer step"
+_BUMP_ROUTES = (
+    ("first_peak_heave_acc", ("002:case?.first_peak_heave_acc",),
+     f"first local maximum of |body acc| from {_FINER}", {"rtol": 5e-3}),
+    ("peak_heave_acc", (), f"max |body acc| from {_FINER}", {"rtol": 5e-3}),
+    ("rms_heave_acc", ("002:case?.rms_heave_acc",),
+     f"trapezoidal RMS over 0-2 s of {_FINER}", {"rtol": 2e-3}),
+    ("rms_heave_acc_5s", (), f"trapezoidal RMS over 0-5 s of {_FINER}", {"rtol": 2e-3}),
+    ("peak_travel", ("002:case?.peak_travel",), f"max |travel| from {_FINER}", {"rtol": 2e-3}),
+    ("peak_heave_vel", (), "max body velocity, forced_response, 10x finer step", {"rtol": 2e-3}),
+    ("peak_heave", (), "max body displacement, forced_response, 10x finer step",
+     {"rtol": 2e-3}),
+    ("peak_wheel_acc", (), "max |wheel acc|, forced_response, 10x finer step", {"rtol": 5e-3}),
+    ("peak_wheel", (), "max wheel displacement, forced_response, 10x finer step",
+     {"rtol": 2e-3}),
+    ("settling_heave_acc_s", (),
+     "last exit from |acc| <= 0.01 m/s^2 over a 20 s run (4x the window), finer step",
+     {"atol": 2e-3}),
+)
+
 ROUTES: list[Route] = [
     # ----------------------------------------------------------- robustness
     Route(("robustness:hinf_*.gamma_lmi", "robustness:hinf_*.worst_gamma"),
@@ -1131,32 +1153,8 @@ ROUTES: list[Route] = [
     Route(("002:modal.zeta_*",),
           "eigenvalues of the quarter-car state matrix typed from Newton's law",
           _s002_modal, rtol=1e-6),
-    Route(("002:bump.first_peak_heave_acc", "002:case?.first_peak_heave_acc"),
-          "first local maximum of |body acc| from forced_response at a 10x finer step",
-          _bump_value("first_peak_heave_acc"), rtol=5e-3),
-    Route(("002:bump.peak_heave_acc",),
-          "max |body acc| from forced_response at a 10x finer step",
-          _bump_value("peak_heave_acc"), rtol=5e-3),
-    Route(("002:bump.rms_heave_acc", "002:case?.rms_heave_acc"),
-          "trapezoidal RMS over 0-2 s of forced_response at a 10x finer step",
-          _bump_value("rms_heave_acc"), rtol=2e-3),
-    Route(("002:bump.rms_heave_acc_5s",),
-          "trapezoidal RMS over 0-5 s of forced_response at a 10x finer step",
-          _bump_value("rms_heave_acc_5s"), rtol=2e-3),
-    Route(("002:bump.peak_travel", "002:case?.peak_travel"),
-          "max |travel| from forced_response at a 10x finer step",
-          _bump_value("peak_travel"), rtol=2e-3),
-    Route(("002:bump.peak_heave_vel",), "max body velocity, forced_response, 10x finer step",
-          _bump_value("peak_heave_vel"), rtol=2e-3),
-    Route(("002:bump.peak_heave",), "max body displacement, forced_response, 10x finer step",
-          _bump_value("peak_heave"), rtol=2e-3),
-    Route(("002:bump.peak_wheel_acc",), "max |wheel acc|, forced_response, 10x finer step",
-          _bump_value("peak_wheel_acc"), rtol=5e-3),
-    Route(("002:bump.peak_wheel",), "max wheel displacement, forced_response, 10x finer step",
-          _bump_value("peak_wheel"), rtol=2e-3),
-    Route(("002:bump.settling_heave_acc_s",),
-          "last exit from |acc| <= 0.01 m/s^2 over a 20 s run (4x the window), finer step",
-          _bump_value("settling_heave_acc_s"), atol=2e-3),
+    *[Route((f"002:bump.{metric}", *also), how, _bump_value(metric), **tolerance)
+      for metric, also, how, tolerance in _BUMP_ROUTES],
     Route(("002:ga.knee.rms_heave_acc", "002:ga.knee.rh"),
           "the published knee (m2, k1, c1 with the ties) re-simulated by forced_response at a "
           "finer step; RMS over 0-2 s", _s002_knee, rtol=1e-2),

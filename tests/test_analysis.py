@@ -2,7 +2,7 @@ import control
 import numpy as np
 import pytest
 
-from suspctl import presets, roads
+from suspctl import presets
 from suspctl.analysis import (
     first_peak,
     frequency_response,
@@ -20,9 +20,9 @@ from suspctl.analysis import (
     weighting_gain,
     working_space,
 )
-from suspctl.plants import plant, quarter_car
-from suspctl.rms import iso8608_rms, iso8608_velocity_intensity, white_noise_rms
-from suspctl.sim import simulate, time_vector
+from suspctl.plants import quarter_car
+from suspctl.rms import iso8608_velocity_intensity, white_noise_rms
+from suspctl.sim import time_vector
 
 QC = presets.get("study002").params
 
@@ -164,17 +164,17 @@ def test_loop_margins_of_a_known_loop():
 
 # -------------------------------------------------------------------- RMS
 def test_lyapunov_rms_matches_a_long_simulation_within_2_percent():
-    car = presets.get("study003").params
-    sys = plant(car, road="velocity")
-    v = 20.0
-    closed = iso8608_rms(sys, "C", v, wheelbase=car.wheelbase)
-    t = time_vector(200.0, 2e-3)
-    # harmonic spacing fine enough to resolve the lightly damped body modes at 20 m/s
-    road = roads.ISO8608("C", seed=3, dn=0.005)
-    res = simulate(sys, road, t, speed=v, wheelbase=car.wheelbase)
-    for out in ("travel_front", "travel_rear", "heave_acc", "pitch_acc", "heave_vel"):
-        sim_rms = rms(t, res[out], window=(10.0, 200.0))
-        assert sim_rms == pytest.approx(closed[out], rel=0.02), out
+    # The same computation benchmarks/check_random_road.py prints the figures of.
+    import importlib.util
+
+    from conftest import ROOT
+
+    spec = importlib.util.spec_from_file_location(
+        "check_random_road", ROOT / "benchmarks" / "check_random_road.py")
+    check = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(check)
+    for out, (closed, simulated) in check.lyapunov_against_simulation().items():
+        assert simulated == pytest.approx(closed, rel=0.02), out
 
 
 def test_white_noise_rms_against_the_analytic_first_order_result():
