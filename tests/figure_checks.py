@@ -89,13 +89,14 @@ CORNERS = {"fl", "fr", "rl", "rr", "front", "rear", "left", "right"}
 # --------------------------------------------------------------------------- helpers
 def forced(system: control.StateSpace, t: np.ndarray, inputs: dict) -> dict:
     """``control.forced_response`` of ``system`` with named inputs (others zero);
-    returns ``{output name: samples}``."""
+    returns ``{output name: samples}`` and the sample times under ``"t"``."""
     u = np.zeros((system.ninputs, t.size))
     for name, samples in inputs.items():
         u[system.input_labels.index(name)] = samples
     out = control.forced_response(system, T=t, U=u).outputs
     out = np.atleast_2d(out)
-    return dict(zip(system.output_labels, out))
+    assert "t" not in system.output_labels
+    return {**dict(zip(system.output_labels, out)), "t": t}
 
 
 def half_sine(height: float, length: float, speed: float, t: np.ndarray) -> np.ndarray:
@@ -218,9 +219,7 @@ def _s002_bump(ctx: Context, params: QuarterCar, factor: int = 10) -> dict:
     dt = (5e-4 if ctx.fast else 1e-4) / factor
     t = np.arange(0.0, 20.0 + dt / 2, dt)
     r = half_sine(mod.HEIGHT, 1.0, mod.SPEED, t)
-    out = forced(plant(params), t, {"road": r})
-    out["t"] = t
-    return out
+    return forced(plant(params), t, {"road": r})
 
 
 def _s002_case(ctx, name):
@@ -327,10 +326,14 @@ def _wall_time(ctx, fig):
 
 
 # --------------------------------------------------------------------------- study 001
-def _s001_modal(ctx, fig):
-    car = presets.get("study001").params
-    dof = fig["id"].split(".")[1][2:-3]  # modal.f_<dof>_hz
-    return natural_frequency_of(plant(car), dof_masses(car), dof, fig["ours"])
+def _modal_of(preset: str, dof: str | None = None):
+    """Second route of ``modal.f_<dof>_hz`` of a preset's car: control.damp's natural
+    frequency of the mode that kinetic energy puts in ``dof`` (from the id unless given)."""
+    def recompute(ctx, fig):
+        car = presets.get(preset).params
+        name = dof or fig["id"].split(".")[1][2:-3]  # modal.f_<dof>_hz
+        return natural_frequency_of(plant(car), dof_masses(car), name, fig["ours"])
+    return recompute
 
 
 def _s001_run(ctx, name):
@@ -339,9 +342,7 @@ def _s001_run(ctx, name):
         duration = 6.0 if ctx.fast else 10.0
         t = np.arange(0.0, duration + 5e-5, 1e-4)  # 10x finer than the study's 1 ms
         p = plant(presets.get("study001").params)
-        out = forced(p, t, profile_inputs(p, mod.INPUTS[name], t, delay=0.0))
-        out["t"] = t
-        return out
+        return forced(p, t, profile_inputs(p, mod.INPUTS[name], t, delay=0.0))
     return ctx.cached(("run", name), build)
 
 
@@ -354,11 +355,6 @@ def _s001_peak(ctx, fig):
 
 
 # --------------------------------------------------------------------------- study 000
-def _s000_modal(ctx, fig):
-    car = presets.get("study000").params
-    return natural_frequency_of(plant(car), dof_masses(car), "roll", fig["ours"])
-
-
 def _s000_absorber_param(ctx, fig):
     lo, hi = ctx.module.BOUNDS[fig["id"]]
     v = fig["ours"]
@@ -388,10 +384,8 @@ def _s000_run(ctx, which):
         left = roads.ISO8608(mod.ROAD_CLASS, seed=mod.SEED, fade_in=5.0)
         right = roads.ISO8608(mod.ROAD_CLASS, seed=mod.SEED + 1, fade_in=5.0)
         p = plant(car)
-        out = forced(p, t, profile_inputs(p, left, t, speed=mod.SPEED,
-                                          wheelbase=car.wheelbase, right=right))
-        out["t"] = t
-        return out
+        return forced(p, t, profile_inputs(p, left, t, speed=mod.SPEED,
+                                           wheelbase=car.wheelbase, right=right))
     return ctx.cached(("run", which), build)
 
 
@@ -407,12 +401,6 @@ def _s000_metric(ctx, fig):
 
 
 # --------------------------------------------------------------------------- study 003
-def _s003_modal(ctx, fig):
-    car = presets.get("study003").params
-    dof = fig["id"].split(".")[1][2:-3]
-    return natural_frequency_of(plant(car), dof_masses(car), dof, fig["ours"])
-
-
 def _s003_loop(ctx, name, test):
     from suspctl.design import GAINS_003, sas_design
 
@@ -435,7 +423,6 @@ def _s003_run(ctx, name, test, duration=None, dt=1e-4):
         loop = _s003_loop(ctx, name, test)
         out = forced(loop, t, profile_inputs(loop, profile, t, speed=speed,
                                              wheelbase=car.wheelbase))
-        out["t"] = t
         out["t_on"] = (profile.steady_start + car.wheelbase / speed
                        if test.startswith("sine") else 0.0)
         out["amplitude"], out["period"] = getattr(profile, "amplitude_m", None), \
@@ -526,7 +513,6 @@ def _cmp_run(ctx, fid, car):
                 tt = t - (params.wheelbase / mod.SPEED if corner in ("rl", "rr") else 0.0)
                 inputs[name] = mod.SPEED * np.asarray(track.slope(mod.SPEED * tt))
         out = forced(loop, t, inputs)
-        out["t"] = t
         out["loads"] = loads
         return out
     return ctx.cached(("run", fid, car), build)
@@ -727,9 +713,7 @@ def _s004_bump(ctx, key):
             loop = pd_cascade(car, p, {"roll": g, "pitch": g}, tau=mod.TAU).closed_loop
         t = np.arange(0.0, mod.WINDOW[1] + 5e-5, 1e-4)
         bump = roads.CubicStepBump(0.05, 0.25, domain="time")
-        out = forced(loop, t, {"road_left": np.asarray(bump.height(t), dtype=float)})
-        out["t"] = t
-        return out
+        return forced(loop, t, {"road_left": np.asarray(bump.height(t), dtype=float)})
     return ctx.cached(("bump", key), build)
 
 
@@ -1026,6 +1010,9 @@ def _rob_worst(ctx, fig):
     return v
 
 
+_NAMED_DOF_MODE = ("control.damp's natural frequency, its mode checked by kinetic energy to be "
+                   "the named DOF's")
+
 # Study 002's half-sine bump figures, each recomputed by _bump_value from one
 # forced_response at a 10x finer step: (metric, more patterns, the route, tolerance).
 _FINER = "forced_response at a 10x finer step"
@@ -1115,9 +1102,7 @@ ROUTES: list[Route] = [
           "not below SLICOT's achieved norm, and within 1 % of it (the issue's target)",
           _cmp_gamma, rtol=1e-2),
     # ----------------------------------------------------------------- 003
-    Route(("003:modal.f_*_hz",),
-          "control.damp's natural frequency, its mode checked by kinetic energy to be the "
-          "named DOF's", _s003_modal, rtol=1e-9),
+    Route(("003:modal.f_*_hz",), _NAMED_DOF_MODE, _modal_of("study003"), rtol=1e-9),
     Route(("003:*.step*.*", "003:*.sine*.*peak*"),
           "first peak / first maximum after both axles are on the road profile, from "
           "forced_response at a 10x finer step, the loop rebuilt from GAINS_003 and the "
@@ -1131,7 +1116,7 @@ ROUTES: list[Route] = [
     # ----------------------------------------------------------------- 000
     Route(("000:modal.f_roll_hz",),
           "control.damp's natural frequency, its mode checked to be roll by kinetic energy",
-          _s000_modal, rtol=1e-9),
+          _modal_of("study000", "roll"), rtol=1e-9),
     Route(("000:absorber.mass", "000:absorber.stiffness", "000:absorber.damping"),
           "inside the GA's bounds, and flagged exactly when within 1 % of one",
           _s000_absorber_param, rtol=0.0),
@@ -1140,9 +1125,7 @@ ROUTES: list[Route] = [
           "with the four road inputs and the wheelbase delay built here", _s000_metric,
           rtol=1e-6),
     # ----------------------------------------------------------------- 001
-    Route(("001:modal.f_*_hz",),
-          "control.damp's natural frequency, its mode checked by kinetic energy to be the "
-          "named DOF's", _s001_modal, rtol=1e-9),
+    Route(("001:modal.f_*_hz",), _NAMED_DOF_MODE, _modal_of("study001"), rtol=1e-9),
     Route(("001:*.peak_*",),
           "max |signal| from forced_response at a 10x finer step, the road typed here",
           _s001_peak, rtol=1e-2),
