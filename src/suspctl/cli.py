@@ -61,7 +61,7 @@ def _cmd_show(args) -> int:
     import json
     from pathlib import Path
 
-    from .report import fmt, is_tyre_load_ratio, lifts_off
+    from .report import fmt, is_tyre_load_ratio, lifts_off, relative_difference
 
     out = Path(args.out)
     available = sorted(p.parent.name for p in out.glob("*/results.json"))
@@ -75,8 +75,8 @@ def _cmd_show(args) -> int:
         print(f"{data['study']}: {data['title']}")
         print(f"  {'id':<40}{'ours':>12}{'paper':>12}{'rel. diff':>11}  units")
         for f in data["figures"]:
-            rel = ("" if f["paper"] in (None, 0) or f["ours"] is None
-                   else f"{100 * (f['ours'] - f['paper']) / abs(f['paper']):+.1f} %")
+            rel = relative_difference(f["ours"], f["paper"])
+            rel = "" if rel is None else f"{100 * rel:+.1f} %"
             lift = ("  <- wheel lifts off: linear figures outside the model's validity"
                     if is_tyre_load_ratio(f["id"]) and lifts_off(f["ours"]) else "")
             print(f"  {f['id']:<40}{fmt(f['ours']):>12}{fmt(f['paper']):>12}{rel:>11}  "

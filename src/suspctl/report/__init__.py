@@ -6,6 +6,7 @@ from .document import (
            atomic_write,
            fmt,
            parameters_rows,
+           relative_difference,
            versions,
            write_index,
 )
@@ -13,6 +14,6 @@ from .sections import add_bode, add_design_modes, add_model, add_parameters, add
 from .validity import LIFT_OFF, is_tyre_load_ratio, lift_off_note, lifts_off
 
 __all__ = ["Report", "write_index", "atomic_write", "fmt", "versions", "parameters_rows",
-           "REL_TOL_NOTE", "add_parameters", "add_model", "add_design_modes", "add_responses",
+           "REL_TOL_NOTE", "relative_difference", "add_parameters", "add_model", "add_design_modes", "add_responses",
            "add_bode",
            "LIFT_OFF", "is_tyre_load_ratio", "lift_off_note", "lifts_off"]

@@ -46,10 +46,42 @@ import numpy as np
 from .validity import LIFT_OFF, is_tyre_load_ratio, lift_off_note, lifts_off
 
 __all__ = ["Report", "atomic_write", "versions", "fmt", "edge_flags", "REL_TOL_NOTE",
-           "BOUND_RTOL", "FILE_MODE", "COLLAPSE_ROWS"]
+           "BOUND_RTOL", "FILE_MODE", "COLLAPSE_ROWS", "relative_difference"]
 
 #: Relative difference above which a comparison needs an explanatory note.
 REL_TOL_NOTE = 0.05
+
+
+def relative_difference(ours, paper) -> float | None:
+    """Relative difference of our figure from the published one, ``(ours - paper) / |paper|``.
+
+    The one definition used by the report, its index page and ``suspctl show``.
+
+    Parameters
+    ----------
+    ours : float or None
+        Our value (in the figure's unit).
+    paper : float or None
+        The source's value, same unit (None where it printed nothing).
+
+    Returns
+    -------
+    float or None
+        The signed relative difference [-] (0.05 is 5 %), or None when either value is
+        missing or the paper's is 0.
+
+    Examples
+    --------
+    >>> round(relative_difference(1.05, 1.0), 12)
+    0.05
+    >>> round(relative_difference(-0.9, -1.0), 12)  # ours is larger: positive
+    0.1
+    >>> relative_difference(1.0, None) is None
+    True
+    """
+    if ours is None or paper is None or paper == 0:
+        return None
+    return (float(ours) - float(paper)) / abs(float(paper))
 
 #: Tables with more rows than this are folded (``<details>``) unless told otherwise.
 COLLAPSE_ROWS = 12
@@ -348,9 +380,7 @@ class Report:
             raise ValueError(f"figure id {id!r} recorded twice")
         ours_v = None if ours is None else float(ours)
         paper_v = None if paper is None else float(paper)
-        rel = None
-        if ours_v is not None and paper_v is not None and paper_v != 0:
-            rel = (ours_v - paper_v) / abs(paper_v)
+        rel = relative_difference(ours_v, paper_v)
         if rel is not None and "{" in note:
             note = note.format(rel=rel, pct=f"{100 * rel:+.1f} %", ours=ours_v, paper=paper_v)
         if rel is not None and abs(rel) > REL_TOL_NOTE and not note.strip():
@@ -448,13 +478,14 @@ def write_index(out_dir: str | Path, command: str | None = None) -> Path:
     studies = []
     for res in sorted(out.glob("*/results.json")):
         data = json.loads(res.read_text(encoding="utf-8"))
-        figs = [f for f in data.get("figures", []) if f.get("paper") not in (None, 0)
-                and f.get("ours") is not None]
-        close = sum(abs(f["ours"] - f["paper"]) <= REL_TOL_NOTE * abs(f["paper"]) for f in figs)
+        rels = [relative_difference(f.get("ours"), f.get("paper"))
+                for f in data.get("figures", [])]
+        rels = [r for r in rels if r is not None]
+        close = sum(abs(r) <= REL_TOL_NOTE for r in rels)
         specs = data.get("specs", [])
         studies.append({"study": data.get("study", res.parent.name), "title": data.get("title", ""),
                         "source": data.get("source", ""), "href": f"{res.parent.name}/index.html",
-                        "n_compared": len(figs), "n_close": close,
+                        "n_compared": len(rels), "n_close": close,
                         "n_passed": sum(bool(s.get("passed")) for s in specs),
                         "n_specs": len(specs)})
     html = _environment().get_template("index.html").render(
