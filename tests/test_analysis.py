@@ -2,7 +2,7 @@ import control
 import numpy as np
 import pytest
 
-from suspctl import presets, roads
+from suspctl import presets
 from suspctl.analysis import (
     first_peak,
     frequency_response,
@@ -20,9 +20,9 @@ from suspctl.analysis import (
     weighting_gain,
     working_space,
 )
-from suspctl.plants import plant, quarter_car
-from suspctl.rms import iso8608_rms, iso8608_velocity_intensity, white_noise_rms
-from suspctl.sim import simulate, time_vector
+from suspctl.plants import quarter_car
+from suspctl.rms import iso8608_velocity_intensity, white_noise_rms
+from suspctl.sim import time_vector
 
 QC = presets.get("study002").params
 
@@ -137,26 +137,44 @@ def test_peak_gain_refines_between_grid_points():
 
 
 def test_loop_margins_of_a_known_loop():
-    L = control.tf([2], [1, 2, 1]) * control.tf([1], [0.1, 1])
-    m = loop_margins(L)
-    gm, pm, *_ = control.stability_margins(L)
-    assert m["gain_margin"] == pytest.approx(gm)
-    assert m["phase_margin_deg"] == pytest.approx(pm)
+    # L = k / (s (s + 1) (s + 2)), by hand. Phase -90 - atan(w) - atan(w/2) = -180 where
+    # w * w/2 = 1: w_pc = sqrt(2) rad/s, |L| = k / (sqrt2 sqrt3 sqrt6) = k / 6 there, so the
+    # gain margin is 6 / k. Gain crossover: w^2 (w^2 + 1)(w^2 + 4) = k^2, a cubic in w^2.
+    k = 2.0
+    m = loop_margins(control.tf([k], [1, 3, 2, 0]))
+    assert m["gain_margin"] == pytest.approx(6 / k, rel=1e-6)
+    assert m["gain_margin_db"] == pytest.approx(20 * np.log10(3.0), rel=1e-6)  # 9.542 dB
+    assert m["phase_crossover_hz"] == pytest.approx(np.sqrt(2) / (2 * np.pi), rel=1e-6)
+    x = max(r.real for r in np.roots([1, 5, 4, -k**2]) if abs(r.imag) < 1e-12 and r.real > 0)
+    w_gc = np.sqrt(x)
+    assert m["gain_crossover_hz"] == pytest.approx(w_gc / (2 * np.pi), rel=1e-6)
+    pm = 180 - 90 - np.degrees(np.arctan(w_gc) + np.arctan(w_gc / 2))
+    assert m["phase_margin_deg"] == pytest.approx(pm, rel=1e-6)  # about 32.6 deg
+    # Stability margin: the closest approach of L(jw) to -1, on a dense grid by hand.
+    w = np.linspace(0.05, 10, 200001)
+    s = 1j * w
+    assert m["stability_margin"] == pytest.approx(np.abs(1 + k / (s * (s + 1) * (s + 2))).min(),
+                                                  rel=1e-6)
+    # A first-order loop never reaches -180 deg: infinite gain margin, in dB too.
+    first = loop_margins(control.tf([5.0], [1, 1]))
+    assert first["gain_margin"] == np.inf and first["gain_margin_db"] == np.inf
+    assert first["phase_margin_deg"] == pytest.approx(180 - np.degrees(np.arctan(np.sqrt(24))),
+                                                      rel=1e-6)
 
 
 # -------------------------------------------------------------------- RMS
 def test_lyapunov_rms_matches_a_long_simulation_within_2_percent():
-    car = presets.get("study003").params
-    sys = plant(car, road="velocity")
-    v = 20.0
-    closed = iso8608_rms(sys, "C", v, wheelbase=car.wheelbase)
-    t = time_vector(200.0, 2e-3)
-    # harmonic spacing fine enough to resolve the lightly damped body modes at 20 m/s
-    road = roads.ISO8608("C", seed=3, dn=0.005)
-    res = simulate(sys, road, t, speed=v, wheelbase=car.wheelbase)
-    for out in ("travel_front", "travel_rear", "heave_acc", "pitch_acc", "heave_vel"):
-        sim_rms = rms(t, res[out], window=(10.0, 200.0))
-        assert sim_rms == pytest.approx(closed[out], rel=0.02), out
+    # The same computation benchmarks/check_random_road.py prints the figures of.
+    import importlib.util
+
+    from conftest import ROOT
+
+    spec = importlib.util.spec_from_file_location(
+        "check_random_road", ROOT / "benchmarks" / "check_random_road.py")
+    check = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(check)
+    for out, (closed, simulated) in check.lyapunov_against_simulation().items():
+        assert simulated == pytest.approx(closed, rel=0.02), out
 
 
 def test_white_noise_rms_against_the_analytic_first_order_result():
