@@ -10,7 +10,7 @@ on these plants; SLICOT's sb10ad at a stated level 0.1 % above the LMI's gamma
 
 Performance: z = [heave_acc, pitch_acc, roll_acc (where modelled), 1e-3 * force],
 disturbances: every road velocity input.  The full car's road-warp integrator is
-removed from the synthesis model (see suspctl.design.generalized).
+removed from the synthesis model (see suspctl.design.generalised).
 """
 
 from __future__ import annotations
@@ -46,18 +46,18 @@ def run(penalty: float = 1e-3):
         t0 = time.perf_counter()
         d = hinf_state_feedback(p, dist, perf)
         total = time.perf_counter() - t0
-        ric = riccati_gamma(d.generalized)
+        ric = riccati_gamma(d.generalised)
         try:
-            hs = hinfsyn_check(d.generalized)
+            hs = hinfsyn_check(d.generalised)
             rep, ach = f"{hs['gamma_reported']:.5g}", f"{hs['gamma_achieved']:.5g}"
         except Exception as err:  # noqa: BLE001 -- slycot missing or hinfsyn failure: say so
             rep, ach = "n/a", type(err).__name__
         try:  # SLICOT at a stated level just above the LMI's gamma: must achieve <= it
-            at = f"{hinfsyn_check(d.generalized, gamma=1.001 * d.gamma_lmi)['gamma_achieved']:.5g}"
+            at = f"{hinfsyn_check(d.generalised, gamma=1.001 * d.gamma_lmi)['gamma_achieved']:.5g}"
         except Exception as err:  # noqa: BLE001 -- print the failure's name
             at = type(err).__name__
         tm = d.timings
-        print(f"{label:<23}{d.generalized.n:>7}{d.gamma_lmi:>10.5g}{d.gamma_achieved:>10.5g}"
+        print(f"{label:<23}{d.generalised.n:>7}{d.gamma_lmi:>10.5g}{d.gamma_achieved:>10.5g}"
               f"{ric:>10.5g}{rep:>13}{ach:>13}{at:>13}{tm['build_s']:>9.3f}{tm['compile_s']:>10.3f}"
               f"{tm['solve_s']:>9.3f}   (total {total:.2f} s)")
         if name in ("study002", "sun2011_quarter_car"):
@@ -122,12 +122,11 @@ def output_feedback_benchmark():
 
     from suspctl.analysis.norms import hinf_norm
     from suspctl.design import (
-        generalized_plant,
         hinf_output_feedback,
         riccati_gamma_output,
         weighted_quarter_car,
     )
-    from suspctl.design.generalized import GeneralizedPlant
+    from suspctl.design.generalised import GeneralisedPlant
 
     print("\noutput feedback, weighted quarter car (study002), 9 states, y = [travel, heave_acc]")
     head = (f"{'beta':>6}{'LMI':>11}{'achieved':>11}{'DGKF opt.':>11}{'ach./opt.-1':>13}"
@@ -135,9 +134,9 @@ def output_feedback_benchmark():
     print(head)
     for beta in (0.01, 0.5, 0.99):
         problem = weighted_quarter_car(presets.get("study002").params, beta)
-        gp = generalized_plant(**problem.kwargs())
+        gp = problem.generalised()
         opt = riccati_gamma_output(gp, rtol=1e-8)
-        fi = riccati_gamma(GeneralizedPlant(gp.A, gp.B1, gp.B2, gp.C1, gp.D11, gp.D12, gp.states,
+        fi = riccati_gamma(GeneralisedPlant(gp.A, gp.B1, gp.B2, gp.C1, gp.D11, gp.D12, gp.states,
                                             gp.disturbances, gp.controls, gp.performance))
         B = np.hstack([gp.B1, gp.B2])
         C = np.vstack([gp.C1, gp.C2])

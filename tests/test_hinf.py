@@ -60,7 +60,7 @@ def test_state_feedback_gamma_matches_riccati_and_is_verified(name):
     d = hinf_state_feedback(p, roads_in, perf)
     assert d.info["solver_status"] == "optimal"
     assert d.gamma_achieved == pytest.approx(d.gamma_lmi, rel=1e-3)
-    assert riccati_gamma(d.generalized) == pytest.approx(d.gamma_lmi, rel=0.005)
+    assert riccati_gamma(d.generalised) == pytest.approx(d.gamma_lmi, rel=0.005)
     assert np.linalg.eigvals(d.closed_loop.A).real.max() < 0
 
 
@@ -72,7 +72,7 @@ def test_full_car_with_road_velocity_inputs_handles_the_warp_integrator():
                                           "force": 1e-3})
     assert d.info["solver_status"] == "optimal"
     assert any("warp" in n for n in d.info["notes"])
-    assert riccati_gamma(d.generalized) == pytest.approx(d.gamma_lmi, rel=0.005)
+    assert riccati_gamma(d.generalised) == pytest.approx(d.gamma_lmi, rel=0.005)
     lam = np.linalg.eigvals(d.closed_loop.A)
     marginal = lam[lam.real > -1e-9]
     assert marginal.size == 1 and abs(marginal[0]) < 1e-8  # the uncontrollable road warp
@@ -138,13 +138,13 @@ def test_output_feedback_with_transfer_function_weights_is_verified():
     assert d.gamma_achieved == pytest.approx(d.gamma_lmi, rel=1e-3)
     assert np.linalg.eigvals(d.closed_loop.A).real.max() < 0
     assert d.controller.input_labels == ["travel", "heave_acc"]
-    assert d.info["controller_order"] == d.generalized.n
+    assert d.info["controller_order"] == d.generalised.n
 
 
 def test_hinfsyn_cross_check_reports_its_achieved_norm():
     pytest.importorskip("slycot")
     d = _design(wu=1e-2)
-    check = hinfsyn_check(d.generalized)
+    check = hinfsyn_check(d.generalised)
     # hinfsyn's own controller can never beat the state-feedback optimum
     assert check["gamma_achieved"] >= d.gamma_achieved * (1 - 1e-6)
     assert np.isfinite(check["gamma_reported"])
@@ -204,7 +204,7 @@ def test_worst_case_peak_is_reached_by_the_worst_disturbance():
     E = 0.01
     d = _q002(constraints=_comparison_quarter_constraints(travel=0.03, energy=E))
     assert d.peaks["travel"]["worst_case"] == pytest.approx(0.03, rel=0.2)  # active
-    gp, K = d.generalized, d.K_reduced
+    gp, K = d.generalised, d.gains["K_generalised"]
     Acl = gp.A + gp.B2 @ K
     p = plant(Q002, "velocity")
     c = np.asarray(p.C)[p.output_labels.index("travel")]
@@ -227,18 +227,18 @@ def test_worst_case_peak_is_reached_by_the_worst_disturbance():
 
 # --------------------------------------------- output feedback on the weighted benchmark
 def _state_feedback_part(gp):
-    from suspctl.design.generalized import GeneralizedPlant
+    from suspctl.design.generalised import GeneralisedPlant
 
-    return GeneralizedPlant(gp.A, gp.B1, gp.B2, gp.C1, gp.D11, gp.D12, gp.states,
+    return GeneralisedPlant(gp.A, gp.B1, gp.B2, gp.C1, gp.D11, gp.D12, gp.states,
                             gp.disturbances, gp.controls, gp.performance, n_plant=gp.n_plant)
 
 
 @pytest.mark.parametrize("beta", [0.01, 0.99])
 def test_output_feedback_solves_the_weighted_benchmark_near_the_optimum(beta):
-    from suspctl.design import generalized_plant, riccati_gamma_output, weighted_quarter_car
+    from suspctl.design import riccati_gamma_output, weighted_quarter_car
 
     problem = weighted_quarter_car(Q002, beta)
-    gp = generalized_plant(**problem.kwargs())
+    gp = problem.generalised()
     assert gp.n == 9 and gp.C2.shape[0] == 2
     optimum = riccati_gamma_output(gp, rtol=1e-7)  # two-Riccati bisection (DGKF)
     lower = riccati_gamma(_state_feedback_part(gp))  # full information: a lower bound
@@ -255,9 +255,9 @@ def test_two_riccati_optimum_agrees_with_slicot():
     """SLICOT's sb10ad (Glover-Doyle formulas) finds a controller just above the
     bisection's optimum and none just below it."""
     slycot = pytest.importorskip("slycot")
-    from suspctl.design import generalized_plant, riccati_gamma_output, weighted_quarter_car
+    from suspctl.design import riccati_gamma_output, weighted_quarter_car
 
-    gp = generalized_plant(**weighted_quarter_car(Q002, 0.5).kwargs())
+    gp = weighted_quarter_car(Q002, 0.5).generalised()
     opt = riccati_gamma_output(gp, rtol=1e-7)
     B = np.hstack([gp.B1, gp.B2])
     C = np.vstack([gp.C1, gp.C2])
@@ -275,5 +275,5 @@ def test_two_riccati_optimum_agrees_with_slicot():
 def test_slicot_at_a_stated_level_achieves_it():
     pytest.importorskip("slycot")
     d = _design(Q002, wu=1e-3)
-    check = hinfsyn_check(d.generalized, gamma=1.001 * d.gamma_lmi)
+    check = hinfsyn_check(d.generalised, gamma=1.001 * d.gamma_lmi)
     assert d.gamma_achieved * (1 - 1e-6) <= check["gamma_achieved"] <= 1.001 * d.gamma_lmi

@@ -218,7 +218,7 @@ def test_hinf_on_deflections_is_the_velocity_form_design():
     pv = hinf_state_feedback(plant(QC, road="velocity"), ["road_vel"], perf)
     # the same problem: the same optimum (the optimal gain itself is not unique)
     assert pd.gamma_achieved == pytest.approx(pv.gamma_achieved, rel=1e-6)
-    assert pd.gamma_achieved == pytest.approx(riccati_gamma(pv.generalized), rel=1e-3)
+    assert pd.gamma_achieved == pytest.approx(riccati_gamma(pv.generalised), rel=1e-3)
     assert abs(level_step_dc(pd.closed_loop)["force"]) < 1e-9 * 1e3
     with pytest.raises(ValueError, match="absolute"):
         hinf_state_feedback(plant(QC), ["road"], {**perf, "heave": 1.0})

@@ -14,6 +14,7 @@ __all__ = [
     "SimulationDivergedError",
     "InvalidRangeError",
     "SchedulerUnreachableError",
+    "OutsideScheduleError",
 ]
 
 
@@ -69,3 +70,8 @@ class InvalidRangeError(ValueError):
 
 class SchedulerUnreachableError(ConnectionError):
     """A Dask scheduler address that did not answer within the stated timeout."""
+
+
+class OutsideScheduleError(ValueError):
+    """A plant or a value of the scheduling quantity that a gain-scheduled design does
+    not cover (outside its certified range, or a plant off its family)."""

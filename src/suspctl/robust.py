@@ -15,7 +15,7 @@ import numpy as np
 
 from .analysis.norms import hinf_norm
 from .closedloop import with_state_outputs
-from .design.generalized import generalized_plant
+from .design.generalised import generalised_plant
 from .robustness import (
     Analysis,
     Requirement,
@@ -89,7 +89,7 @@ def norms_over(design, plants, disturbances=None, performance=None) -> np.ndarra
         if missing:
             raise ValueError(f"plant {k} has no output {missing[0]!r} that the controller of "
                              f"{design.name!r} reads; its outputs: {list(full.output_labels)}")
-        gp = generalized_plant(full, disturbances, performance, list(controller.output_labels),
+        gp = generalised_plant(full, disturbances, performance, list(controller.output_labels),
                                measurements=sensors,
                                sensor_noise={m: v for m, v in noise.items() if m in sensors})
         Pg = _open_loop(gp)

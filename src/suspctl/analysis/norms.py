@@ -28,7 +28,20 @@ def _abcd(sys):
 
 
 def sigma_max(sys, omega) -> np.ndarray:
-    """Largest singular value of G(jω) at frequencies ``omega`` [rad/s]."""
+    """Largest singular value of G(jω) at frequencies ``omega`` [rad/s].
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Continuous-time system.
+    omega : float or array_like
+        Frequencies [rad/s].
+
+    Returns
+    -------
+    ndarray
+        ``σ_max(G(jω))`` at each frequency, in the system's output/input unit.
+    """
     A, B, C, D = _abcd(sys)
     n = A.shape[0]
     out = []
@@ -43,6 +56,16 @@ def sigma_max(sys, omega) -> np.ndarray:
 
 def hinf_norm(sys, rtol: float = 1e-10, max_iter: int = 100) -> tuple[float, float]:
     """H-infinity norm of a stable continuous-time system and its peak frequency.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Stable continuous-time system.
+    rtol : float
+        Relative tolerance of the level iteration (each step raises the lower bound by
+        at least this factor).
+    max_iter : int
+        Maximum number of Hamiltonian iterations.
 
     Returns
     -------
@@ -109,7 +132,22 @@ def hinf_norm(sys, rtol: float = 1e-10, max_iter: int = 100) -> tuple[float, flo
 
 
 def hinf_norm_slycot(sys) -> float:
-    """H-infinity norm by SLICOT ab13dd (``control.linfnorm``); needs slycot."""
+    """H-infinity norm by SLICOT ab13dd (``control.linfnorm``); needs slycot.
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Stable continuous-time system.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    MissingDependencyError
+        slycot is not installed.
+    """
     try:
         import slycot  # noqa: F401
     except ImportError as err:  # pragma: no cover - depends on the environment
@@ -121,7 +159,25 @@ def hinf_norm_slycot(sys) -> float:
 
 
 def h2_norm(sys) -> float:
-    """H2 norm ``sqrt(trace(C P C^T))`` of a stable, strictly proper system."""
+    """H2 norm ``sqrt(trace(C P C^T))`` of a stable, strictly proper system
+    (``P`` the controllability Gramian).
+
+    Parameters
+    ----------
+    sys : control.StateSpace
+        Stable, strictly proper continuous-time system.
+
+    Returns
+    -------
+    float
+
+    Raises
+    ------
+    ValueError
+        ``D != 0`` (the norm is infinite).
+    UnstableSystemError
+        The system is unstable.
+    """
     A, B, C, D = _abcd(sys)
     if np.any(np.abs(D) > 0):
         raise ValueError("the H2 norm of a system with feedthrough D is infinite")

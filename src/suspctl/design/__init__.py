@@ -1,18 +1,10 @@
 """Controller designs; each returns a :class:`DesignResult` (controller, closed loop,
 gains, sensors, info)."""
 
-from .generalized import GeneralizedPlant, generalized_plant
+from .generalised import GeneralisedPlant, generalised_plant
 from .groundhook import groundhook_design
-from .hinf import (
-                   HinfDesign,
-                   PeakConstraint,
-                   PoleRegion,
-                   hinf_state_feedback,
-                   hinfsyn_check,
-                   invariant_point_bound,
-                   riccati_gamma,
-                   riccati_gamma_output,
-)
+from .hinf import HinfDesign, PeakConstraint, PoleRegion, hinf_state_feedback
+from .hinf_checks import hinfsyn_check, invariant_point_bound, riccati_gamma, riccati_gamma_output
 from .hinf_output import hinf_output_feedback
 from .hinf_problems import WeightedProblem, weighted_quarter_car
 from .hinf_scheduled import ScheduledHinfDesign, hinf_scheduled
@@ -44,7 +36,7 @@ __all__ = [
     "skyhook_design", "clipped_skyhook", "SemiActiveSkyhook", "groundhook_design",
     "lqr_design", "lqr_weights", "road_invariant_sensors",
     "LimitSet", "LimitCheck", "TunedToLimits", "tune_to_limits", "simulate_scenario",
-    "GeneralizedPlant", "generalized_plant", "HinfDesign", "PeakConstraint", "PoleRegion",
+    "GeneralisedPlant", "generalised_plant", "HinfDesign", "PeakConstraint", "PoleRegion",
     "hinf_state_feedback", "hinf_output_feedback", "riccati_gamma", "invariant_point_bound",
     "hinfsyn_check", "riccati_gamma_output", "WeightedProblem", "weighted_quarter_car",
     "ScheduledHinfDesign", "hinf_scheduled",

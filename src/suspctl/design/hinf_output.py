@@ -1,7 +1,7 @@
 """Full-order dynamic output-feedback H-infinity control by the change-of-variables LMI
 (Scherer, Gahinet & Chilali, IEEE TAC 42(7), 1997).
 
-With the generalised plant (:mod:`.generalized`) and a strictly proper controller
+With the generalised plant (:mod:`.generalised`) and a strictly proper controller
 (``D_K = 0``), the variables ``X, Y`` (symmetric), ``K̂, L, M`` enter linearly:
 
     [ AX + XA' + B2M + M'B2'    *                         *        *   ]
@@ -21,7 +21,7 @@ then at ``γ (1 + 5e-4)`` maximising the smallest eigenvalue of ``[[X, I], [I, Y
 per cent above the optimum); the states are therefore rebalanced from the solution
 (``T⁻¹ X T⁻ᵀ = Tᵀ Y T`` diagonal) and the LMI solved again, ``refine`` times, which
 brings γ to within ~0.05 % of the optimum of the two-Riccati bisection
-(:func:`~suspctl.design.hinf.riccati_gamma_output`).  Measured outputs with
+(:func:`~suspctl.design.hinf_checks.riccati_gamma_output`).  Measured outputs with
 feedthrough from the force (``D22``, e.g. ``heave_acc``) are handled exactly: the
 design is made for ``y - D22 u`` and the controller closed around ``D22``.
 Performance weights may be transfer functions (a Wk-shaped comfort weight, an
@@ -39,13 +39,13 @@ import numpy as np
 
 from ..analysis.norms import hinf_norm
 from ..closedloop import close_loop
-from ..errors import NormMismatchError, SolverError
-from .generalized import generalized_plant, remove_silent_integrators
-from .hinf import HinfDesign, _conditioning, _scaled, _scaling, _solve, _sym
+from ..errors import NormMismatchError, SolverError, UnstableSystemError
+from ..model import as_plant
+from .generalised import generalised_plant, remove_silent_integrators
+from .hinf import HinfDesign
+from .lmi import LMI_STRICTNESS, conditioning, scaled_matrices, scaling, solve, symmetric
 
 __all__ = ["hinf_output_feedback"]
-
-_EPS = 1e-7
 
 
 def _problem(A, B1, B2, C1, D11, D12, C2, D21, gamma=None, tmin=None):
@@ -72,13 +72,13 @@ def _problem(A, B1, B2, C1, D11, D12, C2, D21, gamma=None, tmin=None):
         [b41, C1, D11, -g * np.eye(nz)],
     ])
     XY = cp.bmat([[X, I], [I, Y]])
-    cons = [_sym(big) << -_EPS * np.eye(2 * n + nw + nz)]
+    cons = [symmetric(big) << -LMI_STRICTNESS * np.eye(2 * n + nw + nz)]
     if tmin is None:
-        cons.append(_sym(XY) >> _EPS * np.eye(2 * n))
+        cons.append(symmetric(XY) >> LMI_STRICTNESS * np.eye(2 * n))
         objective = cp.Minimize(g)
     else:
         t = cp.Variable()
-        cons += [_sym(XY) >> t * np.eye(2 * n), t <= tmin, cp.trace(X) + cp.trace(Y) <= 1e6 * n]
+        cons += [symmetric(XY) >> t * np.eye(2 * n), t <= tmin, cp.trace(X) + cp.trace(Y) <= 1e6 * n]
         objective = cp.Maximize(t)
     return cp.Problem(objective, cons), (X, Y, Kh, L, M, g)
 
@@ -97,7 +97,7 @@ def _balancing(X: np.ndarray, Y: np.ndarray) -> np.ndarray | None:
     return Lx @ Vt.T @ np.diag(sv**-0.5)
 
 
-def hinf_output_feedback(plant: control.StateSpace, disturbances, performance: dict,
+def hinf_output_feedback(model, disturbances, performance: dict,
                          measurements, sensor_noise: dict, controls=None, scale: bool = True,
                          refine: int = 3, tol: float = 1e-3,
                          name: str = "hinf_of") -> HinfDesign:
@@ -105,7 +105,9 @@ def hinf_output_feedback(plant: control.StateSpace, disturbances, performance: d
 
     Parameters
     ----------
-    plant : control.StateSpace
+    model : CarModel or control.StateSpace
+        The car model or named plant (:func:`suspctl.model.as_plant`), e.g. a
+        :class:`~suspctl.design.WeightedProblem`'s plant with its weights' states.
     disturbances : list of str
         Plant disturbance inputs (e.g. ``["road_vel"]``).
     performance : dict
@@ -116,6 +118,7 @@ def hinf_output_feedback(plant: control.StateSpace, disturbances, performance: d
         ``{measurement: level}`` -- every measurement needs a noise channel (a regular
         problem: ``D21`` full row rank), in the measurement's unit per unit noise.
     controls : list of str, optional
+        Actuators (default all ``force*`` inputs).
     scale : bool
         Balance the states and scale the forces before the first LMI (default True).
     refine : int
@@ -125,31 +128,47 @@ def hinf_output_feedback(plant: control.StateSpace, disturbances, performance: d
     tol : float
         Relative tolerance of the verification: a controller whose achieved norm
         exceeds the LMI bound by more than ``tol`` is not trusted.
+    name : str
+        Name of the design (and of its controller and closed loop).
 
     Returns
     -------
     HinfDesign
-        ``controller`` has the measurements as inputs and the forces as outputs.
+        ``controller`` has the measurements as inputs and the forces as outputs;
+        ``gains`` its matrices ``A_K, B_K, C_K, D_K``; ``peaks`` is empty (no
+        constraints); ``timings`` [s]: ``build_s``, ``solve_s``, ``verify_s`` and
+        ``wall_s`` (the whole design).
+
+    Raises
+    ------
+    SolverError
+        The first LMI does not solve to optimality.
+    UnstableSystemError
+        The reconstructed controller does not stabilise the generalised plant.
+    NormMismatchError
+        The reconstructed loop's norm exceeds the LMI's bound by more than ``tol``.
     """
+    t_start = time.perf_counter()
+    plant = as_plant(model)
     missing = [m for m in measurements if m not in sensor_noise]
     if missing:
         raise ValueError(f"sensor_noise needs a level for every measurement; missing {missing}")
     timings = {}
     t0 = time.perf_counter()
-    gp_full = generalized_plant(plant, disturbances, performance, controls,
+    gp_full = generalised_plant(plant, disturbances, performance, controls,
                                 measurements=measurements, sensor_noise=sensor_noise)
     gp, _P, notes = remove_silent_integrators(gp_full, gp_full.C2)
     D22 = gp.D22
     # design for y' = y - D22 u (D22 = 0), closed around D22 afterwards
-    t, su = _scaling(gp, scale)
-    sc = _scaled(gp, t, su)
+    t, su = scaling(gp, scale)
+    sc = scaled_matrices(gp, t, su)
     A, B1, B2, C1, D12, C2 = (sc[k] for k in ("A", "B1", "B2", "C1", "D12", "C2"))
     timings["build_s"] = time.perf_counter() - t0
     timings["solve_s"] = 0.0
     best = None
     for rebalance in range(refine + 1):
         prob, vars_ = _problem(A, B1, B2, C1, gp.D11, D12, C2, gp.D21)
-        timings["solve_s"] += _solve(prob, "H-infinity output-feedback LMI")
+        timings["solve_s"] += solve(prob, "H-infinity output-feedback LMI")
         if prob.status != "optimal":
             if best is None:
                 raise SolverError(f"the output-feedback LMI solved to status {prob.status!r}, "
@@ -201,13 +220,18 @@ def hinf_output_feedback(plant: control.StateSpace, disturbances, performance: d
         # conditioned solution (gamma 0.05 % above the optimum)
         prob2, vars2 = _problem(A, B1, B2, C1, gp.D11, D12, C2, gp.D21,
                                 gamma=gamma_opt * (1 + 5e-4), tmin=1.0)
-        timings["solve_s"] += _solve(prob2, "conditioning pass of the output-feedback LMI")
+        timings["solve_s"] += solve(prob2, "conditioning pass of the output-feedback LMI")
         passes = 2
         if prob2.status == "optimal":
             gamma_opt *= 1 + 5e-4
             controller, cl, achieved, w_peak, cond_v = reconstruct([v.value for v in vars2[:5]])
     timings["verify_s"] = time.perf_counter() - t1
     gamma = gamma_opt
+    if not np.isfinite(achieved):
+        raise UnstableSystemError(
+            f"the output-feedback controller reconstructed from the LMI (gamma {gamma:.6g}) "
+            f"does not stabilise the generalised plant (cond(I - YX) = {cond_v:.3g}); "
+            "rescale the weights or raise the sensor noise levels")
     # an achieved norm below the bound is the expected case; only above it is an error
     if not achieved <= gamma * (1 + tol):
         raise NormMismatchError(
@@ -220,15 +244,17 @@ def hinf_output_feedback(plant: control.StateSpace, disturbances, performance: d
         "performance": {k: (v if isinstance(v, (int, float)) else "transfer function")
                         for k, v in performance.items()},
         "gamma_optimal_lmi": gamma_opt, "controller_order": int(controller.nstates),
-        "conditioning_raw": _conditioning(gp.A, gp.B1, gp.B2, gp.C1, gp.D12),
-        "conditioning_scaled": _conditioning(A, B1, B2, C1, D12),
+        "conditioning_raw": conditioning(gp.A, gp.B1, gp.B2, gp.C1, gp.D12),
+        "conditioning_scaled": conditioning(A, B1, B2, C1, D12),
         "cond_I_minus_YX": float(cond_v), "lmi_passes": passes,
         "rebalancing_passes": refine, "solver_status": status, "notes": notes,
-        "generalized_closed_loop": cl,
+        "generalised_closed_loop": cl,
     }
+    timings["wall_s"] = time.perf_counter() - t_start
     return HinfDesign(name=name, plant=plant, controller=controller, closed_loop=loop,
                       gains={"A_K": np.asarray(controller.A), "B_K": np.asarray(controller.B),
                              "C_K": np.asarray(controller.C), "D_K": np.asarray(controller.D)},
                       sensors=tuple(measurements), actuators=tuple(gp.controls), info=info,
                       gamma_lmi=gamma, gamma_achieved=achieved,
-                      peak_frequency_hz=w_peak / (2 * np.pi), generalized=gp, timings=timings)
+                      peak_frequency_hz=w_peak / (2 * np.pi), generalised=gp, timings=timings,
+                      peaks={}, vertex_gammas=(float(achieved),))

@@ -16,6 +16,7 @@ import control
 import numpy as np
 
 from ..plants import plant as build_plant
+from .generalised import GeneralisedPlant, generalised_plant
 
 __all__ = ["WeightedProblem", "weighted_quarter_car"]
 
@@ -25,6 +26,21 @@ class WeightedProblem:
     """Arguments of :func:`~suspctl.design.hinf_output_feedback` for one problem.
 
     Call ``hinf_output_feedback(**problem.kwargs())``.
+
+    Attributes
+    ----------
+    plant : control.StateSpace
+        The plant with the shaping filters' states (road and actuator weights).
+    disturbances : tuple of str
+        Disturbance inputs of ``plant``.
+    performance : dict
+        ``{signal: weight}``, weights floats or SISO ``control`` systems.
+    measurements : tuple of str
+        Outputs the controller reads.
+    sensor_noise : dict
+        ``{measurement: level}`` in the measurement's unit per unit noise.
+    controls : tuple of str
+        Actuator inputs.
     """
 
     plant: control.StateSpace
@@ -35,9 +51,16 @@ class WeightedProblem:
     controls: tuple
 
     def kwargs(self) -> dict:
-        return {"plant": self.plant, "disturbances": list(self.disturbances),
+        """Keyword arguments of :func:`~suspctl.design.hinf_output_feedback`."""
+        return {"model": self.plant, "disturbances": list(self.disturbances),
                 "performance": dict(self.performance), "measurements": list(self.measurements),
                 "sensor_noise": dict(self.sensor_noise), "controls": list(self.controls)}
+
+    def generalised(self) -> GeneralisedPlant:
+        """The problem's generalised plant (:func:`~suspctl.design.generalised_plant`)."""
+        return generalised_plant(self.plant, list(self.disturbances), dict(self.performance),
+                                 list(self.controls), measurements=list(self.measurements),
+                                 sensor_noise=dict(self.sensor_noise))
 
 
 def weighted_quarter_car(params, beta: float = 0.5, actuator_bandwidth_hz: float = 60 / (2 * np.pi),
@@ -48,6 +71,7 @@ def weighted_quarter_car(params, beta: float = 0.5, actuator_bandwidth_hz: float
     Parameters
     ----------
     params : QuarterCar
+        The quarter car (SI units).
     beta : float
         Comfort (``beta -> 1``) versus handling/travel (``beta -> 0``) blend, in (0, 1).
     actuator_bandwidth_hz : float

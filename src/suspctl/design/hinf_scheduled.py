@@ -42,19 +42,12 @@ import numpy as np
 
 from ..analysis.norms import hinf_norm
 from ..closedloop import close_loop, state_signal_names, with_state_outputs
-from ..errors import NormMismatchError, SolverError
-from .generalized import GeneralizedPlant, generalized_plant
-from .hinf import (
-    _EPS,
-    HinfDesign,
-    _common_reduction,
-    _plant_list,
-    _scaled,
-    _scaling,
-    _solve,
-    _sym,
-    riccati_gamma,
-)
+from ..errors import NormMismatchError, OutsideScheduleError, SolverError
+from ..model import as_plant
+from .generalised import GeneralisedPlant, common_reduction, generalised_plant
+from .hinf import HinfDesign
+from .hinf_checks import riccati_gamma
+from .lmi import LMI_STRICTNESS, scaled_matrices, scaling, solve, symmetric, vertex_plants
 from .result import static_controller
 
 __all__ = ["ScheduledHinfDesign", "hinf_scheduled"]
@@ -63,13 +56,18 @@ _KEYS = ("A", "B1", "B2", "C1", "D12")
 _EPS_SEARCH = (3e-3, 1e-2, 3e-2)  # dilation parameters tried by default [s]
 
 
-@dataclass(frozen=True)
+@dataclass(frozen=True, kw_only=True)
 class ScheduledHinfDesign:
     """A gain-scheduled H-infinity state feedback ``u = (K0 + θ K1) x``.
+
+    The law is bilinear in the measured θ and the states, so the design has no single
+    LTI ``controller`` or ``closed_loop``: :meth:`close_at` freezes the gain at a θ,
+    and :meth:`close` at the θ of the plant it is given.
 
     Attributes
     ----------
     name : str
+        Name of the design.
     K0, K1 : ndarray
         Gains on the plant's states (``sensors``), N per state unit and N per state
         unit per unit of θ.
@@ -82,7 +80,17 @@ class ScheduledHinfDesign:
     grid_theta, grid_gammas : tuple
         The grid points and the achieved norm at each.
     sensors, actuators : tuple of str
+        The plant's state signals (``state_<s>``) and the actuator forces [N].
+    plant_line : tuple of ndarray
+        ``(AB0, AB1)``: the plants' ``[A B]`` is ``AB0 + θ AB1`` over the range (the
+        scheduled family, fitted through the design's plants); :meth:`close` finds a
+        plant's θ on it.
+    timings : dict
+        Seconds by phase: ``solve_s`` (every dilation tried) and ``wall_s`` (the
+        whole design).
     info : dict
+        Disturbances, performance weights, the dilation search, the bound and the
+        optimum at each grid point, notes.
     """
 
     name: str
@@ -95,29 +103,60 @@ class ScheduledHinfDesign:
     grid_gammas: tuple
     sensors: tuple
     actuators: tuple
+    plant_line: tuple
+    timings: dict
     info: dict = field(default_factory=dict)
 
     def gain_at(self, theta: float) -> np.ndarray:
         """The gain ``K0 + θ K1`` [N per state unit] at the measured ``theta``.
 
+        Parameters
+        ----------
+        theta : float
+            The scheduling quantity, in its unit (e.g. ``1/sprung_mass`` [1/kg]).
+
+        Returns
+        -------
+        ndarray
+
         Raises
         ------
-        ValueError
+        OutsideScheduleError
             If ``theta`` is outside ``theta_range`` (the certificate does not hold).
         """
         lo, hi = self.theta_range
         span = hi - lo
         if not (lo - 1e-9 * span <= theta <= hi + 1e-9 * span):
-            raise ValueError(f"theta = {theta!r} is outside the scheduled range [{lo:.6g}, "
+            raise OutsideScheduleError(f"theta = {theta!r} is outside the scheduled range [{lo:.6g}, "
                              f"{hi:.6g}]; the gain is certified only inside it")
         return self.K0 + theta * self.K1
 
-    def close_at(self, plant: control.StateSpace, theta: float) -> HinfDesign:
+    def close_at(self, plant, theta: float) -> HinfDesign:
         """The scheduled gain frozen at ``theta`` and closed on ``plant``.
 
-        Returns an :class:`HinfDesign` whose ``gamma_achieved`` is the norm of that
-        loop and whose ``gamma_lmi`` is the design's certified bound.
+        Parameters
+        ----------
+        plant : CarModel or control.StateSpace
+            A plant with the design's states and actuators (any car: the gain is
+            closed on it as given, e.g. a perturbed one).
+        theta : float
+            The measured scheduling quantity the gain is frozen at.
+
+        Returns
+        -------
+        HinfDesign
+            ``gamma_achieved`` is the norm of that loop, ``gamma_lmi`` the design's
+            certified bound, ``info["theta"]`` the θ.
+
+        Raises
+        ------
+        ValueError
+            The plant's states are not the design's.
+        OutsideScheduleError
+            ``theta`` is outside ``theta_range``.
         """
+        t0 = time.perf_counter()
+        plant = as_plant(plant)
         full = with_state_outputs(plant)
         sensors = state_signal_names(plant)
         if tuple(sensors) != self.sensors:
@@ -126,18 +165,92 @@ class ScheduledHinfDesign:
         K = self.gain_at(theta)
         controller = static_controller(K, sensors, list(self.actuators), f"{self.name}_at")
         loop = close_loop(full, controller, name=f"{self.name}_closed")
-        gp = generalized_plant(plant, self.info["disturbances"], self.info["performance"],
+        gp = generalised_plant(plant, self.info["disturbances"], self.info["performance"],
                                list(self.actuators))
         achieved, w = hinf_norm(gp.closed_loop_state_feedback(K))
         info = dict(self.info, theta=float(theta))
         return HinfDesign(name=self.name, plant=full, controller=controller, closed_loop=loop,
-                          gains={"K": K}, sensors=tuple(sensors), actuators=self.actuators,
-                          info=info, gamma_lmi=self.gamma_lmi, gamma_achieved=achieved,
-                          peak_frequency_hz=w / (2 * np.pi), generalized=gp)
+                          gains={"K": K, "K_generalised": K}, sensors=tuple(sensors),
+                          actuators=self.actuators, info=info, gamma_lmi=self.gamma_lmi,
+                          gamma_achieved=achieved, peak_frequency_hz=w / (2 * np.pi),
+                          generalised=gp, peaks={}, vertex_gammas=(float(achieved),),
+                          timings={"wall_s": time.perf_counter() - t0})
+
+    def theta_of(self, plant) -> float:
+        """The θ at which ``plant`` lies on the scheduled family (:attr:`plant_line`).
+
+        Parameters
+        ----------
+        plant : CarModel or control.StateSpace
+            A plant with the design's states and inputs.
+
+        Returns
+        -------
+        float
+            The least-squares θ of ``[A B] = AB0 + θ AB1``.
+
+        Raises
+        ------
+        OutsideScheduleError
+            ``plant`` is not on the family (e.g. another tyre or damper than the
+            design's plants): no θ describes it, so the gain to use is not defined by
+            the plant; give the measured θ to :meth:`close_at`.
+        """
+        plant = as_plant(plant)
+        AB = np.hstack([np.asarray(plant.A, float), np.asarray(plant.B, float)])
+        AB0, AB1 = self.plant_line
+        if AB.shape != AB0.shape:
+            raise OutsideScheduleError(
+                f"plant {plant.name!r} has [A B] of shape {AB.shape}, the design's plants "
+                f"{AB0.shape}; close it with close_at(plant, theta) on a plant of the "
+                "design's form")
+        theta = float(np.sum((AB - AB0) * AB1) / np.sum(AB1 * AB1))
+        err = np.abs(AB0 + theta * AB1 - AB).max()
+        if err > 1e-8 * max(1.0, np.abs(AB).max()):
+            raise OutsideScheduleError(
+                f"plant {plant.name!r} is not on the design's scheduled family (off the "
+                f"line through its plants by {err:.3g} in [A B]), so it has no theta of its "
+                "own; close the gain at the measured theta with close_at(plant, theta)")
+        return theta
+
+    def close(self, plant) -> control.StateSpace:
+        """The scheduled gain closed on ``plant`` at the plant's own θ.
+
+        Parameters
+        ----------
+        plant : CarModel or control.StateSpace
+            A plant of the scheduled family (the design's plants or one between
+            them, e.g. the car at another load): θ is found by :meth:`theta_of`.
+
+        Returns
+        -------
+        control.StateSpace
+            The closed loop (as :meth:`close_at` ``(plant, theta).closed_loop``).
+
+        Raises
+        ------
+        OutsideScheduleError
+            ``plant`` is off the family (use :meth:`close_at` with the measured θ)
+            or its θ is outside ``theta_range``.
+        """
+        return self.close_at(plant, self.theta_of(plant)).closed_loop
 
     def norms_at(self, plants, thetas) -> np.ndarray:
         """Achieved norm of the scheduled loop on each ``plant`` at its ``theta``
-        (a dense grid over the range is the check of the certificate)."""
+        (a dense grid over the range is the check of the certificate).
+
+        Parameters
+        ----------
+        plants : sequence of CarModel or control.StateSpace
+            Plants with the design's states.
+        thetas : sequence of float
+            The θ each plant's gain is frozen at.
+
+        Returns
+        -------
+        ndarray
+            ``gamma_achieved`` of each :meth:`close_at`.
+        """
         return np.array([self.close_at(p, th).gamma_achieved for p, th in zip(plants, thetas)])
 
 
@@ -155,7 +268,7 @@ def _dilated(A, B1, B2, C1, D11, D12, Q, V, W, eps, mu):
         [B1.T, Z((nw, n)), -np.eye(nw), D11.T],
         [CV, eps * CV, D11, -mu * np.eye(nz)],
     ])
-    return _sym(L)
+    return symmetric(L)
 
 
 def _curvature(B2_1, D12_1, W1, eps, n, nw, nz):
@@ -170,7 +283,7 @@ def _curvature(B2_1, D12_1, W1, eps, n, nw, nz):
         [Z((nw, n)), Z((nw, n)), Z((nw, nw)), Z((nw, nz))],
         [DW, eps * DW, Z((nz, nw)), Z((nz, nz))],
     ])
-    return _sym(E + E.T)
+    return symmetric(E + E.T)
 
 
 def _affine_fit(mats, theta, what):
@@ -187,7 +300,7 @@ def _affine_fit(mats, theta, what):
     return M0, M1
 
 
-def hinf_scheduled(plants, theta, disturbances, performance: dict, controls=None,
+def hinf_scheduled(models, theta, disturbances, performance: dict, controls=None,
                    segments: int = 2, eps=None, objective: str = "relative",
                    scale: bool = True,
                    name: str = "hinf_scheduled") -> ScheduledHinfDesign:
@@ -195,16 +308,18 @@ def hinf_scheduled(plants, theta, disturbances, performance: dict, controls=None
 
     Parameters
     ----------
-    plants : sequence of control.StateSpace
-        The plant at (at least) the two ends of the range of θ, identical signals;
-        matrices affine in θ (checked).
+    models : sequence of CarModel or control.StateSpace
+        The car model or plant at (at least) the two ends of the range of θ,
+        identical signals; matrices affine in θ (checked).
     theta : sequence of float
         The measured scheduling quantity at each plant, strictly increasing (e.g.
         ``1/sprung_mass`` [1/kg]).
     disturbances : list of str
+        Disturbance inputs (e.g. ``["road_vel"]``).
     performance : dict
         ``{signal: weight}``, static weights.
     controls : list of str, optional
+        Actuators (default all ``force*`` inputs).
     segments : int
         Segments of the range with their own Lyapunov matrix at each end (default 2;
         more is less conservative and slower).
@@ -219,6 +334,8 @@ def hinf_scheduled(plants, theta, disturbances, performance: dict, controls=None
         load and not only at the one that sets the worst case.
     scale : bool
         Balance the states and scale the forces (common to all θ).
+    name : str
+        Name of the design.
 
     Returns
     -------
@@ -228,7 +345,8 @@ def hinf_scheduled(plants, theta, disturbances, performance: dict, controls=None
     """
     import cvxpy as cp
 
-    plants = _plant_list(plants)
+    t_start = time.perf_counter()
+    plants = vertex_plants(models)
     theta = np.asarray(theta, dtype=float)
     if len(plants) < 2 or theta.shape != (len(plants),):
         raise ValueError(f"hinf_scheduled needs plants at two or more values of theta and "
@@ -240,12 +358,11 @@ def hinf_scheduled(plants, theta, disturbances, performance: dict, controls=None
     for w in performance.values():
         if not isinstance(w, (int, float, np.floating)):
             raise ValueError("hinf_scheduled takes static performance weights")
-    t0 = time.perf_counter()
-    gps_full = [generalized_plant(p, disturbances, performance, controls) for p in plants]
-    gps, P, notes = _common_reduction(gps_full, [None] * len(gps_full))
+    gps_full = [generalised_plant(p, disturbances, performance, controls) for p in plants]
+    gps, P, notes = common_reduction(gps_full, [None] * len(gps_full))
     mid = int(np.argmin(np.abs(theta - theta.mean())))
-    t, su = _scaling(gps[mid], scale)
-    scaled = [_scaled(g, t, su) for g in gps]
+    t, su = scaling(gps[mid], scale)
+    scaled = [scaled_matrices(g, t, su) for g in gps]
     # internally sigma = (theta - theta_0) / (theta_N - theta_0) in [0, 1]: well scaled
     span = theta[-1] - theta[0]
     sigma = (theta - theta[0]) / span
@@ -260,7 +377,7 @@ def hinf_scheduled(plants, theta, disturbances, performance: dict, controls=None
         ref = np.ones(len(grid))
     elif objective == "relative":
         # each point's own optimum (Riccati): the gain is pushed towards it everywhere
-        ref = np.array([riccati_gamma(GeneralizedPlant(
+        ref = np.array([riccati_gamma(GeneralisedPlant(
             d["A"], d["B1"], d["B2"], d["C1"], D11, d["D12"], states=gps[0].states,
             disturbances=gps[0].disturbances, controls=gps[0].controls,
             performance=gps[0].performance)) for d in data])
@@ -276,7 +393,7 @@ def hinf_scheduled(plants, theta, disturbances, performance: dict, controls=None
         Qs = [cp.Variable((n, n), symmetric=True) for _ in grid]
         mus = cp.Variable(len(grid))  # mu(theta) piecewise affine: a bound at every theta
         level = cp.Variable()
-        cons = [Qk >> _EPS * np.eye(n) for Qk in Qs]
+        cons = [Qk >> LMI_STRICTNESS * np.eye(n) for Qk in Qs]
         cons += [mus <= level * ref**2]
         curv = _curvature(fits["B2"][1], fits["D12"][1], W1, e, n, nw, nz)
         for k in range(len(grid) - 1):
@@ -287,10 +404,10 @@ def hinf_scheduled(plants, theta, disturbances, performance: dict, controls=None
                 d = data[j]
                 L = _dilated(d["A"], d["B1"], d["B2"], d["C1"], D11, d["D12"], Qs[j], V,
                              W0 + grid[j] * W1, e, mus[j])
-                cons.append(L + (h**2 / 4) * Nk << -_EPS * np.eye(size))
+                cons.append(L + (h**2 / 4) * Nk << -LMI_STRICTNESS * np.eye(size))
         prob = cp.Problem(cp.Minimize(level), cons)
         try:
-            solve_s += _solve(prob, f"scheduled H-infinity LMI (eps = {e:g} s)")
+            solve_s += solve(prob, f"scheduled H-infinity LMI (eps = {e:g} s)")
         except SolverError as err:
             tried.append(f"eps {e:g}: {err}")
             continue
@@ -318,7 +435,7 @@ def hinf_scheduled(plants, theta, disturbances, performance: dict, controls=None
     raw = {k: _affine_fit([getattr(g, k) for g in gps], sigma, k) for k in _KEYS}
     gammas = []
     for th in grid:
-        gp_th = GeneralizedPlant(*(raw[k][0] + th * raw[k][1] for k in ("A", "B1", "B2", "C1")),
+        gp_th = GeneralisedPlant(*(raw[k][0] + th * raw[k][1] for k in ("A", "B1", "B2", "C1")),
                                  D11, raw["D12"][0] + th * raw["D12"][1], states=gps[0].states,
                                  disturbances=gps[0].disturbances, controls=gps[0].controls,
                                  performance=gps[0].performance)
@@ -331,14 +448,19 @@ def hinf_scheduled(plants, theta, disturbances, performance: dict, controls=None
     info = {"disturbances": list(disturbances), "performance": dict(performance),
             "eps": float(e_best), "eps_search": tried, "objective": objective,
             "bound_at_grid": [float(x) for x in bound_at],
-            "optimum_at_grid": [float(x) for x in ref] if objective == "relative" else None, "segments": int(segments), "notes": notes,
-            "solve_s": solve_s, "total_s": time.perf_counter() - t0,
+            "optimum_at_grid": [float(x) for x in ref] if objective == "relative" else None,
+            "segments": int(segments), "notes": notes,
             "certificate": "every theta in the range (plant matrices affine in theta, "
                            "checked at the given plants)"}
+    # the scheduled family, for close(plant): [A B](theta) through the given plants
+    ABs = [np.hstack([np.asarray(p.A, float), np.asarray(p.B, float)]) for p in plants]
+    AB1 = (ABs[-1] - ABs[0]) / (theta[-1] - theta[0])
+    line = (ABs[0] - theta[0] * AB1, AB1)
+    timings = {"solve_s": solve_s, "wall_s": time.perf_counter() - t_start}
     return ScheduledHinfDesign(
         name=name, K0=K0, K1=K1, theta_range=(float(theta[0]), float(theta[-1])),
         gamma_lmi=gamma, gamma_achieved=achieved,
         grid_theta=tuple(float(theta[0] + x * span) for x in grid),
         grid_gammas=tuple(float(x) for x in gammas),
         sensors=tuple(state_signal_names(plants[0])), actuators=tuple(gps[0].controls),
-        info=info)
+        plant_line=line, timings=timings, info=info)

@@ -22,15 +22,37 @@ import numpy as np
 
 from ..errors import InfeasibleDesignError, unknown
 
-__all__ = ["GeneralizedPlant", "generalized_plant", "remove_silent_integrators"]
+__all__ = ["GeneralisedPlant", "generalised_plant", "remove_silent_integrators", "common_reduction"]
 
 
 @dataclass(frozen=True)
-class GeneralizedPlant:
+class GeneralisedPlant:
     """Matrices of the generalised plant and the names of its signals.
 
-    ``C2``, ``D21``, ``D22`` are ``None`` for state-feedback problems.  ``states``
-    lists the plant's states followed by the weights' states.
+    Attributes
+    ----------
+    A, B1, B2 : ndarray
+        State matrix and the disturbance (``w``) and control (``u``) input matrices
+        of the plant and weight states, in the plant's SI units.
+    C1, D11, D12 : ndarray
+        Weighted performance outputs ``z = C1 x + D11 w + D12 u``.
+    states : tuple of str
+        The plant's states followed by the weights' states.
+    disturbances : tuple of str
+        Names of ``w`` (plant inputs, then ``noise_<measurement>`` channels).
+    controls : tuple of str
+        Names of ``u`` (actuator forces [N]).
+    performance : tuple of str
+        Names of the rows of ``z``.
+    C2, D21, D22 : ndarray or None
+        Measurements ``y = C2 x + D21 w + D22 u``; ``None`` for state-feedback
+        problems.
+    measurements : tuple of str
+        Names of ``y`` (empty for state feedback).
+    n_plant : int
+        Number of plant states (the first ``n_plant`` of ``states``).
+    notes : tuple of str
+        What was done to build or reduce it.
     """
 
     A: np.ndarray
@@ -52,6 +74,7 @@ class GeneralizedPlant:
 
     @property
     def n(self) -> int:
+        """Number of states (plant and weights)."""
         return self.A.shape[0]
 
     def performance_system(self) -> control.StateSpace:
@@ -60,7 +83,17 @@ class GeneralizedPlant:
                           np.hstack([self.D11, self.D12]))
 
     def closed_loop_state_feedback(self, K: np.ndarray) -> control.StateSpace:
-        """``w -> z`` with ``u = K x``."""
+        """``w -> z`` with ``u = K x``.
+
+        Parameters
+        ----------
+        K : ndarray
+            State-feedback gain, shape ``(len(controls), n)`` [N per state unit].
+
+        Returns
+        -------
+        control.StateSpace
+        """
         return control.ss(self.A + self.B2 @ K, self.B1, self.C1 + self.D12 @ K, self.D11)
 
 
@@ -80,13 +113,14 @@ def _signal_rows(plant, name, controls, iw, iu):
                   list(plant.output_labels) + list(controls))
 
 
-def generalized_plant(plant: control.StateSpace, disturbances, performance: dict,
-                      controls=None, measurements=None, sensor_noise=None) -> GeneralizedPlant:
+def generalised_plant(plant: control.StateSpace, disturbances, performance: dict,
+                      controls=None, measurements=None, sensor_noise=None) -> GeneralisedPlant:
     """Build the generalised plant from names.
 
     Parameters
     ----------
     plant : control.StateSpace
+        Plant with named signals.
     disturbances : list of str
         Plant inputs acting as disturbances ``w``.
     performance : dict
@@ -99,6 +133,10 @@ def generalized_plant(plant: control.StateSpace, disturbances, performance: dict
         ``{measurement: noise level}``: adds a noise input per measurement with that
         gain to ``y`` (needed for a regular output-feedback problem, e.g. 1e-3 m on a
         travel sensor).
+
+    Returns
+    -------
+    GeneralisedPlant
     """
     # one name given as a string: a list of one (not a list of its letters)
     disturbances = [disturbances] if isinstance(disturbances, str) else disturbances
@@ -176,7 +214,7 @@ def generalized_plant(plant: control.StateSpace, disturbances, performance: dict
     kw = dict(states=tuple(states), disturbances=tuple(disturbances), controls=tuple(controls),
               performance=tuple(znames), n_plant=n)
     if measurements is None:
-        return GeneralizedPlant(Ag, B1, B2, C1, D11, D12, **kw)
+        return GeneralisedPlant(Ag, B1, B2, C1, D11, D12, **kw)
     C, D = np.asarray(plant.C, float), np.asarray(plant.D, float)
     im = []
     for mname in measurements:
@@ -201,12 +239,12 @@ def generalized_plant(plant: control.StateSpace, disturbances, performance: dict
         B1 = np.hstack([B1, np.zeros((n_total, len(noise)))])
         D11 = np.hstack([D11, np.zeros((len(znames), len(noise)))])
         kw["disturbances"] = tuple(disturbances) + tuple(f"noise_{m}" for m in noise)
-    return GeneralizedPlant(Ag, B1, B2, C1, D11, D12, C2=C2, D21=D21, D22=D22,
+    return GeneralisedPlant(Ag, B1, B2, C1, D11, D12, C2=C2, D21=D21, D22=D22,
                             measurements=tuple(measurements), **kw)
 
 
-def remove_silent_integrators(gp: GeneralizedPlant, extra_outputs: np.ndarray | None = None,
-                              tol: float = 1e-9) -> tuple[GeneralizedPlant, np.ndarray, list]:
+def remove_silent_integrators(gp: GeneralisedPlant, extra_outputs: np.ndarray | None = None,
+                              tol: float = 1e-9) -> tuple[GeneralisedPlant, np.ndarray, list]:
     """Project out modes at s = 0 that no control can move and no output sees.
 
     The velocity-input full car has one: the wheels' warp, which integrates the road
@@ -216,6 +254,14 @@ def remove_silent_integrators(gp: GeneralizedPlant, extra_outputs: np.ndarray | 
     ``x_r = P x`` onto the complement of ``v``; a state feedback ``u = K_r x_r``
     becomes ``u = K_r P x`` on the physical states, and leaves ``v`` at s = 0,
     unobservable, in the real closed loop.
+
+    Parameters
+    ----------
+    gp : GeneralisedPlant
+    extra_outputs : ndarray, optional
+        Further output rows (e.g. constraint outputs) that must not see a removed mode.
+    tol : float
+        Relative size of an eigenvalue of ``A`` counted as zero.
 
     Returns
     -------
@@ -257,7 +303,7 @@ def remove_silent_integrators(gp: GeneralizedPlant, extra_outputs: np.ndarray | 
     U, _, _ = np.linalg.svd(Vz, full_matrices=True)
     P = U[:, Vz.shape[1]:].T
     Ar = P @ A @ P.T
-    reduced = GeneralizedPlant(
+    reduced = GeneralisedPlant(
         Ar, P @ gp.B1, P @ gp.B2, gp.C1 @ P.T, gp.D11, gp.D12,
         states=tuple(f"reduced_{k}" for k in range(P.shape[0])),
         disturbances=gp.disturbances, controls=gp.controls, performance=gp.performance,
@@ -268,3 +314,45 @@ def remove_silent_integrators(gp: GeneralizedPlant, extra_outputs: np.ndarray | 
             "output sees (road-warp integrator) by exact projection; it stays, marginally "
             "stable and unobservable, in the physical closed loop")
     return reduced, P, [note]
+
+
+def common_reduction(gps: list, extras: list) -> tuple[list, np.ndarray, list]:
+    """:func:`remove_silent_integrators` of the first vertex of a polytope, checked to
+    be exact at every vertex.
+
+    Parameters
+    ----------
+    gps : list of GeneralisedPlant
+        The vertices' generalised plants (identical signals).
+    extras : list of (ndarray or None)
+        Per vertex, extra output rows (constraint outputs) that must not see the
+        removed mode either.
+
+    Returns
+    -------
+    (reduced plants, P, notes)
+        One reduced plant per vertex, the common projection ``P`` (``I`` when nothing
+        is removed) and the notes of the reduction.
+
+    Raises
+    ------
+    InfeasibleDesignError
+        A vertex does not share the first vertex's silent mode.
+    """
+    gp0, P, notes = remove_silent_integrators(gps[0], extras[0])
+    out = [gp0]
+    if P.shape[0] == P.shape[1]:
+        return list(gps), P, notes
+    removed = np.eye(P.shape[1]) - P.T @ P
+    for k, g in enumerate(gps[1:], start=1):
+        outs = g.C1 if extras[k] is None else np.vstack([g.C1, extras[k]])
+        if np.abs(g.A @ removed).max() > 1e-9 * max(1.0, np.abs(g.A).max()) or \
+                np.abs(outs @ removed).max() > 1e-7 * max(1.0, np.abs(outs).max()):
+            raise InfeasibleDesignError(
+                f"vertex {k} does not share vertex 0's silent mode at s = 0, so no common "
+                "reduced model exists; use displacement-input plants")
+        out.append(GeneralisedPlant(
+            P @ g.A @ P.T, P @ g.B1, P @ g.B2, g.C1 @ P.T, g.D11, g.D12, states=gp0.states,
+            disturbances=g.disturbances, controls=g.controls, performance=g.performance,
+            n_plant=gp0.n_plant, notes=g.notes))
+    return out, P, notes
