@@ -204,7 +204,7 @@ def test_worst_case_peak_is_reached_by_the_worst_disturbance():
     E = 0.01
     d = _q002(constraints=_comparison_quarter_constraints(travel=0.03, energy=E))
     assert d.peaks["travel"]["worst_case"] == pytest.approx(0.03, rel=0.2)  # active
-    gp, K = d.generalised, d.gains["K_generalised"]
+    gp, K = d.generalised, d.K_reduced
     Acl = gp.A + gp.B2 @ K
     p = plant(Q002, "velocity")
     c = np.asarray(p.C)[p.output_labels.index("travel")]
@@ -277,3 +277,51 @@ def test_slicot_at_a_stated_level_achieves_it():
     d = _design(Q002, wu=1e-3)
     check = hinfsyn_check(d.generalised, gamma=1.001 * d.gamma_lmi)
     assert d.gamma_achieved * (1 - 1e-6) <= check["gamma_achieved"] <= 1.001 * d.gamma_lmi
+
+
+# ------------------------------------------------------------------ the design protocol
+def test_a_car_model_gives_the_design_of_its_plant():
+    from suspctl.model import car_model
+
+    perf = {"heave_acc": 1.0, "force": 1e-3}
+    by_model = hinf_state_feedback(car_model(Q002, road="velocity"), ["road_vel"], perf)
+    by_plant = hinf_state_feedback(plant(Q002, "velocity"), ["road_vel"], perf)
+    assert by_model.gamma_lmi == by_plant.gamma_lmi
+    assert np.array_equal(by_model.gains["K"], by_plant.gains["K"])
+
+
+def test_close_on_a_heavier_car_has_the_poles_of_a_plus_b_k():
+    """The same gain on another car, by hand: u = K y with y = C x (static sensors)."""
+    import dataclasses
+
+    d = _design(Q002)
+    heavy = plant(dataclasses.replace(Q002, sprung_mass=1.3 * Q002.sprung_mass), "velocity")
+    loop = d.close(heavy)
+    C = np.asarray(heavy.C)[[heavy.output_labels.index(s) for s in d.sensors]]
+    B = np.asarray(heavy.B)[:, [heavy.input_labels.index(a) for a in d.actuators]]
+    by_hand = np.sort_complex(np.linalg.eigvals(np.asarray(heavy.A) + B @ d.gains["K"] @ C))
+    assert np.allclose(np.sort_complex(np.linalg.eigvals(np.asarray(loop.A))), by_hand,
+                       rtol=1e-9)
+    own = np.sort_complex(np.linalg.eigvals(np.asarray(d.close(plant(Q002, "velocity")).A)))
+    assert np.allclose(own, np.sort_complex(d.poles()), rtol=1e-9)
+    assert not np.allclose(own, by_hand, rtol=1e-3)  # the heavier car is another loop
+
+
+def test_timings_sum_to_no_more_than_the_whole_design():
+    t = _design(Q002).timings
+    assert set(t) == {"build_s", "compile_s", "solve_s", "verify_s", "wall_s"}
+    assert 0 < t["build_s"] + t["solve_s"] + t["verify_s"] <= t["wall_s"]
+
+
+def test_an_unstable_loop_raises_unstable_system_error(monkeypatch):
+    """A gain that destabilises the plant (the LMI's, reversed and tripled, as a sign
+    error in the controller would give) is refused with the typed error, not SolverError."""
+    import suspctl.design.hinf as hinf_module
+    from suspctl.errors import SolverError, UnstableSystemError
+
+    real = hinf_module.static_controller
+    monkeypatch.setattr(hinf_module, "static_controller",
+                        lambda gain, *a: real(-3 * np.asarray(gain), *a))
+    with pytest.raises(UnstableSystemError, match="unstable") as err:
+        _design(Q002)
+    assert not isinstance(err.value, SolverError)

@@ -148,3 +148,26 @@ def test_worst_norm_of_a_deflection_coordinate_design_is_its_own_gamma():
     poly = hinf_state_feedback(plants, ["road"], perf)
     assert robust.worst_norm(poly, plants) == pytest.approx(poly.gamma_achieved, rel=1e-6)
     assert robust.worst_norm(poly, plants) <= poly.gamma_lmi * (1 + 1e-6)
+
+
+def test_close_schedules_at_the_plants_own_theta(scheduled):
+    mid = 0.5 * (LO + HI)
+    assert scheduled.theta_of(_at(mid)) == pytest.approx(1 / mid, rel=1e-9)
+    by_theta = scheduled.close_at(_at(mid), 1 / mid).closed_loop
+    own = scheduled.close(_at(mid))
+    assert np.allclose(np.asarray(own.A), np.asarray(by_theta.A), rtol=1e-9, atol=0)
+    assert set(scheduled.timings) == {"solve_s", "wall_s"}
+    assert 0 < scheduled.timings["solve_s"] <= scheduled.timings["wall_s"]
+
+
+def test_close_refuses_a_plant_off_the_schedule_and_names_close_at(scheduled):
+    from suspctl.errors import OutsideScheduleError
+
+    stiffer = dataclasses.replace(Q002, tyre_stiffness=1.2 * Q002.tyre_stiffness)
+    with pytest.raises(OutsideScheduleError, match="close_at"):
+        scheduled.close(_at(Q002.sprung_mass, stiffer))
+    with pytest.raises(OutsideScheduleError, match="outside"):
+        scheduled.close(_at(2 * HI))  # on the line, beyond the certified range
+    # close_at still closes the frozen gain on any car of the design's form
+    loop = scheduled.close_at(_at(Q002.sprung_mass, stiffer), 1 / Q002.sprung_mass).closed_loop
+    assert np.linalg.eigvals(np.asarray(loop.A)).real.max() < 0

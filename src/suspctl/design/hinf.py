@@ -52,7 +52,7 @@ actually achieves, computed independently (:func:`suspctl.analysis.norms.hinf_no
 an achieved norm above the bound by more than 1e-3 relative raises
 :class:`~suspctl.errors.NormMismatchError` (below it is the expected case).  The exact
 worst-case peak of each constrained signal, ``sqrt(E · c_cl W c_cl')`` with the
-closed-loop Gramian ``W``, is reported beside its limit (``HinfDesign.peaks``).
+closed-loop Gramian ``W``, is reported beside its limit (``StateFeedbackHinfDesign.peaks``).
 An unstable closed loop raises :class:`~suspctl.errors.UnstableSystemError`.  The
 independent cross-checks (Riccati bisections, SLICOT, the quarter car's invariant
 point) are in :mod:`.hinf_checks`.
@@ -96,7 +96,8 @@ from .lqr import (
 )
 from .result import DesignResult, static_controller
 
-__all__ = ["PeakConstraint", "PoleRegion", "HinfDesign", "hinf_state_feedback"]
+__all__ = ["PeakConstraint", "PoleRegion", "HinfDesign", "StateFeedbackHinfDesign",
+           "hinf_state_feedback"]
 
 
 @dataclass(frozen=True)
@@ -150,9 +151,8 @@ class HinfDesign(DesignResult):
     Attributes
     ----------
     name, plant, controller, closed_loop, gains, sensors, actuators, info, timings
-        As in :class:`~suspctl.design.DesignResult`; ``gains["K"]`` of a state
-        feedback acts on its ``sensors``, ``gains["K_generalised"]`` on the states of
-        ``generalised``; ``timings["wall_s"]`` is the whole design [s].
+        As in :class:`~suspctl.design.DesignResult`; ``timings["wall_s"]`` is the
+        whole design [s].
     gamma_lmi : float
         The LMI's certified bound on the H-infinity norm ``w -> z`` (the worst case
         over the vertices of a robust design).
@@ -163,7 +163,29 @@ class HinfDesign(DesignResult):
         Frequency [Hz] at which ``gamma_achieved`` is reached.
     generalised : GeneralisedPlant
         The generalised plant the LMI was solved on (after the silent-integrator
-        reduction); ``gains["K_generalised"]`` of a state feedback acts on its states.
+        reduction).
+    """
+
+    gamma_lmi: float
+    gamma_achieved: float
+    peak_frequency_hz: float
+    generalised: GeneralisedPlant
+
+
+@dataclass(frozen=True, kw_only=True)
+class StateFeedbackHinfDesign(HinfDesign):
+    """An H-infinity state feedback (:func:`hinf_state_feedback`): a static gain.
+
+    Attributes
+    ----------
+    name, plant, controller, closed_loop, gains, sensors, actuators, info, timings
+        As in :class:`~suspctl.design.DesignResult`; ``gains["K"]`` acts on the
+        ``sensors``.
+    gamma_lmi, gamma_achieved, peak_frequency_hz, generalised
+        As in :class:`HinfDesign`.
+    K_reduced : ndarray
+        The gain on the states of ``generalised`` [N per state unit] (the LMI's
+        ``Y Q⁻¹`` in physical units).
     peaks : dict
         ``{signal: {"limit", "worst_case", "energy"}}`` of each constrained signal:
         its limit, its exact worst-case peak over every disturbance of energy
@@ -174,13 +196,9 @@ class HinfDesign(DesignResult):
         The achieved norm on each plant of the design (one for a single plant).
     """
 
-    gamma_lmi: float
-    gamma_achieved: float
-    peak_frequency_hz: float
-    generalised: GeneralisedPlant
+    K_reduced: np.ndarray
     peaks: dict
     vertex_gammas: tuple
-
 
 
 # ----------------------------------------------------- deflection coordinates
@@ -225,7 +243,7 @@ def _deflection_form(p: control.StateSpace, disturbances, watched) -> control.St
 def hinf_state_feedback(model, disturbances, performance: dict,
                         controls=None, constraints=None, pole_region: PoleRegion | None = None,
                         scale: bool = True, name: str = "hinf",
-                        coordinates: str = "deflection") -> HinfDesign:
+                        coordinates: str = "deflection") -> StateFeedbackHinfDesign:
     """H-infinity state feedback by LMIs (see module docstring), for one plant or,
     robustly, for a polytope of plants.
 
@@ -280,7 +298,7 @@ def hinf_state_feedback(model, disturbances, performance: dict,
 
     Returns
     -------
-    HinfDesign
+    StateFeedbackHinfDesign
         ``gamma_lmi`` is the certified bound (worst case over the vertices),
         ``gamma_achieved`` the worst achieved norm over the given plants,
         ``vertex_gammas`` each plant's achieved norm; ``plant``/``closed_loop`` are of
@@ -453,12 +471,11 @@ def hinf_state_feedback(model, disturbances, performance: dict,
         info["measurability"] = ("static gain on " + ", ".join(sensors) + " (tyre "
                                  "deflection needs an observer)")
     timings["wall_s"] = time.perf_counter() - t_start
-    return HinfDesign(
+    return StateFeedbackHinfDesign(
         name=name, plant=full, controller=controller, closed_loop=loop,
-        gains={"K": K_phys[:, :gp_full.n_plant], "K_generalised": K_red},
-        sensors=tuple(sensors),
+        gains={"K": K_phys[:, :gp_full.n_plant]}, sensors=tuple(sensors),
         actuators=tuple(gp.controls), info=info, gamma_lmi=gamma, gamma_achieved=achieved,
-        peak_frequency_hz=w_peak / (2 * np.pi), generalised=gp,
+        peak_frequency_hz=w_peak / (2 * np.pi), generalised=gp, K_reduced=K_red,
         timings=timings, peaks=peaks, vertex_gammas=tuple(float(a) for a, _ in norms),
     )
 

@@ -135,8 +135,7 @@ def hinf_output_feedback(model, disturbances, performance: dict,
     -------
     HinfDesign
         ``controller`` has the measurements as inputs and the forces as outputs;
-        ``gains`` its matrices ``A_K, B_K, C_K, D_K``; ``peaks`` is empty (no
-        constraints); ``timings`` [s]: ``build_s``, ``solve_s``, ``verify_s`` and
+        ``gains`` its matrices ``A_K, B_K, C_K, D_K``; ``timings`` [s]: ``build_s``, ``solve_s``, ``verify_s`` and
         ``wall_s`` (the whole design).
 
     Raises
@@ -256,5 +255,4 @@ def hinf_output_feedback(model, disturbances, performance: dict,
                              "C_K": np.asarray(controller.C), "D_K": np.asarray(controller.D)},
                       sensors=tuple(measurements), actuators=tuple(gp.controls), info=info,
                       gamma_lmi=gamma, gamma_achieved=achieved,
-                      peak_frequency_hz=w_peak / (2 * np.pi), generalised=gp, timings=timings,
-                      peaks={}, vertex_gammas=(float(achieved),))
+                      peak_frequency_hz=w_peak / (2 * np.pi), generalised=gp, timings=timings)

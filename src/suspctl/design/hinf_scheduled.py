@@ -45,7 +45,7 @@ from ..closedloop import close_loop, state_signal_names, with_state_outputs
 from ..errors import NormMismatchError, OutsideScheduleError, SolverError
 from ..model import as_plant
 from .generalised import GeneralisedPlant, common_reduction, generalised_plant
-from .hinf import HinfDesign
+from .hinf import StateFeedbackHinfDesign
 from .hinf_checks import riccati_gamma
 from .lmi import LMI_STRICTNESS, scaled_matrices, scaling, solve, symmetric, vertex_plants
 from .result import static_controller
@@ -131,7 +131,7 @@ class ScheduledHinfDesign:
                              f"{hi:.6g}]; the gain is certified only inside it")
         return self.K0 + theta * self.K1
 
-    def close_at(self, plant, theta: float) -> HinfDesign:
+    def close_at(self, plant, theta: float) -> StateFeedbackHinfDesign:
         """The scheduled gain frozen at ``theta`` and closed on ``plant``.
 
         Parameters
@@ -144,7 +144,7 @@ class ScheduledHinfDesign:
 
         Returns
         -------
-        HinfDesign
+        StateFeedbackHinfDesign
             ``gamma_achieved`` is the norm of that loop, ``gamma_lmi`` the design's
             certified bound, ``info["theta"]`` the θ.
 
@@ -169,12 +169,12 @@ class ScheduledHinfDesign:
                                list(self.actuators))
         achieved, w = hinf_norm(gp.closed_loop_state_feedback(K))
         info = dict(self.info, theta=float(theta))
-        return HinfDesign(name=self.name, plant=full, controller=controller, closed_loop=loop,
-                          gains={"K": K, "K_generalised": K}, sensors=tuple(sensors),
-                          actuators=self.actuators, info=info, gamma_lmi=self.gamma_lmi,
-                          gamma_achieved=achieved, peak_frequency_hz=w / (2 * np.pi),
-                          generalised=gp, peaks={}, vertex_gammas=(float(achieved),),
-                          timings={"wall_s": time.perf_counter() - t0})
+        return StateFeedbackHinfDesign(
+            name=self.name, plant=full, controller=controller, closed_loop=loop,
+            gains={"K": K}, sensors=tuple(sensors), actuators=self.actuators, info=info,
+            gamma_lmi=self.gamma_lmi, gamma_achieved=achieved,
+            peak_frequency_hz=w / (2 * np.pi), generalised=gp, K_reduced=K, peaks={},
+            vertex_gammas=(float(achieved),), timings={"wall_s": time.perf_counter() - t0})
 
     def theta_of(self, plant) -> float:
         """The θ at which ``plant`` lies on the scheduled family (:attr:`plant_line`).
