@@ -15,8 +15,6 @@ removed from the synthesis model (see suspctl.design.generalised).
 
 from __future__ import annotations
 
-import time
-
 from suspctl import presets
 from suspctl.design import hinf_state_feedback, hinfsyn_check, invariant_point_bound, riccati_gamma
 from suspctl.plants import plant
@@ -43,9 +41,8 @@ def run(penalty: float = 1e-3):
         dist = [n for n in p.input_labels if n.startswith("road_vel")]
         perf = {o: 1.0 for o in ("heave_acc", "pitch_acc", "roll_acc") if o in p.output_labels}
         perf["force"] = penalty
-        t0 = time.perf_counter()
         d = hinf_state_feedback(p, dist, perf)
-        total = time.perf_counter() - t0
+        total = d.timings["wall_s"]
         ric = riccati_gamma(d.generalised)
         try:
             hs = hinfsyn_check(d.generalised)
@@ -97,9 +94,8 @@ def constrained_designs():
     print("\nconstrained designs (peak limits for a bounded disturbance energy E)")
     for label, p, dist, perf, cons in cases:
         free = hinf_state_feedback(p, dist, perf)
-        t0 = time.perf_counter()
         d = hinf_state_feedback(p, dist, perf, constraints=cons)
-        total = time.perf_counter() - t0
+        total = d.timings["wall_s"]
         tm = d.timings
         print(f"{label}: LMI bound {d.gamma_lmi:.5g}, achieved {d.gamma_achieved:.5g} "
               f"(bound/achieved - 1 = {d.gamma_lmi / d.gamma_achieved - 1:+.2%}), "
@@ -153,9 +149,8 @@ def output_feedback_benchmark():
             at = f"{hinf_norm(control.ss(*out[5:9]))[0]:.6g}"
         except Exception as err:  # noqa: BLE001 -- print the failure's name
             at = type(err).__name__
-        t0 = time.perf_counter()
         d = hinf_output_feedback(**problem.kwargs())
-        dt = time.perf_counter() - t0
+        dt = d.timings["wall_s"]
         print(f"{beta:>6g}{d.gamma_lmi:>11.6g}{d.gamma_achieved:>11.6g}{opt:>11.6g}"
               f"{d.gamma_achieved / opt - 1:>+13.3%}{fi:>11.6g}{hs:>14}{at:>14}{dt:>8.2f}")
 

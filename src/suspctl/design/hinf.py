@@ -73,6 +73,7 @@ from ..errors import (
     NormMismatchError,
     SolverError,
     UnstableSystemError,
+    unknown,
 )
 from .generalised import GeneralisedPlant, common_reduction, generalised_plant
 from .hinf_checks import worst_case_peaks
@@ -319,8 +320,8 @@ def hinf_state_feedback(model, disturbances, performance: dict,
     """
     t_start = time.perf_counter()
     if coordinates not in ("deflection", "absolute"):
-        raise ValueError(f"coordinates = {coordinates!r}: must be 'deflection' (design on "
-                         "deflections; the default) or 'absolute' (absolute positions)")
+        raise unknown("coordinates (design on deflections, the default, or on absolute "
+                      "positions)", coordinates, ("deflection", "absolute"))
     originals = vertex_plants(model)
     disturbances = [disturbances] if isinstance(disturbances, str) else list(disturbances)
     road_names = [originals[0].input_labels[i] for i in road_displacement_inputs(originals[0])]
