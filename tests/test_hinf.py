@@ -60,7 +60,7 @@ def test_state_feedback_gamma_matches_riccati_and_is_verified(name):
     d = hinf_state_feedback(p, roads_in, perf)
     assert d.info["solver_status"] == "optimal"
     assert d.gamma_achieved == pytest.approx(d.gamma_lmi, rel=1e-3)
-    assert riccati_gamma(d.generalized) == pytest.approx(d.gamma_lmi, rel=0.005)
+    assert riccati_gamma(d.generalised) == pytest.approx(d.gamma_lmi, rel=0.005)
     assert np.linalg.eigvals(d.closed_loop.A).real.max() < 0
 
 
@@ -72,7 +72,7 @@ def test_full_car_with_road_velocity_inputs_handles_the_warp_integrator():
                                           "force": 1e-3})
     assert d.info["solver_status"] == "optimal"
     assert any("warp" in n for n in d.info["notes"])
-    assert riccati_gamma(d.generalized) == pytest.approx(d.gamma_lmi, rel=0.005)
+    assert riccati_gamma(d.generalised) == pytest.approx(d.gamma_lmi, rel=0.005)
     lam = np.linalg.eigvals(d.closed_loop.A)
     marginal = lam[lam.real > -1e-9]
     assert marginal.size == 1 and abs(marginal[0]) < 1e-8  # the uncontrollable road warp
@@ -138,13 +138,13 @@ def test_output_feedback_with_transfer_function_weights_is_verified():
     assert d.gamma_achieved == pytest.approx(d.gamma_lmi, rel=1e-3)
     assert np.linalg.eigvals(d.closed_loop.A).real.max() < 0
     assert d.controller.input_labels == ["travel", "heave_acc"]
-    assert d.info["controller_order"] == d.generalized.n
+    assert d.info["controller_order"] == d.generalised.n
 
 
 def test_hinfsyn_cross_check_reports_its_achieved_norm():
     pytest.importorskip("slycot")
     d = _design(wu=1e-2)
-    check = hinfsyn_check(d.generalized)
+    check = hinfsyn_check(d.generalised)
     # hinfsyn's own controller can never beat the state-feedback optimum
     assert check["gamma_achieved"] >= d.gamma_achieved * (1 - 1e-6)
     assert np.isfinite(check["gamma_reported"])
@@ -204,7 +204,7 @@ def test_worst_case_peak_is_reached_by_the_worst_disturbance():
     E = 0.01
     d = _q002(constraints=_comparison_quarter_constraints(travel=0.03, energy=E))
     assert d.peaks["travel"]["worst_case"] == pytest.approx(0.03, rel=0.2)  # active
-    gp, K = d.generalized, d.K_reduced
+    gp, K = d.generalised, d.K_reduced
     Acl = gp.A + gp.B2 @ K
     p = plant(Q002, "velocity")
     c = np.asarray(p.C)[p.output_labels.index("travel")]
@@ -227,18 +227,18 @@ def test_worst_case_peak_is_reached_by_the_worst_disturbance():
 
 # --------------------------------------------- output feedback on the weighted benchmark
 def _state_feedback_part(gp):
-    from suspctl.design.generalized import GeneralizedPlant
+    from suspctl.design.generalised import GeneralisedPlant
 
-    return GeneralizedPlant(gp.A, gp.B1, gp.B2, gp.C1, gp.D11, gp.D12, gp.states,
+    return GeneralisedPlant(gp.A, gp.B1, gp.B2, gp.C1, gp.D11, gp.D12, gp.states,
                             gp.disturbances, gp.controls, gp.performance, n_plant=gp.n_plant)
 
 
 @pytest.mark.parametrize("beta", [0.01, 0.99])
 def test_output_feedback_solves_the_weighted_benchmark_near_the_optimum(beta):
-    from suspctl.design import generalized_plant, riccati_gamma_output, weighted_quarter_car
+    from suspctl.design import riccati_gamma_output, weighted_quarter_car
 
     problem = weighted_quarter_car(Q002, beta)
-    gp = generalized_plant(**problem.kwargs())
+    gp = problem.generalised()
     assert gp.n == 9 and gp.C2.shape[0] == 2
     optimum = riccati_gamma_output(gp, rtol=1e-7)  # two-Riccati bisection (DGKF)
     lower = riccati_gamma(_state_feedback_part(gp))  # full information: a lower bound
@@ -255,9 +255,9 @@ def test_two_riccati_optimum_agrees_with_slicot():
     """SLICOT's sb10ad (Glover-Doyle formulas) finds a controller just above the
     bisection's optimum and none just below it."""
     slycot = pytest.importorskip("slycot")
-    from suspctl.design import generalized_plant, riccati_gamma_output, weighted_quarter_car
+    from suspctl.design import riccati_gamma_output, weighted_quarter_car
 
-    gp = generalized_plant(**weighted_quarter_car(Q002, 0.5).kwargs())
+    gp = weighted_quarter_car(Q002, 0.5).generalised()
     opt = riccati_gamma_output(gp, rtol=1e-7)
     B = np.hstack([gp.B1, gp.B2])
     C = np.vstack([gp.C1, gp.C2])
@@ -275,5 +275,53 @@ def test_two_riccati_optimum_agrees_with_slicot():
 def test_slicot_at_a_stated_level_achieves_it():
     pytest.importorskip("slycot")
     d = _design(Q002, wu=1e-3)
-    check = hinfsyn_check(d.generalized, gamma=1.001 * d.gamma_lmi)
+    check = hinfsyn_check(d.generalised, gamma=1.001 * d.gamma_lmi)
     assert d.gamma_achieved * (1 - 1e-6) <= check["gamma_achieved"] <= 1.001 * d.gamma_lmi
+
+
+# ------------------------------------------------------------------ the design protocol
+def test_a_car_model_gives_the_design_of_its_plant():
+    from suspctl.model import car_model
+
+    perf = {"heave_acc": 1.0, "force": 1e-3}
+    by_model = hinf_state_feedback(car_model(Q002, road="velocity"), ["road_vel"], perf)
+    by_plant = hinf_state_feedback(plant(Q002, "velocity"), ["road_vel"], perf)
+    assert by_model.gamma_lmi == by_plant.gamma_lmi
+    assert np.array_equal(by_model.gains["K"], by_plant.gains["K"])
+
+
+def test_close_on_a_heavier_car_has_the_poles_of_a_plus_b_k():
+    """The same gain on another car, by hand: u = K y with y = C x (static sensors)."""
+    import dataclasses
+
+    d = _design(Q002)
+    heavy = plant(dataclasses.replace(Q002, sprung_mass=1.3 * Q002.sprung_mass), "velocity")
+    loop = d.close(heavy)
+    C = np.asarray(heavy.C)[[heavy.output_labels.index(s) for s in d.sensors]]
+    B = np.asarray(heavy.B)[:, [heavy.input_labels.index(a) for a in d.actuators]]
+    by_hand = np.sort_complex(np.linalg.eigvals(np.asarray(heavy.A) + B @ d.gains["K"] @ C))
+    assert np.allclose(np.sort_complex(np.linalg.eigvals(np.asarray(loop.A))), by_hand,
+                       rtol=1e-9)
+    own = np.sort_complex(np.linalg.eigvals(np.asarray(d.close(plant(Q002, "velocity")).A)))
+    assert np.allclose(own, np.sort_complex(d.poles()), rtol=1e-9)
+    assert not np.allclose(own, by_hand, rtol=1e-3)  # the heavier car is another loop
+
+
+def test_timings_sum_to_no_more_than_the_whole_design():
+    t = _design(Q002).timings
+    assert set(t) == {"build_s", "compile_s", "solve_s", "verify_s", "wall_s"}
+    assert 0 < t["build_s"] + t["solve_s"] + t["verify_s"] <= t["wall_s"]
+
+
+def test_an_unstable_loop_raises_unstable_system_error(monkeypatch):
+    """A gain that destabilises the plant (the LMI's, reversed and tripled, as a sign
+    error in the controller would give) is refused with the typed error, not SolverError."""
+    import suspctl.design.hinf as hinf_module
+    from suspctl.errors import SolverError, UnstableSystemError
+
+    real = hinf_module.static_controller
+    monkeypatch.setattr(hinf_module, "static_controller",
+                        lambda gain, *a: real(-3 * np.asarray(gain), *a))
+    with pytest.raises(UnstableSystemError, match="unstable") as err:
+        _design(Q002)
+    assert not isinstance(err.value, SolverError)
