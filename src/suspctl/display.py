@@ -57,7 +57,22 @@ def _num(v, digits: int = 4) -> str:
 
 
 def html_table(columns, rows, caption: str | None = None) -> str:
-    """An escaped HTML table; numbers right-aligned."""
+    """An escaped HTML table; numbers right-aligned.
+
+    Parameters
+    ----------
+    columns : sequence of str
+        Column headings.
+    rows : iterable of sequence
+        One sequence of cells per row (numbers are formatted to 4 significant digits,
+        None and NaN as a dash).
+    caption : str, optional
+        Table caption.
+
+    Returns
+    -------
+    str
+    """
     table, th, td_num = _STYLE
     out = [f'<table style="{table}">']
     if caption:
@@ -97,12 +112,34 @@ def _mode_rows(an):
 
 
 def modes_repr(an) -> str:
+    """One-line summary of a modal analysis (each damped mode's frequency and ζ).
+
+    Parameters
+    ----------
+    an : ModalAnalysis
+        The result of :func:`suspctl.analysis.modes`.
+
+    Returns
+    -------
+    str
+    """
     inner = ", ".join(f"{m.name} {m.frequency_hz:.3g} Hz ζ={m.damping_ratio:.3g}"
                       for m in an.damped)
     return f"<ModalAnalysis {len(an.damped)} modes: {inner}>"
 
 
 def modes_html(an) -> str:
+    """HTML table of a modal analysis: per mode f_n [Hz], ζ, f_d [Hz], undamped f [Hz].
+
+    Parameters
+    ----------
+    an : ModalAnalysis
+        The result of :func:`suspctl.analysis.modes`.
+
+    Returns
+    -------
+    str
+    """
     return html_table(["mode", "dominant DOF", "f_n [Hz]", "ζ [-]", "f_d [Hz]",
                        "undamped f [Hz]"], _mode_rows(an),
                       caption=f"ModalAnalysis: {len(an.damped)} modes")
@@ -134,9 +171,6 @@ def _design_facts(d) -> list[tuple[str, str]]:
         if v is not None and np.isfinite(v):
             facts.append((label, _num(v)))
     timings = dict(getattr(d, "timings", {}) or {})
-    timings.update({k: v for k, v in d.info.items()
-                    if isinstance(k, str) and (k.endswith("_s") or k.endswith("wall_s"))
-                    and isinstance(v, (int, float))})
     for k, v in timings.items():
         if isinstance(v, (int, float)):
             facts.append((f"time: {k}", f"{_num(v, 3)} s"))
@@ -158,6 +192,17 @@ def _sensor_matrix(d, value):
 
 
 def design_repr(d) -> str:
+    """One-line summary of a design: name, γ if any, sensors -> actuators, the first gains.
+
+    Parameters
+    ----------
+    d : DesignResult
+        A design result (``name``, ``gains``, ``sensors``, ``actuators``, ``timings``).
+
+    Returns
+    -------
+    str
+    """
     def text(k, v):
         m = _sensor_matrix(d, v)
         if m is not None and m.shape[0] == 1 and m.shape[1] <= 8:
@@ -174,6 +219,17 @@ def design_repr(d) -> str:
 
 
 def design_html(d) -> str:
+    """HTML tables of a design: facts (family, signals, stability, γ, timings, specs) and gains.
+
+    Parameters
+    ----------
+    d : DesignResult
+        A design result (``name``, ``gains``, ``sensors``, ``actuators``, ``timings``).
+
+    Returns
+    -------
+    str
+    """
     facts = html_table(["", ""], _design_facts(d), caption=f"{type(d).__name__} {d.name}")
     plain = [(k, _gain_text(v)) for k, v in d.gains.items() if _sensor_matrix(d, v) is None]
     out = facts
@@ -203,6 +259,17 @@ def _signal_rows(res):
 
 
 def response_repr(res) -> str:
+    """One-line summary of a time response: samples, time span [s], outputs.
+
+    Parameters
+    ----------
+    res : Response
+        A time response (:func:`suspctl.simulate`).
+
+    Returns
+    -------
+    str
+    """
     t = res.t
     span = f"{t[0]:.4g}-{t[-1]:.4g} s" if t.size else "empty"
     names = list(res.output_names)
@@ -211,6 +278,17 @@ def response_repr(res) -> str:
 
 
 def response_html(res) -> str:
+    """HTML table of a time response: per output its unit, min, max and RMS.
+
+    Parameters
+    ----------
+    res : Response
+        A time response (:func:`suspctl.simulate`).
+
+    Returns
+    -------
+    str
+    """
     t = res.t
     cap = (f"Response {res.name}: {t.size} samples, {t[0]:.4g}-{t[-1]:.4g} s"
            if t.size else f"Response {res.name}: empty")
@@ -219,12 +297,34 @@ def response_html(res) -> str:
 
 
 def frequency_repr(fr) -> str:
+    """One-line summary of a frequency response: channel, grid [Hz], peak |G|.
+
+    Parameters
+    ----------
+    fr : FrequencyResponse
+        One input-output channel's frequency response.
+
+    Returns
+    -------
+    str
+    """
     g, f = fr.peak()
     return (f"<FrequencyResponse {fr.input} -> {fr.output}: {fr.f.size} points "
             f"{fr.f[0]:.3g}-{fr.f[-1]:.3g} Hz; peak |G| {g:.4g} at {f:.3g} Hz>")
 
 
 def frequency_html(fr) -> str:
+    """HTML table of a frequency response: channel, grid [Hz], peak |G| (and dB), |G| at the first frequency.
+
+    Parameters
+    ----------
+    fr : FrequencyResponse
+        One input-output channel's frequency response.
+
+    Returns
+    -------
+    str
+    """
     from .signals import unit
 
     g, f = fr.peak()
@@ -240,6 +340,18 @@ def frequency_html(fr) -> str:
 
 # ------------------------------------------------------------------ specs
 def spec_rows_repr(rows) -> str:
+    """Text table of evaluated specs, headed by how many passed.
+
+    Parameters
+    ----------
+    rows : sequence of SpecRow
+        Evaluated specs (``id``, ``description``, ``value``, ``relation``, ``limit``,
+        ``unit``, ``passed``).
+
+    Returns
+    -------
+    str
+    """
     from .specs import format_rows
 
     passed = sum(bool(r.passed) for r in rows)
@@ -247,6 +359,18 @@ def spec_rows_repr(rows) -> str:
 
 
 def spec_rows_html(rows) -> str:
+    """HTML table of evaluated specs with pass/FAIL per row.
+
+    Parameters
+    ----------
+    rows : sequence of SpecRow
+        Evaluated specs (``id``, ``description``, ``value``, ``relation``, ``limit``,
+        ``unit``, ``passed``).
+
+    Returns
+    -------
+    str
+    """
     passed = sum(bool(r.passed) for r in rows)
     body = [(r.id, r.description, r.value, f"{r.relation} {_num(r.limit)}", r.unit,
              "pass" if r.passed else "FAIL") for r in rows]

@@ -23,7 +23,7 @@ import control
 from .plants import mechanics, plant, replace_field
 from .plants._assembly import SecondOrderModel
 
-__all__ = ["CarModel", "car_model", "as_plant"]
+__all__ = ["CarModel", "car_model", "as_plant", "require_model", "ROAD_FORMS"]
 
 #: The plant's road input: ``road_<c>`` [m] or ``road_vel_<c>`` [m/s].
 ROAD_FORMS = ("displacement", "velocity")
@@ -64,7 +64,12 @@ class CarModel:
         return tuple(self.params.corners)
 
     def mechanics(self) -> SecondOrderModel:
-        """The second-order form (M, C, K and output rows) behind :attr:`plant`."""
+        """The second-order form (M, C, K and output rows) behind :attr:`plant`.
+
+        Returns
+        -------
+        SecondOrderModel
+        """
         return mechanics(self.params)
 
     def replace(self, **fields) -> CarModel:
@@ -92,6 +97,7 @@ class CarModel:
         Parameters
         ----------
         road : {"displacement", "velocity"}
+            The new road input form (``road_<c>`` [m] or ``road_vel_<c>`` [m/s]).
 
         Returns
         -------
@@ -106,8 +112,10 @@ def car_model(params, road: str = "displacement") -> CarModel:
 
     Parameters
     ----------
-    params : parameter set or CarModel
+    params : QuarterCar, HalfCarPitch, HalfCarRoll, FullCar or CarModel
+        The car (SI units).
     road : {"displacement", "velocity"}
+        The plant's road input: ``road_<c>`` [m] or ``road_vel_<c>`` [m/s].
 
     Returns
     -------
@@ -124,6 +132,7 @@ def as_plant(model) -> control.StateSpace:
     Parameters
     ----------
     model : CarModel or control.StateSpace
+        The car model, or a bare named-signal plant.
 
     Returns
     -------
@@ -141,3 +150,34 @@ def as_plant(model) -> control.StateSpace:
         return model
     raise TypeError(f"expected a CarModel or a control.StateSpace, got "
                     f"{type(model).__name__}; build one with suspctl.model.car_model(params)")
+
+
+def require_model(model, who: str) -> CarModel:
+    """``model`` itself when it is a :class:`CarModel`; a design that needs the car's
+    geometry calls this on its first argument.
+
+    Parameters
+    ----------
+    model : CarModel
+        The car model.
+    who : str
+        The calling function's name, for the message.
+
+    Returns
+    -------
+    CarModel
+
+    Raises
+    ------
+    TypeError
+        ``model`` is a bare parameter set or plant: the error names
+        ``car_model(params)`` as the fix.
+    """
+    if isinstance(model, CarModel):
+        return model
+    what = ("a bare plant (it carries no geometry)" if isinstance(model, control.StateSpace)
+            else f"a {type(model).__name__}")
+    raise TypeError(f"{who} needs the car's geometry, so its first argument must be a "
+                    f"suspctl.model.CarModel, not {what}; pass "
+                    f"suspctl.model.car_model(params) (it builds the plant from the same "
+                    f"parameters)")

@@ -535,3 +535,55 @@ def simulate(plant, road_or_inputs, t, *, x0=None, method: str = "foh",
                          method=method)
     return Response(t, res.outputs[0], res.output_names, u, tuple(plant.input_labels),
                     plant.name, res.final_state[0])
+
+
+# Public forms of the time and input checks, for modules that integrate a system of
+# their own (the semi-active skyhook); added for issue 11 (no private cross-module
+# imports).
+def check_time(t) -> tuple[np.ndarray, float]:
+    """A validated time vector and its step.
+
+    Parameters
+    ----------
+    t : array_like
+        Times [s]: 1-D, at least 2, finite, strictly increasing, evenly spaced.
+
+    Returns
+    -------
+    t : ndarray
+        The times as floats [s].
+    dt : float
+        The step [s].
+
+    Raises
+    ------
+    ValueError
+        ``t`` breaks one of the rules above (use :func:`time_vector`).
+    """
+    return _check_time(t)
+
+
+def input_array(system, road_or_inputs, t, **road_kwargs) -> np.ndarray:
+    """Every input of ``system`` sampled at ``t``, in the system's input order.
+
+    Parameters
+    ----------
+    system : control.StateSpace
+        Named-signal system.
+    road_or_inputs : Profile, dict or ndarray
+        A road profile (its ``road_<c>`` / ``road_vel_<c>`` inputs are synthesised),
+        ``{input name: samples}`` (missing inputs are zero) or the whole array.
+    t : ndarray
+        Evenly spaced times [s].
+    **road_kwargs
+        Options of :func:`suspctl.roads.road_inputs` (``speed`` [m/s], ...); only
+        with a profile.
+
+    Returns
+    -------
+    ndarray, shape (n_inputs, len(t))
+    """
+    return _input_array(system, road_or_inputs, np.asarray(t, dtype=float), road_kwargs)
+
+
+__all__ += ["check_time", "input_array"]

@@ -6,30 +6,52 @@ design on the nonlinear car with damper bounds (:mod:`suspctl.nonlinear`)."""
 
 from __future__ import annotations
 
-import control
+import time
+
 import numpy as np
 
+from ..model import as_plant
 from .result import DesignResult, finish, static_controller
 
 __all__ = ["groundhook_design", "wheel_velocity_sensor"]
 
 
 def wheel_velocity_sensor(force: str) -> str:
-    """Wheel velocity signal below an actuator (``wheel_vel`` for the quarter car)."""
-    return "wheel_vel" if force == "force" else "wheel_vel_" + force[len("force_"):]
-
-
-def groundhook_design(plant: control.StateSpace, c_ground: float | dict,
-                      name: str = "groundhook") -> DesignResult:
-    """Ideal groundhook on every corner of a plant with independent wheels.
+    """Wheel velocity signal below an actuator (``wheel_vel`` for the quarter car).
 
     Parameters
     ----------
-    plant : control.StateSpace
-        Needs ``wheel_vel`` / ``wheel_vel_<c>`` outputs (not a beam axle).
+    force : str
+        Actuator input name (``force`` or ``force_<c>``).
+
+    Returns
+    -------
+    str
+    """
+    return "wheel_vel" if force == "force" else "wheel_vel_" + force[len("force_"):]
+
+
+def groundhook_design(model, c_ground: float | dict,
+                      name: str = "groundhook") -> DesignResult:
+    """Ideal groundhook on every corner of a car with independent wheels.
+
+    Parameters
+    ----------
+    model : CarModel or control.StateSpace
+        The car, or a bare plant; needs ``wheel_vel`` / ``wheel_vel_<c>`` outputs (not
+        a beam axle).
     c_ground : float or dict
         Groundhook coefficient [N·s/m], one for all corners or ``{force_name: c}``.
+    name : str
+        The design's name.
+
+    Returns
+    -------
+    DesignResult
+        ``gains = {"c_ground_<force>": c}`` [N·s/m]; ``info["law"]`` states the law.
     """
+    start = time.perf_counter()
+    plant = as_plant(model)
     actuators = [n for n in plant.input_labels if n.startswith("force")]
     coeff = {a: float(c_ground[a] if isinstance(c_ground, dict) else c_ground) for a in actuators}
     for a, c in coeff.items():
@@ -43,4 +65,5 @@ def groundhook_design(plant: control.StateSpace, c_ground: float | dict,
     K = np.diag([coeff[a] for a in actuators])
     controller = static_controller(K, sensors, actuators, name=name)
     return finish(name, plant, controller, {f"c_ground_{a}": c for a, c in coeff.items()},
-                  {"law": "F_c = +c_gnd * wheel velocity of corner c (ideal, active)"})
+                  {"law": "F_c = +c_gnd * wheel velocity of corner c (ideal, active)"},
+                  start=start)

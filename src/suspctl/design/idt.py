@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..model import require_model
 from ..params import FullCar, HalfCarPitch, HalfCarRoll, QuarterCar
 
 __all__ = ["IDT", "idt_pitch", "idt_roll", "idt_full", "idt_for"]
@@ -49,14 +50,35 @@ class IDT:
 
     @property
     def actuators(self) -> list[str]:
+        """The actuator inputs, in corner order (``force`` / ``force_<c>``)."""
         return [f"force_{c}" if c else "force" for c in self.corners]
 
     def corner_forces(self, modal) -> np.ndarray:
-        """Corner forces [N] for modal forces/torques [N, N·m]."""
+        """Corner forces [N] for modal forces/torques [N, N·m].
+
+        Parameters
+        ----------
+        modal : array_like, shape (n_modes,)
+            Modal forces [N] and torques [N·m], in :attr:`modes` order.
+
+        Returns
+        -------
+        ndarray, shape (n_corners,)
+        """
         return self.T @ np.asarray(modal, dtype=float)
 
     def modal_forces(self, corner) -> np.ndarray:
-        """Modal forces/torques produced by corner forces."""
+        """Modal forces [N] and torques [N·m] produced by corner forces.
+
+        Parameters
+        ----------
+        corner : array_like, shape (n_corners,)
+            Corner forces [N], in :attr:`corners` order.
+
+        Returns
+        -------
+        ndarray, shape (n_modes,)
+        """
         return self.G @ np.asarray(corner, dtype=float)
 
 
@@ -70,14 +92,38 @@ def _make(modes, corners, G) -> IDT:
 
 
 def idt_pitch(front_distance: float, rear_distance: float) -> IDT:
-    """Study 003 eq. (3.27): (heave force, pitch torque) -> (front, rear) forces."""
+    """Study 003 eq. (3.27): (heave force, pitch torque) -> (front, rear) forces.
+
+    Parameters
+    ----------
+    front_distance : float
+        Centre of gravity to front axle [m].
+    rear_distance : float
+        Centre of gravity to rear axle [m].
+
+    Returns
+    -------
+    IDT
+    """
     a, b = float(front_distance), float(rear_distance)
     return _make(("heave", "pitch"), ("front", "rear"), [[1.0, 1.0], [-a, b]])
 
 
 def idt_roll(track_width: float, pitch_arm: float | None = None) -> IDT:
     """(heave force, roll torque) -> (left, right); with ``pitch_arm`` L the first
-    coordinate is the pitch torque about a front pivot, ``L (F_l + F_r)``."""
+    coordinate is the pitch torque about a front pivot, ``L (F_l + F_r)``.
+
+    Parameters
+    ----------
+    track_width : float
+        Distance between the left and right actuators [m].
+    pitch_arm : float, optional
+        Distance from the front pivot to the actuators [m].
+
+    Returns
+    -------
+    IDT
+    """
     h = 0.5 * float(track_width)
     if pitch_arm is None:
         return _make(("heave", "roll"), ("left", "right"), [[1.0, 1.0], [h, -h]])
@@ -86,7 +132,17 @@ def idt_roll(track_width: float, pitch_arm: float | None = None) -> IDT:
 
 
 def idt_full(car: FullCar) -> IDT:
-    """(heave, pitch, roll, warp) -> (fl, fr, rl, rr) for a full car."""
+    """(heave, pitch, roll, warp) -> (fl, fr, rl, rr) for a full car.
+
+    Parameters
+    ----------
+    car : FullCar
+        The full car (corner positions [m]).
+
+    Returns
+    -------
+    IDT
+    """
     rows = {"heave": [], "pitch": [], "roll": [], "warp": []}
     warp = {"fl": 1.0, "fr": -1.0, "rl": -1.0, "rr": 1.0}
     for c in ("fl", "fr", "rl", "rr"):
@@ -98,8 +154,25 @@ def idt_full(car: FullCar) -> IDT:
     return _make(tuple(rows), ("fl", "fr", "rl", "rr"), list(rows.values()))
 
 
-def idt_for(params) -> IDT:
-    """The IDT of a parameter set's model (trivial, heave only, for a quarter car)."""
+def idt_for(model) -> IDT:
+    """The IDT of a car (trivial, heave only, for a quarter car).
+
+    Parameters
+    ----------
+    model : CarModel
+        The car; its parameters give the geometry.
+
+    Returns
+    -------
+    IDT
+
+    Raises
+    ------
+    TypeError
+        ``model`` is not a :class:`~suspctl.model.CarModel` (wrap parameters with
+        :func:`suspctl.model.car_model`), or its car has no IDT.
+    """
+    params = require_model(model, "idt_for").params
     if isinstance(params, QuarterCar):
         return _make(("heave",), ("",), [[1.0]])
     if isinstance(params, HalfCarPitch):

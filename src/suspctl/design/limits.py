@@ -16,6 +16,7 @@ returned design is one that was simulated and checked, never an interpolation.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 
@@ -38,7 +39,19 @@ _ROADS: dict = {}  # (scenario, road input names) -> (t, {input: samples}); a fe
 
 def simulate_scenario(design, scenario):
     """``scenario.run(closed loop)`` with the road samples computed once per scenario and
-    set of road inputs (a tuning simulates the same road tens of times)."""
+    set of road inputs (a tuning simulates the same road tens of times).
+
+    Parameters
+    ----------
+    design : control.StateSpace or DesignResult
+        A closed loop, or a result whose ``closed_loop`` is simulated.
+    scenario : suspctl.specs.Scenario
+        The road (profile, speed [m/s], duration [s], step [s], ...).
+
+    Returns
+    -------
+    Response
+    """
     loop = _loop_of(design)
     names = tuple(n for n in loop.input_labels if n.startswith("road"))
     try:
@@ -120,14 +133,33 @@ class LimitSet:
         Parameters
         ----------
         design : control.StateSpace or DesignResult
+            A closed loop, or a result whose ``closed_loop`` is simulated.
         scenario : suspctl.specs.Scenario
+            The road it is checked on.
         static_loads : dict
             Static tyre load per corner suffix [N] (``""`` for the quarter car).
+
+        Returns
+        -------
+        LimitCheck
         """
         return self.check_response(simulate_scenario(design, scenario), static_loads)
 
     def check_response(self, res, static_loads: dict) -> LimitCheck:
-        """Check an already simulated response (see :meth:`check`)."""
+        """Check an already simulated response (see :meth:`check`).
+
+        Parameters
+        ----------
+        res : Response
+            A closed-loop response with ``travel*``, ``tyre_force*`` (and ``force*``)
+            outputs.
+        static_loads : dict
+            Static tyre load per corner suffix [N].
+
+        Returns
+        -------
+        LimitCheck
+        """
         names = res.output_names
         travel = [n for n in names if base_of(n) == "travel"]
         tyre = [n for n in names if base_of(n) == "tyre_force"]
@@ -155,15 +187,18 @@ class LimitSet:
 
 @dataclass(frozen=True)
 class TunedToLimits:
-    """Outcome of :func:`tune_to_limits`.
+    """Outcome of :func:`tune_to_limits`: the chosen member of a design family.
+
+    ``controller``, ``closed_loop`` and ``close(plant)`` are those of :attr:`design`.
 
     Attributes
     ----------
     scale : float
         The chosen scale (the most comfortable feasible one; if none is feasible, the
         one closest to feasibility).
-    design : object
-        ``build(scale)``.
+    design : Design
+        ``build(scale)`` (a design result: ``controller``, ``closed_loop``,
+        ``close``).
     check : LimitCheck
         Its peaks and whether every limit holds.
     within : bool
@@ -172,6 +207,8 @@ class TunedToLimits:
         The scale is within 1 % of a search bound: the limits did not decide it.
     history : list of (scale, LimitCheck)
         Every design evaluated, in order.
+    timings : dict
+        ``{"wall_s": seconds of the whole tuning}``.
     """
 
     scale: float
@@ -180,6 +217,31 @@ class TunedToLimits:
     within: bool
     on_bound: bool
     history: list = field(default_factory=list)
+    timings: dict = field(default_factory=dict, compare=False)
+
+    @property
+    def controller(self):
+        """The chosen design's controller."""
+        return self.design.controller
+
+    @property
+    def closed_loop(self):
+        """The chosen design's closed loop."""
+        return self.design.closed_loop
+
+    def close(self, plant):
+        """The chosen design's controller closed on another plant (same signals).
+
+        Parameters
+        ----------
+        plant : control.StateSpace or CarModel
+            The other plant (e.g. a perturbed car).
+
+        Returns
+        -------
+        control.StateSpace
+        """
+        return self.design.close(plant)
 
 
 def tune_to_limits(build: Callable[[float], object], limits: LimitSet, scenario,
@@ -191,9 +253,11 @@ def tune_to_limits(build: Callable[[float], object], limits: LimitSet, scenario,
     Parameters
     ----------
     build : callable
-        ``build(scale)`` returns a closed loop (or a DesignResult) for a scale > 0;
-        larger scales should mean a more aggressive design.
+        ``build(scale)`` returns a design result (``controller``, ``closed_loop``,
+        ``close``; e.g. a :class:`DesignResult`) for a scale > 0; larger scales should
+        mean a more aggressive design.
     limits : LimitSet
+        The limits every design must meet.
     scenario : suspctl.specs.Scenario
         The road the designs are compared on.
     static_loads : dict
@@ -215,7 +279,14 @@ def tune_to_limits(build: Callable[[float], object], limits: LimitSet, scenario,
     TunedToLimits
         ``within=False`` when no scale in the range meets the limits: such a design
         must be shown as outside the limits and not ranked.
+
+    Raises
+    ------
+    TypeError
+        ``build`` returned something that is not a design result (a bare closed loop:
+        return the result itself, whose ``close`` re-closes the controller).
     """
+    start = time.perf_counter()
     lo, hi = (float(b) for b in bounds)
     if not (0 < lo < hi and np.isfinite(hi)):
         raise ValueError(f"bounds = {bounds!r}: need 0 < low < high")
@@ -230,6 +301,10 @@ def tune_to_limits(build: Callable[[float], object], limits: LimitSet, scenario,
         except no_design:
             history.append((scale, _NO_DESIGN))
             return _NO_DESIGN
+        if not all(hasattr(d, a) for a in ("controller", "closed_loop", "close")):
+            raise TypeError(f"build({scale:g}) returned a {type(d).__name__}; it must return "
+                            "a design result (controller, closed_loop, close), e.g. "
+                            "skyhook_design(...) rather than its .closed_loop")
         c = limits.check(d, scenario, static_loads)
         designs[scale] = d
         history.append((scale, c))
@@ -244,7 +319,8 @@ def tune_to_limits(build: Callable[[float], object], limits: LimitSet, scenario,
                              f"{[e.__name__ for e in no_design]} at every one)")
         i = int(np.argmin([c.worst for c in checks]))
         s = scales[i]
-        return TunedToLimits(s, designs[s], checks[i], False, _near_bound(s, lo, hi), history)
+        return TunedToLimits(s, designs[s], checks[i], False, _near_bound(s, lo, hi), history,
+                             {"wall_s": time.perf_counter() - start})
     i = min(feasible, key=lambda k: checks[k].rms_heave_acc)
     best_s, best_c = scales[i], checks[i]
     for j in (i - 1, i + 1):  # refine towards an infeasible neighbour
@@ -260,7 +336,7 @@ def tune_to_limits(build: Callable[[float], object], limits: LimitSet, scenario,
                 else:
                     b = m
     return TunedToLimits(best_s, designs[best_s], best_c, True, _near_bound(best_s, lo, hi),
-                         history)
+                         history, {"wall_s": time.perf_counter() - start})
 
 
 _NO_DESIGN = LimitCheck(float("nan"), float("nan"), float("nan"), float("inf"), False,

@@ -30,11 +30,14 @@ deflections.
 
 from __future__ import annotations
 
+import time
+
 import control
 import numpy as np
 
 from ..closedloop import state_signal_names, with_state_outputs
-from ..errors import unknown
+from ..errors import InfeasibleDesignError, unknown
+from ..model import as_plant
 from .result import DesignResult, finish, static_controller
 
 __all__ = ["lqr_weights", "lqr_design", "road_invariant_sensors", "road_displacement_inputs",
@@ -63,7 +66,23 @@ def _measurability(state: str) -> str:
 
 
 def lqr_weights(plant: control.StateSpace, weights: dict, force_weight) -> tuple:
-    """Q, R, N of the output-weighted cost (see module docstring)."""
+    """Q, R, N of the output-weighted cost (see module docstring).
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        Named plant with ``force`` / ``force_<c>`` inputs.
+    weights : dict
+        ``{output_name: weight}``, in 1/(unit of the output)².
+    force_weight : float or dict
+        Weight on each actuator force [1/N²], one for all or ``{force_name: r}``.
+
+    Returns
+    -------
+    Q : ndarray, shape (n_states, n_states)
+    R : ndarray, shape (n_forces, n_forces)
+    N : ndarray, shape (n_states, n_forces)
+    """
     forces = [n for n in plant.input_labels if n.startswith("force")]
     fi = [plant.input_labels.index(f) for f in forces]
     C, D = np.asarray(plant.C), np.asarray(plant.D)[:, fi]
@@ -92,7 +111,17 @@ def lqr_weights(plant: control.StateSpace, weights: dict, force_weight) -> tuple
 
 
 def road_displacement_inputs(plant) -> list[int]:
-    """Indices of road-displacement inputs (``road``/``road_<c>``, not ``road_vel``)."""
+    """Indices of road-displacement inputs (``road``/``road_<c>``, not ``road_vel``).
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        Named plant.
+
+    Returns
+    -------
+    list of int
+    """
     return [i for i, n in enumerate(plant.input_labels)
             if (n == "road" or n.startswith("road_")) and not n.startswith("road_vel")]
 
@@ -108,8 +137,14 @@ def static_road_followers(plant, names, road_idx=None, G0=None) -> list[str]:
         Plant with road-displacement inputs.
     names : iterable of str
         Output names to check (names that are not plant outputs are ignored).
-    road_idx, G0 : optional
-        Road-input indices and :func:`road_dc_gain`, if already computed.
+    road_idx : list of int, optional
+        Road-input indices (:func:`road_displacement_inputs`), if already computed.
+    G0 : ndarray, optional
+        :func:`road_dc_gain` of those inputs, if already computed.
+
+    Returns
+    -------
+    list of str
     """
     road_idx = road_displacement_inputs(plant) if road_idx is None else road_idx
     G0 = road_dc_gain(plant, road_idx) if G0 is None else G0
@@ -119,7 +154,19 @@ def static_road_followers(plant, names, road_idx=None, G0=None) -> list[str]:
 
 
 def road_dc_gain(plant, road_idx: list[int]) -> np.ndarray:
-    """DC gain from the road displacements to every output, ``D_r - C A⁻¹ B_r``."""
+    """DC gain from the road displacements to every output, ``D_r - C A⁻¹ B_r``.
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        Named plant with road-displacement inputs.
+    road_idx : list of int
+        Indices of those inputs.
+
+    Returns
+    -------
+    ndarray, shape (n_outputs, len(road_idx))
+    """
     A, B, C, D = (np.asarray(x, dtype=float) for x in (plant.A, plant.B, plant.C, plant.D))
     try:
         X = np.linalg.solve(A, B[:, road_idx])
@@ -147,6 +194,11 @@ def road_invariant_sensors(plant: control.StateSpace) -> tuple[list[str], np.nda
     because the elastic forces of any static road equilibrium balance (for a full
     car on a warped road the deflections are not zero but the generalised forces
     are).
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        Displacement-input plant with deflection and velocity outputs.
 
     Returns
     -------
@@ -179,18 +231,21 @@ def road_invariant_sensors(plant: control.StateSpace) -> tuple[list[str], np.nda
     return [labels[cand[j]] for j in used], M[:, used]
 
 
-def lqr_design(plant: control.StateSpace, weights: dict, force_weight=1e-8,
+def lqr_design(model, weights: dict, force_weight=1e-8,
                name: str = "lqr", coordinates: str = "deflection") -> DesignResult:
     """Full-state-feedback LQR from output weights.
 
     Parameters
     ----------
-    plant : control.StateSpace
-        Named plant (displacement or velocity road input); every state is fed back.
+    model : CarModel or control.StateSpace
+        The car, or a bare named plant (displacement or velocity road input); every
+        state is fed back.
     weights : dict
         ``{output_name: weight}``, in 1/(unit of the output)² per s.
     force_weight : float or dict
         Weight on each actuator force [1/N²].
+    name : str
+        The design's name.
     coordinates : {"deflection", "absolute"}
         ``"deflection"`` (default): regulate the deviation from the road's static
         equilibrium (element deflections and velocities, as the velocity form), so a
@@ -203,8 +258,17 @@ def lqr_design(plant: control.StateSpace, weights: dict, force_weight=1e-8,
     DesignResult
         ``gains["K"]`` is the gain matrix (actuators x states) on the design
         coordinates; ``info`` lists, per state, whether it could be measured on a car
-        or needs an observer, and ``info["coordinates"]``.
+        or needs an observer, and ``info["coordinates"]``.  With absolute
+        coordinates the sensors are the states (``state_<s>``) and the loop is closed
+        on :func:`~suspctl.closedloop.with_state_outputs` of the plant.
+
+    Raises
+    ------
+    InfeasibleDesignError
+        The Riccati equation has no stabilising solution for these weights.
     """
+    start = time.perf_counter()
+    plant = as_plant(model)
     if coordinates not in ("deflection", "absolute"):
         raise ValueError(f"coordinates = {coordinates!r}: must be 'deflection' (regulate "
                          "deflections; the default) or 'absolute' (absolute positions)")
@@ -232,8 +296,10 @@ def lqr_design(plant: control.StateSpace, weights: dict, force_weight=1e-8,
     A, B = np.asarray(plant.A), np.asarray(plant.B)[:, fi]
     try:
         K, _, E = control.lqr(A, B, Q, R, N)
-    except Exception as err:  # slycot/scipy raise various types
-        raise ValueError(
+    except (ArithmeticError, ValueError) as err:
+        # slycot's SlycotArithmeticError is an ArithmeticError; scipy's solver raises
+        # LinAlgError / ValueError (LinAlgError is a ValueError)
+        raise InfeasibleDesignError(
             f"LQR has no stabilising solution for these weights ({err}); every "
             "unstable or marginal mode must be controllable by the forces and seen by a "
             "weighted output"
@@ -257,4 +323,5 @@ def lqr_design(plant: control.StateSpace, weights: dict, force_weight=1e-8,
         "measurability": {s: _measurability(s) for s in sensors},
         "closed_loop_eigenvalues": np.asarray(E).tolist(),
     }
-    return finish(name, loop_plant, controller, {"K": K}, info)
+    return finish(name, plant, controller, {"K": K}, info, start=start,
+                  loop_plant=loop_plant)

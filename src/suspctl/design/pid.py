@@ -26,7 +26,7 @@ naming the failing spec and the best value reached.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import control
 import numpy as np
@@ -34,8 +34,9 @@ from scipy.optimize import NonlinearConstraint, differential_evolution
 
 from ..analysis.metrics import rms as rms_metric
 from ..analysis.metrics import step_metrics
-from ..closedloop import closed_loop_batch
-from ..errors import SpecNotMetError, unknown
+from ..closedloop import close_loop, closed_loop_batch
+from ..errors import SpecNotMetError, UnstableSystemError, unknown
+from ..model import as_plant
 from ..sim import simulate_batch, time_vector
 from .result import DesignResult, finish
 
@@ -53,8 +54,24 @@ def _check_gain(name: str, value: float) -> float:
 def pid_matrices(kp, ki, kd, tau: float):
     """Stacked state-space matrices of ``-(kp + ki/s + kd s/(tau s + 1))`` for arrays
     of gains (the same structure for all: an integrator state when any ki > 0, a
-    filter state when any kd > 0).  Returns (A, B, C, D) with shapes (N, q, q) ...
-    (N, 1, 1)."""
+    filter state when any kd > 0).
+
+    Parameters
+    ----------
+    kp : array_like
+        Proportional gains (actuator unit per measurement unit, e.g. N/m).
+    ki : array_like
+        Integral gains (e.g. N/(m·s)).
+    kd : array_like
+        Derivative gains (e.g. N·s/m).
+    tau : float
+        Derivative filter time constant [s].
+
+    Returns
+    -------
+    A, B, C, D : ndarray
+        Shapes (N, q, q), (N, q, 1), (N, 1, q), (N, 1, 1).
+    """
     kp, ki, kd = (np.atleast_1d(np.asarray(x, dtype=float)) for x in (kp, ki, kd))
     N = max(kp.size, ki.size, kd.size)
     kp, ki, kd = (np.broadcast_to(x, (N,)) for x in (kp, ki, kd))
@@ -96,6 +113,13 @@ def pid_controller(kp: float, ki: float = 0.0, kd: float = 0.0, tau: float = 0.0
         Plant force inputs driven.
     output_map : array_like, optional
         Actuator force per unit command (default: 1 for each actuator).
+    name : str
+        The controller's system name.
+
+    Returns
+    -------
+    control.StateSpace
+        Input ``measurement``; outputs ``actuators``.
     """
     kp, ki, kd = (_check_gain(n, v) for n, v in (("kp", kp), ("ki", ki), ("kd", kd)))
     if not (np.isfinite(tau) and tau > 0):
@@ -123,10 +147,29 @@ def step_response_metrics(t, y, window, settling_threshold=0.02, final=None, tai
     """RMS over ``window``, overshoot [%] and settling time [s] of each row of y
     (a response to a step at t = 0), by :func:`suspctl.analysis.step_metrics`.
 
-    ``final`` holds each row's final value from the model (the loop's DC gain times
-    the step); without it the last sample is used.  Rows that have not settled (see
-    :func:`suspctl.analysis.metrics.settling`, ``tail``) or have no final value get
-    inf."""
+    Rows that have not settled (see :func:`suspctl.analysis.metrics.settling`,
+    ``tail``) or have no final value get inf.
+
+    Parameters
+    ----------
+    t : ndarray
+        Times [s].
+    y : ndarray, shape (N, len(t)) or (len(t),)
+        Responses, one per row.
+    window : (float, float)
+        RMS window [s].
+    settling_threshold : float
+        Settling band as a fraction of the final value.
+    final : array_like, optional
+        Each row's final value from the model (the loop's DC gain times the step);
+        without it the last sample is used.
+    tail : float, optional
+        Passed to :func:`suspctl.analysis.step_metrics`.
+
+    Returns
+    -------
+    rms, overshoot_pct, settling_time : ndarray, shape (N,)
+    """
     y = np.atleast_2d(y)
     rms = np.atleast_1d(rms_metric(t, y, window))
     over = np.full(y.shape[0], np.inf)
@@ -229,18 +272,36 @@ class _Evaluator:
 class PidStudy:
     """Parametric study of one gain (004 figs. 10-12).
 
+    A sweep has many loops; its ``controller`` and ``closed_loop`` are those of
+    :attr:`best`, the swept value with the lowest RMS among the stable loops (the
+    design the sweep points to).
+
     Attributes
     ----------
     gain : str
         "kp", "ki" or "kd".
     values : ndarray
+        The swept values of ``gain`` (its unit, e.g. N/m for kp on a travel).
     rms, overshoot_pct, settling_time : ndarray
         Of the step response, per value (inf where unstable or never settled).
     stable : ndarray of bool
+        Closed-loop stability per value.
     base : dict
         The other gains, held fixed.
-    peak_force : ndarray, optional
+    peak_force : ndarray
         Peak |actuator force| of the step response [N] (inf where unstable).
+    plant : control.StateSpace
+        The plant the caller passed.
+    measurement : str
+        The output the PID regulates.
+    actuators : tuple of str
+        The force inputs it drives.
+    output_map : ndarray
+        Actuator force per unit command.
+    tau : float
+        Derivative filter time constant [s].
+    timings : dict
+        ``{"wall_s": seconds of the sweep}``.
     """
 
     gain: str
@@ -250,14 +311,116 @@ class PidStudy:
     settling_time: np.ndarray
     stable: np.ndarray
     base: dict
-    peak_force: np.ndarray | None = None
+    peak_force: np.ndarray
+    plant: control.StateSpace
+    measurement: str
+    actuators: tuple
+    output_map: np.ndarray
+    tau: float
+    timings: dict = field(default_factory=dict, compare=False)
+
+    @property
+    def best(self) -> int:
+        """Index of the stable value with the lowest RMS.
+
+        Raises
+        ------
+        UnstableSystemError
+            No swept value gives a stable loop.
+        """
+        if not np.any(self.stable):
+            raise UnstableSystemError(
+                f"no {self.gain} in the sweep gives a stable loop, so the study has no "
+                "controller; sweep other values")
+        return int(np.argmin(np.where(self.stable, self.rms, np.inf)))
+
+    def controller_at(self, index: int) -> control.StateSpace:
+        """The PID of one swept value.
+
+        Parameters
+        ----------
+        index : int
+            Position in :attr:`values`.
+
+        Returns
+        -------
+        control.StateSpace
+        """
+        gains = {"kp": 0.0, "ki": 0.0, "kd": 0.0, **self.base,
+                 self.gain: float(self.values[index])}
+        return pid_controller(gains["kp"], gains["ki"], gains["kd"], self.tau,
+                              self.measurement, self.actuators, self.output_map,
+                              name=f"pid_{self.gain}_{index}")
+
+    @property
+    def controller(self) -> control.StateSpace:
+        """The PID at :attr:`best`."""
+        return self.controller_at(self.best)
+
+    @property
+    def closed_loop(self) -> control.StateSpace:
+        """The loop of :attr:`controller` on :attr:`plant`."""
+        return self.close(self.plant)
+
+    def close(self, plant) -> control.StateSpace:
+        """The PID at :attr:`best` closed on another plant with the same signals.
+
+        Parameters
+        ----------
+        plant : control.StateSpace or CarModel
+            The other plant.
+
+        Returns
+        -------
+        control.StateSpace
+        """
+        return close_loop(as_plant(plant), self.controller,
+                          name=f"pid_{self.gain}_closed")
 
 
-def pid_sweep(plant, gain: str, values, *, measurement: str, actuators, output_map=None,
+def pid_sweep(model, gain: str, values, *, measurement: str, actuators, output_map=None,
               response: str, step_input: str, step_height: float = 0.1,
               window=(0.0, 3.0), base=None, tau: float = 0.005, dt: float = 1e-3,
               settling_threshold: float = 0.02) -> PidStudy:
-    """Sweep one gain (others at ``base``, default 0) and record the step metrics."""
+    """Sweep one gain (others at ``base``, default 0) and record the step metrics.
+
+    Parameters
+    ----------
+    model : CarModel or control.StateSpace
+        The car, or a bare named plant.
+    gain : {"kp", "ki", "kd"}
+        The gain swept.
+    values : array_like
+        Its values (e.g. N/m, N/(m·s), N·s/m for a travel measurement).
+    measurement : str
+        Plant output the PID regulates.
+    actuators : sequence of str
+        Force inputs it drives.
+    output_map : array_like, optional
+        Actuator force per unit command (default 1 each).
+    response : str
+        Output whose step response is judged.
+    step_input : str
+        Road input stepped by ``step_height`` [m] at t = 0.
+    step_height : float
+        Step height [m].
+    window : (float, float)
+        Simulation and RMS window [s].
+    base : dict, optional
+        The other gains (default 0).
+    tau : float
+        Derivative filter time constant [s].
+    dt : float
+        Simulation step [s].
+    settling_threshold : float
+        Settling band as a fraction of the final value.
+
+    Returns
+    -------
+    PidStudy
+    """
+    start = time.perf_counter()
+    plant = as_plant(model)
     if gain not in ("kp", "ki", "kd"):
         raise ValueError(f"gain = {gain!r}: must be 'kp', 'ki' or 'kd'")
     base = {"kp": 0.0, "ki": 0.0, "kd": 0.0, **(base or {})}
@@ -269,7 +432,10 @@ def pid_sweep(plant, gain: str, values, *, measurement: str, actuators, output_m
                     window, tau, dt, settling_threshold, 0.0)
     r = ev(gains["kp"], gains["kd"], gains["ki"])
     return PidStudy(gain, values, r.rms, r.overshoot, r.settling, r.stable,
-                    {k: v for k, v in base.items() if k != gain}, r.peak_force)
+                    {k: v for k, v in base.items() if k != gain}, r.peak_force,
+                    plant=plant, measurement=measurement, actuators=tuple(actuators),
+                    output_map=np.asarray(out_map, dtype=float), tau=float(tau),
+                    timings={"wall_s": time.perf_counter() - start})
 
 
 def _polish(x0, objective, constraints, upper, lo, hi) -> np.ndarray:
@@ -316,7 +482,7 @@ def _bound_side(value: float, lo: float, hi: float) -> str | None:
     return None
 
 
-def tune_pd(plant, *, measurement: str, actuators, output_map=None, response: str,
+def tune_pd(model, *, measurement: str, actuators, output_map=None, response: str,
             step_input: str, step_height: float = 0.1, window=(0.0, 3.0),
             overshoot_max: float = 5.0, settling_max: float = 2.0,
             settling_threshold: float = 0.02, force_max: float | None = None,
@@ -329,15 +495,20 @@ def tune_pd(plant, *, measurement: str, actuators, output_map=None, response: st
 
     Parameters
     ----------
-    plant : control.StateSpace
+    model : CarModel or control.StateSpace
+        The car, or a bare named plant.
     measurement : str
         Plant output the PD regulates (e.g. ``"roll"``).
-    actuators, output_map
-        Where the PD command goes (see :func:`pid_controller`).
+    actuators : sequence of str
+        Force inputs the PD command drives.
+    output_map : array_like, optional
+        Actuator force per unit command (default 1 each; see :func:`pid_controller`).
     response : str
         Output whose step response is judged (often the measurement itself).
     step_input : str
         Road input stepped by ``step_height`` [m] at t = 0.
+    step_height : float
+        Step height [m].
     window : (float, float)
         Simulation and RMS window [s].
     overshoot_max : float
@@ -346,6 +517,8 @@ def tune_pd(plant, *, measurement: str, actuators, output_map=None, response: st
         Settling-time limit [s] (band ``settling_threshold`` of the final value, final
         value from the loop's DC gain; a response not settled within the window, with
         the default tail of :func:`suspctl.analysis.metrics.settling`, is infeasible).
+    settling_threshold : float
+        Settling band as a fraction of the final value.
     force_max : float, optional
         Limit on the peak |actuator force| of the step response [N] (every actuator).
         With an ideal actuator the RMS keeps falling as the gains grow, so without a
@@ -356,14 +529,24 @@ def tune_pd(plant, *, measurement: str, actuators, output_map=None, response: st
         Search ranges (searched on a log scale).
     ki : float
         A fixed integral gain (0: PD).
+    tau : float
+        Derivative filter time constant [s].
+    dt : float
+        Simulation step [s].
     seed : int
         Seed of the differential evolution (same seed -> same gains).
+    maxiter : int
+        Generations of the differential evolution.
+    popsize : int
+        Its population size multiplier (scipy's ``popsize``).
     polish : bool
         Refine the evolution's best point by SLSQP on the log gains (kept only if it is
         feasible and lowers the RMS), so that an optimum on a bound or on a constraint
         is found to well within 1 % rather than wherever the population stopped.
     progress : bool
         Show a tqdm progress bar (one tick per generation).
+    name : str
+        The design's name.
 
     Returns
     -------
@@ -372,14 +555,17 @@ def tune_pd(plant, *, measurement: str, actuators, output_map=None, response: st
         (``rms``, ``overshoot_pct``, ``settling_time``, ``final_value``, ``peak_force``,
         ``peak_force_rate``), the limits, ``on_bound`` (True when a gain ends within 1 %
         of a search bound: then it is not an interior optimum), ``bound_active`` (which
-        bound per gain), ``active_constraints`` (limits met within 1 %), the
-        evaluation count and the wall time.
+        bound per gain), ``active_constraints`` (limits met within 1 %) and the
+        evaluation count; ``timings`` the search (``"search_s"``) and the whole
+        design (``"wall_s"``).
 
     Raises
     ------
     SpecNotMetError
         If no gains in the bounds meet the specs; names the spec and the best value.
     """
+    t_design = time.perf_counter()
+    plant = as_plant(model)
     lo = np.log10([b[0] for b in bounds])
     hi = np.log10([b[1] for b in bounds])
     if np.any(~np.isfinite(lo)) or np.any(~np.isfinite(hi)) or np.any(hi <= lo):
@@ -479,9 +665,10 @@ def tune_pd(plant, *, measurement: str, actuators, output_map=None, response: st
         "peak_force": got["peak_force"], "peak_force_rate": got["peak_force_rate"],
         "overshoot_max": overshoot_max, "settling_max": settling_max,
         "force_max": force_max, "force_rate_max": force_rate_max, "bounds": tuple(bounds),
-        "evaluations": ev.evaluations, "wall_s": wall, "seed": seed,
+        "evaluations": ev.evaluations, "seed": seed,
         "on_bound": any(v is not None for v in at_bound.values()),
         "bound_active": at_bound, "active_constraints": active, "measurement": measurement,
         "loop": f"PD on {measurement} -> {actuators} (map {out_map.tolist()})",
     }
-    return finish(name, plant, controller, {"kp": kp, "kd": kd, "ki": ki, "tau": tau}, info)
+    return finish(name, plant, controller, {"kp": kp, "kd": kd, "ki": ki, "tau": tau}, info,
+                  start=t_design, timings={"search_s": wall})

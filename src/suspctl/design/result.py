@@ -1,15 +1,62 @@
-"""The result object every design function returns."""
+"""The design protocol and the result object most design functions return.
+
+Every result of :mod:`suspctl.design` satisfies :class:`Design`: it has a
+``controller``, a ``closed_loop``, ``timings`` (seconds by phase, ``"wall_s"`` the whole
+design) and ``close(plant)`` (the same controller closed on another plant with the same
+signals).  :class:`DesignResult` is the linear controller's result; the other results
+(:class:`~suspctl.design.pid.PidStudy`, :class:`~suspctl.design.limits.TunedToLimits`,
+:class:`~suspctl.design.passive.PassiveResult`,
+:class:`~suspctl.design.skyhook.SemiActiveSkyhook`, the H∞ designs) follow the same
+protocol.
+"""
 
 from __future__ import annotations
 
+import inspect
+import time
 from dataclasses import dataclass, field
+from typing import Protocol, runtime_checkable
 
 import control
 import numpy as np
 
-from ..closedloop import close_loop, loop_transfer, require_stable
+from ..closedloop import close_loop, loop_transfer, require_stable, with_state_outputs
 
-__all__ = ["DesignResult", "static_controller", "combine_controllers", "finish"]
+__all__ = ["Design", "DesignResult", "static_controller", "combine_controllers", "finish",
+           "empty_controller"]
+
+
+@runtime_checkable
+class Design(Protocol):
+    """What every design result offers (a :class:`typing.Protocol`).
+
+    Attributes
+    ----------
+    controller : control.StateSpace
+        Inputs: the sensors (plant output names); outputs: the actuator forces.
+    closed_loop : control.StateSpace
+        The controller closed on the design's plant by signal name.
+    timings : dict
+        Wall-clock seconds by phase; ``"wall_s"`` is the whole design.
+    """
+
+    controller: object
+    closed_loop: object
+    timings: dict
+
+    def close(self, plant):
+        """The same controller closed on ``plant`` (same signals), by name.
+
+        Parameters
+        ----------
+        plant : control.StateSpace
+            Another plant with the design's sensor outputs and actuator inputs (e.g.
+            a perturbed car, ``model.replace(sprung_mass=...).plant``).
+        """
+
+
+# a protocol is not instantiated: it takes no constructor arguments
+Design.__signature__ = inspect.Signature()
 
 
 @dataclass(frozen=True)
@@ -21,7 +68,9 @@ class DesignResult:
     name : str
         Design family and variant (e.g. ``"sas_both"``).
     plant : control.StateSpace
-        The plant the controller was designed for (named signals).
+        The plant the caller passed (``model.plant`` for a
+        :class:`~suspctl.model.CarModel`), named signals.  A state-feedback design
+        is closed on :func:`~suspctl.closedloop.with_state_outputs` of it.
     controller : control.StateSpace
         Inputs: the sensors (plant output names); outputs: actuator forces.
     closed_loop : control.StateSpace
@@ -29,7 +78,11 @@ class DesignResult:
         outputs every plant output plus the actuator forces.
     gains : dict
         The design's parameters by name, SI units (e.g. ``{"kp": ..., "kd": ...}``).
-    sensors, actuators : tuple of str
+    sensors : tuple of str
+        The controller's inputs (plant outputs, or ``state_<s>`` for full-state
+        feedback).
+    actuators : tuple of str
+        The controller's outputs (plant force inputs).
     info : dict
         Method-specific details (tuning history, weights, notes on measurability).
     timings : dict
@@ -66,17 +119,40 @@ class DesignResult:
         return design_html(self)
 
     def modes(self):
-        """Closed-loop modes (:func:`suspctl.analysis.modes` of the closed loop)."""
+        """Closed-loop modes (:func:`suspctl.analysis.modes` of the closed loop).
+
+        Returns
+        -------
+        Modes
+        """
         from ..analysis.modes import modes
 
         return modes(self.closed_loop)
 
     def loop(self, actuator: str) -> control.StateSpace:
-        """Loop transfer broken at ``actuator`` (others closed), for margins."""
-        return loop_transfer(self.plant, self.controller, actuator)
+        """Loop transfer broken at one actuator (the others closed), for margins.
+
+        Parameters
+        ----------
+        actuator : str
+            The actuator input at which the loop is broken (e.g. ``"force"``).
+
+        Returns
+        -------
+        control.StateSpace
+            See :func:`suspctl.closedloop.loop_transfer`.
+        """
+        return loop_transfer(self._target(self.plant), self.controller, actuator)
 
     def poles(self) -> np.ndarray:
+        """Closed-loop poles (eigenvalues of the closed loop's A) [1/s]."""
         return np.linalg.eigvals(np.asarray(self.closed_loop.A))
+
+    def _target(self, plant: control.StateSpace) -> control.StateSpace:
+        """``plant``, with state outputs when the controller feeds states back."""
+        if any(s not in plant.output_labels for s in self.sensors):
+            return with_state_outputs(plant)
+        return plant
 
     def close(self, plant: control.StateSpace) -> control.StateSpace:
         """The same controller closed on another plant with the same signals (e.g. a
@@ -85,20 +161,32 @@ class DesignResult:
         A state-feedback controller whose sensors are the plant's states (``state_<s>``)
         is closed on :func:`~suspctl.closedloop.with_state_outputs` of ``plant``.
 
+        Parameters
+        ----------
+        plant : control.StateSpace or CarModel
+            The other plant (a :class:`~suspctl.model.CarModel` gives its ``plant``).
+
+        Returns
+        -------
+        control.StateSpace
+            The closed loop (inputs the roads, outputs every plant output plus the
+            actuator forces), not checked for stability.
+
         Raises
         ------
         UnknownNameError
             A sensor or actuator of the controller is not a signal of ``plant`` (for
             instance a displacement-form design on a velocity-form plant).
         """
-        from ..closedloop import with_state_outputs
         from ..errors import UnknownNameError
+        from ..model import CarModel
 
+        if isinstance(plant, CarModel):
+            plant = plant.plant
         if not isinstance(plant, control.StateSpace):
-            raise TypeError(f"plant must be a control.StateSpace, got {type(plant).__name__}")
-        target = plant
-        if any(s not in plant.output_labels for s in self.sensors):
-            target = with_state_outputs(plant)
+            raise TypeError(f"plant must be a control.StateSpace or a CarModel, got "
+                            f"{type(plant).__name__}")
+        target = self._target(plant)
         missing = [s for s in self.sensors if s not in target.output_labels]
         missing += [a for a in self.actuators if a not in plant.input_labels]
         if missing:
@@ -110,7 +198,21 @@ class DesignResult:
         return close_loop(target, self.controller, name=f"{self.name}_closed_{plant.name}")
 
     def simulate(self, road, t, **road_kwargs):
-        """Closed-loop response on a road (see :func:`suspctl.simulate`)."""
+        """Closed-loop response on a road (see :func:`suspctl.simulate`).
+
+        Parameters
+        ----------
+        road : Profile or dict or ndarray
+            The road profile, or the input samples by name.
+        t : ndarray
+            Evenly spaced times [s].
+        **road_kwargs
+            Road options of :func:`suspctl.roads.road_inputs` (``speed`` [m/s], ...).
+
+        Returns
+        -------
+        Response
+        """
         from ..sim import simulate
 
         return simulate(self.closed_loop, road, t, **road_kwargs)
@@ -118,7 +220,23 @@ class DesignResult:
 
 def static_controller(gain: np.ndarray, sensors: list[str], actuators: list[str],
                       name: str) -> control.StateSpace:
-    """A memoryless controller ``force = gain @ sensors`` with named signals."""
+    """A memoryless controller ``force = gain @ sensors`` with named signals.
+
+    Parameters
+    ----------
+    gain : array_like, shape (len(actuators), len(sensors))
+        Force per unit sensor signal (e.g. N/m, N·s/m).
+    sensors : list of str
+        Input names (plant outputs).
+    actuators : list of str
+        Output names (plant force inputs).
+    name : str
+        The controller's system name.
+
+    Returns
+    -------
+    control.StateSpace
+    """
     gain = np.atleast_2d(np.asarray(gain, dtype=float))
     if gain.shape != (len(actuators), len(sensors)):
         raise ValueError(f"gain has shape {gain.shape}, expected "
@@ -133,7 +251,19 @@ def static_controller(gain: np.ndarray, sensors: list[str], actuators: list[str]
 
 def combine_controllers(controllers, name: str = "combined") -> control.StateSpace:
     """Controllers acting in parallel: inputs are the union of their sensors (shared
-    by name), outputs the union of their actuators, forces on the same actuator add."""
+    by name), outputs the union of their actuators, forces on the same actuator add.
+
+    Parameters
+    ----------
+    controllers : iterable of control.StateSpace
+        Named controllers.
+    name : str
+        The combined system's name.
+
+    Returns
+    -------
+    control.StateSpace
+    """
     controllers = [c if isinstance(c, control.StateSpace) else control.ss(c) for c in controllers]
     inputs, outputs, states = [], [], []
     for c in controllers:
@@ -158,12 +288,62 @@ def combine_controllers(controllers, name: str = "combined") -> control.StateSpa
     return control.ss(A, B, C, D, inputs=inputs, outputs=outputs, states=states, name=name)
 
 
+def empty_controller(name: str = "none") -> control.StateSpace:
+    """A controller with no sensors, no actuators and no states (a passive car's).
+
+    Parameters
+    ----------
+    name : str
+        The system name.
+
+    Returns
+    -------
+    control.StateSpace
+        Zero inputs, zero outputs, zero states; closing it on a plant leaves the plant.
+    """
+    return control.ss(np.zeros((0, 0)), np.zeros((0, 0)), np.zeros((0, 0)),
+                      np.zeros((0, 0)), name=name)
+
+
 def finish(name: str, plant, controller, gains: dict, info: dict | None = None,
-           check_stable: bool = True) -> DesignResult:
-    """Close the loop by name, check stability and wrap everything in a result."""
-    loop = close_loop(plant, controller, name=f"{name}_closed")
+           check_stable: bool = True, *, start: float | None = None,
+           timings: dict | None = None, loop_plant=None) -> DesignResult:
+    """Close the loop by name, check stability and wrap everything in a result.
+
+    Parameters
+    ----------
+    name : str
+        The design's name.
+    plant : control.StateSpace
+        The plant the caller passed (stored as :attr:`DesignResult.plant`).
+    controller : control.StateSpace
+        Named controller (inputs sensors, outputs actuator forces).
+    gains : dict
+        The design's parameters by name, SI units.
+    info : dict, optional
+        Method-specific details.
+    check_stable : bool
+        Raise :class:`~suspctl.errors.UnstableSystemError` for an unstable loop.
+    start : float, optional
+        :func:`time.perf_counter` at the start of the design; ``timings["wall_s"]``
+        runs from it to the end of this call (default: this call alone).
+    timings : dict, optional
+        Seconds of earlier phases by name.
+    loop_plant : control.StateSpace, optional
+        The plant the loop is closed on when it is not ``plant`` itself (e.g. ``plant``
+        with state outputs); default ``plant``.
+
+    Returns
+    -------
+    DesignResult
+    """
+    t0 = time.perf_counter() if start is None else start
+    loop = close_loop(plant if loop_plant is None else loop_plant, controller,
+                      name=f"{name}_closed")
     if check_stable:
         require_stable(loop, f"{name} closed loop")
+    timings = {**(timings or {}), "wall_s": time.perf_counter() - t0}
     return DesignResult(name=name, plant=plant, controller=controller, closed_loop=loop,
                         gains=dict(gains), sensors=tuple(controller.input_labels),
-                        actuators=tuple(controller.output_labels), info=dict(info or {}))
+                        actuators=tuple(controller.output_labels), info=dict(info or {}),
+                        timings=timings)

@@ -26,12 +26,14 @@ faster than ``1/(2π T)`` Hz and a road step leaves no static travel or force.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 
 import control
 import numpy as np
 
 from ..errors import unknown
+from ..model import require_model
 from .idt import IDT, idt_for
 from .result import DesignResult, combine_controllers, finish, static_controller
 
@@ -107,18 +109,19 @@ def _check_washout(washout):
     return float(washout)
 
 
-def sas_controller(params, gains: SasGains, variant: str = "both", plant=None,
+def sas_controller(model, gains: SasGains, variant: str = "both",
                    idt: IDT | None = None, washout: float | None = None):
     """The SAS as a static gain from its sensors to the corner forces.
 
     Parameters
     ----------
-    params : HalfCarPitch, HalfCarRoll or FullCar
-        Geometry for the IDT.
+    model : CarModel
+        The car: its geometry gives the IDT, its plant's outputs are checked against
+        the SAS's sensors.
     gains : SasGains
+        Attitude and ride gains (SI units).
     variant : {"attitude", "ride", "both"}
-    plant : control.StateSpace, optional
-        If given, the sensors are checked against its outputs.
+        Which loops to build.
     idt : IDT, optional
         Override the model's IDT.
     washout : float, optional
@@ -130,10 +133,18 @@ def sas_controller(params, gains: SasGains, variant: str = "both", plant=None,
     control.StateSpace
         Inputs: modal positions/rates and per-corner travel/travel rate (only those
         with non-zero gains); outputs: ``force_<c>`` for every corner.
+
+    Raises
+    ------
+    TypeError
+        ``model`` is not a :class:`~suspctl.model.CarModel` (wrap parameters with
+        :func:`suspctl.model.car_model`).
     """
+    model = require_model(model, "sas_controller")
+    plant = model.plant
     if variant not in ("attitude", "ride", "both"):
         raise ValueError(f"variant = {variant!r}: must be 'attitude', 'ride' or 'both'")
-    idt = idt_for(params) if idt is None else idt
+    idt = idt_for(model) if idt is None else idt
     actuators = idt.actuators
     sensors, columns = [], []
     if variant in ("attitude", "both"):
@@ -162,12 +173,11 @@ def sas_controller(params, gains: SasGains, variant: str = "both", plant=None,
     merged: dict[str, np.ndarray] = {}
     for s, c in zip(sensors, columns):
         merged[s] = merged.get(s, 0.0) + c
-    if plant is not None:
-        for s in merged:
-            if s not in plant.output_labels:
-                raise ValueError(
-                    f"the SAS needs sensor {s!r}, which the plant does not output "
-                    "(absolute positions exist only in the displacement form)")
+    for s in merged:
+        if s not in plant.output_labels:
+            raise ValueError(
+                f"the SAS needs sensor {s!r}, which the plant does not output "
+                "(absolute positions exist only in the displacement form)")
     K = np.column_stack(list(merged.values()))
     names = list(merged)
     T = _check_washout(washout)
@@ -186,10 +196,39 @@ def sas_controller(params, gains: SasGains, variant: str = "both", plant=None,
                       states=[f"washout_{names[j]}" for j in washed], name=f"sas_{variant}")
 
 
-def sas_design(params, plant, gains: SasGains, variant: str = "both",
+def sas_design(model, gains: SasGains, variant: str = "both",
                name: str | None = None, washout: float | None = None) -> DesignResult:
-    """Cascade SAS closed loop (see :func:`sas_controller`)."""
-    controller = sas_controller(params, gains, variant, plant=plant, washout=washout)
+    """Cascade SAS closed loop (see :func:`sas_controller`).
+
+    Parameters
+    ----------
+    model : CarModel
+        The car (geometry for the IDT; the loop is closed on ``model.plant``).
+    gains : SasGains
+        Attitude and ride gains (SI units).
+    variant : {"attitude", "ride", "both"}
+        Which loops to build.
+    name : str, optional
+        The design's name (default ``"sas_<variant>"``).
+    washout : float, optional
+        Washout time constant [s] on the absolute positions (see module docstring).
+
+    Returns
+    -------
+    DesignResult
+        ``gains`` flattened (``K_s_<mode>``, ``K_sky_<mode>``, ``K_s_<corner>``,
+        ``C_s_<corner>``); ``info`` the variant, the source, the IDT.
+
+    Raises
+    ------
+    TypeError
+        ``model`` is not a :class:`~suspctl.model.CarModel` (a bare parameter set or
+        plant): pass ``suspctl.model.car_model(params)``.
+    """
+    start = time.perf_counter()
+    model = require_model(model, "sas_design")
+    controller = sas_controller(model, gains, variant, washout=washout)
+    idt = idt_for(model)
     flat = {}
     if variant in ("attitude", "both"):
         for mode, (ks, ksky) in gains.attitude.items():
@@ -198,11 +237,11 @@ def sas_design(params, plant, gains: SasGains, variant: str = "both",
         for corner, (ks, cs) in gains.ride.items():
             flat[f"K_s_{corner}"], flat[f"C_s_{corner}"] = ks, cs
     info = {"variant": variant, "source": gains.source, "washout_s": washout,
-            "idt": idt_for(params).T.tolist(), "idt_modes": list(idt_for(params).modes)}
-    return finish(name or f"sas_{variant}", plant, controller, flat, info)
+            "idt": idt.T.tolist(), "idt_modes": list(idt.modes)}
+    return finish(name or f"sas_{variant}", model.plant, controller, flat, info, start=start)
 
 
-def pd_cascade(params, plant, attitude_pd: dict, tau: float = 0.005, ride: dict | None = None,
+def pd_cascade(model, attitude_pd: dict, tau: float = 0.005, ride: dict | None = None,
                name: str = "pd_cascade", washout: float | None = None) -> DesignResult:
     """Cascade SAS whose outer loop is a PD (filtered derivative) per attitude mode
     (study 004): the PD on roll (and pitch) commands a torque, the IDT turns it into
@@ -210,6 +249,8 @@ def pd_cascade(params, plant, attitude_pd: dict, tau: float = 0.005, ride: dict 
 
     Parameters
     ----------
+    model : CarModel
+        The car (geometry for the IDT; the loop is closed on ``model.plant``).
     attitude_pd : dict
         ``{mode: (kp, kd)}`` with mode in the IDT's modes (e.g. ``"roll"``, ``"pitch"``)
         [N·m/rad, N·m·s/rad].
@@ -217,13 +258,28 @@ def pd_cascade(params, plant, attitude_pd: dict, tau: float = 0.005, ride: dict 
         Derivative filter time constant [s].
     ride : dict, optional
         ``{corner: (spring, damper)}`` on the travel [N/m, N·s/m].
+    name : str
+        The design's name.
     washout : float, optional
         Time constant T [s] of a washout ``T s / (T s + 1)`` on each measured attitude
         before its PD, so a road step leaves no static force (see module docstring).
+
+    Returns
+    -------
+    DesignResult
+        ``gains`` ``kp_<mode>``, ``kd_<mode>``, ``tau`` (and ``washout``, ride gains).
+
+    Raises
+    ------
+    TypeError
+        ``model`` is not a :class:`~suspctl.model.CarModel`: pass
+        ``suspctl.model.car_model(params)``.
     """
     from .pid import pid_controller
 
-    idt = idt_for(params)
+    start = time.perf_counter()
+    model = require_model(model, "pd_cascade")
+    idt = idt_for(model)
     parts = []
     for mode, (kp, kd) in attitude_pd.items():
         if mode not in idt.modes:
@@ -240,7 +296,7 @@ def pd_cascade(params, plant, attitude_pd: dict, tau: float = 0.005, ride: dict 
                             name=f"pd_{mode}")
         parts.append(pd)
     if ride:
-        parts.append(sas_controller(params, SasGains(ride=ride), "ride"))
+        parts.append(sas_controller(model, SasGains(ride=ride), "ride"))
     controller = combine_controllers(parts, name=name)
     gains = {f"kp_{m}": kp for m, (kp, kd) in attitude_pd.items()}
     gains.update({f"kd_{m}": kd for m, (kp, kd) in attitude_pd.items()})
@@ -252,4 +308,4 @@ def pd_cascade(params, plant, attitude_pd: dict, tau: float = 0.005, ride: dict 
     info = {"idt": idt.T.tolist(), "idt_modes": list(idt.modes),
             "structure": "outer PD per attitude mode -> IDT -> corner forces"
                          + (" + inner ride loop" if ride else "")}
-    return finish(name, plant, controller, gains, info)
+    return finish(name, model.plant, controller, gains, info, start=start)

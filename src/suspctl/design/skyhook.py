@@ -20,15 +20,18 @@ the road interpolated linearly between samples.
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
+import time
+from dataclasses import dataclass, field
 
 import control
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from ..errors import SolverError
+from ..model import CarModel, as_plant, require_model
 from ..params import FullCar, HalfCarPitch, HalfCarRoll, QuarterCar
 from ..plants import plant as build_plant
-from ..sim import Response, _check_time, _input_array
+from ..sim import Response, check_time, input_array
 from .result import DesignResult, finish, static_controller
 
 __all__ = ["skyhook_design", "SemiActiveSkyhook", "clipped_skyhook", "body_velocity_sensor"]
@@ -39,20 +42,40 @@ def _forces(plant) -> list[str]:
 
 
 def body_velocity_sensor(force: str) -> str:
-    """Body velocity signal above an actuator (``heave_vel`` for the quarter car)."""
-    return "heave_vel" if force == "force" else "body_vel_" + force[len("force_"):]
-
-
-def skyhook_design(plant: control.StateSpace, c_sky: float | dict, name: str = "skyhook") -> DesignResult:
-    """Ideal skyhook on every corner of a plant.
+    """Body velocity signal above an actuator (``heave_vel`` for the quarter car).
 
     Parameters
     ----------
-    plant : control.StateSpace
-        Displacement or velocity form (needs ``heave_vel`` or ``body_vel_<c>``).
+    force : str
+        Actuator input name (``force`` or ``force_<c>``).
+
+    Returns
+    -------
+    str
+    """
+    return "heave_vel" if force == "force" else "body_vel_" + force[len("force_"):]
+
+
+def skyhook_design(model, c_sky: float | dict, name: str = "skyhook") -> DesignResult:
+    """Ideal skyhook on every corner of a car.
+
+    Parameters
+    ----------
+    model : CarModel or control.StateSpace
+        The car (displacement or velocity form); a bare plant is enough (it needs
+        ``heave_vel`` or ``body_vel_<c>`` outputs).
     c_sky : float or dict
         Skyhook coefficient [N·s/m], one for all corners or ``{force_name: c}``.
+    name : str
+        The design's name.
+
+    Returns
+    -------
+    DesignResult
+        ``gains = {"c_sky_<force>": c}`` [N·s/m]; ``info["law"]`` states the law.
     """
+    start = time.perf_counter()
+    plant = as_plant(model)
     actuators = _forces(plant)
     coeff = {a: float(c_sky[a] if isinstance(c_sky, dict) else c_sky) for a in actuators}
     for a, c in coeff.items():
@@ -62,7 +85,8 @@ def skyhook_design(plant: control.StateSpace, c_sky: float | dict, name: str = "
     K = -np.diag([coeff[a] for a in actuators])
     controller = static_controller(K, sensors, actuators, name=name)
     return finish(name, plant, controller, {f"c_sky_{a}": c for a, c in coeff.items()},
-                  {"law": "F_c = -c_sky * body velocity above corner c (ideal, active)"})
+                  {"law": "F_c = -c_sky * body velocity above corner c (ideal, active)"},
+                  start=start)
 
 
 def _without_strut_damping(params):
@@ -80,25 +104,84 @@ def _without_strut_damping(params):
 class SemiActiveSkyhook:
     """Clipped skyhook damper on every corner (see module docstring).
 
+    The controller is nonlinear, so this result has no linear closed loop: its
+    ``closed_loop`` is the object itself (:meth:`simulate` integrates it) and its
+    ``controller`` is the clipped law :meth:`damping`.
+
     Attributes
     ----------
     plant : control.StateSpace
         The car without its passive strut dampers, displacement form.
-    c_sky, c_min, c_max : float
-        Skyhook coefficient and the damper's bounds [N·s/m].
+    c_sky : float
+        Skyhook coefficient [N·s/m].
+    c_min : float
+        The controllable damper's lowest coefficient [N·s/m].
+    c_max : float
+        The controllable damper's highest coefficient [N·s/m].
+    timings : dict
+        ``{"wall_s": seconds to build it}``.
     """
 
     plant: control.StateSpace
     c_sky: float
     c_min: float
     c_max: float
+    timings: dict = field(default_factory=dict, compare=False)
 
     @property
     def actuators(self) -> list[str]:
+        """The damper force inputs (``force`` / ``force_<c>``)."""
         return _forces(self.plant)
 
+    @property
+    def controller(self):
+        """The clipped law: a function ``(v_body [m/s], v_rel [m/s]) -> coefficient
+        [N·s/m]`` (:meth:`damping`); nonlinear, so not a ``control.StateSpace``."""
+        return self.damping
+
+    @property
+    def closed_loop(self) -> SemiActiveSkyhook:
+        """The nonlinear closed loop: this object (simulate it with :meth:`simulate`)."""
+        return self
+
+    def close(self, plant) -> SemiActiveSkyhook:
+        """The same clipped law on another car.
+
+        Parameters
+        ----------
+        plant : CarModel or control.StateSpace
+            A :class:`~suspctl.model.CarModel` (its passive strut dampers are removed
+            first, as :func:`clipped_skyhook` does), or a displacement-form plant
+            already without them (taken as it is).
+
+        Returns
+        -------
+        SemiActiveSkyhook
+        """
+        if isinstance(plant, CarModel):
+            plant = build_plant(_without_strut_damping(plant.params))
+        if not isinstance(plant, control.StateSpace):
+            raise TypeError(f"plant must be a CarModel or a control.StateSpace, got "
+                            f"{type(plant).__name__}")
+        return SemiActiveSkyhook(plant, self.c_sky, self.c_min, self.c_max,
+                                 dict(self.timings))
+
     def damping(self, v_body: np.ndarray, v_rel: np.ndarray) -> np.ndarray:
-        """Damper coefficient demanded by the clipped skyhook law [N·s/m]."""
+        """Damper coefficient demanded by the clipped skyhook law [N·s/m].
+
+        Parameters
+        ----------
+        v_body : array_like
+            Body velocity above each damper [m/s].
+        v_rel : array_like
+            Relative (travel) velocity of each damper [m/s].
+
+        Returns
+        -------
+        ndarray
+            ``clip(c_sky v_body / v_rel, c_min, c_max)`` where the damper can dissipate
+            (``v_body v_rel > 0``), else ``c_min``.
+        """
         v_body, v_rel = np.asarray(v_body, float), np.asarray(v_rel, float)
         dissipative = v_body * v_rel > 0
         with np.errstate(divide="ignore", invalid="ignore"):
@@ -108,13 +191,32 @@ class SemiActiveSkyhook:
     def simulate(self, road, t, rtol: float = 1e-8, **road_kwargs) -> Response:
         """Nonlinear simulation on a road.
 
-        Returns a :class:`~suspctl.sim.Response` whose outputs are the plant outputs,
-        the damper forces ``force_<c>`` [N], their coefficients ``damping_<c>``
-        [N·s/m] and powers ``power_<c>`` = force · travel rate [W] (never positive).
+        Parameters
+        ----------
+        road : Profile or dict or ndarray
+            The road profile, or the input samples by name.
+        t : ndarray
+            Evenly spaced times [s].
+        rtol : float
+            Relative tolerance of :func:`scipy.integrate.solve_ivp`.
+        **road_kwargs
+            Road options of :func:`suspctl.roads.road_inputs` (``speed`` [m/s], ...).
+
+        Returns
+        -------
+        Response
+            Outputs: the plant outputs, the damper forces ``force_<c>`` [N], their
+            coefficients ``damping_<c>`` [N·s/m] and powers ``power_<c>`` = force ·
+            travel rate [W] (never positive).
+
+        Raises
+        ------
+        SolverError
+            The integrator failed (its message is included).
         """
         p = self.plant
-        t, _ = _check_time(t)
-        u_all = _input_array(p, road, t, road_kwargs)
+        t, _ = check_time(t)
+        u_all = input_array(p, road, t, **road_kwargs)
         A, B, C, D = (np.asarray(x) for x in (p.A, p.B, p.C, p.D))
         fi = [p.input_labels.index(a) for a in self.actuators]
         ri = [k for k in range(len(p.input_labels)) if k not in fi]
@@ -137,7 +239,8 @@ class SemiActiveSkyhook:
         sol = solve_ivp(rhs, (t[0], t[-1]), np.zeros(A.shape[0]), t_eval=t, rtol=rtol,
                         atol=1e-10, max_step=float(t[1] - t[0]) * 4)
         if not sol.success:
-            raise RuntimeError(f"semi-active simulation failed: {sol.message}")
+            raise SolverError(f"semi-active simulation failed: {sol.message}; try a "
+                              "looser rtol or a smaller time step")
         X = sol.y
         vb, vr = C[iv] @ X, C[ir] @ X
         c = self.damping(vb, vr)
@@ -156,21 +259,37 @@ class SemiActiveSkyhook:
                         f"{p.name}_semi_active", X[:, -1])
 
 
-def clipped_skyhook(params, c_sky: float, c_min: float, c_max: float) -> SemiActiveSkyhook:
-    """Semi-active clipped skyhook for a parameter set (dampers replaced).
+def clipped_skyhook(model, c_sky: float, c_min: float, c_max: float) -> SemiActiveSkyhook:
+    """Semi-active clipped skyhook for a car (its passive strut dampers replaced).
 
     Parameters
     ----------
-    params : QuarterCar, HalfCarPitch, HalfCarRoll or FullCar
+    model : CarModel
+        The car (parameters needed: the dampers are removed from them).
     c_sky : float
         Skyhook coefficient [N·s/m].
-    c_min, c_max : float
-        Bounds of the controllable damper [N·s/m], ``0 <= c_min <= c_max``.
+    c_min : float
+        The controllable damper's lowest coefficient [N·s/m], ``>= 0``.
+    c_max : float
+        Its highest coefficient [N·s/m], ``>= c_min``.
+
+    Returns
+    -------
+    SemiActiveSkyhook
+
+    Raises
+    ------
+    TypeError
+        ``model`` is not a :class:`~suspctl.model.CarModel` (wrap parameters with
+        :func:`suspctl.model.car_model`).
     """
+    start = time.perf_counter()
+    model = require_model(model, "clipped_skyhook")
     for name, v in (("c_sky", c_sky), ("c_min", c_min), ("c_max", c_max)):
         if not (np.isfinite(v) and v >= 0):
             raise ValueError(f"{name} = {v!r}: must be finite and >= 0 [N·s/m]")
     if c_min > c_max:
         raise ValueError(f"c_min = {c_min} exceeds c_max = {c_max}")
-    return SemiActiveSkyhook(build_plant(_without_strut_damping(params)), float(c_sky),
-                             float(c_min), float(c_max))
+    p = build_plant(_without_strut_damping(model.params))
+    return SemiActiveSkyhook(p, float(c_sky), float(c_min), float(c_max),
+                             {"wall_s": time.perf_counter() - start})

@@ -263,3 +263,30 @@ def _get(params, path: str) -> float:
     for part in path.split("."):
         obj = getattr(obj, part)
     return float(obj)
+
+
+def field_unit(params, path: str) -> str:
+    """SI unit of a parameter field given by a dotted path (public form, added for
+    issue 11 so that design modules need no private import).
+
+    Parameters
+    ----------
+    params : QuarterCar, HalfCarPitch, HalfCarRoll or FullCar
+        The parameter set.
+    path : str
+        Field path, e.g. ``"damping"`` or ``"absorber.stiffness"``.
+
+    Returns
+    -------
+    str
+        The unit from the field's metadata (``""`` when it has none).
+
+    Raises
+    ------
+    UnknownNameError
+        No such field; the message lists the valid ones.
+    """
+    return _field_unit(params, path)
+
+
+__all__ += ["field_unit"]
