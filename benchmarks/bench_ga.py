@@ -21,6 +21,7 @@ import numpy as np
 
 from suspctl import presets, roads
 from suspctl.design import Bump, Objective, optimise_passive
+from suspctl.model import car_model
 from suspctl.plants import quarter_car
 from suspctl.sim import time_vector
 
@@ -35,7 +36,7 @@ def batched(seed: int = 1):
     bump = Bump(BUMP, t_end=2.0, speed=SPEED)
     objs = [Objective("RC", "heave_acc", bump),
             Objective("RH", {"travel": 1.0, "tyre_defl": 1.0}, bump)]
-    return optimise_passive(presets.get("study002").params, VARS, objs, ties=TIES,
+    return optimise_passive(car_model(presets.get("study002").params), VARS, objs, ties=TIES,
                             pop_size=100, generations=100, seed=seed, progress=False)
 
 

@@ -40,6 +40,7 @@ from suspctl.design import (
     tune_to_limits,
 )
 from suspctl.errors import InfeasibleDesignError, SolverError, UnstableSystemError
+from suspctl.model import car_model
 from suspctl.plants import plant
 from suspctl.plotting import plot_limits, plot_scatter
 from suspctl.report import Report, add_design_modes, add_parameters, lift_off_note
@@ -80,7 +81,7 @@ def _modal(params):
     m = mechanics(params)
     an = modes(params)
     out = {}
-    for mode in idt_for(params).modes:
+    for mode in idt_for(car_model(params)).modes:
         if mode == "warp":
             continue
         k = m.dofs.index(mode)
@@ -108,7 +109,7 @@ def families_for(params, label, fast):
                       f"c_sky = scale·2·{ZETA_SKY}·sqrt(k·m_s/n) per corner (scale 1: "
                       f"{', '.join(f'{v:.0f}' for v in c_sky.values())} N·s/m)")
     # PD on heave by the 004 method; pitch/roll gains scaled by inertia/mass
-    idt = idt_for(params)
+    idt = idt_for(car_model(params))
     step_inputs = [n for n in p.input_labels if n.startswith("road")]
     pd = tune_pd(p, measurement="heave", actuators=idt.actuators,
                  output_map=idt.T[:, idt.modes.index("heave")], response="heave",
@@ -119,7 +120,7 @@ def families_for(params, label, fast):
     m_body = modal["heave"][0]
     pd_gains = {mode: (kp * inertia / m_body, kd * inertia / m_body)
                 for mode, (inertia, _) in modal.items()}
-    out["PD"] = (lambda s: pd_cascade(params, p, {m: (s * a, s * b) for m, (a, b) in
+    out["PD"] = (lambda s: pd_cascade(car_model(params), {m: (s * a, s * b) for m, (a, b) in
                                                   pd_gains.items()}, washout=WASHOUT),
                  (1e-3, 2.0),
                  f"heave PD tuned on a 0.1 m step under {step_inputs[0]} (scale 1): Kp = "
@@ -132,7 +133,7 @@ def families_for(params, label, fast):
                                    for mode, (inertia, k) in modal.items()},
                          ride={c: (0.0, s * 0.2 * corner.damping)
                                for c, corner in corners.items()})
-        return sas_design(params, p, gains, "both", washout=WASHOUT)
+        return sas_design(car_model(params), gains, "both", washout=WASHOUT)
 
     out["SAS"] = (sas, (0.05, 20.0),
                   "scale x (attitude: spring 5 % of each mode's stiffness, skyhook ζ = 0.7; "

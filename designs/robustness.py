@@ -26,6 +26,7 @@ from suspctl.design import (
     skyhook_design,
     tune_pd,
 )
+from suspctl.model import car_model
 from suspctl.plants import plant
 from suspctl.report import Report, add_parameters
 from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
@@ -79,7 +80,7 @@ def _modal(params):
     m = mechanics(params)
     an = modes(params)
     out = {}
-    for mode in idt_for(params).modes:
+    for mode in idt_for(car_model(params)).modes:
         k = m.dofs.index(mode)
         inertia = m.mass[k, k]
         w = 2 * np.pi * an.find(mode, which="undamped").frequency_hz
@@ -99,7 +100,7 @@ def designs_for(params, label: str, fast: bool) -> tuple:
     out["skyhook"] = skyhook_design(p, c_sky)
     notes["skyhook"] = f"c_sky = 2·{ZETA_SKY}·sqrt(k·m_s/n) per corner"
     modal = _modal(params)
-    idt = idt_for(params)
+    idt = idt_for(car_model(params))
     step_input = next(n for n in p.input_labels if n.startswith("road"))
     pd = tune_pd(p, measurement="heave", actuators=idt.actuators,
                  output_map=idt.T[:, idt.modes.index("heave")], response="heave",
@@ -108,13 +109,13 @@ def designs_for(params, label: str, fast: bool) -> tuple:
                  bounds=((1.0, 1e6), (1.0, 1e6)))
     kp, kd = pd.gains["kp"], pd.gains["kd"]
     m_body = modal["heave"][0]
-    out["pd"] = pd_cascade(params, p, {mode: (kp * inertia / m_body, kd * inertia / m_body)
+    out["pd"] = pd_cascade(car_model(params), {mode: (kp * inertia / m_body, kd * inertia / m_body)
                                        for mode, (inertia, _) in modal.items()})
     notes["pd"] = f"heave PD by study 004's minimum-RMS step rule: Kp = {kp:.3g} N/m, Kd = {kd:.3g} N·s/m"
     gains = SasGains(attitude={mode: (0.05 * k, 2 * ZETA_SKY * np.sqrt(k * inertia))
                                for mode, (inertia, k) in modal.items()},
                      ride={c: (0.0, 0.2 * corner.damping) for c, corner in corners.items()})
-    out["sas"] = sas_design(params, p, gains, "both")
+    out["sas"] = sas_design(car_model(params), gains, "both")
     notes["sas"] = "attitude spring 5 % of modal stiffness + skyhook ζ 0.7; ride +20 % damping"
     w = {"heave_acc": 1.0}
     for c, corner in corners.items():

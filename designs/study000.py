@@ -16,6 +16,7 @@ import numpy as np
 from suspctl import presets, roads
 from suspctl.analysis import rms
 from suspctl.design import Objective, TimeRoad, optimise_passive
+from suspctl.model import car_model
 from suspctl.plants import plant
 from suspctl.plotting import plot_pareto
 from suspctl.report import Report, add_model, add_parameters, add_responses
@@ -69,7 +70,7 @@ def main(out_dir="reports", fast: bool = False):
                        right=right)
     template = paper_preset.params  # absorber present; its position is the preset's
     pop, gens = (8, 3) if fast else (40, 25)
-    ga = optimise_passive(template, BOUNDS,
+    ga = optimise_passive(car_model(template), BOUNDS,
                           [Objective("peak roll [deg]", "roll", road_ga, metric="peak",
                                      scale=np.degrees(1.0)),
                            Objective("RMS roll acc [rad/s²]", "roll_acc", road_ga)],
@@ -87,7 +88,7 @@ def main(out_dir="reports", fast: bool = False):
                                                     "paper's absorber": tuple(ref[1])},
                            title="Absorber designs on the roll objectives"),
                f"{len(ga.F)} Pareto designs from {ga.evaluations} simulated runs "
-               f"({ga.wall_s:.1f} s, seed {SEED}); the spread of the whole front is "
+               f"({ga.timings['wall_s']:.1f} s, seed {SEED}); the spread of the whole front is "
                f"{100 * (ga.F[:, 0].max() / ga.F[:, 0].min() - 1):.2f} % in roll angle and "
                f"{100 * (ga.F[:, 1].max() / ga.F[:, 1].min() - 1):.2f} % in roll acceleration.")
     rep.compare("absorber.mass", "GA absorber mass (knee)", "kg", ab.mass, 8.0,

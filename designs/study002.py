@@ -25,6 +25,7 @@ import numpy as np
 from suspctl import presets, roads
 from suspctl.analysis import first_peak, rms, settling_time
 from suspctl.design import Bump, Objective, evaluate_objectives, optimise_passive
+from suspctl.model import car_model
 from suspctl.plants import plant
 from suspctl.plotting import plot_pareto
 from suspctl.report import Report, add_bode, add_model, add_parameters, add_responses
@@ -209,7 +210,7 @@ def main(out_dir="reports", fast: bool = False):
         if fast and k > 0:
             break
         fronts[label] = optimise_passive(
-            car, VARIABLES, [Objective("RC", "heave_acc", bump), Objective("RH", combo, bump)],
+            car_model(car), VARIABLES, [Objective("RC", "heave_acc", bump), Objective("RH", combo, bump)],
             ties=TIES, pop_size=pop, generations=gens, seed=SEED, progress=False)
     main_label = next(iter(READINGS))
     ga = fronts[main_label]
@@ -224,7 +225,7 @@ def main(out_dir="reports", fast: bool = False):
     rep.figure(plot_pareto(ga.F, "RMS body acceleration, 0-2 s [m/s²]",
                            "RMS body minus road, 0-2 s [m]", knee=ga.F[knee], others=others,
                            title="Pareto front (code's reading) with the knee"),
-               f"{len(ga.F)} Pareto designs from {ga.evaluations} evaluations in {ga.wall_s:.2f} s "
+               f"{len(ga.F)} Pareto designs from {ga.evaluations} evaluations in {ga.timings['wall_s']:.2f} s "
                f"(seed {SEED}). The knee -- farthest from the chord joining the extremes in "
                "normalised objectives -- is where one unit of comfort costs most road-"
                "following; the thesis' designs are shown on the same axes.")
@@ -248,7 +249,7 @@ def main(out_dir="reports", fast: bool = False):
                     bounds=VARIABLES[field])
     rep.compare("ga.front_size", "Pareto front size", "-", len(ga.F), None)
     rep.compare("ga.evaluations", "GA evaluations", "-", ga.evaluations, None)
-    rep.compare("ga.wall_s", "GA wall time (this machine)", "s", ga.wall_s, None)
+    rep.compare("ga.wall_s", "GA wall time (this machine)", "s", ga.timings["wall_s"], None)
     knee_res = simulate(plant(kp), roads.HalfSineBump(HEIGHT, 1.0), t, speed=SPEED)
     add_responses(rep, {"initial": m["res"], "GA knee": knee_res},
                   ["heave", "heave_acc", "travel", "tyre_force"],

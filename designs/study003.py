@@ -29,6 +29,7 @@ from scipy.signal import find_peaks
 from suspctl import presets, roads
 from suspctl.analysis import first_peak, steady_sine_amplitude
 from suspctl.design import GAINS_003, sas_design
+from suspctl.model import car_model
 from suspctl.plants import plant
 from suspctl.report import Report, add_bode, add_model, add_parameters, add_responses
 from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
@@ -157,7 +158,7 @@ def main(out_dir="reports", fast: bool = False):
                       "T = 1/(a+b) [[b, -1], [a, 1]] with a = 1.4 m, b = 1.7 m; G T = I "
                       "(tested).")
 
-    designs_step40 = {v: sas_design(car, p, GAINS_003["step40"][v], v)
+    designs_step40 = {v: sas_design(car_model(car), GAINS_003["step40"][v], v)
                       for v in ("ride", "attitude", "both")}
     an = add_model(rep, car, "passive half car",
                    closed_loops={"SAS both (table 4.1)": designs_step40["both"].closed_loop})
@@ -171,7 +172,7 @@ def main(out_dir="reports", fast: bool = False):
         runs = {"passive": sc.run(p)}
         designs = {}
         for variant in ("ride", "attitude", "both"):
-            designs[variant] = sas_design(car, p, GAINS_003[test][variant], variant)
+            designs[variant] = sas_design(car_model(car), GAINS_003[test][variant], variant)
             runs[f"SAS {variant}"] = sc.run(designs[variant].closed_loop)
         t = runs["passive"].t
         sine = test.startswith("sine")

@@ -29,6 +29,7 @@ from suspctl.analysis.metrics import DEFAULT_TAIL_FRACTION
 from suspctl.closedloop import close_loop
 from suspctl.design import DesignResult, idt_for, pd_cascade, pid_controller, pid_sweep, tune_pd
 from suspctl.errors import SpecNotMetError
+from suspctl.model import car_model
 from suspctl.plants import plant
 from suspctl.plotting import plot_gain_studies, plot_trace
 from suspctl.report import (
@@ -90,7 +91,7 @@ def main(out_dir="reports", fast: bool = False):
         "not inside it for the last 10 % of the window is 'not settled'.",
     ])
     add_model(rep, car, "passive roll-plane half car")
-    idt = idt_for(car)
+    idt = idt_for(car_model(car))
     rep.section("Input decoupling transformation (left/right)")
     rep.table(["", *[f"{m} command" for m in idt.modes]],
               [(f"F_{c}", *row) for c, row in zip(idt.corners, idt.T)],
@@ -175,7 +176,7 @@ def main(out_dir="reports", fast: bool = False):
                 settle_text(rows_seed[1]), long_seed.settling_time, seed_force / 1e3,
                 seed_rate / 1e6)],
               caption=f"Differential evolution (seed {SEED}, {pd.info['evaluations']} closed "
-                      f"loops, {pd.info['wall_s']:.1f} s) over log-scaled Kp, Kd in [1, 1e6] "
+                      f"loops, {pd.timings['wall_s']:.1f} s) over log-scaled Kp, Kd in [1, 1e6] "
                       "with overshoot <= 5 %, 2 % settling < 2 s and the peak force as "
                       "constraints.  The last settling column is a second route: the "
                       "system's step response run until it has stayed settled for as long "
@@ -280,7 +281,7 @@ def main(out_dir="reports", fast: bool = False):
 
     # ---------------------------------------------------------- cascade
     rep.section("Cascade SAS over the left-wheel bump (table 1)")
-    active = pd_cascade(car, p, {"roll": (pd.gains["kp"], pd.gains["kd"]),
+    active = pd_cascade(car_model(car), {"roll": (pd.gains["kp"], pd.gains["kd"]),
                                  "pitch": (pd.gains["kp"], pd.gains["kd"])}, tau=TAU)
     bump = Scenario("ADAMS STEP bump, 50 mm, left wheel",
                     roads.CubicStepBump(0.05, 0.25, domain="time"), duration=WINDOW[1],

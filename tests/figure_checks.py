@@ -29,6 +29,7 @@ import control
 import numpy as np
 
 from suspctl import presets, roads
+from suspctl.model import car_model
 from suspctl.params import QuarterCar
 from suspctl.plants import plant
 
@@ -420,7 +421,7 @@ def _s003_loop(ctx, name, test):
     p = plant(car)
     if name == "passive":
         return p
-    return sas_design(car, p, GAINS_003[test][name[len("sas_"):]], name[len("sas_"):]).closed_loop
+    return sas_design(car_model(car), GAINS_003[test][name[len("sas_"):]], name[len("sas_"):]).closed_loop
 
 
 def _s003_run(ctx, name, test, duration=None, dt=1e-4):
@@ -620,7 +621,7 @@ def _pd_roll_loop(kp, kd, tau):
 
     car = presets.get("study004").params
     p = plant(car)
-    idt = idt_for(car)
+    idt = idt_for(car_model(car))
     m = idt.T[:, idt.modes.index("roll")]
     A, B, C, D = (np.asarray(x) for x in (p.A, p.B, p.C, p.D))
     iu = [p.input_labels.index(a) for a in idt.actuators]
@@ -724,7 +725,7 @@ def _s004_bump(ctx, key):
             loop = p
         else:
             g = (ctx.value("pd.kp"), ctx.value("pd.kd"))
-            loop = pd_cascade(car, p, {"roll": g, "pitch": g}, tau=mod.TAU).closed_loop
+            loop = pd_cascade(car_model(car), {"roll": g, "pitch": g}, tau=mod.TAU).closed_loop
         t = np.arange(0.0, mod.WINDOW[1] + 5e-5, 1e-4)
         bump = roads.CubicStepBump(0.05, 0.25, domain="time")
         out = forced(loop, t, {"road_left": np.asarray(bump.height(t), dtype=float)})
@@ -749,9 +750,8 @@ def _s004_bode(ctx, fig):
 
         mod = ctx.module
         car = presets.get("study004").params
-        p = plant(car)
         g = (ctx.value("pd.kp"), ctx.value("pd.kd"))
-        loop = pd_cascade(car, p, {"roll": g, "pitch": g}, tau=mod.TAU).closed_loop
+        loop = pd_cascade(car_model(car), {"roll": g, "pitch": g}, tau=mod.TAU).closed_loop
         A = np.asarray(loop.A)
         b = np.asarray(loop.B)[:, loop.input_labels.index("road_left")]
         c = np.asarray(loop.C)[loop.output_labels.index("roll")]
@@ -810,19 +810,18 @@ def _nl_cases(ctx) -> dict:
                 "ga_knee": (car, _s002_knee_car(ctx), road, t, kw, "heave_acc")}
     if study == "003":
         car = presets.get("study003").params
-        p = plant(car)
         _, profile, kmh = mod.TESTS["step40"]
         t = np.arange(0.0, (6.0 if ctx.fast else 10.0) + 5e-4, 1e-3)
         kw = dict(speed=kmh / 3.6, wheelbase=car.wheelbase)
         out = {"passive": (car, None, profile, t, kw, "heave_acc")}
         for v in ("ride", "attitude", "both"):
-            out[f"sas_{v}"] = (car, sas_design(car, p, GAINS_003["step40"][v], v), profile, t,
+            out[f"sas_{v}"] = (car, sas_design(car_model(car), GAINS_003["step40"][v], v), profile, t,
                                kw, "heave_acc")
         return out
     if study == "004":
         car = presets.get("study004").params
         g = (ctx.value("pd.kp"), ctx.value("pd.kd"))
-        active = pd_cascade(car, plant(car), {"roll": g, "pitch": g}, tau=mod.TAU)
+        active = pd_cascade(car_model(car), {"roll": g, "pitch": g}, tau=mod.TAU)
         t = np.arange(0.0, mod.WINDOW[1] + 5e-4, 1e-3)
         road = roads.CubicStepBump(0.05, 0.25, domain="time")
         return {d: (car, e, road, t, dict(right=None), "roll")

@@ -22,6 +22,7 @@ from suspctl.design import (
     tune_pd,
 )
 from suspctl.errors import SpecNotMetError
+from suspctl.model import car_model
 from suspctl.plants import mechanics, plant
 from suspctl.rms import iso8608_rms
 from suspctl.sim import simulate, time_vector
@@ -47,7 +48,7 @@ QC = presets.get("study002").params
 
 # ------------------------------------------------------------------------- IDT
 @pytest.mark.parametrize("idt", [idt_pitch(1.4, 1.7), idt_roll(1.45), idt_roll(1.45, 2.6),
-                                 idt_full(P001), idt_for(P004)])
+                                 idt_full(P001), idt_for(car_model(P004))])
 def test_idt_and_its_inverse_compose_to_identity(idt):
     np.testing.assert_allclose(idt.G @ idt.T, np.eye(len(idt.modes)), atol=1e-12)
     np.testing.assert_allclose(idt.T @ idt.G, np.eye(len(idt.corners)), atol=1e-12)
@@ -65,7 +66,7 @@ def test_idt_pitch_is_eq_3_27_of_study_003():
 def test_idt_modal_forces_are_those_the_plant_feels(params):
     """Corner forces T f excite exactly the demanded modal forces in the model."""
     m = mechanics(params)
-    idt = idt_for(params)
+    idt = idt_for(car_model(params))
     for k, mode in enumerate(idt.modes):
         f = np.zeros(len(idt.modes))
         f[k] = 1000.0
@@ -115,13 +116,12 @@ def test_skyhook_and_lqr_stabilise_every_model(params):
 
 @pytest.mark.parametrize("params", [P003, P004, P001], ids=["pitch", "roll", "full"])
 def test_sas_stabilises_every_multi_corner_model(params):
-    p = plant(params)
-    modes = idt_for(params).modes
+    modes = idt_for(car_model(params)).modes
     from suspctl.design import SasGains
     gains = SasGains(attitude={m: (1e3, 5e3) for m in modes if m != "warp"},
-                     ride={c: (1e3, 500.0) for c in idt_for(params).corners})
+                     ride={c: (1e3, 500.0) for c in idt_for(car_model(params)).corners})
     for variant in ("attitude", "ride", "both"):
-        d = sas_design(params, p, gains, variant)
+        d = sas_design(car_model(params), gains, variant)
         assert np.linalg.eigvals(d.closed_loop.A).real.max() < 0
 
 
@@ -138,7 +138,7 @@ def test_sas_attitude_and_ride_lowers_peak_heave_and_pitch_on_the_003_step():
     step = Scenario("0.05 m step at 40 km/h", roads.Step(0.05, at=1.0, domain="time"),
                     duration=6.0, speed=roads.kmh(40), wheelbase=P003.wheelbase)
     passive = step.run(p)
-    active = step.run(sas_design(P003, p, GAINS_003["step40"]["both"], "both").closed_loop)
+    active = step.run(sas_design(car_model(P003), GAINS_003["step40"]["both"], "both").closed_loop)
     assert active["heave"].max() < 0.8 * passive["heave"].max()
     assert np.abs(active["pitch"]).max() < np.abs(passive["pitch"]).max()
     t = passive.t
@@ -203,13 +203,13 @@ def test_lqr_comfort_weight_lowers_rms_body_acceleration():
 
 # --------------------------------------------------------------------- skyhook
 def test_clipped_skyhook_never_injects_energy():
-    semi = clipped_skyhook(QC, c_sky=4000.0, c_min=200.0, c_max=5000.0)
+    semi = clipped_skyhook(car_model(QC), c_sky=4000.0, c_min=200.0, c_max=5000.0)
     res = semi.simulate(roads.HalfSineBump(0.05, 1.0, at=0.5), time_vector(3.0, 1e-3), speed=10.0)
     assert np.all(res["power"] <= 1e-9)
     assert np.all((res["damping"] >= 200.0 - 1e-9) & (res["damping"] <= 5000.0 + 1e-9))
     assert np.any(res["damping"] > 201.0)  # it does switch
     # the bounds are honoured at the extremes: c_min = c_max is a passive damper
-    fixed = clipped_skyhook(QC, c_sky=4000.0, c_min=QC.damping, c_max=QC.damping)
+    fixed = clipped_skyhook(car_model(QC), c_sky=4000.0, c_min=QC.damping, c_max=QC.damping)
     r2 = fixed.simulate(roads.HalfSineBump(0.05, 1.0, at=0.5), time_vector(3.0, 1e-3), speed=10.0)
     ref = simulate(plant(QC), roads.HalfSineBump(0.05, 1.0, at=0.5), time_vector(3.0, 1e-3), speed=10.0)
     np.testing.assert_allclose(r2["heave_acc"], ref["heave_acc"], atol=1e-5 * np.abs(ref["heave_acc"]).max())
@@ -217,7 +217,7 @@ def test_clipped_skyhook_never_injects_energy():
 
 def test_clipped_skyhook_bad_bounds():
     with pytest.raises(ValueError, match="c_min"):
-        clipped_skyhook(QC, 1000.0, 3000.0, 2000.0)
+        clipped_skyhook(car_model(QC), 1000.0, 3000.0, 2000.0)
 
 
 # ----------------------------------------------------------------------- specs

@@ -11,6 +11,7 @@ from suspctl import presets, roads
 from suspctl.design import clipped_skyhook, lqr_design, pd_cascade, skyhook_design
 from suspctl.design.result import finish, static_controller
 from suspctl.errors import SimulationDivergedError, UnknownNameError
+from suspctl.model import car_model
 from suspctl.nonlinear import (
     Limits,
     Stop,
@@ -67,7 +68,7 @@ def _designs():
     lqr = lqr_design(p, {"heave_acc": 1.0, "travel": 1 / 0.08**2, "tyre_defl": 1 / 0.01**2},
                      force_weight=1 / 2500**2)
     roll = presets.get("study004").params
-    pd = pd_cascade(roll, plant(roll), {"roll": (2e4, 3e3)})
+    pd = pd_cascade(car_model(roll), {"roll": (2e4, 3e3)})
     full = presets.get("study000_absorber").params
     sky = skyhook_design(plant(full), 1500.0)
     pv = plant(QC, road="velocity")
@@ -136,7 +137,7 @@ def test_full_car_with_seat_and_damped_tyres_agrees_with_solve_ivp():
 def test_clipped_skyhook_is_the_semi_active_skyhook():
     car0 = dataclasses.replace(QC, damping=0.0)
     t = time_vector(1.0, 1e-3)
-    ref = clipped_skyhook(QC, 2500.0, 300.0, 3000.0).simulate(BUMP, t, speed=SPEED)
+    ref = clipped_skyhook(car_model(QC), 2500.0, 300.0, 3000.0).simulate(BUMP, t, speed=SPEED)
     res = simulate(car0, BUMP, t, limits=Limits(damper_bounds=(300.0, 3000.0)),
                    design=skyhook_design(plant(car0), 2500.0), speed=SPEED)
     for name in ("heave_acc", "travel", "force"):
@@ -223,7 +224,7 @@ def test_bad_runs_raise_named_errors():
                  speed=SPEED)
     roll = presets.get("study004").params
     with pytest.raises((UnknownNameError, ValueError), match="sensor|states"):
-        simulate(QC, BUMP, t, limits=Limits(), design=pd_cascade(roll, plant(roll),
+        simulate(QC, BUMP, t, limits=Limits(), design=pd_cascade(car_model(roll),
                                                                    {"roll": (1e4, 1e3)}),
                  speed=SPEED)
 
@@ -252,7 +253,7 @@ def test_ga_objective_on_the_nonlinear_car_is_the_nonlinear_simulation_of_its_de
     road = NonlinearRoad(BUMP, duration=1.0, limits=lim, speed=SPEED)
     objs = [Objective("peak acc", "heave_acc", road, metric="peak"),
             Objective("peak tyre", "tyre_force_total", road, metric="peak")]
-    ga = optimise_passive(QC, {"damping": (500.0, 3000.0), "spring_stiffness": (8000.0, 20000.0)},
+    ga = optimise_passive(car_model(QC), {"damping": (500.0, 3000.0), "spring_stiffness": (8000.0, 20000.0)},
                           objs, pop_size=8, generations=3, seed=1, progress=False)
     t = time_vector(1.0, 1e-3)
     for _x, f, params in zip(ga.X, ga.F, ga.params):

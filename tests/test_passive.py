@@ -6,6 +6,7 @@ import pytest
 from suspctl import presets, roads
 from suspctl.design import Bump, Constraint, Objective, TimeRoad, knee_point, optimise_passive
 from suspctl.errors import UnknownNameError
+from suspctl.model import car_model
 from suspctl.plants import plant_batch
 from suspctl.rms import bump_energy
 from suspctl.roads import road_inputs
@@ -41,7 +42,7 @@ def test_single_objective_ga_finds_the_grid_minimum():
     bump = BUMP
     obj = [Objective("J", {"heave_acc": 1.0, "travel": 200.0}, bump)]
     vars2 = {"spring_stiffness": (8000.0, 20000.0), "damping": (300.0, 4000.0)}
-    res = optimise_passive(CAR, vars2, obj, pop_size=40, generations=40, seed=3, progress=False)
+    res = optimise_passive(car_model(CAR), vars2, obj, pop_size=40, generations=40, seed=3, progress=False)
     k = np.linspace(8000, 20000, 121)
     c = np.linspace(300, 4000, 371)
     K, Cg = np.meshgrid(k, c)
@@ -53,8 +54,8 @@ def test_single_objective_ga_finds_the_grid_minimum():
 
 
 def test_same_seed_same_front_and_ties_honoured():
-    a = optimise_passive(CAR, VARS, OBJ, ties=TIES, pop_size=30, generations=15, seed=7, progress=False)
-    b = optimise_passive(CAR, VARS, OBJ, ties=TIES, pop_size=30, generations=15, seed=7, progress=False)
+    a = optimise_passive(car_model(CAR), VARS, OBJ, ties=TIES, pop_size=30, generations=15, seed=7, progress=False)
+    b = optimise_passive(car_model(CAR), VARS, OBJ, ties=TIES, pop_size=30, generations=15, seed=7, progress=False)
     np.testing.assert_array_equal(a.X, b.X)
     np.testing.assert_array_equal(a.F, b.F)
     for p in a.params:
@@ -64,7 +65,7 @@ def test_same_seed_same_front_and_ties_honoured():
 
 
 def test_different_seeds_find_the_same_front():
-    fronts = [optimise_passive(CAR, VARS, OBJ, ties=TIES, pop_size=60, generations=60, seed=s,
+    fronts = [optimise_passive(car_model(CAR), VARS, OBJ, ties=TIES, pop_size=60, generations=60, seed=s,
                                progress=False) for s in (1, 2)]
     # compare the fronts as RH(RC) curves over their common RC range
     lo = max(f.F[:, 0].min() for f in fronts)
@@ -76,7 +77,7 @@ def test_different_seeds_find_the_same_front():
 
 def test_constraints_are_respected_by_every_returned_design():
     con = [Constraint("travel", "travel", BUMP, limit=0.02)]
-    res = optimise_passive(CAR, VARS, OBJ, ties=TIES, constraints=con, pop_size=40,
+    res = optimise_passive(car_model(CAR), VARS, OBJ, ties=TIES, constraints=con, pop_size=40,
                            generations=25, seed=4, progress=False)
     assert np.all(res.G <= 1e-12)
     b = plant_batch(CAR, fields={"unsprung_mass": res.X[:, 0],
@@ -91,7 +92,7 @@ def test_time_simulated_objectives_on_a_full_car():
     car = presets.get("study000_absorber").params
     road = TimeRoad(roads.ISO8608("C", seed=1, fade_in=5.0), duration=3.0, dt=2e-3, speed=roads.kmh(80),
                     wheelbase=car.wheelbase, right=roads.ISO8608("C", seed=2, fade_in=5.0))
-    res = optimise_passive(car, {"absorber.mass": (1, 10), "absorber.stiffness": (5, 100),
+    res = optimise_passive(car_model(car), {"absorber.mass": (1, 10), "absorber.stiffness": (5, 100),
                                  "absorber.damping": (2, 80)},
                            [Objective("roll", "roll", road, metric="peak"),
                             Objective("roll acc", "roll_acc", road)],
@@ -103,13 +104,13 @@ def test_time_simulated_objectives_on_a_full_car():
 
 def test_bad_bounds_and_unknown_fields_are_clear_errors():
     with pytest.raises(ValueError, match="lower bound 30.0 > upper bound 20.0"):
-        optimise_passive(CAR, {"damping": (30.0, 20.0)}, OBJ[:1], progress=False)
+        optimise_passive(car_model(CAR), {"damping": (30.0, 20.0)}, OBJ[:1], progress=False)
     with pytest.raises(ValueError, match="finite"):
-        optimise_passive(CAR, {"damping": (0.0, np.inf)}, OBJ[:1], progress=False)
+        optimise_passive(car_model(CAR), {"damping": (0.0, np.inf)}, OBJ[:1], progress=False)
     with pytest.raises(UnknownNameError, match="dampng"):
-        optimise_passive(CAR, {"dampng": (1.0, 2.0)}, OBJ[:1], progress=False)
+        optimise_passive(car_model(CAR), {"dampng": (1.0, 2.0)}, OBJ[:1], progress=False)
     with pytest.raises(ValueError, match="QuarterCar.unsprung_mass"):
-        optimise_passive(CAR, {"unsprung_mass": (-1.0, 2.0)}, OBJ[:1], progress=False)
+        optimise_passive(car_model(CAR), {"unsprung_mass": (-1.0, 2.0)}, OBJ[:1], progress=False)
 
 
 def test_knee_point_of_a_known_front():

@@ -12,6 +12,7 @@ from suspctl.analysis.metrics import settling
 from suspctl.closedloop import close_loop
 from suspctl.design import idt_for, pid_controller, pid_sweep, tune_pd
 from suspctl.errors import UnstableSystemError
+from suspctl.model import car_model
 from suspctl.plants import plant
 from suspctl.sim import simulate, time_vector
 from suspctl.specs import Scenario, SettlingTime, evaluate_specs
@@ -33,7 +34,7 @@ def _grid_settling(t, y, band_fraction=0.02):
 
 
 def _roll_loop(kp, kd):
-    idt = idt_for(P004)
+    idt = idt_for(car_model(P004))
     ctrl = pid_controller(kp, 0.0, kd, 0.005, "roll", idt.actuators,
                           idt.T[:, idt.modes.index("roll")])
     return close_loop(plant(P004), ctrl)
@@ -117,7 +118,7 @@ def test_settling_spec_refuses_a_road_that_has_not_come_to_rest():
 
 # -------------------------------------------------------------- PD tuning
 def _kw():
-    idt = idt_for(P004)
+    idt = idt_for(car_model(P004))
     return {"measurement": "roll", "actuators": idt.actuators,
             "output_map": idt.T[:, idt.modes.index("roll")], "response": "roll",
             "step_input": "road_left", "step_height": 0.1, "window": (0.0, 3.0)}
@@ -191,7 +192,7 @@ def test_a_resonance_below_the_plot_grid_is_still_found():
 def test_004_resonance_matches_a_dense_sweep():
     from suspctl.design import pd_cascade
 
-    active = pd_cascade(P004, plant(P004), {"roll": (7.5e4, 1.2e4), "pitch": (7.5e4, 1.2e4)})
+    active = pd_cascade(car_model(P004), {"roll": (7.5e4, 1.2e4), "pitch": (7.5e4, 1.2e4)})
     r = resonance(active.closed_loop, "road_left", "roll")
     f = np.linspace(0.5, 20.0, 39001)
     from suspctl.analysis import frequency_response

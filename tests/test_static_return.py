@@ -24,6 +24,7 @@ from suspctl.design import (
     sas_design,
     skyhook_design,
 )
+from suspctl.model import car_model
 from suspctl.plants import plant
 from suspctl.sim import simulate, time_vector
 
@@ -68,11 +69,11 @@ def family(name, params):
         modes = {"heave": (2e4, 4e3)}
         if hasattr(params, "pitch_inertia"):
             modes["pitch"] = (2e4, 4e3)
-        return pd_cascade(params, p, modes, washout=2.0).closed_loop
+        return pd_cascade(car_model(params), modes, washout=2.0).closed_loop
     if name == "sas":
         gains = (GAINS_003["step40"]["both"] if params is P003 else
                  SasGains(attitude={"heave": (2e3, 4e3)}, ride={"": (0.0, 300.0)}))
-        return sas_design(params, p, gains, "both", washout=2.0).closed_loop
+        return sas_design(car_model(params), gains, "both", washout=2.0).closed_loop
     if name == "lqr":
         return lqr_design(p, lqr_weights_for(p, params), force_weight=1 / 2500.0**2).closed_loop
     if name == "hinf" and params is P000:  # the comparison's full-car design
@@ -122,12 +123,12 @@ def test_absolute_attitude_springs_hold_the_hand_computed_static_force():
     # without a washout, a heave spring K on absolute height is load levelling:
     # z_s = k h / (k + K), travel = -K h / (k + K), F = -K k h / (k + K)
     K = 5e3
-    loop = sas_design(QC, plant(QC), SasGains(attitude={"heave": (K, 0.0)}), "attitude").closed_loop
+    loop = sas_design(car_model(QC), SasGains(attitude={"heave": (K, 0.0)}), "attitude").closed_loop
     dc = level_step_dc(loop)
     k = QC.spring_stiffness
     assert dc["travel"] == pytest.approx(-K / (k + K), rel=1e-9)
     assert dc["force"] == pytest.approx(-K * k / (k + K), rel=1e-9)
-    washed = sas_design(QC, plant(QC), SasGains(attitude={"heave": (K, 0.0)}), "attitude",
+    washed = sas_design(car_model(QC), SasGains(attitude={"heave": (K, 0.0)}), "attitude",
                         washout=2.0).closed_loop
     assert abs(level_step_dc(washed)["force"]) < 1e-9
 

@@ -1,5 +1,43 @@
-"""Controller designs; each returns a :class:`DesignResult` (controller, closed loop,
-gains, sensors, info)."""
+"""Controller designs behind one protocol.
+
+The first argument of every design entry point is the car: a
+:class:`suspctl.model.CarModel` (``car_model(params)``: the validated parameters and
+the plant built from them), or, where no geometry is needed, also a bare named-signal
+``control.StateSpace`` plant.  Designs that need geometry (``sas_design``,
+``sas_controller``, ``pd_cascade``, ``clipped_skyhook``, ``idt_for``,
+``optimise_passive``) refuse a bare parameter set or plant with a ``TypeError`` naming
+``car_model(params)``.
+
+Every result satisfies :class:`Design` (the one exception below is the scheduled H∞
+gain): ``controller``, ``closed_loop``, ``timings``
+(seconds by phase, ``"wall_s"`` the whole design) and ``close(plant)`` (the same
+controller closed on another plant with the same signals, e.g.
+``model.replace(sprung_mass=...).plant``).
+
+Names say how the gains are found:
+
+* ``*_design`` -- gains from a rule or a closed form: ``skyhook_design``,
+  ``groundhook_design``, ``sas_design`` (given gains), ``lqr_design`` (Riccati)
+  return a :class:`DesignResult`; ``pd_cascade`` (given PD gains) too, and
+  ``clipped_skyhook`` returns a :class:`SemiActiveSkyhook` (nonlinear: its
+  ``closed_loop`` is itself, simulated by its ``simulate``);
+* ``tune_*`` -- gains searched numerically: ``tune_pd`` (differential evolution under
+  step-response limits) returns a :class:`DesignResult`; ``tune_to_limits`` (a family
+  scaled until a :class:`LimitSet` holds) returns a :class:`TunedToLimits`;
+  ``pid_sweep`` (one gain swept) returns a :class:`PidStudy`;
+* ``optimise_*`` -- a genetic algorithm over the car's own parameters:
+  ``optimise_passive`` returns a :class:`PassiveResult` (no controller: an empty one;
+  its ``closed_loop`` is the chosen car's plant);
+* ``hinf_*`` -- H∞ synthesis by LMIs: ``hinf_state_feedback`` and
+  ``hinf_output_feedback`` return an :class:`HinfDesign` (a :class:`DesignResult`
+  with the LMI bound and the achieved norm); ``hinf_scheduled`` returns a
+  :class:`ScheduledHinfDesign`, a gain schedule ``K0 + θ K1`` with no single loop:
+  ``close_at(plant, θ)`` closes it at one load and returns an :class:`HinfDesign`.
+
+Building blocks (``pid_controller``, ``sas_controller``, ``static_controller``,
+``combine_controllers``) return a bare named ``control.StateSpace`` controller, and
+``idt_*`` an :class:`IDT`.
+"""
 
 from .generalized import GeneralizedPlant, generalized_plant
 from .groundhook import groundhook_design
@@ -32,12 +70,12 @@ from .passive import (
                    optimise_passive,
 )
 from .pid import PidStudy, pid_controller, pid_sweep, tune_pd
-from .result import DesignResult, combine_controllers, static_controller
+from .result import Design, DesignResult, combine_controllers, empty_controller, static_controller
 from .sas import GAINS_003, SasGains, pd_cascade, sas_controller, sas_design
 from .skyhook import SemiActiveSkyhook, clipped_skyhook, skyhook_design
 
 __all__ = [
-    "DesignResult", "static_controller", "combine_controllers",
+    "Design", "DesignResult", "static_controller", "combine_controllers", "empty_controller",
     "IDT", "idt_for", "idt_full", "idt_pitch", "idt_roll",
     "pid_controller", "pid_sweep", "tune_pd", "PidStudy",
     "SasGains", "GAINS_003", "sas_controller", "sas_design", "pd_cascade",

@@ -30,9 +30,11 @@ import numpy as np
 from ..analysis.metrics import peak as peak_metric
 from ..analysis.metrics import rms as rms_metric
 from ..errors import unknown
-from ..plants.batch import _field_unit, plant_batch, replace_field
+from ..model import CarModel, as_plant, car_model, require_model
+from ..plants.batch import field_unit, plant_batch, replace_field
 from ..roads import Profile
 from ..sim import simulate_batch, time_vector
+from .result import empty_controller
 
 __all__ = [
     "Bump",
@@ -51,7 +53,19 @@ __all__ = [
 
 @dataclass(frozen=True)
 class Bump:
-    """A bump driven at ``speed``; RMS over ``[0, t_end]`` computed exactly."""
+    """A bump driven at ``speed``; RMS over ``[0, t_end]`` computed exactly.
+
+    Attributes
+    ----------
+    profile : Profile
+        The bump (a road profile of finite length).
+    t_end : float
+        End of the RMS window [s].
+    speed : float, optional
+        Driving speed [m/s] (for a profile in distance).
+    road : {"displacement", "velocity"}
+        Plant form the RMS is computed on.
+    """
 
     profile: Profile
     t_end: float
@@ -91,7 +105,19 @@ class NonlinearRoad:
 
 @dataclass(frozen=True)
 class RandomRoad:
-    """Stationary ISO 8608 road (velocity-form plant, Lyapunov RMS)."""
+    """Stationary ISO 8608 road (velocity-form plant, Lyapunov RMS).
+
+    Attributes
+    ----------
+    road_class : str
+        ISO 8608 class, ``"A"`` to ``"H"``.
+    speed : float
+        Driving speed [m/s].
+    tracks : str
+        How the left and right tracks relate (see :func:`suspctl.rms.iso8608_rms`).
+    wheelbase : float, optional
+        Wheelbase [m] for the rear-wheel delay.
+    """
 
     road_class: str
     speed: float
@@ -101,7 +127,17 @@ class RandomRoad:
 
 def output_name(output) -> str:
     """Name of an objective's output: a plant output, or a linear combination
-    ``{output: coefficient}`` named like ``"travel+tyre_defl"``."""
+    ``{output: coefficient}`` named like ``"travel+tyre_defl"``.
+
+    Parameters
+    ----------
+    output : str or dict
+        A plant output name, or ``{output name: coefficient}``.
+
+    Returns
+    -------
+    str
+    """
     if isinstance(output, str):
         return output
     return "+".join(n if w == 1 else f"{w:g}*{n}" for n, w in output.items())
@@ -109,10 +145,22 @@ def output_name(output) -> str:
 
 @dataclass(frozen=True)
 class Objective:
-    """Minimise ``metric`` ("rms" or "peak") of ``output`` on ``road``; ``scale``
-    converts to the reported unit (e.g. rad -> deg).  ``output`` is a plant output
-    name or a dict of coefficients of outputs (a linear combination, e.g. body minus
-    road ``{"travel": 1, "tyre_defl": 1}``)."""
+    """Minimise ``metric`` of ``output`` on ``road``.
+
+    Attributes
+    ----------
+    label : str
+        The objective's name in results.
+    output : str or dict
+        A plant output name, or ``{output: coefficient}`` (a linear combination, e.g.
+        body minus road ``{"travel": 1, "tyre_defl": 1}``).
+    road : Bump, TimeRoad, NonlinearRoad or RandomRoad
+        Where it is measured.
+    metric : {"rms", "peak"}
+        RMS or peak |value| (Bump and RandomRoad give RMS only).
+    scale : float
+        Factor to the reported unit (e.g. rad -> deg: 180/π).
+    """
 
     label: str
     output: str
@@ -129,7 +177,23 @@ class Objective:
 
 @dataclass(frozen=True)
 class Constraint(Objective):
-    """``metric(output) <= limit`` on a road."""
+    """``metric(output) <= limit`` on a road.
+
+    Attributes
+    ----------
+    label : str
+        The constraint's name.
+    output : str or dict
+        A plant output name or a linear combination (see :class:`Objective`).
+    road : Bump, TimeRoad, NonlinearRoad or RandomRoad
+        Where it is measured.
+    metric : {"rms", "peak"}
+        RMS or peak |value|.
+    scale : float
+        Factor to the unit of ``limit``.
+    limit : float
+        Upper limit, in the scaled unit.
+    """
 
     limit: float = float("inf")
 
@@ -206,8 +270,20 @@ def _evaluate_metrics(template, field_values: dict, items: list, params_list=Non
 
 
 def evaluate_objectives(params_list, objectives) -> np.ndarray:
-    """Objective (or constraint) values of explicit parameter sets, shape
-    (len(params_list), len(objectives)) -- e.g. published designs on a front's axes."""
+    """Objective (or constraint) values of explicit parameter sets -- e.g. published
+    designs on a front's axes.
+
+    Parameters
+    ----------
+    params_list : iterable of parameter sets
+        Cars of one type.
+    objectives : iterable of Objective
+        What to evaluate.
+
+    Returns
+    -------
+    ndarray, shape (len(params_list), len(objectives))
+    """
     params_list = list(params_list)
     return _evaluate_metrics(params_list[0], {}, list(objectives), params_list=params_list)
 
@@ -232,6 +308,12 @@ def _time_road_inputs(road: TimeRoad, inputs: tuple):
 class PassiveResult:
     """Outcome of :func:`optimise_passive`.
 
+    A passive car has no controller: :attr:`controller` is an empty static
+    controller (no sensors, no actuators, no states) and :attr:`closed_loop` is the
+    plant of the chosen car, :attr:`chosen` (the knee of the front; the optimum of a
+    single-objective run), in the template model's road form.  :meth:`close` returns
+    the plant it is given (closing an empty controller changes nothing).
+
     Attributes
     ----------
     X : ndarray, shape (n, n_var)
@@ -241,15 +323,25 @@ class PassiveResult:
     G : ndarray, shape (n, n_con)
         Constraint values minus limits (<= 0 is satisfied).
     variables : tuple of str
+        The design variables' field paths.
     objectives : tuple of str
+        The objectives' labels.
     params : list
         The parameter sets of the Pareto set (ties applied, validated).
     history : list of dict
         Per generation: evaluations so far, best value of each objective, front size.
     evaluations : int
-    wall_s : float
+        Designs evaluated.
     seed : int
+        The run's seed.
     algorithm : str
+        ``"nsga2"`` or ``"ga"``.
+    model : CarModel
+        The template car model (its road form is the closed loop's).
+    timings : dict
+        ``{"wall_s": seconds of the GA run}``.
+    ties : dict
+        ``{field_path: (variable_path, factor)}`` applied to every design.
     """
 
     X: np.ndarray
@@ -260,24 +352,97 @@ class PassiveResult:
     params: list
     history: list
     evaluations: int
-    wall_s: float
     seed: int
     algorithm: str
+    model: CarModel
+    timings: dict = field(default_factory=dict, compare=False)
     ties: dict = field(default_factory=dict)
 
     def knee(self) -> int:
-        """Index of the knee of a two-objective front (see :func:`knee_point`)."""
+        """Index of the knee of the front (see :func:`knee_point`).
+
+        Returns
+        -------
+        int
+        """
         return knee_point(self.F)
 
     def best(self, objective: int = 0) -> int:
+        """Index of the design with the lowest value of one objective.
+
+        Parameters
+        ----------
+        objective : int
+            Position of the objective in :attr:`objectives`.
+
+        Returns
+        -------
+        int
+        """
         return int(np.argmin(self.F[:, objective]))
+
+    @property
+    def chosen(self) -> int:
+        """Index of the car :attr:`closed_loop` shows: the knee of the front."""
+        return self.knee()
+
+    def car(self, index: int | None = None) -> CarModel:
+        """One optimised car as a model, in the template's road form.
+
+        Parameters
+        ----------
+        index : int, optional
+            Position in :attr:`params` (default :attr:`chosen`).
+
+        Returns
+        -------
+        CarModel
+        """
+        return car_model(self.params[self.chosen if index is None else index],
+                         road=self.model.road)
+
+    @property
+    def controller(self):
+        """An empty static controller: a passive car has no sensors or actuators."""
+        return empty_controller("passive")
+
+    @property
+    def closed_loop(self):
+        """The plant of the chosen car (a passive car's loop is its plant)."""
+        return self.car().plant
+
+    def close(self, plant):
+        """The passive "loop" on another plant: the plant itself.
+
+        Parameters
+        ----------
+        plant : control.StateSpace or CarModel
+            Any plant (a model gives its plant).
+
+        Returns
+        -------
+        control.StateSpace
+            ``plant`` unchanged (there is no controller to close).
+        """
+        return as_plant(plant)
 
 
 def knee_point(F: np.ndarray) -> int:
     """Knee of a Pareto front: after normalising each objective to [0, 1] over the
     front, the point farthest from the straight line joining the two extremes (where
     a unit of one objective buys the most of the other); with more than two
-    objectives, the point closest to the ideal point."""
+    objectives, the point closest to the ideal point.
+
+    Parameters
+    ----------
+    F : array_like, shape (n, n_obj)
+        Objective values of a front.
+
+    Returns
+    -------
+    int
+        Index of the knee (0 for fronts of one or two points).
+    """
     F = np.asarray(F, dtype=float)
     if F.shape[0] <= 2:
         return 0
@@ -306,11 +471,11 @@ def _check_design(template, variables: dict, ties: dict):
             raise ValueError(f"variables[{path!r}] bounds {bounds!r} must be finite")
         if lo > hi:
             raise ValueError(f"variables[{path!r}]: lower bound {lo} > upper bound {hi}")
-        _field_unit(template, path)  # unknown field -> UnknownNameError
+        field_unit(template, path)  # unknown field -> UnknownNameError
         replace_field(template, path, lo)  # bound outside the field's rule -> ValueError
         replace_field(template, path, hi)
     for path, (source, factor) in ties.items():
-        _field_unit(template, path)
+        field_unit(template, path)
         if source not in variables:
             raise unknown("tie source (a design variable)", source, variables)
         if not (np.isfinite(factor) and factor > 0):
@@ -336,7 +501,7 @@ def _params_of(template, x, variables, ties):
     return p
 
 
-def optimise_passive(template, variables: dict, objectives: list, *, ties: dict | None = None,
+def optimise_passive(model, variables: dict, objectives: list, *, ties: dict | None = None,
                      constraints: list | None = None, pop_size: int = 100,
                      generations: int = 100, seed: int = 0, progress: bool = True,
                      algorithm: str | None = None) -> PassiveResult:
@@ -344,8 +509,10 @@ def optimise_passive(template, variables: dict, objectives: list, *, ties: dict 
 
     Parameters
     ----------
-    template : parameter set
-        Fields not optimised keep their values.
+    model : CarModel
+        The template car: fields not optimised keep its values.  The objectives
+        choose their own plant forms; the model's road form is the result's
+        ``closed_loop``'s.
     variables : dict
         ``{field_path: (lower, upper)}`` in the field's SI unit.
     objectives : list of Objective
@@ -353,7 +520,11 @@ def optimise_passive(template, variables: dict, objectives: list, *, ties: dict 
     ties : dict, optional
         ``{field_path: (variable_path, factor)}``.
     constraints : list of Constraint, optional
-    pop_size, generations : int
+        ``metric <= limit`` conditions every design must meet.
+    pop_size : int
+        Population size.
+    generations : int
+        Generations to run.
     seed : int
         Same seed -> identical result.
     progress : bool
@@ -364,7 +535,15 @@ def optimise_passive(template, variables: dict, objectives: list, *, ties: dict 
     Returns
     -------
     PassiveResult
+
+    Raises
+    ------
+    TypeError
+        ``model`` is not a :class:`~suspctl.model.CarModel` (wrap the parameters with
+        :func:`suspctl.model.car_model`).
     """
+    model = require_model(model, "optimise_passive")
+    template = model.params
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.algorithms.soo.nonconvex.ga import GA
     from pymoo.core.callback import Callback
@@ -440,4 +619,5 @@ def optimise_passive(template, variables: dict, objectives: list, *, ties: dict 
     return PassiveResult(X=X, F=F, G=G, variables=tuple(names),
                          objectives=tuple(o.label for o in objectives), params=params,
                          history=history, evaluations=int(res.algorithm.evaluator.n_eval),
-                         wall_s=wall, seed=seed, algorithm=algo_name, ties=ties)
+                         seed=seed, algorithm=algo_name, model=model,
+                         timings={"wall_s": wall}, ties=ties)
