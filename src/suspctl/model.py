@@ -20,8 +20,7 @@ from dataclasses import dataclass, field
 
 import control
 
-from .plants import mechanics, plant, replace_field
-from .plants._assembly import SecondOrderModel
+from .plants import SecondOrderModel, mechanics, plant, replace_field
 
 __all__ = ["CarModel", "car_model", "as_plant", "require_model", "ROAD_FORMS"]
 

@@ -205,8 +205,9 @@ class TunedToLimits:
         ``check.within``.
     on_bound : bool
         The scale is within 1 % of a search bound: the limits did not decide it.
-    history : list of (scale, LimitCheck)
-        Every design evaluated, in order.
+    history : list of (scale, LimitCheck or None)
+        Every scale evaluated, in order (None where ``build`` raised one of the
+        ``no_design`` errors).
     timings : dict
         ``{"wall_s": seconds of the whole tuning}``.
     """
@@ -299,7 +300,7 @@ def tune_to_limits(build: Callable[[float], object], limits: LimitSet, scenario,
         try:
             d = build(scale)
         except no_design:
-            history.append((scale, _NO_DESIGN))
+            history.append((scale, None))
             return _NO_DESIGN
         if not all(hasattr(d, a) for a in ("controller", "closed_loop", "close")):
             raise TypeError(f"build({scale:g}) returned a {type(d).__name__}; it must return "
@@ -339,7 +340,8 @@ def tune_to_limits(build: Callable[[float], object], limits: LimitSet, scenario,
                          history, {"wall_s": time.perf_counter() - start})
 
 
-_NO_DESIGN = LimitCheck(float("nan"), float("nan"), float("nan"), float("inf"), False,
+# internal stand-in for a scale without a design: never feasible, never the closest
+_NO_DESIGN = LimitCheck(float("inf"), float("inf"), float("inf"), float("inf"), False,
                         ("no design",), float("inf"))
 
 

@@ -12,7 +12,6 @@ protocol.
 
 from __future__ import annotations
 
-import inspect
 import time
 from dataclasses import dataclass, field
 from typing import Protocol, runtime_checkable
@@ -28,7 +27,13 @@ __all__ = ["Design", "DesignResult", "static_controller", "combine_controllers",
 
 @runtime_checkable
 class Design(Protocol):
-    """What every design result offers (a :class:`typing.Protocol`).
+    """What every design result offers (a :class:`typing.Protocol`, checked with
+    ``isinstance(result, Design)``).
+
+    Parameters
+    ----------
+    *args, **kwargs
+        None: a protocol is not instantiated.
 
     Attributes
     ----------
@@ -53,11 +58,6 @@ class Design(Protocol):
             Another plant with the design's sensor outputs and actuator inputs (e.g.
             a perturbed car, ``model.replace(sprung_mass=...).plant``).
         """
-
-
-# a protocol is not instantiated: it takes no constructor arguments
-Design.__signature__ = inspect.Signature()
-
 
 @dataclass(frozen=True)
 class DesignResult:
