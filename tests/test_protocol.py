@@ -137,7 +137,12 @@ def test_a_sweep_without_a_stable_loop_has_no_controller():
                       response="travel", step_input="road", window=(0.0, 1.0))
     assert not study.stable.any()
     with pytest.raises(UnstableSystemError, match="no kp"):
+        study.best  # noqa: B018
+    with pytest.raises(AttributeError, match="no kp"):  # the field does not exist
         study.controller  # noqa: B018
+    assert not isinstance(study, Design)
+    with pytest.raises(UnstableSystemError):
+        study.close(p)
 
 
 def test_tuned_to_limits_and_its_design_close_alike():

@@ -274,7 +274,7 @@ class PidStudy:
 
     A sweep has many loops; its ``controller`` and ``closed_loop`` are those of
     :attr:`best`, the swept value with the lowest RMS among the stable loops (the
-    design the sweep points to).
+    design the sweep points to).  When no swept value is stable they do not exist.
 
     Attributes
     ----------
@@ -354,13 +354,18 @@ class PidStudy:
 
     @property
     def controller(self) -> control.StateSpace:
-        """The PID at :attr:`best`."""
-        return self.controller_at(self.best)
+        """The PID at :attr:`best`; a sweep without a stable loop has none (the
+        attribute does not exist: ``AttributeError`` saying why)."""
+        try:
+            return self.controller_at(self.best)
+        except UnstableSystemError as err:
+            raise AttributeError(str(err)) from err
 
     @property
     def closed_loop(self) -> control.StateSpace:
-        """The loop of :attr:`controller` on :attr:`plant`."""
-        return self.close(self.plant)
+        """The loop of :attr:`controller` on :attr:`plant` (absent, like it, when no
+        swept value is stable)."""
+        return close_loop(self.plant, self.controller, name=f"pid_{self.gain}_closed")
 
     def close(self, plant) -> control.StateSpace:
         """The PID at :attr:`best` closed on another plant with the same signals.
@@ -373,8 +378,13 @@ class PidStudy:
         Returns
         -------
         control.StateSpace
+
+        Raises
+        ------
+        UnstableSystemError
+            No swept value gives a stable loop (there is no controller to close).
         """
-        return close_loop(as_plant(plant), self.controller,
+        return close_loop(as_plant(plant), self.controller_at(self.best),
                           name=f"pid_{self.gain}_closed")
 
 
