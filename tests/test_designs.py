@@ -190,7 +190,7 @@ def test_sas_gain_tables_of_study_003_damp_the_heave_they_were_tuned_for(test):
     if test.startswith("sine"):
         assert passive > 3 * 0.05  # at resonance
     for variant in ("attitude", "both"):
-        d = sas_design(P003, p, GAINS_003[test][variant], variant)
+        d = sas_design(car_model(P003), GAINS_003[test][variant], variant)
         heave = np.abs(d.simulate(road, t, speed=speed, wheelbase=P003.wheelbase)["heave"]).max()
         assert heave < (0.7 if test.startswith("step") else 0.1) * passive, (variant, heave)
     assert set(GAINS_003) == {"step40", "step100", "sine40", "sine100"}

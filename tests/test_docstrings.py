@@ -40,7 +40,6 @@ PENDING: frozenset[str] = frozenset({
     "suspctl.cli",
     "suspctl.closedloop",
     "suspctl.design",
-    "suspctl.display",
     "suspctl.nonlinear",
     "suspctl.params",
     "suspctl.plants",
