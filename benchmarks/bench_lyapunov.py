@@ -1,4 +1,4 @@
-"""Batched stationary covariance (suspctl.rms.lyapunov_covariance) against a loop of
+"""Batched stationary covariance (suspctl.covariance.lyapunov_covariance) against a loop of
 scipy.linalg.solve_continuous_lyapunov, per design, in the same run.
 
     python benchmarks/bench_lyapunov.py               # N = 10 000 full cars (16 states)
@@ -26,8 +26,8 @@ import numpy as np
 import scipy.linalg
 
 from suspctl import presets
+from suspctl.covariance import delay_rear_inputs, lyapunov_covariance
 from suspctl.plants import plant_batch
-from suspctl.rms import _delay_rear_inputs, lyapunov_covariance
 
 
 def _case(case, n):
@@ -42,7 +42,7 @@ def _case(case, n):
     car = presets.get("study003").params
     b = plant_batch(car, "velocity", fields={"front.damping": car.front.damping
                                              * np.linspace(0.05, 5, n)})
-    d = _delay_rear_inputs(b, ["road_vel_rear"], car.wheelbase / 20.0, 6)
+    d = delay_rear_inputs(b, ["road_vel_rear"], car.wheelbase / 20.0, 6)
     return d.A, d.B[:, :, :1], np.eye(1)
 
 

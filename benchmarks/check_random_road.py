@@ -16,8 +16,8 @@ import scipy.signal
 
 from suspctl import presets, roads
 from suspctl.analysis import rms
+from suspctl.covariance import iso8608_rms
 from suspctl.plants import plant
-from suspctl.rms import iso8608_rms
 from suspctl.sim import simulate, time_vector
 
 

@@ -20,8 +20,8 @@ from suspctl.analysis import (
     weighting_gain,
     working_space,
 )
+from suspctl.covariance import iso8608_rms, iso8608_velocity_intensity, white_noise_rms
 from suspctl.plants import plant, quarter_car
-from suspctl.rms import iso8608_rms, iso8608_velocity_intensity, white_noise_rms
 from suspctl.sim import simulate, time_vector
 
 QC = presets.get("study002").params

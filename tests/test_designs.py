@@ -7,6 +7,7 @@ import pytest
 from suspctl import presets, roads
 from suspctl.analysis import first_peak
 from suspctl.closedloop import close_loop, closed_loop_batch
+from suspctl.covariance import iso8608_rms
 from suspctl.design import (
     GAINS_003,
     clipped_skyhook,
@@ -23,7 +24,6 @@ from suspctl.design import (
 )
 from suspctl.errors import SpecNotMetError
 from suspctl.plants import mechanics, plant
-from suspctl.rms import iso8608_rms
 from suspctl.sim import simulate, time_vector
 from suspctl.specs import (
     ForceLimit,

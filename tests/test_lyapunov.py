@@ -6,9 +6,9 @@ import pytest
 import scipy.linalg
 
 from suspctl import presets
+from suspctl.covariance import iso8608_rms, lyapunov_covariance
 from suspctl.errors import UnstableSystemError
 from suspctl.plants import plant_batch
-from suspctl.rms import iso8608_rms, lyapunov_covariance
 
 
 def _check_against_scipy(A, B, W):
@@ -66,9 +66,9 @@ def test_iso8608_rms_of_a_batch_with_rear_delay_equals_design_by_design():
         for o in outs:
             assert r[o][i] == pytest.approx(ri[o], rel=1e-10)
     # independently: the delayed single plant through SciPy's solver
-    from suspctl.rms import _delay_rear_inputs
+    from suspctl.covariance import delay_rear_inputs
 
-    s = _delay_rear_inputs(b.system(1), ["road_vel_rear"], car.wheelbase / 20.0, 6)
+    s = delay_rear_inputs(b.system(1), ["road_vel_rear"], car.wheelbase / 20.0, 6)
     k = list(s.input_labels).index("road_vel_front")
     q = 2.0 * np.pi**2 * 256e-6 * 0.1**2 * 20.0  # ISO 8608 class C, Gd(n0) = 256e-6 m³
     Bw = np.asarray(s.B)[:, [k]]

@@ -4,10 +4,10 @@ import numpy as np
 import pytest
 
 from suspctl import presets, roads
+from suspctl.covariance import bump_energy
 from suspctl.design import Bump, Constraint, Objective, TimeRoad, knee_point, optimise_passive
 from suspctl.errors import UnknownNameError
 from suspctl.plants import plant_batch
-from suspctl.rms import bump_energy
 from suspctl.roads import road_inputs
 from suspctl.sim import simulate_batch, time_vector
 
@@ -120,9 +120,9 @@ def test_knee_point_of_a_known_front():
 
 
 def test_random_road_objectives_are_batched_lyapunov_rms():
+    from suspctl.covariance import iso8608_rms
     from suspctl.design import RandomRoad, evaluate_objectives
     from suspctl.plants import plant
-    from suspctl.rms import iso8608_rms
 
     road = RandomRoad("C", 20.0)
     cars = [dataclasses.replace(CAR, damping=c) for c in (700.0, 1400.0, 2800.0)]

@@ -1,7 +1,7 @@
 """Uncertain cars, batched robustness analysis, worst case, and Dask execution.
 
 Every batched figure is checked against an independent route on single systems
-(closed-form RMS of suspctl.rms, a Lyapunov cascade through control.interconnect, the
+(closed-form RMS of suspctl.covariance, a Lyapunov cascade through control.interconnect, the
 Hamiltonian H-infinity norm, a time simulation and DesignResult.close)."""
 
 import os
@@ -16,10 +16,10 @@ import pytest
 from suspctl import presets, roads
 from suspctl.analysis.comfort import weighting
 from suspctl.analysis.norms import hinf_norm
+from suspctl.covariance import iso8608_rms, iso8608_velocity_intensity, white_noise_rms
 from suspctl.design import PeakConstraint, hinf_state_feedback, lqr_design, skyhook_design
 from suspctl.errors import InvalidRangeError, SchedulerUnreachableError, UnknownNameError
 from suspctl.plants import plant
-from suspctl.rms import iso8608_rms, iso8608_velocity_intensity, white_noise_rms
 from suspctl.robustness import (
     Analysis,
     Requirement,

@@ -2,7 +2,7 @@
 
 Data flows one way: parameters (:mod:`suspctl.params`, :mod:`suspctl.presets`) ->
 plants (:mod:`suspctl.plants`) -> roads and simulation (:mod:`suspctl.roads`,
-:mod:`suspctl.sim`, :mod:`suspctl.rms`) -> designs -> closed loops -> analysis
+:mod:`suspctl.sim`, :mod:`suspctl.covariance`) -> designs -> closed loops -> analysis
 (:mod:`suspctl.analysis`) -> plots and reports.
 """
 

@@ -18,11 +18,16 @@ Pitch is positive nose down and roll is positive right side down, so a body poin
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import MISSING, dataclass, field, fields
 from numbers import Real
 from typing import Literal
 
 __all__ = [
+    "param_field",
+    "validate_fields",
+    "check_number",
+    "units",
+    "GRAVITY",
     "Corner",
     "QuarterCar",
     "HalfCarPitch",
@@ -41,18 +46,56 @@ _RULES = {
     "positive": (lambda v: math.isfinite(v) and v > 0, "must be finite and > 0"),
     "nonnegative": (lambda v: math.isfinite(v) and v >= 0, "must be finite and >= 0"),
     "finite": (math.isfinite, "must be finite"),
+    "nonzero": (lambda v: math.isfinite(v) and v != 0, "must be finite and non-zero"),
 }
 
 
-def _param(unit: str, rule: str, default=None):
-    """A dataclass field carrying its SI unit and validation rule as metadata."""
+def param_field(unit: str, rule: str, default=MISSING):
+    """A dataclass field carrying its SI unit and validation rule as metadata.
+
+    :func:`validate_fields` checks every such field; ``None`` passes when it is the
+    field's default (an optional value).
+
+    Parameters
+    ----------
+    unit : str
+        SI unit of the field, e.g. ``"N/m"`` (``"m or s"`` for a road coordinate).
+    rule : {"positive", "nonnegative", "finite", "nonzero"}
+        What the value must satisfy (finite in every case).
+    default : float or None, optional
+        Default value; no default when omitted.
+
+    Returns
+    -------
+    dataclasses.Field
+    """
+    if rule not in _RULES:
+        raise ValueError(f"rule = {rule!r}: must be one of {', '.join(_RULES)}")
     metadata = {"unit": unit, "rule": rule}
-    if default is None:
+    if default is MISSING:
         return field(metadata=metadata)
     return field(default=default, metadata=metadata)
 
 
-def _check_number(owner: str, name: str, value, rule: str) -> float:
+def check_number(owner: str, name: str, value, rule: str) -> float:
+    """``value`` as a float if it is a real number obeying ``rule``, else a
+    ``ValueError`` naming ``owner.name``, the value and the rule.
+
+    Parameters
+    ----------
+    owner : str
+        Class name shown in the message.
+    name : str
+        Field name shown in the message.
+    value : object
+        The value to check.
+    rule : {"positive", "nonnegative", "finite", "nonzero"}
+        What the value must satisfy.
+
+    Returns
+    -------
+    float
+    """
     if isinstance(value, bool) or not isinstance(value, Real):
         raise ValueError(
             f"{owner}.{name} = {value!r}: must be a real number ({_RULES[rule][1]})"
@@ -63,19 +106,44 @@ def _check_number(owner: str, name: str, value, rule: str) -> float:
     return float(value)
 
 
-def _validate(obj) -> None:
-    """Validate (and coerce to float) every field that carries a rule."""
+def validate_fields(obj) -> None:
+    """Validate (and coerce to float) every field of a frozen dataclass that carries a
+    rule (:func:`param_field`); ``None`` passes where it is the field's default.
+
+    Parameters
+    ----------
+    obj : dataclass instance
+        Called from its ``__post_init__``.
+
+    Raises
+    ------
+    ValueError
+        Naming the class, the field, the value and the rule.
+    """
     owner = type(obj).__name__
     for f in fields(obj):
         rule = f.metadata.get("rule")
         if rule is None:
             continue
         value = getattr(obj, f.name)
-        object.__setattr__(obj, f.name, _check_number(owner, f.name, value, rule))
+        if value is None and f.default is None:
+            continue
+        object.__setattr__(obj, f.name, check_number(owner, f.name, value, rule))
 
 
 def units(params) -> dict[str, str]:
-    """SI unit of every numeric field of a parameter object, by field name."""
+    """SI unit of every numeric field of a parameter object, by field name.
+
+    Parameters
+    ----------
+    params : dataclass instance
+        A parameter set (or a road profile).
+
+    Returns
+    -------
+    dict
+        ``{field_name: unit}`` for the fields declared with :func:`param_field`.
+    """
     return {f.name: f.metadata["unit"] for f in fields(params) if "unit" in f.metadata}
 
 
@@ -86,19 +154,19 @@ class Corner:
     The actuator of an active suspension acts in parallel with this strut.
     """
 
-    unsprung_mass: float = _param("kg", "positive")
+    unsprung_mass: float = param_field("kg", "positive")
     """Unsprung mass of the corner (wheel, hub, brake, part of the links) [kg]."""
-    spring_stiffness: float = _param("N/m", "positive")
+    spring_stiffness: float = param_field("N/m", "positive")
     """Suspension spring stiffness, at the wheel [N/m]."""
-    damping: float = _param("N·s/m", "nonnegative")
+    damping: float = param_field("N·s/m", "nonnegative")
     """Suspension damper coefficient, at the wheel [N·s/m]."""
-    tyre_stiffness: float = _param("N/m", "positive")
+    tyre_stiffness: float = param_field("N/m", "positive")
     """Vertical tyre stiffness [N/m]."""
-    tyre_damping: float = _param("N·s/m", "nonnegative", default=0.0)
+    tyre_damping: float = param_field("N·s/m", "nonnegative", default=0.0)
     """Vertical tyre damping [N·s/m]; 0 for the usual undamped-tyre model."""
 
     def __post_init__(self):
-        _validate(self)
+        validate_fields(self)
 
 
 def _check_corner(owner: str, name: str, value) -> None:
@@ -116,33 +184,27 @@ class QuarterCar:
     The field names are a contract relied on by other code.
     """
 
-    sprung_mass: float = _param("kg", "positive")
+    sprung_mass: float = param_field("kg", "positive")
     """Body mass carried by this corner [kg]."""
-    unsprung_mass: float = _param("kg", "positive")
+    unsprung_mass: float = param_field("kg", "positive")
     """Wheel (unsprung) mass [kg]."""
-    spring_stiffness: float = _param("N/m", "positive")
+    spring_stiffness: float = param_field("N/m", "positive")
     """Suspension spring stiffness [N/m]."""
-    damping: float = _param("N·s/m", "nonnegative")
+    damping: float = param_field("N·s/m", "nonnegative")
     """Suspension damper coefficient [N·s/m]."""
-    tyre_stiffness: float = _param("N/m", "positive")
+    tyre_stiffness: float = param_field("N/m", "positive")
     """Vertical tyre stiffness [N/m]."""
-    tyre_damping: float = _param("N·s/m", "nonnegative", default=0.0)
+    tyre_damping: float = param_field("N·s/m", "nonnegative", default=0.0)
     """Vertical tyre damping [N·s/m] (default 0)."""
 
     def __post_init__(self):
-        _validate(self)
+        validate_fields(self)
 
     @property
     def corners(self) -> dict[str, Corner]:
         """The strut and tyre as the car's one corner, suffix ``""`` (as the half and
         full cars give theirs)."""
-        return {"": Corner(
-            unsprung_mass=self.unsprung_mass,
-            spring_stiffness=self.spring_stiffness,
-            damping=self.damping,
-            tyre_stiffness=self.tyre_stiffness,
-            tyre_damping=self.tyre_damping,
-        )}
+        return {"": Corner(**{f.name: getattr(self, f.name) for f in fields(Corner)})}
 
     def static_wheel_loads(self) -> dict[str, float]:
         """Static tyre load of the one corner [N]: sprung plus unsprung weight, with
@@ -163,13 +225,13 @@ class HalfCarPitch:
     inertia, or the axle totals with the whole body -- the model is the same.
     """
 
-    sprung_mass: float = _param("kg", "positive")
+    sprung_mass: float = param_field("kg", "positive")
     """Body (sprung) mass [kg]."""
-    pitch_inertia: float = _param("kg·m²", "positive")
+    pitch_inertia: float = param_field("kg·m²", "positive")
     """Body pitch moment of inertia about its centre of gravity [kg·m²]."""
-    front_distance: float = _param("m", "positive")
+    front_distance: float = param_field("m", "positive")
     """Distance from the centre of gravity forward to the front axle [m]."""
-    rear_distance: float = _param("m", "positive")
+    rear_distance: float = param_field("m", "positive")
     """Distance from the centre of gravity back to the rear axle [m]."""
     front: Corner = field(default=None)
     """Front corner (unsprung mass, strut, tyre)."""
@@ -177,7 +239,7 @@ class HalfCarPitch:
     """Rear corner (unsprung mass, strut, tyre)."""
 
     def __post_init__(self):
-        _validate(self)
+        validate_fields(self)
         _check_corner("HalfCarPitch", "front", self.front)
         _check_corner("HalfCarPitch", "rear", self.rear)
 
@@ -212,11 +274,11 @@ class HalfCarRoll:
     the dynamics are unchanged, the model only gains ``pitch*`` outputs.
     """
 
-    sprung_mass: float = _param("kg", "positive")
+    sprung_mass: float = param_field("kg", "positive")
     """Body (sprung) mass carried by this axle [kg]."""
-    roll_inertia: float = _param("kg·m²", "positive")
+    roll_inertia: float = param_field("kg·m²", "positive")
     """Body roll moment of inertia about its centre of gravity [kg·m²]."""
-    track_width: float = _param("m", "positive")
+    track_width: float = param_field("m", "positive")
     """Lateral distance between the left and right tyre contact points [m]."""
     left: Corner = field(default=None)
     """Left corner (unsprung mass per side, strut, tyre)."""
@@ -232,7 +294,7 @@ class HalfCarRoll:
     """Distance from a body pitch pivot forward of the axle to the axle [m], or None."""
 
     def __post_init__(self):
-        _validate(self)
+        validate_fields(self)
         _check_corner("HalfCarRoll", "left", self.left)
         _check_corner("HalfCarRoll", "right", self.right)
         if self.axle not in ("independent", "beam"):
@@ -247,7 +309,7 @@ class HalfCarRoll:
             value = getattr(self, name)
             if value is not None:
                 object.__setattr__(
-                    self, name, _check_number("HalfCarRoll", name, value, rule)
+                    self, name, check_number("HalfCarRoll", name, value, rule)
                 )
         if self.axle == "beam" and self.axle_roll_inertia is None:
             raise ValueError(
@@ -276,19 +338,19 @@ class HalfCarRoll:
 class Seat:
     """Driver/passenger seat: a mass on a spring-damper, mounted on the body floor."""
 
-    mass: float = _param("kg", "positive")
+    mass: float = param_field("kg", "positive")
     """Seat plus occupant mass [kg]."""
-    stiffness: float = _param("N/m", "positive")
+    stiffness: float = param_field("N/m", "positive")
     """Seat (cushion/suspension) stiffness [N/m]."""
-    damping: float = _param("N·s/m", "nonnegative")
+    damping: float = param_field("N·s/m", "nonnegative")
     """Seat damping coefficient [N·s/m]."""
-    x: float = _param("m", "finite")
+    x: float = param_field("m", "finite")
     """Longitudinal position of the mount relative to the body CG, forward + [m]."""
-    y: float = _param("m", "finite")
+    y: float = param_field("m", "finite")
     """Lateral position of the mount relative to the body CG, left + [m]."""
 
     def __post_init__(self):
-        _validate(self)
+        validate_fields(self)
 
 
 @dataclass(frozen=True)
@@ -299,19 +361,19 @@ class Absorber:
     roll only through its lever arm ``y`` and on pitch only through ``x``.
     """
 
-    mass: float = _param("kg", "positive")
+    mass: float = param_field("kg", "positive")
     """Absorber mass [kg]."""
-    stiffness: float = _param("N/m", "positive")
+    stiffness: float = param_field("N/m", "positive")
     """Absorber spring stiffness [N/m]."""
-    damping: float = _param("N·s/m", "nonnegative")
+    damping: float = param_field("N·s/m", "nonnegative")
     """Absorber damping coefficient [N·s/m]."""
-    x: float = _param("m", "finite")
+    x: float = param_field("m", "finite")
     """Longitudinal position of the attachment relative to the body CG, forward + [m]."""
-    y: float = _param("m", "finite")
+    y: float = param_field("m", "finite")
     """Lateral position of the attachment relative to the body CG, left + [m]."""
 
     def __post_init__(self):
-        _validate(self)
+        validate_fields(self)
 
     @property
     def tuning_frequency_hz(self) -> float:
@@ -327,19 +389,19 @@ class FullCar:
     Corners: ``fl`` front left, ``fr`` front right, ``rl`` rear left, ``rr`` rear right.
     """
 
-    sprung_mass: float = _param("kg", "positive")
+    sprung_mass: float = param_field("kg", "positive")
     """Body (sprung) mass [kg]."""
-    pitch_inertia: float = _param("kg·m²", "positive")
+    pitch_inertia: float = param_field("kg·m²", "positive")
     """Body pitch moment of inertia about its CG [kg·m²]."""
-    roll_inertia: float = _param("kg·m²", "positive")
+    roll_inertia: float = param_field("kg·m²", "positive")
     """Body roll moment of inertia about its CG [kg·m²]."""
-    front_distance: float = _param("m", "positive")
+    front_distance: float = param_field("m", "positive")
     """CG to front axle [m]."""
-    rear_distance: float = _param("m", "positive")
+    rear_distance: float = param_field("m", "positive")
     """CG to rear axle [m]."""
-    left_distance: float = _param("m", "positive")
+    left_distance: float = param_field("m", "positive")
     """CG to the left wheels' contact line [m]."""
-    right_distance: float = _param("m", "positive")
+    right_distance: float = param_field("m", "positive")
     """CG to the right wheels' contact line [m]."""
     fl: Corner = field(default=None)
     """Front-left corner."""
@@ -355,7 +417,7 @@ class FullCar:
     """Optional tuned vibration absorber (adds the ``absorber`` DOF)."""
 
     def __post_init__(self):
-        _validate(self)
+        validate_fields(self)
         for name in CORNERS_FULL:
             _check_corner("FullCar", name, getattr(self, name))
         if self.seat is not None and not isinstance(self.seat, Seat):

@@ -30,7 +30,23 @@ from __future__ import annotations
 
 import re
 
-__all__ = ["unit", "label", "CORNER_SETS", "corner_of", "base_of"]
+__all__ = [
+    "unit",
+    "label",
+    "CORNER_SETS",
+    "REAR_CORNERS",
+    "RIGHT_CORNERS",
+    "corner_of",
+    "base_of",
+    "signal_name",
+    "corners_of",
+    "force_input",
+    "road_input",
+    "is_road_input",
+    "is_velocity_road",
+    "road_inputs_of",
+    "front_of",
+]
 
 #: Corner suffixes of each model family.
 CORNER_SETS = {
@@ -41,6 +57,14 @@ CORNER_SETS = {
 }
 
 _ALL_CORNERS = ("front", "rear", "left", "right", "fl", "fr", "rl", "rr")
+
+#: Corner suffixes behind the front axle (they meet the road a wheelbase later).
+REAR_CORNERS = ("rear", "rl", "rr")
+
+#: Corner suffixes on the right track.
+RIGHT_CORNERS = ("right", "fr", "rr")
+
+_FRONT_OF = {"rear": "front", "rl": "fl", "rr": "fr"}
 
 _UNITS = {
     "road": "m", "road_vel": "m/s", "force": "N",
@@ -78,7 +102,18 @@ _LABELS = {
 
 
 def base_of(name: str) -> str:
-    """Signal name without its corner suffix and any ``sys.`` prefix."""
+    """Signal name without its corner suffix and any ``sys.`` prefix.
+
+    Parameters
+    ----------
+    name : str
+        Signal name, e.g. ``"travel_fl"`` or ``"plant.heave_acc"``.
+
+    Returns
+    -------
+    str
+        E.g. ``"travel"``.
+    """
     name = name.rsplit(".", 1)[-1]
     for c in _ALL_CORNERS:
         if name.endswith("_" + c):
@@ -87,7 +122,18 @@ def base_of(name: str) -> str:
 
 
 def corner_of(name: str) -> str:
-    """Corner suffix of a signal name (``""`` if none)."""
+    """Corner suffix of a signal name (``""`` if none).
+
+    Parameters
+    ----------
+    name : str
+        Signal name, e.g. ``"road_vel_rl"``.
+
+    Returns
+    -------
+    str
+        E.g. ``"rl"``; ``""`` for the quarter car's ``"travel"``.
+    """
     name = name.rsplit(".", 1)[-1]
     for c in _ALL_CORNERS:
         if name.endswith("_" + c):
@@ -95,17 +141,180 @@ def corner_of(name: str) -> str:
     return ""
 
 
+def signal_name(base: str, corner: str) -> str:
+    """The signal ``base`` of ``corner``: ``"travel_fl"``, or ``"travel"`` for the
+    quarter car's corner ``""``.
+
+    Parameters
+    ----------
+    base : str
+        Signal kind without suffix, e.g. ``"travel"``, ``"road_vel"``, ``"force"``.
+    corner : str
+        Corner suffix (``""`` for the quarter car).
+
+    Returns
+    -------
+    str
+    """
+    return f"{base}_{corner}" if corner else base
+
+
+def force_input(corner: str) -> str:
+    """Actuator input [N] of ``corner``: ``"force_fl"`` (``"force"`` for the quarter
+    car).
+
+    Parameters
+    ----------
+    corner : str
+        Corner suffix (``""`` for the quarter car).
+
+    Returns
+    -------
+    str
+    """
+    return signal_name("force", corner)
+
+
+def road_input(corner: str, velocity: bool = False) -> str:
+    """Road input of ``corner``: ``"road_<c>"`` [m], or ``"road_vel_<c>"`` [m/s] for a
+    velocity-input plant.
+
+    Parameters
+    ----------
+    corner : str
+        Corner suffix (``""`` for the quarter car).
+    velocity : bool
+        True for the velocity form's input.
+
+    Returns
+    -------
+    str
+    """
+    return signal_name("road_vel" if velocity else "road", corner)
+
+
+def is_road_input(name: str) -> bool:
+    """True for a road input, displacement (``road_<c>``) or velocity (``road_vel_<c>``).
+
+    Parameters
+    ----------
+    name : str
+        Input name.
+
+    Returns
+    -------
+    bool
+    """
+    return base_of(name) in ("road", "road_vel")
+
+
+def is_velocity_road(name: str) -> bool:
+    """True for a road *velocity* input ``road_vel_<c>`` [m/s].
+
+    Parameters
+    ----------
+    name : str
+        Input name.
+
+    Returns
+    -------
+    bool
+    """
+    return base_of(name) == "road_vel"
+
+
+def road_inputs_of(names) -> list[str]:
+    """The road inputs among ``names``, in their order.
+
+    Parameters
+    ----------
+    names : iterable of str
+        Input names, e.g. ``plant.input_labels``.
+
+    Returns
+    -------
+    list of str
+    """
+    return [n for n in names if is_road_input(n)]
+
+
+def corners_of(names) -> tuple[str, ...]:
+    """Corner suffixes of the road inputs among ``names``, in input order (each once).
+
+    Parameters
+    ----------
+    names : iterable of str
+        Input names, e.g. ``plant.input_labels``.
+
+    Returns
+    -------
+    tuple of str
+        E.g. ``("fl", "fr", "rl", "rr")``, or ``("",)`` for the quarter car.
+    """
+    out: list[str] = []
+    for n in road_inputs_of(names):
+        c = corner_of(n)
+        if c not in out:
+            out.append(c)
+    return tuple(out)
+
+
+def front_of(name: str) -> str:
+    """The front-axle signal of a rear-corner signal: ``"road_vel_rl"`` ->
+    ``"road_vel_fl"``, ``"road_rear"`` -> ``"road_front"``.
+
+    Parameters
+    ----------
+    name : str
+        Signal of a rear corner.
+
+    Returns
+    -------
+    str
+
+    Raises
+    ------
+    ValueError
+        If ``name`` is not a rear-corner signal.
+    """
+    corner = corner_of(name)
+    if corner not in _FRONT_OF:
+        raise ValueError(f"{name!r} is not a rear-corner signal (corners {REAR_CORNERS})")
+    return signal_name(base_of(name), _FRONT_OF[corner])
+
+
 def unit(name: str) -> str:
     """SI unit of a signal (``"?"`` if the name is not in the vocabulary).
 
     Shifted states (``*_shifted``) have the unit of the signal they shift.
+
+    Parameters
+    ----------
+    name : str
+        Signal (or state) name.
+
+    Returns
+    -------
+    str
     """
     base = base_of(re.sub(r"_shifted$", "", name))
     return _UNITS.get(base, "?")
 
 
 def label(name: str, with_unit: bool = True) -> str:
-    """Human-readable axis label, e.g. ``"body heave acceleration (fl) [m/s²]"``."""
+    """Human-readable axis label, e.g. ``"body heave acceleration (fl) [m/s²]"``.
+
+    Parameters
+    ----------
+    name : str
+        Signal name.
+    with_unit : bool
+        Append the SI unit in brackets.
+
+    Returns
+    -------
+    str
+    """
     base, corner = base_of(name), corner_of(name)
     text = _LABELS.get(base, name)
     if corner:

@@ -7,9 +7,13 @@ and a test asserts with :func:`assert_specs`, whose failure message lists every
 failing row.  Scenarios are simulated once per closed loop and shared by the specs
 that use them.
 
->>> from suspctl.specs import Scenario, Stable, PeakTravel, assert_specs
+>>> from suspctl import plants, presets, roads
+>>> from suspctl.specs import PeakTravel, Scenario, Stable, evaluate_specs
+>>> car = plants.plant(presets.get("study002").params)
 >>> bump = Scenario("bump", roads.HalfSineBump(0.05, 1.0), duration=3.0, speed=10.0)
->>> assert_specs(design, [Stable(), PeakTravel(0.08, bump)])        # doctest: +SKIP
+>>> rows = evaluate_specs(car, [Stable(), PeakTravel(0.08, bump)])
+>>> [(r.id, r.passed) for r in rows]
+[('stable', True), ('peak.travel', True)]
 """
 
 from __future__ import annotations
@@ -23,8 +27,10 @@ import numpy as np
 from .analysis.frequency import loop_margins
 from .analysis.metrics import DEFAULT_TAIL_FRACTION, peak, rms, step_metrics
 from .errors import unknown
-from .roads import Profile
-from .sim import Response, simulate, time_vector
+from .scenario import Scenario
+from .signals import base_of, corner_of
+from .signals import unit as signal_unit
+from .sim import Response
 
 __all__ = [
     "Scenario",
@@ -35,6 +41,7 @@ __all__ = [
     "SettlingTime",
     "RmsLimit",
     "PeakLimit",
+    "WorstPeak",
     "PeakTravel",
     "TyreLoadRatio",
     "ForceLimit",
@@ -46,41 +53,6 @@ __all__ = [
     "assert_specs",
     "format_rows",
 ]
-
-
-@dataclass(frozen=True)
-class Scenario:
-    """A closed-loop test: a road profile driven for ``duration`` seconds.
-
-    Attributes
-    ----------
-    name : str
-    road : Profile
-    duration, dt : float
-        [s].
-    speed : float, optional
-        [m/s] for space profiles and the rear delay.
-    wheelbase : float, optional
-        [m] for plants with rear wheels.
-    right : Profile, "same" or None
-        Right track (see :func:`suspctl.roads.road_inputs`).
-    delay : float, optional
-        Rear delay override [s].
-    """
-
-    name: str
-    road: Profile
-    duration: float = 5.0
-    dt: float = 1e-3
-    speed: float | None = None
-    wheelbase: float | None = None
-    right: object = "same"
-    delay: float | None = None
-
-    def run(self, system: control.StateSpace) -> Response:
-        kwargs = {"speed": self.speed, "wheelbase": self.wheelbase, "right": self.right,
-                  "delay": self.delay}
-        return simulate(system, self.road, time_vector(self.duration, self.dt), **kwargs)
 
 
 @dataclass(frozen=True)
@@ -328,9 +300,7 @@ def _in_degrees(row: SpecRow) -> SpecRow:
 
 
 def _unit(output: str) -> str:
-    from .signals import unit
-
-    u = unit(output)
+    u = signal_unit(output)
     return "" if u == "?" else u
 
 
@@ -360,8 +330,6 @@ class ComfortLimit(Spec):
 
 
 def _all_outputs(ctx, scenario, prefix):
-    from .signals import base_of
-
     res = ctx.run(scenario)
     names = [n for n in res.output_names if base_of(n) == prefix]
     if not names:
@@ -376,17 +344,50 @@ def _worst_peak(ctx, scenario, prefix: str) -> float:
 
 
 @dataclass(frozen=True)
-class PeakTravel(Spec):
-    """Peak |suspension travel| of every corner <= ``limit`` [m] (stroke limit)."""
+class WorstPeak(Spec):
+    """Peak |signal| over every output of one kind (every corner, every actuator) <=
+    ``limit``; subclasses name the kind.
+
+    Attributes
+    ----------
+    limit : float
+        Largest allowed peak, in the signal's SI unit.
+    scenario : Scenario
+        The test drive.
+    """
 
     limit: float
     scenario: Scenario
+    signal = ""  # signal kind (base name), set by each subclass
+    what = ""  # how the row describes it
 
     def evaluate(self, ctx):
-        value = _worst_peak(ctx, self.scenario, "travel")
-        return SpecRow("peak.travel", f"peak |travel| (all corners) on {self.scenario.name}",
-                       value, self.limit, value <= self.limit, "m")
+        """The worst peak of every ``signal`` output against the limit.
 
+        Parameters
+        ----------
+        ctx : _Context
+            See :meth:`Spec.evaluate`.
+        """
+        value = _worst_peak(ctx, self.scenario, self.signal)
+        return SpecRow(f"peak.{self.signal}", f"peak {self.what} on {self.scenario.name}",
+                       value, self.limit, value <= self.limit, signal_unit(self.signal))
+
+
+@dataclass(frozen=True)
+class PeakTravel(WorstPeak):
+    """Peak |suspension travel| of every corner <= ``limit`` [m] (stroke limit).
+
+    Attributes
+    ----------
+    limit : float
+        Stroke limit [m].
+    scenario : Scenario
+        The test drive.
+    """
+
+    signal = "travel"
+    what = "|travel| (all corners)"
 
 @dataclass(frozen=True)
 class TyreLoadRatio(Spec):
@@ -402,7 +403,7 @@ class TyreLoadRatio(Spec):
         res, names = _all_outputs(ctx, self.scenario, "tyre_force")
         ratios = []
         for n in names:
-            corner = n[len("tyre_force"):].lstrip("_")
+            corner = corner_of(n)
             if corner not in self.static_loads:
                 raise unknown("corner (static load)", corner, self.static_loads)
             ratios.append(float(np.abs(res[n]).max()) / float(self.static_loads[corner]))
@@ -412,16 +413,19 @@ class TyreLoadRatio(Spec):
 
 
 @dataclass(frozen=True)
-class ForceLimit(Spec):
-    """Peak |actuator force| of every actuator <= ``limit`` [N]."""
+class ForceLimit(WorstPeak):
+    """Peak |actuator force| of every actuator <= ``limit`` [N].
 
-    limit: float
-    scenario: Scenario
+    Attributes
+    ----------
+    limit : float
+        Largest allowed force [N].
+    scenario : Scenario
+        The test drive.
+    """
 
-    def evaluate(self, ctx):
-        value = _worst_peak(ctx, self.scenario, "force")
-        return SpecRow("peak.force", f"peak |actuator force| on {self.scenario.name}",
-                       value, self.limit, value <= self.limit, "N")
+    signal = "force"
+    what = "|actuator force|"
 
 
 @dataclass(frozen=True)

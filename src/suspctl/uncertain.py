@@ -38,7 +38,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from .errors import InvalidRangeError, UnknownNameError, unknown
-from .plants.batch import _field_unit, _get, replace_field
+from .plants.batch import field_unit, field_value, replace_field
 from .roads import ISO8608_CLASSES
 
 __all__ = [
@@ -245,19 +245,19 @@ class UncertainCar:
     def _field_nominal(self, path: str) -> float:
         if path in SPECIAL:
             return self.speed
-        unit = _field_unit(self.params, path)  # raises UnknownNameError naming valid fields
+        unit = field_unit(self.params, path)  # raises UnknownNameError naming valid fields
         if unit not in _LINEAR_UNITS:
             raise InvalidRangeError(
                 f"field {path!r} [{unit}] cannot be uncertain: only masses, inertias, "
                 "stiffnesses and damping coefficients (which enter the model linearly) are "
                 "supported")
-        return _get(self.params, path)
+        return field_value(self.params, path)
 
     def _check_value(self, path: str, value: float, q) -> None:
-        if value < 0 or (value == 0 and _field_unit(self.params, path) != "N·s/m"):
+        if value < 0 or (value == 0 and field_unit(self.params, path) != "N·s/m"):
             raise InvalidRangeError(
                 f"Range({q.name!r}) gives {path} = {value:g}, which crosses zero: a "
-                f"{_field_unit(self.params, path)} value must stay > 0; narrow the range")
+                f"{field_unit(self.params, path)} value must stay > 0; narrow the range")
         try:
             replace_field(self.params, path, float(value))
         except ValueError as err:

@@ -1,7 +1,7 @@
 """Analysis of plants and closed loops: modes, time metrics, comfort, frequency, and
 the closed-form random-road RMS.
 
-:func:`iso8608_rms` (from :mod:`suspctl.rms`) gives the stationary RMS of every
+:func:`iso8608_rms` (from :mod:`suspctl.covariance`) gives the stationary RMS of every
 output of a velocity-input plant or closed loop on an ISO 8608 road of class A-H at a
 speed, from one Lyapunov equation (no simulation, no seed); :func:`white_noise_rms`
 does the same for any white-noise intensities::
@@ -11,7 +11,7 @@ does the same for any white-noise intensities::
                 outputs=["heave_acc", "travel"])      # {"heave_acc": ..., "travel": ...}
 """
 
-from ..rms import iso8608_rms, white_noise_rms
+from ..covariance import iso8608_rms, white_noise_rms
 from .comfort import vdv, weighted_acceleration, weighted_rms, weighting, weighting_gain
 from .frequency import (
                         FrequencyResponse,

@@ -6,11 +6,13 @@ Design variables are parameter fields (dotted paths such as ``"unsprung_mass"`` 
 constraints are metrics of named outputs on a road:
 
 * :class:`Bump` -- RMS of an output over a window after a bump, computed exactly
-  without time stepping (:func:`suspctl.rms.bump_energy`, Van Loan);
-* :class:`TimeRoad` -- RMS or peak over a simulated road (any profile, wheelbase
-  delay, independent tracks), all designs in one :func:`suspctl.simulate_batch`;
-* :class:`NonlinearRoad` -- RMS or peak on the nonlinear car (tyre lift-off, travel
-  stops: :mod:`suspctl.nonlinear`), the population in one batched simulation;
+  without time stepping (:func:`suspctl.covariance.bump_energy`, Van Loan);
+* a :class:`suspctl.scenario.Scenario` (built by :func:`TimeRoad`) -- RMS or peak over
+  a simulated road (any profile, wheelbase delay, independent tracks), all designs in
+  one :func:`suspctl.simulate_batch`;
+* a Scenario with travel limits (built by :func:`NonlinearRoad`) -- RMS or peak on the
+  nonlinear car (tyre lift-off, travel stops: :mod:`suspctl.nonlinear`), the
+  population in one batched simulation;
 * :class:`RandomRoad` -- stationary RMS on an ISO 8608 road by the Lyapunov equation.
 
 A whole population is one batch (:func:`suspctl.plants.plant_batch`), so a
@@ -30,8 +32,9 @@ import numpy as np
 from ..analysis.metrics import peak as peak_metric
 from ..analysis.metrics import rms as rms_metric
 from ..errors import unknown
-from ..plants.batch import _field_unit, plant_batch, replace_field
+from ..plants.batch import field_unit, plant_batch, replace_field
 from ..roads import Profile
+from ..scenario import NonlinearRoad, Scenario, TimeRoad
 from ..sim import simulate_batch, time_vector
 
 __all__ = [
@@ -57,36 +60,6 @@ class Bump:
     t_end: float
     speed: float | None = None
     road: str = "displacement"
-
-
-@dataclass(frozen=True)
-class TimeRoad:
-    """A simulated road (``suspctl.roads.road_inputs`` options), window for metrics."""
-
-    profile: Profile
-    duration: float
-    dt: float = 1e-3
-    speed: float | None = None
-    wheelbase: float | None = None
-    right: object = "same"
-    window: tuple | None = None
-    road: str = "displacement"
-
-
-@dataclass(frozen=True)
-class NonlinearRoad:
-    """A simulated road on the nonlinear car (:func:`suspctl.nonlinear.simulate_batch`):
-    tyre lift-off, travel stops (``limits``), the whole population in one batch.
-    Objectives on it may be plant outputs or ``tyre_force_total``, ``stop_force`` ..."""
-
-    profile: Profile
-    duration: float
-    limits: object
-    dt: float = 1e-3
-    speed: float | None = None
-    wheelbase: float | None = None
-    right: object = "same"
-    window: tuple | None = None
 
 
 @dataclass(frozen=True)
@@ -153,7 +126,7 @@ def _evaluate_metrics(template, field_values: dict, items: list, params_list=Non
             batches[road_form] = b.with_combinations(combos) if combos else b
         return batches[road_form]
 
-    from ..rms import bump_energy, iso8608_rms
+    from ..covariance import bump_energy, iso8608_rms
 
     for ks in groups.values():
         road = items[ks[0]].road
@@ -162,8 +135,8 @@ def _evaluate_metrics(template, field_values: dict, items: list, params_list=Non
             b = batch(road.road)
             energy = bump_energy(b, road.profile, outputs, road.t_end, speed=road.speed)
             vals = np.sqrt(np.maximum(energy, 0.0) / road.t_end)
-        elif isinstance(road, TimeRoad):
-            b = batch(road.road)
+        elif isinstance(road, Scenario) and not road.nonlinear:
+            b = batch(road.form)
             t, u = _time_road_inputs(road, tuple(b.inputs))
             res = simulate_batch(b, t, u, outputs=sorted(set(outputs)))
             vals = np.zeros((N, len(ks)))
@@ -173,7 +146,7 @@ def _evaluate_metrics(template, field_values: dict, items: list, params_list=Non
                     vals[:, j] = rms_metric(t, y, road.window)
                 else:
                     vals[:, j] = peak_metric(t, y, road.window)[0]
-        elif isinstance(road, NonlinearRoad):
+        elif isinstance(road, Scenario):  # with travel limits: the nonlinear car
             from ..nonlinear import simulate_batch as nonlinear_batch
             from ..plants.batch import mechanics_batch
 
@@ -182,7 +155,7 @@ def _evaluate_metrics(template, field_values: dict, items: list, params_list=Non
             cars = mechanics_batch(params_list if params_list is not None else template,
                                    None if params_list is not None else field_values)
             t = time_vector(road.duration, road.dt)
-            res = nonlinear_batch(cars, road.profile, t, limits=road.limits, speed=road.speed,
+            res = nonlinear_batch(cars, road.road, t, limits=road.limits, speed=road.speed,
                                   wheelbase=road.wheelbase, right=road.right,
                                   outputs=sorted(set(outputs)))
             vals = np.zeros((N, len(ks)))
@@ -213,14 +186,13 @@ def evaluate_objectives(params_list, objectives) -> np.ndarray:
 
 
 @functools.lru_cache(maxsize=16)
-def _time_road_inputs(road: TimeRoad, inputs: tuple):
-    """Sampled road inputs of a TimeRoad (cached: a GA evaluates the same road every
+def _time_road_inputs(road: Scenario, inputs: tuple):
+    """Sampled road inputs of a linear Scenario (cached: a GA evaluates the same road every
     generation, and an ISO 8608 profile is costly to synthesise)."""
     from ..roads import road_inputs
 
     t = time_vector(road.duration, road.dt)
-    sig = road_inputs(list(inputs), t, road.profile, speed=road.speed,
-                      wheelbase=road.wheelbase, right=road.right)
+    sig = road_inputs(list(inputs), t, road.road, **road.road_kwargs())
     u = np.zeros((len(inputs), t.size))
     for name, y in sig.items():
         u[inputs.index(name)] = y
@@ -306,11 +278,11 @@ def _check_design(template, variables: dict, ties: dict):
             raise ValueError(f"variables[{path!r}] bounds {bounds!r} must be finite")
         if lo > hi:
             raise ValueError(f"variables[{path!r}]: lower bound {lo} > upper bound {hi}")
-        _field_unit(template, path)  # unknown field -> UnknownNameError
+        field_unit(template, path)  # unknown field -> UnknownNameError
         replace_field(template, path, lo)  # bound outside the field's rule -> ValueError
         replace_field(template, path, hi)
     for path, (source, factor) in ties.items():
-        _field_unit(template, path)
+        field_unit(template, path)
         if source not in variables:
             raise unknown("tie source (a design variable)", source, variables)
         if not (np.isfinite(factor) and factor > 0):
@@ -320,7 +292,10 @@ def _check_design(template, variables: dict, ties: dict):
 
 
 def _fields(X: np.ndarray, variables: list[str], ties: dict) -> dict:
-    values = {v: X[:, k] for k, v in enumerate(variables)}
+    """Field values of design variables (columns of X, or entries of one design x)
+    with the tied fields added: ``ties[path] = (source, factor)`` sets
+    ``path = factor * source``."""
+    values = {v: X[..., k] for k, v in enumerate(variables)}
     for path, (source, factor) in ties.items():
         values[path] = factor * values[source]
     return values
@@ -328,9 +303,7 @@ def _fields(X: np.ndarray, variables: list[str], ties: dict) -> dict:
 
 def _params_of(template, x, variables, ties):
     p = template
-    vals = {v: x[k] for k, v in enumerate(variables)}
-    for path, (source, factor) in ties.items():
-        vals[path] = factor * vals[source]
+    vals = _fields(np.asarray(x), variables, ties)
     for path, v in vals.items():
         p = replace_field(p, path, float(v))
     return p

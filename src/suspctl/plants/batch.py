@@ -178,7 +178,7 @@ def replace_field(params, path: str, value):
     return dataclasses.replace(params, **{head: value})
 
 
-def _field_unit(params, path: str) -> str:
+def field_unit(params, path: str) -> str:
     obj = params
     parts = path.split(".")
     for part in parts[:-1]:
@@ -237,7 +237,7 @@ def mechanics_batch(params, fields: dict | None = None) -> SecondOrderModel:
               for name in ("mass", "damping", "stiffness", "road_stiffness", "road_damping",
                            "element_stiffness", "element_damping")}
     for path, v in values.items():
-        unit = _field_unit(template, path)
+        unit = field_unit(template, path)
         if unit not in _LINEAR_UNITS:
             raise ValueError(
                 f"field {path!r} [{unit}] does not enter the model linearly; build the "
@@ -249,7 +249,7 @@ def mechanics_batch(params, fields: dict | None = None) -> SecondOrderModel:
             replace_field(template, path, float(v[bad][0]))  # raises, naming the field
         replace_field(template, path, float(v.min()))  # the rules are monotonic bounds
         replace_field(template, path, float(v.max()))
-        current = _get(template, path)
+        current = field_value(template, path)
         bumped = mechanics(replace_field(template, path, current + 1.0))
         delta = v - current
         for name, arr in arrays.items():
@@ -258,7 +258,7 @@ def mechanics_batch(params, fields: dict | None = None) -> SecondOrderModel:
     return dataclasses.replace(base, **arrays)
 
 
-def _get(params, path: str) -> float:
+def field_value(params, path: str) -> float:
     obj = params
     for part in path.split("."):
         obj = getattr(obj, part)

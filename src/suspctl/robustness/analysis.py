@@ -41,8 +41,8 @@ from dataclasses import dataclass, field
 import control
 import numpy as np
 
+from ..covariance import lyapunov_covariance
 from ..errors import InvalidRangeError, unknown
-from ..rms import lyapunov_covariance
 from ..roads import HalfSineBump, Profile
 from ..uncertain import Samples, UncertainCar, _structured, sample_rows
 from .batch import (

@@ -126,7 +126,7 @@ class RoadFilter:
 
     Road height under the front wheel: ``z' = -a z + w`` with ``a = 2π n_c v`` and
     ``w`` white of two-sided intensity ``q = 2π² Gd(n0) n0² v`` (the road-velocity
-    intensity of :func:`suspctl.rms.iso8608_velocity_intensity`), so the height PSD is
+    intensity of :func:`suspctl.covariance.iso8608_velocity_intensity`), so the height PSD is
     ``Gd(n0) n0² / (n² + n_c²)``: ISO 8608's ``Gd(n0) (n/n0)^-2`` above the cut-on
     ``n_c`` (default 0.011 cycles/m, the standard's lower band edge and that of
     :class:`suspctl.roads.ISO8608`), finite below it.  The road velocity is

@@ -1,4 +1,5 @@
-"""Closed-form RMS responses: stationary random roads through the Lyapunov equation.
+"""Stationary covariance and RMS of linear systems on random roads (Lyapunov equation),
+and exact RMS over a bump (Van Loan).
 
 For white-noise inputs ``w`` with two-sided intensity ``W`` (``E[w(t) w(s)^T] = W δ(t-s)``)
 the stationary state covariance of ``x' = A x + B w`` solves
@@ -25,9 +26,18 @@ import scipy.linalg
 from .errors import unknown
 from .plants.batch import PlantBatch, as_batch
 from .roads import ISO8608_CLASSES
+from .signals import (
+    REAR_CORNERS,
+    RIGHT_CORNERS,
+    corner_of,
+    front_of,
+    is_road_input,
+    is_velocity_road,
+)
 
 __all__ = [
     "bump_energy",
+    "delay_rear_inputs",
     "iso8608_rms",
     "iso8608_sources",
     "iso8608_velocity_intensity",
@@ -251,7 +261,7 @@ def iso8608_rms(plant, road_class: str, speed: float,
     q = iso8608_velocity_intensity(road_class, speed)
     inputs = (list(plant.input_labels) if isinstance(plant, control.StateSpace)
               else list(as_batch(plant).inputs))
-    roads = [n for n in inputs if n.startswith("road_vel")]
+    roads = [n for n in inputs if is_velocity_road(n)]
     if not roads:
         raise ValueError("iso8608_rms needs a velocity-input plant (road='velocity'); "
                          f"inputs are {inputs}")
@@ -263,7 +273,7 @@ def iso8608_rms(plant, road_class: str, speed: float,
         if wheelbase is None:
             raise ValueError("the plant has rear wheels: give the wheelbase [m] for the "
                              "front-to-rear delay")
-        sys = _delay_rear_inputs(plant, rear, float(wheelbase) / float(speed), pade_order)
+        sys = delay_rear_inputs(plant, rear, float(wheelbase) / float(speed), pade_order)
         sources = {k: [n for n in v if n not in rear] for k, v in sources.items()}
     intensity = {tuple(v): q for v in sources.values() if v}
     return white_noise_rms(sys, intensity, outputs)
@@ -274,25 +284,36 @@ def iso8608_sources(road_inputs: list[str], tracks: str = "identical"):
     (``{"left": [...], "right": [...]}``; one track for ``"identical"``)."""
     if tracks not in ("identical", "independent"):
         raise ValueError(f"tracks = {tracks!r}: must be 'identical' or 'independent'")
-    corner = {n: n[len("road_vel"):].lstrip("_") for n in road_inputs}
-    rear = [n for n in road_inputs if corner[n] in ("rear", "rl", "rr")]
+    rear = [n for n in road_inputs if corner_of(n) in REAR_CORNERS]
     sources: dict[str, list[str]] = {}
     for n in road_inputs:
-        side = "right" if (tracks == "independent" and corner[n] in ("right", "fr", "rr")) else "left"
+        side = "right" if (tracks == "independent" and corner_of(n) in RIGHT_CORNERS) else "left"
         sources.setdefault(side, []).append(n)
     return rear, sources
 
 
-def _front_of(name: str) -> str:
-    for rear, front in (("_rear", "_front"), ("_rl", "_fl"), ("_rr", "_fr")):
-        if name.endswith(rear):
-            return name[: -len(rear)] + front
-    raise ValueError(f"{name!r} is not a rear input")
-
-
-def _delay_rear_inputs(plant, rear: list[str], delay: float, order: int):
+def delay_rear_inputs(plant, rear: list[str], delay: float, order: int = 6):
     """The plant (StateSpace or PlantBatch) with each rear input driven by its front
-    input through a Padé delay (batched: the delay is the same for every design)."""
+    input through a Padé delay (batched: the delay is the same for every design).
+
+    Parameters
+    ----------
+    plant : control.StateSpace or PlantBatch
+        Plant with front and rear road inputs.
+    rear : list of str
+        The rear road inputs to replace (e.g. ``["road_vel_rl", "road_vel_rr"]``); each
+        is then fed by its front input (:func:`suspctl.signals.front_of`).
+    delay : float
+        Front-to-rear delay, wheelbase / speed [s].
+    order : int
+        Order of the Padé approximant of the delay.
+
+    Returns
+    -------
+    control.StateSpace or PlantBatch
+        Same kind as ``plant``, without the rear inputs, with ``order`` delay states
+        per rear input (``delay_<input>_<k>``).
+    """
     num, den = control.pade(delay, order)
     d = control.ss(control.tf(num, den))
     Ad, Bd, Cd, Dd = (np.asarray(x) for x in (d.A, d.B, d.C, d.D))
@@ -306,7 +327,7 @@ def _delay_rear_inputs(plant, rear: list[str], delay: float, order: int):
     A_aug, B_aug, C_aug, D_aug = A, B[:, :, keep].copy(), C, D[:, :, keep].copy()
     states = list(b.states)
     for nm in rear:
-        j, i = names.index(nm), names.index(_front_of(nm))
+        j, i = names.index(nm), names.index(front_of(nm))
         col = keep.index(i)
         n0 = A_aug.shape[1]
         A_new = np.zeros((N, n0 + nd, n0 + nd))
@@ -382,16 +403,16 @@ def bump_energy(plants, profile, outputs: list[str], t_end: float, speed: float 
     exo = profile.exosystem(speed)
     if not (np.isfinite(t_end) and t_end > 0):
         raise ValueError(f"t_end = {t_end!r}: must be finite and > 0 [s]")
-    roads_in = [k for k, n in enumerate(b.inputs) if n.startswith("road")]
+    roads_in = [k for k, n in enumerate(b.inputs) if is_road_input(n)]
     if not roads_in:
         raise ValueError(f"the plants have no road inputs ({b.inputs})")
-    rear = [b.inputs[k] for k in roads_in if b.inputs[k].rsplit("_", 1)[-1] in ("rear", "rl", "rr")]
+    rear = [b.inputs[k] for k in roads_in if corner_of(b.inputs[k]) in REAR_CORNERS]
     if rear:
         raise ValueError(
             f"bump_energy drives every road input at once, but {rear} are rear wheels that "
-            "meet the bump a wheelbase later; use a time simulation (suspctl.design.TimeRoad "
+            "meet the bump a wheelbase later; use a time simulation (suspctl.scenario.Scenario "
             "or suspctl.simulate_batch with wheelbase and speed) for such plants")
-    velocity = [b.inputs[k].startswith("road_vel") for k in roads_in]
+    velocity = [is_velocity_road(b.inputs[k]) for k in roads_in]
     if len(set(velocity)) != 1:
         raise ValueError("mixed displacement and velocity road inputs")
     c_in = exo.velocity if velocity[0] else exo.height

@@ -1,0 +1,63 @@
+"""Road profiles and their mapping onto a plant's road inputs.
+
+A profile is a height [m] as a function of distance along the road [m]
+(``domain="space"``, driven at a vehicle speed) or of time [s] (``domain="time"``,
+e.g. a shaker-rig signal).  :func:`road_inputs` samples a profile at the times of a
+simulation for every road input of a plant -- rear wheels see it ``wheelbase / speed``
+later, the right track may be the same profile, an independent one, or flat -- and in
+velocity form when the plant takes ``road_vel_<c>`` inputs.
+
+Profiles: :class:`Step`, :class:`HalfSineBump`, :class:`CosineBump`, :class:`CubicStepBump`
+(the ADAMS ``STEP`` bump of study 004), :class:`Sine`, :class:`PulseTrain`,
+:class:`Square`, :class:`Triangle`, :class:`GaussianPulse` and :class:`ISO8608` random
+roads (classes A-H).  Heights, lengths and speeds are validated from each field's
+metadata (unit and rule, as :mod:`suspctl.params`): a bad value raises ``ValueError``
+naming it.
+
+Modules: :mod:`.profile` (the base class), :mod:`.deterministic` (steps, bumps,
+waves), :mod:`.iso8608` (random roads), :mod:`.inputs` (a profile under every wheel,
+rear delay), :mod:`.speed` (km/h, validated speeds).
+"""
+
+from .deterministic import (
+    CosineBump,
+    CubicStepBump,
+    Exosystem,
+    Flat,
+    GaussianPulse,
+    HalfSineBump,
+    PulseTrain,
+    Sine,
+    Square,
+    Step,
+    Triangle,
+    adams_step,
+)
+from .inputs import rear_delay, road_inputs
+from .iso8608 import ISO8608, ISO8608_CLASSES
+from .profile import Profile
+from .speed import PLAUSIBLE_SPEED, kmh, to_kmh, vehicle_speed
+
+__all__ = [
+    "kmh",
+    "to_kmh",
+    "vehicle_speed",
+    "PLAUSIBLE_SPEED",
+    "Profile",
+    "Flat",
+    "Step",
+    "HalfSineBump",
+    "CosineBump",
+    "CubicStepBump",
+    "Sine",
+    "PulseTrain",
+    "Square",
+    "Triangle",
+    "GaussianPulse",
+    "ISO8608",
+    "ISO8608_CLASSES",
+    "Exosystem",
+    "adams_step",
+    "road_inputs",
+    "rear_delay",
+]

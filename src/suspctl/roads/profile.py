@@ -1,0 +1,79 @@
+"""The road-profile base class and the validation every profile shares."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..params import validate_fields
+
+__all__ = ["Profile", "DOMAINS"]
+
+#: A profile's coordinate: distance along the road [m] or time [s].
+DOMAINS = ("space", "time")
+
+
+class Profile:
+    """Base class: ``height(s)`` [m] and ``slope(s)`` [m per unit of s] at positions
+    (``domain="space"``, s in m) or times (``domain="time"``, s in s).
+
+    Subclasses are frozen dataclasses whose numeric fields are declared with
+    :func:`suspctl.params.param_field` (unit and rule); construction validates them
+    (a bad value raises ``ValueError`` naming the class, the field and the rule) and
+    the domain.
+
+    Attributes
+    ----------
+    domain : {"space", "time"}
+        What ``s`` is: distance [m] (driven at a vehicle speed) or time [s].
+    smooth : bool
+        False when the slope has Dirac jumps (no velocity form).
+    """
+
+    domain: str = "space"
+    smooth: bool = True
+
+    def __post_init__(self):
+        validate_fields(self)
+        if self.domain not in DOMAINS:
+            raise ValueError(f"{type(self).__name__}.domain = {self.domain!r}: must be "
+                             "'space' or 'time'")
+
+    def height(self, s) -> np.ndarray:  # pragma: no cover - abstract
+        """Road height [m] at ``s``.
+
+        Parameters
+        ----------
+        s : array_like
+            Positions [m] (space profiles) or times [s] (time profiles).
+
+        Returns
+        -------
+        ndarray
+            Same shape as ``s``.
+        """
+        raise NotImplementedError
+
+    def slope(self, s) -> np.ndarray:  # pragma: no cover - abstract
+        """Derivative of the height with respect to ``s`` [m/m or m/s].
+
+        Parameters
+        ----------
+        s : array_like
+            Positions [m] (space profiles) or times [s] (time profiles).
+
+        Returns
+        -------
+        ndarray
+            Same shape as ``s``.
+        """
+        raise NotImplementedError
+
+    @property
+    def unit_of_s(self) -> str:
+        """Unit of the coordinate s: ``"m"`` (space) or ``"s"`` (time)."""
+        return "m" if self.domain == "space" else "s"
+
+    def _between(self, s, start: float, length: float):
+        """``s`` as an array and the mask ``start <= s <= start + length``."""
+        s = np.asarray(s, dtype=float)
+        return s, (s >= start) & (s <= start + length)
