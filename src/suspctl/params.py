@@ -22,6 +22,8 @@ from dataclasses import MISSING, dataclass, field, fields
 from numbers import Real
 from typing import Literal
 
+from .signals import CORNER_SETS
+
 __all__ = [
     "param_field",
     "validate_fields",
@@ -39,7 +41,7 @@ __all__ = [
 ]
 
 #: Corner suffixes of the full car, in input/output order.
-CORNERS_FULL = ("fl", "fr", "rl", "rr")
+CORNERS_FULL = CORNER_SETS["full"]
 
 # rule name -> (predicate, human-readable rule)
 _RULES = {

@@ -1,19 +1,15 @@
-"""Plant models as named :class:`control.StateSpace` systems (see :mod:`.models`)."""
+"""Plant models as named :class:`control.StateSpace` systems (see :mod:`.models`).
 
+Modules: :mod:`.models` (the builders: quarter car, half cars, full car),
+:mod:`._assembly` (springs, dampers and masses -> second-order form -> state space),
+:mod:`._common` (the corner and body pieces every builder shares), :mod:`.batch`
+(stacks of plants for populations of designs).
+"""
+
+from . import models
 from ._assembly import SecondOrderModel, StateMatrices
 from .batch import PlantBatch, plant_batch, replace_field
-from .models import (
-    full_car,
-    full_car_mechanics,
-    half_car_pitch,
-    half_car_pitch_mechanics,
-    half_car_roll,
-    half_car_roll_mechanics,
-    mechanics,
-    plant,
-    quarter_car,
-    quarter_car_mechanics,
-)
+from .models import *  # noqa: F403 -- the builders, listed once in models.__all__
 
 __all__ = [
     "SecondOrderModel",
@@ -21,14 +17,5 @@ __all__ = [
     "PlantBatch",
     "plant_batch",
     "replace_field",
-    "quarter_car",
-    "half_car_pitch",
-    "half_car_roll",
-    "full_car",
-    "quarter_car_mechanics",
-    "half_car_pitch_mechanics",
-    "half_car_roll_mechanics",
-    "full_car_mechanics",
-    "mechanics",
-    "plant",
+    *models.__all__,
 ]

@@ -22,7 +22,9 @@ from dataclasses import dataclass, field, replace
 import control
 import numpy as np
 
-__all__ = ["SecondOrderModel", "StateMatrices", "Assembly", "OutputDef"]
+from ..signals import base_of, corner_of, force_input, road_input, signal_name
+
+__all__ = ["SecondOrderModel", "StateMatrices", "Assembly", "OutputDef", "vecmat"]
 
 
 @dataclass(frozen=True)
@@ -90,15 +92,15 @@ class SecondOrderModel:
     # ------------------------------------------------------------------ names
     @property
     def road_inputs(self) -> list[str]:
-        return [_suffixed("road", c) for c in self.corners]
+        return [road_input(c) for c in self.corners]
 
     @property
     def road_velocity_inputs(self) -> list[str]:
-        return [_suffixed("road_vel", c) for c in self.corners]
+        return [road_input(c, velocity=True) for c in self.corners]
 
     @property
     def force_inputs(self) -> list[str]:
-        return [_suffixed("force", c) for c in self.corners]
+        return [force_input(c) for c in self.corners]
 
     @property
     def velocity_names(self) -> list[str]:
@@ -178,24 +180,20 @@ class SecondOrderModel:
         Bu = np.concatenate([np.zeros_like(Minv @ self.force_input),
                              Minv @ self.force_input], axis=-2)
         B = np.concatenate([Br, Bu], axis=-1)
-        rows_c, rows_d, names = [], [], []
+        rows, names = [], []
         for o in self.outputs:
             # y = q.q + v.(x_v + G r) + a.Minv(-K q - C(x_v + G r) + B_r r + B_u u)
             #     + (a.G + rv) r' + r.r ; the r' term makes an output improper
             oq, ov, oa, orr, orv = self._resolve(o)
-            improper = _vm(oa, G) + orv
+            improper = vecmat(oa, G) + orv
             if np.any(np.abs(improper) > 1e-12 * max(1.0, float(np.abs(improper).max()))):
                 continue
-            cq = oq - _vm(oa, Minv, self.stiffness)
-            cv = ov - _vm(oa, Minv, self.damping)
-            d_road = (_vm(ov, G) + _vm(oa, Minv, self.road_stiffness - self.damping @ G)
+            cq = oq - vecmat(oa, Minv, self.stiffness)
+            d_road = (vecmat(ov, G) + vecmat(oa, Minv, self.road_stiffness - self.damping @ G)
                       + orr)
-            d_force = _vm(oa, Minv, self.force_input)
-            rows_c.append(_row(bs, cq, cv))
-            rows_d.append(_row(bs, d_road, d_force))
+            rows.append(self._output_rows(Minv, cq, ov, oa, d_road))
             names.append(o.name)
-        C = np.stack(rows_c, axis=-2)
-        D = np.stack(rows_d, axis=-2)
+        C, D = (np.stack(part, axis=-2) for part in zip(*rows))
         states = list(self.dofs) + [
             v + ("_shifted" if s else "") for v, s in zip(self.velocity_names, shifted)
         ]
@@ -223,7 +221,7 @@ class SecondOrderModel:
         Bu = np.concatenate([np.zeros(bs + (ne, len(self.corners))),
                              Minv @ self.force_input], axis=-2)
         B = np.concatenate([Brv, Bu], axis=-1)
-        rows_c, rows_d, names = [], [], []
+        rows, names = [], []
         structure = np.hstack([Dm, -E]).T
         pinv = np.linalg.pinv(structure)
         for o in self.outputs:
@@ -238,18 +236,23 @@ class SecondOrderModel:
             L = np.where(np.abs(L) < 1e-9 * scale, 0.0, L)
             if not np.allclose(L @ structure.T, target, atol=1e-10 * scale):
                 continue  # an absolute position: not a function of the state
-            ce = L - _vm(oa, Minv, Dm.T @ Ke)
-            cv = ov - _vm(oa, Minv, self.damping)
-            d_road = orv + _vm(oa, Minv, self.road_damping)
-            d_force = _vm(oa, Minv, self.force_input)
-            rows_c.append(_row(bs, ce, cv))
-            rows_d.append(_row(bs, d_road, d_force))
+            ce = L - vecmat(oa, Minv, Dm.T @ Ke)
+            d_road = orv + vecmat(oa, Minv, self.road_damping)
+            rows.append(self._output_rows(Minv, ce, ov, oa, d_road))
             names.append(o.name)
-        C = np.stack(rows_c, axis=-2)
-        D = np.stack(rows_d, axis=-2)
+        C, D = (np.stack(part, axis=-2) for part in zip(*rows))
         return StateMatrices(A + 0.0, B + 0.0, C + 0.0, D + 0.0,
                              tuple(self.elements) + tuple(self.velocity_names),
                              tuple(self.road_velocity_inputs + self.force_inputs), tuple(names))
+
+    def _output_rows(self, Minv, c_state, ov, oa, d_road):
+        """C and D rows of one output: ``c_state`` on the first states, the velocity
+        part (with the acceleration's damping term) on the DOF velocities, and the
+        acceleration's share of the actuator forces in D."""
+        bs = self.batch_shape
+        cv = ov - vecmat(oa, Minv, self.damping)
+        d_force = vecmat(oa, Minv, self.force_input)
+        return _row(bs, c_state, cv), _row(bs, d_road, d_force)
 
     # --------------------------------------------------------------- batching
     @staticmethod
@@ -282,7 +285,22 @@ class SecondOrderModel:
 
 @dataclass(frozen=True)
 class StateMatrices:
-    """A, B, C, D (with any leading batch dimensions) and the signal names."""
+    """A, B, C, D (with any leading batch dimensions) and the signal names.
+
+    :class:`suspctl.plants.PlantBatch` is this with a name and exactly one leading
+    (batch) dimension, validated.
+
+    Attributes
+    ----------
+    A, B, C, D : ndarray
+        Shapes (..., n, n), (..., n, m), (..., p, n), (..., p, m).
+    states : tuple of str
+        State names (n).
+    inputs : tuple of str
+        Input names (m): road inputs, then actuator forces.
+    outputs : tuple of str
+        Output names (p).
+    """
 
     A: np.ndarray
     B: np.ndarray
@@ -299,25 +317,31 @@ def _row(batch_shape: tuple, *parts: np.ndarray) -> np.ndarray:
                           axis=-1)
 
 
-def _vm(v: np.ndarray, *mats: np.ndarray) -> np.ndarray:
-    """Row vector times matrices, batched over any leading dimensions of the matrices."""
+def vecmat(v: np.ndarray, *mats: np.ndarray) -> np.ndarray:
+    """Row vector times matrices, batched over any leading dimensions of the matrices.
+
+    Parameters
+    ----------
+    v : ndarray, shape (..., n)
+        Row vector(s).
+    *mats : ndarray, shape (..., n, k)
+        Matrices multiplied in turn from the right.
+
+    Returns
+    -------
+    ndarray, shape (..., k_last)
+    """
     r = v[..., None, :]
     for m in mats:
         r = r @ m
     return r[..., 0, :]
 
 
-def _suffixed(base: str, corner: str) -> str:
-    return f"{base}_{corner}" if corner else base
-
-
 def _velocity_name(dof: str) -> str:
     """heave -> heave_vel, pitch -> pitch_rate, wheel_fl -> wheel_vel_fl, ..."""
-    if dof in ("pitch", "roll", "axle_roll"):
-        return f"{dof}_rate"
-    if dof.startswith("wheel_"):
-        return "wheel_vel_" + dof[len("wheel_"):]
-    return f"{dof}_vel"
+    base, corner = base_of(dof), corner_of(dof)
+    rate = "_rate" if base in ("pitch", "roll", "axle_roll") else "_vel"
+    return signal_name(base + rate, corner)
 
 
 class Assembly:

@@ -3,7 +3,8 @@
 from __future__ import annotations
 
 from ..params import Corner
-from ._assembly import Assembly, _suffixed
+from ..signals import signal_name
+from ._assembly import Assembly
 
 __all__ = ["add_corner", "add_body_outputs"]
 
@@ -27,8 +28,8 @@ def add_corner(asm: Assembly, corner: str, params: Corner, body_point: dict,
         with inboard springs).
     """
     strut_wheel = wheel_point if strut_point_on_wheel is None else strut_point_on_wheel
-    travel = _suffixed("travel", corner)
-    tyre = _suffixed("tyre_defl", corner)
+    travel = signal_name("travel", corner)
+    tyre = signal_name("tyre_defl", corner)
     asm.element(travel, params.spring_stiffness, params.damping, plus=body_point,
                 minus=strut_wheel)
     asm.element(tyre, params.tyre_stiffness, params.tyre_damping, plus=wheel_point,
@@ -39,15 +40,15 @@ def add_corner(asm: Assembly, corner: str, params: Corner, body_point: dict,
     for k, v in strut_wheel.items():
         rel[k] = rel.get(k, 0.0) - v
     if corner:  # body corner motion (the skyhook sensor); the quarter car has heave_*
-        asm.output(_suffixed("body_vel", corner), v=body_point)
+        asm.output(signal_name("body_vel", corner), v=body_point)
     asm.output(travel, q=rel)
-    asm.output(_suffixed("travel_vel", corner), v=rel)
+    asm.output(signal_name("travel_vel", corner), v=rel)
     asm.output(tyre, q=wheel_point, r={corner: -1.0})
     # dynamic tyre force, compression positive: -(kt * tyre_defl + ct * tyre_defl')
-    asm.output(_suffixed("tyre_force", corner), element_force=(tyre, -1.0))
-    asm.output(_suffixed("wheel", corner), q=wheel_point)
-    asm.output(_suffixed("wheel_vel", corner), v=wheel_point)
-    asm.output(_suffixed("wheel_acc", corner), a=wheel_point)
+    asm.output(signal_name("tyre_force", corner), element_force=(tyre, -1.0))
+    asm.output(signal_name("wheel", corner), q=wheel_point)
+    asm.output(signal_name("wheel_vel", corner), v=wheel_point)
+    asm.output(signal_name("wheel_acc", corner), a=wheel_point)
 
 
 def add_body_outputs(asm: Assembly, dofs: tuple[str, ...]) -> None:

@@ -25,33 +25,34 @@ import control
 import numpy as np
 
 from ..errors import unknown
-from ._assembly import SecondOrderModel
+from ._assembly import SecondOrderModel, StateMatrices
 from .models import mechanics
 
-__all__ = ["PlantBatch", "plant_batch", "mechanics_batch", "replace_field", "as_batch"]
+__all__ = ["PlantBatch", "plant_batch", "mechanics_batch", "replace_field", "as_batch",
+           "field_unit", "field_value"]
 
 _LINEAR_UNITS = {"kg", "kg·m²", "N/m", "N·s/m"}
 
 
 @dataclass(frozen=True)
-class PlantBatch:
-    """N linear systems of identical structure.
+class PlantBatch(StateMatrices):
+    """N linear systems of identical structure: :class:`StateMatrices` with one
+    leading batch axis, validated, and a name.
 
     Attributes
     ----------
     A, B, C, D : ndarray
         Shapes (N, n, n), (N, n, m), (N, p, n), (N, p, m).
-    states, inputs, outputs : tuple of str
+    states : tuple of str
+        State names (n).
+    inputs : tuple of str
+        Input names (m).
+    outputs : tuple of str
+        Output names (p).
     name : str
+        Name of the batch (members are ``name[i]``).
     """
 
-    A: np.ndarray
-    B: np.ndarray
-    C: np.ndarray
-    D: np.ndarray
-    states: tuple
-    inputs: tuple
-    outputs: tuple
     name: str = "batch"
 
     def __post_init__(self):
@@ -76,11 +77,18 @@ class PlantBatch:
 
     @property
     def nstates(self) -> int:
+        """Number of states n."""
         return self.A.shape[1]
 
     @classmethod
     def from_systems(cls, systems) -> PlantBatch:
-        """Stack ``control.StateSpace`` systems with identical signal names."""
+        """Stack ``control.StateSpace`` systems with identical signal names.
+
+        Parameters
+        ----------
+        systems : iterable of control.StateSpace
+            Continuous-time systems with the same inputs, outputs and state count.
+        """
         systems = list(systems)
         if not systems:
             raise ValueError("a PlantBatch needs at least one system")
@@ -110,14 +118,28 @@ class PlantBatch:
 
     @classmethod
     def from_model(cls, model: SecondOrderModel, road: str = "displacement") -> PlantBatch:
-        """A batched :class:`SecondOrderModel` (or a single one, as a batch of 1)."""
+        """A batched :class:`SecondOrderModel` (or a single one, as a batch of 1).
+
+        Parameters
+        ----------
+        model : SecondOrderModel
+            Batched (one leading axis) or single.
+        road : {"displacement", "velocity"}
+            Road-input form (see :meth:`SecondOrderModel.state_space`).
+        """
         if not model.batch_shape:
             model = SecondOrderModel.stack([model])
         m = model.matrices(road)
-        return cls(m.A, m.B, m.C, m.D, m.states, m.inputs, m.outputs, model.name)
+        return cls(**{f.name: getattr(m, f.name) for f in dataclasses.fields(m)}, name=model.name)
 
     def system(self, index: int) -> control.StateSpace:
-        """Member ``index`` as a ``control.StateSpace``."""
+        """Member ``index`` as a ``control.StateSpace``.
+
+        Parameters
+        ----------
+        index : int
+            Position in the batch.
+        """
         return control.ss(self.A[index], self.B[index], self.C[index], self.D[index],
                           states=list(self.states), inputs=list(self.inputs),
                           outputs=list(self.outputs), name=f"{self.name}[{index}]")
@@ -125,7 +147,14 @@ class PlantBatch:
     def with_combinations(self, combos: dict) -> PlantBatch:
         """A batch with extra outputs that are linear combinations of existing ones,
         ``{new_name: {output: coefficient, ...}}`` (e.g. body minus road =
-        ``{"travel": 1, "tyre_defl": 1}``)."""
+        ``{"travel": 1, "tyre_defl": 1}``).
+
+        Parameters
+        ----------
+        combos : dict
+            ``{new_output: {existing_output: coefficient}}``; names already present
+            are kept as they are.
+        """
         C, D, names = [self.C], [self.D], list(self.outputs)
         for new, weights in combos.items():
             if new in names:
@@ -143,12 +172,26 @@ class PlantBatch:
                                    outputs=tuple(names))
 
     def output_index(self, name: str) -> int:
+        """Position of output ``name`` (``UnknownNameError`` listing the outputs).
+
+        Parameters
+        ----------
+        name : str
+            Output name.
+        """
         try:
             return self.outputs.index(name)
         except ValueError:
             raise unknown("output", name, self.outputs) from None
 
     def input_index(self, name: str) -> int:
+        """Position of input ``name`` (``UnknownNameError`` listing the inputs).
+
+        Parameters
+        ----------
+        name : str
+            Input name.
+        """
         try:
             return self.inputs.index(name)
         except ValueError:
@@ -156,7 +199,13 @@ class PlantBatch:
 
 
 def as_batch(plants) -> PlantBatch:
-    """A PlantBatch from a PlantBatch, one StateSpace or a list of them."""
+    """A PlantBatch from a PlantBatch, one StateSpace or a list of them.
+
+    Parameters
+    ----------
+    plants : PlantBatch, control.StateSpace or list of control.StateSpace
+        Returned as it is if already a batch.
+    """
     if isinstance(plants, PlantBatch):
         return plants
     if isinstance(plants, control.StateSpace):
@@ -165,7 +214,22 @@ def as_batch(plants) -> PlantBatch:
 
 
 def replace_field(params, path: str, value):
-    """``dataclasses.replace`` along a dotted path (``"front.damping"``), validated."""
+    """``dataclasses.replace`` along a dotted path (``"front.damping"``), validated.
+
+    Parameters
+    ----------
+    params : dataclass instance
+        A parameter set.
+    path : str
+        Field name, dotted for nested parts (``"absorber.mass"``).
+    value : object
+        The new value (validated by the parameter class).
+
+    Returns
+    -------
+    dataclass instance
+        A new parameter set.
+    """
     head, _, rest = path.partition(".")
     if not dataclasses.is_dataclass(params) or head not in {f.name for f in dataclasses.fields(params)}:
         valid = [f.name for f in dataclasses.fields(params)] if dataclasses.is_dataclass(params) else []
@@ -179,6 +243,21 @@ def replace_field(params, path: str, value):
 
 
 def field_unit(params, path: str) -> str:
+    """SI unit of the field at a dotted path (``UnknownNameError`` naming the valid
+    fields or parts).
+
+    Parameters
+    ----------
+    params : dataclass instance
+        A parameter set.
+    path : str
+        Field name, dotted for nested parts.
+
+    Returns
+    -------
+    str
+        ``""`` for a field without a unit.
+    """
     obj = params
     parts = path.split(".")
     for part in parts[:-1]:
@@ -223,7 +302,20 @@ def plant_batch(params, road: str = "displacement", fields: dict | None = None) 
 
 def mechanics_batch(params, fields: dict | None = None) -> SecondOrderModel:
     """The batched :class:`SecondOrderModel` behind :func:`plant_batch` (same
-    arguments, without ``road``): what the nonlinear car is built from."""
+    arguments, without ``road``): what the nonlinear car is built from.
+
+    Parameters
+    ----------
+    params : parameter set or list of parameter sets
+        As for :func:`plant_batch`.
+    fields : dict, optional
+        As for :func:`plant_batch`.
+
+    Returns
+    -------
+    SecondOrderModel
+        With one leading batch axis.
+    """
     if fields is None:
         return SecondOrderModel.stack([mechanics(p) for p in params])
     template = params
@@ -259,6 +351,19 @@ def mechanics_batch(params, fields: dict | None = None) -> SecondOrderModel:
 
 
 def field_value(params, path: str) -> float:
+    """Value of the field at a dotted path, as a float.
+
+    Parameters
+    ----------
+    params : dataclass instance
+        A parameter set.
+    path : str
+        Field name, dotted for nested parts.
+
+    Returns
+    -------
+    float
+    """
     obj = params
     for part in path.split("."):
         obj = getattr(obj, part)

@@ -29,6 +29,7 @@ from __future__ import annotations
 import control
 
 from ..params import FullCar, HalfCarPitch, HalfCarRoll, QuarterCar
+from ..signals import CORNER_SETS, signal_name
 from ._assembly import Assembly, SecondOrderModel
 from ._common import add_body_outputs, add_corner, add_mass_on_body
 
@@ -53,9 +54,19 @@ def _check(p, cls):
 
 # ------------------------------------------------------------------ quarter car
 def quarter_car_mechanics(p: QuarterCar) -> SecondOrderModel:
-    """Second-order form of the quarter car; DOFs ``heave`` (body) and ``wheel`` [m]."""
+    """Second-order form of the quarter car; DOFs ``heave`` (body) and ``wheel`` [m].
+
+    Parameters
+    ----------
+    p : QuarterCar
+        Validated parameters.
+
+    Returns
+    -------
+    SecondOrderModel
+    """
     _check(p, QuarterCar)
-    asm = Assembly("quarter_car", corners=("",))
+    asm = Assembly("quarter_car", corners=CORNER_SETS["quarter"])
     asm.dof("heave", p.sprung_mass)
     asm.dof("wheel", p.unsprung_mass)
     add_body_outputs(asm, ("heave",))
@@ -69,6 +80,7 @@ def quarter_car(p: QuarterCar, road: str = "displacement") -> control.StateSpace
     Parameters
     ----------
     p : QuarterCar
+        Validated parameters.
     road : {"displacement", "velocity"}
         Road input as displacement ``road`` [m] or velocity ``road_vel`` [m/s].
 
@@ -86,9 +98,19 @@ def quarter_car(p: QuarterCar, road: str = "displacement") -> control.StateSpace
 # --------------------------------------------------------- pitch-plane half car
 def half_car_pitch_mechanics(p: HalfCarPitch) -> SecondOrderModel:
     """Second-order form; DOFs ``heave`` [m], ``pitch`` [rad], ``wheel_front``,
-    ``wheel_rear`` [m].  Front body point ``heave - a*pitch``, rear ``heave + b*pitch``."""
+    ``wheel_rear`` [m].  Front body point ``heave - a*pitch``, rear ``heave + b*pitch``.
+
+    Parameters
+    ----------
+    p : HalfCarPitch
+        Validated parameters.
+
+    Returns
+    -------
+    SecondOrderModel
+    """
     _check(p, HalfCarPitch)
-    asm = Assembly("half_car_pitch", corners=("front", "rear"))
+    asm = Assembly("half_car_pitch", corners=CORNER_SETS["pitch"])
     asm.dof("heave", p.sprung_mass)
     asm.dof("pitch", p.pitch_inertia, unit="rad")
     asm.dof("wheel_front", p.front.unsprung_mass)
@@ -103,7 +125,20 @@ def half_car_pitch_mechanics(p: HalfCarPitch) -> SecondOrderModel:
 def half_car_pitch(p: HalfCarPitch, road: str = "displacement") -> control.StateSpace:
     """Pitch-plane half car: inputs ``road_front``, ``road_rear`` (or ``road_vel_*``),
     ``force_front``, ``force_rear``; outputs heave/pitch families and per-corner
-    ``travel_*``, ``tyre_defl_*``, ``tyre_force_*``, ``wheel_*``, ``wheel_acc_*``."""
+    ``travel_*``, ``tyre_defl_*``, ``tyre_force_*``, ``wheel_*``, ``wheel_acc_*``.
+
+    Parameters
+    ----------
+    p : HalfCarPitch
+        Validated parameters.
+    road : {"displacement", "velocity"}
+        Road inputs as displacements ``road_<c>`` [m] or velocities ``road_vel_<c>``
+        [m/s].
+
+    Returns
+    -------
+    control.StateSpace
+    """
     return half_car_pitch_mechanics(p).state_space(road)
 
 
@@ -111,9 +146,19 @@ def half_car_pitch(p: HalfCarPitch, road: str = "displacement") -> control.State
 def half_car_roll_mechanics(p: HalfCarRoll) -> SecondOrderModel:
     """Second-order form; DOFs ``heave`` [m], ``roll`` [rad] and either
     ``wheel_left``, ``wheel_right`` [m] or (beam axle) ``axle_heave`` [m],
-    ``axle_roll`` [rad].  Left points are at y = +w/2, right at y = -w/2."""
+    ``axle_roll`` [rad].  Left points are at y = +w/2, right at y = -w/2.
+
+    Parameters
+    ----------
+    p : HalfCarRoll
+        Validated parameters.
+
+    Returns
+    -------
+    SecondOrderModel
+    """
     _check(p, HalfCarRoll)
-    asm = Assembly("half_car_roll", corners=("left", "right"))
+    asm = Assembly("half_car_roll", corners=CORNER_SETS["roll"])
     asm.dof("heave", p.sprung_mass)
     asm.dof("roll", p.roll_inertia, unit="rad")
     half_track, half_strut = 0.5 * p.track_width, 0.5 * p.strut_track
@@ -130,7 +175,7 @@ def half_car_roll_mechanics(p: HalfCarRoll) -> SecondOrderModel:
             wheel = {"axle_heave": 1.0, "axle_roll": sign * half_track}
             strut = {"axle_heave": 1.0, "axle_roll": sign * half_strut}
         else:
-            wheel = {f"wheel_{side}": 1.0}
+            wheel = {signal_name("wheel", side): 1.0}
             strut = None
         add_corner(asm, side, p.corners[side], body, wheel, strut)
     if p.pitch_arm is not None:
@@ -144,7 +189,20 @@ def half_car_roll_mechanics(p: HalfCarRoll) -> SecondOrderModel:
 def half_car_roll(p: HalfCarRoll, road: str = "displacement") -> control.StateSpace:
     """Roll-plane half car: inputs ``road_left``, ``road_right`` (or ``road_vel_*``),
     ``force_left``, ``force_right``; outputs heave/roll families (pitch too when
-    ``p.pitch_arm`` is set) and per-corner signals."""
+    ``p.pitch_arm`` is set) and per-corner signals.
+
+    Parameters
+    ----------
+    p : HalfCarRoll
+        Validated parameters.
+    road : {"displacement", "velocity"}
+        Road inputs as displacements ``road_<c>`` [m] or velocities ``road_vel_<c>``
+        [m/s].
+
+    Returns
+    -------
+    control.StateSpace
+    """
     return half_car_roll_mechanics(p).state_space(road)
 
 
@@ -152,18 +210,28 @@ def half_car_roll(p: HalfCarRoll, road: str = "displacement") -> control.StateSp
 def full_car_mechanics(p: FullCar) -> SecondOrderModel:
     """Second-order form; DOFs ``heave``, ``pitch``, ``roll``, ``wheel_fl``,
     ``wheel_fr``, ``wheel_rl``, ``wheel_rr`` and, when present, ``seat`` and
-    ``absorber`` [m, rad]."""
+    ``absorber`` [m, rad].
+
+    Parameters
+    ----------
+    p : FullCar
+        Validated parameters.
+
+    Returns
+    -------
+    SecondOrderModel
+    """
     _check(p, FullCar)
-    asm = Assembly("full_car", corners=("fl", "fr", "rl", "rr"))
+    asm = Assembly("full_car", corners=CORNER_SETS["full"])
     asm.dof("heave", p.sprung_mass)
     asm.dof("pitch", p.pitch_inertia, unit="rad")
     asm.dof("roll", p.roll_inertia, unit="rad")
-    for c in ("fl", "fr", "rl", "rr"):
-        asm.dof(f"wheel_{c}", p.corners[c].unsprung_mass)
+    for c in CORNER_SETS["full"]:
+        asm.dof(signal_name("wheel", c), p.corners[c].unsprung_mass)
     add_body_outputs(asm, ("heave", "pitch", "roll"))
-    for c in ("fl", "fr", "rl", "rr"):
+    for c in CORNER_SETS["full"]:
         x, y = p.corner_position(c)
-        add_corner(asm, c, p.corners[c], _body_point(x, y), {f"wheel_{c}": 1.0})
+        add_corner(asm, c, p.corners[c], _body_point(x, y), {signal_name("wheel", c): 1.0})
     if p.seat is not None:
         s = p.seat
         add_mass_on_body(asm, "seat", s.mass, s.stiffness, s.damping, _body_point(s.x, s.y))
@@ -182,7 +250,20 @@ def full_car(p: FullCar, road: str = "displacement") -> control.StateSpace:
     """Full car (7 DOF, 8 with seat, 9 with absorber): inputs ``road_fl`` ...
     ``road_rr`` (or ``road_vel_*``) and ``force_fl`` ... ``force_rr``; outputs heave,
     pitch and roll families, per-corner signals, and ``seat``/``seat_acc``,
-    ``absorber``/``absorber_acc`` when present."""
+    ``absorber``/``absorber_acc`` when present.
+
+    Parameters
+    ----------
+    p : FullCar
+        Validated parameters.
+    road : {"displacement", "velocity"}
+        Road inputs as displacements ``road_<c>`` [m] or velocities ``road_vel_<c>``
+        [m/s].
+
+    Returns
+    -------
+    control.StateSpace
+    """
     return full_car_mechanics(p).state_space(road)
 
 
@@ -196,7 +277,17 @@ _MECHANICS = {
 
 
 def mechanics(p) -> SecondOrderModel:
-    """Second-order form of any parameter set."""
+    """Second-order form of any parameter set.
+
+    Parameters
+    ----------
+    p : QuarterCar, HalfCarPitch, HalfCarRoll or FullCar
+        Validated parameters.
+
+    Returns
+    -------
+    SecondOrderModel
+    """
     try:
         return _MECHANICS[type(p)](p)
     except KeyError:
@@ -207,5 +298,18 @@ def mechanics(p) -> SecondOrderModel:
 
 
 def plant(p, road: str = "displacement") -> control.StateSpace:
-    """State space of any parameter set (dispatches on its type)."""
+    """State space of any parameter set (dispatches on its type).
+
+    Parameters
+    ----------
+    p : QuarterCar, HalfCarPitch, HalfCarRoll or FullCar
+        Validated parameters.
+    road : {"displacement", "velocity"}
+        Road inputs as displacements ``road_<c>`` [m] or velocities ``road_vel_<c>``
+        [m/s].
+
+    Returns
+    -------
+    control.StateSpace
+    """
     return mechanics(p).state_space(road)
