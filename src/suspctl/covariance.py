@@ -207,7 +207,23 @@ def white_noise_rms(plants, intensity: dict, outputs: list[str] | None = None) -
 
 def iso8608_velocity_intensity(road_class: str, speed: float, n0: float = 0.1) -> float:
     """Two-sided white-noise intensity of the road velocity of an ISO 8608 road
-    (waviness 2) at ``speed`` [m/s]: ``q = 2π² Gd(n0) n0² v`` [m²/s]."""
+    (waviness 2) at ``speed`` [m/s]: ``q = 2π² Gd(n0) n0² v`` [m²/s].
+
+    Parameters
+    ----------
+    road_class : str
+        "A" ... "H".
+    speed : float
+        Vehicle speed [m/s].
+    n0 : float
+        Reference spatial frequency of the class's Gd(n0) [cycles/m] (0.1 in the
+        standard).
+
+    Returns
+    -------
+    float
+        q [m²/s].
+    """
     if road_class not in ISO8608_CLASSES:
         raise unknown("ISO 8608 road class", road_class, ISO8608_CLASSES)
     from .roads import vehicle_speed
@@ -236,7 +252,9 @@ def iso8608_rms(plant, road_class: str, speed: float,
         same class.
     wheelbase : float, optional
         Needed when the plant has rear wheels: they see the front track
-        ``wheelbase / speed`` later (a Padé approximant of ``pade_order``).
+        ``wheelbase / speed`` later (a Padé approximant of ``pade_order``) [m].
+    pade_order : int
+        Order of the Padé approximant of the rear delay.
 
     Returns
     -------
@@ -281,7 +299,22 @@ def iso8608_rms(plant, road_class: str, speed: float,
 
 def iso8608_sources(road_inputs: list[str], tracks: str = "identical"):
     """Rear road inputs, and the road inputs fed by each independent track noise
-    (``{"left": [...], "right": [...]}``; one track for ``"identical"``)."""
+    (``{"left": [...], "right": [...]}``; one track for ``"identical"``).
+
+    Parameters
+    ----------
+    road_inputs : list of str
+        The plant's road inputs (``road_vel_<c>``).
+    tracks : {"identical", "independent"}
+        One profile under both tracks, or one per track.
+
+    Returns
+    -------
+    rear : list of str
+        Road inputs of rear corners.
+    sources : dict
+        ``{track: [road inputs driven by it]}``.
+    """
     if tracks not in ("identical", "independent"):
         raise ValueError(f"tracks = {tracks!r}: must be 'identical' or 'independent'")
     rear = [n for n in road_inputs if corner_of(n) in REAR_CORNERS]

@@ -154,18 +154,26 @@ class Corner:
     """One suspension corner: unsprung mass, suspension strut and tyre.
 
     The actuator of an active suspension acts in parallel with this strut.
+
+    Attributes
+    ----------
+    unsprung_mass : float
+        Unsprung mass of the corner (wheel, hub, brake, part of the links) [kg].
+    spring_stiffness : float
+        Suspension spring stiffness, at the wheel [N/m].
+    damping : float
+        Suspension damper coefficient, at the wheel [N·s/m].
+    tyre_stiffness : float
+        Vertical tyre stiffness [N/m].
+    tyre_damping : float
+        Vertical tyre damping [N·s/m]; 0 for the usual undamped-tyre model.
     """
 
     unsprung_mass: float = param_field("kg", "positive")
-    """Unsprung mass of the corner (wheel, hub, brake, part of the links) [kg]."""
     spring_stiffness: float = param_field("N/m", "positive")
-    """Suspension spring stiffness, at the wheel [N/m]."""
     damping: float = param_field("N·s/m", "nonnegative")
-    """Suspension damper coefficient, at the wheel [N·s/m]."""
     tyre_stiffness: float = param_field("N/m", "positive")
-    """Vertical tyre stiffness [N/m]."""
     tyre_damping: float = param_field("N·s/m", "nonnegative", default=0.0)
-    """Vertical tyre damping [N·s/m]; 0 for the usual undamped-tyre model."""
 
     def __post_init__(self):
         validate_fields(self)
@@ -184,20 +192,29 @@ class QuarterCar:
     (wheel) mass on a tyre spring (and optional tyre damper).
 
     The field names are a contract relied on by other code.
+
+    Attributes
+    ----------
+    sprung_mass : float
+        Body mass carried by this corner [kg].
+    unsprung_mass : float
+        Wheel (unsprung) mass [kg].
+    spring_stiffness : float
+        Suspension spring stiffness [N/m].
+    damping : float
+        Suspension damper coefficient [N·s/m].
+    tyre_stiffness : float
+        Vertical tyre stiffness [N/m].
+    tyre_damping : float
+        Vertical tyre damping [N·s/m] (default 0).
     """
 
     sprung_mass: float = param_field("kg", "positive")
-    """Body mass carried by this corner [kg]."""
     unsprung_mass: float = param_field("kg", "positive")
-    """Wheel (unsprung) mass [kg]."""
     spring_stiffness: float = param_field("N/m", "positive")
-    """Suspension spring stiffness [N/m]."""
     damping: float = param_field("N·s/m", "nonnegative")
-    """Suspension damper coefficient [N·s/m]."""
     tyre_stiffness: float = param_field("N/m", "positive")
-    """Vertical tyre stiffness [N/m]."""
     tyre_damping: float = param_field("N·s/m", "nonnegative", default=0.0)
-    """Vertical tyre damping [N·s/m] (default 0)."""
 
     def __post_init__(self):
         validate_fields(self)
@@ -225,20 +242,29 @@ class HalfCarPitch:
     ``front`` and ``rear`` are the corners of one side of the car (a "bicycle" model):
     give the per-wheel values of one side with half the body mass and half the pitch
     inertia, or the axle totals with the whole body -- the model is the same.
+
+    Attributes
+    ----------
+    sprung_mass : float
+        Body (sprung) mass [kg].
+    pitch_inertia : float
+        Body pitch moment of inertia about its centre of gravity [kg·m²].
+    front_distance : float
+        Distance from the centre of gravity forward to the front axle [m].
+    rear_distance : float
+        Distance from the centre of gravity back to the rear axle [m].
+    front : Corner
+        Front corner (unsprung mass, strut, tyre).
+    rear : Corner
+        Rear corner (unsprung mass, strut, tyre).
     """
 
     sprung_mass: float = param_field("kg", "positive")
-    """Body (sprung) mass [kg]."""
     pitch_inertia: float = param_field("kg·m²", "positive")
-    """Body pitch moment of inertia about its centre of gravity [kg·m²]."""
     front_distance: float = param_field("m", "positive")
-    """Distance from the centre of gravity forward to the front axle [m]."""
     rear_distance: float = param_field("m", "positive")
-    """Distance from the centre of gravity back to the rear axle [m]."""
     front: Corner = field(default=None)
-    """Front corner (unsprung mass, strut, tyre)."""
     rear: Corner = field(default=None)
-    """Rear corner (unsprung mass, strut, tyre)."""
 
     def __post_init__(self):
         validate_fields(self)
@@ -274,26 +300,38 @@ class HalfCarRoll:
     ``pitch_arm`` optionally turns the body's heave at the axle into a pitch angle about
     a pivot that far ahead of the axle (the spherical-joint half car of study 004):
     the dynamics are unchanged, the model only gains ``pitch*`` outputs.
+
+    Attributes
+    ----------
+    sprung_mass : float
+        Body (sprung) mass carried by this axle [kg].
+    roll_inertia : float
+        Body roll moment of inertia about its centre of gravity [kg·m²].
+    track_width : float
+        Lateral distance between the left and right tyre contact points [m].
+    left : Corner
+        Left corner (unsprung mass per side, strut, tyre).
+    right : Corner
+        Right corner (unsprung mass per side, strut, tyre).
+    axle : {"independent", "beam"}
+        ``"independent"`` wheels, or a rigid ``"beam"`` axle.
+    axle_roll_inertia : float, optional
+        Roll inertia of a beam axle about its centre [kg·m²]; required for ``"beam"``.
+    spring_track : float, optional
+        Lateral distance between the left and right struts [m]; default: the track.
+    pitch_arm : float, optional
+        Distance from a body pitch pivot forward of the axle to the axle [m], or None.
     """
 
     sprung_mass: float = param_field("kg", "positive")
-    """Body (sprung) mass carried by this axle [kg]."""
     roll_inertia: float = param_field("kg·m²", "positive")
-    """Body roll moment of inertia about its centre of gravity [kg·m²]."""
     track_width: float = param_field("m", "positive")
-    """Lateral distance between the left and right tyre contact points [m]."""
     left: Corner = field(default=None)
-    """Left corner (unsprung mass per side, strut, tyre)."""
     right: Corner = field(default=None)
-    """Right corner (unsprung mass per side, strut, tyre)."""
     axle: Literal["independent", "beam"] = "independent"
-    """``"independent"`` wheels, or a rigid ``"beam"`` axle."""
     axle_roll_inertia: float | None = None
-    """Roll inertia of a beam axle about its centre [kg·m²]; required for ``"beam"``."""
     spring_track: float | None = None
-    """Lateral distance between the left and right struts [m]; default: the track."""
     pitch_arm: float | None = None
-    """Distance from a body pitch pivot forward of the axle to the axle [m], or None."""
 
     def __post_init__(self):
         validate_fields(self)
@@ -338,18 +376,27 @@ class HalfCarRoll:
 
 @dataclass(frozen=True)
 class Seat:
-    """Driver/passenger seat: a mass on a spring-damper, mounted on the body floor."""
+    """Driver/passenger seat: a mass on a spring-damper, mounted on the body floor.
+
+    Attributes
+    ----------
+    mass : float
+        Seat plus occupant mass [kg].
+    stiffness : float
+        Seat (cushion/suspension) stiffness [N/m].
+    damping : float
+        Seat damping coefficient [N·s/m].
+    x : float
+        Longitudinal position of the mount relative to the body CG, forward + [m].
+    y : float
+        Lateral position of the mount relative to the body CG, left + [m].
+    """
 
     mass: float = param_field("kg", "positive")
-    """Seat plus occupant mass [kg]."""
     stiffness: float = param_field("N/m", "positive")
-    """Seat (cushion/suspension) stiffness [N/m]."""
     damping: float = param_field("N·s/m", "nonnegative")
-    """Seat damping coefficient [N·s/m]."""
     x: float = param_field("m", "finite")
-    """Longitudinal position of the mount relative to the body CG, forward + [m]."""
     y: float = param_field("m", "finite")
-    """Lateral position of the mount relative to the body CG, left + [m]."""
 
     def __post_init__(self):
         validate_fields(self)
@@ -361,18 +408,26 @@ class Absorber:
 
     Its tuning frequency is ``sqrt(stiffness / mass)``.  A vertical absorber acts on
     roll only through its lever arm ``y`` and on pitch only through ``x``.
+
+    Attributes
+    ----------
+    mass : float
+        Absorber mass [kg].
+    stiffness : float
+        Absorber spring stiffness [N/m].
+    damping : float
+        Absorber damping coefficient [N·s/m].
+    x : float
+        Longitudinal position of the attachment relative to the body CG, forward + [m].
+    y : float
+        Lateral position of the attachment relative to the body CG, left + [m].
     """
 
     mass: float = param_field("kg", "positive")
-    """Absorber mass [kg]."""
     stiffness: float = param_field("N/m", "positive")
-    """Absorber spring stiffness [N/m]."""
     damping: float = param_field("N·s/m", "nonnegative")
-    """Absorber damping coefficient [N·s/m]."""
     x: float = param_field("m", "finite")
-    """Longitudinal position of the attachment relative to the body CG, forward + [m]."""
     y: float = param_field("m", "finite")
-    """Lateral position of the attachment relative to the body CG, left + [m]."""
 
     def __post_init__(self):
         validate_fields(self)
@@ -389,34 +444,50 @@ class FullCar:
     (8 DOF) and a tuned vibration absorber (one more DOF).
 
     Corners: ``fl`` front left, ``fr`` front right, ``rl`` rear left, ``rr`` rear right.
+
+    Attributes
+    ----------
+    sprung_mass : float
+        Body (sprung) mass [kg].
+    pitch_inertia : float
+        Body pitch moment of inertia about its CG [kg·m²].
+    roll_inertia : float
+        Body roll moment of inertia about its CG [kg·m²].
+    front_distance : float
+        CG to front axle [m].
+    rear_distance : float
+        CG to rear axle [m].
+    left_distance : float
+        CG to the left wheels' contact line [m].
+    right_distance : float
+        CG to the right wheels' contact line [m].
+    fl : Corner
+        Front-left corner.
+    fr : Corner
+        Front-right corner.
+    rl : Corner
+        Rear-left corner.
+    rr : Corner
+        Rear-right corner.
+    seat : Seat, optional
+        Optional seat (adds the ``seat`` DOF).
+    absorber : Absorber, optional
+        Optional tuned vibration absorber (adds the ``absorber`` DOF).
     """
 
     sprung_mass: float = param_field("kg", "positive")
-    """Body (sprung) mass [kg]."""
     pitch_inertia: float = param_field("kg·m²", "positive")
-    """Body pitch moment of inertia about its CG [kg·m²]."""
     roll_inertia: float = param_field("kg·m²", "positive")
-    """Body roll moment of inertia about its CG [kg·m²]."""
     front_distance: float = param_field("m", "positive")
-    """CG to front axle [m]."""
     rear_distance: float = param_field("m", "positive")
-    """CG to rear axle [m]."""
     left_distance: float = param_field("m", "positive")
-    """CG to the left wheels' contact line [m]."""
     right_distance: float = param_field("m", "positive")
-    """CG to the right wheels' contact line [m]."""
     fl: Corner = field(default=None)
-    """Front-left corner."""
     fr: Corner = field(default=None)
-    """Front-right corner."""
     rl: Corner = field(default=None)
-    """Rear-left corner."""
     rr: Corner = field(default=None)
-    """Rear-right corner."""
     seat: Seat | None = None
-    """Optional seat (adds the ``seat`` DOF)."""
     absorber: Absorber | None = None
-    """Optional tuned vibration absorber (adds the ``absorber`` DOF)."""
 
     def __post_init__(self):
         validate_fields(self)
@@ -444,7 +515,17 @@ class FullCar:
         return {name: getattr(self, name) for name in CORNERS_FULL}
 
     def corner_position(self, corner: str) -> tuple[float, float]:
-        """(x, y) of a corner relative to the CG [m] (x forward, y left)."""
+        """(x, y) of a corner relative to the CG [m] (x forward, y left).
+
+        Parameters
+        ----------
+        corner : {"fl", "fr", "rl", "rr"}
+            Corner suffix.
+
+        Returns
+        -------
+        tuple of float
+        """
         x = self.front_distance if corner[0] == "f" else -self.rear_distance
         y = self.left_distance if corner[1] == "l" else -self.right_distance
         return x, y

@@ -80,6 +80,7 @@ class SpecRow:
     relation: str = "<="
 
     def as_dict(self) -> dict:
+        """The row as a plain dict (for results.json)."""
         return {"id": self.id, "description": self.description, "value": self.value,
                 "limit": self.limit, "passed": self.passed, "unit": self.unit,
                 "relation": self.relation}
@@ -165,13 +166,28 @@ class Spec:
         specs.  Returns one :class:`SpecRow` whose ``value`` and ``limit`` are in
         ``unit`` and whose ``passed`` is ``value <relation> limit``.  A subclass
         writes its own ``evaluate`` the same way.
+
+        Parameters
+        ----------
+        ctx : _Context
+            The closed loop under test and its shared simulations.
+
+        Returns
+        -------
+        SpecRow
         """
         raise NotImplementedError
 
 
 @dataclass(frozen=True)
 class Stable(Spec):
-    """All closed-loop poles have real part < -``margin`` [1/s]; value: max real part."""
+    """All closed-loop poles have real part < -``margin`` [1/s]; value: max real part.
+
+    Attributes
+    ----------
+    margin : float
+        Required stability margin [1/s] (0: asymptotically stable).
+    """
 
     margin: float = 0.0
 
@@ -197,7 +213,19 @@ def _step_of(ctx, scenario, output, threshold, t_step, tail):
 @dataclass(frozen=True)
 class Overshoot(Spec):
     """Classical overshoot [%] of ``output`` in a step scenario <= ``limit``; the final
-    value is the loop's DC gain times the road's final height (fails if unstable)."""
+    value is the loop's DC gain times the road's final height (fails if unstable).
+
+    Attributes
+    ----------
+    output : str
+        Output name.
+    limit : float
+        Largest allowed overshoot [%].
+    scenario : Scenario
+        The test drive (simulated once per closed loop).
+    t_step : float
+        Time of the step [s].
+    """
 
     output: str
     limit: float
@@ -225,7 +253,23 @@ class SettlingTime(Spec):
     ``limit``, by :func:`suspctl.analysis.metrics.settling`: the final value is the
     loop's DC gain times the road's final height, and a response that has not stayed
     in the band for ``tail`` seconds (default: the last 10 % of the window after the
-    step) before the scenario ends fails as "not settled within T"."""
+    step) before the scenario ends fails as "not settled within T".
+
+    Attributes
+    ----------
+    output : str
+        Output name.
+    limit : float
+        Largest allowed settling time [s].
+    scenario : Scenario
+        The test drive (simulated once per closed loop).
+    threshold : float
+        Half-width of the settling band, as a fraction of the final value.
+    t_step : float
+        Time of the step [s].
+    tail : float, optional
+        How long the response must stay in the band before the end [s].
+    """
 
     output: str
     limit: float
@@ -254,7 +298,19 @@ class SettlingTime(Spec):
 @dataclass(frozen=True)
 class RmsLimit(Spec):
     """RMS of ``output`` over ``window`` of a scenario <= ``limit`` (output unit, SI;
-    an angle's row is shown in degrees)."""
+    an angle's row is shown in degrees).
+
+    Attributes
+    ----------
+    output : str
+        Output name.
+    limit : float
+        Largest allowed RMS, in the output's SI unit.
+    scenario : Scenario
+        The test drive (simulated once per closed loop).
+    window : tuple of float, optional
+        ``(t_start, t_end)`` [s]; default the whole run.
+    """
 
     output: str
     limit: float
@@ -271,7 +327,19 @@ class RmsLimit(Spec):
 @dataclass(frozen=True)
 class PeakLimit(Spec):
     """``max |output|`` in a scenario <= ``limit`` (output unit, SI; an angle's row
-    is shown in degrees)."""
+    is shown in degrees).
+
+    Attributes
+    ----------
+    output : str
+        Output name.
+    limit : float
+        Largest allowed peak, in the output's SI unit.
+    scenario : Scenario
+        The test drive (simulated once per closed loop).
+    window : tuple of float, optional
+        ``(t_start, t_end)`` [s]; default the whole run.
+    """
 
     output: str
     limit: float
@@ -310,7 +378,21 @@ class ComfortLimit(Spec):
     [m/s²] (``kind="Wk"`` vertical, ``"Wd"`` horizontal; see
     :func:`suspctl.analysis.weighted_rms`).  ISO 2631-1 annex C reads a weighted RMS
     below 0.315 m/s² as "not uncomfortable" and 0.315-0.63 m/s² as "a little
-    uncomfortable"."""
+    uncomfortable".
+
+    Attributes
+    ----------
+    limit : float
+        Largest allowed weighted RMS [m/s²].
+    scenario : Scenario
+        The test drive (simulated once per closed loop).
+    output : str
+        Acceleration output [m/s²].
+    kind : {"Wk", "Wd"}
+        ISO 2631-1 frequency weighting.
+    window : tuple of float, optional
+        ``(t_start, t_end)`` [s]; default the whole run.
+    """
 
     limit: float
     scenario: Scenario
@@ -393,7 +475,17 @@ class PeakTravel(WorstPeak):
 class TyreLoadRatio(Spec):
     """Peak dynamic tyre load / static load of every corner < ``limit`` (1: the wheel
     would lift off).  ``static_loads`` maps corner suffixes ("" for the quarter car)
-    to static tyre loads [N] (e.g. ``params.static_wheel_loads()``)."""
+    to static tyre loads [N] (e.g. ``params.static_wheel_loads()``).
+
+    Attributes
+    ----------
+    static_loads : dict
+        ``{corner: static tyre load [N]}``.
+    scenario : Scenario
+        The test drive (simulated once per closed loop).
+    limit : float
+        Largest allowed ratio (dimensionless).
+    """
 
     static_loads: dict
     scenario: Scenario
@@ -431,7 +523,15 @@ class ForceLimit(WorstPeak):
 @dataclass(frozen=True)
 class GainMargin(Spec):
     """Gain margin [dB] of the loop broken at ``actuator`` >= ``limit`` (needs a
-    DesignResult)."""
+    DesignResult).
+
+    Attributes
+    ----------
+    actuator : str
+        Actuator input where the loop is broken, e.g. ``"force_fl"``.
+    limit : float
+        Smallest allowed gain margin [dB].
+    """
 
     actuator: str
     limit: float
@@ -447,7 +547,15 @@ class GainMargin(Spec):
 
 @dataclass(frozen=True)
 class PhaseMargin(Spec):
-    """Phase margin [deg] of the loop broken at ``actuator`` >= ``limit``."""
+    """Phase margin [deg] of the loop broken at ``actuator`` >= ``limit``.
+
+    Attributes
+    ----------
+    actuator : str
+        Actuator input where the loop is broken, e.g. ``"force_fl"``.
+    limit : float
+        Smallest allowed phase margin [deg].
+    """
 
     actuator: str
     limit: float
@@ -464,7 +572,13 @@ class PhaseMargin(Spec):
 
 class SpecResults(list):
     """The :class:`SpecRow` list :func:`evaluate_specs` returns, shown as a table
-    (pass/fail, value, requirement with its unit) in the console and in Jupyter."""
+    (pass/fail, value, requirement with its unit) in the console and in Jupyter.
+
+    Parameters
+    ----------
+    iterable : iterable of SpecRow
+        The rows.
+    """
 
     def __repr__(self) -> str:
         from .display import spec_rows_repr
@@ -482,6 +596,7 @@ class SpecResults(list):
         return all(r.passed for r in self)
 
     def to_dataframe(self):
+        """The rows as a pandas DataFrame (one column per :class:`SpecRow` field)."""
         from .display import require_pandas
 
         return require_pandas().DataFrame([r.as_dict() for r in self])
@@ -491,7 +606,21 @@ def evaluate_specs(target, specs, prefix: str | None = None) -> list[SpecRow]:
     """Evaluate specs on a DesignResult or a closed-loop StateSpace.
 
     ``prefix`` (e.g. ``"lqr.full"``) is prepended to every row's id and description,
-    so one report can hold the same specs for several designs."""
+    so one report can hold the same specs for several designs.
+
+    Parameters
+    ----------
+    target : DesignResult or control.StateSpace
+        The design (margins need it) or a closed loop.
+    specs : list of Spec
+        What to measure.
+    prefix : str, optional
+        Prepended to every row's id and description.
+
+    Returns
+    -------
+    SpecResults
+    """
     ctx = _Context(target)
     rows = [s.evaluate(ctx) for s in specs]
     if prefix:
@@ -501,7 +630,17 @@ def evaluate_specs(target, specs, prefix: str | None = None) -> list[SpecRow]:
 
 
 def format_rows(rows: list[SpecRow]) -> str:
-    """Plain-text table of spec rows."""
+    """Plain-text table of spec rows.
+
+    Parameters
+    ----------
+    rows : list of SpecRow
+        The rows to print.
+
+    Returns
+    -------
+    str
+    """
     lines = [f"{'spec':<28}{'value':>14}  {'required':<18}{'unit':<7} result  description"]
     for r in rows:
         lines.append(f"{r.id:<28}{r.value:>14.5g}  {r.relation + ' ' + format(r.limit, '.5g'):<18}"
@@ -510,7 +649,20 @@ def format_rows(rows: list[SpecRow]) -> str:
 
 
 def assert_specs(target, specs) -> list[SpecRow]:
-    """Evaluate specs and raise ``AssertionError`` listing every failing row."""
+    """Evaluate specs and raise ``AssertionError`` listing every failing row.
+
+    Parameters
+    ----------
+    target : DesignResult or control.StateSpace
+        The design or a closed loop.
+    specs : list of Spec
+        What to measure.
+
+    Returns
+    -------
+    SpecResults
+        Every row, when all passed.
+    """
     rows = evaluate_specs(target, specs)
     failing = [r for r in rows if not r.passed]
     if failing:

@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from ..params import FullCar, HalfCarPitch, HalfCarRoll, QuarterCar
+from ..signals import CORNER_SETS, force_input
 
 __all__ = ["IDT", "idt_pitch", "idt_roll", "idt_full", "idt_for"]
 
@@ -49,7 +50,7 @@ class IDT:
 
     @property
     def actuators(self) -> list[str]:
-        return [f"force_{c}" if c else "force" for c in self.corners]
+        return [force_input(c) for c in self.corners]
 
     def corner_forces(self, modal) -> np.ndarray:
         """Corner forces [N] for modal forces/torques [N, N·m]."""
@@ -72,7 +73,7 @@ def _make(modes, corners, G) -> IDT:
 def idt_pitch(front_distance: float, rear_distance: float) -> IDT:
     """Study 003 eq. (3.27): (heave force, pitch torque) -> (front, rear) forces."""
     a, b = float(front_distance), float(rear_distance)
-    return _make(("heave", "pitch"), ("front", "rear"), [[1.0, 1.0], [-a, b]])
+    return _make(("heave", "pitch"), CORNER_SETS["pitch"], [[1.0, 1.0], [-a, b]])
 
 
 def idt_roll(track_width: float, pitch_arm: float | None = None) -> IDT:
@@ -80,28 +81,28 @@ def idt_roll(track_width: float, pitch_arm: float | None = None) -> IDT:
     coordinate is the pitch torque about a front pivot, ``L (F_l + F_r)``."""
     h = 0.5 * float(track_width)
     if pitch_arm is None:
-        return _make(("heave", "roll"), ("left", "right"), [[1.0, 1.0], [h, -h]])
+        return _make(("heave", "roll"), CORNER_SETS["roll"], [[1.0, 1.0], [h, -h]])
     L = float(pitch_arm)
-    return _make(("pitch", "roll"), ("left", "right"), [[L, L], [h, -h]])
+    return _make(("pitch", "roll"), CORNER_SETS["roll"], [[L, L], [h, -h]])
 
 
 def idt_full(car: FullCar) -> IDT:
     """(heave, pitch, roll, warp) -> (fl, fr, rl, rr) for a full car."""
     rows = {"heave": [], "pitch": [], "roll": [], "warp": []}
     warp = {"fl": 1.0, "fr": -1.0, "rl": -1.0, "rr": 1.0}
-    for c in ("fl", "fr", "rl", "rr"):
+    for c in CORNER_SETS["full"]:
         x, y = car.corner_position(c)
         rows["heave"].append(1.0)
         rows["pitch"].append(-x)
         rows["roll"].append(y)
         rows["warp"].append(warp[c])
-    return _make(tuple(rows), ("fl", "fr", "rl", "rr"), list(rows.values()))
+    return _make(tuple(rows), CORNER_SETS["full"], list(rows.values()))
 
 
 def idt_for(params) -> IDT:
     """The IDT of a parameter set's model (trivial, heave only, for a quarter car)."""
     if isinstance(params, QuarterCar):
-        return _make(("heave",), ("",), [[1.0]])
+        return _make(("heave",), CORNER_SETS["quarter"], [[1.0]])
     if isinstance(params, HalfCarPitch):
         return idt_pitch(params.front_distance, params.rear_distance)
     if isinstance(params, HalfCarRoll):

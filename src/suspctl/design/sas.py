@@ -32,6 +32,7 @@ import control
 import numpy as np
 
 from ..errors import unknown
+from ..signals import signal_name
 from .idt import IDT, idt_for
 from .result import DesignResult, combine_controllers, finish, static_controller
 
@@ -151,8 +152,8 @@ def sas_controller(params, gains: SasGains, variant: str = "both", plant=None,
                 raise unknown("SAS ride corner", corner, idt.corners)
             col = np.zeros(len(actuators))
             col[idt.corners.index(corner)] = 1.0
-            sfx = f"_{corner}" if corner else ""
-            for signal, k in ((f"travel{sfx}", ks), (f"travel_vel{sfx}", cs)):
+            for signal, k in ((signal_name("travel", corner), ks),
+                              (signal_name("travel_vel", corner), cs)):
                 if k:
                     sensors.append(signal)
                     columns.append(-k * col)
