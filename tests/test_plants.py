@@ -28,13 +28,14 @@ from suspctl.plants import (
     quarter_car,
     quarter_car_mechanics,
 )
+from suspctl.signals import road_inputs_of, signal_name
 
 QC = QuarterCar(sprung_mass=300.0, unsprung_mass=40.0, spring_stiffness=20e3,
                 damping=1.2e3, tyre_stiffness=180e3)
 
 
 def _road_names(sys):
-    return [n for n in sys.input_labels if n.startswith("road")]
+    return road_inputs_of(sys.input_labels)
 
 
 def _dc(sys, outputs, inputs):
@@ -98,7 +99,7 @@ def test_pitch_half_car_static_loads_follow_the_lever_rule():
     # tyre forces from the static deflection, through the plant's own output map
     C = np.asarray(sys.C)
     x = np.concatenate([q, np.zeros_like(q)])
-    loads = {c: (C[sys.output_labels.index(f"tyre_force_{c}")] @ x) for c in ("front", "rear")}
+    loads = {c: (C[sys.output_labels.index(signal_name("tyre_force", c))] @ x) for c in ("front", "rear")}
     expected = car.static_wheel_loads()
     for c in loads:
         assert loads[c] == pytest.approx(expected[c], rel=1e-9)
@@ -232,7 +233,7 @@ def test_velocity_form_is_the_displacement_form_times_s(preset):
         s = 1j * w
         Gd = disp(s)
         Gv = vel(s)
-        n_road = len([i for i in disp.input_labels if i.startswith("road")])
+        n_road = len(road_inputs_of(disp.input_labels))
         for o in common:
             i, j = disp.output_labels.index(o), vel.output_labels.index(o)
             np.testing.assert_allclose(Gv[j, :n_road] * s, Gd[i, :n_road], rtol=1e-8, atol=1e-12)

@@ -32,10 +32,24 @@ def test_speed_helpers():
     (lambda: roads.GaussianPulse(0.05, -0.2), "GaussianPulse.width"),
     (lambda: roads.ISO8608("C", n_min=-1.0), "ISO8608.n_min"),
     (lambda: roads.Sine(0.05, 1.0, domain="distance"), "Sine.domain"),
+    (lambda: roads.Sine(0.05, 1.0, ramp_in=-1.0), "Sine.ramp_in"),
+    (lambda: roads.Sine(0.05, 1.0, cycles=0), "Sine.cycles"),
+    (lambda: roads.CubicStepBump(0.05, 0.1, fall=-0.1), "CubicStepBump.fall"),
+    (lambda: roads.ISO8608("C", fade_in=-5.0), "ISO8608.fade_in"),
+    (lambda: roads.Step("0.1"), "Step.height_m"),
 ])
 def test_bad_profile_values_raise_naming_them(make, name):
     with pytest.raises(ValueError, match=name.replace(".", r"\.")):
         make()
+
+
+def test_profile_fields_carry_units_and_are_coerced_to_float():
+    from suspctl.params import units
+
+    bump = roads.CubicStepBump(1, 2)
+    assert bump.fall == 2.0 and isinstance(bump.height_m, float)
+    assert units(roads.HalfSineBump(0.05, 1.0))["height_m"] == "m"
+    assert units(roads.ISO8608("C"))["n_min"] == "cycles/m"
 
 
 def test_unknown_iso_class_lists_valid_ones():

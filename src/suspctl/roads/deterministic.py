@@ -87,23 +87,9 @@ class Flat(Profile):
     domain: str = "space"
 
     def height(self, s):
-        """Zero height [m] at ``s``.
-
-        Parameters
-        ----------
-        s : array_like
-            Positions [m] or times [s].
-        """
         return np.zeros_like(np.asarray(s, dtype=float))
 
     def slope(self, s):
-        """Zero slope at ``s``.
-
-        Parameters
-        ----------
-        s : array_like
-            Positions [m] or times [s].
-        """
         return np.zeros_like(np.asarray(s, dtype=float))
 
 
@@ -127,23 +113,9 @@ class Step(Profile):
     smooth = False
 
     def height(self, s):
-        """Height [m] at ``s``: 0 before ``at``, ``height_m`` from it.
-
-        Parameters
-        ----------
-        s : array_like
-            Positions [m] or times [s].
-        """
         return np.where(np.asarray(s, dtype=float) >= self.at, self.height_m, 0.0)
 
     def slope(self, s):
-        """Not defined (a Dirac impulse): raises ``ValueError``.
-
-        Parameters
-        ----------
-        s : array_like
-            Positions [m] or times [s].
-        """
         raise ValueError("a Step has no finite slope (its velocity is a Dirac impulse); "
                          "use a displacement-input plant, or CubicStepBump for a ramp")
 
@@ -170,24 +142,10 @@ class HalfSineBump(Profile):
     domain: str = "space"
 
     def height(self, s):
-        """Height [m] at ``s``.
-
-        Parameters
-        ----------
-        s : array_like
-            Positions [m] or times [s].
-        """
         s, inside = self._between(s, self.at, self.length)
         return np.where(inside, self.height_m * np.sin(np.pi * (s - self.at) / self.length), 0.0)
 
     def slope(self, s):
-        """Slope at ``s`` [m per m or s].
-
-        Parameters
-        ----------
-        s : array_like
-            Positions [m] or times [s].
-        """
         s, inside = self._between(s, self.at, self.length)
         w = np.pi / self.length
         return np.where(inside, self.height_m * w * np.cos(w * (s - self.at)), 0.0)
@@ -231,25 +189,11 @@ class CosineBump(Profile):
     domain: str = "space"
 
     def height(self, s):
-        """Height [m] at ``s``.
-
-        Parameters
-        ----------
-        s : array_like
-            Positions [m] or times [s].
-        """
         s, inside = self._between(s, self.at, self.length)
         w = 2 * np.pi / self.length
         return np.where(inside, 0.5 * self.height_m * (1 - np.cos(w * (s - self.at))), 0.0)
 
     def slope(self, s):
-        """Slope at ``s`` [m per m or s].
-
-        Parameters
-        ----------
-        s : array_like
-            Positions [m] or times [s].
-        """
         s, inside = self._between(s, self.at, self.length)
         w = 2 * np.pi / self.length
         return np.where(inside, 0.5 * self.height_m * w * np.sin(w * (s - self.at)), 0.0)
@@ -383,24 +327,10 @@ class CubicStepBump(Profile):
         super().__post_init__()
 
     def height(self, s):
-        """Height [m] at ``s``.
-
-        Parameters
-        ----------
-        s : array_like
-            Positions [m] or times [s].
-        """
         a, r, f, h = self.at, self.rise, self.fall, self.height_m
         return adams_step(s, a, 0.0, a + r, h) + adams_step(s, a + r, 0.0, a + r + f, -h)
 
     def slope(self, s):
-        """Slope at ``s`` [m per m or s].
-
-        Parameters
-        ----------
-        s : array_like
-            Positions [m] or times [s].
-        """
         a, r, f, h = self.at, self.rise, self.fall, self.height_m
         return _adams_step_slope(s, a, 0.0, a + r, h) + _adams_step_slope(s, a + r, 0.0, a + r + f, -h)
 
@@ -458,26 +388,12 @@ class Sine(Profile):
                 np.where(inside, 0.5 * np.pi / self.ramp_in * np.sin(np.pi * u), 0.0))
 
     def height(self, s):
-        """Height [m] at ``s``.
-
-        Parameters
-        ----------
-        s : array_like
-            Positions [m] or times [s].
-        """
         s, on = self._active(s)
         win, _ = self._window(s)
         return np.where(on, win * self.amplitude_m * np.sin(2 * np.pi * (s - self.at) / self.period),
                         0.0)
 
     def slope(self, s):
-        """Slope at ``s`` [m per m or s].
-
-        Parameters
-        ----------
-        s : array_like
-            Positions [m] or times [s].
-        """
         s, on = self._active(s)
         w = 2 * np.pi / self.period
         win, dwin = self._window(s)
@@ -530,13 +446,6 @@ class PulseTrain(Profile):
             raise ValueError(f"PulseTrain.count = {self.count!r}: must be an integer >= 1")
 
     def height(self, s):
-        """Height [m] at ``s``.
-
-        Parameters
-        ----------
-        s : array_like
-            Positions [m] or times [s].
-        """
         s = np.asarray(s, dtype=float)
         rel = s - self.at
         k = np.floor(rel / self.period)
@@ -546,13 +455,6 @@ class PulseTrain(Profile):
         return np.where(on, self.height_m, 0.0)
 
     def slope(self, s):
-        """Not defined (Dirac impulses): raises ``ValueError``.
-
-        Parameters
-        ----------
-        s : array_like
-            Positions [m] or times [s].
-        """
         raise ValueError("a PulseTrain has no finite slope; use a displacement-input plant")
 
 
@@ -581,26 +483,12 @@ class Square(Profile):
     smooth = False
 
     def height(self, s):
-        """Height [m] at ``s``.
-
-        Parameters
-        ----------
-        s : array_like
-            Positions [m] or times [s].
-        """
         s = np.asarray(s, dtype=float)
         rel = s - self.at
         phase = np.mod(rel, self.period) / self.period
         return np.where(rel >= 0, np.where(phase < 0.5, self.amplitude_m, -self.amplitude_m), 0.0)
 
     def slope(self, s):
-        """Not defined (Dirac impulses): raises ``ValueError``.
-
-        Parameters
-        ----------
-        s : array_like
-            Positions [m] or times [s].
-        """
         raise ValueError("a Square wave has no finite slope; use a displacement-input plant")
 
 
@@ -628,13 +516,6 @@ class Triangle(Profile):
     domain: str = "space"
 
     def height(self, s):
-        """Height [m] at ``s``.
-
-        Parameters
-        ----------
-        s : array_like
-            Positions [m] or times [s].
-        """
         s = np.asarray(s, dtype=float)
         rel = s - self.at
         p = np.mod(rel / self.period + 0.25, 1.0)  # p = 0.25 at rel = 0 (zero, rising)
@@ -642,13 +523,6 @@ class Triangle(Profile):
         return np.where(rel >= 0, -self.amplitude_m * tri, 0.0)
 
     def slope(self, s):
-        """Slope at ``s`` [m per m or s].
-
-        Parameters
-        ----------
-        s : array_like
-            Positions [m] or times [s].
-        """
         s = np.asarray(s, dtype=float)
         rel = s - self.at
         p = np.mod(rel / self.period + 0.25, 1.0)
@@ -678,23 +552,9 @@ class GaussianPulse(Profile):
     domain: str = "space"
 
     def height(self, s):
-        """Height [m] at ``s``.
-
-        Parameters
-        ----------
-        s : array_like
-            Positions [m] or times [s].
-        """
         s = np.asarray(s, dtype=float)
         return self.height_m * np.exp(-0.5 * ((s - self.at) / self.width) ** 2)
 
     def slope(self, s):
-        """Slope at ``s`` [m per m or s].
-
-        Parameters
-        ----------
-        s : array_like
-            Positions [m] or times [s].
-        """
         s = np.asarray(s, dtype=float)
         return -self.height(s) * (s - self.at) / self.width**2

@@ -137,24 +137,10 @@ class ISO8608(Profile):
         return w, dw
 
     def height(self, s):
-        """Height [m] at positions ``s``.
-
-        Parameters
-        ----------
-        s : array_like
-            Positions along the road [m].
-        """
         w, _ = self._window(s)
         return w * self._sum(s, derivative=False)
 
     def slope(self, s):
-        """Slope [m/m] at positions ``s``.
-
-        Parameters
-        ----------
-        s : array_like
-            Positions along the road [m].
-        """
         w, dw = self._window(s)
         if self.fade_in <= 0:
             return self._sum(s, derivative=True)
