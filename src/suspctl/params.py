@@ -34,6 +34,7 @@ __all__ = [
     "QuarterCar",
     "HalfCarPitch",
     "HalfCarRoll",
+    "MountedMass",
     "Seat",
     "Absorber",
     "FullCar",
@@ -375,17 +376,18 @@ class HalfCarRoll:
 
 
 @dataclass(frozen=True)
-class Seat:
-    """Driver/passenger seat: a mass on a spring-damper, mounted on the body floor.
+class MountedMass:
+    """A vertical mass on a spring-damper mounted at a body point (the shape of
+    :class:`Seat` and :class:`Absorber`).
 
     Attributes
     ----------
     mass : float
-        Seat plus occupant mass [kg].
+        The mass [kg].
     stiffness : float
-        Seat (cushion/suspension) stiffness [N/m].
+        Spring stiffness between the mass and the body [N/m].
     damping : float
-        Seat damping coefficient [N·s/m].
+        Damping coefficient between the mass and the body [N·s/m].
     x : float
         Longitudinal position of the mount relative to the body CG, forward + [m].
     y : float
@@ -403,7 +405,19 @@ class Seat:
 
 
 @dataclass(frozen=True)
-class Absorber:
+class Seat(MountedMass):
+    """Driver/passenger seat: a mass on a spring-damper, mounted on the body floor.
+
+    Attributes
+    ----------
+    mass, stiffness, damping, x, y : float
+        Seat plus occupant mass [kg], cushion/suspension stiffness [N/m] and damping
+        [N·s/m], mount position forward and left of the body CG [m].
+    """
+
+
+@dataclass(frozen=True)
+class Absorber(MountedMass):
     """Tuned vibration absorber: a vertical mass on a spring-damper fixed to the body.
 
     Its tuning frequency is ``sqrt(stiffness / mass)``.  A vertical absorber acts on
@@ -411,26 +425,10 @@ class Absorber:
 
     Attributes
     ----------
-    mass : float
-        Absorber mass [kg].
-    stiffness : float
-        Absorber spring stiffness [N/m].
-    damping : float
-        Absorber damping coefficient [N·s/m].
-    x : float
-        Longitudinal position of the attachment relative to the body CG, forward + [m].
-    y : float
-        Lateral position of the attachment relative to the body CG, left + [m].
+    mass, stiffness, damping, x, y : float
+        Absorber mass [kg], spring stiffness [N/m] and damping [N·s/m], attachment
+        position forward and left of the body CG [m].
     """
-
-    mass: float = param_field("kg", "positive")
-    stiffness: float = param_field("N/m", "positive")
-    damping: float = param_field("N·s/m", "nonnegative")
-    x: float = param_field("m", "finite")
-    y: float = param_field("m", "finite")
-
-    def __post_init__(self):
-        validate_fields(self)
 
     @property
     def tuning_frequency_hz(self) -> float:

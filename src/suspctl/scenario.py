@@ -148,22 +148,10 @@ def NonlinearRoad(profile: Profile, duration: float, limits, dt: float = 1e-3,
 
     Parameters
     ----------
-    profile : Profile
-        The road profile.
-    duration : float
-        Simulated time [s].
     limits : suspctl.nonlinear.Limits
         Travel stops and tyre contact model.
-    dt : float
-        Sample time [s].
-    speed : float, optional
-        Vehicle speed [m/s].
-    wheelbase : float, optional
-        Front-to-rear axle distance [m].
-    right : Profile, "same" or None
-        Right track.
-    window : tuple of float, optional
-        ``(t_start, t_end)`` [s] of the metrics.
+    profile, duration, dt, speed, wheelbase, right, window
+        As :func:`TimeRoad`.
 
     Returns
     -------

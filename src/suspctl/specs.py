@@ -39,6 +39,7 @@ __all__ = [
     "Stable",
     "Overshoot",
     "SettlingTime",
+    "OutputLimit",
     "RmsLimit",
     "PeakLimit",
     "WorstPeak",
@@ -296,16 +297,17 @@ class SettlingTime(Spec):
 
 
 @dataclass(frozen=True)
-class RmsLimit(Spec):
-    """RMS of ``output`` over ``window`` of a scenario <= ``limit`` (output unit, SI;
-    an angle's row is shown in degrees).
+class OutputLimit(Spec):
+    """A metric of ``output`` over ``window`` of a scenario <= ``limit`` (output unit,
+    SI; an angle's row is shown in degrees): the shape of :class:`RmsLimit` and
+    :class:`PeakLimit`.
 
     Attributes
     ----------
     output : str
         Output name.
     limit : float
-        Largest allowed RMS, in the output's SI unit.
+        Largest allowed value, in the output's SI unit.
     scenario : Scenario
         The test drive (simulated once per closed loop).
     window : tuple of float, optional
@@ -316,41 +318,70 @@ class RmsLimit(Spec):
     limit: float
     scenario: Scenario
     window: tuple | None = None
+    kind = ""  # row id prefix, set by each subclass
+
+    def measure(self, t, y) -> float:  # pragma: no cover - abstract
+        """The metric of samples ``y`` at times ``t`` over the window.
+
+        Parameters
+        ----------
+        t : ndarray
+            Sample times [s].
+        y : ndarray
+            The output's samples (SI unit).
+        """
+        raise NotImplementedError
+
+    def describe(self) -> str:
+        """What the row measures, in words."""
+        raise NotImplementedError  # pragma: no cover - abstract
 
     def evaluate(self, ctx):
         t, y = ctx.signal(self.scenario, self.output)
-        value = rms(t, y, self.window)
-        return _in_degrees(SpecRow(f"rms.{self.output}", f"RMS {self.output} on {self.scenario.name}",
+        value = self.measure(t, y)
+        return _in_degrees(SpecRow(f"{self.kind}.{self.output}",
+                                   f"{self.describe()} on {self.scenario.name}",
                                    value, self.limit, value <= self.limit, _unit(self.output)))
 
 
 @dataclass(frozen=True)
-class PeakLimit(Spec):
-    """``max |output|`` in a scenario <= ``limit`` (output unit, SI; an angle's row
-    is shown in degrees).
+class RmsLimit(OutputLimit):
+    """RMS of ``output`` over ``window`` of a scenario <= ``limit``.
 
     Attributes
     ----------
-    output : str
-        Output name.
-    limit : float
-        Largest allowed peak, in the output's SI unit.
-    scenario : Scenario
-        The test drive (simulated once per closed loop).
-    window : tuple of float, optional
-        ``(t_start, t_end)`` [s]; default the whole run.
+    output, limit, scenario, window
+        As :class:`OutputLimit`: the output, its largest allowed RMS (SI unit), the
+        test drive and the time window [s].
     """
 
-    output: str
-    limit: float
-    scenario: Scenario
-    window: tuple | None = None
+    kind = "rms"
 
-    def evaluate(self, ctx):
-        t, y = ctx.signal(self.scenario, self.output)
-        value = peak(t, y, self.window)[0]
-        return _in_degrees(SpecRow(f"peak.{self.output}", f"peak |{self.output}| on {self.scenario.name}",
-                                   value, self.limit, value <= self.limit, _unit(self.output)))
+    def measure(self, t, y) -> float:
+        return rms(t, y, self.window)
+
+    def describe(self) -> str:
+        return f"RMS {self.output}"
+
+
+@dataclass(frozen=True)
+class PeakLimit(OutputLimit):
+    """``max |output|`` in a scenario <= ``limit``.
+
+    Attributes
+    ----------
+    output, limit, scenario, window
+        As :class:`OutputLimit`: the output, its largest allowed peak (SI unit), the
+        test drive and the time window [s].
+    """
+
+    kind = "peak"
+
+    def measure(self, t, y) -> float:
+        return peak(t, y, self.window)[0]
+
+    def describe(self) -> str:
+        return f"peak |{self.output}|"
 
 
 _DEGREES = {"rad": "deg", "rad/s": "deg/s", "rad/s²": "deg/s²"}
@@ -462,10 +493,8 @@ class PeakTravel(WorstPeak):
 
     Attributes
     ----------
-    limit : float
-        Stroke limit [m].
-    scenario : Scenario
-        The test drive.
+    limit, scenario
+        The stroke limit [m] and the test drive.
     """
 
     signal = "travel"
@@ -510,10 +539,8 @@ class ForceLimit(WorstPeak):
 
     Attributes
     ----------
-    limit : float
-        Largest allowed force [N].
-    scenario : Scenario
-        The test drive.
+    limit, scenario
+        The largest allowed force [N] and the test drive.
     """
 
     signal = "force"
