@@ -214,11 +214,7 @@ def is_velocity_road(name: str) -> bool:
     Parameters
     ----------
     name : str
-        Input name.
-
-    Returns
-    -------
-    bool
+        Input name, e.g. ``"road_vel_fl"`` (True) or ``"road_fl"`` (False).
     """
     return base_of(name) == "road_vel"
 

@@ -60,10 +60,6 @@ def quarter_car_mechanics(p: QuarterCar) -> SecondOrderModel:
     ----------
     p : QuarterCar
         Validated parameters.
-
-    Returns
-    -------
-    SecondOrderModel
     """
     _check(p, QuarterCar)
     asm = Assembly("quarter_car", corners=CORNER_SETS["quarter"])
@@ -104,10 +100,6 @@ def half_car_pitch_mechanics(p: HalfCarPitch) -> SecondOrderModel:
     ----------
     p : HalfCarPitch
         Validated parameters.
-
-    Returns
-    -------
-    SecondOrderModel
     """
     _check(p, HalfCarPitch)
     asm = Assembly("half_car_pitch", corners=CORNER_SETS["pitch"])
@@ -129,15 +121,8 @@ def half_car_pitch(p: HalfCarPitch, road: str = "displacement") -> control.State
 
     Parameters
     ----------
-    p : HalfCarPitch
-        Validated parameters.
-    road : {"displacement", "velocity"}
-        Road inputs as displacements ``road_<c>`` [m] or velocities ``road_vel_<c>``
-        [m/s].
-
-    Returns
-    -------
-    control.StateSpace
+    p, road
+        The HalfCarPitch parameters and the road-input form, as for :func:`plant`.
     """
     return half_car_pitch_mechanics(p).state_space(road)
 
@@ -152,10 +137,6 @@ def half_car_roll_mechanics(p: HalfCarRoll) -> SecondOrderModel:
     ----------
     p : HalfCarRoll
         Validated parameters.
-
-    Returns
-    -------
-    SecondOrderModel
     """
     _check(p, HalfCarRoll)
     asm = Assembly("half_car_roll", corners=CORNER_SETS["roll"])
@@ -193,15 +174,8 @@ def half_car_roll(p: HalfCarRoll, road: str = "displacement") -> control.StateSp
 
     Parameters
     ----------
-    p : HalfCarRoll
-        Validated parameters.
-    road : {"displacement", "velocity"}
-        Road inputs as displacements ``road_<c>`` [m] or velocities ``road_vel_<c>``
-        [m/s].
-
-    Returns
-    -------
-    control.StateSpace
+    p, road
+        The HalfCarRoll parameters and the road-input form, as for :func:`plant`.
     """
     return half_car_roll_mechanics(p).state_space(road)
 
@@ -216,10 +190,6 @@ def full_car_mechanics(p: FullCar) -> SecondOrderModel:
     ----------
     p : FullCar
         Validated parameters.
-
-    Returns
-    -------
-    SecondOrderModel
     """
     _check(p, FullCar)
     asm = Assembly("full_car", corners=CORNER_SETS["full"])
@@ -254,15 +224,8 @@ def full_car(p: FullCar, road: str = "displacement") -> control.StateSpace:
 
     Parameters
     ----------
-    p : FullCar
-        Validated parameters.
-    road : {"displacement", "velocity"}
-        Road inputs as displacements ``road_<c>`` [m] or velocities ``road_vel_<c>``
-        [m/s].
-
-    Returns
-    -------
-    control.StateSpace
+    p, road
+        The FullCar parameters and the road-input form, as for :func:`plant`.
     """
     return full_car_mechanics(p).state_space(road)
 
@@ -283,10 +246,6 @@ def mechanics(p) -> SecondOrderModel:
     ----------
     p : QuarterCar, HalfCarPitch, HalfCarRoll or FullCar
         Validated parameters.
-
-    Returns
-    -------
-    SecondOrderModel
     """
     try:
         return _MECHANICS[type(p)](p)

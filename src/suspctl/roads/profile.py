@@ -54,17 +54,13 @@ class Profile:
         raise NotImplementedError
 
     def slope(self, s) -> np.ndarray:  # pragma: no cover - abstract
-        """Derivative of the height with respect to ``s`` [m/m or m/s].
+        """Derivative of the height with respect to ``s`` [m/m or m/s], same shape
+        as ``s``; raises ``ValueError`` for profiles with jumps (``smooth`` False).
 
         Parameters
         ----------
         s : array_like
-            Positions [m] (space profiles) or times [s] (time profiles).
-
-        Returns
-        -------
-        ndarray
-            Same shape as ``s``.
+            Where, as for :meth:`height`.
         """
         raise NotImplementedError
 
