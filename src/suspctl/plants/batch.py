@@ -179,23 +179,24 @@ class PlantBatch(StateMatrices):
         name : str
             Output name.
         """
-        try:
-            return self.outputs.index(name)
-        except ValueError:
-            raise unknown("output", name, self.outputs) from None
+        return _index("output", self.outputs, name)
 
     def input_index(self, name: str) -> int:
-        """Position of input ``name`` (``UnknownNameError`` listing the inputs).
+        """Position of input ``name``, as :meth:`output_index` for the inputs.
 
         Parameters
         ----------
         name : str
             Input name.
         """
-        try:
-            return self.inputs.index(name)
-        except ValueError:
-            raise unknown("input", name, self.inputs) from None
+        return _index("input", self.inputs, name)
+
+
+def _index(kind: str, names: tuple, name: str) -> int:
+    try:
+        return names.index(name)
+    except ValueError:
+        raise unknown(kind, name, names) from None
 
 
 def as_batch(plants) -> PlantBatch:

@@ -19,45 +19,17 @@ waves), :mod:`.iso8608` (random roads), :mod:`.inputs` (a profile under every wh
 rear delay), :mod:`.speed` (km/h, validated speeds).
 """
 
-from .deterministic import (
-    CosineBump,
-    CubicStepBump,
-    Exosystem,
-    Flat,
-    GaussianPulse,
-    HalfSineBump,
-    PulseTrain,
-    Sine,
-    Square,
-    Step,
-    Triangle,
-    adams_step,
-)
-from .inputs import rear_delay, road_inputs
-from .iso8608 import ISO8608, ISO8608_CLASSES
-from .profile import Profile
-from .speed import PLAUSIBLE_SPEED, kmh, to_kmh, vehicle_speed
+from . import deterministic, inputs, iso8608, profile, speed
+from .deterministic import *  # noqa: F403 -- each module lists its names once
+from .inputs import *  # noqa: F403
+from .iso8608 import *  # noqa: F403
+from .profile import *  # noqa: F403
+from .speed import *  # noqa: F403
 
 __all__ = [
-    "kmh",
-    "to_kmh",
-    "vehicle_speed",
-    "PLAUSIBLE_SPEED",
-    "Profile",
-    "Flat",
-    "Step",
-    "HalfSineBump",
-    "CosineBump",
-    "CubicStepBump",
-    "Sine",
-    "PulseTrain",
-    "Square",
-    "Triangle",
-    "GaussianPulse",
-    "ISO8608",
-    "ISO8608_CLASSES",
-    "Exosystem",
-    "adams_step",
-    "road_inputs",
-    "rear_delay",
+    *speed.__all__,
+    *profile.__all__,
+    *deterministic.__all__,
+    *iso8608.__all__,
+    *inputs.__all__,
 ]

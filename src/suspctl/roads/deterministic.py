@@ -22,6 +22,7 @@ from .speed import positive, vehicle_speed
 __all__ = [
     "Flat",
     "Step",
+    "FiniteBump",
     "HalfSineBump",
     "CosineBump",
     "CubicStepBump",
@@ -121,8 +122,9 @@ class Step(Profile):
 
 
 @dataclass(frozen=True)
-class HalfSineBump(Profile):
-    """Half-sine bump ``h sin(π (s - at) / length)`` on ``at <= s <= at + length``.
+class FiniteBump(Profile):
+    """A bump of ``height_m`` over ``at <= s <= at + length``, flat outside (the shape
+    of :class:`HalfSineBump` and :class:`CosineBump`).
 
     Attributes
     ----------
@@ -140,6 +142,17 @@ class HalfSineBump(Profile):
     length: float = param_field(_S, "positive")
     at: float = _coordinate()
     domain: str = "space"
+
+
+@dataclass(frozen=True)
+class HalfSineBump(FiniteBump):
+    """Half-sine bump ``h sin(π (s - at) / length)`` on ``at <= s <= at + length``.
+
+    Attributes
+    ----------
+    height_m, length, at, domain
+        As :class:`FiniteBump`: height h [m], length and start [m or s], coordinate.
+    """
 
     def height(self, s):
         s, inside = self._between(s, self.at, self.length)
@@ -167,26 +180,15 @@ class HalfSineBump(Profile):
 
 
 @dataclass(frozen=True)
-class CosineBump(Profile):
+class CosineBump(FiniteBump):
     """Raised-cosine bump ``h/2 (1 - cos(2π (s - at) / length))`` on
     ``at <= s <= at + length`` (smooth at both ends).
 
     Attributes
     ----------
-    height_m : float
-        Bump height h [m] (negative: a pothole).
-    length : float
-        Bump length [m or s].
-    at : float
-        Start of the bump [m or s].
-    domain : {"space", "time"}
-        Coordinate of the profile.
+    height_m, length, at, domain
+        As :class:`FiniteBump`: height h [m], length and start [m or s], coordinate.
     """
-
-    height_m: float = _height()
-    length: float = param_field(_S, "positive")
-    at: float = _coordinate()
-    domain: str = "space"
 
     def height(self, s):
         s, inside = self._between(s, self.at, self.length)

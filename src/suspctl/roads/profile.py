@@ -6,7 +6,7 @@ import numpy as np
 
 from ..params import validate_fields
 
-__all__ = ["Profile", "DOMAINS"]
+__all__ = ["Profile"]
 
 #: A profile's coordinate: distance along the road [m] or time [s].
 DOMAINS = ("space", "time")

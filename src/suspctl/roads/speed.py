@@ -7,7 +7,7 @@ import warnings
 
 import numpy as np
 
-__all__ = ["kmh", "to_kmh", "vehicle_speed", "PLAUSIBLE_SPEED", "positive"]
+__all__ = ["kmh", "to_kmh", "vehicle_speed", "PLAUSIBLE_SPEED"]
 
 #: Speeds above this [m/s] (252 km/h) are taken for a km/h slip and warned about.
 PLAUSIBLE_SPEED = 70.0
