@@ -348,9 +348,9 @@ def test_errors_do_not_leak_internals(pickup):
 
 
 def test_iso8608_rms_is_reachable_from_analysis():
-    from suspctl import analysis, rms
+    from suspctl import analysis, covariance
 
-    assert analysis.iso8608_rms is rms.iso8608_rms and "Lyapunov" in analysis.__doc__
+    assert analysis.iso8608_rms is covariance.iso8608_rms and "Lyapunov" in analysis.__doc__
 
 
 def test_velocity_form_loops_get_named_modes(pickup):
