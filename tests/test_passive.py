@@ -4,11 +4,11 @@ import numpy as np
 import pytest
 
 from suspctl import presets, roads
+from suspctl.covariance import bump_energy
 from suspctl.design import Bump, Constraint, Objective, TimeRoad, knee_point, optimise_passive
 from suspctl.errors import UnknownNameError
 from suspctl.model import car_model
 from suspctl.plants import plant_batch
-from suspctl.rms import bump_energy
 from suspctl.roads import road_inputs
 from suspctl.sim import simulate_batch, time_vector
 

@@ -1,6 +1,6 @@
 """suspctl: a control-design workbench for vehicle suspensions.
 
-Data flows one way: `params`/`presets` -> `plants` -> `roads`/`sim`/`rms`/`closedloop` ->
+Data flows one way: `params`/`presets` -> `plants` -> `roads`/`sim`/`covariance`/`closedloop` ->
 `analysis` -> `design` -> `specs` -> `plotting` -> `report`. Parameters build plants;
 roads, simulation, covariances and closed loops use plants; designs use the analyses;
 specs measure designs; reports draw them. The README says the same, and

@@ -18,15 +18,23 @@ Pitch is positive nose down and roll is positive right side down, so a body poin
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, fields
+from dataclasses import MISSING, dataclass, field, fields
 from numbers import Real
 from typing import Literal
 
+from .signals import CORNER_SETS
+
 __all__ = [
+    "param_field",
+    "validate_fields",
+    "check_number",
+    "units",
+    "GRAVITY",
     "Corner",
     "QuarterCar",
     "HalfCarPitch",
     "HalfCarRoll",
+    "MountedMass",
     "Seat",
     "Absorber",
     "FullCar",
@@ -34,25 +42,63 @@ __all__ = [
 ]
 
 #: Corner suffixes of the full car, in input/output order.
-CORNERS_FULL = ("fl", "fr", "rl", "rr")
+CORNERS_FULL = CORNER_SETS["full"]
 
 # rule name -> (predicate, human-readable rule)
 _RULES = {
     "positive": (lambda v: math.isfinite(v) and v > 0, "must be finite and > 0"),
     "nonnegative": (lambda v: math.isfinite(v) and v >= 0, "must be finite and >= 0"),
     "finite": (math.isfinite, "must be finite"),
+    "nonzero": (lambda v: math.isfinite(v) and v != 0, "must be finite and non-zero"),
 }
 
 
-def _param(unit: str, rule: str, default=None):
-    """A dataclass field carrying its SI unit and validation rule as metadata."""
+def param_field(unit: str, rule: str, default=MISSING):
+    """A dataclass field carrying its SI unit and validation rule as metadata.
+
+    :func:`validate_fields` checks every such field; ``None`` passes when it is the
+    field's default (an optional value).
+
+    Parameters
+    ----------
+    unit : str
+        SI unit of the field, e.g. ``"N/m"`` (``"m or s"`` for a road coordinate).
+    rule : {"positive", "nonnegative", "finite", "nonzero"}
+        What the value must satisfy (finite in every case).
+    default : float or None, optional
+        Default value; no default when omitted.
+
+    Returns
+    -------
+    dataclasses.Field
+    """
+    if rule not in _RULES:
+        raise ValueError(f"rule = {rule!r}: must be one of {', '.join(_RULES)}")
     metadata = {"unit": unit, "rule": rule}
-    if default is None:
+    if default is MISSING:
         return field(metadata=metadata)
     return field(default=default, metadata=metadata)
 
 
-def _check_number(owner: str, name: str, value, rule: str) -> float:
+def check_number(owner: str, name: str, value, rule: str) -> float:
+    """``value`` as a float if it is a real number obeying ``rule``, else a
+    ``ValueError`` naming ``owner.name``, the value and the rule.
+
+    Parameters
+    ----------
+    owner : str
+        Class name shown in the message.
+    name : str
+        Field name shown in the message.
+    value : object
+        The value to check.
+    rule : {"positive", "nonnegative", "finite", "nonzero"}
+        What the value must satisfy.
+
+    Returns
+    -------
+    float
+    """
     if isinstance(value, bool) or not isinstance(value, Real):
         raise ValueError(
             f"{owner}.{name} = {value!r}: must be a real number ({_RULES[rule][1]})"
@@ -63,19 +109,44 @@ def _check_number(owner: str, name: str, value, rule: str) -> float:
     return float(value)
 
 
-def _validate(obj) -> None:
-    """Validate (and coerce to float) every field that carries a rule."""
+def validate_fields(obj) -> None:
+    """Validate (and coerce to float) every field of a frozen dataclass that carries a
+    rule (:func:`param_field`); ``None`` passes where it is the field's default.
+
+    Parameters
+    ----------
+    obj : dataclass instance
+        Called from its ``__post_init__``.
+
+    Raises
+    ------
+    ValueError
+        Naming the class, the field, the value and the rule.
+    """
     owner = type(obj).__name__
     for f in fields(obj):
         rule = f.metadata.get("rule")
         if rule is None:
             continue
         value = getattr(obj, f.name)
-        object.__setattr__(obj, f.name, _check_number(owner, f.name, value, rule))
+        if value is None and f.default is None:
+            continue
+        object.__setattr__(obj, f.name, check_number(owner, f.name, value, rule))
 
 
 def units(params) -> dict[str, str]:
-    """SI unit of every numeric field of a parameter object, by field name."""
+    """SI unit of every numeric field of a parameter object, by field name.
+
+    Parameters
+    ----------
+    params : dataclass instance
+        A parameter set (or a road profile).
+
+    Returns
+    -------
+    dict
+        ``{field_name: unit}`` for the fields declared with :func:`param_field`.
+    """
     return {f.name: f.metadata["unit"] for f in fields(params) if "unit" in f.metadata}
 
 
@@ -84,21 +155,29 @@ class Corner:
     """One suspension corner: unsprung mass, suspension strut and tyre.
 
     The actuator of an active suspension acts in parallel with this strut.
+
+    Attributes
+    ----------
+    unsprung_mass : float
+        Unsprung mass of the corner (wheel, hub, brake, part of the links) [kg].
+    spring_stiffness : float
+        Suspension spring stiffness, at the wheel [N/m].
+    damping : float
+        Suspension damper coefficient, at the wheel [N·s/m].
+    tyre_stiffness : float
+        Vertical tyre stiffness [N/m].
+    tyre_damping : float
+        Vertical tyre damping [N·s/m]; 0 for the usual undamped-tyre model.
     """
 
-    unsprung_mass: float = _param("kg", "positive")
-    """Unsprung mass of the corner (wheel, hub, brake, part of the links) [kg]."""
-    spring_stiffness: float = _param("N/m", "positive")
-    """Suspension spring stiffness, at the wheel [N/m]."""
-    damping: float = _param("N·s/m", "nonnegative")
-    """Suspension damper coefficient, at the wheel [N·s/m]."""
-    tyre_stiffness: float = _param("N/m", "positive")
-    """Vertical tyre stiffness [N/m]."""
-    tyre_damping: float = _param("N·s/m", "nonnegative", default=0.0)
-    """Vertical tyre damping [N·s/m]; 0 for the usual undamped-tyre model."""
+    unsprung_mass: float = param_field("kg", "positive")
+    spring_stiffness: float = param_field("N/m", "positive")
+    damping: float = param_field("N·s/m", "nonnegative")
+    tyre_stiffness: float = param_field("N/m", "positive")
+    tyre_damping: float = param_field("N·s/m", "nonnegative", default=0.0)
 
     def __post_init__(self):
-        _validate(self)
+        validate_fields(self)
 
 
 def _check_corner(owner: str, name: str, value) -> None:
@@ -114,35 +193,38 @@ class QuarterCar:
     (wheel) mass on a tyre spring (and optional tyre damper).
 
     The field names are a contract relied on by other code.
+
+    Attributes
+    ----------
+    sprung_mass : float
+        Body mass carried by this corner [kg].
+    unsprung_mass : float
+        Wheel (unsprung) mass [kg].
+    spring_stiffness : float
+        Suspension spring stiffness [N/m].
+    damping : float
+        Suspension damper coefficient [N·s/m].
+    tyre_stiffness : float
+        Vertical tyre stiffness [N/m].
+    tyre_damping : float
+        Vertical tyre damping [N·s/m] (default 0).
     """
 
-    sprung_mass: float = _param("kg", "positive")
-    """Body mass carried by this corner [kg]."""
-    unsprung_mass: float = _param("kg", "positive")
-    """Wheel (unsprung) mass [kg]."""
-    spring_stiffness: float = _param("N/m", "positive")
-    """Suspension spring stiffness [N/m]."""
-    damping: float = _param("N·s/m", "nonnegative")
-    """Suspension damper coefficient [N·s/m]."""
-    tyre_stiffness: float = _param("N/m", "positive")
-    """Vertical tyre stiffness [N/m]."""
-    tyre_damping: float = _param("N·s/m", "nonnegative", default=0.0)
-    """Vertical tyre damping [N·s/m] (default 0)."""
+    sprung_mass: float = param_field("kg", "positive")
+    unsprung_mass: float = param_field("kg", "positive")
+    spring_stiffness: float = param_field("N/m", "positive")
+    damping: float = param_field("N·s/m", "nonnegative")
+    tyre_stiffness: float = param_field("N/m", "positive")
+    tyre_damping: float = param_field("N·s/m", "nonnegative", default=0.0)
 
     def __post_init__(self):
-        _validate(self)
+        validate_fields(self)
 
     @property
     def corners(self) -> dict[str, Corner]:
         """The strut and tyre as the car's one corner, suffix ``""`` (as the half and
         full cars give theirs)."""
-        return {"": Corner(
-            unsprung_mass=self.unsprung_mass,
-            spring_stiffness=self.spring_stiffness,
-            damping=self.damping,
-            tyre_stiffness=self.tyre_stiffness,
-            tyre_damping=self.tyre_damping,
-        )}
+        return {"": Corner(**{f.name: getattr(self, f.name) for f in fields(Corner)})}
 
     def static_wheel_loads(self) -> dict[str, float]:
         """Static tyre load of the one corner [N]: sprung plus unsprung weight, with
@@ -161,23 +243,32 @@ class HalfCarPitch:
     ``front`` and ``rear`` are the corners of one side of the car (a "bicycle" model):
     give the per-wheel values of one side with half the body mass and half the pitch
     inertia, or the axle totals with the whole body -- the model is the same.
+
+    Attributes
+    ----------
+    sprung_mass : float
+        Body (sprung) mass [kg].
+    pitch_inertia : float
+        Body pitch moment of inertia about its centre of gravity [kg·m²].
+    front_distance : float
+        Distance from the centre of gravity forward to the front axle [m].
+    rear_distance : float
+        Distance from the centre of gravity back to the rear axle [m].
+    front : Corner
+        Front corner (unsprung mass, strut, tyre).
+    rear : Corner
+        Rear corner (unsprung mass, strut, tyre).
     """
 
-    sprung_mass: float = _param("kg", "positive")
-    """Body (sprung) mass [kg]."""
-    pitch_inertia: float = _param("kg·m²", "positive")
-    """Body pitch moment of inertia about its centre of gravity [kg·m²]."""
-    front_distance: float = _param("m", "positive")
-    """Distance from the centre of gravity forward to the front axle [m]."""
-    rear_distance: float = _param("m", "positive")
-    """Distance from the centre of gravity back to the rear axle [m]."""
+    sprung_mass: float = param_field("kg", "positive")
+    pitch_inertia: float = param_field("kg·m²", "positive")
+    front_distance: float = param_field("m", "positive")
+    rear_distance: float = param_field("m", "positive")
     front: Corner = field(default=None)
-    """Front corner (unsprung mass, strut, tyre)."""
     rear: Corner = field(default=None)
-    """Rear corner (unsprung mass, strut, tyre)."""
 
     def __post_init__(self):
-        _validate(self)
+        validate_fields(self)
         _check_corner("HalfCarPitch", "front", self.front)
         _check_corner("HalfCarPitch", "rear", self.rear)
 
@@ -210,29 +301,41 @@ class HalfCarRoll:
     ``pitch_arm`` optionally turns the body's heave at the axle into a pitch angle about
     a pivot that far ahead of the axle (the spherical-joint half car of study 004):
     the dynamics are unchanged, the model only gains ``pitch*`` outputs.
+
+    Attributes
+    ----------
+    sprung_mass : float
+        Body (sprung) mass carried by this axle [kg].
+    roll_inertia : float
+        Body roll moment of inertia about its centre of gravity [kg·m²].
+    track_width : float
+        Lateral distance between the left and right tyre contact points [m].
+    left : Corner
+        Left corner (unsprung mass per side, strut, tyre).
+    right : Corner
+        Right corner (unsprung mass per side, strut, tyre).
+    axle : {"independent", "beam"}
+        ``"independent"`` wheels, or a rigid ``"beam"`` axle.
+    axle_roll_inertia : float, optional
+        Roll inertia of a beam axle about its centre [kg·m²]; required for ``"beam"``.
+    spring_track : float, optional
+        Lateral distance between the left and right struts [m]; default: the track.
+    pitch_arm : float, optional
+        Distance from a body pitch pivot forward of the axle to the axle [m], or None.
     """
 
-    sprung_mass: float = _param("kg", "positive")
-    """Body (sprung) mass carried by this axle [kg]."""
-    roll_inertia: float = _param("kg·m²", "positive")
-    """Body roll moment of inertia about its centre of gravity [kg·m²]."""
-    track_width: float = _param("m", "positive")
-    """Lateral distance between the left and right tyre contact points [m]."""
+    sprung_mass: float = param_field("kg", "positive")
+    roll_inertia: float = param_field("kg·m²", "positive")
+    track_width: float = param_field("m", "positive")
     left: Corner = field(default=None)
-    """Left corner (unsprung mass per side, strut, tyre)."""
     right: Corner = field(default=None)
-    """Right corner (unsprung mass per side, strut, tyre)."""
     axle: Literal["independent", "beam"] = "independent"
-    """``"independent"`` wheels, or a rigid ``"beam"`` axle."""
     axle_roll_inertia: float | None = None
-    """Roll inertia of a beam axle about its centre [kg·m²]; required for ``"beam"``."""
     spring_track: float | None = None
-    """Lateral distance between the left and right struts [m]; default: the track."""
     pitch_arm: float | None = None
-    """Distance from a body pitch pivot forward of the axle to the axle [m], or None."""
 
     def __post_init__(self):
-        _validate(self)
+        validate_fields(self)
         _check_corner("HalfCarRoll", "left", self.left)
         _check_corner("HalfCarRoll", "right", self.right)
         if self.axle not in ("independent", "beam"):
@@ -247,7 +350,7 @@ class HalfCarRoll:
             value = getattr(self, name)
             if value is not None:
                 object.__setattr__(
-                    self, name, _check_number("HalfCarRoll", name, value, rule)
+                    self, name, check_number("HalfCarRoll", name, value, rule)
                 )
         if self.axle == "beam" and self.axle_roll_inertia is None:
             raise ValueError(
@@ -273,45 +376,59 @@ class HalfCarRoll:
 
 
 @dataclass(frozen=True)
-class Seat:
-    """Driver/passenger seat: a mass on a spring-damper, mounted on the body floor."""
+class MountedMass:
+    """A vertical mass on a spring-damper mounted at a body point (the shape of
+    :class:`Seat` and :class:`Absorber`).
 
-    mass: float = _param("kg", "positive")
-    """Seat plus occupant mass [kg]."""
-    stiffness: float = _param("N/m", "positive")
-    """Seat (cushion/suspension) stiffness [N/m]."""
-    damping: float = _param("N·s/m", "nonnegative")
-    """Seat damping coefficient [N·s/m]."""
-    x: float = _param("m", "finite")
-    """Longitudinal position of the mount relative to the body CG, forward + [m]."""
-    y: float = _param("m", "finite")
-    """Lateral position of the mount relative to the body CG, left + [m]."""
+    Attributes
+    ----------
+    mass : float
+        The mass [kg].
+    stiffness : float
+        Spring stiffness between the mass and the body [N/m].
+    damping : float
+        Damping coefficient between the mass and the body [N·s/m].
+    x : float
+        Longitudinal position of the mount relative to the body CG, forward + [m].
+    y : float
+        Lateral position of the mount relative to the body CG, left + [m].
+    """
+
+    mass: float = param_field("kg", "positive")
+    stiffness: float = param_field("N/m", "positive")
+    damping: float = param_field("N·s/m", "nonnegative")
+    x: float = param_field("m", "finite")
+    y: float = param_field("m", "finite")
 
     def __post_init__(self):
-        _validate(self)
+        validate_fields(self)
 
 
 @dataclass(frozen=True)
-class Absorber:
+class Seat(MountedMass):
+    """Driver/passenger seat: a mass on a spring-damper, mounted on the body floor.
+
+    Attributes
+    ----------
+    mass, stiffness, damping, x, y : float
+        Seat plus occupant mass [kg], cushion/suspension stiffness [N/m] and damping
+        [N·s/m], mount position forward and left of the body CG [m].
+    """
+
+
+@dataclass(frozen=True)
+class Absorber(MountedMass):
     """Tuned vibration absorber: a vertical mass on a spring-damper fixed to the body.
 
     Its tuning frequency is ``sqrt(stiffness / mass)``.  A vertical absorber acts on
     roll only through its lever arm ``y`` and on pitch only through ``x``.
+
+    Attributes
+    ----------
+    mass, stiffness, damping, x, y : float
+        Absorber mass [kg], spring stiffness [N/m] and damping [N·s/m], attachment
+        position forward and left of the body CG [m].
     """
-
-    mass: float = _param("kg", "positive")
-    """Absorber mass [kg]."""
-    stiffness: float = _param("N/m", "positive")
-    """Absorber spring stiffness [N/m]."""
-    damping: float = _param("N·s/m", "nonnegative")
-    """Absorber damping coefficient [N·s/m]."""
-    x: float = _param("m", "finite")
-    """Longitudinal position of the attachment relative to the body CG, forward + [m]."""
-    y: float = _param("m", "finite")
-    """Lateral position of the attachment relative to the body CG, left + [m]."""
-
-    def __post_init__(self):
-        _validate(self)
 
     @property
     def tuning_frequency_hz(self) -> float:
@@ -325,37 +442,53 @@ class FullCar:
     (8 DOF) and a tuned vibration absorber (one more DOF).
 
     Corners: ``fl`` front left, ``fr`` front right, ``rl`` rear left, ``rr`` rear right.
+
+    Attributes
+    ----------
+    sprung_mass : float
+        Body (sprung) mass [kg].
+    pitch_inertia : float
+        Body pitch moment of inertia about its CG [kg·m²].
+    roll_inertia : float
+        Body roll moment of inertia about its CG [kg·m²].
+    front_distance : float
+        CG to front axle [m].
+    rear_distance : float
+        CG to rear axle [m].
+    left_distance : float
+        CG to the left wheels' contact line [m].
+    right_distance : float
+        CG to the right wheels' contact line [m].
+    fl : Corner
+        Front-left corner.
+    fr : Corner
+        Front-right corner.
+    rl : Corner
+        Rear-left corner.
+    rr : Corner
+        Rear-right corner.
+    seat : Seat, optional
+        Optional seat (adds the ``seat`` DOF).
+    absorber : Absorber, optional
+        Optional tuned vibration absorber (adds the ``absorber`` DOF).
     """
 
-    sprung_mass: float = _param("kg", "positive")
-    """Body (sprung) mass [kg]."""
-    pitch_inertia: float = _param("kg·m²", "positive")
-    """Body pitch moment of inertia about its CG [kg·m²]."""
-    roll_inertia: float = _param("kg·m²", "positive")
-    """Body roll moment of inertia about its CG [kg·m²]."""
-    front_distance: float = _param("m", "positive")
-    """CG to front axle [m]."""
-    rear_distance: float = _param("m", "positive")
-    """CG to rear axle [m]."""
-    left_distance: float = _param("m", "positive")
-    """CG to the left wheels' contact line [m]."""
-    right_distance: float = _param("m", "positive")
-    """CG to the right wheels' contact line [m]."""
+    sprung_mass: float = param_field("kg", "positive")
+    pitch_inertia: float = param_field("kg·m²", "positive")
+    roll_inertia: float = param_field("kg·m²", "positive")
+    front_distance: float = param_field("m", "positive")
+    rear_distance: float = param_field("m", "positive")
+    left_distance: float = param_field("m", "positive")
+    right_distance: float = param_field("m", "positive")
     fl: Corner = field(default=None)
-    """Front-left corner."""
     fr: Corner = field(default=None)
-    """Front-right corner."""
     rl: Corner = field(default=None)
-    """Rear-left corner."""
     rr: Corner = field(default=None)
-    """Rear-right corner."""
     seat: Seat | None = None
-    """Optional seat (adds the ``seat`` DOF)."""
     absorber: Absorber | None = None
-    """Optional tuned vibration absorber (adds the ``absorber`` DOF)."""
 
     def __post_init__(self):
-        _validate(self)
+        validate_fields(self)
         for name in CORNERS_FULL:
             _check_corner("FullCar", name, getattr(self, name))
         if self.seat is not None and not isinstance(self.seat, Seat):
@@ -380,7 +513,17 @@ class FullCar:
         return {name: getattr(self, name) for name in CORNERS_FULL}
 
     def corner_position(self, corner: str) -> tuple[float, float]:
-        """(x, y) of a corner relative to the CG [m] (x forward, y left)."""
+        """(x, y) of a corner relative to the CG [m] (x forward, y left).
+
+        Parameters
+        ----------
+        corner : {"fl", "fr", "rl", "rr"}
+            Corner suffix.
+
+        Returns
+        -------
+        tuple of float
+        """
         x = self.front_distance if corner[0] == "f" else -self.rear_distance
         y = self.left_distance if corner[1] == "l" else -self.right_distance
         return x, y

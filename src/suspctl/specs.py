@@ -7,9 +7,13 @@ and a test asserts with :func:`assert_specs`, whose failure message lists every
 failing row.  Scenarios are simulated once per closed loop and shared by the specs
 that use them.
 
->>> from suspctl.specs import Scenario, Stable, PeakTravel, assert_specs
+>>> from suspctl import plants, presets, roads
+>>> from suspctl.specs import PeakTravel, Scenario, Stable, evaluate_specs
+>>> car = plants.plant(presets.get("study002").params)
 >>> bump = Scenario("bump", roads.HalfSineBump(0.05, 1.0), duration=3.0, speed=10.0)
->>> assert_specs(design, [Stable(), PeakTravel(0.08, bump)])        # doctest: +SKIP
+>>> rows = evaluate_specs(car, [Stable(), PeakTravel(0.08, bump)])
+>>> [(r.id, r.passed) for r in rows]
+[('stable', True), ('peak.travel', True)]
 """
 
 from __future__ import annotations
@@ -23,8 +27,10 @@ import numpy as np
 from .analysis.frequency import loop_margins
 from .analysis.metrics import DEFAULT_TAIL_FRACTION, peak, rms, step_metrics
 from .errors import unknown
-from .roads import Profile
-from .sim import Response, simulate, time_vector
+from .scenario import Scenario
+from .signals import base_of, corner_of
+from .signals import unit as signal_unit
+from .sim import Response
 
 __all__ = [
     "Scenario",
@@ -33,8 +39,10 @@ __all__ = [
     "Stable",
     "Overshoot",
     "SettlingTime",
+    "OutputLimit",
     "RmsLimit",
     "PeakLimit",
+    "WorstPeak",
     "PeakTravel",
     "TyreLoadRatio",
     "ForceLimit",
@@ -46,41 +54,6 @@ __all__ = [
     "assert_specs",
     "format_rows",
 ]
-
-
-@dataclass(frozen=True)
-class Scenario:
-    """A closed-loop test: a road profile driven for ``duration`` seconds.
-
-    Attributes
-    ----------
-    name : str
-    road : Profile
-    duration, dt : float
-        [s].
-    speed : float, optional
-        [m/s] for space profiles and the rear delay.
-    wheelbase : float, optional
-        [m] for plants with rear wheels.
-    right : Profile, "same" or None
-        Right track (see :func:`suspctl.roads.road_inputs`).
-    delay : float, optional
-        Rear delay override [s].
-    """
-
-    name: str
-    road: Profile
-    duration: float = 5.0
-    dt: float = 1e-3
-    speed: float | None = None
-    wheelbase: float | None = None
-    right: object = "same"
-    delay: float | None = None
-
-    def run(self, system: control.StateSpace) -> Response:
-        kwargs = {"speed": self.speed, "wheelbase": self.wheelbase, "right": self.right,
-                  "delay": self.delay}
-        return simulate(system, self.road, time_vector(self.duration, self.dt), **kwargs)
 
 
 @dataclass(frozen=True)
@@ -108,6 +81,7 @@ class SpecRow:
     relation: str = "<="
 
     def as_dict(self) -> dict:
+        """The row as a plain dict (for results.json)."""
         return {"id": self.id, "description": self.description, "value": self.value,
                 "limit": self.limit, "passed": self.passed, "unit": self.unit,
                 "relation": self.relation}
@@ -193,13 +167,28 @@ class Spec:
         specs.  Returns one :class:`SpecRow` whose ``value`` and ``limit`` are in
         ``unit`` and whose ``passed`` is ``value <relation> limit``.  A subclass
         writes its own ``evaluate`` the same way.
+
+        Parameters
+        ----------
+        ctx : _Context
+            The closed loop under test and its shared simulations.
+
+        Returns
+        -------
+        SpecRow
         """
         raise NotImplementedError
 
 
 @dataclass(frozen=True)
 class Stable(Spec):
-    """All closed-loop poles have real part < -``margin`` [1/s]; value: max real part."""
+    """All closed-loop poles have real part < -``margin`` [1/s]; value: max real part.
+
+    Attributes
+    ----------
+    margin : float
+        Required stability margin [1/s] (0: asymptotically stable).
+    """
 
     margin: float = 0.0
 
@@ -225,7 +214,19 @@ def _step_of(ctx, scenario, output, threshold, t_step, tail):
 @dataclass(frozen=True)
 class Overshoot(Spec):
     """Classical overshoot [%] of ``output`` in a step scenario <= ``limit``; the final
-    value is the loop's DC gain times the road's final height (fails if unstable)."""
+    value is the loop's DC gain times the road's final height (fails if unstable).
+
+    Attributes
+    ----------
+    output : str
+        Output name.
+    limit : float
+        Largest allowed overshoot [%].
+    scenario : Scenario
+        The test drive (simulated once per closed loop).
+    t_step : float
+        Time of the step [s].
+    """
 
     output: str
     limit: float
@@ -253,7 +254,23 @@ class SettlingTime(Spec):
     ``limit``, by :func:`suspctl.analysis.metrics.settling`: the final value is the
     loop's DC gain times the road's final height, and a response that has not stayed
     in the band for ``tail`` seconds (default: the last 10 % of the window after the
-    step) before the scenario ends fails as "not settled within T"."""
+    step) before the scenario ends fails as "not settled within T".
+
+    Attributes
+    ----------
+    output : str
+        Output name.
+    limit : float
+        Largest allowed settling time [s].
+    scenario : Scenario
+        The test drive (simulated once per closed loop).
+    threshold : float
+        Half-width of the settling band, as a fraction of the final value.
+    t_step : float
+        Time of the step [s].
+    tail : float, optional
+        How long the response must stay in the band before the end [s].
+    """
 
     output: str
     limit: float
@@ -280,37 +297,91 @@ class SettlingTime(Spec):
 
 
 @dataclass(frozen=True)
-class RmsLimit(Spec):
-    """RMS of ``output`` over ``window`` of a scenario <= ``limit`` (output unit, SI;
-    an angle's row is shown in degrees)."""
+class OutputLimit(Spec):
+    """A metric of ``output`` over ``window`` of a scenario <= ``limit`` (output unit,
+    SI; an angle's row is shown in degrees): the shape of :class:`RmsLimit` and
+    :class:`PeakLimit`.
+
+    Attributes
+    ----------
+    output : str
+        Output name.
+    limit : float
+        Largest allowed value, in the output's SI unit.
+    scenario : Scenario
+        The test drive (simulated once per closed loop).
+    window : tuple of float, optional
+        ``(t_start, t_end)`` [s]; default the whole run.
+    """
 
     output: str
     limit: float
     scenario: Scenario
     window: tuple | None = None
+    kind = ""  # row id prefix, set by each subclass
+
+    def measure(self, t, y) -> float:  # pragma: no cover - abstract
+        """The metric of samples ``y`` at times ``t`` over the window.
+
+        Parameters
+        ----------
+        t : ndarray
+            Sample times [s].
+        y : ndarray
+            The output's samples (SI unit).
+        """
+        raise NotImplementedError
+
+    def describe(self) -> str:
+        """What the row measures, in words."""
+        raise NotImplementedError  # pragma: no cover - abstract
 
     def evaluate(self, ctx):
         t, y = ctx.signal(self.scenario, self.output)
-        value = rms(t, y, self.window)
-        return _in_degrees(SpecRow(f"rms.{self.output}", f"RMS {self.output} on {self.scenario.name}",
+        value = self.measure(t, y)
+        return _in_degrees(SpecRow(f"{self.kind}.{self.output}",
+                                   f"{self.describe()} on {self.scenario.name}",
                                    value, self.limit, value <= self.limit, _unit(self.output)))
 
 
 @dataclass(frozen=True)
-class PeakLimit(Spec):
-    """``max |output|`` in a scenario <= ``limit`` (output unit, SI; an angle's row
-    is shown in degrees)."""
+class RmsLimit(OutputLimit):
+    """RMS of ``output`` over ``window`` of a scenario <= ``limit``.
 
-    output: str
-    limit: float
-    scenario: Scenario
-    window: tuple | None = None
+    Attributes
+    ----------
+    output, limit, scenario, window
+        As :class:`OutputLimit`: the output, its largest allowed RMS (SI unit), the
+        test drive and the time window [s].
+    """
 
-    def evaluate(self, ctx):
-        t, y = ctx.signal(self.scenario, self.output)
-        value = peak(t, y, self.window)[0]
-        return _in_degrees(SpecRow(f"peak.{self.output}", f"peak |{self.output}| on {self.scenario.name}",
-                                   value, self.limit, value <= self.limit, _unit(self.output)))
+    kind = "rms"
+
+    def measure(self, t, y) -> float:
+        return rms(t, y, self.window)
+
+    def describe(self) -> str:
+        return f"RMS {self.output}"
+
+
+@dataclass(frozen=True)
+class PeakLimit(OutputLimit):
+    """``max |output|`` in a scenario <= ``limit``.
+
+    Attributes
+    ----------
+    output, limit, scenario, window
+        As :class:`OutputLimit`: the output, its largest allowed peak (SI unit), the
+        test drive and the time window [s].
+    """
+
+    kind = "peak"
+
+    def measure(self, t, y) -> float:
+        return peak(t, y, self.window)[0]
+
+    def describe(self) -> str:
+        return f"peak |{self.output}|"
 
 
 _DEGREES = {"rad": "deg", "rad/s": "deg/s", "rad/s²": "deg/s²"}
@@ -328,9 +399,7 @@ def _in_degrees(row: SpecRow) -> SpecRow:
 
 
 def _unit(output: str) -> str:
-    from .signals import unit
-
-    u = unit(output)
+    u = signal_unit(output)
     return "" if u == "?" else u
 
 
@@ -340,7 +409,21 @@ class ComfortLimit(Spec):
     [m/s²] (``kind="Wk"`` vertical, ``"Wd"`` horizontal; see
     :func:`suspctl.analysis.weighted_rms`).  ISO 2631-1 annex C reads a weighted RMS
     below 0.315 m/s² as "not uncomfortable" and 0.315-0.63 m/s² as "a little
-    uncomfortable"."""
+    uncomfortable".
+
+    Attributes
+    ----------
+    limit : float
+        Largest allowed weighted RMS [m/s²].
+    scenario : Scenario
+        The test drive (simulated once per closed loop).
+    output : str
+        Acceleration output [m/s²].
+    kind : {"Wk", "Wd"}
+        ISO 2631-1 frequency weighting.
+    window : tuple of float, optional
+        ``(t_start, t_end)`` [s]; default the whole run.
+    """
 
     limit: float
     scenario: Scenario
@@ -360,8 +443,6 @@ class ComfortLimit(Spec):
 
 
 def _all_outputs(ctx, scenario, prefix):
-    from .signals import base_of
-
     res = ctx.run(scenario)
     names = [n for n in res.output_names if base_of(n) == prefix]
     if not names:
@@ -376,23 +457,64 @@ def _worst_peak(ctx, scenario, prefix: str) -> float:
 
 
 @dataclass(frozen=True)
-class PeakTravel(Spec):
-    """Peak |suspension travel| of every corner <= ``limit`` [m] (stroke limit)."""
+class WorstPeak(Spec):
+    """Peak |signal| over every output of one kind (every corner, every actuator) <=
+    ``limit``; subclasses name the kind.
+
+    Attributes
+    ----------
+    limit : float
+        Largest allowed peak, in the signal's SI unit.
+    scenario : Scenario
+        The test drive.
+    """
 
     limit: float
     scenario: Scenario
+    signal = ""  # signal kind (base name), set by each subclass
+    what = ""  # how the row describes it
 
     def evaluate(self, ctx):
-        value = _worst_peak(ctx, self.scenario, "travel")
-        return SpecRow("peak.travel", f"peak |travel| (all corners) on {self.scenario.name}",
-                       value, self.limit, value <= self.limit, "m")
+        """The worst peak of every ``signal`` output against the limit.
 
+        Parameters
+        ----------
+        ctx : _Context
+            See :meth:`Spec.evaluate`.
+        """
+        value = _worst_peak(ctx, self.scenario, self.signal)
+        return SpecRow(f"peak.{self.signal}", f"peak {self.what} on {self.scenario.name}",
+                       value, self.limit, value <= self.limit, signal_unit(self.signal))
+
+
+@dataclass(frozen=True)
+class PeakTravel(WorstPeak):
+    """Peak |suspension travel| of every corner <= ``limit`` [m] (stroke limit).
+
+    Attributes
+    ----------
+    limit, scenario
+        The stroke limit [m] and the test drive.
+    """
+
+    signal = "travel"
+    what = "|travel| (all corners)"
 
 @dataclass(frozen=True)
 class TyreLoadRatio(Spec):
     """Peak dynamic tyre load / static load of every corner < ``limit`` (1: the wheel
     would lift off).  ``static_loads`` maps corner suffixes ("" for the quarter car)
-    to static tyre loads [N] (e.g. ``params.static_wheel_loads()``)."""
+    to static tyre loads [N] (e.g. ``params.static_wheel_loads()``).
+
+    Attributes
+    ----------
+    static_loads : dict
+        ``{corner: static tyre load [N]}``.
+    scenario : Scenario
+        The test drive (simulated once per closed loop).
+    limit : float
+        Largest allowed ratio (dimensionless).
+    """
 
     static_loads: dict
     scenario: Scenario
@@ -402,7 +524,7 @@ class TyreLoadRatio(Spec):
         res, names = _all_outputs(ctx, self.scenario, "tyre_force")
         ratios = []
         for n in names:
-            corner = n[len("tyre_force"):].lstrip("_")
+            corner = corner_of(n)
             if corner not in self.static_loads:
                 raise unknown("corner (static load)", corner, self.static_loads)
             ratios.append(float(np.abs(res[n]).max()) / float(self.static_loads[corner]))
@@ -412,22 +534,31 @@ class TyreLoadRatio(Spec):
 
 
 @dataclass(frozen=True)
-class ForceLimit(Spec):
-    """Peak |actuator force| of every actuator <= ``limit`` [N]."""
+class ForceLimit(WorstPeak):
+    """Peak |actuator force| of every actuator <= ``limit`` [N].
 
-    limit: float
-    scenario: Scenario
+    Attributes
+    ----------
+    limit, scenario
+        The largest allowed force [N] and the test drive.
+    """
 
-    def evaluate(self, ctx):
-        value = _worst_peak(ctx, self.scenario, "force")
-        return SpecRow("peak.force", f"peak |actuator force| on {self.scenario.name}",
-                       value, self.limit, value <= self.limit, "N")
+    signal = "force"
+    what = "|actuator force|"
 
 
 @dataclass(frozen=True)
 class GainMargin(Spec):
     """Gain margin [dB] of the loop broken at ``actuator`` >= ``limit`` (needs a
-    DesignResult)."""
+    DesignResult).
+
+    Attributes
+    ----------
+    actuator : str
+        Actuator input where the loop is broken, e.g. ``"force_fl"``.
+    limit : float
+        Smallest allowed gain margin [dB].
+    """
 
     actuator: str
     limit: float
@@ -443,7 +574,15 @@ class GainMargin(Spec):
 
 @dataclass(frozen=True)
 class PhaseMargin(Spec):
-    """Phase margin [deg] of the loop broken at ``actuator`` >= ``limit``."""
+    """Phase margin [deg] of the loop broken at ``actuator`` >= ``limit``.
+
+    Attributes
+    ----------
+    actuator : str
+        Actuator input where the loop is broken, e.g. ``"force_fl"``.
+    limit : float
+        Smallest allowed phase margin [deg].
+    """
 
     actuator: str
     limit: float
@@ -460,7 +599,13 @@ class PhaseMargin(Spec):
 
 class SpecResults(list):
     """The :class:`SpecRow` list :func:`evaluate_specs` returns, shown as a table
-    (pass/fail, value, requirement with its unit) in the console and in Jupyter."""
+    (pass/fail, value, requirement with its unit) in the console and in Jupyter.
+
+    Parameters
+    ----------
+    iterable : iterable of SpecRow
+        The rows.
+    """
 
     def __repr__(self) -> str:
         from .display import spec_rows_repr
@@ -478,6 +623,7 @@ class SpecResults(list):
         return all(r.passed for r in self)
 
     def to_dataframe(self):
+        """The rows as a pandas DataFrame (one column per :class:`SpecRow` field)."""
         from .display import require_pandas
 
         return require_pandas().DataFrame([r.as_dict() for r in self])
@@ -487,7 +633,21 @@ def evaluate_specs(target, specs, prefix: str | None = None) -> list[SpecRow]:
     """Evaluate specs on a DesignResult or a closed-loop StateSpace.
 
     ``prefix`` (e.g. ``"lqr.full"``) is prepended to every row's id and description,
-    so one report can hold the same specs for several designs."""
+    so one report can hold the same specs for several designs.
+
+    Parameters
+    ----------
+    target : DesignResult or control.StateSpace
+        The design (margins need it) or a closed loop.
+    specs : list of Spec
+        What to measure.
+    prefix : str, optional
+        Prepended to every row's id and description.
+
+    Returns
+    -------
+    SpecResults
+    """
     ctx = _Context(target)
     rows = [s.evaluate(ctx) for s in specs]
     if prefix:
@@ -497,7 +657,17 @@ def evaluate_specs(target, specs, prefix: str | None = None) -> list[SpecRow]:
 
 
 def format_rows(rows: list[SpecRow]) -> str:
-    """Plain-text table of spec rows."""
+    """Plain-text table of spec rows.
+
+    Parameters
+    ----------
+    rows : list of SpecRow
+        The rows to print.
+
+    Returns
+    -------
+    str
+    """
     lines = [f"{'spec':<28}{'value':>14}  {'required':<18}{'unit':<7} result  description"]
     for r in rows:
         lines.append(f"{r.id:<28}{r.value:>14.5g}  {r.relation + ' ' + format(r.limit, '.5g'):<18}"
@@ -506,7 +676,20 @@ def format_rows(rows: list[SpecRow]) -> str:
 
 
 def assert_specs(target, specs) -> list[SpecRow]:
-    """Evaluate specs and raise ``AssertionError`` listing every failing row."""
+    """Evaluate specs and raise ``AssertionError`` listing every failing row.
+
+    Parameters
+    ----------
+    target : DesignResult or control.StateSpace
+        The design or a closed loop.
+    specs : list of Spec
+        What to measure.
+
+    Returns
+    -------
+    SpecResults
+        Every row, when all passed.
+    """
     rows = evaluate_specs(target, specs)
     failing = [r for r in rows if not r.passed]
     if failing:

@@ -23,6 +23,7 @@ import numpy as np
 
 from ..model import require_model
 from ..params import FullCar, HalfCarPitch, HalfCarRoll, QuarterCar
+from ..signals import CORNER_SETS, force_input
 
 __all__ = ["IDT", "idt_pitch", "idt_roll", "idt_full", "idt_for"]
 
@@ -51,7 +52,7 @@ class IDT:
     @property
     def actuators(self) -> list[str]:
         """The actuator inputs, in corner order (``force`` / ``force_<c>``)."""
-        return [f"force_{c}" if c else "force" for c in self.corners]
+        return [force_input(c) for c in self.corners]
 
     def corner_forces(self, modal) -> np.ndarray:
         """Corner forces [N] for modal forces/torques [N, N·m].
@@ -106,7 +107,7 @@ def idt_pitch(front_distance: float, rear_distance: float) -> IDT:
     IDT
     """
     a, b = float(front_distance), float(rear_distance)
-    return _make(("heave", "pitch"), ("front", "rear"), [[1.0, 1.0], [-a, b]])
+    return _make(("heave", "pitch"), CORNER_SETS["pitch"], [[1.0, 1.0], [-a, b]])
 
 
 def idt_roll(track_width: float, pitch_arm: float | None = None) -> IDT:
@@ -126,9 +127,9 @@ def idt_roll(track_width: float, pitch_arm: float | None = None) -> IDT:
     """
     h = 0.5 * float(track_width)
     if pitch_arm is None:
-        return _make(("heave", "roll"), ("left", "right"), [[1.0, 1.0], [h, -h]])
+        return _make(("heave", "roll"), CORNER_SETS["roll"], [[1.0, 1.0], [h, -h]])
     L = float(pitch_arm)
-    return _make(("pitch", "roll"), ("left", "right"), [[L, L], [h, -h]])
+    return _make(("pitch", "roll"), CORNER_SETS["roll"], [[L, L], [h, -h]])
 
 
 def idt_full(car: FullCar) -> IDT:
@@ -145,13 +146,13 @@ def idt_full(car: FullCar) -> IDT:
     """
     rows = {"heave": [], "pitch": [], "roll": [], "warp": []}
     warp = {"fl": 1.0, "fr": -1.0, "rl": -1.0, "rr": 1.0}
-    for c in ("fl", "fr", "rl", "rr"):
+    for c in CORNER_SETS["full"]:
         x, y = car.corner_position(c)
         rows["heave"].append(1.0)
         rows["pitch"].append(-x)
         rows["roll"].append(y)
         rows["warp"].append(warp[c])
-    return _make(tuple(rows), ("fl", "fr", "rl", "rr"), list(rows.values()))
+    return _make(tuple(rows), CORNER_SETS["full"], list(rows.values()))
 
 
 def idt_for(model) -> IDT:
@@ -174,7 +175,7 @@ def idt_for(model) -> IDT:
     """
     params = require_model(model, "idt_for").params
     if isinstance(params, QuarterCar):
-        return _make(("heave",), ("",), [[1.0]])
+        return _make(("heave",), CORNER_SETS["quarter"], [[1.0]])
     if isinstance(params, HalfCarPitch):
         return idt_pitch(params.front_distance, params.rear_distance)
     if isinstance(params, HalfCarRoll):
