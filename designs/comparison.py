@@ -27,19 +27,24 @@ from suspctl import presets, roads
 from suspctl.analysis import rms
 from suspctl.design import (
     LimitSet,
-    PeakConstraint,
-    SasGains,
     hinf_state_feedback,
-    idt_for,
     lqr_design,
     pd_cascade,
     sas_design,
     simulate_scenario,
     skyhook_design,
-    tune_pd,
     tune_to_limits,
 )
+from suspctl.design.rules import (
+    bryson_weights,
+    heave_pd,
+    pd_mode_gains,
+    peak_constraints,
+    sas_gains,
+    skyhook_coefficients,
+)
 from suspctl.errors import InfeasibleDesignError, SolverError, UnstableSystemError
+from suspctl.model import car_model
 from suspctl.plants import plant
 from suspctl.plotting import plot_limits, plot_scatter
 from suspctl.report import Report, add_design_modes, add_parameters, lift_off_note
@@ -72,79 +77,36 @@ FIDS = {"passive": "passive", "skyhook": "skyhook", "PD": "pd", "SAS": "sas", "L
         "H∞": "hinf"}
 
 
-def _modal(params):
-    """(mass or inertia, stiffness) of each body mode seen through the suspension."""
-    from suspctl.analysis import modes
-    from suspctl.plants import mechanics
-
-    m = mechanics(params)
-    an = modes(params)
-    out = {}
-    for mode in idt_for(params).modes:
-        if mode == "warp":
-            continue
-        k = m.dofs.index(mode)
-        inertia = m.mass[k, k]
-        w = 2 * np.pi * an.find(mode, which="undamped").frequency_hz
-        out[mode] = (inertia, inertia * w**2)
-    return out
-
-
 def families_for(params, label, fast):
     """The families for one car: ``{family: (build(scale), bounds, note)}`` (passive:
     ``build`` ignores the scale), and the static tyre loads."""
-    p = plant(params)
-    corners = params.corners
+    model = car_model(params)
+    p = model.plant
     loads = params.static_wheel_loads()
-    modal = _modal(params)
     out = {"passive": (lambda s: p, None, "the car's own springs and dampers")}
     # ideal skyhook: zeta 0.7 on the corner's share of the body, times the scale
-    share = params.sprung_mass / len(corners)
-    c_sky = {("force" if c == "" else f"force_{c}"):
-             2 * ZETA_SKY * np.sqrt(corner.spring_stiffness * share)
-             for c, corner in corners.items()}
+    c_sky = skyhook_coefficients(model, ZETA_SKY)
     out["skyhook"] = (lambda s: skyhook_design(p, {a: s * c for a, c in c_sky.items()}),
                       (0.05, 20.0),
                       f"c_sky = scale·2·{ZETA_SKY}·sqrt(k·m_s/n) per corner (scale 1: "
                       f"{', '.join(f'{v:.0f}' for v in c_sky.values())} N·s/m)")
     # PD on heave by the 004 method; pitch/roll gains scaled by inertia/mass
-    idt = idt_for(params)
-    step_inputs = [n for n in p.input_labels if n.startswith("road")]
-    pd = tune_pd(p, measurement="heave", actuators=idt.actuators,
-                 output_map=idt.T[:, idt.modes.index("heave")], response="heave",
-                 step_input=step_inputs[0], step_height=0.1, window=(0.0, 3.0),
-                 maxiter=12 if fast else 40, popsize=8 if fast else 10, seed=SEED,
-                 bounds=((1.0, 1e6), (1.0, 1e6)))
+    pd = heave_pd(model, maxiter=12 if fast else 40, popsize=8 if fast else 10, seed=SEED)
     kp, kd = pd.gains["kp"], pd.gains["kd"]
-    m_body = modal["heave"][0]
-    pd_gains = {mode: (kp * inertia / m_body, kd * inertia / m_body)
-                for mode, (inertia, _) in modal.items()}
-    out["PD"] = (lambda s: pd_cascade(params, p, {m: (s * a, s * b) for m, (a, b) in
-                                                  pd_gains.items()}, washout=WASHOUT),
+    out["PD"] = (lambda s: pd_cascade(params, p, pd_mode_gains(model, kp, kd, scale=s),
+                                      washout=WASHOUT),
                  (1e-3, 2.0),
-                 f"heave PD tuned on a 0.1 m step under {step_inputs[0]} (scale 1): Kp = "
+                 f"heave PD tuned on a 0.1 m step under {pd.info['step_input']} (scale 1): Kp = "
                  f"{kp:.3g} N/m, Kd = {kd:.3g} N·s/m (pitch/roll gains scaled by "
                  f"inertia/mass), attitude washed out with T = {WASHOUT:g} s")
     # SAS: skyhook (zeta 0.7) and a small spring on each body mode, extra ride damping
-
-    def sas(s):
-        gains = SasGains(attitude={mode: (s * 0.05 * k, s * 2 * ZETA_SKY * np.sqrt(k * inertia))
-                                   for mode, (inertia, k) in modal.items()},
-                         ride={c: (0.0, s * 0.2 * corner.damping)
-                               for c, corner in corners.items()})
-        return sas_design(params, p, gains, "both", washout=WASHOUT)
-
-    out["SAS"] = (sas, (0.05, 20.0),
+    out["SAS"] = (lambda s: sas_design(params, p, sas_gains(model, ZETA_SKY, scale=s), "both",
+                                       washout=WASHOUT),
+                  (0.05, 20.0),
                   "scale x (attitude: spring 5 % of each mode's stiffness, skyhook ζ = 0.7; "
                   f"ride: 20 % extra damping per corner); attitude washed out, T = {WASHOUT:g} s")
     # LQR with Bryson weights (1 / allowed value²) and a comfort weight = the scale
-    w = {}
-    for c, corner in corners.items():
-        sfx = f"_{c}" if c else ""
-        w[f"travel{sfx}"] = 1 / STROKE**2
-        w[f"tyre_defl{sfx}"] = 1 / (loads[c] / corner.tyre_stiffness) ** 2
-    accs = [a for a in ("heave_acc", "pitch_acc", "roll_acc") if a in p.output_labels]
-    out["LQR"] = (lambda s: lqr_design(p, {**w, **{a: s for a in accs}},
+    out["LQR"] = (lambda s: lqr_design(p, bryson_weights(model, STROKE, comfort=s),
                                        force_weight=1 / FORCE**2),
                   (1e-3, 1e2),
                   "Bryson weights 1/stroke², 1/(static tyre deflection)², 1/F_max², comfort "
@@ -156,11 +118,8 @@ def families_for(params, label, fast):
         E = ENERGY["quarter"]
 
         def hinf(s):
-            cons = [PeakConstraint("travel", STROKE, E / s),
-                    PeakConstraint("tyre_defl", loads[""] / params.tyre_stiffness, E / s),
-                    PeakConstraint("force", FORCE, E / s)]
             return hinf_state_feedback(pv, ["road_vel"], {"heave_acc": 1.0, "force": 1e-4},
-                                       constraints=cons)
+                                       constraints=peak_constraints(model, STROKE, FORCE, E / s))
 
         note = (f"velocity input, z = [heave_acc; 1e-4 F], stroke/tyre/force limits for "
                 f"road-velocity energy <= {E:g}/scale m²/s")
@@ -168,9 +127,8 @@ def families_for(params, label, fast):
         E = ENERGY["full"]
 
         def hinf(s):
-            cons = [PeakConstraint(f"travel_{c}", STROKE, E / s) for c in corners]
-            cons.append(PeakConstraint("force", FORCE, E / s))
-            return hinf_state_feedback(p, [f"road_{c}" for c in corners],
+            cons = peak_constraints(model, STROKE, FORCE, E / s, tyre=False)
+            return hinf_state_feedback(p, [f"road_{c}" for c in params.corners],
                                        {"heave_acc": 1.0, "pitch_acc": 1.0, "roll_acc": 1.0,
                                         "force": 1e-3}, constraints=cons)
 

@@ -16,16 +16,21 @@ import numpy as np
 
 from suspctl import presets
 from suspctl.design import (
-    PeakConstraint,
-    SasGains,
     hinf_state_feedback,
-    idt_for,
     lqr_design,
     pd_cascade,
     sas_design,
     skyhook_design,
-    tune_pd,
 )
+from suspctl.design.rules import (
+    bryson_weights,
+    heave_pd,
+    pd_mode_gains,
+    peak_constraints,
+    sas_gains,
+    skyhook_coefficients,
+)
+from suspctl.model import car_model
 from suspctl.plants import plant
 from suspctl.report import Report, add_parameters
 from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
@@ -72,58 +77,21 @@ def uncertain_car(label: str, params) -> UncertainCar:
                         speed=SPEED, road_class=ROAD_CLASS, name=f"{label} car")
 
 
-def _modal(params):
-    from suspctl.analysis import modes
-    from suspctl.plants import mechanics
-
-    m = mechanics(params)
-    an = modes(params)
-    out = {}
-    for mode in idt_for(params).modes:
-        k = m.dofs.index(mode)
-        inertia = m.mass[k, k]
-        w = 2 * np.pi * an.find(mode, which="undamped").frequency_hz
-        out[mode] = (inertia, inertia * w**2)
-    return out
-
-
 def designs_for(params, label: str, fast: bool) -> tuple:
     """The comparison's six families on the nominal car: ``{id: DesignResult}``, notes."""
-    p = plant(params)
+    model = car_model(params)
+    p = model.plant
     out, notes = {"passive": passive_design(p)}, {}
-    corners = params.corners
-    loads = params.static_wheel_loads()
-    share = params.sprung_mass / len(corners)
-    c_sky = {("force" if c == "" else f"force_{c}"):
-             2 * ZETA_SKY * np.sqrt(corner.spring_stiffness * share) for c, corner in corners.items()}
-    out["skyhook"] = skyhook_design(p, c_sky)
+    out["skyhook"] = skyhook_design(p, skyhook_coefficients(model, ZETA_SKY))
     notes["skyhook"] = f"c_sky = 2·{ZETA_SKY}·sqrt(k·m_s/n) per corner"
-    modal = _modal(params)
-    idt = idt_for(params)
-    step_input = next(n for n in p.input_labels if n.startswith("road"))
-    pd = tune_pd(p, measurement="heave", actuators=idt.actuators,
-                 output_map=idt.T[:, idt.modes.index("heave")], response="heave",
-                 step_input=step_input, step_height=0.1, window=(0.0, 3.0),
-                 maxiter=2 if fast else 40, popsize=4 if fast else 10, seed=SEED,
-                 bounds=((1.0, 1e6), (1.0, 1e6)))
+    pd = heave_pd(model, maxiter=2 if fast else 40, popsize=4 if fast else 10, seed=SEED)
     kp, kd = pd.gains["kp"], pd.gains["kd"]
-    m_body = modal["heave"][0]
-    out["pd"] = pd_cascade(params, p, {mode: (kp * inertia / m_body, kd * inertia / m_body)
-                                       for mode, (inertia, _) in modal.items()})
+    out["pd"] = pd_cascade(params, p, pd_mode_gains(model, kp, kd))
     notes["pd"] = f"heave PD by study 004's minimum-RMS step rule: Kp = {kp:.3g} N/m, Kd = {kd:.3g} N·s/m"
-    gains = SasGains(attitude={mode: (0.05 * k, 2 * ZETA_SKY * np.sqrt(k * inertia))
-                               for mode, (inertia, k) in modal.items()},
-                     ride={c: (0.0, 0.2 * corner.damping) for c, corner in corners.items()})
-    out["sas"] = sas_design(params, p, gains, "both")
+    out["sas"] = sas_design(params, p, sas_gains(model, ZETA_SKY), "both")
     notes["sas"] = "attitude spring 5 % of modal stiffness + skyhook ζ 0.7; ride +20 % damping"
-    w = {"heave_acc": 1.0}
-    for c, corner in corners.items():
-        sfx = f"_{c}" if c else ""
-        w[f"travel{sfx}"] = 1 / STROKE**2
-        w[f"tyre_defl{sfx}"] = 1 / (loads[c] / corner.tyre_stiffness) ** 2
-    if "pitch_acc" in p.output_labels:
-        w["pitch_acc"] = 1.0
-    out["lqr"] = lqr_design(p, w, force_weight=1 / FORCE**2)
+    out["lqr"] = lqr_design(p, bryson_weights(model, STROKE, comfort=1.0),
+                            force_weight=1 / FORCE**2)
     notes["lqr"] = "Bryson weights 1/(1 m/s²)², 1/stroke², 1/(static tyre deflection)², 1/F_max²"
     pv = plant(params, road="velocity")
     dist, perf, cons = hinf_channel(params, pv)
@@ -138,13 +106,7 @@ def designs_for(params, label: str, fast: bool) -> tuple:
 def hinf_channel(params, pv) -> tuple:
     """Disturbances, performance weights and peak constraints of every H-infinity
     design of this study (nominal, robust, scheduled) on the velocity-form plant."""
-    corners = params.corners
-    loads = params.static_wheel_loads()
-    sfx = [f"_{c}" if c else "" for c in corners]
-    cons = [PeakConstraint(f"travel{s}", STROKE, ENERGY) for s in sfx]
-    cons += [PeakConstraint(f"tyre_defl{s}", loads[c] / corner.tyre_stiffness, ENERGY)
-             for s, (c, corner) in zip(sfx, corners.items())]
-    cons.append(PeakConstraint("force", FORCE, ENERGY))
+    cons = peak_constraints(params, STROKE, FORCE, ENERGY)
     perf = {"heave_acc": 1.0, "force": 1e-4}
     if "pitch_acc" in pv.output_labels:
         perf["pitch_acc"] = 1.0
