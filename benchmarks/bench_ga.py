@@ -7,7 +7,8 @@ simulates each design with control.forced_response, in the same run.
 
 Objectives: RMS body acceleration and RMS body-minus-road displacement over 0-2 s
 after the thesis' bump (0.1 m half-sine, 1 m long, 10 km/h); variables m2, k1, c1 with
-m1 = 10 m2 and k2 = 12 k1 (bounds as in designs/study002.py).
+m1 = 10 m2 and k2 = 12 k1: the problem of ``suspctl.presets.study002_ga()``, the one
+designs/study002.py runs.
 """
 
 from __future__ import annotations
@@ -19,52 +20,47 @@ import time
 import control
 import numpy as np
 
-from suspctl import presets, roads
-from suspctl.design import Bump, Objective, optimise_passive
+from suspctl import presets
 from suspctl.plants import quarter_car
 from suspctl.sim import time_vector
 
-VARS = {"unsprung_mass": (15.0, 35.0), "spring_stiffness": (8000.0, 20000.0),
-        "damping": (500.0, 2500.0)}
-TIES = {"sprung_mass": ("unsprung_mass", 10.0), "tyre_stiffness": ("spring_stiffness", 12.0)}
-BUMP = roads.HalfSineBump(0.1, 1.0)
-SPEED = 50 / 18
+PROBLEM = presets.study002_ga()
 
 
 def batched(seed: int = 1):
-    bump = Bump(BUMP, t_end=2.0, speed=SPEED)
-    objs = [Objective("RC", "heave_acc", bump),
-            Objective("RH", {"travel": 1.0, "tyre_defl": 1.0}, bump)]
-    return optimise_passive(presets.get("study002").params, VARS, objs, ties=TIES,
-                            pop_size=100, generations=100, seed=seed, progress=False)
+    return PROBLEM.optimise(pop_size=100, generations=100, seed=seed, progress=False)
 
 
 def elementwise(generations: int, seed: int = 1):
+    """The same problem, each design simulated by control.forced_response."""
     from pymoo.algorithms.moo.nsga2 import NSGA2
     from pymoo.core.problem import ElementwiseProblem
     from pymoo.optimize import minimize
 
-    car = presets.get("study002").params
-    t = time_vector(2.0, 1e-3)
-    road = BUMP.height(SPEED * t)
+    car, names, ties = PROBLEM.template, list(PROBLEM.variables), PROBLEM.ties
+    bump = PROBLEM.objectives[0].road
+    t_end = bump.t_end
+    t = time_vector(t_end, 1e-3)
+    road = bump.profile.height(bump.speed * t)
     u = np.vstack([road, np.zeros_like(road)])
-    names = list(VARS)
+    outputs = [o.output for o in PROBLEM.objectives]  # "heave_acc", {"travel": 1, ...}
 
     class P(ElementwiseProblem):
         def __init__(self):
-            super().__init__(n_var=3, n_obj=2, xl=np.array([VARS[v][0] for v in names]),
-                             xu=np.array([VARS[v][1] for v in names]))
+            super().__init__(n_var=len(names), n_obj=len(outputs),
+                             xl=np.array([PROBLEM.variables[v][0] for v in names]),
+                             xu=np.array([PROBLEM.variables[v][1] for v in names]))
 
         def _evaluate(self, x, out, *args, **kwargs):
-            p = dataclasses.replace(car, unsprung_mass=x[0], sprung_mass=10 * x[0],
-                                    spring_stiffness=x[1], tyre_stiffness=12 * x[1],
-                                    damping=x[2])
-            sys = quarter_car(p)
+            fields = dict(zip(names, x))
+            fields.update({f: factor * fields[v] for f, (v, factor) in ties.items()})
+            sys = quarter_car(dataclasses.replace(car, **fields))
             y = control.forced_response(sys, t, u).outputs
-            acc = y[sys.output_labels.index("heave_acc")]
-            rel = y[sys.output_labels.index("travel")] + y[sys.output_labels.index("tyre_defl")]
-            out["F"] = [np.sqrt(np.trapezoid(acc**2, t) / 2.0),
-                        np.sqrt(np.trapezoid(rel**2, t) / 2.0)]
+            rows = []
+            for o in outputs:
+                combo = {o: 1.0} if isinstance(o, str) else o
+                rows.append(sum(w * y[sys.output_labels.index(n)] for n, w in combo.items()))
+            out["F"] = [np.sqrt(np.trapezoid(r**2, t) / t_end) for r in rows]
 
     t0 = time.perf_counter()
     res = minimize(P(), NSGA2(pop_size=100), ("n_gen", generations), seed=seed, verbose=False)

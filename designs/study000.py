@@ -16,6 +16,7 @@ import numpy as np
 from suspctl import presets, roads
 from suspctl.analysis import rms
 from suspctl.design import Objective, TimeRoad, optimise_passive
+from suspctl.design.rules import absorber_reach
 from suspctl.plants import plant
 from suspctl.plotting import plot_pareto
 from suspctl.report import Report, add_model, add_parameters, add_responses
@@ -27,8 +28,7 @@ SEED = 80
 SPEED = roads.kmh(80)
 LENGTH = 200.0  # m
 ROAD_CLASS = "C"
-BOUNDS = {"absorber.mass": (1.0, 10.0), "absorber.stiffness": (5.0, 100.0),
-          "absorber.damping": (2.0, 80.0)}
+BOUNDS = presets.ga_variables(STUDY)  # the paper's absorber mass, stiffness, damping
 # table 2 (values read as peaks): passive, with absorber
 PAPER = {"passive": {"heave_acc": 8.0, "pitch_acc": 6.0, "roll_acc": 1.0, "seat_acc": 1.5,
                      "roll_deg": 2.3},
@@ -101,6 +101,7 @@ def main(out_dir="reports", fast: bool = False):
     # ------------------------------------------------------- physics
     rep.section("What the physics allows")
     m_body, i_roll = car.sprung_mass, car.roll_inertia
+    reach = absorber_reach(template, BOUNDS)
     rows = []
     for label, a in (("GA knee", ab), ("paper's GA", paper_preset.params.absorber)):
         rows.append((label, a.mass, a.stiffness, a.damping, a.tuning_frequency_hz,
@@ -112,12 +113,14 @@ def main(out_dir="reports", fast: bool = False):
                       f"{roll_mode.damping_ratio:.2f}).")
     rep.text(
         "A tuned absorber helps only near the mode it is tuned to and in proportion to its "
-        "effective mass ratio. With k <= 100 N/m and m >= 1 kg the tuning frequency cannot "
-        f"exceed {np.sqrt(100 / 1) / (2 * np.pi):.2f} Hz, and the paper's 8 kg, 30 N/m sits at "
+        f"effective mass ratio. With k <= {reach.stiffness_max:g} N/m and m >= "
+        f"{reach.mass_min:g} kg the tuning frequency cannot "
+        f"exceed {reach.max_tuning_frequency_hz:.2f} Hz, and the paper's 8 kg, 30 N/m sits at "
         f"{paper_preset.params.absorber.tuning_frequency_hz:.2f} Hz, below the roll mode. "
-        "Mounted 0.1 m from the centre line (the lever arm of the paper's eq. 10; its Fig. 2 "
-        "puts it at the centre of mass, where it could not act on roll at all), even a 10 kg "
-        f"absorber has {10 * 0.1**2 / i_roll:.1e} of the body's roll inertia, so a roll "
+        f"Mounted {reach.lever_arm:g} m from the centre line (the lever arm of the paper's "
+        "eq. 10; its Fig. 2 puts it at the centre of mass, where it could not act on roll at "
+        f"all), even a {reach.mass_max:g} kg absorber has {reach.max_roll_inertia_ratio:.1e} "
+        "of the body's roll inertia, so a roll "
         "reduction from 0.04 to 0.005 rad (table 2) is out of reach of such a device; the "
         "runs below measure what it does change.")
 

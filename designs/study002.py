@@ -24,7 +24,7 @@ import numpy as np
 
 from suspctl import presets, roads
 from suspctl.analysis import first_peak, rms, settling_time
-from suspctl.design import Bump, Objective, evaluate_objectives, optimise_passive
+from suspctl.design import evaluate_objectives
 from suspctl.plants import plant
 from suspctl.plotting import plot_pareto
 from suspctl.report import Report, add_bode, add_model, add_parameters, add_responses
@@ -34,11 +34,9 @@ from suspctl.specs import PeakTravel, Scenario, Stable, TyreLoadRatio, evaluate_
 
 STUDY = "002"
 SEED = 2017
-SPEED = 50 / 18  # 10 km/h, appendix code
-HEIGHT = 0.1  # m
-VARIABLES = {"unsprung_mass": (15.0, 35.0), "spring_stiffness": (8000.0, 20000.0),
-             "damping": (500.0, 2500.0)}
-TIES = {"sprung_mass": ("unsprung_mass", 10.0), "tyre_stiffness": ("spring_stiffness", 12.0)}
+SPEED = presets.THESIS_BUMP_002["speed"]  # 10 km/h, appendix code
+HEIGHT = presets.THESIS_BUMP_002["height"]  # m
+VARIABLES = presets.ga_variables(STUDY)  # m2, k1, c1 (m1 and k2 tied to them)
 READINGS = {
     "body minus road (code: z1 - z3)": {"travel": 1.0, "tyre_defl": 1.0},
     "wheel minus road (section 3.4.1)": {"tyre_defl": 1.0},
@@ -202,15 +200,13 @@ def main(out_dir="reports", fast: bool = False):
 
     # ---------------------------------------------------------------- GA
     rep.section("GA: ride comfort against relative displacement (NSGA-II)")
-    bump = Bump(roads.HalfSineBump(HEIGHT, 1.0), t_end=2.0, speed=SPEED)
     pop, gens = (30, 12) if fast else (100, 100)
     fronts = {}
     for k, (label, combo) in enumerate(READINGS.items()):
         if fast and k > 0:
             break
-        fronts[label] = optimise_passive(
-            car, VARIABLES, [Objective("RC", "heave_acc", bump), Objective("RH", combo, bump)],
-            ties=TIES, pop_size=pop, generations=gens, seed=SEED, progress=False)
+        fronts[label] = presets.study002_ga(combo).optimise(
+            pop_size=pop, generations=gens, seed=SEED, progress=False)
     main_label = next(iter(READINGS))
     ga = fronts[main_label]
     knee = ga.knee()
@@ -218,8 +214,7 @@ def main(out_dir="reports", fast: bool = False):
     # the thesis' designs on the same axes
     shown = {"initial": "study002", "case I": "study002_case1", "case III": "study002_case3"}
     values = evaluate_objectives([presets.get(n).params for n in shown.values()],
-                                 [Objective("RC", "heave_acc", bump),
-                                  Objective("RH", READINGS[main_label], bump)])
+                                 presets.study002_ga(READINGS[main_label]).objectives)
     others = {label: tuple(v) for label, v in zip(shown, values)}
     rep.figure(plot_pareto(ga.F, "RMS body acceleration, 0-2 s [m/s²]",
                            "RMS body minus road, 0-2 s [m]", knee=ga.F[knee], others=others,

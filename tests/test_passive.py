@@ -4,19 +4,16 @@ import numpy as np
 import pytest
 
 from suspctl import presets, roads
-from suspctl.design import Bump, Constraint, Objective, TimeRoad, knee_point, optimise_passive
+from suspctl.design import Constraint, Objective, TimeRoad, knee_point, optimise_passive
 from suspctl.errors import UnknownNameError
 from suspctl.plants import plant_batch
 from suspctl.rms import bump_energy
 from suspctl.roads import road_inputs
 from suspctl.sim import simulate_batch, time_vector
 
-CAR = presets.get("study002").params
-BUMP = Bump(roads.HalfSineBump(0.1, 1.0), t_end=2.0, speed=50 / 18)
-TIES = {"sprung_mass": ("unsprung_mass", 10.0), "tyre_stiffness": ("spring_stiffness", 12.0)}
-VARS = {"unsprung_mass": (15.0, 35.0), "spring_stiffness": (8000.0, 20000.0),
-        "damping": (500.0, 2500.0)}
-OBJ = [Objective("RC", "heave_acc", BUMP), Objective("RH", {"travel": 1, "tyre_defl": 1}, BUMP)]
+GA = presets.study002_ga()  # study 002's GA: the one problem designs/study002.py runs
+CAR, TIES, VARS, OBJ = GA.template, GA.ties, GA.variables, list(GA.objectives)
+BUMP = OBJ[0].road
 
 
 @pytest.mark.parametrize("road, profile, speed", [

@@ -13,11 +13,13 @@ table was read (``notes``: mislabelled columns, duplicates) and, as explicit
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from types import MappingProxyType
 
 from .errors import unknown
 from .params import Absorber, Corner, FullCar, HalfCarPitch, HalfCarRoll, QuarterCar, Seat
 
-__all__ = ["Preset", "names", "get", "load", "all_presets", "SOURCES"]
+__all__ = ["Preset", "names", "get", "load", "all_presets", "SOURCES", "GaProblem",
+           "ga_variables", "ga_ties", "study002_ga", "THESIS_BUMP_002"]
 
 #: Source documents of the seed studies, by study id.
 SOURCES = {
@@ -32,6 +34,26 @@ SOURCES = {
     "004": "A comparative analysis between the vehicles' passive and active "
     "suspensions (2011)",
 }
+
+
+#: The passive parameters each seed study's GA varies, ``{field path: (lower, upper)}``
+#: in SI units: study 000's absorber bounds are the paper's; study 002's thesis gives
+#: none (its cases I-III sit at m2 ≈ 35 kg, suggesting that upper bound).
+_GA_VARIABLES = {
+    "000": {"absorber.mass": (1.0, 10.0), "absorber.stiffness": (5.0, 100.0),
+            "absorber.damping": (2.0, 80.0)},
+    "002": {"unsprung_mass": (15.0, 35.0), "spring_stiffness": (8000.0, 20000.0),
+            "damping": (500.0, 2500.0)},
+}
+#: Fields tied to a GA variable, ``{field: (variable, factor)}``: the thesis' m1 = 10 m2
+#: and k2 = 12 k1.
+_GA_TIES = {
+    "000": {},
+    "002": {"sprung_mass": ("unsprung_mass", 10.0), "tyre_stiffness": ("spring_stiffness", 12.0)},
+}
+#: Study 002's test bump, from the thesis' appendix code: (height [m], length [m],
+#: speed [m/s]) -- 0.1 m high, 1 m long, at 10 km/h.
+THESIS_BUMP_002 = MappingProxyType({"height": 0.1, "length": 1.0, "speed": 50 / 18})
 
 
 @dataclass(frozen=True)
@@ -336,3 +358,108 @@ def load(name_or_path) -> Preset:
 def all_presets() -> list[Preset]:
     """Every preset, sorted by name."""
     return [_PRESETS[n] for n in names()]
+
+
+def ga_variables(study: str) -> dict:
+    """The bounds a seed study's GA searches within.
+
+    Parameters
+    ----------
+    study : str
+        Seed study id with a GA (``"000"``, ``"002"``).
+
+    Returns
+    -------
+    dict
+        ``{field path: (lower, upper)}`` in the field's SI unit (a fresh copy).
+    """
+    if study not in _GA_VARIABLES:
+        raise unknown("study with a GA", study, _GA_VARIABLES)
+    return dict(_GA_VARIABLES[study])
+
+
+def ga_ties(study: str) -> dict:
+    """The fields a seed study's GA ties to its variables.
+
+    Parameters
+    ----------
+    study : str
+        Seed study id with a GA (``"000"``, ``"002"``).
+
+    Returns
+    -------
+    dict
+        ``{field: (variable, factor)}``: the field is ``factor`` times the variable.
+    """
+    if study not in _GA_TIES:
+        raise unknown("study with a GA", study, _GA_TIES)
+    return dict(_GA_TIES[study])
+
+
+@dataclass(frozen=True)
+class GaProblem:
+    """A passive-parameter GA problem, as :func:`suspctl.design.optimise_passive` takes it.
+
+    Attributes
+    ----------
+    template : parameter set
+        The car; fields not varied or tied keep its values.
+    variables : dict
+        ``{field path: (lower, upper)}`` in SI units.
+    objectives : tuple of suspctl.design.Objective
+        What is minimised (two or more: a Pareto front).
+    ties : dict
+        ``{field: (variable, factor)}``.
+    """
+
+    template: object
+    variables: dict
+    objectives: tuple
+    ties: dict = field(default_factory=dict)
+
+    def optimise(self, **options):
+        """Run the GA (:func:`suspctl.design.optimise_passive`) on this problem.
+
+        Parameters
+        ----------
+        **options
+            ``pop_size``, ``generations``, ``seed``, ``progress``, ``constraints``,
+            ``algorithm`` as :func:`suspctl.design.optimise_passive` takes them.
+
+        Returns
+        -------
+        suspctl.design.PassiveResult
+        """
+        from .design import optimise_passive
+
+        return optimise_passive(self.template, dict(self.variables), list(self.objectives),
+                                ties=dict(self.ties), **options)
+
+
+def study002_ga(relative: dict | None = None) -> GaProblem:
+    """Study 002's GA: ride comfort against a relative displacement on the thesis bump.
+
+    Variables m2, k1, c1 within :func:`ga_variables` ``("002")``, tied m1 = 10 m2 and
+    k2 = 12 k1, on the initial design; objectives RMS body acceleration (``"RC"``) and
+    RMS relative displacement (``"RH"``) over 0-2 s after the bump of
+    :data:`THESIS_BUMP_002`, both computed exactly.
+
+    Parameters
+    ----------
+    relative : dict, optional
+        The relative displacement as ``{output: coefficient}``; default the thesis
+        code's body minus road, ``{"travel": 1.0, "tyre_defl": 1.0}``.
+
+    Returns
+    -------
+    GaProblem
+    """
+    from .design import Bump, Objective
+    from .roads import HalfSineBump
+
+    bump = Bump(HalfSineBump(THESIS_BUMP_002["height"], THESIS_BUMP_002["length"]),
+                t_end=2.0, speed=THESIS_BUMP_002["speed"])
+    relative = {"travel": 1.0, "tyre_defl": 1.0} if relative is None else relative
+    return GaProblem(get("study002").params, ga_variables("002"),
+                     (Objective("RC", "heave_acc", bump), Objective("RH", relative, bump)),
+                     ga_ties("002"))
