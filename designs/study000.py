@@ -19,16 +19,17 @@ from suspctl.design import Objective, TimeRoad, optimise_passive
 from suspctl.design.rules import absorber_reach
 from suspctl.plants import plant
 from suspctl.plotting import plot_pareto
-from suspctl.report import Report, add_model, add_parameters, add_responses
+from suspctl.report import add_model, add_parameters, add_responses
 from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
 from suspctl.specs import Scenario, Stable, evaluate_specs
+from suspctl.studies import preset_report
 
 STUDY = "000"
 SEED = 80
 SPEED = roads.kmh(80)
 LENGTH = 200.0  # m
 ROAD_CLASS = "C"
-BOUNDS = presets.ga_variables(STUDY)  # the paper's absorber mass, stiffness, damping
+BOUNDS, _ = presets.ga_space(STUDY)  # the paper's absorber mass, stiffness, damping
 # table 2 (values read as peaks): passive, with absorber
 PAPER = {"passive": {"heave_acc": 8.0, "pitch_acc": 6.0, "roll_acc": 1.0, "seat_acc": 1.5,
                      "roll_deg": 2.3},
@@ -37,15 +38,13 @@ PAPER = {"passive": {"heave_acc": 8.0, "pitch_acc": 6.0, "roll_acc": 1.0, "seat_
 
 
 def main(out_dir="reports", fast: bool = False):
-    passive_preset = presets.get("study000")
+    passive_preset, rep = preset_report(
+        STUDY, "study000", "Full car with seat: a vibration absorber against body roll",
+        ["An 8-DOF full car (840 kg body) with a seat, to which a small vertical "
+         "mass-spring-damper is added; its parameters are searched by NSGA-II for low body "
+         "roll angle and roll acceleration on a random road."], seed=SEED)
     paper_preset = presets.get("study000_absorber")
     car = passive_preset.params
-    rep = Report(STUDY, "Full car with seat: a vibration absorber against body roll",
-                 passive_preset.source, seed=SEED, summary=[
-                     "An 8-DOF full car (840 kg body) with a seat, to which a small vertical "
-                     "mass-spring-damper is added; its parameters are searched by NSGA-II for "
-                     "low body roll angle and roll acceleration on a random road."])
-    add_parameters(rep, passive_preset)
     add_parameters(rep, paper_preset, heading="Parameters: the paper's GA absorber")
     duration = LENGTH / SPEED
     left = roads.ISO8608(ROAD_CLASS, seed=SEED, fade_in=5.0)

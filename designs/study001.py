@@ -13,13 +13,14 @@ from __future__ import annotations
 
 import numpy as np
 
-from suspctl import presets, roads
+from suspctl import roads
 from suspctl.analysis import weighted_rms
 from suspctl.plants import plant
-from suspctl.report import Report, add_bode, add_model, add_parameters, add_responses
+from suspctl.report import add_bode, add_model, add_responses
 from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
 from suspctl.sim import time_vector
 from suspctl.specs import Scenario, Stable, TyreLoadRatio, evaluate_specs
+from suspctl.studies import preset_report
 
 STUDY = "001"
 A = 0.05  # input amplitude [m], assumed
@@ -34,15 +35,13 @@ INPUTS = {
 
 
 def main(out_dir="reports", fast: bool = False):
-    preset = presets.get("study001")
+    preset, rep = preset_report(
+        STUDY, "study001", "Full car with passenger seat: responses to six road inputs",
+        ["An 8-DOF full car (body heave, pitch, roll, four wheels, a seat on the body floor) "
+         "whose rear springs differ left to right (37.5 and 32 kN/m), driven by the paper's "
+         "six test signals."])
     car = preset.params
     p = plant(car)
-    rep = Report(STUDY, "Full car with passenger seat: responses to six road inputs",
-                 preset.source, summary=[
-                     "An 8-DOF full car (body heave, pitch, roll, four wheels, a seat on the "
-                     "body floor) whose rear springs differ left to right (37.5 and 32 kN/m), "
-                     "driven by the paper's six test signals."])
-    add_parameters(rep, preset)
     rep.add_assumptions([
         f"Input amplitude {A} m (the paper's plots carry no scale) applied to all four "
         "wheels at once (the paper states no speed, so no wheelbase delay).",

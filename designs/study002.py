@@ -27,16 +27,17 @@ from suspctl.analysis import first_peak, rms, settling_time
 from suspctl.design import evaluate_objectives
 from suspctl.plants import plant
 from suspctl.plotting import plot_pareto
-from suspctl.report import Report, add_bode, add_model, add_parameters, add_responses
+from suspctl.report import add_bode, add_model, add_responses
 from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
 from suspctl.sim import simulate, time_vector
 from suspctl.specs import PeakTravel, Scenario, Stable, TyreLoadRatio, evaluate_specs
+from suspctl.studies import preset_report
 
 STUDY = "002"
 SEED = 2017
 SPEED = presets.THESIS_BUMP_002["speed"]  # 10 km/h, appendix code
 HEIGHT = presets.THESIS_BUMP_002["height"]  # m
-VARIABLES = presets.ga_variables(STUDY)  # m2, k1, c1 (m1 and k2 tied to them)
+VARIABLES, _ = presets.ga_space(STUDY)  # m2, k1, c1 (m1 and k2 tied to them)
 READINGS = {
     "body minus road (code: z1 - z3)": {"travel": 1.0, "tyre_defl": 1.0},
     "wheel minus road (section 3.4.1)": {"tyre_defl": 1.0},
@@ -72,15 +73,13 @@ def bump_metrics(params, length: float, t) -> dict:
 
 
 def main(out_dir="reports", fast: bool = False):
-    initial = presets.get("study002")
+    initial, rep = preset_report(
+        STUDY, "study002", "Quarter car: modal analysis, bump response and GA Pareto front",
+        ["A 2-DOF quarter car (sprung m1 = 210 kg, unsprung m2 = 21 kg) over a 0.1 m "
+         "half-sine bump at 10 km/h; its passive parameters m2, k1, c1 optimised by NSGA-II "
+         "for ride comfort against the thesis' relative displacement, with m1 = 10 m2 and "
+         "k2 = 12 k1."], seed=SEED)
     car = initial.params
-    rep = Report(STUDY, "Quarter car: modal analysis, bump response and GA Pareto front",
-                 initial.source, seed=SEED, summary=[
-                     "A 2-DOF quarter car (sprung m1 = 210 kg, unsprung m2 = 21 kg) over a "
-                     "0.1 m half-sine bump at 10 km/h; its passive parameters m2, k1, c1 "
-                     "optimised by NSGA-II for ride comfort against the thesis' relative "
-                     "displacement, with m1 = 10 m2 and k2 = 12 k1."])
-    add_parameters(rep, initial)
     rep.add_assumptions([
         f"GA bounds (the thesis gives none): m2 in {VARIABLES['unsprung_mass']} kg, "
         f"k1 in {VARIABLES['spring_stiffness']} N/m, c1 in {VARIABLES['damping']} N·s/m; "

@@ -26,14 +26,15 @@ from __future__ import annotations
 import numpy as np
 from scipy.signal import find_peaks
 
-from suspctl import presets, roads
+from suspctl import roads
 from suspctl.analysis import first_peak, steady_sine_amplitude
 from suspctl.design import GAINS_003, sas_design
 from suspctl.plants import plant
-from suspctl.report import Report, add_bode, add_model, add_parameters, add_responses
+from suspctl.report import add_bode, add_model, add_responses
 from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
 from suspctl.sim import simulate, time_vector
 from suspctl.specs import PeakLimit, Scenario, Stable, evaluate_specs
+from suspctl.studies import preset_report
 
 STUDY = "003"
 SINE_RAMP = 1.0  # s, raised-cosine fade-in of the sine (no velocity jump at the start)
@@ -117,17 +118,14 @@ def literal_sine_readings(p, t, delays):
 
 
 def main(out_dir="reports", fast: bool = False):
-    preset = presets.get("study003")
+    preset, rep = preset_report(
+        STUDY, "study003", "Pitch-plane half car: passive against SAS with input decoupling",
+        ["A 4-DOF half car (1500 kg, 2160 kg·m², 3.1 m wheelbase) with one actuator per axle. "
+         "The outer (attitude) loop puts springs and skyhook dampers on heave and pitch, the "
+         "inner (ride) loop springs and dampers on each suspension travel, and eq. (3.27) "
+         "turns the modal force and torque into front and rear forces."])
     car = preset.params
     p = plant(car)
-    rep = Report(STUDY, "Pitch-plane half car: passive against SAS with input decoupling",
-                 preset.source, summary=[
-                     "A 4-DOF half car (1500 kg, 2160 kg·m², 3.1 m wheelbase) with one actuator "
-                     "per axle. The outer (attitude) loop puts springs and skyhook dampers on "
-                     "heave and pitch, the inner (ride) loop springs and dampers on each "
-                     "suspension travel, and eq. (3.27) turns the modal force and torque into "
-                     "front and rear forces."])
-    add_parameters(rep, preset)
     rep.add_assumptions([
         "Step: 0.05 m at t = 1 s under the front wheel, a wheelbase (3.1 m) later under the rear.",
         f"Sine: 0.05 sin(2π·1 Hz·t) from t = 0 under the front wheel, faded in by "

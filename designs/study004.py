@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from suspctl import presets, roads
+from suspctl import roads
 from suspctl.analysis import modes, resonance, rms, step_metrics
 from suspctl.analysis.metrics import DEFAULT_TAIL_FRACTION
 from suspctl.closedloop import close_loop
@@ -32,11 +32,9 @@ from suspctl.errors import SpecNotMetError
 from suspctl.plants import plant
 from suspctl.plotting import plot_gain_studies, plot_trace
 from suspctl.report import (
-    Report,
     add_bode,
     add_design_modes,
     add_model,
-    add_parameters,
     add_responses,
 )
 from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
@@ -49,6 +47,7 @@ from suspctl.specs import (
     Stable,
     evaluate_specs,
 )
+from suspctl.studies import preset_report
 
 STUDY = "004"
 SEED = 4
@@ -63,16 +62,13 @@ GAIN_BOUNDS = (1.0, 1e6)  # search range of Kp and Kd (tune_pd's default, as in 
 
 
 def main(out_dir="reports", fast: bool = False):
-    preset = presets.get("study004")
+    preset, rep = preset_report(
+        STUDY, "study004", "Roll-plane half car: PD by minimum-RMS step response, cascade SAS",
+        ["The rear axle of a compact car as a roll-plane half car whose body pivots about a "
+         "front spherical joint: body heave at the axle (= pitch × 2.6 m) and roll, beam-axle "
+         "heave and roll, with an actuator beside each strut."], seed=SEED)
     car = preset.params
     p = plant(car)
-    rep = Report(STUDY, "Roll-plane half car: PD by minimum-RMS step response, cascade SAS",
-                 preset.source, seed=SEED, summary=[
-                     "The rear axle of a compact car as a roll-plane half car whose body "
-                     "pivots about a front spherical joint: body heave at the axle (= pitch "
-                     "× 2.6 m) and roll, beam-axle heave and roll, with an actuator beside "
-                     "each strut."])
-    add_parameters(rep, preset)
     rep.add_assumptions([
         f"PD derivative filter time constant τ = {TAU} s (004's lead-lag constants are not "
         "given).",

@@ -128,7 +128,7 @@ def test_peak_constraints_limit_travel_tyre_and_force():
 # ----------------------------------------------------------- absorber reach
 def test_absorber_reach_follows_the_bounds():
     car = presets.get("study000_absorber").params  # y = -0.1 m, roll inertia 820 kg·m²
-    reach = absorber_reach(car, presets.ga_variables("000"))
+    reach = absorber_reach(car, presets.ga_space("000")[0])
     assert reach.max_tuning_frequency_hz == pytest.approx(np.sqrt(100.0 / 1.0) / (2 * np.pi))
     assert reach.max_tuning_frequency_hz == pytest.approx(1.5915, abs=1e-4)
     assert reach.max_roll_inertia_ratio == pytest.approx(10.0 * 0.1**2 / 820.0)
@@ -138,20 +138,23 @@ def test_absorber_reach_follows_the_bounds():
     assert wider.max_tuning_frequency_hz == pytest.approx(2 * reach.max_tuning_frequency_hz)
     assert wider.max_roll_inertia_ratio == pytest.approx(2 * reach.max_roll_inertia_ratio)
     with pytest.raises(ValueError, match="no absorber"):
-        absorber_reach(P000, presets.ga_variables("000"))
+        absorber_reach(P000, presets.ga_space("000")[0])
     with pytest.raises(UnknownNameError, match="absorber.stiffness"):
         absorber_reach(car, {"absorber.mass": (1.0, 10.0)})
 
 
 # ------------------------------------------------------------ GA set-ups
 def test_ga_bounds_are_copies_and_unknown_studies_are_named():
-    v = presets.ga_variables("002")
+    v, ties = presets.ga_space("002")
     v["damping"] = (0.0, 1.0)
-    assert presets.ga_variables("002")["damping"] == (500.0, 2500.0)
+    ties.clear()
+    assert presets.ga_space("002") == (
+        {"unsprung_mass": (15.0, 35.0), "spring_stiffness": (8000.0, 20000.0),
+         "damping": (500.0, 2500.0)},
+        {"sprung_mass": ("unsprung_mass", 10.0), "tyre_stiffness": ("spring_stiffness", 12.0)})
+    assert presets.ga_space("000")[1] == {}
     with pytest.raises(UnknownNameError, match="001"):
-        presets.ga_variables("001")
-    with pytest.raises(UnknownNameError):
-        presets.ga_ties("004")
+        presets.ga_space("001")
 
 
 def test_study002_ga_is_the_thesis_problem():

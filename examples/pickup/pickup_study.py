@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
-from suspctl import presets, roads
+from suspctl import roads, specs
 from suspctl.analysis import (
     frequency_response,
     iso8608_rms,
@@ -23,20 +23,13 @@ from suspctl.analysis import (
     weighted_rms,
 )
 from suspctl.closedloop import displacement_form
-from suspctl.design import PeakConstraint, hinf_state_feedback, lqr_design
+from suspctl.design import hinf_state_feedback, lqr_design
+from suspctl.design.rules import peak_constraints
 from suspctl.plants import quarter_car
 from suspctl.plotting import plot_frequency_responses
-from suspctl.report import Report, add_bode, add_model, add_parameters, add_responses
+from suspctl.report import add_bode, add_model, add_responses
 from suspctl.sim import simulate, time_vector
-from suspctl.specs import (
-    ComfortLimit,
-    ForceLimit,
-    PeakTravel,
-    Scenario,
-    Stable,
-    TyreLoadRatio,
-    evaluate_specs,
-)
+from suspctl.studies import preset_report
 
 STUDY = "pickup"
 CAR_FILE = Path(__file__).with_name("pickup.toml")
@@ -52,28 +45,22 @@ def designs(car):
     plant_v = quarter_car(car, road="velocity")
     lqr = lqr_design(plant_v, {"heave_acc": 1.0, "travel": (1 / STROKE) ** 2,
                              "tyre_defl": 1e4}, force_weight=1 / FORCE**2)
-    static = car.static_wheel_loads()[""]
-    # peak limits guaranteed for road-velocity energy up to a 35 mm bump's (the LMI
-    # bound is conservative); the specs then test the real 50 mm bump
+    # peak limits (travel, tyre deflection, force) guaranteed for road-velocity energy up
+    # to a 35 mm bump's (the LMI bound is conservative); the specs then test the 50 mm bump
     energy = roads.CosineBump(0.035, 2.0).velocity_energy(SPEED)
-    hinf = hinf_state_feedback(
-        plant_v, ["road_vel"], {"heave_acc": 1.0, "force": 1e-4},
-        constraints=[PeakConstraint("travel", STROKE, energy),
-                     PeakConstraint("tyre_defl", static / car.tyre_stiffness, energy),
-                     PeakConstraint("force", FORCE, energy)])
+    hinf = hinf_state_feedback(plant_v, ["road_vel"], {"heave_acc": 1.0, "force": 1e-4},
+                               constraints=peak_constraints(car, STROKE, FORCE, energy))
     return plant, plant_v, {"LQR": lqr, "H∞": hinf}
 
 
 def main(out_dir, fast: bool = False) -> Path:
-    preset = presets.load(CAR_FILE)
+    preset, rep = preset_report(
+        STUDY, CAR_FILE, "Pickup truck quarter car: passive, LQR and H-infinity",
+        ["A car of one's own, from a TOML file: its modes, a bump, a step and a rough road, "
+         "an LQR and a constrained H-infinity design with the same limits (stroke "
+         f"{STROKE} m, force {FORCE:g} N), and ISO 2631 comfort."])
     car = preset.params
     plant, plant_v, active = designs(car)
-    rep = Report(STUDY, "Pickup truck quarter car: passive, LQR and H-infinity",
-                 preset.source, summary=[
-                     "A car of one's own, from a TOML file: its modes, a bump, a step and a "
-                     "rough road, an LQR and a constrained H-infinity design with the same "
-                     f"limits (stroke {STROKE} m, force {FORCE:g} N), and ISO 2631 comfort."])
-    add_parameters(rep, preset)
     add_model(rep, car, "pickup quarter car", closed_loops=active)
 
     rep.section("Bump and step")
@@ -137,12 +124,13 @@ def main(out_dir, fast: bool = False) -> Path:
     rep.record("lqr.gain_crossover_hz", "LQR loop gain crossover", "Hz",
                margins["gain_crossover_hz"])
 
-    bump_test = Scenario("bump", bump, duration=float(t[-1]), speed=SPEED)  # as the plots
-    specs = [Stable(), PeakTravel(STROKE, bump_test), ForceLimit(FORCE, bump_test),
-             TyreLoadRatio(car.static_wheel_loads(), bump_test),
-             ComfortLimit(1.0, bump_test)]
+    bump_test = specs.Scenario("bump", bump, duration=float(t[-1]), speed=SPEED)  # as the plots
+    checks = [specs.Stable(), specs.PeakTravel(STROKE, bump_test),
+              specs.ForceLimit(FORCE, bump_test),
+              specs.TyreLoadRatio(car.static_wheel_loads(), bump_test),
+              specs.ComfortLimit(1.0, bump_test)]
     for label, d in active.items():
-        rep.add_specs(evaluate_specs(d, specs, prefix="hinf" if label == "H∞" else "lqr"))
+        rep.add_specs(specs.evaluate_specs(d, checks, prefix="hinf" if label == "H∞" else "lqr"))
     return rep.write(out_dir)
 
 

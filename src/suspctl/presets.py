@@ -19,7 +19,7 @@ from .errors import unknown
 from .params import Absorber, Corner, FullCar, HalfCarPitch, HalfCarRoll, QuarterCar, Seat
 
 __all__ = ["Preset", "names", "get", "load", "all_presets", "SOURCES", "GaProblem",
-           "ga_variables", "ga_ties", "study002_ga", "THESIS_BUMP_002"]
+           "ga_space", "study002_ga", "THESIS_BUMP_002"]
 
 #: Source documents of the seed studies, by study id.
 SOURCES = {
@@ -63,12 +63,15 @@ class Preset:
     Attributes
     ----------
     name : str
+        The preset's name (what :func:`get` takes).
     study : str or None
         Seed study id ("000" ... "004"), or None for a literature car.
     source : str
         Title of the document the values come from.
     description : str
+        One line saying what the car is.
     params : QuarterCar | HalfCarPitch | HalfCarRoll | FullCar
+        The validated parameters (SI units).
     assumptions : tuple of str
         Every value the document omits, with the value chosen and why.
     notes : tuple of str
@@ -307,12 +310,26 @@ _PRESETS = _build()
 
 
 def names() -> list[str]:
-    """Names of all presets, sorted."""
+    """Names of all presets, sorted.
+
+    Returns
+    -------
+    list of str
+    """
     return sorted(_PRESETS)
 
 
 def get(name: str) -> Preset:
     """The preset called ``name``.
+
+    Parameters
+    ----------
+    name : str
+        A preset name (see :func:`names`).
+
+    Returns
+    -------
+    Preset
 
     Raises
     ------
@@ -330,6 +347,15 @@ def load(name_or_path) -> Preset:
 
     A string ending in ``.toml`` or naming an existing file (or any
     :class:`os.PathLike`) is read as a car file; anything else must be a preset name.
+
+    Parameters
+    ----------
+    name_or_path : str or os.PathLike
+        A preset name, or the path of a TOML car file.
+
+    Returns
+    -------
+    Preset
 
     Raises
     ------
@@ -360,8 +386,8 @@ def all_presets() -> list[Preset]:
     return [_PRESETS[n] for n in names()]
 
 
-def ga_variables(study: str) -> dict:
-    """The bounds a seed study's GA searches within.
+def ga_space(study: str) -> tuple[dict, dict]:
+    """What a seed study's GA varies, within which bounds, and what it ties to it.
 
     Parameters
     ----------
@@ -370,30 +396,14 @@ def ga_variables(study: str) -> dict:
 
     Returns
     -------
-    dict
-        ``{field path: (lower, upper)}`` in the field's SI unit (a fresh copy).
+    tuple of dict
+        ``(variables, ties)`` (fresh copies): ``{field path: (lower, upper)}`` in the
+        field's SI unit, and ``{field: (variable, factor)}`` (the field is ``factor``
+        times the variable).
     """
     if study not in _GA_VARIABLES:
         raise unknown("study with a GA", study, _GA_VARIABLES)
-    return dict(_GA_VARIABLES[study])
-
-
-def ga_ties(study: str) -> dict:
-    """The fields a seed study's GA ties to its variables.
-
-    Parameters
-    ----------
-    study : str
-        Seed study id with a GA (``"000"``, ``"002"``).
-
-    Returns
-    -------
-    dict
-        ``{field: (variable, factor)}``: the field is ``factor`` times the variable.
-    """
-    if study not in _GA_TIES:
-        raise unknown("study with a GA", study, _GA_TIES)
-    return dict(_GA_TIES[study])
+    return dict(_GA_VARIABLES[study]), dict(_GA_TIES[study])
 
 
 @dataclass(frozen=True)
@@ -439,7 +449,7 @@ class GaProblem:
 def study002_ga(relative: dict | None = None) -> GaProblem:
     """Study 002's GA: ride comfort against a relative displacement on the thesis bump.
 
-    Variables m2, k1, c1 within :func:`ga_variables` ``("002")``, tied m1 = 10 m2 and
+    Variables m2, k1, c1 within :func:`ga_space` ``("002")``, tied m1 = 10 m2 and
     k2 = 12 k1, on the initial design; objectives RMS body acceleration (``"RC"``) and
     RMS relative displacement (``"RH"``) over 0-2 s after the bump of
     :data:`THESIS_BUMP_002`, both computed exactly.
@@ -460,6 +470,6 @@ def study002_ga(relative: dict | None = None) -> GaProblem:
     bump = Bump(HalfSineBump(THESIS_BUMP_002["height"], THESIS_BUMP_002["length"]),
                 t_end=2.0, speed=THESIS_BUMP_002["speed"])
     relative = {"travel": 1.0, "tyre_defl": 1.0} if relative is None else relative
-    return GaProblem(get("study002").params, ga_variables("002"),
-                     (Objective("RC", "heave_acc", bump), Objective("RH", relative, bump)),
-                     ga_ties("002"))
+    variables, ties = ga_space("002")
+    return GaProblem(get("study002").params, variables,
+                     (Objective("RC", "heave_acc", bump), Objective("RH", relative, bump)), ties)

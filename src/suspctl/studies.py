@@ -13,12 +13,22 @@ from pathlib import Path
 
 from .errors import unknown
 
-__all__ = ["Study", "find_studies", "select_studies"]
+__all__ = ["Study", "find_studies", "select_studies", "preset_report"]
 
 
 @dataclass(frozen=True)
 class Study:
-    """A design script found on disk."""
+    """A design script found on disk.
+
+    Attributes
+    ----------
+    id : str
+        The script's ``STUDY`` constant (its report folder and results.json ``study``).
+    title : str
+        First paragraph of the script's module docstring, on one line.
+    path : pathlib.Path
+        The script's file.
+    """
 
     id: str
     title: str
@@ -48,6 +58,17 @@ def _read(path: Path) -> Study | None:
 def find_studies(designs_dir: str | Path = "designs", missing_ok: bool = False) -> list[Study]:
     """Every design script in ``designs_dir``, sorted by study id.
 
+    Parameters
+    ----------
+    designs_dir : str or pathlib.Path
+        Folder of the design scripts (every ``*.py`` with a ``STUDY`` and a ``main``).
+    missing_ok : bool
+        Return an empty list, rather than raise, when the folder does not exist.
+
+    Returns
+    -------
+    list of Study
+
     Raises
     ------
     FileNotFoundError
@@ -69,6 +90,17 @@ def find_studies(designs_dir: str | Path = "designs", missing_ok: bool = False) 
 def select_studies(studies: list[Study], wanted: list[str] | None) -> list[Study]:
     """The studies named in ``wanted`` (all if empty), in the order given.
 
+    Parameters
+    ----------
+    studies : list of Study
+        The studies found (:func:`find_studies`).
+    wanted : list of str or None
+        Study ids to keep; None or empty keeps every study.
+
+    Returns
+    -------
+    list of Study
+
     Raises
     ------
     suspctl.errors.UnknownNameError
@@ -83,3 +115,39 @@ def select_studies(studies: list[Study], wanted: list[str] | None) -> list[Study
             raise unknown("study", w, by_id)
         out.append(by_id[w])
     return out
+
+
+def preset_report(study: str, preset, title: str, summary: list[str], seed: int | None = None):
+    """A study's report on one preset's car: its title block and the car's parameters.
+
+    The opening of every seed design script: the :class:`suspctl.report.Report` with the
+    preset's source, then :func:`suspctl.report.add_parameters` of the preset (its
+    table, how the source was read, its assumptions).
+
+    Parameters
+    ----------
+    study : str
+        The study id (the script's ``STUDY``).
+    preset : suspctl.presets.Preset or str
+        The car, or a preset name or car-file path (:func:`suspctl.presets.load`).
+    title : str
+        The report's title.
+    summary : list of str
+        Paragraphs under the title.
+    seed : int, optional
+        The study's random seed, printed in the report.
+
+    Returns
+    -------
+    tuple
+        ``(preset, report)``: the :class:`suspctl.presets.Preset` and the
+        :class:`suspctl.report.Report`.
+    """
+    from .presets import load
+    from .report import Report, add_parameters
+
+    if not hasattr(preset, "params"):
+        preset = load(preset)
+    report = Report(study, title, preset.source, seed=seed, summary=summary)
+    add_parameters(report, preset)
+    return preset, report
