@@ -30,18 +30,11 @@ from suspctl.design import (
     hinf_state_feedback,
     lqr_design,
     pd_cascade,
+    rules,
     sas_design,
     simulate_scenario,
     skyhook_design,
     tune_to_limits,
-)
-from suspctl.design.rules import (
-    bryson_weights,
-    heave_pd,
-    pd_mode_gains,
-    peak_constraints,
-    sas_gains,
-    skyhook_coefficients,
 )
 from suspctl.errors import InfeasibleDesignError, SolverError, UnstableSystemError
 from suspctl.model import car_model
@@ -85,28 +78,29 @@ def families_for(params, label, fast):
     loads = params.static_wheel_loads()
     out = {"passive": (lambda s: p, None, "the car's own springs and dampers")}
     # ideal skyhook: zeta 0.7 on the corner's share of the body, times the scale
-    c_sky = skyhook_coefficients(model, ZETA_SKY)
+    c_sky = rules.skyhook_coefficients(model, ZETA_SKY)
     out["skyhook"] = (lambda s: skyhook_design(p, {a: s * c for a, c in c_sky.items()}),
                       (0.05, 20.0),
                       f"c_sky = scale·2·{ZETA_SKY}·sqrt(k·m_s/n) per corner (scale 1: "
                       f"{', '.join(f'{v:.0f}' for v in c_sky.values())} N·s/m)")
     # PD on heave by the 004 method; pitch/roll gains scaled by inertia/mass
-    pd = heave_pd(model, maxiter=12 if fast else 40, popsize=8 if fast else 10, seed=SEED)
+    pd = rules.heave_pd(model, maxiter=12 if fast else 40, popsize=8 if fast else 10,
+                        seed=SEED)
     kp, kd = pd.gains["kp"], pd.gains["kd"]
-    out["PD"] = (lambda s: pd_cascade(params, p, pd_mode_gains(model, kp, kd, scale=s),
+    out["PD"] = (lambda s: pd_cascade(params, p, rules.pd_mode_gains(model, kp, kd, scale=s),
                                       washout=WASHOUT),
                  (1e-3, 2.0),
                  f"heave PD tuned on a 0.1 m step under {pd.info['step_input']} (scale 1): Kp = "
                  f"{kp:.3g} N/m, Kd = {kd:.3g} N·s/m (pitch/roll gains scaled by "
                  f"inertia/mass), attitude washed out with T = {WASHOUT:g} s")
     # SAS: skyhook (zeta 0.7) and a small spring on each body mode, extra ride damping
-    out["SAS"] = (lambda s: sas_design(params, p, sas_gains(model, ZETA_SKY, scale=s), "both",
-                                       washout=WASHOUT),
+    out["SAS"] = (lambda s: sas_design(params, p, rules.sas_gains(model, ZETA_SKY, scale=s),
+                                       "both", washout=WASHOUT),
                   (0.05, 20.0),
                   "scale x (attitude: spring 5 % of each mode's stiffness, skyhook ζ = 0.7; "
                   f"ride: 20 % extra damping per corner); attitude washed out, T = {WASHOUT:g} s")
     # LQR with Bryson weights (1 / allowed value²) and a comfort weight = the scale
-    out["LQR"] = (lambda s: lqr_design(p, bryson_weights(model, STROKE, comfort=s),
+    out["LQR"] = (lambda s: lqr_design(p, rules.bryson_weights(model, STROKE, comfort=s),
                                        force_weight=1 / FORCE**2),
                   (1e-3, 1e2),
                   "Bryson weights 1/stroke², 1/(static tyre deflection)², 1/F_max², comfort "
@@ -118,8 +112,9 @@ def families_for(params, label, fast):
         E = ENERGY["quarter"]
 
         def hinf(s):
+            cons = rules.peak_constraints(model, STROKE, FORCE, E / s)
             return hinf_state_feedback(pv, ["road_vel"], {"heave_acc": 1.0, "force": 1e-4},
-                                       constraints=peak_constraints(model, STROKE, FORCE, E / s))
+                                       constraints=cons)
 
         note = (f"velocity input, z = [heave_acc; 1e-4 F], stroke/tyre/force limits for "
                 f"road-velocity energy <= {E:g}/scale m²/s")
@@ -127,7 +122,7 @@ def families_for(params, label, fast):
         E = ENERGY["full"]
 
         def hinf(s):
-            cons = peak_constraints(model, STROKE, FORCE, E / s, tyre=False)
+            cons = rules.peak_constraints(model, STROKE, FORCE, E / s, tyre=False)
             return hinf_state_feedback(p, [f"road_{c}" for c in params.corners],
                                        {"heave_acc": 1.0, "pitch_acc": 1.0, "roll_acc": 1.0,
                                         "force": 1e-3}, constraints=cons)

@@ -19,16 +19,9 @@ from suspctl.design import (
     hinf_state_feedback,
     lqr_design,
     pd_cascade,
+    rules,
     sas_design,
     skyhook_design,
-)
-from suspctl.design.rules import (
-    bryson_weights,
-    heave_pd,
-    pd_mode_gains,
-    peak_constraints,
-    sas_gains,
-    skyhook_coefficients,
 )
 from suspctl.model import car_model
 from suspctl.plants import plant
@@ -82,15 +75,16 @@ def designs_for(params, label: str, fast: bool) -> tuple:
     model = car_model(params)
     p = model.plant
     out, notes = {"passive": passive_design(p)}, {}
-    out["skyhook"] = skyhook_design(p, skyhook_coefficients(model, ZETA_SKY))
+    out["skyhook"] = skyhook_design(p, rules.skyhook_coefficients(model, ZETA_SKY))
     notes["skyhook"] = f"c_sky = 2·{ZETA_SKY}·sqrt(k·m_s/n) per corner"
-    pd = heave_pd(model, maxiter=2 if fast else 40, popsize=4 if fast else 10, seed=SEED)
+    pd = rules.heave_pd(model, maxiter=2 if fast else 40, popsize=4 if fast else 10,
+                        seed=SEED)
     kp, kd = pd.gains["kp"], pd.gains["kd"]
-    out["pd"] = pd_cascade(params, p, pd_mode_gains(model, kp, kd))
+    out["pd"] = pd_cascade(params, p, rules.pd_mode_gains(model, kp, kd))
     notes["pd"] = f"heave PD by study 004's minimum-RMS step rule: Kp = {kp:.3g} N/m, Kd = {kd:.3g} N·s/m"
-    out["sas"] = sas_design(params, p, sas_gains(model, ZETA_SKY), "both")
+    out["sas"] = sas_design(params, p, rules.sas_gains(model, ZETA_SKY), "both")
     notes["sas"] = "attitude spring 5 % of modal stiffness + skyhook ζ 0.7; ride +20 % damping"
-    out["lqr"] = lqr_design(p, bryson_weights(model, STROKE, comfort=1.0),
+    out["lqr"] = lqr_design(p, rules.bryson_weights(model, STROKE, comfort=1.0),
                             force_weight=1 / FORCE**2)
     notes["lqr"] = "Bryson weights 1/(1 m/s²)², 1/stroke², 1/(static tyre deflection)², 1/F_max²"
     pv = plant(params, road="velocity")
@@ -106,7 +100,7 @@ def designs_for(params, label: str, fast: bool) -> tuple:
 def hinf_channel(params, pv) -> tuple:
     """Disturbances, performance weights and peak constraints of every H-infinity
     design of this study (nominal, robust, scheduled) on the velocity-form plant."""
-    cons = peak_constraints(params, STROKE, FORCE, ENERGY)
+    cons = rules.peak_constraints(params, STROKE, FORCE, ENERGY)
     perf = {"heave_acc": 1.0, "force": 1e-4}
     if "pitch_acc" in pv.output_labels:
         perf["pitch_acc"] = 1.0

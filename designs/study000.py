@@ -25,6 +25,11 @@ from suspctl.specs import Scenario, Stable, evaluate_specs
 from suspctl.studies import preset_report
 
 STUDY = "000"
+TITLE = "Full car with seat: a vibration absorber against body roll"
+SUMMARY = [  # the report's opening paragraph
+    "An 8-DOF full car (840 kg body) with a seat, to which a small vertical "
+    "mass-spring-damper is added; its parameters are searched by NSGA-II for low body "
+    "roll angle and roll acceleration on a random road."]
 SEED = 80
 SPEED = roads.kmh(80)
 LENGTH = 200.0  # m
@@ -38,11 +43,7 @@ PAPER = {"passive": {"heave_acc": 8.0, "pitch_acc": 6.0, "roll_acc": 1.0, "seat_
 
 
 def main(out_dir="reports", fast: bool = False):
-    passive_preset, rep = preset_report(
-        STUDY, "study000", "Full car with seat: a vibration absorber against body roll",
-        ["An 8-DOF full car (840 kg body) with a seat, to which a small vertical "
-         "mass-spring-damper is added; its parameters are searched by NSGA-II for low body "
-         "roll angle and roll acceleration on a random road."], seed=SEED)
+    passive_preset, rep = preset_report(STUDY, "study000", TITLE, SUMMARY, seed=SEED)
     paper_preset = presets.get("study000_absorber")
     car = passive_preset.params
     add_parameters(rep, paper_preset, heading="Parameters: the paper's GA absorber")

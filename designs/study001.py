@@ -23,6 +23,11 @@ from suspctl.specs import Scenario, Stable, TyreLoadRatio, evaluate_specs
 from suspctl.studies import preset_report
 
 STUDY = "001"
+TITLE = "Full car with passenger seat: responses to six road inputs"
+SUMMARY = [  # the report's opening paragraph
+    "An 8-DOF full car (body heave, pitch, roll, four wheels, a seat on the body floor) "
+    "whose rear springs differ left to right (37.5 and 32 kN/m), driven by the paper's "
+    "six test signals."]
 A = 0.05  # input amplitude [m], assumed
 INPUTS = {
     "step": roads.Step(A, at=0.5, domain="time"),
@@ -35,11 +40,7 @@ INPUTS = {
 
 
 def main(out_dir="reports", fast: bool = False):
-    preset, rep = preset_report(
-        STUDY, "study001", "Full car with passenger seat: responses to six road inputs",
-        ["An 8-DOF full car (body heave, pitch, roll, four wheels, a seat on the body floor) "
-         "whose rear springs differ left to right (37.5 and 32 kN/m), driven by the paper's "
-         "six test signals."])
+    preset, rep = preset_report(STUDY, "study001", TITLE, SUMMARY)
     car = preset.params
     p = plant(car)
     rep.add_assumptions([

@@ -34,6 +34,12 @@ from suspctl.specs import PeakTravel, Scenario, Stable, TyreLoadRatio, evaluate_
 from suspctl.studies import preset_report
 
 STUDY = "002"
+TITLE = "Quarter car: modal analysis, bump response and GA Pareto front"
+SUMMARY = [  # the report's opening paragraph
+    "A 2-DOF quarter car (sprung m1 = 210 kg, unsprung m2 = 21 kg) over a 0.1 m "
+    "half-sine bump at 10 km/h; its passive parameters m2, k1, c1 optimised by NSGA-II "
+    "for ride comfort against the thesis' relative displacement, with m1 = 10 m2 and "
+    "k2 = 12 k1."]
 SEED = 2017
 SPEED = presets.THESIS_BUMP_002["speed"]  # 10 km/h, appendix code
 HEIGHT = presets.THESIS_BUMP_002["height"]  # m
@@ -73,12 +79,7 @@ def bump_metrics(params, length: float, t) -> dict:
 
 
 def main(out_dir="reports", fast: bool = False):
-    initial, rep = preset_report(
-        STUDY, "study002", "Quarter car: modal analysis, bump response and GA Pareto front",
-        ["A 2-DOF quarter car (sprung m1 = 210 kg, unsprung m2 = 21 kg) over a 0.1 m "
-         "half-sine bump at 10 km/h; its passive parameters m2, k1, c1 optimised by NSGA-II "
-         "for ride comfort against the thesis' relative displacement, with m1 = 10 m2 and "
-         "k2 = 12 k1."], seed=SEED)
+    initial, rep = preset_report(STUDY, "study002", TITLE, SUMMARY, seed=SEED)
     car = initial.params
     rep.add_assumptions([
         f"GA bounds (the thesis gives none): m2 in {VARIABLES['unsprung_mass']} kg, "

@@ -37,6 +37,12 @@ from suspctl.specs import PeakLimit, Scenario, Stable, evaluate_specs
 from suspctl.studies import preset_report
 
 STUDY = "003"
+TITLE = "Pitch-plane half car: passive against SAS with input decoupling"
+SUMMARY = [  # the report's opening paragraph
+    "A 4-DOF half car (1500 kg, 2160 kg·m², 3.1 m wheelbase) with one actuator per axle. "
+    "The outer (attitude) loop puts springs and skyhook dampers on heave and pitch, the "
+    "inner (ride) loop springs and dampers on each suspension travel, and eq. (3.27) "
+    "turns the modal force and torque into front and rear forces."]
 SINE_RAMP = 1.0  # s, raised-cosine fade-in of the sine (no velocity jump at the start)
 TESTS = {
     "step40": ("0.05 m step at 40 km/h", roads.Step(0.05, at=1.0, domain="time"), 40.0),
@@ -118,12 +124,7 @@ def literal_sine_readings(p, t, delays):
 
 
 def main(out_dir="reports", fast: bool = False):
-    preset, rep = preset_report(
-        STUDY, "study003", "Pitch-plane half car: passive against SAS with input decoupling",
-        ["A 4-DOF half car (1500 kg, 2160 kg·m², 3.1 m wheelbase) with one actuator per axle. "
-         "The outer (attitude) loop puts springs and skyhook dampers on heave and pitch, the "
-         "inner (ride) loop springs and dampers on each suspension travel, and eq. (3.27) "
-         "turns the modal force and torque into front and rear forces."])
+    preset, rep = preset_report(STUDY, "study003", TITLE, SUMMARY)
     car = preset.params
     p = plant(car)
     rep.add_assumptions([

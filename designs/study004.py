@@ -50,6 +50,11 @@ from suspctl.specs import (
 from suspctl.studies import preset_report
 
 STUDY = "004"
+TITLE = "Roll-plane half car: PD by minimum-RMS step response, cascade SAS"
+SUMMARY = [  # the report's opening paragraph
+    "The rear axle of a compact car as a roll-plane half car whose body pivots about a "
+    "front spherical joint: body heave at the axle (= pitch × 2.6 m) and roll, beam-axle "
+    "heave and roll, with an actuator beside each strut."]
 SEED = 4
 PAPER = {"passive": {"roll": 0.9394, "pitch": 0.2578, "roll_rate": 7.6409},
          "active": {"roll": 0.0578, "pitch": 0.0273, "roll_rate": 0.4878}}
@@ -62,11 +67,7 @@ GAIN_BOUNDS = (1.0, 1e6)  # search range of Kp and Kd (tune_pd's default, as in 
 
 
 def main(out_dir="reports", fast: bool = False):
-    preset, rep = preset_report(
-        STUDY, "study004", "Roll-plane half car: PD by minimum-RMS step response, cascade SAS",
-        ["The rear axle of a compact car as a roll-plane half car whose body pivots about a "
-         "front spherical joint: body heave at the axle (= pitch × 2.6 m) and roll, beam-axle "
-         "heave and roll, with an actuator beside each strut."], seed=SEED)
+    preset, rep = preset_report(STUDY, "study004", TITLE, SUMMARY, seed=SEED)
     car = preset.params
     p = plant(car)
     rep.add_assumptions([

@@ -21,8 +21,7 @@ from suspctl.specs import (
     evaluate_specs,
 )
 
-QC = presets.get("study002").params
-P003 = presets.get("study003").params
+QC, P003 = (presets.get(name).params for name in ("study002", "study003"))
 LOADS = QC.static_wheel_loads()
 ROAD = Scenario("class C", roads.ISO8608("C", seed=3, fade_in=5.0), duration=6.0, speed=20.0)
 

@@ -14,7 +14,6 @@ import pytest
 from suspctl import presets, roads
 from suspctl.design import (
     GAINS_003,
-    PeakConstraint,
     SasGains,
     hinf_state_feedback,
     lqr_design,
@@ -24,12 +23,11 @@ from suspctl.design import (
     sas_design,
     skyhook_design,
 )
+from suspctl.design.rules import bryson_weights, peak_constraints
 from suspctl.plants import plant
 from suspctl.sim import simulate, time_vector
 
-QC = presets.get("study002").params
-P003 = presets.get("study003").params
-P000 = presets.get("study000").params
+QC, P003, P000 = (presets.get(name).params for name in ("study002", "study003", "study000"))
 STEP = 0.05  # m
 
 
@@ -45,17 +43,6 @@ def travels_and_forces(loop) -> list[str]:
     return [n for n in loop.output_labels
             if n == "travel" or (n.startswith("travel_") and not n.startswith("travel_vel"))
             or n == "force" or n.startswith("force_")]
-
-
-def lqr_weights_for(p, params):
-    loads = params.static_wheel_loads()
-    corners = params.corners
-    w = {a: 1.0 for a in ("heave_acc", "pitch_acc", "roll_acc") if a in p.output_labels}
-    for c, corner in corners.items():
-        sfx = f"_{c}" if c else ""
-        w[f"travel{sfx}"] = 1 / 0.08**2
-        w[f"tyre_defl{sfx}"] = 1 / (loads[c] / corner.tyre_stiffness) ** 2
-    return w
 
 
 def family(name, params):
@@ -74,17 +61,12 @@ def family(name, params):
                  SasGains(attitude={"heave": (2e3, 4e3)}, ride={"": (0.0, 300.0)}))
         return sas_design(params, p, gains, "both", washout=2.0).closed_loop
     if name == "lqr":
-        return lqr_design(p, lqr_weights_for(p, params), force_weight=1 / 2500.0**2).closed_loop
+        return lqr_design(p, bryson_weights(params, 0.08), force_weight=1 / 2500.0**2).closed_loop
     if name == "hinf" and params is P000:  # the comparison's full-car design
-        corners = ("fl", "fr", "rl", "rr")
-        cons = [PeakConstraint(f"travel_{c}", 0.08, 0.04) for c in corners]
-        cons.append(PeakConstraint("force", 2500.0, 0.04))
-        return hinf_state_feedback(p, [f"road_{c}" for c in corners],
-                                   {"heave_acc": 1.0, "pitch_acc": 1.0, "roll_acc": 1.0,
-                                    "force": 1e-3}, constraints=cons).closed_loop
+        return _full_car_hinf().closed_loop
     if name == "hinf":
         pv = plant(params, road="velocity")
-        cons = [PeakConstraint("travel", 0.08, 0.01), PeakConstraint("force", 2500.0, 0.01)]
+        cons = peak_constraints(params, 0.08, 2500.0, 0.01, tyre=False)
         return hinf_state_feedback(pv, ["road_vel"], {"heave_acc": 1.0, "force": 1e-4},
                                    constraints=cons).closed_loop
     raise KeyError(name)
@@ -133,7 +115,7 @@ def test_absolute_attitude_springs_hold_the_hand_computed_static_force():
 
 
 def test_lqr_on_deflections_is_the_velocity_form_design():
-    weights = lqr_weights_for(plant(QC), QC)
+    weights = bryson_weights(QC, 0.08)
     pd = lqr_design(plant(QC), weights, force_weight=1 / 2500.0**2)
     pv = lqr_design(plant(QC, road="velocity"), weights, force_weight=1 / 2500.0**2)
     np.testing.assert_allclose(np.sort_complex(pd.poles()), np.sort_complex(pv.poles()),
@@ -148,7 +130,7 @@ def test_lqr_on_deflections_is_the_velocity_form_design():
 
 
 def test_lqr_absolute_coordinates_keep_the_old_static_force_and_refuse_height_weights():
-    weights = lqr_weights_for(plant(QC), QC)
+    weights = bryson_weights(QC, 0.08)
     old = lqr_design(plant(QC), weights, force_weight=1 / 2500.0**2, coordinates="absolute")
     dc = level_step_dc(old.closed_loop)
     assert dc["heave"] * STEP == pytest.approx(0.0303, abs=5e-4)  # body ends 30 mm up
@@ -176,10 +158,8 @@ def test_road_invariant_sensors_rebuild_the_deviation_from_the_road_equilibrium(
 def _full_car_hinf(coordinates="deflection", energy=0.04):
     """The comparison's full-car design (energy of the road velocity, m²/s; of the road
     displacement, m²·s, on absolute coordinates)."""
-    corners = ("fl", "fr", "rl", "rr")
-    cons = [PeakConstraint(f"travel_{c}", 0.08, energy) for c in corners]
-    cons.append(PeakConstraint("force", 2500.0, energy))
-    return hinf_state_feedback(plant(P000), [f"road_{c}" for c in corners],
+    cons = peak_constraints(P000, 0.08, 2500.0, energy, tyre=False)
+    return hinf_state_feedback(plant(P000), [f"road_{c}" for c in P000.corners],
                                {"heave_acc": 1.0, "pitch_acc": 1.0, "roll_acc": 1.0,
                                 "force": 1e-3}, constraints=cons, coordinates=coordinates)
 

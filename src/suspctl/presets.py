@@ -87,6 +87,12 @@ class Preset:
     notes: tuple = field(default=())
 
 
+def _seed(study: str, name: str, car, description: str, assumptions=(), notes=()) -> Preset:
+    """A seed study's preset: its source document by study id."""
+    return Preset(name=name, study=study, source=SOURCES[study], description=description,
+                  params=car, assumptions=tuple(assumptions), notes=tuple(notes))
+
+
 def _study000(absorber: bool) -> Preset:
     front = Corner(unsprung_mass=53.0, spring_stiffness=10_000.0, damping=2_000.0,
                    tyre_stiffness=200_000.0)
@@ -125,15 +131,12 @@ def _study000(absorber: bool) -> Preset:
             "4 on k_h and c_h is read as four parallel elements already summed in the "
             "table value.",
         ]
-    return Preset(
-        name="study000_absorber" if absorber else "study000",
-        study="000",
-        source=SOURCES["000"],
-        description=("8-DOF full car with seat" + (" and GA-tuned vibration absorber"
-                                                  if absorber else ", passive")),
-        params=car,
-        assumptions=tuple(assumptions),
-        notes=tuple(notes),
+    return _seed(
+        "000", "study000_absorber" if absorber else "study000", car,
+        "8-DOF full car with seat" + (" and GA-tuned vibration absorber" if absorber
+                                      else ", passive"),
+        assumptions=assumptions,
+        notes=notes,
     )
 
 
@@ -154,12 +157,8 @@ def _study001() -> Preset:
                   tyre_stiffness=kt, tyre_damping=ct),
         seat=Seat(mass=100.0, stiffness=40_000.0, damping=1_000.0, x=0.234, y=0.375),
     )
-    return Preset(
-        name="study001",
-        study="001",
-        source=SOURCES["001"],
-        description="8-DOF full car with passenger seat",
-        params=car,
+    return _seed(
+        "001", "study001", car, "8-DOF full car with passenger seat",
         assumptions=(
             "Pitch inertia Iy = m·a·b = 1412.4 kg·m² (dynamic index 1, typical of "
             "passenger cars); the paper gives no inertias.",
@@ -194,12 +193,9 @@ def _study002(case: str) -> Preset:
     car = QuarterCar(sprung_mass=m1, unsprung_mass=m2, spring_stiffness=k1, damping=c1,
                      tyre_stiffness=k2)
     label = "initial design (section 5.3)" if case == "initial" else f"optimised {case} (5.4)"
-    return Preset(
-        name="study002" if case == "initial" else f"study002_{case}",
-        study="002",
-        source=SOURCES["002"],
-        description=f"2-DOF quarter car, {label}",
-        params=car,
+    return _seed(
+        "002", "study002" if case == "initial" else f"study002_{case}", car,
+        f"2-DOF quarter car, {label}",
         assumptions=("Tyre damping 0 (thesis assumption 4: neglected).",),
         notes=(
             "The thesis calls the sprung mass m1 and the unsprung mass m2, the spring k1 "
@@ -218,12 +214,9 @@ def _study003() -> Preset:
         rear=Corner(unsprung_mass=59.0, spring_stiffness=38_000.0, damping=1_100.0,
                     tyre_stiffness=190_000.0),
     )
-    return Preset(
-        name="study003",
-        study="003",
-        source=SOURCES["003"],
-        description="4-DOF pitch-plane half car (D-class sedan, Campos et al. 1999)",
-        params=car,
+    return _seed(
+        "003", "study003", car,
+        "4-DOF pitch-plane half car (D-class sedan, Campos et al. 1999)",
         assumptions=(
             "Front distance l_f = 1.4 m: table 3.1 gives only l_r = 1.7 m; appendix B's "
             "3.1 m wheelbase gives l_f = 3.1 - 1.7 m.",
@@ -251,13 +244,9 @@ def _study004() -> Preset:
         axle_roll_inertia=120.0 * (track / 2) ** 2,
         pitch_arm=2.6,
     )
-    return Preset(
-        name="study004",
-        study="004",
-        source=SOURCES["004"],
-        description="Roll-plane half car of a rear beam axle (body pivoting about a "
-        "front spherical joint)",
-        params=car,
+    return _seed(
+        "004", "study004", car,
+        "Roll-plane half car of a rear beam axle (body pivoting about a front spherical joint)",
         assumptions=(
             "Track width 1.45 m (typical rear track of a compact car); not given.",
             "Body roll inertia = m2·(0.55 m)² = 284.4 kg·m² (radius of gyration "
@@ -330,6 +319,7 @@ def get(name: str) -> Preset:
     Returns
     -------
     Preset
+        The stored preset (frozen: shared by every caller).
 
     Raises
     ------
