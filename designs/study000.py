@@ -101,7 +101,7 @@ def main(out_dir="reports", fast: bool = False):
     # ------------------------------------------------------- physics
     rep.section("What the physics allows")
     m_body, i_roll = car.sprung_mass, car.roll_inertia
-    reach = absorber_reach(template, BOUNDS)
+    reach, paper = absorber_reach(template, BOUNDS), paper_preset.params.absorber
     rows = []
     for label, a in (("GA knee", ab), ("paper's GA", paper_preset.params.absorber)):
         rows.append((label, a.mass, a.stiffness, a.damping, a.tuning_frequency_hz,
@@ -115,8 +115,9 @@ def main(out_dir="reports", fast: bool = False):
         "A tuned absorber helps only near the mode it is tuned to and in proportion to its "
         f"effective mass ratio. With k <= {reach.stiffness_max:g} N/m and m >= "
         f"{reach.mass_min:g} kg the tuning frequency cannot "
-        f"exceed {reach.max_tuning_frequency_hz:.2f} Hz, and the paper's 8 kg, 30 N/m sits at "
-        f"{paper_preset.params.absorber.tuning_frequency_hz:.2f} Hz, below the roll mode. "
+        f"exceed {reach.max_tuning_frequency_hz:.2f} Hz, and the paper's {paper.mass:g} kg, "
+        f"{paper.stiffness:g} N/m sits at {paper.tuning_frequency_hz:.2f} Hz, below the roll "
+        "mode. "
         f"Mounted {reach.lever_arm:g} m from the centre line (the lever arm of the paper's "
         "eq. 10; its Fig. 2 puts it at the centre of mass, where it could not act on roll at "
         f"all), even a {reach.mass_max:g} kg absorber has {reach.max_roll_inertia_ratio:.1e} "
