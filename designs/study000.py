@@ -16,20 +16,26 @@ import numpy as np
 from suspctl import presets, roads
 from suspctl.analysis import rms
 from suspctl.design import Objective, TimeRoad, optimise_passive
+from suspctl.design.rules import absorber_reach
 from suspctl.model import car_model
 from suspctl.plants import plant
 from suspctl.plotting import plot_pareto
-from suspctl.report import Report, add_model, add_parameters, add_responses
+from suspctl.report import add_model, add_parameters, add_responses
 from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
 from suspctl.specs import Scenario, Stable, evaluate_specs
+from suspctl.studies import preset_report
 
 STUDY = "000"
+TITLE = "Full car with seat: a vibration absorber against body roll"
+SUMMARY = [  # the report's opening paragraph
+    "An 8-DOF full car (840 kg body) with a seat, to which a small vertical "
+    "mass-spring-damper is added; its parameters are searched by NSGA-II for low body "
+    "roll angle and roll acceleration on a random road."]
 SEED = 80
 SPEED = roads.kmh(80)
 LENGTH = 200.0  # m
 ROAD_CLASS = "C"
-BOUNDS = {"absorber.mass": (1.0, 10.0), "absorber.stiffness": (5.0, 100.0),
-          "absorber.damping": (2.0, 80.0)}
+BOUNDS, _ = presets.ga_space(STUDY)  # the paper's absorber mass, stiffness, damping
 # table 2 (values read as peaks): passive, with absorber
 PAPER = {"passive": {"heave_acc": 8.0, "pitch_acc": 6.0, "roll_acc": 1.0, "seat_acc": 1.5,
                      "roll_deg": 2.3},
@@ -38,15 +44,9 @@ PAPER = {"passive": {"heave_acc": 8.0, "pitch_acc": 6.0, "roll_acc": 1.0, "seat_
 
 
 def main(out_dir="reports", fast: bool = False):
-    passive_preset = presets.get("study000")
+    passive_preset, rep = preset_report(STUDY, "study000", TITLE, SUMMARY, seed=SEED)
     paper_preset = presets.get("study000_absorber")
     car = passive_preset.params
-    rep = Report(STUDY, "Full car with seat: a vibration absorber against body roll",
-                 passive_preset.source, seed=SEED, summary=[
-                     "An 8-DOF full car (840 kg body) with a seat, to which a small vertical "
-                     "mass-spring-damper is added; its parameters are searched by NSGA-II for "
-                     "low body roll angle and roll acceleration on a random road."])
-    add_parameters(rep, passive_preset)
     add_parameters(rep, paper_preset, heading="Parameters: the paper's GA absorber")
     duration = LENGTH / SPEED
     left = roads.ISO8608(ROAD_CLASS, seed=SEED, fade_in=5.0)
@@ -102,6 +102,7 @@ def main(out_dir="reports", fast: bool = False):
     # ------------------------------------------------------- physics
     rep.section("What the physics allows")
     m_body, i_roll = car.sprung_mass, car.roll_inertia
+    reach, paper = absorber_reach(template, BOUNDS), paper_preset.params.absorber
     rows = []
     for label, a in (("GA knee", ab), ("paper's GA", paper_preset.params.absorber)):
         rows.append((label, a.mass, a.stiffness, a.damping, a.tuning_frequency_hz,
@@ -113,12 +114,15 @@ def main(out_dir="reports", fast: bool = False):
                       f"{roll_mode.damping_ratio:.2f}).")
     rep.text(
         "A tuned absorber helps only near the mode it is tuned to and in proportion to its "
-        "effective mass ratio. With k <= 100 N/m and m >= 1 kg the tuning frequency cannot "
-        f"exceed {np.sqrt(100 / 1) / (2 * np.pi):.2f} Hz, and the paper's 8 kg, 30 N/m sits at "
-        f"{paper_preset.params.absorber.tuning_frequency_hz:.2f} Hz, below the roll mode. "
-        "Mounted 0.1 m from the centre line (the lever arm of the paper's eq. 10; its Fig. 2 "
-        "puts it at the centre of mass, where it could not act on roll at all), even a 10 kg "
-        f"absorber has {10 * 0.1**2 / i_roll:.1e} of the body's roll inertia, so a roll "
+        f"effective mass ratio. With k <= {reach.stiffness_max:g} N/m and m >= "
+        f"{reach.mass_min:g} kg the tuning frequency cannot "
+        f"exceed {reach.max_tuning_frequency_hz:.2f} Hz, and the paper's {paper.mass:g} kg, "
+        f"{paper.stiffness:g} N/m sits at {paper.tuning_frequency_hz:.2f} Hz, below the roll "
+        "mode. "
+        f"Mounted {reach.lever_arm:g} m from the centre line (the lever arm of the paper's "
+        "eq. 10; its Fig. 2 puts it at the centre of mass, where it could not act on roll at "
+        f"all), even a {reach.mass_max:g} kg absorber has {reach.max_roll_inertia_ratio:.1e} "
+        "of the body's roll inertia, so a roll "
         "reduction from 0.04 to 0.005 rad (table 2) is out of reach of such a device; the "
         "runs below measure what it does change.")
 

@@ -24,22 +24,26 @@ import numpy as np
 
 from suspctl import presets, roads
 from suspctl.analysis import first_peak, rms, settling_time
-from suspctl.design import Bump, Objective, evaluate_objectives, optimise_passive
-from suspctl.model import car_model
+from suspctl.design import evaluate_objectives, study002_ga
 from suspctl.plants import plant
 from suspctl.plotting import plot_pareto
-from suspctl.report import Report, add_bode, add_model, add_parameters, add_responses
+from suspctl.report import add_bode, add_model, add_responses
 from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
 from suspctl.sim import simulate, time_vector
 from suspctl.specs import PeakTravel, Scenario, Stable, TyreLoadRatio, evaluate_specs
+from suspctl.studies import preset_report
 
 STUDY = "002"
+TITLE = "Quarter car: modal analysis, bump response and GA Pareto front"
+SUMMARY = [  # the report's opening paragraph
+    "A 2-DOF quarter car (sprung m1 = 210 kg, unsprung m2 = 21 kg) over a 0.1 m "
+    "half-sine bump at 10 km/h; its passive parameters m2, k1, c1 optimised by NSGA-II "
+    "for ride comfort against the thesis' relative displacement, with m1 = 10 m2 and "
+    "k2 = 12 k1."]
 SEED = 2017
-SPEED = 50 / 18  # 10 km/h, appendix code
-HEIGHT = 0.1  # m
-VARIABLES = {"unsprung_mass": (15.0, 35.0), "spring_stiffness": (8000.0, 20000.0),
-             "damping": (500.0, 2500.0)}
-TIES = {"sprung_mass": ("unsprung_mass", 10.0), "tyre_stiffness": ("spring_stiffness", 12.0)}
+SPEED = presets.THESIS_BUMP_002["speed"]  # 10 km/h, appendix code
+HEIGHT = presets.THESIS_BUMP_002["height"]  # m
+VARIABLES, _ = presets.ga_space(STUDY)  # m2, k1, c1 (m1 and k2 tied to them)
 READINGS = {
     "body minus road (code: z1 - z3)": {"travel": 1.0, "tyre_defl": 1.0},
     "wheel minus road (section 3.4.1)": {"tyre_defl": 1.0},
@@ -75,15 +79,8 @@ def bump_metrics(params, length: float, t) -> dict:
 
 
 def main(out_dir="reports", fast: bool = False):
-    initial = presets.get("study002")
+    initial, rep = preset_report(STUDY, "study002", TITLE, SUMMARY, seed=SEED)
     car = initial.params
-    rep = Report(STUDY, "Quarter car: modal analysis, bump response and GA Pareto front",
-                 initial.source, seed=SEED, summary=[
-                     "A 2-DOF quarter car (sprung m1 = 210 kg, unsprung m2 = 21 kg) over a "
-                     "0.1 m half-sine bump at 10 km/h; its passive parameters m2, k1, c1 "
-                     "optimised by NSGA-II for ride comfort against the thesis' relative "
-                     "displacement, with m1 = 10 m2 and k2 = 12 k1."])
-    add_parameters(rep, initial)
     rep.add_assumptions([
         f"GA bounds (the thesis gives none): m2 in {VARIABLES['unsprung_mass']} kg, "
         f"k1 in {VARIABLES['spring_stiffness']} N/m, c1 in {VARIABLES['damping']} N·s/m; "
@@ -203,15 +200,13 @@ def main(out_dir="reports", fast: bool = False):
 
     # ---------------------------------------------------------------- GA
     rep.section("GA: ride comfort against relative displacement (NSGA-II)")
-    bump = Bump(roads.HalfSineBump(HEIGHT, 1.0), t_end=2.0, speed=SPEED)
     pop, gens = (30, 12) if fast else (100, 100)
     fronts = {}
     for k, (label, combo) in enumerate(READINGS.items()):
         if fast and k > 0:
             break
-        fronts[label] = optimise_passive(
-            car_model(car), VARIABLES, [Objective("RC", "heave_acc", bump), Objective("RH", combo, bump)],
-            ties=TIES, pop_size=pop, generations=gens, seed=SEED, progress=False)
+        fronts[label] = study002_ga(combo).optimise(
+            pop_size=pop, generations=gens, seed=SEED, progress=False)
     main_label = next(iter(READINGS))
     ga = fronts[main_label]
     knee = ga.knee()
@@ -219,8 +214,7 @@ def main(out_dir="reports", fast: bool = False):
     # the thesis' designs on the same axes
     shown = {"initial": "study002", "case I": "study002_case1", "case III": "study002_case3"}
     values = evaluate_objectives([presets.get(n).params for n in shown.values()],
-                                 [Objective("RC", "heave_acc", bump),
-                                  Objective("RH", READINGS[main_label], bump)])
+                                 study002_ga(READINGS[main_label]).objectives)
     others = {label: tuple(v) for label, v in zip(shown, values)}
     rep.figure(plot_pareto(ga.F, "RMS body acceleration, 0-2 s [m/s²]",
                            "RMS body minus road, 0-2 s [m]", knee=ga.F[knee], others=others,

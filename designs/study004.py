@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from suspctl import presets, roads
+from suspctl import roads
 from suspctl.analysis import modes, resonance, rms, step_metrics
 from suspctl.analysis.metrics import DEFAULT_TAIL_FRACTION
 from suspctl.closedloop import close_loop
@@ -33,11 +33,9 @@ from suspctl.model import car_model
 from suspctl.plants import plant
 from suspctl.plotting import plot_gain_studies, plot_trace
 from suspctl.report import (
-    Report,
     add_bode,
     add_design_modes,
     add_model,
-    add_parameters,
     add_responses,
 )
 from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
@@ -50,8 +48,14 @@ from suspctl.specs import (
     Stable,
     evaluate_specs,
 )
+from suspctl.studies import preset_report
 
 STUDY = "004"
+TITLE = "Roll-plane half car: PD by minimum-RMS step response, cascade SAS"
+SUMMARY = [  # the report's opening paragraph
+    "The rear axle of a compact car as a roll-plane half car whose body pivots about a "
+    "front spherical joint: body heave at the axle (= pitch × 2.6 m) and roll, beam-axle "
+    "heave and roll, with an actuator beside each strut."]
 SEED = 4
 PAPER = {"passive": {"roll": 0.9394, "pitch": 0.2578, "roll_rate": 7.6409},
          "active": {"roll": 0.0578, "pitch": 0.0273, "roll_rate": 0.4878}}
@@ -64,16 +68,9 @@ GAIN_BOUNDS = (1.0, 1e6)  # search range of Kp and Kd (tune_pd's default, as in 
 
 
 def main(out_dir="reports", fast: bool = False):
-    preset = presets.get("study004")
+    preset, rep = preset_report(STUDY, "study004", TITLE, SUMMARY, seed=SEED)
     car = preset.params
     p = plant(car)
-    rep = Report(STUDY, "Roll-plane half car: PD by minimum-RMS step response, cascade SAS",
-                 preset.source, seed=SEED, summary=[
-                     "The rear axle of a compact car as a roll-plane half car whose body "
-                     "pivots about a front spherical joint: body heave at the axle (= pitch "
-                     "× 2.6 m) and roll, beam-axle heave and roll, with an actuator beside "
-                     "each strut."])
-    add_parameters(rep, preset)
     rep.add_assumptions([
         f"PD derivative filter time constant τ = {TAU} s (004's lead-lag constants are not "
         "given).",

@@ -39,28 +39,20 @@ PENDING: frozenset[str] = frozenset({
     "suspctl.carfile",
     "suspctl.cli",
     "suspctl.closedloop",
-    "suspctl.design",
     "suspctl.nonlinear",
-    "suspctl.params",
     "suspctl.plants",
     "suspctl.plotting",
-    "suspctl.presets",
     "suspctl.report",
-    "suspctl.rms",
-    "suspctl.roads",
     "suspctl.robust",
     "suspctl.robustness",
-    "suspctl.signals",
     "suspctl.sim",
-    "suspctl.specs",
     "suspctl.streaming",
-    "suspctl.studies",
     "suspctl.uncertain",
 })
 
 # TEMPORARY: modules whose doctests fail on this branch (specs.py's uses a name it never
 # imports: NameError). Same rule: the entry must go once the doctests pass.
-PENDING_DOCTESTS: frozenset[str] = frozenset({"suspctl.specs"})
+PENDING_DOCTESTS: frozenset[str] = frozenset()
 
 DOCTEST_FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
 

@@ -5,19 +5,23 @@ import pytest
 
 from suspctl import presets, roads
 from suspctl.covariance import bump_energy
-from suspctl.design import Bump, Constraint, Objective, TimeRoad, knee_point, optimise_passive
+from suspctl.design import (
+    Constraint,
+    Objective,
+    TimeRoad,
+    knee_point,
+    optimise_passive,
+    study002_ga,
+)
 from suspctl.errors import UnknownNameError
 from suspctl.model import car_model
 from suspctl.plants import plant_batch
 from suspctl.roads import road_inputs
 from suspctl.sim import simulate_batch, time_vector
 
-CAR = presets.get("study002").params
-BUMP = Bump(roads.HalfSineBump(0.1, 1.0), t_end=2.0, speed=50 / 18)
-TIES = {"sprung_mass": ("unsprung_mass", 10.0), "tyre_stiffness": ("spring_stiffness", 12.0)}
-VARS = {"unsprung_mass": (15.0, 35.0), "spring_stiffness": (8000.0, 20000.0),
-        "damping": (500.0, 2500.0)}
-OBJ = [Objective("RC", "heave_acc", BUMP), Objective("RH", {"travel": 1, "tyre_defl": 1}, BUMP)]
+GA = study002_ga()  # study 002's GA: the one problem designs/study002.py runs
+CAR, TIES, VARS, OBJ = GA.template, GA.ties, GA.variables, list(GA.objectives)
+BUMP = OBJ[0].road
 
 
 @pytest.mark.parametrize("road, profile, speed", [
@@ -112,7 +116,7 @@ def test_time_simulated_objectives_on_a_full_car():
         assert (a.mass, a.stiffness, a.damping) == tuple(x)
         assert p.fl == car.fl and p.sprung_mass == car.sprung_mass  # only the absorber moves
         sys = plant(p)
-        sig = road_inputs(sys, t, road.profile, speed=road.speed, wheelbase=road.wheelbase,
+        sig = road_inputs(sys, t, road.road, speed=road.speed, wheelbase=road.wheelbase,
                           right=road.right)
         u = np.array([sig.get(n, np.zeros_like(t)) for n in sys.input_labels])
         y = control.forced_response(sys, t, u).outputs

@@ -13,11 +13,13 @@ table was read (``notes``: mislabelled columns, duplicates) and, as explicit
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from types import MappingProxyType
 
 from .errors import unknown
 from .params import Absorber, Corner, FullCar, HalfCarPitch, HalfCarRoll, QuarterCar, Seat
 
-__all__ = ["Preset", "names", "get", "load", "all_presets", "SOURCES"]
+__all__ = ["Preset", "names", "get", "load", "all_presets", "SOURCES",
+           "ga_space", "THESIS_BUMP_002"]
 
 #: Source documents of the seed studies, by study id.
 SOURCES = {
@@ -34,6 +36,26 @@ SOURCES = {
 }
 
 
+#: The passive parameters each seed study's GA varies, ``{field path: (lower, upper)}``
+#: in SI units: study 000's absorber bounds are the paper's; study 002's thesis gives
+#: none (its cases I-III sit at m2 ≈ 35 kg, suggesting that upper bound).
+_GA_VARIABLES = {
+    "000": {"absorber.mass": (1.0, 10.0), "absorber.stiffness": (5.0, 100.0),
+            "absorber.damping": (2.0, 80.0)},
+    "002": {"unsprung_mass": (15.0, 35.0), "spring_stiffness": (8000.0, 20000.0),
+            "damping": (500.0, 2500.0)},
+}
+#: Fields tied to a GA variable, ``{field: (variable, factor)}``: the thesis' m1 = 10 m2
+#: and k2 = 12 k1.
+_GA_TIES = {
+    "000": {},
+    "002": {"sprung_mass": ("unsprung_mass", 10.0), "tyre_stiffness": ("spring_stiffness", 12.0)},
+}
+#: Study 002's test bump, from the thesis' appendix code: (height [m], length [m],
+#: speed [m/s]) -- 0.1 m high, 1 m long, at 10 km/h.
+THESIS_BUMP_002 = MappingProxyType({"height": 0.1, "length": 1.0, "speed": 50 / 18})
+
+
 @dataclass(frozen=True)
 class Preset:
     """A named parameter set with its provenance.
@@ -41,12 +63,15 @@ class Preset:
     Attributes
     ----------
     name : str
+        The preset's name (what :func:`get` takes).
     study : str or None
         Seed study id ("000" ... "004"), or None for a literature car.
     source : str
         Title of the document the values come from.
     description : str
+        One line saying what the car is.
     params : QuarterCar | HalfCarPitch | HalfCarRoll | FullCar
+        The validated parameters (SI units).
     assumptions : tuple of str
         Every value the document omits, with the value chosen and why.
     notes : tuple of str
@@ -60,6 +85,12 @@ class Preset:
     params: object
     assumptions: tuple = field(default=())
     notes: tuple = field(default=())
+
+
+def _seed(study: str, name: str, car, description: str, assumptions=(), notes=()) -> Preset:
+    """A seed study's preset: its source document by study id."""
+    return Preset(name=name, study=study, source=SOURCES[study], description=description,
+                  params=car, assumptions=tuple(assumptions), notes=tuple(notes))
 
 
 def _study000(absorber: bool) -> Preset:
@@ -100,15 +131,12 @@ def _study000(absorber: bool) -> Preset:
             "4 on k_h and c_h is read as four parallel elements already summed in the "
             "table value.",
         ]
-    return Preset(
-        name="study000_absorber" if absorber else "study000",
-        study="000",
-        source=SOURCES["000"],
-        description=("8-DOF full car with seat" + (" and GA-tuned vibration absorber"
-                                                  if absorber else ", passive")),
-        params=car,
-        assumptions=tuple(assumptions),
-        notes=tuple(notes),
+    return _seed(
+        "000", "study000_absorber" if absorber else "study000", car,
+        "8-DOF full car with seat" + (" and GA-tuned vibration absorber" if absorber
+                                      else ", passive"),
+        assumptions=assumptions,
+        notes=notes,
     )
 
 
@@ -129,12 +157,8 @@ def _study001() -> Preset:
                   tyre_stiffness=kt, tyre_damping=ct),
         seat=Seat(mass=100.0, stiffness=40_000.0, damping=1_000.0, x=0.234, y=0.375),
     )
-    return Preset(
-        name="study001",
-        study="001",
-        source=SOURCES["001"],
-        description="8-DOF full car with passenger seat",
-        params=car,
+    return _seed(
+        "001", "study001", car, "8-DOF full car with passenger seat",
         assumptions=(
             "Pitch inertia Iy = m·a·b = 1412.4 kg·m² (dynamic index 1, typical of "
             "passenger cars); the paper gives no inertias.",
@@ -169,12 +193,9 @@ def _study002(case: str) -> Preset:
     car = QuarterCar(sprung_mass=m1, unsprung_mass=m2, spring_stiffness=k1, damping=c1,
                      tyre_stiffness=k2)
     label = "initial design (section 5.3)" if case == "initial" else f"optimised {case} (5.4)"
-    return Preset(
-        name="study002" if case == "initial" else f"study002_{case}",
-        study="002",
-        source=SOURCES["002"],
-        description=f"2-DOF quarter car, {label}",
-        params=car,
+    return _seed(
+        "002", "study002" if case == "initial" else f"study002_{case}", car,
+        f"2-DOF quarter car, {label}",
         assumptions=("Tyre damping 0 (thesis assumption 4: neglected).",),
         notes=(
             "The thesis calls the sprung mass m1 and the unsprung mass m2, the spring k1 "
@@ -193,12 +214,9 @@ def _study003() -> Preset:
         rear=Corner(unsprung_mass=59.0, spring_stiffness=38_000.0, damping=1_100.0,
                     tyre_stiffness=190_000.0),
     )
-    return Preset(
-        name="study003",
-        study="003",
-        source=SOURCES["003"],
-        description="4-DOF pitch-plane half car (D-class sedan, Campos et al. 1999)",
-        params=car,
+    return _seed(
+        "003", "study003", car,
+        "4-DOF pitch-plane half car (D-class sedan, Campos et al. 1999)",
         assumptions=(
             "Front distance l_f = 1.4 m: table 3.1 gives only l_r = 1.7 m; appendix B's "
             "3.1 m wheelbase gives l_f = 3.1 - 1.7 m.",
@@ -226,13 +244,9 @@ def _study004() -> Preset:
         axle_roll_inertia=120.0 * (track / 2) ** 2,
         pitch_arm=2.6,
     )
-    return Preset(
-        name="study004",
-        study="004",
-        source=SOURCES["004"],
-        description="Roll-plane half car of a rear beam axle (body pivoting about a "
-        "front spherical joint)",
-        params=car,
+    return _seed(
+        "004", "study004", car,
+        "Roll-plane half car of a rear beam axle (body pivoting about a front spherical joint)",
         assumptions=(
             "Track width 1.45 m (typical rear track of a compact car); not given.",
             "Body roll inertia = m2·(0.55 m)² = 284.4 kg·m² (radius of gyration "
@@ -285,12 +299,27 @@ _PRESETS = _build()
 
 
 def names() -> list[str]:
-    """Names of all presets, sorted."""
+    """Names of all presets, sorted.
+
+    Returns
+    -------
+    list of str
+    """
     return sorted(_PRESETS)
 
 
 def get(name: str) -> Preset:
     """The preset called ``name``.
+
+    Parameters
+    ----------
+    name : str
+        A preset name (see :func:`names`).
+
+    Returns
+    -------
+    Preset
+        The stored preset (frozen: shared by every caller).
 
     Raises
     ------
@@ -308,6 +337,15 @@ def load(name_or_path) -> Preset:
 
     A string ending in ``.toml`` or naming an existing file (or any
     :class:`os.PathLike`) is read as a car file; anything else must be a preset name.
+
+    Parameters
+    ----------
+    name_or_path : str or os.PathLike
+        A preset name, or the path of a TOML car file.
+
+    Returns
+    -------
+    Preset
 
     Raises
     ------
@@ -336,3 +374,23 @@ def load(name_or_path) -> Preset:
 def all_presets() -> list[Preset]:
     """Every preset, sorted by name."""
     return [_PRESETS[n] for n in names()]
+
+
+def ga_space(study: str) -> tuple[dict, dict]:
+    """What a seed study's GA varies, within which bounds, and what it ties to it.
+
+    Parameters
+    ----------
+    study : str
+        Seed study id with a GA (``"000"``, ``"002"``).
+
+    Returns
+    -------
+    tuple of dict
+        ``(variables, ties)`` (fresh copies): ``{field path: (lower, upper)}`` in the
+        field's SI unit, and ``{field: (variable, factor)}`` (the field is ``factor``
+        times the variable).
+    """
+    if study not in _GA_VARIABLES:
+        raise unknown("study with a GA", study, _GA_VARIABLES)
+    return dict(_GA_VARIABLES[study]), dict(_GA_TIES[study])

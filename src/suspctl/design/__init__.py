@@ -39,6 +39,7 @@ Building blocks (``pid_controller``, ``sas_controller``, ``static_controller``,
 ``idt_*`` an :class:`IDT`.
 """
 
+from . import rules
 from .generalised import GeneralisedPlant, generalised_plant
 from .groundhook import groundhook_design
 from .hinf import HinfDesign, PeakConstraint, PoleRegion, hinf_state_feedback
@@ -61,12 +62,14 @@ from .passive import (
                    knee_point,
                    optimise_passive,
 )
+from .passive_problems import GaProblem, study002_ga
 from .pid import PidStudy, pid_controller, pid_sweep, tune_pd
 from .result import Design, DesignResult, combine_controllers, empty_controller, static_controller
 from .sas import GAINS_003, SasGains, pd_cascade, sas_controller, sas_design
 from .skyhook import SemiActiveSkyhook, clipped_skyhook, skyhook_design
 
 __all__ = [
+    "rules",
     "Design", "DesignResult", "static_controller", "combine_controllers", "empty_controller",
     "IDT", "idt_for", "idt_full", "idt_pitch", "idt_roll",
     "pid_controller", "pid_sweep", "tune_pd", "PidStudy",
@@ -78,6 +81,6 @@ __all__ = [
     "hinf_state_feedback", "hinf_output_feedback", "riccati_gamma", "invariant_point_bound",
     "hinfsyn_check", "riccati_gamma_output", "WeightedProblem", "weighted_quarter_car",
     "ScheduledHinfDesign", "hinf_scheduled",
-    "optimise_passive", "PassiveResult", "Objective", "Constraint", "Bump", "TimeRoad",
+    "optimise_passive", "GaProblem", "study002_ga", "PassiveResult", "Objective", "Constraint", "Bump", "TimeRoad",
     "RandomRoad", "NonlinearRoad", "knee_point", "evaluate_objectives",
 ]
