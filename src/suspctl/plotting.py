@@ -28,6 +28,7 @@ __all__ = [
     "plot_frequency_responses",
     "plot_poles",
     "plot_road",
+    "axes_for",
     "plot_pareto",
     "plot_scatter",
     "plot_limits",
@@ -44,8 +45,30 @@ _ANGLE_TO_DEG = {"rad": ("deg", np.degrees(1.0)), "rad/s": ("deg/s", np.degrees(
 _STYLES = ("-", "--", ":", "-.")
 
 
-def _axes(ax, n: int, figsize, sharex: bool = True):
-    """``n`` axes: the given ones, or a new constrained-layout Figure's."""
+def axes_for(ax, n: int, figsize, sharex: bool = True):
+    """The Figure and ``n`` Axes a plot draws on: the caller's, or those of a new
+    constrained-layout Figure stacked in one column.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes, sequence of Axes or None
+        Axes to draw on (exactly ``n``), or None for a new Figure.
+    n : int
+        Number of Axes the plot needs.
+    figsize : tuple of float
+        (width, height) of a new Figure [inch].
+    sharex : bool
+        New Axes share the x axis.
+
+    Returns
+    -------
+    (Figure, list of Axes)
+
+    Raises
+    ------
+    ValueError
+        ``ax`` holds a number of Axes other than ``n``.
+    """
     if ax is None:
         fig = Figure(figsize=figsize, layout="constrained")
         return fig, list(fig.subplots(n, 1, sharex=sharex, squeeze=False)[:, 0])
@@ -148,7 +171,7 @@ def plot_responses(responses: dict, outputs: list[str], title: str | None = None
     if isinstance(outputs, str):
         outputs = [outputs]
     n = len(outputs)
-    fig, axes = _axes(ax, n, figsize or (7.5, 1.9 * n + 0.8))
+    fig, axes = axes_for(ax, n, figsize or (7.5, 1.9 * n + 0.8))
     for a, name in zip(axes, outputs):
         k, u = _scale(name, degrees)
         curves = {lab: (resp.t, k * resp[name]) for lab, resp in responses.items()
@@ -200,7 +223,7 @@ def plot_frequency_responses(curves: dict, title: str | None = None, db: bool = 
     """
     if not isinstance(curves, dict):
         curves = {"": curves}
-    fig, axes = _axes(ax, 2 if phase else 1, (7.5, 5.2 if phase else 3.2))
+    fig, axes = axes_for(ax, 2 if phase else 1, (7.5, 5.2 if phase else 3.2))
     units = set()
     labels = _overlap_labels({lab: (fr.f, fr.response) for lab, fr in curves.items()})
     for i, (lab, fr) in enumerate(curves.items()):
@@ -276,7 +299,7 @@ def plot_poles(analyses: dict, title: str | None = None, zeros: dict | None = No
 
     Axes in rad/s: real part (decay rate) and imaginary part (damped frequency).
     """
-    fig, (ax,) = _axes(ax, 1, (7.5, 4.6))
+    fig, (ax,) = axes_for(ax, 1, (7.5, 4.6))
     markers = "x+sd^v*"
     for k, (lab, an) in enumerate(analyses.items()):
         lam = np.array([m.eigenvalue for m in an.damped])
@@ -347,7 +370,7 @@ def plot_poles(analyses: dict, title: str | None = None, zeros: dict | None = No
 
 def plot_road(t, signals: dict, title: str | None = None, ax=None) -> Figure:
     """Road inputs over time: ``signals`` maps input names (``road_fl`` ...) to samples."""
-    fig, (ax,) = _axes(ax, 1, (7.5, 2.6))
+    fig, (ax,) = axes_for(ax, 1, (7.5, 2.6))
     scaled = {n: (t, (1000.0 if signal_unit(n) == "m" else 1.0) * np.asarray(y))
               for n, y in signals.items()}
     labels = _overlap_labels(scaled)
@@ -368,7 +391,7 @@ def plot_pareto(F: np.ndarray, xlabel: str, ylabel: str, knee=None, others: dict
                 title: str | None = None, ax=None) -> Figure:
     """Pareto front ``F`` (n, 2) with an optional knee point and labelled extra points
     (``others = {label: (x, y)}``, e.g. published designs)."""
-    fig, (ax,) = _axes(ax, 1, (6.5, 4.4))
+    fig, (ax,) = axes_for(ax, 1, (6.5, 4.4))
     F = np.asarray(F, dtype=float)
     order = np.argsort(F[:, 0])
     ax.plot(F[order, 0], F[order, 1], "o-", ms=3, lw=0.8, label="Pareto front")
@@ -391,7 +414,7 @@ def plot_scatter(points: dict, xlabel: str, ylabel: str, size: dict | None = Non
     """Labelled scatter of designs (``points = {label: (x, y)}``), e.g. a comfort vs
     road-holding trade-off; ``size`` optionally encodes a third metric.  Labels are
     moved apart where points lie close together."""
-    fig, (ax,) = _axes(ax, 1, (6.5, 4.4))
+    fig, (ax,) = axes_for(ax, 1, (6.5, 4.4))
     radius = {}
     for lab, (x, y) in points.items():
         s = 40 if size is None else 40 + 400 * size[lab] / max(size.values())
@@ -417,7 +440,7 @@ def plot_limits(points: dict, xlabel: str, title: str | None = None, ax=None) ->
     line at 1 is the limit set; filled markers meet every limit, hollow ones do not.
     ``ax``: draw on this Axes instead of a new Figure.
     """
-    fig, (ax,) = _axes(ax, 1, (6.5, 4.4))
+    fig, (ax,) = axes_for(ax, 1, (6.5, 4.4))
     for i, (lab, (x, y, within)) in enumerate(points.items()):
         colour = f"C{i % 10}"
         ax.scatter([x], [y], s=60, marker="o" if within else "X", alpha=0.85,
@@ -445,7 +468,7 @@ def plot_gain_studies(studies: dict, response_label: str, degrees: bool = True,
     The overshoot axis turns symmetric-logarithmic (linear to 10 %, logarithmic
     above) when one sweep overshoots by more than 100 %, so a sweep that explodes
     does not flatten the others."""
-    fig, (ax1, ax2) = _axes(ax, 2, (7.5, 5.0))
+    fig, (ax1, ax2) = axes_for(ax, 2, (7.5, 5.0))
     k = np.degrees(1.0) if degrees else 1.0
     unit = "deg" if degrees else signal_unit(response_label)
     worst = 0.0

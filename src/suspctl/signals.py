@@ -30,7 +30,7 @@ from __future__ import annotations
 
 import re
 
-__all__ = ["unit", "label", "CORNER_SETS", "corner_of", "base_of"]
+__all__ = ["unit", "label", "CORNER_SETS", "corner_of", "base_of", "suffixed"]
 
 #: Corner suffixes of each model family.
 CORNER_SETS = {
@@ -113,3 +113,18 @@ def label(name: str, with_unit: bool = True) -> str:
     if with_unit:
         text += f" [{unit(name)}]"
     return text
+
+
+def suffixed(base: str, corner: str) -> str:
+    """The signal name of ``base`` at ``corner``: ``"travel", "fl"`` -> ``"travel_fl"``;
+    the quarter car's corner ``""`` leaves ``base`` as it is (the inverse of
+    :func:`base_of` and :func:`corner_of`).
+
+    Parameters
+    ----------
+    base : str
+        Signal name without a corner, e.g. ``"tyre_force"``.
+    corner : str
+        Corner suffix (``"fl"``, ``"front"``, ...) or ``""``.
+    """
+    return f"{base}_{corner}" if corner else base

@@ -79,6 +79,18 @@ def _check_time(t) -> tuple[np.ndarray, float]:
     return t, float(dt)
 
 
+def check_time(t) -> tuple[np.ndarray, float]:
+    """``t`` as a float array and its step [s]; ValueError unless it is 1-D, finite,
+    strictly increasing and evenly spaced with at least 2 samples.
+
+    Parameters
+    ----------
+    t : array_like
+        Sample times [s].
+    """
+    return _check_time(t)
+
+
 def discretise(A, B, dt: float, method: str = "foh"):
     """Exact discretisation of (batched) ``x' = A x + B u``.
 

@@ -33,12 +33,13 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
+import operator
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from .errors import InvalidRangeError, UnknownNameError, unknown
-from .plants.batch import _field_unit, _get, replace_field
+from .plants.batch import field_unit, replace_field
 from .roads import ISO8608_CLASSES
 
 __all__ = [
@@ -48,6 +49,9 @@ __all__ = [
     "Samples",
     "sample",
     "sample_rows",
+    "sample_count",
+    "structured_rows",
+    "positive_count",
     "SEED_BLOCK",
     "METHODS",
 ]
@@ -245,19 +249,19 @@ class UncertainCar:
     def _field_nominal(self, path: str) -> float:
         if path in SPECIAL:
             return self.speed
-        unit = _field_unit(self.params, path)  # raises UnknownNameError naming valid fields
+        unit = field_unit(self.params, path)  # raises UnknownNameError naming valid fields
         if unit not in _LINEAR_UNITS:
             raise InvalidRangeError(
                 f"field {path!r} [{unit}] cannot be uncertain: only masses, inertias, "
                 "stiffnesses and damping coefficients (which enter the model linearly) are "
                 "supported")
-        return _get(self.params, path)
+        return float(operator.attrgetter(path)(self.params))
 
     def _check_value(self, path: str, value: float, q) -> None:
-        if value < 0 or (value == 0 and _field_unit(self.params, path) != "N·s/m"):
+        if value < 0 or (value == 0 and field_unit(self.params, path) != "N·s/m"):
             raise InvalidRangeError(
                 f"Range({q.name!r}) gives {path} = {value:g}, which crosses zero: a "
-                f"{_field_unit(self.params, path)} value must stay > 0; narrow the range")
+                f"{field_unit(self.params, path)} value must stay > 0; narrow the range")
         try:
             replace_field(self.params, path, float(value))
         except ValueError as err:
@@ -314,7 +318,7 @@ class UncertainCar:
         road class left out): the vertices of a polytope of plants for robust
         synthesis, e.g. ``[plant(p, road="velocity") for p in car.vertex_params()]``."""
         fields = [k for k, d in enumerate(self.dims) if d.name not in SPECIAL]
-        rows = _structured(self, "vertices", 2)
+        rows = structured_rows(self, "vertices", 2)
         keep = np.unique(rows[:, fields], axis=0) if fields else np.zeros((1, 0))
         out = []
         for r in keep:
@@ -352,7 +356,17 @@ class Samples:
         return self.values.shape[0]
 
 
-def _count(n, what="samples") -> int:
+def positive_count(n, what: str = "samples") -> int:
+    """``n`` as an int; :class:`~suspctl.errors.InvalidRangeError` unless it is a positive
+    integer.
+
+    Parameters
+    ----------
+    n : int
+        The count to check.
+    what : str
+        What is counted, for the message (``"samples"``, ``"grid levels"``).
+    """
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
         raise InvalidRangeError(f"number of {what} = {n!r}: must be a positive integer")
     if n <= 0:
@@ -371,7 +385,20 @@ def _block_unit(method: str, seed: int, block: int, size: int, d: int) -> np.nda
     return qmc.LatinHypercube(d=d, rng=rng).random(size)
 
 
-def _structured(car: UncertainCar, method: str, levels: int) -> np.ndarray:
+def structured_rows(car: UncertainCar, method: str, levels: int) -> np.ndarray:
+    """Every sample row (n, d) of the ``"vertices"`` or ``"grid"`` design of ``car``:
+    each continuous quantity at its two bounds (vertices) or ``levels`` evenly spaced
+    values (grid), each choice by index, all combinations.
+
+    Parameters
+    ----------
+    car : UncertainCar
+        The uncertain quantities (the columns).
+    method : {"vertices", "grid"}
+        Corners of the box or a full grid.
+    levels : int
+        Values per continuous quantity on the grid (ignored by ``"vertices"``).
+    """
     axes = []
     for d in car.dims:
         if d.discrete:
@@ -389,9 +416,9 @@ def sample_rows(car: UncertainCar, n: int, method: str = "random", seed: int = 0
     if method not in METHODS:
         raise unknown("sampling method", method, METHODS)
     if method in ("vertices", "grid"):
-        rows = _structured(car, method, _count(levels, "grid levels"))
+        rows = structured_rows(car, method, positive_count(levels, "grid levels"))
         return rows[start:stop]
-    n = _count(n)
+    n = positive_count(n)
     stop = n if stop is None else min(int(stop), n)
     d = len(car.dims)
     if d == 0:
@@ -405,6 +432,32 @@ def sample_rows(car: UncertainCar, n: int, method: str = "random", seed: int = 0
         out.append(u[lo:hi])
     u = np.concatenate(out) if out else np.zeros((0, d))
     return np.column_stack([dim.from_unit(u[:, k]) for k, dim in enumerate(car.dims)])
+
+
+def sample_count(car: UncertainCar, n: int | None, method: str = "random",
+                 levels: int = 5) -> int:
+    """How many samples :func:`sample` draws: ``n`` for ``"random"`` and ``"lhs"``, the
+    number of rows of the structured design for ``"vertices"`` and ``"grid"``.
+
+    Parameters
+    ----------
+    car : UncertainCar
+        The uncertain car.
+    n : int or None
+        Requested number of random or Latin-hypercube samples.
+    method : {"random", "lhs", "vertices", "grid"}
+        Sampling method.
+    levels : int
+        Grid values per continuous quantity.
+
+    Raises
+    ------
+    InvalidRangeError
+        ``n`` (or ``levels``) is not a positive integer.
+    """
+    if method in ("vertices", "grid"):
+        return len(structured_rows(car, method, positive_count(levels, "grid levels")))
+    return positive_count(n)
 
 
 def _rows_task(car, n, method, seed, start, stop, levels):
@@ -440,11 +493,8 @@ def sample(car: UncertainCar, n: int | None = None, method: str = "random", seed
     """
     from .robustness.executor import run_chunks
 
-    if method in ("vertices", "grid"):
-        total = len(_structured(car, method, _count(levels, "grid levels")))
-    else:
-        total = _count(n)
-    chunk_size = _count(chunk_size, "samples per chunk")
+    total = sample_count(car, n, method, levels)
+    chunk_size = positive_count(chunk_size, "samples per chunk")
     tasks = [(car, total, method, seed, a, min(a + chunk_size, total), levels)
              for a in range(0, total, chunk_size)]
     parts = run_chunks(_rows_task, tasks, executor=executor, progress=progress,

@@ -30,6 +30,7 @@ import control
 import numpy as np
 import scipy.linalg
 
+from ..errors import unknown
 from ..plants import SecondOrderModel, mechanics
 
 __all__ = ["Mode", "ModalAnalysis", "modes", "mode_group", "dof_of_velocity_state"]
@@ -105,7 +106,10 @@ class ModalAnalysis:
         matches = [m for m in pool if m.name == name]
         if len(matches) <= index:
             have = sorted({m.name for m in pool})
-            raise KeyError(f"no {which} mode #{index} named {name!r}; modes: {have}")
+            if matches:
+                raise unknown(f"index of the {which} {name!r} modes (0 = lowest frequency)",
+                              index, range(len(matches)))
+            raise unknown(f"{which} mode", name, have)
         return matches[index]
 
     def undamped_partner(self, mode: Mode) -> Mode | None:

@@ -16,10 +16,11 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from ..errors import SolverError
-from ..sim import _check_time
+from ..signals import suffixed
+from ..sim import check_time
 from .forces import force_law
 from .limits import Limits
-from .simulate import NonlinearResponse, _flush, _key, _road
+from .simulate import NonlinearResponse, flush_block, road_samples
 from .system import assemble
 
 __all__ = ["reference_simulate"]
@@ -38,8 +39,8 @@ def reference_simulate(car, road, t, *, limits: Limits, design=None, speed=None,
     if sysm.N != 1:
         raise ValueError("reference_simulate takes one car and one design")
     law = force_law(sysm)
-    t, dt = _check_time(t)
-    R = _road(sysm, road, t, speed, wheelbase, right, delay)
+    t, dt = check_time(t)
+    R = road_samples(sysm, road, t, speed, wheelbase, right, delay)
     nr = R.shape[0]
     cols, nu_sl = sysm.cols, sysm.nu_slice
     has_slope = cols["slope"].stop > cols["slope"].start
@@ -75,18 +76,18 @@ def reference_simulate(car, road, t, *, limits: Limits, design=None, speed=None,
     kinks = []  # (name, function of s)
     for j, c in enumerate(sysm.corners):
         if limits.lift_off:
-            kinks.append((_key("lift_off", c), lambda s, j=j: law.loads[0, j] - s[r["tyre_element"]][j]))
+            kinks.append((suffixed("lift_off", c), lambda s, j=j: law.loads[0, j] - s[r["tyre_element"]][j]))
         if np.isfinite(law.comp_clear[j]):
-            kinks.append((_key("compression_stop", c),
+            kinks.append((suffixed("compression_stop", c),
                           lambda s, j=j: -law.comp_clear[j] - s[r["travel"]][j]))
             if law.comp_c[j] > 0:
-                kinks.append((_key("compression_stop_force", c), lambda s, j=j: law.comp_k[j] * (
+                kinks.append((suffixed("compression_stop_force", c), lambda s, j=j: law.comp_k[j] * (
                     -law.comp_clear[j] - s[r["travel"]][j]) - law.comp_c[j] * s[r["travel_vel"]][j]))
         if np.isfinite(law.reb_clear[j]):
-            kinks.append((_key("rebound_stop", c),
+            kinks.append((suffixed("rebound_stop", c),
                           lambda s, j=j: s[r["travel"]][j] - law.reb_clear[j]))
             if law.reb_c[j] > 0:
-                kinks.append((_key("rebound_stop_force", c), lambda s, j=j: law.reb_k[j] * (
+                kinks.append((suffixed("rebound_stop_force", c), lambda s, j=j: law.reb_k[j] * (
                     s[r["travel"]][j] - law.reb_clear[j]) + law.reb_c[j] * s[r["travel_vel"]][j]))
     for a, name in enumerate(sysm.actuators):
         ic = sysm.actuator_corner[a]
@@ -170,18 +171,18 @@ def reference_simulate(car, road, t, *, limits: Limits, design=None, speed=None,
     from .simulate import NonlinearBatchResponse  # noqa: F401 (type of the batch)
 
     names = list(sysm.output_names)
-    extra = ([_key("contact", c) for c in sysm.corners]
-             + [_key("tyre_force_total", c) for c in sysm.corners]
-             + [_key("stop_force", c) for c in sysm.corners])
+    extra = ([suffixed("contact", c) for c in sysm.corners]
+             + [suffixed("tyre_force_total", c) for c in sysm.corners]
+             + [suffixed("stop_force", c) for c in sysm.corners])
     keep = names + extra
     Yz = np.ascontiguousarray(sysm.Yz.transpose(0, 2, 1))
     Yw = np.ascontiguousarray(sysm.Yw.transpose(0, 2, 1))
     Y = np.empty((t.size, 1, len(keep)))
-    margin_names = [_key(k, c) for k in ("lift_off", "compression_stop", "rebound_stop")
+    margin_names = [suffixed(k, c) for k in ("lift_off", "compression_stop", "rebound_stop")
                     for c in sysm.corners]
     margins = np.empty((t.size, 1, len(margin_names)))
     sat = np.zeros((t.size, 1, len(sysm.actuators)))
-    _flush(sysm, law, t, 0, t.size, Z[None], W[None], Yz, Yw, Y, margins, sat,
+    flush_block(sysm, law, t, 0, t.size, Z[None], W[None], Yz, Yw, Y, margins, sat,
            {o: i for i, o in enumerate(keep)}, keep, names, list(range(len(names))))
     return NonlinearResponse(t, Y[:, 0].T.copy(), tuple(keep), np.zeros((0, t.size)), (),
                              "solve_ivp reference", z,

@@ -38,7 +38,8 @@ import numpy as np
 
 from ..errors import SimulationDivergedError, SolverError, unknown
 from ..roads import Profile, road_inputs
-from ..sim import BatchResponse, Response, _check_time, discretise
+from ..signals import suffixed
+from ..sim import BatchResponse, Response, check_time, discretise
 from .forces import force_law
 from .limits import Limits
 from .system import NonlinearSystem, assemble
@@ -125,13 +126,13 @@ class NonlinearResponse(Response):
 
     def airborne_s(self, corner: str = "") -> float:
         """Time the wheel of ``corner`` spends off the road [s]."""
-        return negative_time(self.t, self.margins[_key("lift_off", corner)])
+        return negative_time(self.t, self.margins[suffixed("lift_off", corner)])
 
     def stop_contacts(self, corner: str = "") -> int:
         """Number of times a stop of ``corner`` closes (compression + rebound)."""
         n = 0
         for kind in ("compression_stop", "rebound_stop"):
-            m = self.margins[_key(kind, corner)]
+            m = self.margins[suffixed(kind, corner)]
             n += int(np.count_nonzero((m[1:] > 0) & (m[:-1] <= 0)) + (m[0] > 0))
         return n
 
@@ -140,10 +141,6 @@ class NonlinearResponse(Response):
         if self.saturated is None or self.saturated.size == 0:
             return 0.0
         return float(np.mean(np.any(self.saturated > 0, axis=0)))
-
-
-def _key(kind: str, corner: str) -> str:
-    return f"{kind}_{corner}" if corner else kind
 
 
 def crossing_times(t: np.ndarray, g: np.ndarray) -> np.ndarray:
@@ -169,7 +166,28 @@ def negative_time(t: np.ndarray, g: np.ndarray) -> float:
     return float(np.sum(h * (both + frac)))
 
 
-def _road(sysm: NonlinearSystem, road, t, speed, wheelbase, right, delay=None) -> np.ndarray:
+def road_samples(sysm: NonlinearSystem, road, t, speed, wheelbase, right, delay=None) -> np.ndarray:
+    """The road inputs of ``sysm`` sampled at ``t``: an array (n_road, T) in the unit of
+    each road input (m or m/s), checked finite.
+
+    Parameters
+    ----------
+    sysm : NonlinearSystem
+        The assembled car; its ``road_inputs`` fix the rows.
+    road : Profile, dict or array
+        A road profile, ``{road_input: samples}`` (missing inputs are zero) or samples
+        (n_road, T).
+    t : numpy.ndarray
+        Sample times [s].
+    speed : float or None
+        Forward speed [m/s] that maps a profile onto time.
+    wheelbase : float or None
+        Front-to-rear axle distance [m] (rear wheels see the road later).
+    right : str or Profile
+        The right track: ``"same"`` as the left or its own profile.
+    delay : float, optional
+        Front-to-rear delay [s], instead of ``wheelbase / speed``.
+    """
     names = list(sysm.road_inputs)
     if isinstance(road, Profile):
         sig = road_inputs(names, t, road, speed=speed, wheelbase=wheelbase, right=right,
@@ -229,8 +247,8 @@ def simulate_batch(car, road, t, *, limits: Limits, designs=None, speed=None,
     """
     sysm = assemble(car, limits, designs)
     law = force_law(sysm)
-    t, dt = _check_time(t)
-    R = _road(sysm, road, t, speed, wheelbase, right, delay)
+    t, dt = check_time(t)
+    R = road_samples(sysm, road, t, speed, wheelbase, right, delay)
     T = t.size
     N, nz, nw = sysm.N, sysm.nz, sysm.nw
     cols = sysm.cols
@@ -249,8 +267,8 @@ def simulate_batch(car, road, t, *, limits: Limits, designs=None, speed=None,
     # outputs
     all_names = list(sysm.output_names)
     corners, acts = sysm.corners, sysm.actuators
-    extra = ([_key("contact", c) for c in corners] + [_key("tyre_force_total", c) for c in corners]
-             + [_key("stop_force", c) for c in corners])
+    extra = ([suffixed("contact", c) for c in corners] + [suffixed("tyre_force_total", c) for c in corners]
+             + [suffixed("stop_force", c) for c in corners])
     names = all_names + extra
     keep = names if outputs is None else list(outputs)
     for o in keep:
@@ -260,7 +278,7 @@ def simulate_batch(car, road, t, *, limits: Limits, designs=None, speed=None,
     Yz = np.ascontiguousarray(sysm.Yz[:, lin_idx].transpose(0, 2, 1))
     Yw = np.ascontiguousarray(sysm.Yw[:, lin_idx].transpose(0, 2, 1))
     Y = np.empty((T, N, len(keep)))
-    margin_names = [_key(k, c) for k in ("lift_off", "compression_stop", "rebound_stop")
+    margin_names = [suffixed(k, c) for k in ("lift_off", "compression_stop", "rebound_stop")
                     for c in corners]
     margins = np.empty((T, N, len(margin_names)))
     na = len(acts)
@@ -323,7 +341,7 @@ def simulate_batch(car, road, t, *, limits: Limits, designs=None, speed=None,
         Zb[:, j], Wb[:, j, kn], Wb[:, j, nu_sl] = z, w_minus, nu_end
         j += 1
         if j == _BLOCK or k == T - 2:
-            _flush(sysm, law, t, start, j, Zb, Wb, Yz, Yw, Y, margins, sat, pos, keep,
+            flush_block(sysm, law, t, start, j, Zb, Wb, Yz, Yw, Y, margins, sat, pos, keep,
                    all_names, lin_idx)
             start += j
             j = 0
@@ -335,10 +353,13 @@ def simulate_batch(car, road, t, *, limits: Limits, designs=None, speed=None,
         saturated=np.moveaxis(sat, 0, -1), corners=corners, actuators=acts)
 
 
-def _flush(sysm, law, t, start, nb, Zb, Wb, Yz, Yw, Y, margins, sat, pos, keep, all_names,
+def flush_block(sysm, law, t, start, nb, Zb, Wb, Yz, Yw, Y, margins, sat, pos, keep, all_names,
            lin_idx) -> None:
     """Outputs, switching functions and saturation flags of a block of stored steps;
-    stops with an error at the first diverged state."""
+    stops with an error at the first diverged state.  The step engine shared by
+    :func:`simulate_batch` and :func:`suspctl.nonlinear.reference_simulate`: ``Zb``,
+    ``Wb`` hold ``nb`` steps from sample ``start``; ``Y``, ``margins`` and ``sat`` are
+    filled in place."""
     Zt, Wt = Zb[:, :nb], Wb[:, :nb]  # (N, nb, .)
     xs = Zt[:, :, :sysm.n_plant]
     bad = ~np.isfinite(xs) | (np.abs(xs) > DIVERGENCE_LIMIT)
@@ -384,9 +405,9 @@ def _flush(sysm, law, t, start, nb, Zb, Wb, Yz, Yw, Y, margins, sat, pos, keep, 
         sat[sl] = flag.reshape(N, nb, na).transpose(1, 0, 2)
     extras = {}
     for jc, corner in enumerate(sysm.corners):
-        extras[_key("contact", corner)] = contact[:, jc]
-        extras[_key("tyre_force_total", corner)] = total[:, jc]
-        extras[_key("stop_force", corner)] = stop[:, jc]
+        extras[suffixed("contact", corner)] = contact[:, jc]
+        extras[suffixed("tyre_force_total", corner)] = total[:, jc]
+        extras[suffixed("stop_force", corner)] = stop[:, jc]
     for o, i in pos.items():
         if o in extras:
             Y[sl, :, i] = extras[o].reshape(N, nb).T

@@ -32,7 +32,7 @@ import numpy as np
 from ..errors import unknown
 from ..params import GRAVITY
 from ..plants import SecondOrderModel, mechanics
-from ..plants._assembly import _suffixed, _vm
+from ..signals import suffixed
 from .limits import Limits
 
 __all__ = ["NonlinearSystem", "assemble", "car_model", "static_tyre_loads"]
@@ -65,7 +65,7 @@ def static_tyre_loads(model: SecondOrderModel) -> np.ndarray:
     q_s = np.linalg.solve(model.stiffness, weight[..., None])[..., 0]
     loads = []
     for c in model.corners:
-        e = model.elements.index(_suffixed("tyre_defl", c))
+        e = model.elements.index(suffixed("tyre_defl", c))
         defl = q_s @ model.deflection_map[e]
         loads.append(-model.element_stiffness[..., e] * defl)
     return np.stack(loads, axis=-1)
@@ -156,7 +156,7 @@ def assemble(car, limits: Limits, designs=None) -> NonlinearSystem:
     Br, Bf = B[..., :nr], B[..., nr:]
     Dr, Df = D[..., :nr], D[..., nr:]
     Minv = np.linalg.inv(model.mass)
-    tyre_idx = [model.elements.index(_suffixed("tyre_defl", c)) for c in corners]
+    tyre_idx = [model.elements.index(suffixed("tyre_defl", c)) for c in corners]
     DtT = model.deflection_map[tyre_idx].T  # (n, nc): generalised force per unit T_c
     n = len(model.dofs)
     lead = (Nc,)
@@ -166,7 +166,7 @@ def assemble(car, limits: Limits, designs=None) -> NonlinearSystem:
     Dt_rows = []
     for name in out_names:
         oa = model._resolve(by_name[name])[2]
-        Dt_rows.append(np.broadcast_to(_vm(oa, Minv, DtT), lead + (nc,)))
+        Dt_rows.append(np.broadcast_to((oa[..., None, :] @ Minv @ DtT)[..., 0, :], lead + (nc,)))
     Dt = np.stack(Dt_rows, axis=-2)
     # plant outputs extended by state outputs (sensors of full-state feedback)
     ext_C, ext_names = [C], list(out_names)
@@ -324,7 +324,7 @@ def assemble(car, limits: Limits, designs=None) -> NonlinearSystem:
     tyre_z = -fz
     tyre_w = -fw + Wm(nc, tyre=np.broadcast_to(np.eye(nc), (N, nc, nc)))
     for j, c in enumerate(corners):
-        name = _suffixed("tyre_force", c)
+        name = suffixed("tyre_force", c)
         if name in names:
             i = names.index(name)
             Yz[:, i], Yw[:, i] = tyre_z[:, j], tyre_w[:, j]
@@ -337,8 +337,8 @@ def assemble(car, limits: Limits, designs=None) -> NonlinearSystem:
         Yz = np.concatenate([Yz, Lz], axis=1)
         Yw = np.concatenate([Yw, Lw + Ew_delta], axis=1)
     # switching signals
-    i_tr = [ext_names.index(_suffixed("travel", c)) for c in corners]
-    i_tv = [ext_names.index(_suffixed("travel_vel", c)) for c in corners]
+    i_tr = [ext_names.index(suffixed("travel", c)) for c in corners]
+    i_tv = [ext_names.index(suffixed("travel_vel", c)) for c in corners]
     blocks = [("travel", Yz_p[:, i_tr], Yw_p[:, i_tr]), ("travel_vel", Yz_p[:, i_tv], Yw_p[:, i_tv]),
               ("tyre_element", fz, fw), ("f_lin", Lz, Lw), ("command", Uz, Uw)]
     srows, k = {}, 0

@@ -198,6 +198,21 @@ def _field_unit(params, path: str) -> str:
     raise unknown(f"field of {type(obj).__name__}", parts[-1], [f.name for f in dataclasses.fields(obj)])
 
 
+def field_unit(params, path: str) -> str:
+    """The unit (field metadata) of the field at dotted ``path`` of ``params``, e.g.
+    ``"N/m"``; :class:`~suspctl.errors.UnknownNameError` naming the valid fields if the
+    path does not exist.
+
+    Parameters
+    ----------
+    params : parameter set
+        A suspctl parameter dataclass.
+    path : str
+        Field path, dotted into nested parts (``"front.damping"``).
+    """
+    return _field_unit(params, path)
+
+
 def plant_batch(params, road: str = "displacement", fields: dict | None = None) -> PlantBatch:
     """Batch of plants from parameter sets.
 

@@ -44,7 +44,14 @@ import numpy as np
 from ..errors import InvalidRangeError, unknown
 from ..rms import lyapunov_covariance
 from ..roads import HalfSineBump, Profile
-from ..uncertain import Samples, UncertainCar, _structured, sample_rows
+from ..uncertain import (
+    Samples,
+    UncertainCar,
+    positive_count,
+    sample_count,
+    sample_rows,
+    structured_rows,
+)
 from .batch import (
     RoadFilter,
     close_batch,
@@ -547,11 +554,9 @@ def analyse(design, car: UncertainCar, n: int | None = None, method: str = "rand
     UnknownNameError
         The controller's sensors or actuators are not signals of the sampled plant.
     """
-    from ..uncertain import _count
-
     analysis = analysis or Analysis()
     job = _job(design, car, analysis)
-    chunk_size = _count(chunk_size, "samples per chunk")
+    chunk_size = positive_count(chunk_size, "samples per chunk")
     if samples is not None:
         if len(samples) == 0:
             raise InvalidRangeError("no samples to analyse")
@@ -562,10 +567,7 @@ def analyse(design, car: UncertainCar, n: int | None = None, method: str = "rand
                   samples.values[a:a + chunk_size]) for a in range(0, len(samples), chunk_size)]
         method, seed = samples.method, samples.seed
     else:
-        if method in ("vertices", "grid"):
-            total = len(_structured(car, method, _count(levels, "grid levels")))
-        else:
-            total = _count(n)
+        total = sample_count(car, n, method, levels)
         tasks = [(job, total, method, seed, levels, a, min(a + chunk_size, total))
                  for a in range(0, total, chunk_size)]
     values, metrics, fb = _run(job, tasks, executor, progress, f"{design.name}: {method}")
@@ -660,7 +662,7 @@ def worst_versus(design, car: UncertainCar, quantity: str, metric: str, levels: 
     j = car.names.index(quantity)
     d = car.dims[j]
     xs = np.linspace(d.low, d.high, levels)
-    verts = _structured(car, "vertices", 2)
+    verts = structured_rows(car, "vertices", 2)
     verts = np.unique(np.delete(verts, j, axis=1), axis=0)
     rows = np.concatenate([np.insert(verts, j, x, axis=1) for x in xs])
     needed = tuple(g for g, ms in GROUPS.items() if metric in ms)

@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..plotting import _axes
+from ..plotting import axes_for
 
 __all__ = ["plot_histograms", "plot_worst_versus"]
 
@@ -19,7 +19,7 @@ def plot_histograms(samples: dict, xlabel: str, limit: float | None = None,
     """Overlaid histograms of one metric, ``samples = {design: values}``; infinite
     values (unstable samples) are counted in the legend, not drawn.  ``ax``: draw on
     this Axes instead of a new Figure."""
-    fig, (ax,) = _axes(ax, 1, (6.5, 4.0))
+    fig, (ax,) = axes_for(ax, 1, (6.5, 4.0))
     finite = [np.asarray(v, float)[np.isfinite(v)] for v in samples.values()]
     allv = np.concatenate([f for f in finite if f.size]) if any(f.size for f in finite) else \
         np.array([0.0, 1.0])
@@ -44,7 +44,7 @@ def plot_worst_versus(x, curves: dict, xlabel: str, ylabel: str, nominal: float 
                       title: str | None = None, ax=None) -> Figure:
     """Worst case of a metric against one uncertain quantity, one line per design.
     ``ax``: draw on this Axes instead of a new Figure."""
-    fig, (ax,) = _axes(ax, 1, (6.5, 4.0))
+    fig, (ax,) = axes_for(ax, 1, (6.5, 4.0))
     for lab, y in curves.items():
         ax.plot(x, y, "o-", ms=3, lw=1.0, label=lab)
     if nominal is not None:
