@@ -14,7 +14,31 @@ __all__ = ["ForceLaw", "force_law"]
 
 @dataclass
 class ForceLaw:
-    """Per-corner / per-actuator limit values as arrays (``inf`` where off)."""
+    """Per-corner / per-actuator limit values as arrays (``inf`` where off); called on
+    switching signals it returns the deviations of the nonlinear forces from linear.
+
+    Attributes
+    ----------
+    lift_off : bool
+        The tyre force is clipped at zero total load.
+    loads : numpy.ndarray
+        Static tyre loads (N, nc) [N].
+    comp_clear, comp_k, comp_c : numpy.ndarray
+        Compression-stop clearance [m] (``inf``: none), stiffness [N/m] and damping
+        [N·s/m], one per corner (nc,).
+    reb_clear, reb_k, reb_c : numpy.ndarray
+        Rebound-stop clearance [m], stiffness [N/m] and damping [N·s/m] (nc,).
+    f_max : numpy.ndarray
+        Actuator force limits (na,) [N].
+    rate : numpy.ndarray
+        Actuator force-rate limits (na,) [N/s].
+    c_min, c_max : numpy.ndarray
+        Semi-active damping bounds (na,) [N·s/m] (``c_max`` inf: not semi-active).
+    omega : float
+        Actuator bandwidth 2π f_b [rad/s] (0: ideal actuator).
+    sys : NonlinearSystem
+        The assembled car the law belongs to.
+    """
 
     lift_off: bool
     loads: np.ndarray  # (N, nc)
@@ -83,7 +107,13 @@ class ForceLaw:
         return out
 
     def margins(self, s: np.ndarray) -> dict:
-        """Switching functions (zero at a switch) by kind, each (N, k)."""
+        """Switching functions (zero at a switch) by kind, each (N, k).
+
+        Parameters
+        ----------
+        s : numpy.ndarray
+            Switching signals (N, ns) (rows as in ``sys.srows``).
+        """
         r = self.sys.srows
         travel = s[:, r["travel"]]
         out = {"lift_off": self.loads - s[:, r["tyre_element"]],
@@ -93,6 +123,15 @@ class ForceLaw:
 
 
 def force_law(sysm: NonlinearSystem) -> ForceLaw:
+    """The :class:`ForceLaw` of an assembled car: its limits as per-corner and
+    per-actuator arrays.
+
+    Parameters
+    ----------
+    sysm : NonlinearSystem
+        The assembled car (its ``limits``, ``corners`` and static ``loads``).
+    """
+
     lim = sysm.limits
     corners = sysm.corners
 

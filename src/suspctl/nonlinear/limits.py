@@ -159,7 +159,15 @@ class Limits:
                    if f.name != "anti_windup")
 
     def per_corner(self, name: str, corners) -> dict:
-        """``{corner: value}`` of a per-corner field for a car with ``corners``."""
+        """``{corner: value}`` of a per-corner field for a car with ``corners``.
+
+        Parameters
+        ----------
+        name : str
+            A per-corner field (``"force_limit"``, ``"compression_stop"`` ...).
+        corners : iterable of str
+            The car's corner suffixes; a dict value must name exactly these.
+        """
         value = getattr(self, name)
         corners = tuple(corners)
         if not isinstance(value, dict):
@@ -174,7 +182,16 @@ class Limits:
     def semi_active(self, c_min, c_max=None) -> Limits:
         """These limits with the actuators made controllable dampers: ``(c_min, c_max)``
         [N·s/m] for every corner (or a per-corner dict as ``c_min``).  The clipped
-        (semi-active) version of any design is that design under these limits."""
+        (semi-active) version of any design is that design under these limits.
+
+        Parameters
+        ----------
+        c_min : float, (float, float) or dict
+            Smallest damping coefficient [N·s/m]; or a ``(c_min, c_max)`` pair or a
+            per-corner dict of pairs when ``c_max`` is None.
+        c_max : float, optional
+            Largest damping coefficient [N·s/m].
+        """
         import dataclasses
 
         bounds = c_min if c_max is None else (c_min, c_max)
@@ -183,7 +200,14 @@ class Limits:
     def saturation_aware(self, rate: float = 50.0) -> Limits:
         """These limits with anti-windup back-calculation at ``rate`` [1/s] (see
         ``anti_windup``): the command of a dynamic controller follows what the
-        saturated actuator delivers instead of winding up."""
+        saturated actuator delivers instead of winding up.
+
+        Parameters
+        ----------
+        rate : float
+            Back-calculation rate [1/s].
+        """
+
         import dataclasses
 
         return dataclasses.replace(self, anti_windup=rate)

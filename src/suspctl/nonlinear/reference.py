@@ -31,10 +31,38 @@ def reference_simulate(car, road, t, *, limits: Limits, design=None, speed=None,
                        method: str = "RK45", per_sample: bool = True) -> NonlinearResponse:
     """One car (one design) by ``solve_ivp`` with event-located switching.
 
-    Parameters are those of :func:`suspctl.nonlinear.simulate`, plus the ``solve_ivp``
-    tolerances and method.  ``events`` of the result holds the located switching
-    times [s] by switching function (``lift_off_<c>``, ``compression_stop_<c>`` ...).
+    ``events`` of the result holds the located switching times [s] by switching
+    function (``lift_off_<c>``, ``compression_stop_<c>`` ...).
+
+    Parameters
+    ----------
+    car : parameter set or SecondOrderModel
+        One car.
+    road : Profile, dict or array
+        The road, as in :func:`suspctl.nonlinear.simulate`.
+    t : array_like
+        Evenly spaced, increasing output times [s].
+    limits : Limits
+        The nonlinearities that apply.
+    design : DesignResult, optional
+        Closes the loop with its controller (None: open loop).
+    speed : float, optional
+        Forward speed [m/s] mapping a space profile onto time.
+    wheelbase : float, optional
+        Front-to-rear axle distance [m].
+    right : str or Profile
+        Right track: ``"same"`` as the left, or its own profile.
+    delay : float, optional
+        Front-to-rear delay [s] instead of ``wheelbase / speed``.
+    rtol, atol : float
+        ``solve_ivp`` relative and absolute tolerances.
+    method : str
+        ``solve_ivp`` method (``"RK45"``, ``"DOP853"``, ``"Radau"`` ...).
+    per_sample : bool
+        Integrate each sample interval separately (the road's kinks at samples are
+        integration boundaries); False: one span with ``max_step = 20 dt``.
     """
+
     sysm = assemble(car, limits, design)
     if sysm.N != 1:
         raise ValueError("reference_simulate takes one car and one design")

@@ -88,7 +88,27 @@ class NonlinearBatchResponse(BatchResponse):
     switching functions ``margins[name]`` (N, T) -- ``lift_off_<c>`` (static load minus
     tyre element force [N], < 0 airborne), ``compression_stop_<c>`` and
     ``rebound_stop_<c>`` (penetration [m], > 0 in contact) -- and ``saturated``
-    (N, n_actuators, T), 1 where an actuator limit is active."""
+    (N, n_actuators, T), 1 where an actuator limit is active.
+
+    Attributes
+    ----------
+    t : numpy.ndarray
+        Times (T,) [s].
+    outputs : numpy.ndarray
+        Outputs (N, p, T), each in its signal's unit.
+    output_names : tuple of str
+        Names of the p outputs.
+    final_state : numpy.ndarray or None
+        States at the last time (N, n).
+    margins : dict
+        ``{switching function: (N, T)}`` as above.
+    saturated : numpy.ndarray or None
+        Actuator-limit flags (N, n_actuators, T).
+    corners : tuple of str
+        Corner suffixes of the car.
+    actuators : tuple of str
+        Actuator force inputs, in the order of ``saturated``.
+    """
 
     margins: dict = field(default_factory=dict)
     saturated: np.ndarray | None = None
@@ -96,6 +116,13 @@ class NonlinearBatchResponse(BatchResponse):
     actuators: tuple = ()
 
     def member(self, i: int) -> NonlinearResponse:
+        """The response of car ``i`` alone (no inputs recorded).
+
+        Parameters
+        ----------
+        i : int
+            Index of the car in the batch.
+        """
         return NonlinearResponse(self.t, self.outputs[i], self.output_names,
                                  np.zeros((0, self.t.size)), (), f"member {i}",
                                  None if self.final_state is None else self.final_state[i],
@@ -108,7 +135,38 @@ class NonlinearBatchResponse(BatchResponse):
 class NonlinearResponse(Response):
     """Response of one nonlinear car (a :class:`suspctl.sim.Response` with every
     linear output by name, ``contact_<c>``, ``tyre_force_total_<c>``, ``stop_force_<c>``),
-    the switching functions ``margins`` and the actuator ``saturated`` flags."""
+    the switching functions ``margins`` and the actuator ``saturated`` flags.
+
+    Attributes
+    ----------
+    t : numpy.ndarray
+        Times (T,) [s].
+    outputs : numpy.ndarray
+        Outputs (p, T), each in its signal's unit.
+    output_names : tuple of str
+        Names of the p outputs.
+    inputs : numpy.ndarray
+        Inputs (m, T) (the road samples).
+    input_names : tuple of str
+        Names of the m inputs.
+    name : str
+        Name of the response.
+    final_state : numpy.ndarray or None
+        State at the last time (n,).
+    margins : dict
+        ``{switching function: (T,)}``: ``lift_off_<c>`` [N, < 0 airborne],
+        ``compression_stop_<c>`` and ``rebound_stop_<c>`` [m, > 0 in contact].
+    saturated : numpy.ndarray or None
+        Actuator-limit flags (n_actuators, T), 1 where a limit is active.
+    corners : tuple of str
+        Corner suffixes of the car.
+    actuators : tuple of str
+        Actuator force inputs, in the order of ``saturated``.
+    events : dict
+        ``{switching function: times [s]}`` located by
+        :func:`~suspctl.nonlinear.reference_simulate` (empty otherwise).
+
+    """
 
     margins: dict = field(default_factory=dict)
     saturated: np.ndarray | None = None
@@ -119,17 +177,35 @@ class NonlinearResponse(Response):
     def switching_times(self, name: str) -> np.ndarray:
         """Times [s] at which switching function ``name`` (a key of ``margins``, e.g.
         ``"lift_off"`` or ``"compression_stop_fl"``) changes sign, located by linear
-        interpolation between samples."""
+        interpolation between samples.
+
+        Parameters
+        ----------
+        name : str
+            A key of ``margins``.
+        """
         if name not in self.margins:
             raise unknown("switching function", name, self.margins)
         return crossing_times(self.t, self.margins[name])
 
     def airborne_s(self, corner: str = "") -> float:
-        """Time the wheel of ``corner`` spends off the road [s]."""
+        """Time the wheel of ``corner`` spends off the road [s].
+
+        Parameters
+        ----------
+        corner : str
+            Corner suffix (``""`` for the quarter car).
+        """
         return negative_time(self.t, self.margins[suffixed("lift_off", corner)])
 
     def stop_contacts(self, corner: str = "") -> int:
-        """Number of times a stop of ``corner`` closes (compression + rebound)."""
+        """Number of times a stop of ``corner`` closes (compression + rebound).
+
+        Parameters
+        ----------
+        corner : str
+            Corner suffix (``""`` for the quarter car).
+        """
         n = 0
         for kind in ("compression_stop", "rebound_stop"):
             m = self.margins[suffixed(kind, corner)]
@@ -238,6 +314,15 @@ def simulate_batch(car, road, t, *, limits: Limits, designs=None, speed=None,
     limits : Limits
     designs : DesignResult, list of DesignResult or None
         One controller for all cars, one per car (same structure), or open loop.
+    speed : float, optional
+        Forward speed [m/s] mapping a space profile onto time.
+    wheelbase : float, optional
+        Front-to-rear axle distance [m] (cars with rear wheels).
+    right : str or Profile
+        Right track: ``"same"`` as the left, or its own profile.
+    delay : float, optional
+        Front-to-rear delay [s] instead of ``wheelbase / speed``.
+
     outputs : list of str, optional
         Keep only these outputs (saves memory on large batches).
 
@@ -433,7 +518,16 @@ def simulate(car, road, t, *, limits: Limits, design=None, speed=None, wheelbase
     design : DesignResult, optional
         Closes the loop with the design's controller as designed; its sensors are
         taken from the nonlinear car by name, its actuators are ``force_<c>``.
+    speed : float, optional
+        Forward speed [m/s] mapping a space profile onto time.
+    wheelbase : float, optional
+        Front-to-rear axle distance [m] (cars with rear wheels).
+    right : str or Profile
+        Right track: ``"same"`` as the left, or its own profile.
+    delay : float, optional
+        Front-to-rear delay [s] instead of ``wheelbase / speed``.
     outputs : list of str, optional
+        Keep only these outputs.
 
     Returns
     -------

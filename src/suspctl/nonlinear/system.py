@@ -40,7 +40,13 @@ __all__ = ["NonlinearSystem", "assemble", "car_model", "static_tyre_loads"]
 
 def car_model(car) -> SecondOrderModel:
     """A batched :class:`SecondOrderModel` from a parameter set, a list of them or a
-    (batched) model."""
+    (batched) model.
+
+    Parameters
+    ----------
+    car : parameter set, list of parameter sets or SecondOrderModel
+        The car(s); a single car gets a batch axis of length 1.
+    """
     if isinstance(car, SecondOrderModel):
         model = car
     elif isinstance(car, (list, tuple)):
@@ -59,7 +65,13 @@ def car_model(car) -> SecondOrderModel:
 
 def static_tyre_loads(model: SecondOrderModel) -> np.ndarray:
     """Static tyre load of every corner [N], shape (N, n_corners), from the model's
-    own static equilibrium under gravity ``K q_s = -g M 1`` (translational DOFs)."""
+    own static equilibrium under gravity ``K q_s = -g M 1`` (translational DOFs).
+
+    Parameters
+    ----------
+    model : SecondOrderModel
+        The batched model (leading axis N).
+    """
     vertical = np.array([u == "m" for u in model.dof_units], dtype=float)
     weight = -GRAVITY * (model.mass @ vertical)  # (N, n)
     q_s = np.linalg.solve(model.stiffness, weight[..., None])[..., 0]
@@ -78,6 +90,39 @@ class NonlinearSystem:
     ``cols`` maps each exogenous block ("road", "slope", "delta", "rho", "stop",
     "tyre") to its slice of ``w``; ``srows`` maps each switching block ("travel",
     "travel_vel", "tyre_element", "f_lin", "command") to its slice of ``s``.
+
+    Attributes
+    ----------
+    Az, Bw : numpy.ndarray
+        ``z' = Az z + Bw w``: (N, nz, nz) and (N, nz, nw).
+    Sz, Sw : numpy.ndarray
+        Switching signals ``s = Sz z + Sw w``: (N, ns, nz) and (N, ns, nw).
+    Yz, Yw : numpy.ndarray
+        Outputs ``y = Yz z + Yw w``: (N, p, nz) and (N, p, nw).
+    output_names : tuple of str
+        Names of the p outputs.
+    state_names : tuple of str
+        Names of the nz states (plant, actuator and controller states).
+    road_inputs : tuple of str
+        The road inputs (``road_<c>`` or ``road_vel_<c>``).
+    form : {"displacement", "velocity"}
+        Road-input form of the plant.
+    corners : tuple of str
+        Corner suffixes of the car.
+    actuators : tuple of str
+        Actuator force inputs (``force_<c>``).
+    actuator_corner : numpy.ndarray
+        Index into ``corners`` of each actuator.
+    cols : dict
+        ``{exogenous block: slice of w}``.
+    srows : dict
+        ``{switching block: slice of s}``.
+    loads : numpy.ndarray
+        Static tyre loads (N, nc) [N].
+    limits : Limits
+        The nonlinearities.
+    n_plant : int
+        Number of plant states (the first of ``z``).
     """
 
     Az: np.ndarray
@@ -138,7 +183,18 @@ def _controller_of(design):
 def assemble(car, limits: Limits, designs=None) -> NonlinearSystem:
     """Matrices of the nonlinear car, open loop (``designs=None``) or closed by one
     design or a list of designs of identical structure (same sensors, actuators and
-    controller order)."""
+    controller order).
+
+    Parameters
+    ----------
+    car : parameter set, list of parameter sets or SecondOrderModel
+        The car(s) (see :func:`car_model`).
+    limits : Limits
+        The nonlinearities that apply.
+    designs : DesignResult, list of DesignResult or None
+        One controller for all cars, one per car, or None (open loop).
+    """
+
     if not isinstance(limits, Limits):
         raise TypeError(f"limits must be a suspctl.nonlinear.Limits, got {type(limits).__name__}")
     model = car_model(car)

@@ -75,7 +75,15 @@ def versions() -> dict:
 
 
 def fmt(value, digits: int = 4) -> str:
-    """A number with ``digits`` significant figures ("—" for None/NaN)."""
+    """A number with ``digits`` significant figures ("—" for None/NaN).
+
+    Parameters
+    ----------
+    value : float, int, bool or None
+        The number (bools print "yes"/"no", infinities "∞"; anything else as ``str``).
+    digits : int
+        Significant figures of a non-integer float.
+    """
     if value is None:
         return "—"
     if isinstance(value, (bool, np.bool_)):
@@ -222,7 +230,23 @@ def _css() -> str:
 
 
 class Report:
-    """Builder of one study report (see module docstring)."""
+    """Builder of one study report (see module docstring).
+
+    Parameters
+    ----------
+    study : str
+        Study id: the report's folder name and ``results.json``'s ``"study"``.
+    title : str
+        Heading of the report.
+    source : str
+        The publication the study reproduces (citation text).
+    summary : list of str, optional
+        Paragraphs shown under the title.
+    seed : int, optional
+        Random seed of the run, recorded in ``results.json``.
+    command : str, optional
+        The command that made the report (default: this process's ``sys.argv``).
+    """
 
     def __init__(self, study: str, title: str, source: str, summary: list[str] | None = None,
                  seed: int | None = None, command: str | None = None):
@@ -249,7 +273,13 @@ class Report:
 
     def section(self, heading: str) -> Report:
         """Start a new section (listed in the table of contents); following blocks
-        are added to it."""
+        are added to it.
+
+        Parameters
+        ----------
+        heading : str
+            Section title (its anchor is derived from it, made unique).
+        """
         self.sections.append({"heading": heading, "anchor": self._anchor(heading),
                               "blocks": []})
         return self
@@ -260,10 +290,24 @@ class Report:
         return self.sections[-1]["blocks"]
 
     def text(self, *paragraphs: str) -> Report:
+        """Paragraphs of text in the current section.
+
+        Parameters
+        ----------
+        *paragraphs : str
+            One string per paragraph (escaped, not HTML).
+        """
         self._current().append({"kind": "text", "paragraphs": [str(p) for p in paragraphs]})
         return self
 
     def bullets(self, items) -> Report:
+        """A bulleted list in the current section.
+
+        Parameters
+        ----------
+        items : iterable
+            The entries (each converted with ``str``).
+        """
         self._current().append({"kind": "list", "entries": [str(i) for i in items]})
         return self
 
@@ -271,8 +315,22 @@ class Report:
               digits: int = 4, collapsed: bool | None = None) -> Report:
         """A table; numeric cells are formatted to ``digits`` significant figures.
 
-        ``collapsed`` folds the table into a ``<details>`` element the reader opens
-        (default: tables longer than :data:`COLLAPSE_ROWS` rows)."""
+        Parameters
+        ----------
+        columns : sequence of str
+            Column headings.
+        rows : iterable of sequences
+            Cells row by row; numbers are formatted with :func:`fmt`, None shows "—".
+        title : str, optional
+            Heading above the table.
+        caption : str, optional
+            Text below the table.
+        digits : int
+            Significant figures of numeric cells.
+        collapsed : bool, optional
+            Fold the table into a ``<details>`` element the reader opens (default:
+            tables longer than :data:`COLLAPSE_ROWS` rows).
+        """
         cells = []
         for row in rows:
             cells.append([
@@ -289,7 +347,15 @@ class Report:
         return self
 
     def figure(self, fig, caption: str) -> Report:
-        """A matplotlib Figure, embedded as inline SVG (the figure is closed)."""
+        """A matplotlib Figure, embedded as inline SVG (the figure is closed).
+
+        Parameters
+        ----------
+        fig : matplotlib.figure.Figure
+            The figure to embed.
+        caption : str
+            Text below the figure.
+        """
         from ..plotting import figure_svg
 
         n_fig = sum(b["kind"] == "figure" for sec in self.sections for b in sec["blocks"])
@@ -298,6 +364,14 @@ class Report:
         return self
 
     def add_assumptions(self, items) -> Report:
+        """Assumptions listed at the end of the report and in ``results.json``
+        (duplicates dropped).
+
+        Parameters
+        ----------
+        items : iterable of str
+            One sentence per assumption.
+        """
         for a in items:
             if a not in self.assumptions:
                 self.assumptions.append(str(a))
@@ -307,8 +381,23 @@ class Report:
     def record(self, id: str, label: str, units: str, value, note: str = "", *,
                bounds=None, at=None, over=None) -> None:
         """Record one figure of ours that has no published value (``paper`` null in
-        ``results.json``); listed under "Our figures" in the HTML.  ``bounds``, ``at``
-        and ``over`` flag it as in :meth:`compare`."""
+        ``results.json``); listed under "Our figures" in the HTML.
+
+        Parameters
+        ----------
+        id : str
+            Figure id, unique in the report (the ``results.json`` contract).
+        label : str
+            What the figure is.
+        units : str
+            Its unit.
+        value : float or None
+            Our value.
+        note : str
+            Remark shown beside it.
+        bounds, at, over
+            Flag a value on a search bound or at a grid edge, as in :meth:`compare`.
+        """
         self.compare(id, label, units, value, None, note, bounds=bounds, at=at, over=over)
 
     def compare(self, id: str, label: str, units: str, ours, paper=None, note: str = "", *,
@@ -367,7 +456,14 @@ class Report:
         return rel
 
     def add_specs(self, rows) -> Report:
-        """Closed-loop spec rows (:class:`suspctl.specs.SpecRow`)."""
+        """Closed-loop spec rows (:class:`suspctl.specs.SpecRow`).
+
+        Parameters
+        ----------
+        rows : iterable of SpecRow or dict
+            Rows with ``id``, ``description``, ``value``, ``limit``, ``passed``,
+            ``unit``, ``relation``; an id may appear once.
+        """
         for r in rows:
             d = r.as_dict() if hasattr(r, "as_dict") else dict(r)
             if is_tyre_load_ratio(d["id"]) and lifts_off(d.get("value")) \
@@ -397,6 +493,7 @@ class Report:
         })
 
     def html(self) -> str:
+        """The report as one self-contained HTML page (inline CSS and SVG)."""
         figures = []
         for f in self.figures:
             absd = None if f["ours"] is None or f["paper"] is None else f["ours"] - f["paper"]
@@ -435,7 +532,14 @@ class Report:
 
     def write(self, out_dir: str | Path) -> Path:
         """Write ``<out_dir>/<study>/index.html`` and ``results.json``; returns the
-        folder."""
+        folder.
+
+        Parameters
+        ----------
+        out_dir : str or Path
+            Folder holding one sub-folder per study.
+        """
+
         folder = Path(out_dir) / self.study
         atomic_write(folder / "results.json", json.dumps(self.results(), indent=2) + "\n")
         atomic_write(folder / "index.html", self.html())

@@ -41,7 +41,23 @@ def typical_limits(car, compression: float = 0.07, rebound: float = 0.09,
     """Typical passenger-car limits (assumptions, stated in the report): the tyre lifts
     off; bump stop 70 mm and rebound stop 90 mm of travel from static, each 10 times
     the (mean) suspension spring rate; actuators of 2500 N, 20 Hz bandwidth and
-    60 kN/s force rate.  Passive designs have no actuator, so only the first two apply."""
+    60 kN/s force rate.  Passive designs have no actuator, so only the first two apply.
+
+    Parameters
+    ----------
+    car : parameter set
+        The car; its (mean) suspension spring rate sets the stops' stiffness.
+    compression : float
+        Bump-stop clearance from static [m].
+    rebound : float
+        Rebound-stop clearance from static [m].
+    force_limit : float or None
+        Actuator force limit [N] (None: unlimited).
+    bandwidth_hz : float or None
+        Actuator bandwidth [Hz] (None: ideal actuator, and then no rate limit).
+    force_rate_limit : float or None
+        Actuator force-rate limit [N/s].
+    """
     k = 10 * _springs(car)
     return Limits(lift_off=True, compression_stop=Stop(compression, k),
                   rebound_stop=Stop(rebound, k), force_limit=force_limit,
@@ -63,7 +79,21 @@ def _corner_label(c: str) -> str:
 
 def verdict(airborne: dict, contacts: int, saturated: float, change: float,
             headline_label: str) -> tuple[bool, str]:
-    """(linear figures hold?, sentence)."""
+    """(linear figures hold?, sentence) for one design on the nonlinear car.
+
+    Parameters
+    ----------
+    airborne : dict
+        ``{corner: time with the tyre off the road [s]}``.
+    contacts : int
+        Number of travel-stop contacts.
+    saturated : float
+        Fraction of the time an actuator limit is active (0..1).
+    change : float
+        Relative change of the headline figure, nonlinear against linear.
+    headline_label : str
+        What the headline figure is, for the sentence.
+    """
     broken = []
     air = {c: a for c, a in airborne.items() if a > 0}
     if air:
@@ -94,6 +124,7 @@ def add_nonlinear_section(report: Report, designs: dict, car, road, t, *, limits
     Parameters
     ----------
     report : Report
+        The report the section is added to.
     designs : dict
         ``{id: design}``; ``id`` is the ``D`` of the results ids (e.g. ``"passive"``,
         ``"lqr.quarter"``).  A design is ``None`` (the passive ``car``), a
@@ -101,15 +132,28 @@ def add_nonlinear_section(report: Report, designs: dict, car, road, t, *, limits
         car), or ``(design, Limits)`` to simulate it under its own limits (e.g. a
         semi-active version with damper bounds).
     car : parameter set
-    road : Profile (or road samples), with ``speed``, ``wheelbase``, ``right``, ``delay``
+        The passive car every design is closed on.
+    road : Profile or road samples
+        The road (see :func:`suspctl.nonlinear.simulate`).
+    speed : float, optional
+        Forward speed [m/s] mapping a profile onto time.
+    wheelbase : float, optional
+        Front-to-rear axle distance [m].
+    right : str or Profile
+        Right track: ``"same"`` as the left, or its own profile.
+    delay : float, optional
+        Front-to-rear delay [s] instead of ``wheelbase / speed``.
     t : array_like
         Times [s], evenly spaced.
     limits : Limits
         The limits that apply (stated as assumptions).
     headline : str
         The output whose peak is the headline figure (default body acceleration).
+    road_label : str
+        How the text names the road.
     heading : str
         Section heading (a report with two cars has two sections).
+
     traces : int
         Linear/nonlinear traces are drawn for up to this many designs (those whose
         headline figure changes most).

@@ -14,7 +14,13 @@ __all__ = ["load_study", "run_studies"]
 
 
 def load_study(study):
-    """Import a design script (a :class:`suspctl.studies.Study`) as a module."""
+    """Import a design script (a :class:`suspctl.studies.Study`) as a module.
+
+    Parameters
+    ----------
+    study : suspctl.studies.Study
+        The study; its ``path`` is the script and its ``id`` names the module.
+    """
     spec = importlib.util.spec_from_file_location(f"suspctl_design_{study.id}", study.path)
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
@@ -26,7 +32,17 @@ def run_studies(studies, out_dir: str | Path = "reports", fast: bool = False) ->
 
     A study that fails is reported (with its traceback) and the others still run;
     the return value is the number of failures (the command's exit status).
+
+    Parameters
+    ----------
+    studies : sequence of suspctl.studies.Study
+        The studies to run, in order.
+    out_dir : str or Path
+        Folder of the reports (one sub-folder per study, plus ``index.html``).
+    fast : bool
+        Passed to each study's ``main``: coarser grids and fewer samples.
     """
+
     from tqdm.auto import tqdm
 
     out_dir = Path(out_dir)

@@ -32,6 +32,8 @@ def add_parameters(report: Report, car, heading: str | None = None) -> None:
 
     Parameters
     ----------
+    report : Report
+        The report the section is added to.
     car : Preset, parameter set, preset name or car-file path
         A :class:`suspctl.presets.Preset`, a bare parameter set (``QuarterCar`` ...),
         a preset name or a TOML car file (:func:`suspctl.presets.load`).
@@ -84,8 +86,17 @@ def add_model(report: Report, params, label: str, closed_loops: dict | None = No
     """Modes table (damped and undamped), a closed-loop modes table per design and
     the pole map; returns the ModalAnalysis of the passive car.
 
-    ``closed_loops`` maps design labels to a closed-loop StateSpace or a
-    :class:`~suspctl.design.DesignResult`."""
+    Parameters
+    ----------
+    report : Report
+        The report the section is added to.
+    params : parameter set
+        The passive car.
+    label : str
+        How the text and tables name the car.
+    closed_loops : dict, optional
+        ``{design label: closed-loop StateSpace or DesignResult}``.
+    """
     from ..plants import mechanics
 
     an = modes(params)
@@ -121,11 +132,22 @@ def add_model(report: Report, params, label: str, closed_loops: dict | None = No
 def add_design_modes(report: Report, analyses: dict, passive=None, params=None) -> None:
     """One table of closed-loop modes (f_n, ζ) with a column per design.
 
-    ``analyses`` maps design labels to a :class:`~suspctl.analysis.ModalAnalysis`, a
-    closed-loop StateSpace or a DesignResult (whose states are named after the plant's
-    DOFs, in displacement or velocity form); ``params`` (the car) names the modes by
-    kinetic energy.  Controller states that are not a vibration mode (real poles of
-    filters) are listed by name and frequency like the others."""
+    Controller states that are not a vibration mode (real poles of filters) are
+    listed by name and frequency like the others.
+
+    Parameters
+    ----------
+    report : Report
+        The report the table is added to.
+    analyses : dict
+        ``{design label: ModalAnalysis, closed-loop StateSpace or DesignResult}``; a
+        system's states are named after the plant's DOFs (displacement or velocity
+        form).
+    passive : ModalAnalysis, optional
+        The passive car's modes, as a first column ``"passive"``.
+    params : parameter set, optional
+        The car: names the modes by kinetic energy.
+    """
     from ..plants import mechanics
 
     model = None if params is None else mechanics(params)
@@ -162,6 +184,23 @@ def add_design_modes(report: Report, analyses: dict, passive=None, params=None) 
 
 def add_responses(report: Report, responses: dict, outputs: list[str], caption: str,
                   title: str | None = None, t_range=None) -> None:
+    """A figure of time responses of several designs (:func:`suspctl.plotting.plot_responses`).
+
+    Parameters
+    ----------
+    report : Report
+        The report the figure is added to.
+    responses : dict
+        ``{label: Response}``, one curve each.
+    outputs : list of str
+        Signals to plot, one panel each.
+    caption : str
+        Text below the figure.
+    title : str, optional
+        Figure title.
+    t_range : (float, float), optional
+        Time window shown [s].
+    """
     report.figure(plot_responses(responses, outputs, title=title, t_range=t_range), caption)
 
 
@@ -171,7 +210,27 @@ def add_bode(report: Report, systems: dict, input: str, output: str, caption: st
 
     The caption gains, per curve, what :func:`suspctl.analysis.resonance` finds (the
     interior peak, or "no resonance" and the DC gain), so no reader takes the edge of
-    the plotted range for a resonance."""
+    the plotted range for a resonance.
+
+    Parameters
+    ----------
+    report : Report
+        The report the figure is added to.
+    systems : dict
+        ``{label: StateSpace or DesignResult}``.
+    input : str
+        Input signal name (e.g. ``"road"``).
+    output : str
+        Output signal name (e.g. ``"heave_acc"``).
+    caption : str
+        Text below the figure.
+    f : array_like, optional
+        Frequencies [Hz] (default: 500 log-spaced from 0.1 to 50 Hz).
+
+    title : str, optional
+        Figure title.
+    """
+
     f = np.logspace(-1, 1.7, 500) if f is None else f
     curves = {label: frequency_response(sys, input, output, f) for label, sys in systems.items()}
     found = "; ".join(f"{label}: {resonance(sys, input, output, f=f).describe()}"

@@ -21,12 +21,25 @@ LIFT_OFF = ("the wheel lifts off (dynamic tyre load above the static load), so t
 
 
 def is_tyre_load_ratio(figure_id: str) -> bool:
-    """Whether a figure or spec id names a dynamic tyre-load ratio (peak or RMS)."""
+    """Whether a figure or spec id names a dynamic tyre-load ratio (peak or RMS).
+
+    Parameters
+    ----------
+    figure_id : str
+        A results.json figure or spec id (dotted; the last part is tested).
+    """
     return "tyre_load_ratio" in str(figure_id).rsplit(".", 1)[-1]
 
 
 def lifts_off(ratio) -> bool:
-    """Tyre-load ratio above 1 (None and NaN: unknown, not lift-off)."""
+    """Tyre-load ratio above 1 (None and NaN: unknown, not lift-off).
+
+    Parameters
+    ----------
+    ratio : float or None
+        Dynamic tyre load / static load [-].
+    """
+
     return ratio is not None and math.isfinite(float(ratio)) and float(ratio) > 1.0
 
 

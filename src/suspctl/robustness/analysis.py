@@ -137,7 +137,19 @@ class Analysis:
 
 @dataclass(frozen=True)
 class Requirement:
-    """A spec on one metric: ``metric <= limit`` (``sense="<="``) or ``>=``."""
+    """A spec on one metric: ``metric <= limit`` (``sense="<="``) or ``>=``.
+
+    Attributes
+    ----------
+    metric : str
+        A metric of :data:`METRICS`.
+    limit : float
+        The bound, in the metric's unit (:data:`METRICS`).
+    sense : {"<=", ">="}
+        How the metric must compare with ``limit``.
+    label : str
+        Text naming the requirement (default: ``"metric sense limit unit"``).
+    """
 
     metric: str
     limit: float
@@ -151,6 +163,13 @@ class Requirement:
             raise ValueError(f"Requirement.sense = {self.sense!r}: must be '<=' or '>='")
 
     def passes(self, values: np.ndarray) -> np.ndarray:
+        """Boolean array: which ``values`` meet the requirement (NaN and inf fail).
+
+        Parameters
+        ----------
+        values : array_like
+            Values of the metric, in its unit.
+        """
         v = np.asarray(values, float)
         ok = v <= self.limit if self.sense == "<=" else v >= self.limit
         return ok & np.isfinite(v)
@@ -162,7 +181,23 @@ class Requirement:
 
 @dataclass(frozen=True)
 class WorstCase:
-    """The worst value of a metric over the uncertainty box and where it occurs."""
+    """The worst value of a metric over the uncertainty box and where it occurs.
+
+    Attributes
+    ----------
+    metric : str
+        The metric (:data:`METRICS`).
+    value : float
+        Its worst (largest) value, in the metric's unit.
+    params : dict
+        ``{uncertain quantity: value}`` where it occurs.
+    how : str
+        Which step found it (a vertex, or the local search from one).
+    vertex_value : float
+        The worst value over the vertices alone.
+    evaluations : int
+        Number of points evaluated.
+    """
 
     metric: str
     value: float
@@ -174,7 +209,25 @@ class WorstCase:
 
 @dataclass(frozen=True)
 class RobustResult:
-    """Per-sample metrics of one design over samples of an uncertain car."""
+    """Per-sample metrics of one design over samples of an uncertain car.
+
+    Attributes
+    ----------
+    design : str
+        Name of the design analysed.
+    car : UncertainCar
+        The uncertain car sampled.
+    values : numpy.ndarray
+        Sample rows (N, d), one column per uncertain quantity (``car.names``).
+    metrics : dict
+        ``{metric: array (N,)}``, each in its unit (:data:`METRICS`).
+    method : str
+        Sampling method (``"random"``, ``"lhs"``, ``"vertices"``, ``"grid"``).
+    seed : int or None
+        Seed of random or Latin-hypercube samples.
+    info : dict
+        Diagnostics of the run (e.g. ``"road_form"``, ``"hinf_fallbacks"``).
+    """
 
     design: str
     car: UncertainCar
@@ -189,12 +242,26 @@ class RobustResult:
 
     def percentiles(self, metric: str, q=(5, 50, 95)) -> dict:
         """``{q: value}`` over the samples (unstable samples count as +inf); each
-        percentile is a sample value (inverted CDF, no interpolation across inf)."""
+        percentile is a sample value (inverted CDF, no interpolation across inf).
+
+        Parameters
+        ----------
+        metric : str
+            A computed metric.
+        q : sequence of float
+            Percentiles [%].
+        """
         v = self._metric(metric)
         return {p: float(np.percentile(v, p, method="inverted_cdf")) for p in q}
 
     def yield_of(self, requirements) -> dict:
-        """Fraction of samples meeting each requirement, and ``"all"`` of them."""
+        """Fraction of samples meeting each requirement, and ``"all"`` of them.
+
+        Parameters
+        ----------
+        requirements : iterable of Requirement
+            The specs; the result is keyed by each one's ``text``.
+        """
         out, every = {}, np.ones(len(self), bool)
         for r in requirements:
             ok = r.passes(self._metric(r.metric))
@@ -204,7 +271,15 @@ class RobustResult:
         return out
 
     def worst(self, metric: str, sense: str = "max") -> tuple:
-        """(value, ``{quantity: value}``) of the worst sample."""
+        """(value, ``{quantity: value}``) of the worst sample.
+
+        Parameters
+        ----------
+        metric : str
+            A computed metric.
+        sense : {"max", "min"}
+            Whether the largest or the smallest value is the worst.
+        """
         v = self._metric(metric)
         k = int(np.argmax(v) if sense == "max" else np.argmin(v))
         return float(v[k]), self.car.describe(self.values[k])
@@ -217,7 +292,13 @@ class RobustResult:
 
 def passive_design(plant: control.StateSpace):
     """The passive car as a design (a zero-gain controller on the first actuator), so
-    it runs through the same analysis as every active design."""
+    it runs through the same analysis as every active design.
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        The car's plant, with at least one ``force`` input and one ``travel`` output.
+    """
     from ..design.result import finish, static_controller
 
     forces = [n for n in plant.input_labels if n.startswith("force")]
@@ -533,15 +614,21 @@ def analyse(design, car: UncertainCar, n: int | None = None, method: str = "rand
         Its controller is closed on each sampled plant (same signal names; plants in
         the design's road form, displacement or velocity).
     car : UncertainCar
+        The uncertain car sampled.
     n, method, seed, levels :
         The samples, as :func:`suspctl.uncertain.sample` (ignored with ``samples``).
     samples : Samples, optional
         Given samples instead.
     analysis : Analysis, optional
+        What to compute and on which roads (default: every metric group).
     chunk_size : int
         Samples per task; bounds the memory of a chunk (not of the result).
     executor : None, "local", scheduler address or dask.distributed.Client
+        Where the chunks run (:func:`suspctl.robustness.run_chunks`).
     progress : bool, optional
+        Show a progress bar (default: runs of at least
+        :data:`suspctl.robustness.executor.PROGRESS_MIN_CHUNKS` chunks).
+
 
     Returns
     -------
@@ -577,7 +664,24 @@ def analyse(design, car: UncertainCar, n: int | None = None, method: str = "rand
 
 
 def evaluate(design, car: UncertainCar, values, analysis: Analysis | None = None) -> dict:
-    """Metrics of ``design`` at given sample rows ``values`` (N, d), in-process."""
+    """Metrics of ``design`` at given sample rows ``values`` (N, d), in-process.
+
+    Parameters
+    ----------
+    design : DesignResult
+        The design whose controller is closed on each sampled plant.
+    car : UncertainCar
+        The uncertain car the rows sample.
+    values : array_like
+        Sample rows (N, d), one column per uncertain quantity (``car.names``).
+    analysis : Analysis, optional
+        What to compute (default: every metric group).
+
+    Returns
+    -------
+    dict
+        ``{metric: array (N,)}``.
+    """
     job = _job(design, car, analysis or Analysis())
     res = _analyse_values(job, np.atleast_2d(np.asarray(values, float)))
     res.pop("_fallbacks")
@@ -594,6 +698,25 @@ def worst_case(design, car: UncertainCar, metric: str, analysis: Analysis | None
     quantities (in-process; each poll is one batch of ``2 d`` points, at most
     ``maxfev`` evaluations) looks for a worse interior or edge point.  ``how`` says
     which step found the returned value.
+
+    Parameters
+    ----------
+    design : DesignResult
+        The design analysed.
+    car : UncertainCar
+        The uncertainty box.
+    metric : str
+        The metric to maximise (:data:`METRICS`).
+    analysis : Analysis, optional
+        Roads and settings of the metrics (only the metric's group is computed).
+    local_search : bool
+        Search from the worst vertex (False: vertices only).
+    maxfev : int
+        Largest number of local-search evaluations.
+    executor : None, "local", scheduler address or dask.distributed.Client
+        Where the vertices are evaluated (:func:`suspctl.robustness.run_chunks`).
+    chunk_size : int
+        Vertices per task.
     """
     if metric not in METRICS:
         raise unknown("metric", metric, METRICS)
@@ -656,7 +779,26 @@ def worst_case(design, car: UncertainCar, metric: str, analysis: Analysis | None
 def worst_versus(design, car: UncertainCar, quantity: str, metric: str, levels: int = 9,
                  analysis: Analysis | None = None, executor=None) -> tuple:
     """Worst ``metric`` over the vertices of the other quantities, at ``levels``
-    values of ``quantity`` spanning its range.  Returns (values, worst) arrays."""
+    values of ``quantity`` spanning its range.  Returns (values, worst) arrays.
+
+    Parameters
+    ----------
+    design : DesignResult
+        The design analysed.
+    car : UncertainCar
+        The uncertainty box.
+    quantity : str
+        The uncertain quantity swept (one of ``car.names``).
+    metric : str
+        The metric whose worst (largest) value is taken (:data:`METRICS`).
+    levels : int
+        Number of evenly spaced values of ``quantity``.
+    analysis : Analysis, optional
+        Roads and settings of the metrics.
+    executor : None, "local", scheduler address or dask.distributed.Client
+        Where the batches run.
+    """
+
     if quantity not in car.names:
         raise unknown("uncertain quantity", quantity, car.names)
     j = car.names.index(quantity)

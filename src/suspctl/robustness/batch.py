@@ -25,7 +25,14 @@ __all__ = [
 
 
 def controller_arrays(controller) -> tuple:
-    """``(A, B, C, D, sensors, actuators)`` of a controller as plain arrays."""
+    """``(A, B, C, D, sensors, actuators)`` of a controller as plain arrays.
+
+    Parameters
+    ----------
+    controller : control.StateSpace
+        The controller; its input labels are the sensors, its output labels the
+        actuator forces.
+    """
     c = controller if isinstance(controller, control.StateSpace) else control.ss(controller)
     return (np.asarray(c.A, float).reshape(c.nstates, c.nstates),
             np.asarray(c.B, float).reshape(c.nstates, c.ninputs),
@@ -57,8 +64,17 @@ def _add_state_outputs(b: PlantBatch, wanted) -> PlantBatch:
 def sampled_plants(car, values, road: str, sensors=()) -> PlantBatch:
     """Open-loop plants of sample rows ``values`` (N, d) of an :class:`UncertainCar`.
 
-    ``road`` is ``"displacement"`` or ``"velocity"`` (the design's plant form);
-    sensors that are states rather than outputs get state outputs.
+    Parameters
+    ----------
+    car : UncertainCar
+        The uncertain car.
+    values : array_like
+        Sample rows (N, d), one column per uncertain quantity (``car.names``).
+    road : {"displacement", "velocity"}
+        The plant form (that of the design).
+    sensors : sequence of str
+        Signals the controller reads; those that are states rather than outputs get
+        state outputs.
     """
     fields = car.fields_of(values)
     N = np.atleast_2d(values).shape[0]
@@ -80,6 +96,19 @@ def close_batch(plants: PlantBatch, Ac, Bc, Cc, Dc, sensors, actuators) -> Plant
     Returns a batch with the plants' road inputs, outputs = plant outputs + actuator
     forces, states = plant states + controller states (as
     :func:`suspctl.closedloop.close_loop`).
+
+    Parameters
+    ----------
+    plants : PlantBatch
+        The N open-loop plants.
+    Ac, Bc, Cc : numpy.ndarray
+        Controller state matrices (q, q), (q, p), (m, q).
+    Dc : numpy.ndarray
+        Controller feedthrough (m, p), or (N, m, p) scheduled per plant.
+    sensors : sequence of str
+        The p plant outputs the controller reads.
+    actuators : sequence of str
+        The m plant force inputs it drives.
     """
     for s in sensors:
         if s not in plants.outputs:
@@ -132,6 +161,15 @@ class RoadFilter:
     :class:`suspctl.roads.ISO8608`), finite below it.  The road velocity is
     ``z' = -a z + w``.  Rear wheels (``road_rear``) see the front road ``L / v`` later
     through a Padé approximant (all-pass: exact magnitude).
+
+    Parameters
+    ----------
+    n_c : float
+        Cut-on spatial frequency [cycles/m].
+    n0 : float
+        Reference spatial frequency of ISO 8608's Gd(n0) [cycles/m].
+    pade_order : int
+        Order of the Padé approximant of the rear-wheel delay.
     """
 
     def __init__(self, n_c: float = 0.011, n0: float = 0.1, pade_order: int = 4):
@@ -140,7 +178,15 @@ class RoadFilter:
         self.n_c, self.n0, self.pade_order = float(n_c), float(n0), int(pade_order)
 
     def intensity(self, road_class: str, speed) -> np.ndarray:
-        """Two-sided intensity of w [m²/s] at ``speed`` [m/s]."""
+        """Two-sided intensity of w [m²/s] at ``speed`` [m/s].
+
+        Parameters
+        ----------
+        road_class : str
+            ISO 8608 road class, ``"A"`` to ``"H"``.
+        speed : float or array_like
+            Forward speed [m/s].
+        """
         if road_class not in ISO8608_CLASSES:
             raise unknown("ISO 8608 road class", road_class, ISO8608_CLASSES)
         return 2.0 * np.pi**2 * ISO8608_CLASSES[road_class] * self.n0**2 * np.asarray(speed)
@@ -160,11 +206,15 @@ def road_shaping(closed: PlantBatch, speeds, scale, wheelbase: float | None,
         Closed loops with road inputs ``road[_c]`` or ``road_vel[_c]``; one track
         (front and rear on the same profile).
     speeds : ndarray (N,)
+        Forward speed of each sample [m/s].
     scale : ndarray (N,)
         Multiplies the noise input (``sqrt(intensity)`` for unit-intensity noise).
     wheelbase : float or None
         Front-to-rear distance [m] when there are rear road inputs.
+    road_filter : RoadFilter
+        The road's shaping filter.
     outputs : list of str
+        Closed-loop outputs kept (rows of C).
 
     Returns
     -------
@@ -246,6 +296,17 @@ def hinf_norm_batch(A, B, C, D, rtol: float = 1e-6, grid: int = 60) -> tuple:
     Hamiltonian test certifies the result: at ``γ (1 + 10 rtol)`` no imaginary-axis
     eigenvalue may remain.  Systems that fail the certificate (a second, missed peak)
     are recomputed by :func:`suspctl.analysis.norms.hinf_norm` one by one.
+
+    Parameters
+    ----------
+    A, B, C, D : numpy.ndarray
+        State-space matrices of the N systems, (N, n, n), (N, n, m), (N, p, n),
+        (N, p, m).
+    rtol : float
+        Relative tolerance of the norm.
+    grid : int
+        Number of log-spaced frequencies of the initial bracket.
+
 
     Returns
     -------

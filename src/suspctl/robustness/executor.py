@@ -44,6 +44,14 @@ def _distributed():
 def connect(address: str, timeout: float = CONNECT_TIMEOUT):
     """A :class:`dask.distributed.Client` connected to ``address``.
 
+    Parameters
+    ----------
+    address : str
+        The scheduler's address, e.g. ``"tcp://10.0.0.5:8786"``.
+    timeout : float
+        How long to wait for the scheduler [s].
+
+
     Raises
     ------
     SchedulerUnreachableError
