@@ -46,3 +46,12 @@ def test_sample_count_is_the_number_of_rows_sample_draws():
 def test_suffixed_builds_what_corner_of_and_base_of_parse(base, corner, name):
     assert suffixed(base, corner) == name
     assert corner_of(name) == corner and base_of(name) == base
+
+
+def test_unknown_comfort_weighting_lists_the_valid_ones_and_stays_a_value_error():
+    from suspctl.analysis.comfort import weighting
+
+    with pytest.raises(UnknownNameError, match=r"unknown ISO 2631-1 weighting 'Wz'; valid: Wk, Wd"):
+        weighting("Wz")
+    with pytest.raises(ValueError):  # what callers caught before
+        weighting("Wz")

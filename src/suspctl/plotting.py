@@ -161,6 +161,14 @@ def plot_responses(responses: dict, outputs: list[str], title: str | None = None
         ``{legend label: Response}`` (:class:`suspctl.sim.Response`).
     outputs : list of str
         Signal names; angles are shown in degrees when ``degrees``.
+    title : str, optional
+        Figure title.
+    degrees : bool
+        Show angles [rad, rad/s, rad/s²] in degrees.
+    t_range : (float, float), optional
+        Time window shown [s].
+    figsize : (float, float), optional
+        Size of a new figure [inch] (default grows with the number of outputs).
     ax : Axes or sequence of Axes, optional
         One Axes per output to draw into (default: a new figure).
 
@@ -196,7 +204,23 @@ def plot_responses(responses: dict, outputs: list[str], title: str | None = None
 
 def plot_response(response, outputs, title: str | None = None, degrees: bool = True,
                   t_range=None, ax=None) -> Figure:
-    """Named signals of one :class:`~suspctl.sim.Response` (``Response.plot``)."""
+    """Named signals of one :class:`~suspctl.sim.Response` (``Response.plot``).
+
+    Parameters
+    ----------
+    response : Response
+        The time response.
+    outputs : str or list of str
+        Signal names, one panel each.
+    title : str, optional
+        Figure title.
+    degrees : bool
+        Show angles [rad, rad/s, rad/s²] in degrees.
+    t_range : (float, float), optional
+        Time window shown [s].
+    ax : Axes or sequence of Axes, optional
+        One Axes per output to draw into (default: a new figure).
+    """
     return plot_responses({response.name or "response": response}, outputs, title=title,
                           degrees=degrees, t_range=t_range, ax=ax)
 
@@ -210,6 +234,12 @@ def plot_frequency_responses(curves: dict, title: str | None = None, db: bool = 
     ----------
     curves : dict
         ``{legend label: FrequencyResponse}``; frequency axis in Hz.
+    title : str, optional
+        Figure title.
+    db : bool
+        Magnitude in dB (else the linear gain on a log axis).
+    phase : bool
+        Add a phase panel [deg].
     margins : dict, optional
         ``{label: loop_margins(...)}`` (:func:`suspctl.analysis.loop_margins`) of loop
         transfers among ``curves``: the gain margin is marked on the magnitude at the
@@ -291,11 +321,14 @@ def plot_poles(analyses: dict, title: str | None = None, zeros: dict | None = No
     analyses : dict
         ``{legend label: ModalAnalysis}``; the first one's modes are labelled (modes
         of one name lying close together get one label, "wheel hop ×4").
+    title : str, optional
+        Axes title.
     zeros : dict, optional
         ``{legend label: array of complex zeros}`` [rad/s], drawn as open circles.
     zeta_grid : sequence of float
         Damping ratios drawn as dotted rays from the origin (empty: none).
     ax : Axes, optional
+        Draw on this Axes instead of a new Figure.
 
     Axes in rad/s: real part (decay rate) and imaginary part (damped frequency).
     """
@@ -369,7 +402,19 @@ def plot_poles(analyses: dict, title: str | None = None, zeros: dict | None = No
 
 
 def plot_road(t, signals: dict, title: str | None = None, ax=None) -> Figure:
-    """Road inputs over time: ``signals`` maps input names (``road_fl`` ...) to samples."""
+    """Road inputs over time.
+
+    Parameters
+    ----------
+    t : array_like
+        Times [s].
+    signals : dict
+        ``{road input name (road_fl ...): samples at t}`` [m, or m/s for road_vel].
+    title : str, optional
+        Axes title.
+    ax : Axes, optional
+        Draw on this Axes instead of a new Figure.
+    """
     fig, (ax,) = axes_for(ax, 1, (7.5, 2.6))
     scaled = {n: (t, (1000.0 if signal_unit(n) == "m" else 1.0) * np.asarray(y))
               for n, y in signals.items()}
@@ -389,8 +434,23 @@ def plot_road(t, signals: dict, title: str | None = None, ax=None) -> Figure:
 
 def plot_pareto(F: np.ndarray, xlabel: str, ylabel: str, knee=None, others: dict | None = None,
                 title: str | None = None, ax=None) -> Figure:
-    """Pareto front ``F`` (n, 2) with an optional knee point and labelled extra points
-    (``others = {label: (x, y)}``, e.g. published designs)."""
+    """Pareto front with an optional knee point and labelled extra points.
+
+    Parameters
+    ----------
+    F : numpy.ndarray
+        Objective values (n, 2) of the front, in the units of the axis labels.
+    xlabel, ylabel : str
+        Axis labels with units.
+    knee : (float, float), optional
+        The chosen point, marked with a star.
+    others : dict, optional
+        ``{label: (x, y)}``, e.g. published designs.
+    title : str, optional
+        Axes title.
+    ax : Axes, optional
+        Draw on this Axes instead of a new Figure.
+    """
     fig, (ax,) = axes_for(ax, 1, (6.5, 4.4))
     F = np.asarray(F, dtype=float)
     order = np.argsort(F[:, 0])
@@ -412,8 +472,21 @@ def plot_pareto(F: np.ndarray, xlabel: str, ylabel: str, knee=None, others: dict
 def plot_scatter(points: dict, xlabel: str, ylabel: str, size: dict | None = None,
                  title: str | None = None, ax=None) -> Figure:
     """Labelled scatter of designs (``points = {label: (x, y)}``), e.g. a comfort vs
-    road-holding trade-off; ``size`` optionally encodes a third metric.  Labels are
-    moved apart where points lie close together."""
+    road-holding trade-off.  Labels are moved apart where points lie close together.
+
+    Parameters
+    ----------
+    points : dict
+        ``{label: (x, y)}`` in the units of the axis labels.
+    xlabel, ylabel : str
+        Axis labels with units.
+    size : dict, optional
+        ``{label: value}`` of a third metric, encoded as marker size.
+    title : str, optional
+        Axes title.
+    ax : Axes, optional
+        Draw on this Axes instead of a new Figure.
+    """
     fig, (ax,) = axes_for(ax, 1, (6.5, 4.4))
     radius = {}
     for lab, (x, y) in points.items():
@@ -438,7 +511,18 @@ def plot_limits(points: dict, xlabel: str, title: str | None = None, ax=None) ->
     ``points = {label: (comfort, usage, within)}``: ``usage`` is the largest ratio of a
     peak to its limit (travel/stroke, tyre-load ratio/1, force/force limit), so the
     line at 1 is the limit set; filled markers meet every limit, hollow ones do not.
-    ``ax``: draw on this Axes instead of a new Figure.
+
+    Parameters
+    ----------
+    points : dict
+        ``{label: (comfort, usage, within)}``: comfort in the unit of ``xlabel``, usage
+        [-], within (bool) every limit met.
+    xlabel : str
+        Label of the comfort axis, with unit.
+    title : str, optional
+        Axes title.
+    ax : Axes, optional
+        Draw on this Axes instead of a new Figure.
     """
     fig, (ax,) = axes_for(ax, 1, (6.5, 4.4))
     for i, (lab, (x, y, within)) in enumerate(points.items()):
@@ -467,7 +551,21 @@ def plot_gain_studies(studies: dict, response_label: str, degrees: bool = True,
 
     The overshoot axis turns symmetric-logarithmic (linear to 10 %, logarithmic
     above) when one sweep overshoots by more than 100 %, so a sweep that explodes
-    does not flatten the others."""
+    does not flatten the others.
+
+    Parameters
+    ----------
+    studies : dict
+        ``{gain name: PidStudy}``.
+    response_label : str
+        Name of the response signal, for the axis labels.
+    degrees : bool
+        Show an angular response's RMS in degrees.
+    title : str, optional
+        Figure title.
+    ax : (Axes, Axes), optional
+        RMS and overshoot Axes to draw into.
+    """
     fig, (ax1, ax2) = axes_for(ax, 2, (7.5, 5.0))
     k = np.degrees(1.0) if degrees else 1.0
     unit = "deg" if degrees else signal_unit(response_label)
@@ -501,7 +599,23 @@ def plot_trace(x, panels: dict, xlabel: str, refs: dict | None = None, logy=(),
 
     ``panels = {ylabel: {label: y values}}`` draws one panel per entry (log x axis,
     log y for the panels named in ``logy``); ``refs = {ylabel: {label: value}}`` adds
-    dashed horizontal reference lines (e.g. a published value)."""
+    dashed horizontal reference lines (e.g. a published value).
+
+    Parameters
+    ----------
+    x : array_like
+        Values of the parameter (log axis), in the unit of ``xlabel``.
+    panels : dict
+        ``{ylabel: {label: y values at x}}``, one panel each.
+    xlabel : str
+        Label of the parameter axis, with unit.
+    refs : dict, optional
+        ``{ylabel: {label: value}}`` reference lines.
+    logy : sequence of str
+        Panels (ylabels) drawn with a log y axis.
+    title : str, optional
+        Figure title.
+    """
     from matplotlib.ticker import NullFormatter, ScalarFormatter
 
     x = np.asarray(x, dtype=float)
@@ -532,7 +646,15 @@ def plot_trace(x, panels: dict, xlabel: str, refs: dict | None = None, logy=(),
 def figure_svg(fig: Figure, salt: str = "suspctl") -> str:
     """The figure as an inline SVG string: no metadata (no date: the same figure gives
     the same text) and clip-path ids salted by ``salt``, which must differ between
-    figures inlined in one page."""
+    figures inlined in one page.
+
+    Parameters
+    ----------
+    fig : Figure
+        The figure.
+    salt : str
+        Salt of the SVG element ids (``svg.hashsalt``); unique per figure in one page.
+    """
     import matplotlib
 
     buf = io.StringIO()
@@ -545,7 +667,16 @@ def figure_svg(fig: Figure, salt: str = "suspctl") -> str:
 
 
 def figure_png(fig: Figure, dpi: int = 110) -> str:
-    """The figure as a base64 PNG data URI."""
+    """The figure as a base64 PNG data URI.
+
+    Parameters
+    ----------
+    fig : Figure
+        The figure.
+    dpi : int
+        Resolution [dots per inch].
+    """
+
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi)
     return "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode("ascii")

@@ -21,6 +21,7 @@ from __future__ import annotations
 import control
 import numpy as np
 
+from ..errors import unknown
 from .metrics import rms
 
 __all__ = ["weighting", "weighting_gain", "weighted_acceleration", "weighted_rms", "vdv"]
@@ -33,10 +34,21 @@ _PARAMS = {
 
 def weighting(kind: str = "Wk") -> control.TransferFunction:
     """ISO 2631-1 frequency weighting as a transfer function (acceleration in,
-    weighted acceleration out, both m/s²)."""
+    weighted acceleration out, both m/s²).
+
+    Parameters
+    ----------
+    kind : str
+        The weighting: ``"Wk"`` (vertical, seated) or ``"Wd"`` (horizontal).
+
+
+    Raises
+    ------
+    UnknownNameError
+        ``kind`` is not an implemented weighting (a ValueError; lists the valid ones).
+    """
     if kind not in _PARAMS:
-        raise ValueError(f"kind = {kind!r}: ISO 2631-1 weightings available: "
-                         f"{', '.join(_PARAMS)}")
+        raise unknown("ISO 2631-1 weighting", kind, _PARAMS)
     p = _PARAMS[kind]
     s = control.tf("s")
     w = {k: 2 * np.pi * v for k, v in p.items() if k.startswith("f")}
@@ -53,14 +65,32 @@ def weighting(kind: str = "Wk") -> control.TransferFunction:
 
 
 def weighting_gain(f, kind: str = "Wk") -> np.ndarray:
-    """|W(j 2π f)| at frequencies f [Hz]."""
+    """|W(j 2π f)| at frequencies f [Hz].
+
+    Parameters
+    ----------
+    f : float or array_like
+        Frequencies [Hz].
+    kind : str
+        ISO 2631-1 weighting (see :func:`weighting`).
+    """
     H = weighting(kind)
     f = np.atleast_1d(np.asarray(f, dtype=float))
     return np.abs(np.array([control.evalfr(H, 2j * np.pi * fi) for fi in f]))
 
 
 def weighted_acceleration(t, a, kind: str = "Wk") -> np.ndarray:
-    """Acceleration history filtered through the ISO 2631-1 weighting [m/s²]."""
+    """Acceleration history filtered through the ISO 2631-1 weighting [m/s²].
+
+    Parameters
+    ----------
+    t : array_like
+        Evenly spaced times [s].
+    a : array_like
+        Acceleration at ``t`` [m/s²].
+    kind : str
+        ISO 2631-1 weighting (see :func:`weighting`).
+    """
     from ..sim import simulate
 
     H = control.ss(weighting(kind))
@@ -69,13 +99,36 @@ def weighted_acceleration(t, a, kind: str = "Wk") -> np.ndarray:
 
 
 def weighted_rms(t, a, kind: str = "Wk", window=None) -> float:
-    """Frequency-weighted RMS acceleration a_w [m/s²] (ISO 2631-1 eq. 1)."""
+    """Frequency-weighted RMS acceleration a_w [m/s²] (ISO 2631-1 eq. 1).
+
+    Parameters
+    ----------
+    t : array_like
+        Evenly spaced times [s].
+    a : array_like
+        Acceleration at ``t`` [m/s²].
+    kind : str
+        ISO 2631-1 weighting (see :func:`weighting`).
+    window : (float, float), optional
+        Time window of the RMS [s] (default: all of ``t``).
+    """
     return rms(t, weighted_acceleration(t, a, kind), window)
 
 
 def vdv(t, a, kind: str | None = "Wk") -> float:
     """Vibration dose value ``(∫ a_w⁴ dt)^(1/4)`` [m/s^1.75] (weighted unless
-    ``kind`` is None)."""
+    ``kind`` is None).
+
+    Parameters
+    ----------
+    t : array_like
+        Evenly spaced times [s].
+    a : array_like
+        Acceleration at ``t`` [m/s²].
+    kind : str or None
+        ISO 2631-1 weighting (see :func:`weighting`); None: ``a`` unweighted.
+    """
+
     t = np.asarray(t, dtype=float)
     aw = np.asarray(a, dtype=float) if kind is None else weighted_acceleration(t, a, kind)
     return float(np.trapezoid(aw**4, t) ** 0.25)

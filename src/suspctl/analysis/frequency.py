@@ -27,7 +27,17 @@ __all__ = [
 
 
 def subsystem(system: control.StateSpace, input: str, output: str) -> control.StateSpace:
-    """The SISO channel ``input -> output`` of a named system."""
+    """The SISO channel ``input -> output`` of a named system.
+
+    Parameters
+    ----------
+    system : control.StateSpace
+        A system with named inputs and outputs.
+    input : str
+        Input signal name.
+    output : str
+        Output signal name.
+    """
     if input not in system.input_labels:
         raise unknown("input", input, system.input_labels)
     if output not in system.output_labels:
@@ -82,7 +92,16 @@ class FrequencyResponse:
 
     def plot(self, ax=None, **kwargs):
         """Bode plot (:func:`suspctl.plotting.plot_frequency_responses`); returns the
-        Figure."""
+        Figure.
+
+        Parameters
+        ----------
+        ax : matplotlib.axes.Axes or sequence of Axes, optional
+            Draw on these Axes (two with a phase panel) instead of a new Figure.
+        **kwargs
+            Passed to :func:`~suspctl.plotting.plot_frequency_responses` (``title``,
+            ``db``, ``phase``).
+        """
         from ..plotting import plot_frequency_responses
 
         return plot_frequency_responses({f"{self.input} → {self.output}": self}, ax=ax,
@@ -108,6 +127,12 @@ def frequency_response(system: control.StateSpace, input: str, output: str,
 
     Parameters
     ----------
+    system : control.StateSpace
+        A system with named inputs and outputs.
+    input : str
+        Input signal name.
+    output : str
+        Output signal name.
     f : array_like, optional
         Frequencies [Hz] (default: 400 log-spaced points, 0.1-100 Hz).
     """
@@ -127,6 +152,17 @@ def transmissibility(system: control.StateSpace, input: str | None = None,
     ``input`` defaults to the first road input.  The former order ``(plant, output,
     input)`` is still understood when it is unambiguous (the names say which is the
     output), with a DeprecationWarning.
+
+    Parameters
+    ----------
+    system : control.StateSpace
+        A plant or closed loop with road inputs.
+    input : str, optional
+        Road input name (default: the first input whose name starts with ``road``).
+    output : str
+        Output signal name.
+    f : array_like, optional
+        Frequencies [Hz] (default as :func:`frequency_response`).
     """
     import warnings
 
@@ -153,7 +189,21 @@ def peak_gain(system: control.StateSpace, input: str, output: str, f=None,
     missed).
 
     This is the maximum over the grid, not a resonance: for a curve falling from DC it
-    is the grid's first point.  Use :func:`resonance` to publish a resonance peak."""
+    is the grid's first point.  Use :func:`resonance` to publish a resonance peak.
+
+    Parameters
+    ----------
+    system : control.StateSpace
+        A system with named inputs and outputs.
+    input : str
+        Input signal name.
+    output : str
+        Output signal name.
+    f : array_like, optional
+        Frequencies [Hz] (default as :func:`frequency_response`).
+    refine : bool
+        Refine the grid maximum by a bounded search between its neighbours.
+    """
     from scipy.optimize import minimize_scalar
 
     fr = frequency_response(system, input, output, f)
@@ -308,13 +358,28 @@ def resonance(system: control.StateSpace, input: str, output: str, f=None,
 
 
 def named_poles(system, mechanics_model=None) -> ModalAnalysis:
-    """Poles of a plant or closed loop as named modes (see :func:`.modes`)."""
+    """Poles of a plant or closed loop as named modes (see :func:`.modes`).
+
+    Parameters
+    ----------
+    system : control.StateSpace
+        A plant or closed loop whose states are named after the plant's DOFs.
+    mechanics_model : SecondOrderModel, optional
+        The car's mechanics: names the modes by kinetic energy.
+    """
     return modes(system, mechanics_model)
 
 
 def loop_margins(loop: control.StateSpace | control.TransferFunction) -> dict:
     """Gain margin [-, and dB], phase margin [deg] and crossover frequencies [Hz] of a
-    SISO loop transfer ``L(s)`` (negative feedback), via ``control.stability_margins``."""
+    SISO loop transfer ``L(s)`` (negative feedback), via ``control.stability_margins``.
+
+    Parameters
+    ----------
+    loop : control.StateSpace or control.TransferFunction
+        The SISO loop transfer L(s).
+    """
+
     gm, pm, sm, wpc, wgc, _wms = control.stability_margins(loop)
     return {
         "gain_margin": float(gm),

@@ -90,7 +90,17 @@ def _window_mask(t: np.ndarray, window) -> np.ndarray:
 
 def rms(t, y, window=None) -> np.ndarray | float:
     """Root mean square of y over ``window = (t0, t1)`` [s] (default: all of t), by
-    trapezoidal integration ``sqrt(∫ y² dt / (t1 - t0))``.  Batched over leading axes."""
+    trapezoidal integration ``sqrt(∫ y² dt / (t1 - t0))``.  Batched over leading axes.
+
+    Parameters
+    ----------
+    t : array_like
+        Times (T,) [s].
+    y : array_like
+        Samples (..., T), any unit (the result has the same).
+    window : (float, float), optional
+        ``(t0, t1)`` [s]; at least 2 samples of ``t`` inside.
+    """
     t, y = _arrays(t, y)
     m = _window_mask(t, window)
     tw, yw = t[m], y[..., m]
@@ -99,7 +109,17 @@ def rms(t, y, window=None) -> np.ndarray | float:
 
 
 def peak(t, y, window=None) -> tuple:
-    """``(max |y|, time of it)`` over the window; batched over leading axes."""
+    """``(max |y|, time of it)`` over the window; batched over leading axes.
+
+    Parameters
+    ----------
+    t : array_like
+        Times (T,) [s].
+    y : array_like
+        Samples (..., T), any unit.
+    window : (float, float), optional
+        ``(t0, t1)`` [s] (default: all of ``t``).
+    """
     t, y = _arrays(t, y)
     m = _window_mask(t, window)
     tw, yw = t[m], np.abs(y[..., m])
@@ -112,7 +132,17 @@ def peak(t, y, window=None) -> tuple:
 
 def first_peak(t, y, threshold: float = 0.01) -> tuple[float, float]:
     """First local maximum of ``|y|`` that exceeds ``threshold`` times the overall
-    peak: ``(signed value, time)``.  For a response that only rises, the end value."""
+    peak: ``(signed value, time)``.  For a response that only rises, the end value.
+
+    Parameters
+    ----------
+    t : array_like
+        Times (T,) [s].
+    y : array_like
+        Samples (T,), any unit.
+    threshold : float
+        Smallest first peak, as a fraction of the overall peak [-] (ignores ripple).
+    """
     t, y = _arrays(t, y)
     a = np.abs(y)
     top = a.max()
@@ -204,7 +234,21 @@ def settling(t, y, band: float, final: float = 0.0, tail: float | None = None) -
 def settling_time(t, y, band: float, final: float = 0.0, tail: float = 0.0) -> float:
     """Time after which ``|y - final| <= band`` for good [s] (absolute band; see
     :func:`settling`): ``t[0]`` if always inside, ``inf`` if it has not stayed inside
-    for ``tail`` seconds (default 0: inside at the last sample) before the end."""
+    for ``tail`` seconds (default 0: inside at the last sample) before the end.
+
+    Parameters
+    ----------
+    t : array_like
+        Times (T,) [s].
+    y : array_like
+        Samples (T,), any unit.
+    band : float
+        Half-width of the band around ``final``, in the unit of ``y``; > 0.
+    final : float
+        The value ``y`` settles to, in the unit of ``y``.
+    tail : float
+        How long ``y`` must have stayed inside before the end [s]; >= 0.
+    """
     t, _ = _arrays(t, y)
     res = settling(t, y, band, final, tail)
     return float(t[0]) + res.time if res.settled else math.inf
@@ -458,7 +502,19 @@ class TransientMetrics:
 
 def transient_metrics(t, y, band: float, window=None) -> TransientMetrics:
     """Peak, first peak, RMS over ``window`` and settling into ``|y| <= band``
-    (:func:`settling_time`: ``inf`` if still outside at the last sample)."""
+    (:func:`settling_time`: ``inf`` if still outside at the last sample).
+
+    Parameters
+    ----------
+    t : array_like
+        Times (T,) [s].
+    y : array_like
+        Samples (T,), any unit; settles to 0.
+    band : float
+        Half-width of the settling band around 0, in the unit of ``y``.
+    window : (float, float), optional
+        RMS window [s] (default: all of ``t``); the peaks are over all of ``t``.
+    """
     t, y = _arrays(t, y)
     if window is None:
         window = (float(t[0]), float(t[-1]))
@@ -470,7 +526,15 @@ def transient_metrics(t, y, band: float, window=None) -> TransientMetrics:
 
 def tyre_load_ratio(tyre_force, static_load) -> np.ndarray:
     """Dynamic tyre-load ratio ``F_dyn / F_static`` [-]; |ratio| >= 1 in compression-
-    relief means the wheel leaves the road (the linear model no longer holds)."""
+    relief means the wheel leaves the road (the linear model no longer holds).
+
+    Parameters
+    ----------
+    tyre_force : array_like
+        Dynamic tyre force [N].
+    static_load : float or array_like
+        Static wheel load [N], > 0 (broadcast against ``tyre_force``).
+    """
     static_load = np.asarray(static_load, dtype=float)
     if np.any(~np.isfinite(static_load)) or np.any(static_load <= 0):
         raise ValueError(f"static_load = {static_load!r}: must be finite and > 0 [N]")
@@ -479,7 +543,14 @@ def tyre_load_ratio(tyre_force, static_load) -> np.ndarray:
 
 def working_space(travel) -> dict:
     """Suspension working space of a travel history [m]: ``max`` extension, ``min``
-    (compression, negative), ``range`` = max - min and ``peak`` = max |travel|."""
+    (compression, negative), ``range`` = max - min and ``peak`` = max |travel|.
+
+    Parameters
+    ----------
+    travel : array_like
+        Suspension travel (..., T) [m], extension positive.
+    """
+
     travel = np.asarray(travel, dtype=float)
     hi, lo = travel.max(axis=-1), travel.min(axis=-1)
     return {"max": hi, "min": lo, "range": hi - lo, "peak": np.maximum(hi, -lo)}

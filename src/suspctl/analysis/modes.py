@@ -37,7 +37,13 @@ __all__ = ["Mode", "ModalAnalysis", "modes", "mode_group", "dof_of_velocity_stat
 
 
 def mode_group(dof: str) -> str:
-    """Motion group of a DOF name (``wheel_fl`` -> ``"wheel hop"``)."""
+    """Motion group of a DOF name (``wheel_fl`` -> ``"wheel hop"``).
+
+    Parameters
+    ----------
+    dof : str
+        A DOF name of a plant (``heave``, ``pitch``, ``wheel_fl``, ``axle_roll`` ...).
+    """
     if dof in ("heave", "pitch", "roll", "seat", "absorber"):
         return dof
     if dof.startswith("wheel") or dof.startswith("axle"):
@@ -88,7 +94,17 @@ class Mode:
 
 @dataclass(frozen=True)
 class ModalAnalysis:
-    """Damped and undamped modes of one model, each sorted by frequency."""
+    """Damped and undamped modes of one model, each sorted by frequency.
+
+    Attributes
+    ----------
+    damped : tuple of Mode
+        Modes of the damped system (pole pairs and real poles).
+    undamped : tuple of Mode
+        Modes of the undamped system ``M q'' + K q = 0`` (empty for a state space).
+    dofs : tuple of str
+        DOF names the mode shapes refer to.
+    """
 
     damped: tuple
     undamped: tuple
@@ -101,7 +117,22 @@ class ModalAnalysis:
         return len(self.damped)
 
     def find(self, name: str, which: str = "damped", index: int = 0) -> Mode:
-        """The ``index``-th (by frequency) mode called ``name``."""
+        """The ``index``-th (by frequency) mode called ``name``.
+
+        Parameters
+        ----------
+        name : str
+            Mode name (``"heave"``, ``"pitch"``, ``"wheel hop"`` ...).
+        which : {"damped", "undamped"}
+            Which set of modes to search.
+        index : int
+            Rank among the modes of that name, 0 = lowest frequency.
+
+        Raises
+        ------
+        UnknownNameError
+            No such mode (a KeyError; lists the modes, or the valid indices).
+        """
         pool = self.damped if which == "damped" else self.undamped
         matches = [m for m in pool if m.name == name]
         if len(matches) <= index:
@@ -113,7 +144,13 @@ class ModalAnalysis:
         return matches[index]
 
     def undamped_partner(self, mode: Mode) -> Mode | None:
-        """The undamped mode with the same name and rank as a damped one."""
+        """The undamped mode with the same name and rank as a damped one.
+
+        Parameters
+        ----------
+        mode : Mode
+            A mode of ``damped``.
+        """
         same = [m for m in self.damped if m.name == mode.name]
         rank = same.index(mode)
         partners = [m for m in self.undamped if m.name == mode.name]
@@ -179,7 +216,13 @@ def dof_of_velocity_state(label: str) -> str | None:
     ``heave_vel`` -> ``heave``, ``pitch_rate`` -> ``pitch``, ``wheel_vel_fl_shifted`` ->
     ``wheel_fl``, ``quarter_car_wheel_vel`` -> ``wheel`` (interconnect prefixes are
     ignored), ``travel_fl`` or ``ctrl_0`` -> None.
+
+    Parameters
+    ----------
+    label : str
+        A state name (possibly with a ``sys.`` prefix).
     """
+
     base = str(label).rsplit(".", 1)[-1]
     base = base.removesuffix("_shifted")
     m = _WHEEL_VEL.search(base)
