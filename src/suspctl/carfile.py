@@ -169,6 +169,11 @@ def _car_and_about(path: Path):
 def load_car(path: str | Path):
     """The parameter set (``QuarterCar`` ... ``FullCar``) in a TOML car file.
 
+    Parameters
+    ----------
+    path : str or Path
+        The TOML file.
+
     Raises
     ------
     suspctl.errors.CarFileError
@@ -183,7 +188,18 @@ def load_car(path: str | Path):
 
 def load_preset(path: str | Path):
     """A car file as a :class:`suspctl.presets.Preset` (name, description, source,
-    assumptions and notes from the optional top-level keys)."""
+    assumptions and notes from the optional top-level keys).
+
+    Parameters
+    ----------
+    path : str or Path
+        The TOML file; its stem is the name when the file gives none.
+
+    Raises
+    ------
+    suspctl.errors.CarFileError
+        As :func:`load_car`.
+    """
     from .presets import Preset
 
     path = Path(path)
@@ -206,7 +222,18 @@ def _toml_value(value) -> str:
 
 
 def car_toml(car, name: str | None = None, description: str | None = None) -> str:
-    """The TOML text of a parameter set (read back by :func:`load_car`)."""
+    """The TOML text of a parameter set (read back by :func:`load_car`), each value
+    commented with its unit.
+
+    Parameters
+    ----------
+    car : parameter set
+        A ``QuarterCar``, ``HalfCar``, ... (one of the car tables).
+    name : str, optional
+        Top-level ``name`` key.
+    description : str, optional
+        Top-level ``description`` key.
+    """
     table = {cls: key for key, cls in CAR_TABLES.items()}.get(type(car))
     if table is None:
         raise TypeError(f"car must be one of {', '.join(c.__name__ for c in CAR_TABLES.values())}, "
@@ -239,7 +266,20 @@ def car_toml(car, name: str | None = None, description: str | None = None) -> st
 
 def save_car(car, path: str | Path, name: str | None = None,
              description: str | None = None) -> Path:
-    """Write a parameter set as a TOML car file (atomically); returns the path."""
+    """Write a parameter set as a TOML car file (atomically); returns the path.
+
+    Parameters
+    ----------
+    car : parameter set
+        A ``QuarterCar``, ``HalfCar``, ... (see :func:`car_toml`).
+    path : str or Path
+        The file to write (its folder must exist).
+    name : str, optional
+        Top-level ``name`` key.
+    description : str, optional
+        Top-level ``description`` key.
+    """
+
     import os
     import tempfile
 

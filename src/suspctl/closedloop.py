@@ -52,6 +52,10 @@ def close_loop(plant: control.StateSpace, controller, name: str | None = None,
         Inputs named after plant outputs, outputs named after plant force inputs.
         Force inputs it does not drive stay zero.
     name : str, optional
+        Name of the closed loop (default ``"<plant name>_closed"``).
+    keep_unused_forces : bool
+        Keep the force inputs the controller does not drive as inputs of the closed
+        loop (after the road inputs) instead of fixing them at zero.
 
     Returns
     -------
@@ -105,6 +109,11 @@ def with_state_outputs(plant: control.StateSpace) -> control.StateSpace:
     A state that already equals an output of the same name keeps that name; any other
     state (e.g. ``wheel_vel_fl_shifted``, ``axle_roll``) is added as an output named
     ``state_<name>``.  Returns the plant and leaves its dynamics unchanged.
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        A named plant.
     """
     A, B, C, D = (np.asarray(x) for x in (plant.A, plant.B, plant.C, plant.D))
     n = A.shape[0]
@@ -138,13 +147,29 @@ def state_signal_names(plant: control.StateSpace) -> list[str]:
 
 
 def is_stable(system, margin: float = 0.0) -> bool:
-    """All eigenvalues of A with real part < -margin [1/s]."""
+    """All eigenvalues of A with real part < -margin [1/s].
+
+    Parameters
+    ----------
+    system : control.StateSpace or object with ``A``
+        The system.
+    margin : float
+        Required decay rate [1/s], >= 0.
+    """
     A = np.asarray(system.A)
     return A.size == 0 or bool(np.linalg.eigvals(A).real.max() < -margin)
 
 
 def require_stable(system, what: str = "closed loop") -> None:
-    """Raise :class:`UnstableSystemError` naming the unstable modes if not stable."""
+    """Raise :class:`UnstableSystemError` naming the unstable modes if not stable.
+
+    Parameters
+    ----------
+    system : control.StateSpace or object with ``A``
+        The system that must be stable.
+    what : str
+        How the message names it (``"closed loop"``, ``"plant"`` ...).
+    """
     A = np.asarray(system.A)
     if A.size == 0:
         return
@@ -221,6 +246,16 @@ def loop_transfer(plant: control.StateSpace, controller: control.StateSpace,
     The loop is cut at the plant input ``actuator``: ``L`` maps a signal injected
     there to minus the controller's command for it, so that ``1 + L`` is the return
     difference and :func:`control.stability_margins` applies (negative feedback).
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        Named plant.
+    controller : control.StateSpace
+        Controller with inputs named after plant outputs and outputs named after plant
+        force inputs.
+    actuator : str
+        The controller output (plant force input) at which the loop is broken.
     """
     if actuator not in controller.output_labels:
         raise unknown("actuator", actuator, controller.output_labels)
@@ -253,7 +288,13 @@ def displacement_form(system: control.StateSpace) -> control.StateSpace:
     feed the road velocity straight through (``D_v != 0``, e.g. a tyre-damper force)
     would hold a Dirac impulse and are left out.  The states keep their names but
     are ``ξ`` (they equal ``x`` wherever the road is flat at zero height).
+
+    Parameters
+    ----------
+    system : control.StateSpace
+        A system with ``road_vel_<c>`` inputs [m/s].
     """
+
     names = list(system.input_labels)
     vel = [i for i, n in enumerate(names) if n.startswith("road_vel")]
     if not vel:

@@ -25,7 +25,18 @@ class UnknownNameError(KeyError, ValueError):
 
 
 def unknown(kind: str, name, valid) -> UnknownNameError:
-    """An :class:`UnknownNameError` for ``name`` listing the ``valid`` choices."""
+    """An :class:`UnknownNameError` for ``name`` listing the ``valid`` choices.
+
+    Parameters
+    ----------
+    kind : str
+        What was looked up (``"preset"``, ``"output"`` ...), for the message.
+    name : object
+        The name that does not exist.
+    valid : iterable
+        The names that do.
+    """
+
     valid = list(valid)
     return UnknownNameError(f"unknown {kind} {name!r}; valid: {', '.join(map(str, valid))}")
 

@@ -124,7 +124,20 @@ def _per_road_velocity(cl):
 
 def worst_norm(design, plants, disturbances=None, performance=None) -> float:
     """Worst achieved H-infinity norm of ``design`` over ``plants`` (see
-    :func:`norms_over`); ``inf`` if any closed loop is unstable."""
+    :func:`norms_over`); ``inf`` if any closed loop is unstable.
+
+    Parameters
+    ----------
+    design : DesignResult
+        The design whose controller is closed on each plant.
+    plants : sequence of control.StateSpace
+        Plants with the signals the controller needs; at least one.
+    disturbances : list of str, optional
+        Disturbance inputs (default: those the design records).
+    performance : dict, optional
+        ``{output: weight}`` of the performance channel (default: the design's).
+    """
+
     plants = list(plants)
     if not plants:
         raise ValueError("worst_norm needs at least one plant")

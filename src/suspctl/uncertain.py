@@ -121,7 +121,16 @@ class Range:
 
 @dataclass(frozen=True)
 class Choice:
-    """A discrete uncertain quantity (equally likely values), e.g. the road class."""
+    """A discrete uncertain quantity (equally likely values), e.g. the road class.
+
+    Attributes
+    ----------
+    name : str
+        The quantity: ``"road_class"`` (ISO 8608 classes ``"A"``-``"H"``) or a field
+        path of the parameter set.
+    values : tuple
+        The possible values (in the field's unit for a field).
+    """
 
     name: str
     values: tuple
@@ -175,12 +184,16 @@ class UncertainCar:
     params : parameter set
         The nominal car (validated, e.g. ``presets.get("study002").params``).
     uncertain : sequence of Range or Choice
+        The uncertain quantities: parameter fields (by dotted path), ``"speed"`` and
+        ``"road_class"``; each name at most once.
     speed : float
         Nominal vehicle speed [m/s] (used when ``"speed"`` is not uncertain).
     road_class : str
         Nominal ISO 8608 class (used when ``"road_class"`` is not uncertain).
     name : str
+        How reports name the uncertain car.
     """
+
 
     params: object
     uncertain: tuple
@@ -279,7 +292,13 @@ class UncertainCar:
 
     def fields_of(self, values: np.ndarray) -> dict:
         """``{field path: values}`` of the parameter fields for sample rows ``values``
-        (N, d), including the ``also`` fields; for :func:`suspctl.plants.plant_batch`."""
+        (N, d), including the ``also`` fields; for :func:`suspctl.plants.plant_batch`.
+
+        Parameters
+        ----------
+        values : array_like
+            Sample rows (N, d), one column per quantity (:attr:`names`).
+        """
         values = np.atleast_2d(values)
         out = {}
         for k, d in enumerate(self.dims):
@@ -291,14 +310,26 @@ class UncertainCar:
         return out
 
     def speeds(self, values: np.ndarray) -> np.ndarray:
-        """Vehicle speed [m/s] of each sample row."""
+        """Vehicle speed [m/s] of each sample row.
+
+        Parameters
+        ----------
+        values : array_like
+            Sample rows (N, d), one column per quantity (:attr:`names`).
+        """
         values = np.atleast_2d(values)
         if "speed" in self.names:
             return values[:, self.names.index("speed")].astype(float)
         return np.full(values.shape[0], float(self.speed))
 
     def road_classes(self, values: np.ndarray) -> list:
-        """ISO 8608 class of each sample row."""
+        """ISO 8608 class of each sample row.
+
+        Parameters
+        ----------
+        values : array_like
+            Sample rows (N, d), one column per quantity (:attr:`names`).
+        """
         values = np.atleast_2d(values)
         if "road_class" in self.names:
             k = self.names.index("road_class")
@@ -307,7 +338,13 @@ class UncertainCar:
         return [self.road_class] * values.shape[0]
 
     def params_at(self, row) -> object:
-        """The parameter set of one sample row (validated)."""
+        """The parameter set of one sample row (validated).
+
+        Parameters
+        ----------
+        row : array_like
+            One sample row (d,).
+        """
         p = self.params
         for f, v in self.fields_of(np.asarray(row, dtype=float)[None]).items():
             p = replace_field(p, f, float(v[0]))
@@ -328,7 +365,13 @@ class UncertainCar:
         return out
 
     def describe(self, row) -> dict:
-        """``{quantity: value}`` of one sample row (road class by name)."""
+        """``{quantity: value}`` of one sample row (road class by name).
+
+        Parameters
+        ----------
+        row : array_like
+            One sample row (d,).
+        """
         row = np.asarray(row, dtype=float)
         return {d.name: (d.choices[int(row[k])] if d.discrete else float(row[k]))
                 for k, d in enumerate(self.dims)}
@@ -412,7 +455,25 @@ def structured_rows(car: UncertainCar, method: str, levels: int) -> np.ndarray:
 
 def sample_rows(car: UncertainCar, n: int, method: str = "random", seed: int = 0,
                 start: int = 0, stop: int | None = None, levels: int = 5) -> np.ndarray:
-    """Rows ``[start, stop)`` of the ``n`` samples of ``car`` (see :func:`sample`)."""
+    """Rows ``[start, stop)`` of the ``n`` samples of ``car`` (see :func:`sample`):
+    the same rows whichever chunk computes them.
+
+    Parameters
+    ----------
+    car : UncertainCar
+        The uncertain car.
+    n : int
+        Total number of random or Latin-hypercube samples.
+    method : {"random", "lhs", "vertices", "grid"}
+        Sampling method.
+    seed : int
+        Seed of the random and Latin-hypercube samples.
+    start, stop : int
+        First and one-past-last row (``stop`` None: to the end).
+    levels : int
+        Grid values per continuous quantity.
+    """
+
     if method not in METHODS:
         raise unknown("sampling method", method, METHODS)
     if method in ("vertices", "grid"):
@@ -472,15 +533,23 @@ def sample(car: UncertainCar, n: int | None = None, method: str = "random", seed
     Parameters
     ----------
     car : UncertainCar
+        The uncertain car.
     n : int
         Number of samples (``"random"``, ``"lhs"``); ignored by ``"vertices"`` and
         ``"grid"`` (``levels`` values per continuous quantity).
     method : {"random", "lhs", "vertices", "grid"}
+        Sampling method (see the module docstring).
     seed : int
+        Seed of the random and Latin-hypercube samples.
+    levels : int
+        Grid values per continuous quantity (``"grid"``).
     chunk_size : int
         Samples per task; any value gives the same samples.
     executor : None, "local", a scheduler address or a dask.distributed.Client
         See :func:`suspctl.robustness.run_chunks`.
+    progress : bool, optional
+        Show a progress bar (default: for many chunks).
+
 
     Returns
     -------
