@@ -279,7 +279,6 @@ def save_car(car, path: str | Path, name: str | None = None,
     description : str, optional
         Top-level ``description`` key.
     """
-
     import os
     import tempfile
 

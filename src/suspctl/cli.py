@@ -197,7 +197,6 @@ def main(argv: list[str] | None = None) -> int:
     argv : list of str, optional
         Command-line arguments without the program name (default: ``sys.argv[1:]``).
     """
-
     args = _parser().parse_args(argv)
     try:
         return args.func(args)

@@ -294,7 +294,6 @@ def displacement_form(system: control.StateSpace) -> control.StateSpace:
     system : control.StateSpace
         A system with ``road_vel_<c>`` inputs [m/s].
     """
-
     names = list(system.input_labels)
     vel = [i for i, n in enumerate(names) if n.startswith("road_vel")]
     if not vel:

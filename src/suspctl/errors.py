@@ -36,7 +36,6 @@ def unknown(kind: str, name, valid) -> UnknownNameError:
     valid : iterable
         The names that do.
     """
-
     valid = list(valid)
     return UnknownNameError(f"unknown {kind} {name!r}; valid: {', '.join(map(str, valid))}")
 

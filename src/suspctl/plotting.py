@@ -212,14 +212,9 @@ def plot_response(response, outputs, title: str | None = None, degrees: bool = T
         The time response.
     outputs : str or list of str
         Signal names, one panel each.
-    title : str, optional
-        Figure title.
-    degrees : bool
-        Show angles [rad, rad/s, rad/s²] in degrees.
-    t_range : (float, float), optional
-        Time window shown [s].
-    ax : Axes or sequence of Axes, optional
-        One Axes per output to draw into (default: a new figure).
+    title, degrees, t_range, ax
+        As in :func:`plot_responses`.
+
     """
     return plot_responses({response.name or "response": response}, outputs, title=title,
                           degrees=degrees, t_range=t_range, ax=ax)
@@ -676,7 +671,6 @@ def figure_png(fig: Figure, dpi: int = 110) -> str:
     dpi : int
         Resolution [dots per inch].
     """
-
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi)
     return "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode("ascii")

@@ -137,7 +137,6 @@ def worst_norm(design, plants, disturbances=None, performance=None) -> float:
     performance : dict, optional
         ``{output: weight}`` of the performance channel (default: the design's).
     """
-
     plants = list(plants)
     if not plants:
         raise ValueError("worst_norm needs at least one plant")

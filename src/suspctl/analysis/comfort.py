@@ -103,12 +103,9 @@ def weighted_rms(t, a, kind: str = "Wk", window=None) -> float:
 
     Parameters
     ----------
-    t : array_like
-        Evenly spaced times [s].
-    a : array_like
-        Acceleration at ``t`` [m/s²].
-    kind : str
-        ISO 2631-1 weighting (see :func:`weighting`).
+    t, a, kind
+        Times [s], acceleration [m/s²] and weighting, as in
+        :func:`weighted_acceleration`.
     window : (float, float), optional
         Time window of the RMS [s] (default: all of ``t``).
     """
@@ -121,14 +118,12 @@ def vdv(t, a, kind: str | None = "Wk") -> float:
 
     Parameters
     ----------
-    t : array_like
-        Evenly spaced times [s].
-    a : array_like
-        Acceleration at ``t`` [m/s²].
+    t, a : array_like
+        Times [s] and acceleration [m/s²], as in :func:`weighted_acceleration`.
     kind : str or None
+
         ISO 2631-1 weighting (see :func:`weighting`); None: ``a`` unweighted.
     """
-
     t = np.asarray(t, dtype=float)
     aw = np.asarray(a, dtype=float) if kind is None else weighted_acceleration(t, a, kind)
     return float(np.trapezoid(aw**4, t) ** 0.25)

@@ -127,12 +127,8 @@ def frequency_response(system: control.StateSpace, input: str, output: str,
 
     Parameters
     ----------
-    system : control.StateSpace
-        A system with named inputs and outputs.
-    input : str
-        Input signal name.
-    output : str
-        Output signal name.
+    system, input, output
+        The system and its channel, as in :func:`subsystem`.
     f : array_like, optional
         Frequencies [Hz] (default: 400 log-spaced points, 0.1-100 Hz).
     """
@@ -193,14 +189,8 @@ def peak_gain(system: control.StateSpace, input: str, output: str, f=None,
 
     Parameters
     ----------
-    system : control.StateSpace
-        A system with named inputs and outputs.
-    input : str
-        Input signal name.
-    output : str
-        Output signal name.
-    f : array_like, optional
-        Frequencies [Hz] (default as :func:`frequency_response`).
+    system, input, output, f
+        The channel and the frequency grid [Hz], as in :func:`frequency_response`.
     refine : bool
         Refine the grid maximum by a bounded search between its neighbours.
     """
@@ -379,7 +369,6 @@ def loop_margins(loop: control.StateSpace | control.TransferFunction) -> dict:
     loop : control.StateSpace or control.TransferFunction
         The SISO loop transfer L(s).
     """
-
     gm, pm, sm, wpc, wgc, _wms = control.stability_margins(loop)
     return {
         "gain_margin": float(gm),

@@ -136,10 +136,8 @@ def first_peak(t, y, threshold: float = 0.01) -> tuple[float, float]:
 
     Parameters
     ----------
-    t : array_like
-        Times (T,) [s].
-    y : array_like
-        Samples (T,), any unit.
+    t, y : array_like
+        Times (T,) [s] and the samples at them (any unit).
     threshold : float
         Smallest first peak, as a fraction of the overall peak [-] (ignores ripple).
     """
@@ -238,10 +236,8 @@ def settling_time(t, y, band: float, final: float = 0.0, tail: float = 0.0) -> f
 
     Parameters
     ----------
-    t : array_like
-        Times (T,) [s].
-    y : array_like
-        Samples (T,), any unit.
+    t, y : array_like
+        Times (T,) [s] and the response at them (any unit).
     band : float
         Half-width of the band around ``final``, in the unit of ``y``; > 0.
     final : float
@@ -550,7 +546,6 @@ def working_space(travel) -> dict:
     travel : array_like
         Suspension travel (..., T) [m], extension positive.
     """
-
     travel = np.asarray(travel, dtype=float)
     hi, lo = travel.max(axis=-1), travel.min(axis=-1)
     return {"max": hi, "min": lo, "range": hi - lo, "peak": np.maximum(hi, -lo)}

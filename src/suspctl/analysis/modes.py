@@ -222,7 +222,6 @@ def dof_of_velocity_state(label: str) -> str | None:
     label : str
         A state name (possibly with a ``sys.`` prefix).
     """
-
     base = str(label).rsplit(".", 1)[-1]
     base = base.removesuffix("_shifted")
     m = _WHEEL_VEL.search(base)

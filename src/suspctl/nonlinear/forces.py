@@ -131,7 +131,6 @@ def force_law(sysm: NonlinearSystem) -> ForceLaw:
     sysm : NonlinearSystem
         The assembled car (its ``limits``, ``corners`` and static ``loads``).
     """
-
     lim = sysm.limits
     corners = sysm.corners
 

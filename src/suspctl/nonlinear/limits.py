@@ -207,7 +207,6 @@ class Limits:
         rate : float
             Back-calculation rate [1/s].
         """
-
         import dataclasses
 
         return dataclasses.replace(self, anti_windup=rate)

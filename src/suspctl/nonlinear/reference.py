@@ -46,14 +46,8 @@ def reference_simulate(car, road, t, *, limits: Limits, design=None, speed=None,
         The nonlinearities that apply.
     design : DesignResult, optional
         Closes the loop with its controller (None: open loop).
-    speed : float, optional
-        Forward speed [m/s] mapping a space profile onto time.
-    wheelbase : float, optional
-        Front-to-rear axle distance [m].
-    right : str or Profile
-        Right track: ``"same"`` as the left, or its own profile.
-    delay : float, optional
-        Front-to-rear delay [s] instead of ``wheelbase / speed``.
+    speed, wheelbase, right, delay
+        How a road profile maps onto time, as in :func:`suspctl.nonlinear.simulate`.
     rtol, atol : float
         ``solve_ivp`` relative and absolute tolerances.
     method : str
@@ -62,7 +56,6 @@ def reference_simulate(car, road, t, *, limits: Limits, design=None, speed=None,
         Integrate each sample interval separately (the road's kinks at samples are
         integration boundaries); False: one span with ``max_step = 20 dt``.
     """
-
     sysm = assemble(car, limits, design)
     if sysm.N != 1:
         raise ValueError("reference_simulate takes one car and one design")

@@ -322,7 +322,6 @@ def simulate_batch(car, road, t, *, limits: Limits, designs=None, speed=None,
         Right track: ``"same"`` as the left, or its own profile.
     delay : float, optional
         Front-to-rear delay [s] instead of ``wheelbase / speed``.
-
     outputs : list of str, optional
         Keep only these outputs (saves memory on large batches).
 
@@ -518,14 +517,8 @@ def simulate(car, road, t, *, limits: Limits, design=None, speed=None, wheelbase
     design : DesignResult, optional
         Closes the loop with the design's controller as designed; its sensors are
         taken from the nonlinear car by name, its actuators are ``force_<c>``.
-    speed : float, optional
-        Forward speed [m/s] mapping a space profile onto time.
-    wheelbase : float, optional
-        Front-to-rear axle distance [m] (cars with rear wheels).
-    right : str or Profile
-        Right track: ``"same"`` as the left, or its own profile.
-    delay : float, optional
-        Front-to-rear delay [s] instead of ``wheelbase / speed``.
+    speed, wheelbase, right, delay
+        How a road profile maps onto time, as in :func:`simulate`.
     outputs : list of str, optional
         Keep only these outputs.
 

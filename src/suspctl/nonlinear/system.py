@@ -194,7 +194,6 @@ def assemble(car, limits: Limits, designs=None) -> NonlinearSystem:
     designs : DesignResult, list of DesignResult or None
         One controller for all cars, one per car, or None (open loop).
     """
-
     if not isinstance(limits, Limits):
         raise TypeError(f"limits must be a suspctl.nonlinear.Limits, got {type(limits).__name__}")
     model = car_model(car)

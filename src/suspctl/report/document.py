@@ -539,7 +539,6 @@ class Report:
         out_dir : str or Path
             Folder holding one sub-folder per study.
         """
-
         folder = Path(out_dir) / self.study
         atomic_write(folder / "results.json", json.dumps(self.results(), indent=2) + "\n")
         atomic_write(folder / "index.html", self.html())

@@ -133,16 +133,9 @@ def add_nonlinear_section(report: Report, designs: dict, car, road, t, *, limits
         semi-active version with damper bounds).
     car : parameter set
         The passive car every design is closed on.
-    road : Profile or road samples
-        The road (see :func:`suspctl.nonlinear.simulate`).
-    speed : float, optional
-        Forward speed [m/s] mapping a profile onto time.
-    wheelbase : float, optional
-        Front-to-rear axle distance [m].
-    right : str or Profile
-        Right track: ``"same"`` as the left, or its own profile.
-    delay : float, optional
-        Front-to-rear delay [s] instead of ``wheelbase / speed``.
+    road, speed, wheelbase, right, delay
+        The road and how a profile maps onto time, as in
+        :func:`suspctl.nonlinear.simulate`.
     t : array_like
         Times [s], evenly spaced.
     limits : Limits
@@ -153,7 +146,6 @@ def add_nonlinear_section(report: Report, designs: dict, car, road, t, *, limits
         How the text names the road.
     heading : str
         Section heading (a report with two cars has two sections).
-
     traces : int
         Linear/nonlinear traces are drawn for up to this many designs (those whose
         headline figure changes most).

@@ -42,7 +42,6 @@ def run_studies(studies, out_dir: str | Path = "reports", fast: bool = False) ->
     fast : bool
         Passed to each study's ``main``: coarser grids and fewer samples.
     """
-
     from tqdm.auto import tqdm
 
     out_dir = Path(out_dir)

@@ -226,11 +226,9 @@ def add_bode(report: Report, systems: dict, input: str, output: str, caption: st
         Text below the figure.
     f : array_like, optional
         Frequencies [Hz] (default: 500 log-spaced from 0.1 to 50 Hz).
-
     title : str, optional
         Figure title.
     """
-
     f = np.logspace(-1, 1.7, 500) if f is None else f
     curves = {label: frequency_response(sys, input, output, f) for label, sys in systems.items()}
     found = "; ".join(f"{label}: {resonance(sys, input, output, f=f).describe()}"

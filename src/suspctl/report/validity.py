@@ -39,7 +39,6 @@ def lifts_off(ratio) -> bool:
     ratio : float or None
         Dynamic tyre load / static load [-].
     """
-
     return ratio is not None and math.isfinite(float(ratio)) and float(ratio) > 1.0
 
 

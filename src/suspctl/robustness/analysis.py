@@ -783,10 +783,8 @@ def worst_versus(design, car: UncertainCar, quantity: str, metric: str, levels: 
 
     Parameters
     ----------
-    design : DesignResult
-        The design analysed.
-    car : UncertainCar
-        The uncertainty box.
+    design, car
+        The design and the uncertainty box, as in :func:`worst_case`.
     quantity : str
         The uncertain quantity swept (one of ``car.names``).
     metric : str
@@ -798,7 +796,6 @@ def worst_versus(design, car: UncertainCar, quantity: str, metric: str, levels: 
     executor : None, "local", scheduler address or dask.distributed.Client
         Where the batches run.
     """
-
     if quantity not in car.names:
         raise unknown("uncertain quantity", quantity, car.names)
     j = car.names.index(quantity)

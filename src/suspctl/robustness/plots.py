@@ -74,7 +74,6 @@ def plot_worst_versus(x, curves: dict, xlabel: str, ylabel: str, nominal: float 
     ax : matplotlib.axes.Axes, optional
         Draw on this Axes instead of a new Figure.
     """
-
     fig, (ax,) = axes_for(ax, 1, (6.5, 4.0))
     for lab, y in curves.items():
         ax.plot(x, y, "o-", ms=3, lw=1.0, label=lab)
