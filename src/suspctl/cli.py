@@ -136,6 +136,22 @@ def _cmd_robust(args) -> int:
     return 0
 
 
+def _add_designs_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument("--designs", default="designs",
+                   help="folder of design scripts (default: ./designs)")
+
+
+def _add_out_option(p: argparse.ArgumentParser, what: str = "output folder") -> None:
+    p.add_argument("--out", default="reports", help=f"{what} (default: reports)")
+
+
+def _add_run_options(p: argparse.ArgumentParser, fast_help: str) -> None:
+    """--out, --designs and --fast of the commands that run design scripts."""
+    _add_out_option(p)
+    _add_designs_option(p)
+    p.add_argument("--fast", action="store_true", help=fast_help)
+
+
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="suspctl",
@@ -144,8 +160,7 @@ def _parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest="command", required=True)
 
     p_list = sub.add_parser("list", help="list studies and parameter presets")
-    p_list.add_argument("--designs", default="designs",
-                        help="folder of design scripts (default: ./designs)")
+    _add_designs_option(p_list)
     p_list.set_defaults(func=_cmd_list)
 
     p_modes = sub.add_parser("modes", help="modal table (frequencies, damping) of presets")
@@ -158,16 +173,12 @@ def _parser() -> argparse.ArgumentParser:
     p_report = sub.add_parser("report", help="run design scripts and write HTML reports")
     p_report.add_argument("studies", nargs="*", metavar="STUDY",
                           help="study ids (default: all)")
-    p_report.add_argument("--out", default="reports", help="output folder (default: reports)")
-    p_report.add_argument("--designs", default="designs",
-                          help="folder of design scripts (default: ./designs)")
-    p_report.add_argument("--fast", action="store_true",
-                          help="short runs (fewer GA generations) for a quick check")
+    _add_run_options(p_report, "short runs (fewer GA generations) for a quick check")
     p_report.set_defaults(func=_cmd_report)
 
     p_show = sub.add_parser("show", help="print a report's paper-vs-ours table and specs")
     p_show.add_argument("studies", nargs="+", metavar="STUDY")
-    p_show.add_argument("--out", default="reports", help="report folder (default: reports)")
+    _add_out_option(p_show, "report folder")
     p_show.set_defaults(func=_cmd_show)
 
     p_rob = sub.add_parser("robust", help="robustness study: Monte Carlo and worst case, "
@@ -180,11 +191,7 @@ def _parser() -> argparse.ArgumentParser:
                             "LocalCluster on this machine (default: in-process)")
     p_rob.add_argument("--timeout", type=float, default=10.0, metavar="SECONDS",
                        help="how long to wait for the scheduler to answer (default 10 s)")
-    p_rob.add_argument("--out", default="reports", help="output folder (default: reports)")
-    p_rob.add_argument("--designs", default="designs",
-                       help="folder of design scripts (default: ./designs)")
-    p_rob.add_argument("--fast", action="store_true",
-                       help="short design tuning and worst-case searches (quick check)")
+    _add_run_options(p_rob, "short design tuning and worst-case searches (quick check)")
     p_rob.set_defaults(func=_cmd_robust)
     return parser
 

@@ -29,6 +29,7 @@ __all__ = [
     "plot_poles",
     "plot_road",
     "axes_for",
+    "label_axes",
     "plot_pareto",
     "plot_scatter",
     "plot_limits",
@@ -76,6 +77,31 @@ def axes_for(ax, n: int, figsize, sharex: bool = True):
     if len(axes) != n:
         raise ValueError(f"ax: this plot needs {n} Axes, got {len(axes)}")
     return axes[0].figure, axes
+
+
+def label_axes(ax, xlabel: str, ylabel: str, title: str | None = None,
+               legend: float | None = 8) -> None:
+    """The finishing touches of a one-Axes plot: axis labels, a light grid, the
+    legend and the title (10 pt).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The Axes.
+    xlabel, ylabel : str
+        Axis labels with units.
+    title : str, optional
+        Axes title.
+    legend : float or None
+        Font size of the legend [pt]; None: no legend.
+    """
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(True, alpha=0.3)
+    if legend is not None:
+        ax.legend(fontsize=legend)
+    if title:
+        ax.set_title(title, fontsize=10)
 
 
 def _plain(fig) -> None:
@@ -454,12 +480,7 @@ def plot_pareto(F: np.ndarray, xlabel: str, ylabel: str, knee=None, others: dict
         ax.plot(knee[0], knee[1], "r*", ms=14, label="knee (chosen)")
     for lab, (x, y) in (others or {}).items():
         ax.plot(x, y, "s", ms=7, mfc="none", label=lab)
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    if title:
-        ax.set_title(title, fontsize=10)
+    label_axes(ax, xlabel, ylabel, title)
     _plain(fig)
     return fig
 
@@ -491,11 +512,7 @@ def plot_scatter(points: dict, xlabel: str, ylabel: str, size: dict | None = Non
     ax.margins(0.12)
     _place_labels(ax, [(x, y, lab, radius[lab]) for lab, (x, y) in points.items()],
                   fontsize=8, avoid=[(x, y, radius[lab]) for lab, (x, y) in points.items()])
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
-    ax.grid(True, alpha=0.3)
-    if title:
-        ax.set_title(title, fontsize=10)
+    label_axes(ax, xlabel, ylabel, title, legend=None)
     _plain(fig)
     return fig
 
@@ -530,12 +547,7 @@ def plot_limits(points: dict, xlabel: str, title: str | None = None, ax=None) ->
     ax.annotate("limit set (stroke, tyre-load ratio 1, force)", (0.01, 1.0),
                 xycoords=("axes fraction", "data"), fontsize=7, xytext=(0, 3),
                 textcoords="offset points")
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel("largest peak / limit [-]")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=7, loc="best")
-    if title:
-        ax.set_title(title, fontsize=10)
+    label_axes(ax, xlabel, "largest peak / limit [-]", title, legend=7)
     return fig
 
 

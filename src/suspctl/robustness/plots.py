@@ -9,7 +9,7 @@ from __future__ import annotations
 import numpy as np
 from matplotlib.figure import Figure
 
-from ..plotting import axes_for
+from ..plotting import axes_for, label_axes
 
 __all__ = ["plot_histograms", "plot_worst_versus"]
 
@@ -46,12 +46,7 @@ def plot_histograms(samples: dict, xlabel: str, limit: float | None = None,
                 label=lab + (f" ({bad} unstable/inf)" if bad else ""))
     if limit is not None:
         ax.axvline(limit, color="k", ls="--", lw=0.8, label=f"limit {limit:g}")
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel("probability density [1/unit]")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=7)
-    if title:
-        ax.set_title(title, fontsize=10)
+    label_axes(ax, xlabel, "probability density [1/unit]", title, legend=7)
     return fig
 
 
@@ -79,10 +74,5 @@ def plot_worst_versus(x, curves: dict, xlabel: str, ylabel: str, nominal: float 
         ax.plot(x, y, "o-", ms=3, lw=1.0, label=lab)
     if nominal is not None:
         ax.axvline(nominal, color="k", ls=":", lw=0.8, label="nominal")
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=7)
-    if title:
-        ax.set_title(title, fontsize=10)
+    label_axes(ax, xlabel, ylabel, title, legend=7)
     return fig
