@@ -36,6 +36,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import operator
 from dataclasses import dataclass, field
 
 import control
@@ -44,6 +45,7 @@ import numpy as np
 from ..errors import InvalidRangeError, unknown
 from ..rms import lyapunov_covariance
 from ..roads import HalfSineBump, Profile
+from ..signals import corner_of
 from ..uncertain import (
     Samples,
     UncertainCar,
@@ -362,29 +364,14 @@ def _static_loads(car: UncertainCar, values: np.ndarray) -> dict:
     """Static wheel load of each corner [N] per sample (linear in the masses)."""
     from ..plants.batch import replace_field
 
-    def loads(p):
-        if hasattr(p, "static_wheel_loads"):
-            return p.static_wheel_loads()
-        return p.static_wheel_loads()
-
-    base = loads(car.params)
+    base = car.params.static_wheel_loads()
     out = {c: np.full(values.shape[0], v) for c, v in base.items()}
     for f, v in car.fields_of(values).items():
-        cur = _field(car.params, f)
-        bumped = loads(replace_field(car.params, f, cur + 1.0))
+        cur = float(operator.attrgetter(f)(car.params))
+        bumped = replace_field(car.params, f, cur + 1.0).static_wheel_loads()
         for c in out:
             out[c] = out[c] + (v - cur) * (bumped[c] - base[c])
     return out
-
-
-def _field(p, path):
-    for part in path.split("."):
-        p = getattr(p, part)
-    return float(p)
-
-
-def _corner_of(name: str, base: str) -> str:
-    return name[len(base):].lstrip("_")
 
 
 @functools.lru_cache(maxsize=1)
@@ -467,7 +454,7 @@ def _rms_metrics(job: _Job, closed, values, loads, out, ok):
         out["rms_pitch_acc"][ok] = col["pitch_acc"]
     out["rms_travel"][ok] = np.max([col[o] for o in travel], axis=0)
     out["rms_tyre_load_ratio"][ok] = np.max(
-        [col[o] / loads[_corner_of(o, "tyre_force")][ok] for o in tyre], axis=0)
+        [col[o] / loads[corner_of(o)][ok] for o in tyre], axis=0)
     out["rms_force"][ok] = np.max([col[o] for o in force], axis=0) if force else 0.0
     out["rms_heave_acc_wk"][ok] = np.sqrt(np.maximum(
         _wk_variance(A, B, C[:, :1], P), 0.0))
@@ -514,7 +501,7 @@ def _peak_metrics(job: _Job, closed, values, loads, out, ok):
     out["peak_travel"][ok] = np.max([col[o] for o in travel], axis=0)
     out["peak_tyre_force"][ok] = np.max([col[o] for o in tyre], axis=0)
     out["peak_tyre_load_ratio"][ok] = np.max(
-        [col[o] / loads[_corner_of(o, "tyre_force")][ok] for o in tyre], axis=0)
+        [col[o] / loads[corner_of(o)][ok] for o in tyre], axis=0)
     out["peak_force"][ok] = np.max([col[o] for o in force], axis=0) if force else 0.0
 
 
