@@ -35,16 +35,7 @@ import suspctl
 # TEMPORARY (issue 11 section 5): module prefixes whose docstrings other branches are
 # fixing. Remove an entry as soon as its modules pass; the test below insists on it.
 PENDING: frozenset[str] = frozenset({
-    "suspctl.analysis",
-    "suspctl.carfile",
-    "suspctl.cli",
-    "suspctl.closedloop",
-    "suspctl.nonlinear",
     "suspctl.plants",
-    "suspctl.plotting",
-    "suspctl.report",
-    "suspctl.robust",
-    "suspctl.robustness",
     "suspctl.sim",
     "suspctl.streaming",
     "suspctl.uncertain",

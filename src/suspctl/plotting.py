@@ -28,6 +28,8 @@ __all__ = [
     "plot_frequency_responses",
     "plot_poles",
     "plot_road",
+    "axes_for",
+    "label_axes",
     "plot_pareto",
     "plot_scatter",
     "plot_limits",
@@ -44,8 +46,30 @@ _ANGLE_TO_DEG = {"rad": ("deg", np.degrees(1.0)), "rad/s": ("deg/s", np.degrees(
 _STYLES = ("-", "--", ":", "-.")
 
 
-def _axes(ax, n: int, figsize, sharex: bool = True):
-    """``n`` axes: the given ones, or a new constrained-layout Figure's."""
+def axes_for(ax, n: int, figsize, sharex: bool = True):
+    """The Figure and ``n`` Axes a plot draws on: the caller's, or those of a new
+    constrained-layout Figure stacked in one column.
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes, sequence of Axes or None
+        Axes to draw on (exactly ``n``), or None for a new Figure.
+    n : int
+        Number of Axes the plot needs.
+    figsize : tuple of float
+        (width, height) of a new Figure [inch].
+    sharex : bool
+        New Axes share the x axis.
+
+    Returns
+    -------
+    (Figure, list of Axes)
+
+    Raises
+    ------
+    ValueError
+        ``ax`` holds a number of Axes other than ``n``.
+    """
     if ax is None:
         fig = Figure(figsize=figsize, layout="constrained")
         return fig, list(fig.subplots(n, 1, sharex=sharex, squeeze=False)[:, 0])
@@ -53,6 +77,31 @@ def _axes(ax, n: int, figsize, sharex: bool = True):
     if len(axes) != n:
         raise ValueError(f"ax: this plot needs {n} Axes, got {len(axes)}")
     return axes[0].figure, axes
+
+
+def label_axes(ax, xlabel: str, ylabel: str, title: str | None = None,
+               legend: float | None = 8) -> None:
+    """The finishing touches of a one-Axes plot: axis labels, a light grid, the
+    legend and the title (10 pt).
+
+    Parameters
+    ----------
+    ax : matplotlib.axes.Axes
+        The Axes.
+    xlabel, ylabel : str
+        Axis labels with units.
+    title : str, optional
+        Axes title.
+    legend : float or None
+        Font size of the legend [pt]; None: no legend.
+    """
+    ax.set_xlabel(xlabel)
+    ax.set_ylabel(ylabel)
+    ax.grid(True, alpha=0.3)
+    if legend is not None:
+        ax.legend(fontsize=legend)
+    if title:
+        ax.set_title(title, fontsize=10)
 
 
 def _plain(fig) -> None:
@@ -138,6 +187,14 @@ def plot_responses(responses: dict, outputs: list[str], title: str | None = None
         ``{legend label: Response}`` (:class:`suspctl.sim.Response`).
     outputs : list of str
         Signal names; angles are shown in degrees when ``degrees``.
+    title : str, optional
+        Figure title.
+    degrees : bool
+        Show angles [rad, rad/s, rad/s²] in degrees.
+    t_range : (float, float), optional
+        Time window shown [s].
+    figsize : (float, float), optional
+        Size of a new figure [inch] (default grows with the number of outputs).
     ax : Axes or sequence of Axes, optional
         One Axes per output to draw into (default: a new figure).
 
@@ -148,7 +205,7 @@ def plot_responses(responses: dict, outputs: list[str], title: str | None = None
     if isinstance(outputs, str):
         outputs = [outputs]
     n = len(outputs)
-    fig, axes = _axes(ax, n, figsize or (7.5, 1.9 * n + 0.8))
+    fig, axes = axes_for(ax, n, figsize or (7.5, 1.9 * n + 0.8))
     for a, name in zip(axes, outputs):
         k, u = _scale(name, degrees)
         curves = {lab: (resp.t, k * resp[name]) for lab, resp in responses.items()
@@ -173,7 +230,18 @@ def plot_responses(responses: dict, outputs: list[str], title: str | None = None
 
 def plot_response(response, outputs, title: str | None = None, degrees: bool = True,
                   t_range=None, ax=None) -> Figure:
-    """Named signals of one :class:`~suspctl.sim.Response` (``Response.plot``)."""
+    """Named signals of one :class:`~suspctl.sim.Response` (``Response.plot``).
+
+    Parameters
+    ----------
+    response : Response
+        The time response.
+    outputs : str or list of str
+        Signal names, one panel each.
+    title, degrees, t_range, ax
+        As in :func:`plot_responses`.
+
+    """
     return plot_responses({response.name or "response": response}, outputs, title=title,
                           degrees=degrees, t_range=t_range, ax=ax)
 
@@ -187,6 +255,12 @@ def plot_frequency_responses(curves: dict, title: str | None = None, db: bool = 
     ----------
     curves : dict
         ``{legend label: FrequencyResponse}``; frequency axis in Hz.
+    title : str, optional
+        Figure title.
+    db : bool
+        Magnitude in dB (else the linear gain on a log axis).
+    phase : bool
+        Add a phase panel [deg].
     margins : dict, optional
         ``{label: loop_margins(...)}`` (:func:`suspctl.analysis.loop_margins`) of loop
         transfers among ``curves``: the gain margin is marked on the magnitude at the
@@ -200,7 +274,7 @@ def plot_frequency_responses(curves: dict, title: str | None = None, db: bool = 
     """
     if not isinstance(curves, dict):
         curves = {"": curves}
-    fig, axes = _axes(ax, 2 if phase else 1, (7.5, 5.2 if phase else 3.2))
+    fig, axes = axes_for(ax, 2 if phase else 1, (7.5, 5.2 if phase else 3.2))
     units = set()
     labels = _overlap_labels({lab: (fr.f, fr.response) for lab, fr in curves.items()})
     for i, (lab, fr) in enumerate(curves.items()):
@@ -268,15 +342,18 @@ def plot_poles(analyses: dict, title: str | None = None, zeros: dict | None = No
     analyses : dict
         ``{legend label: ModalAnalysis}``; the first one's modes are labelled (modes
         of one name lying close together get one label, "wheel hop ×4").
+    title : str, optional
+        Axes title.
     zeros : dict, optional
         ``{legend label: array of complex zeros}`` [rad/s], drawn as open circles.
     zeta_grid : sequence of float
         Damping ratios drawn as dotted rays from the origin (empty: none).
     ax : Axes, optional
+        Draw on this Axes instead of a new Figure.
 
     Axes in rad/s: real part (decay rate) and imaginary part (damped frequency).
     """
-    fig, (ax,) = _axes(ax, 1, (7.5, 4.6))
+    fig, (ax,) = axes_for(ax, 1, (7.5, 4.6))
     markers = "x+sd^v*"
     for k, (lab, an) in enumerate(analyses.items()):
         lam = np.array([m.eigenvalue for m in an.damped])
@@ -346,8 +423,20 @@ def plot_poles(analyses: dict, title: str | None = None, zeros: dict | None = No
 
 
 def plot_road(t, signals: dict, title: str | None = None, ax=None) -> Figure:
-    """Road inputs over time: ``signals`` maps input names (``road_fl`` ...) to samples."""
-    fig, (ax,) = _axes(ax, 1, (7.5, 2.6))
+    """Road inputs over time.
+
+    Parameters
+    ----------
+    t : array_like
+        Times [s].
+    signals : dict
+        ``{road input name (road_fl ...): samples at t}`` [m, or m/s for road_vel].
+    title : str, optional
+        Axes title.
+    ax : Axes, optional
+        Draw on this Axes instead of a new Figure.
+    """
+    fig, (ax,) = axes_for(ax, 1, (7.5, 2.6))
     scaled = {n: (t, (1000.0 if signal_unit(n) == "m" else 1.0) * np.asarray(y))
               for n, y in signals.items()}
     labels = _overlap_labels(scaled)
@@ -366,9 +455,24 @@ def plot_road(t, signals: dict, title: str | None = None, ax=None) -> Figure:
 
 def plot_pareto(F: np.ndarray, xlabel: str, ylabel: str, knee=None, others: dict | None = None,
                 title: str | None = None, ax=None) -> Figure:
-    """Pareto front ``F`` (n, 2) with an optional knee point and labelled extra points
-    (``others = {label: (x, y)}``, e.g. published designs)."""
-    fig, (ax,) = _axes(ax, 1, (6.5, 4.4))
+    """Pareto front with an optional knee point and labelled extra points.
+
+    Parameters
+    ----------
+    F : numpy.ndarray
+        Objective values (n, 2) of the front, in the units of the axis labels.
+    xlabel, ylabel : str
+        Axis labels with units.
+    knee : (float, float), optional
+        The chosen point, marked with a star.
+    others : dict, optional
+        ``{label: (x, y)}``, e.g. published designs.
+    title : str, optional
+        Axes title.
+    ax : Axes, optional
+        Draw on this Axes instead of a new Figure.
+    """
+    fig, (ax,) = axes_for(ax, 1, (6.5, 4.4))
     F = np.asarray(F, dtype=float)
     order = np.argsort(F[:, 0])
     ax.plot(F[order, 0], F[order, 1], "o-", ms=3, lw=0.8, label="Pareto front")
@@ -376,12 +480,7 @@ def plot_pareto(F: np.ndarray, xlabel: str, ylabel: str, knee=None, others: dict
         ax.plot(knee[0], knee[1], "r*", ms=14, label="knee (chosen)")
     for lab, (x, y) in (others or {}).items():
         ax.plot(x, y, "s", ms=7, mfc="none", label=lab)
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=8)
-    if title:
-        ax.set_title(title, fontsize=10)
+    label_axes(ax, xlabel, ylabel, title)
     _plain(fig)
     return fig
 
@@ -389,9 +488,22 @@ def plot_pareto(F: np.ndarray, xlabel: str, ylabel: str, knee=None, others: dict
 def plot_scatter(points: dict, xlabel: str, ylabel: str, size: dict | None = None,
                  title: str | None = None, ax=None) -> Figure:
     """Labelled scatter of designs (``points = {label: (x, y)}``), e.g. a comfort vs
-    road-holding trade-off; ``size`` optionally encodes a third metric.  Labels are
-    moved apart where points lie close together."""
-    fig, (ax,) = _axes(ax, 1, (6.5, 4.4))
+    road-holding trade-off.  Labels are moved apart where points lie close together.
+
+    Parameters
+    ----------
+    points : dict
+        ``{label: (x, y)}`` in the units of the axis labels.
+    xlabel, ylabel : str
+        Axis labels with units.
+    size : dict, optional
+        ``{label: value}`` of a third metric, encoded as marker size.
+    title : str, optional
+        Axes title.
+    ax : Axes, optional
+        Draw on this Axes instead of a new Figure.
+    """
+    fig, (ax,) = axes_for(ax, 1, (6.5, 4.4))
     radius = {}
     for lab, (x, y) in points.items():
         s = 40 if size is None else 40 + 400 * size[lab] / max(size.values())
@@ -400,11 +512,7 @@ def plot_scatter(points: dict, xlabel: str, ylabel: str, size: dict | None = Non
     ax.margins(0.12)
     _place_labels(ax, [(x, y, lab, radius[lab]) for lab, (x, y) in points.items()],
                   fontsize=8, avoid=[(x, y, radius[lab]) for lab, (x, y) in points.items()])
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel(ylabel)
-    ax.grid(True, alpha=0.3)
-    if title:
-        ax.set_title(title, fontsize=10)
+    label_axes(ax, xlabel, ylabel, title, legend=None)
     _plain(fig)
     return fig
 
@@ -415,9 +523,20 @@ def plot_limits(points: dict, xlabel: str, title: str | None = None, ax=None) ->
     ``points = {label: (comfort, usage, within)}``: ``usage`` is the largest ratio of a
     peak to its limit (travel/stroke, tyre-load ratio/1, force/force limit), so the
     line at 1 is the limit set; filled markers meet every limit, hollow ones do not.
-    ``ax``: draw on this Axes instead of a new Figure.
+
+    Parameters
+    ----------
+    points : dict
+        ``{label: (comfort, usage, within)}``: comfort in the unit of ``xlabel``, usage
+        [-], within (bool) every limit met.
+    xlabel : str
+        Label of the comfort axis, with unit.
+    title : str, optional
+        Axes title.
+    ax : Axes, optional
+        Draw on this Axes instead of a new Figure.
     """
-    fig, (ax,) = _axes(ax, 1, (6.5, 4.4))
+    fig, (ax,) = axes_for(ax, 1, (6.5, 4.4))
     for i, (lab, (x, y, within)) in enumerate(points.items()):
         colour = f"C{i % 10}"
         ax.scatter([x], [y], s=60, marker="o" if within else "X", alpha=0.85,
@@ -428,12 +547,7 @@ def plot_limits(points: dict, xlabel: str, title: str | None = None, ax=None) ->
     ax.annotate("limit set (stroke, tyre-load ratio 1, force)", (0.01, 1.0),
                 xycoords=("axes fraction", "data"), fontsize=7, xytext=(0, 3),
                 textcoords="offset points")
-    ax.set_xlabel(xlabel)
-    ax.set_ylabel("largest peak / limit [-]")
-    ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=7, loc="best")
-    if title:
-        ax.set_title(title, fontsize=10)
+    label_axes(ax, xlabel, "largest peak / limit [-]", title, legend=7)
     return fig
 
 
@@ -444,8 +558,22 @@ def plot_gain_studies(studies: dict, response_label: str, degrees: bool = True,
 
     The overshoot axis turns symmetric-logarithmic (linear to 10 %, logarithmic
     above) when one sweep overshoots by more than 100 %, so a sweep that explodes
-    does not flatten the others."""
-    fig, (ax1, ax2) = _axes(ax, 2, (7.5, 5.0))
+    does not flatten the others.
+
+    Parameters
+    ----------
+    studies : dict
+        ``{gain name: PidStudy}``.
+    response_label : str
+        Name of the response signal, for the axis labels.
+    degrees : bool
+        Show an angular response's RMS in degrees.
+    title : str, optional
+        Figure title.
+    ax : (Axes, Axes), optional
+        RMS and overshoot Axes to draw into.
+    """
+    fig, (ax1, ax2) = axes_for(ax, 2, (7.5, 5.0))
     k = np.degrees(1.0) if degrees else 1.0
     unit = "deg" if degrees else signal_unit(response_label)
     worst = 0.0
@@ -478,7 +606,23 @@ def plot_trace(x, panels: dict, xlabel: str, refs: dict | None = None, logy=(),
 
     ``panels = {ylabel: {label: y values}}`` draws one panel per entry (log x axis,
     log y for the panels named in ``logy``); ``refs = {ylabel: {label: value}}`` adds
-    dashed horizontal reference lines (e.g. a published value)."""
+    dashed horizontal reference lines (e.g. a published value).
+
+    Parameters
+    ----------
+    x : array_like
+        Values of the parameter (log axis), in the unit of ``xlabel``.
+    panels : dict
+        ``{ylabel: {label: y values at x}}``, one panel each.
+    xlabel : str
+        Label of the parameter axis, with unit.
+    refs : dict, optional
+        ``{ylabel: {label: value}}`` reference lines.
+    logy : sequence of str
+        Panels (ylabels) drawn with a log y axis.
+    title : str, optional
+        Figure title.
+    """
     from matplotlib.ticker import NullFormatter, ScalarFormatter
 
     x = np.asarray(x, dtype=float)
@@ -509,7 +653,15 @@ def plot_trace(x, panels: dict, xlabel: str, refs: dict | None = None, logy=(),
 def figure_svg(fig: Figure, salt: str = "suspctl") -> str:
     """The figure as an inline SVG string: no metadata (no date: the same figure gives
     the same text) and clip-path ids salted by ``salt``, which must differ between
-    figures inlined in one page."""
+    figures inlined in one page.
+
+    Parameters
+    ----------
+    fig : Figure
+        The figure.
+    salt : str
+        Salt of the SVG element ids (``svg.hashsalt``); unique per figure in one page.
+    """
     import matplotlib
 
     buf = io.StringIO()
@@ -522,7 +674,15 @@ def figure_svg(fig: Figure, salt: str = "suspctl") -> str:
 
 
 def figure_png(fig: Figure, dpi: int = 110) -> str:
-    """The figure as a base64 PNG data URI."""
+    """The figure as a base64 PNG data URI.
+
+    Parameters
+    ----------
+    fig : Figure
+        The figure.
+    dpi : int
+        Resolution [dots per inch].
+    """
     buf = io.BytesIO()
     fig.savefig(buf, format="png", dpi=dpi)
     return "data:image/png;base64," + base64.b64encode(buf.getvalue()).decode("ascii")

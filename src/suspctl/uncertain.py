@@ -48,6 +48,9 @@ __all__ = [
     "Samples",
     "sample",
     "sample_rows",
+    "sample_count",
+    "structured_rows",
+    "positive_count",
     "SEED_BLOCK",
     "METHODS",
 ]
@@ -117,7 +120,16 @@ class Range:
 
 @dataclass(frozen=True)
 class Choice:
-    """A discrete uncertain quantity (equally likely values), e.g. the road class."""
+    """A discrete uncertain quantity (equally likely values), e.g. the road class.
+
+    Attributes
+    ----------
+    name : str
+        The quantity: ``"road_class"`` (ISO 8608 classes ``"A"``-``"H"``) or a field
+        path of the parameter set.
+    values : tuple
+        The possible values (in the field's unit for a field).
+    """
 
     name: str
     values: tuple
@@ -171,12 +183,16 @@ class UncertainCar:
     params : parameter set
         The nominal car (validated, e.g. ``presets.get("study002").params``).
     uncertain : sequence of Range or Choice
+        The uncertain quantities: parameter fields (by dotted path), ``"speed"`` and
+        ``"road_class"``; each name at most once.
     speed : float
         Nominal vehicle speed [m/s] (used when ``"speed"`` is not uncertain).
     road_class : str
         Nominal ISO 8608 class (used when ``"road_class"`` is not uncertain).
     name : str
+        How reports name the uncertain car.
     """
+
 
     params: object
     uncertain: tuple
@@ -275,7 +291,13 @@ class UncertainCar:
 
     def fields_of(self, values: np.ndarray) -> dict:
         """``{field path: values}`` of the parameter fields for sample rows ``values``
-        (N, d), including the ``also`` fields; for :func:`suspctl.plants.plant_batch`."""
+        (N, d), including the ``also`` fields; for :func:`suspctl.plants.plant_batch`.
+
+        Parameters
+        ----------
+        values : array_like
+            Sample rows (N, d), one column per quantity (:attr:`names`).
+        """
         values = np.atleast_2d(values)
         out = {}
         for k, d in enumerate(self.dims):
@@ -287,14 +309,26 @@ class UncertainCar:
         return out
 
     def speeds(self, values: np.ndarray) -> np.ndarray:
-        """Vehicle speed [m/s] of each sample row."""
+        """Vehicle speed [m/s] of each sample row.
+
+        Parameters
+        ----------
+        values : array_like
+            Sample rows (N, d), one column per quantity (:attr:`names`).
+        """
         values = np.atleast_2d(values)
         if "speed" in self.names:
             return values[:, self.names.index("speed")].astype(float)
         return np.full(values.shape[0], float(self.speed))
 
     def road_classes(self, values: np.ndarray) -> list:
-        """ISO 8608 class of each sample row."""
+        """ISO 8608 class of each sample row.
+
+        Parameters
+        ----------
+        values : array_like
+            Sample rows (N, d), one column per quantity (:attr:`names`).
+        """
         values = np.atleast_2d(values)
         if "road_class" in self.names:
             k = self.names.index("road_class")
@@ -303,7 +337,13 @@ class UncertainCar:
         return [self.road_class] * values.shape[0]
 
     def params_at(self, row) -> object:
-        """The parameter set of one sample row (validated)."""
+        """The parameter set of one sample row (validated).
+
+        Parameters
+        ----------
+        row : array_like
+            One sample row (d,).
+        """
         p = self.params
         for f, v in self.fields_of(np.asarray(row, dtype=float)[None]).items():
             p = replace_field(p, f, float(v[0]))
@@ -314,7 +354,7 @@ class UncertainCar:
         road class left out): the vertices of a polytope of plants for robust
         synthesis, e.g. ``[plant(p, road="velocity") for p in car.vertex_params()]``."""
         fields = [k for k, d in enumerate(self.dims) if d.name not in SPECIAL]
-        rows = _structured(self, "vertices", 2)
+        rows = structured_rows(self, "vertices", 2)
         keep = np.unique(rows[:, fields], axis=0) if fields else np.zeros((1, 0))
         out = []
         for r in keep:
@@ -324,7 +364,13 @@ class UncertainCar:
         return out
 
     def describe(self, row) -> dict:
-        """``{quantity: value}`` of one sample row (road class by name)."""
+        """``{quantity: value}`` of one sample row (road class by name).
+
+        Parameters
+        ----------
+        row : array_like
+            One sample row (d,).
+        """
         row = np.asarray(row, dtype=float)
         return {d.name: (d.choices[int(row[k])] if d.discrete else float(row[k]))
                 for k, d in enumerate(self.dims)}
@@ -352,7 +398,17 @@ class Samples:
         return self.values.shape[0]
 
 
-def _count(n, what="samples") -> int:
+def positive_count(n, what: str = "samples") -> int:
+    """``n`` as an int; :class:`~suspctl.errors.InvalidRangeError` unless it is a positive
+    integer.
+
+    Parameters
+    ----------
+    n : int
+        The count to check.
+    what : str
+        What is counted, for the message (``"samples"``, ``"grid levels"``).
+    """
     if isinstance(n, bool) or not isinstance(n, (int, np.integer)):
         raise InvalidRangeError(f"number of {what} = {n!r}: must be a positive integer")
     if n <= 0:
@@ -371,7 +427,20 @@ def _block_unit(method: str, seed: int, block: int, size: int, d: int) -> np.nda
     return qmc.LatinHypercube(d=d, rng=rng).random(size)
 
 
-def _structured(car: UncertainCar, method: str, levels: int) -> np.ndarray:
+def structured_rows(car: UncertainCar, method: str, levels: int) -> np.ndarray:
+    """Every sample row (n, d) of the ``"vertices"`` or ``"grid"`` design of ``car``:
+    each continuous quantity at its two bounds (vertices) or ``levels`` evenly spaced
+    values (grid), each choice by index, all combinations.
+
+    Parameters
+    ----------
+    car : UncertainCar
+        The uncertain quantities (the columns).
+    method : {"vertices", "grid"}
+        Corners of the box or a full grid.
+    levels : int
+        Values per continuous quantity on the grid (ignored by ``"vertices"``).
+    """
     axes = []
     for d in car.dims:
         if d.discrete:
@@ -385,13 +454,31 @@ def _structured(car: UncertainCar, method: str, levels: int) -> np.ndarray:
 
 def sample_rows(car: UncertainCar, n: int, method: str = "random", seed: int = 0,
                 start: int = 0, stop: int | None = None, levels: int = 5) -> np.ndarray:
-    """Rows ``[start, stop)`` of the ``n`` samples of ``car`` (see :func:`sample`)."""
+    """Rows ``[start, stop)`` of the ``n`` samples of ``car`` (see :func:`sample`):
+    the same rows whichever chunk computes them.
+
+    Parameters
+    ----------
+    car : UncertainCar
+        The uncertain car.
+    n : int
+        Total number of random or Latin-hypercube samples.
+    method : {"random", "lhs", "vertices", "grid"}
+        Sampling method.
+    seed : int
+        Seed of the random and Latin-hypercube samples.
+    start, stop : int
+        First and one-past-last row (``stop`` None: to the end).
+    levels : int
+        Grid values per continuous quantity.
+    """
+
     if method not in METHODS:
         raise unknown("sampling method", method, METHODS)
     if method in ("vertices", "grid"):
-        rows = _structured(car, method, _count(levels, "grid levels"))
+        rows = structured_rows(car, method, positive_count(levels, "grid levels"))
         return rows[start:stop]
-    n = _count(n)
+    n = positive_count(n)
     stop = n if stop is None else min(int(stop), n)
     d = len(car.dims)
     if d == 0:
@@ -407,6 +494,32 @@ def sample_rows(car: UncertainCar, n: int, method: str = "random", seed: int = 0
     return np.column_stack([dim.from_unit(u[:, k]) for k, dim in enumerate(car.dims)])
 
 
+def sample_count(car: UncertainCar, n: int | None, method: str = "random",
+                 levels: int = 5) -> int:
+    """How many samples :func:`sample` draws: ``n`` for ``"random"`` and ``"lhs"``, the
+    number of rows of the structured design for ``"vertices"`` and ``"grid"``.
+
+    Parameters
+    ----------
+    car : UncertainCar
+        The uncertain car.
+    n : int or None
+        Requested number of random or Latin-hypercube samples.
+    method : {"random", "lhs", "vertices", "grid"}
+        Sampling method.
+    levels : int
+        Grid values per continuous quantity.
+
+    Raises
+    ------
+    InvalidRangeError
+        ``n`` (or ``levels``) is not a positive integer.
+    """
+    if method in ("vertices", "grid"):
+        return len(structured_rows(car, method, positive_count(levels, "grid levels")))
+    return positive_count(n)
+
+
 def _rows_task(car, n, method, seed, start, stop, levels):
     return sample_rows(car, n, method, seed, start, stop, levels)
 
@@ -419,15 +532,23 @@ def sample(car: UncertainCar, n: int | None = None, method: str = "random", seed
     Parameters
     ----------
     car : UncertainCar
+        The uncertain car.
     n : int
         Number of samples (``"random"``, ``"lhs"``); ignored by ``"vertices"`` and
         ``"grid"`` (``levels`` values per continuous quantity).
     method : {"random", "lhs", "vertices", "grid"}
+        Sampling method (see the module docstring).
     seed : int
+        Seed of the random and Latin-hypercube samples.
+    levels : int
+        Grid values per continuous quantity (``"grid"``).
     chunk_size : int
         Samples per task; any value gives the same samples.
     executor : None, "local", a scheduler address or a dask.distributed.Client
         See :func:`suspctl.robustness.run_chunks`.
+    progress : bool, optional
+        Show a progress bar (default: for many chunks).
+
 
     Returns
     -------
@@ -440,11 +561,8 @@ def sample(car: UncertainCar, n: int | None = None, method: str = "random", seed
     """
     from .robustness.executor import run_chunks
 
-    if method in ("vertices", "grid"):
-        total = len(_structured(car, method, _count(levels, "grid levels")))
-    else:
-        total = _count(n)
-    chunk_size = _count(chunk_size, "samples per chunk")
+    total = sample_count(car, n, method, levels)
+    chunk_size = positive_count(chunk_size, "samples per chunk")
     tasks = [(car, total, method, seed, a, min(a + chunk_size, total), levels)
              for a in range(0, total, chunk_size)]
     parts = run_chunks(_rows_task, tasks, executor=executor, progress=progress,

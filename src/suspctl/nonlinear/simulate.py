@@ -38,7 +38,8 @@ import numpy as np
 
 from ..errors import SimulationDivergedError, SolverError, unknown
 from ..roads import Profile, road_inputs
-from ..sim import BatchResponse, Response, _check_time, discretise
+from ..signals import signal_name
+from ..sim import BatchResponse, Response, check_time, discretise
 from .forces import force_law
 from .limits import Limits
 from .system import NonlinearSystem, assemble
@@ -87,7 +88,27 @@ class NonlinearBatchResponse(BatchResponse):
     switching functions ``margins[name]`` (N, T) -- ``lift_off_<c>`` (static load minus
     tyre element force [N], < 0 airborne), ``compression_stop_<c>`` and
     ``rebound_stop_<c>`` (penetration [m], > 0 in contact) -- and ``saturated``
-    (N, n_actuators, T), 1 where an actuator limit is active."""
+    (N, n_actuators, T), 1 where an actuator limit is active.
+
+    Attributes
+    ----------
+    t : numpy.ndarray
+        Times (T,) [s].
+    outputs : numpy.ndarray
+        Outputs (N, p, T), each in its signal's unit.
+    output_names : tuple of str
+        Names of the p outputs.
+    final_state : numpy.ndarray or None
+        States at the last time (N, n).
+    margins : dict
+        ``{switching function: (N, T)}`` as above.
+    saturated : numpy.ndarray or None
+        Actuator-limit flags (N, n_actuators, T).
+    corners : tuple of str
+        Corner suffixes of the car.
+    actuators : tuple of str
+        Actuator force inputs, in the order of ``saturated``.
+    """
 
     margins: dict = field(default_factory=dict)
     saturated: np.ndarray | None = None
@@ -95,6 +116,13 @@ class NonlinearBatchResponse(BatchResponse):
     actuators: tuple = ()
 
     def member(self, i: int) -> NonlinearResponse:
+        """The response of car ``i`` alone (no inputs recorded).
+
+        Parameters
+        ----------
+        i : int
+            Index of the car in the batch.
+        """
         return NonlinearResponse(self.t, self.outputs[i], self.output_names,
                                  np.zeros((0, self.t.size)), (), f"member {i}",
                                  None if self.final_state is None else self.final_state[i],
@@ -107,7 +135,38 @@ class NonlinearBatchResponse(BatchResponse):
 class NonlinearResponse(Response):
     """Response of one nonlinear car (a :class:`suspctl.sim.Response` with every
     linear output by name, ``contact_<c>``, ``tyre_force_total_<c>``, ``stop_force_<c>``),
-    the switching functions ``margins`` and the actuator ``saturated`` flags."""
+    the switching functions ``margins`` and the actuator ``saturated`` flags.
+
+    Attributes
+    ----------
+    t : numpy.ndarray
+        Times (T,) [s].
+    outputs : numpy.ndarray
+        Outputs (p, T), each in its signal's unit.
+    output_names : tuple of str
+        Names of the p outputs.
+    inputs : numpy.ndarray
+        Inputs (m, T) (the road samples).
+    input_names : tuple of str
+        Names of the m inputs.
+    name : str
+        Name of the response.
+    final_state : numpy.ndarray or None
+        State at the last time (n,).
+    margins : dict
+        ``{switching function: (T,)}``: ``lift_off_<c>`` [N, < 0 airborne],
+        ``compression_stop_<c>`` and ``rebound_stop_<c>`` [m, > 0 in contact].
+    saturated : numpy.ndarray or None
+        Actuator-limit flags (n_actuators, T), 1 where a limit is active.
+    corners : tuple of str
+        Corner suffixes of the car.
+    actuators : tuple of str
+        Actuator force inputs, in the order of ``saturated``.
+    events : dict
+        ``{switching function: times [s]}`` located by
+        :func:`~suspctl.nonlinear.reference_simulate` (empty otherwise).
+
+    """
 
     margins: dict = field(default_factory=dict)
     saturated: np.ndarray | None = None
@@ -118,20 +177,38 @@ class NonlinearResponse(Response):
     def switching_times(self, name: str) -> np.ndarray:
         """Times [s] at which switching function ``name`` (a key of ``margins``, e.g.
         ``"lift_off"`` or ``"compression_stop_fl"``) changes sign, located by linear
-        interpolation between samples."""
+        interpolation between samples.
+
+        Parameters
+        ----------
+        name : str
+            A key of ``margins``.
+        """
         if name not in self.margins:
             raise unknown("switching function", name, self.margins)
         return crossing_times(self.t, self.margins[name])
 
     def airborne_s(self, corner: str = "") -> float:
-        """Time the wheel of ``corner`` spends off the road [s]."""
-        return negative_time(self.t, self.margins[_key("lift_off", corner)])
+        """Time the wheel of ``corner`` spends off the road [s].
+
+        Parameters
+        ----------
+        corner : str
+            Corner suffix (``""`` for the quarter car).
+        """
+        return negative_time(self.t, self.margins[signal_name("lift_off", corner)])
 
     def stop_contacts(self, corner: str = "") -> int:
-        """Number of times a stop of ``corner`` closes (compression + rebound)."""
+        """Number of times a stop of ``corner`` closes (compression + rebound).
+
+        Parameters
+        ----------
+        corner : str
+            Corner suffix (``""`` for the quarter car).
+        """
         n = 0
         for kind in ("compression_stop", "rebound_stop"):
-            m = self.margins[_key(kind, corner)]
+            m = self.margins[signal_name(kind, corner)]
             n += int(np.count_nonzero((m[1:] > 0) & (m[:-1] <= 0)) + (m[0] > 0))
         return n
 
@@ -140,10 +217,6 @@ class NonlinearResponse(Response):
         if self.saturated is None or self.saturated.size == 0:
             return 0.0
         return float(np.mean(np.any(self.saturated > 0, axis=0)))
-
-
-def _key(kind: str, corner: str) -> str:
-    return f"{kind}_{corner}" if corner else kind
 
 
 def crossing_times(t: np.ndarray, g: np.ndarray) -> np.ndarray:
@@ -169,7 +242,28 @@ def negative_time(t: np.ndarray, g: np.ndarray) -> float:
     return float(np.sum(h * (both + frac)))
 
 
-def _road(sysm: NonlinearSystem, road, t, speed, wheelbase, right, delay=None) -> np.ndarray:
+def road_samples(sysm: NonlinearSystem, road, t, speed, wheelbase, right, delay=None) -> np.ndarray:
+    """The road inputs of ``sysm`` sampled at ``t``: an array (n_road, T) in the unit of
+    each road input (m or m/s), checked finite.
+
+    Parameters
+    ----------
+    sysm : NonlinearSystem
+        The assembled car; its ``road_inputs`` fix the rows.
+    road : Profile, dict or array
+        A road profile, ``{road_input: samples}`` (missing inputs are zero) or samples
+        (n_road, T).
+    t : numpy.ndarray
+        Sample times [s].
+    speed : float or None
+        Forward speed [m/s] that maps a profile onto time.
+    wheelbase : float or None
+        Front-to-rear axle distance [m] (rear wheels see the road later).
+    right : str or Profile
+        The right track: ``"same"`` as the left or its own profile.
+    delay : float, optional
+        Front-to-rear delay [s], instead of ``wheelbase / speed``.
+    """
     names = list(sysm.road_inputs)
     if isinstance(road, Profile):
         sig = road_inputs(names, t, road, speed=speed, wheelbase=wheelbase, right=right,
@@ -220,6 +314,14 @@ def simulate_batch(car, road, t, *, limits: Limits, designs=None, speed=None,
     limits : Limits
     designs : DesignResult, list of DesignResult or None
         One controller for all cars, one per car (same structure), or open loop.
+    speed : float, optional
+        Forward speed [m/s] mapping a space profile onto time.
+    wheelbase : float, optional
+        Front-to-rear axle distance [m] (cars with rear wheels).
+    right : str or Profile
+        Right track: ``"same"`` as the left, or its own profile.
+    delay : float, optional
+        Front-to-rear delay [s] instead of ``wheelbase / speed``.
     outputs : list of str, optional
         Keep only these outputs (saves memory on large batches).
 
@@ -229,8 +331,8 @@ def simulate_batch(car, road, t, *, limits: Limits, designs=None, speed=None,
     """
     sysm = assemble(car, limits, designs)
     law = force_law(sysm)
-    t, dt = _check_time(t)
-    R = _road(sysm, road, t, speed, wheelbase, right, delay)
+    t, dt = check_time(t)
+    R = road_samples(sysm, road, t, speed, wheelbase, right, delay)
     T = t.size
     N, nz, nw = sysm.N, sysm.nz, sysm.nw
     cols = sysm.cols
@@ -249,8 +351,8 @@ def simulate_batch(car, road, t, *, limits: Limits, designs=None, speed=None,
     # outputs
     all_names = list(sysm.output_names)
     corners, acts = sysm.corners, sysm.actuators
-    extra = ([_key("contact", c) for c in corners] + [_key("tyre_force_total", c) for c in corners]
-             + [_key("stop_force", c) for c in corners])
+    extra = ([signal_name("contact", c) for c in corners] + [signal_name("tyre_force_total", c) for c in corners]
+             + [signal_name("stop_force", c) for c in corners])
     names = all_names + extra
     keep = names if outputs is None else list(outputs)
     for o in keep:
@@ -260,7 +362,7 @@ def simulate_batch(car, road, t, *, limits: Limits, designs=None, speed=None,
     Yz = np.ascontiguousarray(sysm.Yz[:, lin_idx].transpose(0, 2, 1))
     Yw = np.ascontiguousarray(sysm.Yw[:, lin_idx].transpose(0, 2, 1))
     Y = np.empty((T, N, len(keep)))
-    margin_names = [_key(k, c) for k in ("lift_off", "compression_stop", "rebound_stop")
+    margin_names = [signal_name(k, c) for k in ("lift_off", "compression_stop", "rebound_stop")
                     for c in corners]
     margins = np.empty((T, N, len(margin_names)))
     na = len(acts)
@@ -323,7 +425,7 @@ def simulate_batch(car, road, t, *, limits: Limits, designs=None, speed=None,
         Zb[:, j], Wb[:, j, kn], Wb[:, j, nu_sl] = z, w_minus, nu_end
         j += 1
         if j == _BLOCK or k == T - 2:
-            _flush(sysm, law, t, start, j, Zb, Wb, Yz, Yw, Y, margins, sat, pos, keep,
+            flush_block(sysm, law, t, start, j, Zb, Wb, Yz, Yw, Y, margins, sat, pos, keep,
                    all_names, lin_idx)
             start += j
             j = 0
@@ -335,10 +437,13 @@ def simulate_batch(car, road, t, *, limits: Limits, designs=None, speed=None,
         saturated=np.moveaxis(sat, 0, -1), corners=corners, actuators=acts)
 
 
-def _flush(sysm, law, t, start, nb, Zb, Wb, Yz, Yw, Y, margins, sat, pos, keep, all_names,
+def flush_block(sysm, law, t, start, nb, Zb, Wb, Yz, Yw, Y, margins, sat, pos, keep, all_names,
            lin_idx) -> None:
     """Outputs, switching functions and saturation flags of a block of stored steps;
-    stops with an error at the first diverged state."""
+    stops with an error at the first diverged state.  The step engine shared by
+    :func:`simulate_batch` and :func:`suspctl.nonlinear.reference_simulate`: ``Zb``,
+    ``Wb`` hold ``nb`` steps from sample ``start``; ``Y``, ``margins`` and ``sat`` are
+    filled in place."""
     Zt, Wt = Zb[:, :nb], Wb[:, :nb]  # (N, nb, .)
     xs = Zt[:, :, :sysm.n_plant]
     bad = ~np.isfinite(xs) | (np.abs(xs) > DIVERGENCE_LIMIT)
@@ -384,9 +489,9 @@ def _flush(sysm, law, t, start, nb, Zb, Wb, Yz, Yw, Y, margins, sat, pos, keep, 
         sat[sl] = flag.reshape(N, nb, na).transpose(1, 0, 2)
     extras = {}
     for jc, corner in enumerate(sysm.corners):
-        extras[_key("contact", corner)] = contact[:, jc]
-        extras[_key("tyre_force_total", corner)] = total[:, jc]
-        extras[_key("stop_force", corner)] = stop[:, jc]
+        extras[signal_name("contact", corner)] = contact[:, jc]
+        extras[signal_name("tyre_force_total", corner)] = total[:, jc]
+        extras[signal_name("stop_force", corner)] = stop[:, jc]
     for o, i in pos.items():
         if o in extras:
             Y[sl, :, i] = extras[o].reshape(N, nb).T
@@ -412,7 +517,10 @@ def simulate(car, road, t, *, limits: Limits, design=None, speed=None, wheelbase
     design : DesignResult, optional
         Closes the loop with the design's controller as designed; its sensors are
         taken from the nonlinear car by name, its actuators are ``force_<c>``.
+    speed, wheelbase, right, delay
+        How a road profile maps onto time, as in :func:`simulate`.
     outputs : list of str, optional
+        Keep only these outputs.
 
     Returns
     -------

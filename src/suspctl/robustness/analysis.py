@@ -36,6 +36,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
+import operator
 from dataclasses import dataclass, field
 
 import control
@@ -44,7 +45,15 @@ import numpy as np
 from ..covariance import lyapunov_covariance
 from ..errors import InvalidRangeError, unknown
 from ..roads import HalfSineBump, Profile
-from ..uncertain import Samples, UncertainCar, _structured, sample_rows
+from ..signals import corner_of
+from ..uncertain import (
+    Samples,
+    UncertainCar,
+    positive_count,
+    sample_count,
+    sample_rows,
+    structured_rows,
+)
 from .batch import (
     RoadFilter,
     close_batch,
@@ -130,7 +139,19 @@ class Analysis:
 
 @dataclass(frozen=True)
 class Requirement:
-    """A spec on one metric: ``metric <= limit`` (``sense="<="``) or ``>=``."""
+    """A spec on one metric: ``metric <= limit`` (``sense="<="``) or ``>=``.
+
+    Attributes
+    ----------
+    metric : str
+        A metric of :data:`METRICS`.
+    limit : float
+        The bound, in the metric's unit (:data:`METRICS`).
+    sense : {"<=", ">="}
+        How the metric must compare with ``limit``.
+    label : str
+        Text naming the requirement (default: ``"metric sense limit unit"``).
+    """
 
     metric: str
     limit: float
@@ -144,6 +165,13 @@ class Requirement:
             raise ValueError(f"Requirement.sense = {self.sense!r}: must be '<=' or '>='")
 
     def passes(self, values: np.ndarray) -> np.ndarray:
+        """Boolean array: which ``values`` meet the requirement (NaN and inf fail).
+
+        Parameters
+        ----------
+        values : array_like
+            Values of the metric, in its unit.
+        """
         v = np.asarray(values, float)
         ok = v <= self.limit if self.sense == "<=" else v >= self.limit
         return ok & np.isfinite(v)
@@ -155,7 +183,23 @@ class Requirement:
 
 @dataclass(frozen=True)
 class WorstCase:
-    """The worst value of a metric over the uncertainty box and where it occurs."""
+    """The worst value of a metric over the uncertainty box and where it occurs.
+
+    Attributes
+    ----------
+    metric : str
+        The metric (:data:`METRICS`).
+    value : float
+        Its worst (largest) value, in the metric's unit.
+    params : dict
+        ``{uncertain quantity: value}`` where it occurs.
+    how : str
+        Which step found it (a vertex, or the local search from one).
+    vertex_value : float
+        The worst value over the vertices alone.
+    evaluations : int
+        Number of points evaluated.
+    """
 
     metric: str
     value: float
@@ -167,7 +211,25 @@ class WorstCase:
 
 @dataclass(frozen=True)
 class RobustResult:
-    """Per-sample metrics of one design over samples of an uncertain car."""
+    """Per-sample metrics of one design over samples of an uncertain car.
+
+    Attributes
+    ----------
+    design : str
+        Name of the design analysed.
+    car : UncertainCar
+        The uncertain car sampled.
+    values : numpy.ndarray
+        Sample rows (N, d), one column per uncertain quantity (``car.names``).
+    metrics : dict
+        ``{metric: array (N,)}``, each in its unit (:data:`METRICS`).
+    method : str
+        Sampling method (``"random"``, ``"lhs"``, ``"vertices"``, ``"grid"``).
+    seed : int or None
+        Seed of random or Latin-hypercube samples.
+    info : dict
+        Diagnostics of the run (e.g. ``"road_form"``, ``"hinf_fallbacks"``).
+    """
 
     design: str
     car: UncertainCar
@@ -182,12 +244,26 @@ class RobustResult:
 
     def percentiles(self, metric: str, q=(5, 50, 95)) -> dict:
         """``{q: value}`` over the samples (unstable samples count as +inf); each
-        percentile is a sample value (inverted CDF, no interpolation across inf)."""
+        percentile is a sample value (inverted CDF, no interpolation across inf).
+
+        Parameters
+        ----------
+        metric : str
+            A computed metric.
+        q : sequence of float
+            Percentiles [%].
+        """
         v = self._metric(metric)
         return {p: float(np.percentile(v, p, method="inverted_cdf")) for p in q}
 
     def yield_of(self, requirements) -> dict:
-        """Fraction of samples meeting each requirement, and ``"all"`` of them."""
+        """Fraction of samples meeting each requirement, and ``"all"`` of them.
+
+        Parameters
+        ----------
+        requirements : iterable of Requirement
+            The specs; the result is keyed by each one's ``text``.
+        """
         out, every = {}, np.ones(len(self), bool)
         for r in requirements:
             ok = r.passes(self._metric(r.metric))
@@ -197,7 +273,15 @@ class RobustResult:
         return out
 
     def worst(self, metric: str, sense: str = "max") -> tuple:
-        """(value, ``{quantity: value}``) of the worst sample."""
+        """(value, ``{quantity: value}``) of the worst sample.
+
+        Parameters
+        ----------
+        metric : str
+            A computed metric.
+        sense : {"max", "min"}
+            Whether the largest or the smallest value is the worst.
+        """
         v = self._metric(metric)
         k = int(np.argmax(v) if sense == "max" else np.argmin(v))
         return float(v[k]), self.car.describe(self.values[k])
@@ -210,7 +294,13 @@ class RobustResult:
 
 def passive_design(plant: control.StateSpace):
     """The passive car as a design (a zero-gain controller on the first actuator), so
-    it runs through the same analysis as every active design."""
+    it runs through the same analysis as every active design.
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        The car's plant, with at least one ``force`` input and one ``travel`` output.
+    """
     from ..design.result import finish, static_controller
 
     forces = [n for n in plant.input_labels if n.startswith("force")]
@@ -274,29 +364,14 @@ def _static_loads(car: UncertainCar, values: np.ndarray) -> dict:
     """Static wheel load of each corner [N] per sample (linear in the masses)."""
     from ..plants.batch import replace_field
 
-    def loads(p):
-        if hasattr(p, "static_wheel_loads"):
-            return p.static_wheel_loads()
-        return p.static_wheel_loads()
-
-    base = loads(car.params)
+    base = car.params.static_wheel_loads()
     out = {c: np.full(values.shape[0], v) for c, v in base.items()}
     for f, v in car.fields_of(values).items():
-        cur = _field(car.params, f)
-        bumped = loads(replace_field(car.params, f, cur + 1.0))
+        cur = float(operator.attrgetter(f)(car.params))
+        bumped = replace_field(car.params, f, cur + 1.0).static_wheel_loads()
         for c in out:
             out[c] = out[c] + (v - cur) * (bumped[c] - base[c])
     return out
-
-
-def _field(p, path):
-    for part in path.split("."):
-        p = getattr(p, part)
-    return float(p)
-
-
-def _corner_of(name: str, base: str) -> str:
-    return name[len(base):].lstrip("_")
 
 
 @functools.lru_cache(maxsize=1)
@@ -379,7 +454,7 @@ def _rms_metrics(job: _Job, closed, values, loads, out, ok):
         out["rms_pitch_acc"][ok] = col["pitch_acc"]
     out["rms_travel"][ok] = np.max([col[o] for o in travel], axis=0)
     out["rms_tyre_load_ratio"][ok] = np.max(
-        [col[o] / loads[_corner_of(o, "tyre_force")][ok] for o in tyre], axis=0)
+        [col[o] / loads[corner_of(o)][ok] for o in tyre], axis=0)
     out["rms_force"][ok] = np.max([col[o] for o in force], axis=0) if force else 0.0
     out["rms_heave_acc_wk"][ok] = np.sqrt(np.maximum(
         _wk_variance(A, B, C[:, :1], P), 0.0))
@@ -426,7 +501,7 @@ def _peak_metrics(job: _Job, closed, values, loads, out, ok):
     out["peak_travel"][ok] = np.max([col[o] for o in travel], axis=0)
     out["peak_tyre_force"][ok] = np.max([col[o] for o in tyre], axis=0)
     out["peak_tyre_load_ratio"][ok] = np.max(
-        [col[o] / loads[_corner_of(o, "tyre_force")][ok] for o in tyre], axis=0)
+        [col[o] / loads[corner_of(o)][ok] for o in tyre], axis=0)
     out["peak_force"][ok] = np.max([col[o] for o in force], axis=0) if force else 0.0
 
 
@@ -526,15 +601,21 @@ def analyse(design, car: UncertainCar, n: int | None = None, method: str = "rand
         Its controller is closed on each sampled plant (same signal names; plants in
         the design's road form, displacement or velocity).
     car : UncertainCar
+        The uncertain car sampled.
     n, method, seed, levels :
         The samples, as :func:`suspctl.uncertain.sample` (ignored with ``samples``).
     samples : Samples, optional
         Given samples instead.
     analysis : Analysis, optional
+        What to compute and on which roads (default: every metric group).
     chunk_size : int
         Samples per task; bounds the memory of a chunk (not of the result).
     executor : None, "local", scheduler address or dask.distributed.Client
+        Where the chunks run (:func:`suspctl.robustness.run_chunks`).
     progress : bool, optional
+        Show a progress bar (default: runs of at least
+        :data:`suspctl.robustness.executor.PROGRESS_MIN_CHUNKS` chunks).
+
 
     Returns
     -------
@@ -547,11 +628,9 @@ def analyse(design, car: UncertainCar, n: int | None = None, method: str = "rand
     UnknownNameError
         The controller's sensors or actuators are not signals of the sampled plant.
     """
-    from ..uncertain import _count
-
     analysis = analysis or Analysis()
     job = _job(design, car, analysis)
-    chunk_size = _count(chunk_size, "samples per chunk")
+    chunk_size = positive_count(chunk_size, "samples per chunk")
     if samples is not None:
         if len(samples) == 0:
             raise InvalidRangeError("no samples to analyse")
@@ -562,10 +641,7 @@ def analyse(design, car: UncertainCar, n: int | None = None, method: str = "rand
                   samples.values[a:a + chunk_size]) for a in range(0, len(samples), chunk_size)]
         method, seed = samples.method, samples.seed
     else:
-        if method in ("vertices", "grid"):
-            total = len(_structured(car, method, _count(levels, "grid levels")))
-        else:
-            total = _count(n)
+        total = sample_count(car, n, method, levels)
         tasks = [(job, total, method, seed, levels, a, min(a + chunk_size, total))
                  for a in range(0, total, chunk_size)]
     values, metrics, fb = _run(job, tasks, executor, progress, f"{design.name}: {method}")
@@ -575,7 +651,24 @@ def analyse(design, car: UncertainCar, n: int | None = None, method: str = "rand
 
 
 def evaluate(design, car: UncertainCar, values, analysis: Analysis | None = None) -> dict:
-    """Metrics of ``design`` at given sample rows ``values`` (N, d), in-process."""
+    """Metrics of ``design`` at given sample rows ``values`` (N, d), in-process.
+
+    Parameters
+    ----------
+    design : DesignResult
+        The design whose controller is closed on each sampled plant.
+    car : UncertainCar
+        The uncertain car the rows sample.
+    values : array_like
+        Sample rows (N, d), one column per uncertain quantity (``car.names``).
+    analysis : Analysis, optional
+        What to compute (default: every metric group).
+
+    Returns
+    -------
+    dict
+        ``{metric: array (N,)}``.
+    """
     job = _job(design, car, analysis or Analysis())
     res = _analyse_values(job, np.atleast_2d(np.asarray(values, float)))
     res.pop("_fallbacks")
@@ -592,6 +685,25 @@ def worst_case(design, car: UncertainCar, metric: str, analysis: Analysis | None
     quantities (in-process; each poll is one batch of ``2 d`` points, at most
     ``maxfev`` evaluations) looks for a worse interior or edge point.  ``how`` says
     which step found the returned value.
+
+    Parameters
+    ----------
+    design : DesignResult
+        The design analysed.
+    car : UncertainCar
+        The uncertainty box.
+    metric : str
+        The metric to maximise (:data:`METRICS`).
+    analysis : Analysis, optional
+        Roads and settings of the metrics (only the metric's group is computed).
+    local_search : bool
+        Search from the worst vertex (False: vertices only).
+    maxfev : int
+        Largest number of local-search evaluations.
+    executor : None, "local", scheduler address or dask.distributed.Client
+        Where the vertices are evaluated (:func:`suspctl.robustness.run_chunks`).
+    chunk_size : int
+        Vertices per task.
     """
     if metric not in METRICS:
         raise unknown("metric", metric, METRICS)
@@ -654,13 +766,29 @@ def worst_case(design, car: UncertainCar, metric: str, analysis: Analysis | None
 def worst_versus(design, car: UncertainCar, quantity: str, metric: str, levels: int = 9,
                  analysis: Analysis | None = None, executor=None) -> tuple:
     """Worst ``metric`` over the vertices of the other quantities, at ``levels``
-    values of ``quantity`` spanning its range.  Returns (values, worst) arrays."""
+    values of ``quantity`` spanning its range.  Returns (values, worst) arrays.
+
+    Parameters
+    ----------
+    design, car
+        The design and the uncertainty box, as in :func:`worst_case`.
+    quantity : str
+        The uncertain quantity swept (one of ``car.names``).
+    metric : str
+        The metric whose worst (largest) value is taken (:data:`METRICS`).
+    levels : int
+        Number of evenly spaced values of ``quantity``.
+    analysis : Analysis, optional
+        Roads and settings of the metrics.
+    executor : None, "local", scheduler address or dask.distributed.Client
+        Where the batches run.
+    """
     if quantity not in car.names:
         raise unknown("uncertain quantity", quantity, car.names)
     j = car.names.index(quantity)
     d = car.dims[j]
     xs = np.linspace(d.low, d.high, levels)
-    verts = _structured(car, "vertices", 2)
+    verts = structured_rows(car, "vertices", 2)
     verts = np.unique(np.delete(verts, j, axis=1), axis=0)
     rows = np.concatenate([np.insert(verts, j, x, axis=1) for x in xs])
     needed = tuple(g for g, ms in GROUPS.items() if metric in ms)
