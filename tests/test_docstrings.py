@@ -35,10 +35,8 @@ import suspctl
 # TEMPORARY (issue 11 section 5): module prefixes whose docstrings other branches are
 # fixing. Remove an entry as soon as its modules pass; the test below insists on it.
 PENDING: frozenset[str] = frozenset({
-    "suspctl.plants",
     "suspctl.sim",
     "suspctl.streaming",
-    "suspctl.uncertain",
 })
 
 # TEMPORARY: modules whose doctests fail on this branch (specs.py's uses a name it never

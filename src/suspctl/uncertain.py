@@ -112,7 +112,21 @@ class Range:
 
     @classmethod
     def tolerance(cls, name: str, fraction: float, **kwargs) -> Range:
-        """``nominal · (1 ± fraction)``, e.g. ``Range.tolerance("damping", 0.15)``."""
+        """``nominal · (1 ± fraction)``, e.g. ``Range.tolerance("damping", 0.15)``.
+
+        Parameters
+        ----------
+        name : str
+            The field path of the uncertain quantity (``"front.damping"``).
+        fraction : float
+            Relative half-width, >= 0 (0.15 for ±15 %).
+        **kwargs
+            Further :class:`Range` fields (``distribution``, ``also``, ...).
+
+        Returns
+        -------
+        Range
+        """
         if not (math.isfinite(fraction) and fraction >= 0):
             raise InvalidRangeError(f"tolerance of {name!r} = {fraction!r}: must be >= 0")
         return cls(name, -fraction, fraction, relative=True, **kwargs)

@@ -141,7 +141,18 @@ class SecondOrderModel:
                           inputs=list(m.inputs), outputs=list(m.outputs), name=self.name)
 
     def matrices(self, road: str = "displacement") -> StateMatrices:
-        """State-space matrices (batched when the model is) and signal names."""
+        """State-space matrices (batched when the model is) and signal names.
+
+        Parameters
+        ----------
+        road : {"displacement", "velocity"}
+            The road input: displacement ``road_<c>`` [m] or velocity ``road_vel_<c>``
+            [m/s].
+
+        Returns
+        -------
+        StateMatrices
+        """
         if road == "displacement":
             return self._displacement_form()
         if road == "velocity":
@@ -257,7 +268,19 @@ class SecondOrderModel:
     # --------------------------------------------------------------- batching
     @staticmethod
     def stack(models: list[SecondOrderModel]) -> SecondOrderModel:
-        """Stack models of identical structure into one batched model (leading axis)."""
+        """Stack models of identical structure into one batched model (leading axis).
+
+        Parameters
+        ----------
+        models : list of SecondOrderModel
+            Unbatched models with the same DOFs, elements and outputs (values may
+            differ).
+
+        Returns
+        -------
+        SecondOrderModel
+            Batched along a new leading axis, in list order.
+        """
         if not models:
             raise ValueError("stack needs at least one model")
         first = models[0]
