@@ -119,72 +119,86 @@ def dense_numpy(Ad, Bd0, Bd1, u, u_prev, has_prev, state, Z, nb):
     state[:] = X[nb - 1]
 
 
-def _modal_loop(lam, G0, G1, u, u_prev, has_prev, state, Z, nb):  # pragma: no cover
+def _modal_rows(lam, G0, G1, u, u_prev, has_prev, state, Z, nb):  # pragma: no cover
     """The modal recursion as plain loops, compiled by numba (:func:`modal_numba`).
 
-    Real and imaginary parts are split into mode-major planes (r, Nc) so that the
-    innermost loop runs over designs on contiguous memory (SIMD-friendly)."""
+    Design by design, the conjugate-pair coordinates advance four at a time over the
+    whole tile, held in scalars (registers): four independent recursions hide each
+    other's latency, and nothing but the regressors goes to memory.  The rows are
+    written design-major, time innermost: ``Z[i, 2 j, k] = Re z_j(k)``, ``Z[i, 2 j + 1,
+    k] = Im z_j(k)``, ``Z[i, 2 r + q, k] = u_q(k)``, so each design's block
+    ``Z[i, :, :nb]`` is one contiguous operand of one BLAS product.  With r not a
+    multiple of four the last block overlaps the one before (or repeats a mode): it
+    recomputes those modes from the same start, so the same numbers are written twice.
+    Each step is ``z = lam z + (G0 u(k-1) + G1 u(k))``, the sums in :func:`modal_numpy`'s
+    order up to the order of the forcing terms."""
     Nc, r = lam.shape
     Nu, m = u.shape[0], u.shape[1]
-    lr = np.empty((r, Nc))
-    li = np.empty((r, Nc))
-    sr = np.empty((r, Nc))
-    si = np.empty((r, Nc))
-    g0r = np.empty((m, r, Nc))
-    g0i = np.empty((m, r, Nc))
-    g1r = np.empty((m, r, Nc))
-    g1i = np.empty((m, r, Nc))
+    nblk = (r + 3) // 4
+    end = np.empty(r, dtype=np.complex128)
     for i in range(Nc):
-        for j in range(r):
-            lr[j, i] = lam[i, j].real
-            li[j, i] = lam[i, j].imag
-            sr[j, i] = state[i, j].real
-            si[j, i] = state[i, j].imag
-            for q in range(m):
-                g0r[q, j, i] = G0[i, j, q].real
-                g0i[q, j, i] = G0[i, j, q].imag
-                g1r[q, j, i] = G1[i, j, q].real
-                g1i[q, j, i] = G1[i, j, q].imag
-    ub = np.empty((m, Nc))
-    un = np.empty((m, Nc))
-    for k in range(nb):
-        for q in range(m):
-            for i in range(Nc):
-                iu = 0 if Nu == 1 else i
-                ub[q, i] = u_prev[iu, q] if k == 0 else u[iu, q, k - 1]
-                un[q, i] = u[iu, q, k]
-        step = k > 0 or has_prev
-        for j in range(r):
-            if step:
-                for i in range(Nc):
-                    a = sr[j, i]
-                    b = si[j, i]
-                    nr = lr[j, i] * a - li[j, i] * b
-                    ni = lr[j, i] * b + li[j, i] * a
+        iu = 0 if Nu == 1 else i
+        for blk in range(nblk):
+            j0 = min(4 * blk, r - 4) if r >= 4 else 0
+            ja = j0
+            jb = min(j0 + 1, r - 1)
+            jc = min(j0 + 2, r - 1)
+            jd = min(j0 + 3, r - 1)
+            lra, lia = lam[i, ja].real, lam[i, ja].imag
+            lrb, lib = lam[i, jb].real, lam[i, jb].imag
+            lrc, lic = lam[i, jc].real, lam[i, jc].imag
+            lrd, lid = lam[i, jd].real, lam[i, jd].imag
+            ar, ai = state[i, ja].real, state[i, ja].imag
+            br, bi = state[i, jb].real, state[i, jb].imag
+            cr, ci = state[i, jc].real, state[i, jc].imag
+            dr, di = state[i, jd].real, state[i, jd].imag
+            for k in range(nb):
+                if k > 0 or has_prev:
+                    far = fai = fbr = fbi = fcr = fci = fdr = fdi = 0.0
                     for q in range(m):
-                        nr += g0r[q, j, i] * ub[q, i] + g1r[q, j, i] * un[q, i]
-                        ni += g0i[q, j, i] * ub[q, i] + g1i[q, j, i] * un[q, i]
-                    sr[j, i] = nr
-                    si[j, i] = ni
-            for i in range(Nc):
-                Z[k, i, 2 * j] = sr[j, i]
-                Z[k, i, 2 * j + 1] = si[j, i]
-        for i in range(Nc):
-            for q in range(m):
-                Z[k, i, 2 * r + q] = un[q, i]
-    for i in range(Nc):
+                        ub = u_prev[iu, q] if k == 0 else u[iu, q, k - 1]
+                        un = u[iu, q, k]
+                        far += G0[i, ja, q].real * ub + G1[i, ja, q].real * un
+                        fai += G0[i, ja, q].imag * ub + G1[i, ja, q].imag * un
+                        fbr += G0[i, jb, q].real * ub + G1[i, jb, q].real * un
+                        fbi += G0[i, jb, q].imag * ub + G1[i, jb, q].imag * un
+                        fcr += G0[i, jc, q].real * ub + G1[i, jc, q].real * un
+                        fci += G0[i, jc, q].imag * ub + G1[i, jc, q].imag * un
+                        fdr += G0[i, jd, q].real * ub + G1[i, jd, q].real * un
+                        fdi += G0[i, jd, q].imag * ub + G1[i, jd, q].imag * un
+                    ar, ai = (lra * ar - lia * ai) + far, (lra * ai + lia * ar) + fai
+                    br, bi = (lrb * br - lib * bi) + fbr, (lrb * bi + lib * br) + fbi
+                    cr, ci = (lrc * cr - lic * ci) + fcr, (lrc * ci + lic * cr) + fci
+                    dr, di = (lrd * dr - lid * di) + fdr, (lrd * di + lid * dr) + fdi
+                Z[i, 2 * ja, k] = ar
+                Z[i, 2 * ja + 1, k] = ai
+                Z[i, 2 * jb, k] = br
+                Z[i, 2 * jb + 1, k] = bi
+                Z[i, 2 * jc, k] = cr
+                Z[i, 2 * jc + 1, k] = ci
+                Z[i, 2 * jd, k] = dr
+                Z[i, 2 * jd + 1, k] = di
+            end[ja] = complex(ar, ai)
+            end[jb] = complex(br, bi)
+            end[jc] = complex(cr, ci)
+            end[jd] = complex(dr, di)
         for j in range(r):
-            state[i, j] = complex(sr[j, i], si[j, i])
+            state[i, j] = end[j]
+        for q in range(m):
+            for k in range(nb):
+                Z[i, 2 * r + q, k] = u[iu, q, k]
 
 
-def modal_numba(lam, G0, G1, G01T, u, u_prev, has_prev, state, Z, nb):
-    """:func:`modal_numpy` as one compiled loop (numba); same arguments."""
+def modal_numba(lam, G0, G1, u, u_prev, has_prev, state, Z, nb):
+    """The recursion of :func:`modal_numpy` as one compiled loop (numba), writing the
+    regressors design-major (Nc, 2 r + m, L), time innermost (see
+    :func:`_modal_rows`); other arguments as :func:`modal_numpy`."""
     global _compiled
     if _compiled is None:
         import numba
 
-        _compiled = numba.njit(cache=True, nogil=True, fastmath=False)(_modal_loop)
+        _compiled = numba.njit(cache=True, nogil=True, fastmath=False)(_modal_rows)
     if u_prev is None:
         u_prev = np.zeros(u.shape[:2])
     _compiled(lam, G0, G1, np.ascontiguousarray(u), np.ascontiguousarray(u_prev),
-                        bool(has_prev), state, Z, int(nb))
+              bool(has_prev), state, Z, int(nb))

@@ -140,28 +140,39 @@ class _ModalGroup:
 
     dense = False
 
-    def __init__(self, lam, V, Bd0, Bd1, C, D, x0):
+    def __init__(self, lam, V, Vi, Bd0, Bd1, C, D, x0):
         keep = _pairs(lam[0].imag == 0)
         weight = np.where(lam[0, keep].imag == 0, 1.0, 2.0)
-        Vi = np.linalg.inv(V)[:, keep]
+        Vi = Vi[:, keep]
         self.lam = np.ascontiguousarray(lam[:, keep])
         self.G0 = np.ascontiguousarray(Vi @ Bd0)
         self.G1 = np.ascontiguousarray(Vi @ Bd1)
         Ng, r, m = self.G0.shape
-        self.G01T = np.concatenate([self.G0.reshape(Ng * r, m).T,
-                                    self.G1.reshape(Ng * r, m).T])
+        self.G01T = None  # built by the numpy kernel on first use
         self.Vw = V[:, :, keep] * weight
-        CV = C @ self.Vw  # (Ng, p, r)
         p = C.shape[1]
         self.W = np.empty((Ng, p, 2 * r + m))
-        self.W[:, :, 0:2 * r:2] = CV.real
-        self.W[:, :, 1:2 * r:2] = -CV.imag
+        self.W[:, :, 0:2 * r:2] = C @ self.Vw.real  # two real products: cheaper than one complex
+        self.W[:, :, 1:2 * r:2] = -(C @ self.Vw.imag)
         self.W[:, :, 2 * r:] = D
         self.state = np.ascontiguousarray((Vi @ x0[..., None])[..., 0].astype(complex))
 
-    def advance(self, engine, u, u_prev, has_prev, Z, nb):
-        kernel = _kernels.modal_numba if engine == "numba" else _kernels.modal_numpy
-        kernel(self.lam, self.G0, self.G1, self.G01T, u, u_prev, has_prev, self.state, Z, nb)
+    def advance(self, engine, u, u_prev, has_prev, Z, L, nb):
+        """Advance one tile; returns the regressors as a (Ng, 2r + m, nb) operand."""
+        Ng, K = self.W.shape[0], self.W.shape[2]
+        if engine == "numba":  # design-major: each design's block is contiguous
+            Zt = Z[:Ng * K * L].reshape(Ng, K, L)
+            _kernels.modal_numba(self.lam, self.G0, self.G1, u, u_prev, has_prev,
+                                 self.state, Zt, nb)
+            return Zt[:, :, :nb]
+        if self.G01T is None:
+            r, m = self.G0.shape[1:]
+            self.G01T = np.concatenate([self.G0.reshape(Ng * r, m).T,
+                                        self.G1.reshape(Ng * r, m).T])
+        Zt = Z[:L * Ng * K].reshape(L, Ng, K)
+        _kernels.modal_numpy(self.lam, self.G0, self.G1, self.G01T, u, u_prev, has_prev,
+                             self.state, Zt, nb)
+        return Zt[:nb].transpose(1, 2, 0)
 
     def final_state(self):
         return (self.Vw @ self.state[..., None])[..., 0].real
@@ -177,8 +188,13 @@ class _DenseGroup:
         self.W = np.concatenate([C, D], axis=2)
         self.state = x0.copy()
 
-    def advance(self, engine, u, u_prev, has_prev, Z, nb):
-        _kernels.dense_numpy(self.Ad, self.Bd0, self.Bd1, u, u_prev, has_prev, self.state, Z, nb)
+    def advance(self, engine, u, u_prev, has_prev, Z, L, nb):
+        """Advance one tile; returns the regressors as a (Ng, n + m, nb) operand."""
+        Ng, K = self.W.shape[0], self.W.shape[2]
+        Zt = Z[:L * Ng * K].reshape(L, Ng, K)
+        _kernels.dense_numpy(self.Ad, self.Bd0, self.Bd1, u, u_prev, has_prev, self.state,
+                             Zt, nb)
+        return Zt[:nb].transpose(1, 2, 0)
 
     def final_state(self):
         return self.state
@@ -189,7 +205,14 @@ def _groups(Ad, Bd0, Bd1, C, D, x0):
     ``[(positions, group), ...]``, positions a slice when the group is all of them."""
     N = Ad.shape[0]
     lam, V = np.linalg.eig(Ad)
-    cond = np.linalg.cond(V)
+    try:  # the inverse is needed anyway; with it the 1-norm condition costs nothing
+        Vi = np.linalg.inv(V)
+        cond = np.abs(V).sum(axis=1).max(axis=-1) * np.abs(Vi).sum(axis=1).max(axis=-1)
+    except np.linalg.LinAlgError:  # an exactly singular basis somewhere: one by one
+        cond = np.linalg.cond(V, 1)
+        Vi = np.empty_like(V)
+        for i in np.flatnonzero(np.isfinite(cond) & (cond < _MODAL_COND_LIMIT)):
+            Vi[i] = np.linalg.inv(V[i])
     well = np.isfinite(cond) & (cond < _MODAL_COND_LIMIT)
     members: dict[bytes, list[int]] = {}
     for i in range(N):
@@ -201,7 +224,7 @@ def _groups(Ad, Bd0, Bd1, C, D, x0):
         if key == b"dense":
             grp = _DenseGroup(Ad[sel], Bd0[sel], Bd1[sel], C[sel], D[sel], x0[sel])
         else:
-            grp = _ModalGroup(lam[sel], V[sel], Bd0[sel], Bd1[sel], C[sel], D[sel], x0[sel])
+            grp = _ModalGroup(lam[sel], V[sel], Vi[sel], Bd0[sel], Bd1[sel], C[sel], D[sel], x0[sel])
         out.append((sel, grp))
     return out
 
@@ -259,15 +282,14 @@ def _run(A, B, C, D, u, x0, dt, method, engine, sink, chunk) -> np.ndarray:
             L = int(max(16, min(T, _TILE_BYTES[engine] // max(1, 8 * Ng * K))))
             if Z is None or Z.size < L * Ng * K:  # one buffer, reused: no fresh pages
                 Z = np.empty(L * Ng * K)
-            Zt = Z[:L * Ng * K].reshape(L, Ng, K)
             u_prev = None
             for s in range(0, T, L):
                 e = min(T, s + L)
                 nb = e - s
                 ut = u[None, :, s:e] if shared else u[glob, :, s:e]
-                grp.advance(engine, ut, u_prev, s > 0, Zt, nb)
+                Zop = grp.advance(engine, ut, u_prev, s > 0, Z, L, nb)
                 tile = sink.target(glob, s, e, (Ng, p, nb))
-                np.matmul(grp.W, Zt[:nb].transpose(1, 2, 0), out=tile)
+                np.matmul(grp.W, Zop, out=tile)
                 sink.done(glob, s, e, tile)
                 u_prev = ut[:, :, -1]
             x_final[glob] = grp.final_state()
