@@ -170,6 +170,7 @@ def test_numba_and_numpy_engines_agree_and_match_forced_response(monkeypatch, sm
         pytest.skip("numba not installed")
     if small_tiles:  # many time tiles and design chunks: state carried across both
         monkeypatch.setattr(sim, "_TILE_BYTES", {"numba": 5000, "numpy": 7000})
+        monkeypatch.setattr(sim, "_DESIGN_TILE_BYTES", 3000)  # one design's tiles too
     batch, t, u = _bump_batch("study001", "fl.damping", 7)
     a = simulate_batch(batch, t, u, engine="numba", chunk=3)
     b = simulate_batch(batch, t, u, engine="numpy", chunk=4)
@@ -245,3 +246,43 @@ def test_near_critically_damped_cars_stay_exact(offset):
     ref = control.forced_response(sys, t, u).outputs
     for engine in ("numpy", "auto"):
         assert _rel_err(simulate_batch([sys], t, u, engine=engine).outputs[0], ref) < 1e-9
+
+
+def _critical_seat_damping(car) -> float:
+    """Seat damping [N·s/m] at which the full car's seat mode turns from oscillatory
+    to two real modes (bisection on the eigenvalues of the 16-state plant)."""
+    def n_real(c):
+        A = np.asarray(plant(dataclasses.replace(car, seat=dataclasses.replace(car.seat, damping=c))).A)
+        return int(np.sum(np.linalg.eigvals(A).imag == 0))
+
+    lo, hi = 1000.0, 30000.0
+    assert n_real(lo) != n_real(hi)
+    for _ in range(100):
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if n_real(mid) == n_real(lo) else (lo, mid)
+    return lo
+
+
+@pytest.mark.parametrize("offset", [1e-6, 1e-10, -1e-8])
+def test_near_critically_damped_full_car_with_seat_stays_exact(offset):
+    """The same near-defective seat mode inside the 16-state full car, batched with
+    ordinary designs (modal and dense groups in one chunk), every output, both
+    engines: within 1e-9 of forced_response, and the engines equal to 1e-12."""
+    car = presets.get("study001").params
+    c = _critical_seat_damping(car) * (1 - offset)
+    cars = [dataclasses.replace(car, seat=dataclasses.replace(car.seat, damping=d))
+            for d in (1000.0, c, 2500.0)]
+    systems = [plant(x) for x in cars]
+    Ad, _, _ = discretise(np.asarray(systems[1].A), np.asarray(systems[1].B), 1e-3)
+    assert np.linalg.cond(np.linalg.eig(Ad)[1]) > 1e4  # really near-defective
+    t = time_vector(1.5, 1e-3)
+    u = np.zeros((systems[0].ninputs, t.size))
+    u[0] = roads.HalfSineBump(0.05, 1.0, at=2.0).height(10.0 * t)
+    u[3] = 0.02 * np.sin(2 * np.pi * 3.0 * t)
+    res = {e: simulate_batch(systems, t, u, engine=e).outputs for e in ("numpy", "auto")}
+    for k, s in enumerate(systems):
+        ref = control.forced_response(s, t, u).outputs
+        for e in res:
+            assert _rel_err(res[e][k], ref) < 1e-9
+    scale = np.abs(res["numpy"]).max(axis=-1, keepdims=True) + 1e-300
+    assert (np.abs(res["auto"] - res["numpy"]) / scale).max() < 1e-12

@@ -14,14 +14,17 @@ controller would.
 
 :func:`simulate_batch` discretises N plants with one stacked matrix exponential and
 runs the recursion for all of them together.  The recursion is done in the modal
-coordinates of ``Ad`` (diagonal, so each step is one element-wise multiply-add over
-all designs and states; a numba kernel when installed, else a numpy loop); where an
-eigenvector basis is ill-conditioned (cond > 1e4) it falls back to dense batched
-products.  The state recursion only fills a tile of regressors ``[z, u]``; the
-outputs of a whole tile are one batched matrix product ``y = [CV, D] [z; u]``
-written straight into the result (or an ``out=`` buffer, or handed to streaming
-metrics).  Either way the result agrees with ``control.forced_response`` to
-rounding (tested to 1e-9 relative).
+coordinates of ``Ad`` (eigenvectors of ``A``, eigenvalues ``exp(lam dt)``: each step is
+one complex multiply-add per mode); where an eigenvector basis is ill-conditioned
+(1-norm condition number >= 1e4, as near critical damping) it falls back to the dense
+recursion.  The recursion only fills regressors ``[z, u]``; the outputs are BLAS
+products ``y = [CV, D] [z; u]``.  With numba installed the compiled recursion runs one
+design at a time (four modes in registers) and each time tile's outputs are one
+product from regressors still in cache, written straight into the result (or an
+``out=`` buffer); the pure-numpy route advances all designs of a chunk together, one
+vector operation per sample, and tiles feed the products (or the streaming metrics).
+Either way the result agrees with ``control.forced_response`` to rounding (tested to
+1e-9 relative on every output; the two engines to 1e-12).
 """
 
 from __future__ import annotations
@@ -46,8 +49,9 @@ __all__ = [
     "time_vector",
 ]
 
-# largest eigenvector condition number the modal recursion accepts: its error grows
-# with cond(V) (near critical damping 2e-7 at 2e6); above this the dense recursion runs
+# largest eigenvector condition number (1-norm, from the inverse the modal route needs
+# anyway) the modal recursion accepts: its error grows with cond(V) (near critical
+# damping 2e-7 at 2e6); from this on the dense recursion runs
 _MODAL_COND_LIMIT = 1e4
 # designs discretised and simulated together, and the regressor buffer of one time
 # tile: measured (CPU time, N = 1000 full cars) the compiled kernel likes small chunks
