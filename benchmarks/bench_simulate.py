@@ -80,7 +80,15 @@ def _peak_alloc(fn) -> float:
     return peak / 2**20
 
 
+# issue 13 section 1: (case, variant without the engine, least ratio asked for)
+TARGETS = [("quarter", "all outputs out=", 100), ("quarter", "all outputs", 100),
+           ("full", "all outputs out=", 50), ("full", "all outputs", 50),
+           ("full", "3 outputs out=", 100), ("full", "3 outputs", 100)]
+
+
 def run(case, n, n_loop, rounds, engines):
+    """Time one case; returns {variant: (best ratio, least and largest per-round ratio,
+    CPU-time ratio)} and prints the table."""
     batch, t, u, subset = _setup(case, n)
     systems = [batch.system(k) for k in range(n_loop)]
     p = len(batch.outputs)
@@ -124,14 +132,21 @@ def run(case, n, n_loop, rounds, engines):
     print(f"{case}: states {batch.nstates} outputs {p} N {n} T {t.size}; forced_response "
           f"{1e3 * min(loop_t):.3f} ms/design (rounds {', '.join(f'{1e3 * x:.2f}' for x in loop_t)}"
           f"; CPU {1e3 * min(loop_c):.3f})")
+    summary = {}
     for k, ts in var_t.items():
         ratios = [lt / bt for lt, bt in zip(loop_t, ts)]
+        summary[k] = (min(loop_t) / min(ts), min(ratios), max(ratios), min(loop_c) / min(var_c[k]))
         print(f"  {k:26s} {1e3 * min(ts):7.3f} ms/design  x{min(loop_t) / min(ts):6.1f} "
               f"(per-round x{min(ratios):.0f}-{max(ratios):.0f}) | CPU time "
               f"{1e3 * min(var_c[k]):.3f} ms, x{min(loop_c) / min(var_c[k]):.1f}")
     for k in (f"{engines[0]} all outputs", f"{engines[0]} all outputs out="):
         print(f"  peak allocated by '{k}': {_peak_alloc(variants[k]):.0f} MB "
               f"(output array {bufs['all'].nbytes / 2**20:.0f} MB)")
+    return summary
+
+
+def _load() -> str:
+    return "load average " + ", ".join(f"{x:.2f}" for x in os.getloadavg()) + " (2 cores)"
 
 
 def _peak_rss_mb() -> float:
@@ -201,11 +216,23 @@ def main():
         stream(args.stream_n, args.stream_child)
         return
     todo = args.only or ["quarter", "full", "stream"]
+    print(f"start: {_load()}")
     if "stream" in todo:
         run_stream(args.stream_n, args.rounds)
+    engines = args.engines.split(",")
+    summary = {}
     for case in ("quarter", "full"):
         if case in todo:
-            run(case, args.n, args.loop, args.rounds, args.engines.split(","))
+            summary[case] = run(case, args.n, args.loop, args.rounds, engines)
+    print(f"end: {_load()}")
+    print(f"issue 13 section 1, N {args.n}, 5 s at 1 ms, best of {args.rounds} against the "
+          "forced_response loop of the same run (per-round range; CPU-time ratio):")
+    for case, variant, target in TARGETS:
+        for eng in engines:
+            if case in summary:
+                best, lo, hi, cpu = summary[case][f"{eng} {variant}"]
+                print(f"  {case:7s} {eng:5s} {variant:17s} x{best:6.1f} (x{lo:.0f}-{hi:.0f}; CPU "
+                      f"x{cpu:.0f})  target >= {target}x: {'met' if best >= target else 'NOT met'}")
     print(f"peak resident memory of this process {_peak_rss_mb():.0f} MB")
 
 
