@@ -65,7 +65,17 @@ _DESIGN_TILE_BYTES = 2**20
 
 
 def time_vector(duration: float, dt: float, start: float = 0.0) -> np.ndarray:
-    """Evenly spaced times ``start, start + dt, ..., start + duration`` [s]."""
+    """Evenly spaced times ``start, start + dt, ..., start + duration`` [s].
+
+    Parameters
+    ----------
+    duration : float
+        Length of the time span [s], > 0.
+    dt : float
+        Sample time [s], 0 < dt <= duration.
+    start : float
+        First time [s].
+    """
     if not (np.isfinite(duration) and duration > 0):
         raise ValueError(f"duration = {duration!r}: must be finite and > 0 [s]")
     if not (np.isfinite(dt) and 0 < dt <= duration):
@@ -381,7 +391,17 @@ class Response:
 
     def plot(self, *outputs: str, ax=None, **kwargs):
         """Time histories of the named outputs (default: every output), one axis
-        each (:func:`suspctl.plotting.plot_responses`); returns the Figure."""
+        each (:func:`suspctl.plotting.plot_responses`); returns the Figure.
+
+        Parameters
+        ----------
+        *outputs : str
+            Output names to plot (none: all).
+        ax : matplotlib Axes or sequence of Axes, optional
+            Where to draw (default a new figure).
+        **kwargs
+            Passed on to :func:`suspctl.plotting.plot_response`.
+        """
         from .plotting import plot_response
 
         names = list(outputs) or list(self.output_names)
@@ -389,7 +409,13 @@ class Response:
 
     def to_dataframe(self, inputs: bool = False):
         """Every output (and input if ``inputs``) as a column, indexed by ``t`` [s]
-        (pandas is an optional extra)."""
+        (pandas is an optional extra).
+
+        Parameters
+        ----------
+        inputs : bool
+            Add the inputs as columns too.
+        """
         from .display import require_pandas
 
         pd = require_pandas()
@@ -399,7 +425,13 @@ class Response:
         return pd.DataFrame(data, index=pd.Index(self.t, name="t"))
 
     def window(self, t0: float | None = None, t1: float | None = None) -> Response:
-        """The part of the response with ``t0 <= t <= t1``."""
+        """The part of the response with ``t0 <= t <= t1``.
+
+        Parameters
+        ----------
+        t0, t1 : float, optional
+            First and last time kept [s] (None: the start or the end).
+        """
         keep = np.ones(self.t.shape, bool)
         if t0 is not None:
             keep &= self.t >= t0 - 1e-12
@@ -414,6 +446,17 @@ class BatchResponse:
     """Time responses of N systems: ``outputs`` has shape (N, p, T).
 
     ``np.asarray(response)`` is ``outputs``; ``response["heave_acc"]`` is (N, T).
+
+    Attributes
+    ----------
+    t : ndarray, shape (T,)
+        Times [s].
+    outputs : ndarray, shape (N, p, T)
+        Every output of every design, in SI units.
+    output_names : tuple of str
+        Names of the p outputs, in order.
+    final_state : ndarray, shape (N, n), optional
+        State of every design at ``t[-1]``.
     """
 
     t: np.ndarray
@@ -578,6 +621,10 @@ def simulate(plant, road_or_inputs, t, *, x0=None, method: str = "foh",
     x0 : array_like, optional
         Initial state (default zero: static equilibrium).
     method : {"foh", "zoh"}
+        Input interpolation between samples (``"foh"`` as ``forced_response``).
+    **road_kwargs
+        Options of :func:`suspctl.roads.road_inputs` when ``road_or_inputs`` is a
+        Profile: ``speed`` [m/s], ``wheelbase`` [m], ``right``, ``delay`` [s].
 
     Returns
     -------

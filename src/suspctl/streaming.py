@@ -63,25 +63,51 @@ class _Metric:
         self.name = name
 
     def bind(self, N: int, t: np.ndarray) -> None:
+        """Prepare for a batch of ``N`` designs sampled at times ``t`` [s] (clears any
+        earlier accumulation)."""
         self.N, self.t = N, t
+        self._bind(N, t)
 
-    def update(self, designs, s: int, e: int, y: np.ndarray) -> None:  # pragma: no cover
+    def update(self, designs, s: int, e: int, y: np.ndarray) -> None:
+        """Fold one tile in: ``y`` (designs, e - s) holds the output of ``designs`` (a
+        slice or index array) at samples ``s .. e - 1``, in the output's SI unit."""
+        self._update(designs, s, e, y)
+
+    def result(self) -> dict:
+        """The metric of every design: ``{name: (N,) array, ...}`` (SI units, times in s)."""
+        return self._result()
+
+    def _bind(self, N, t):
+        pass
+
+    def _update(self, designs, s, e, y):  # pragma: no cover
         raise NotImplementedError
 
-    def result(self) -> dict:  # pragma: no cover
+    def _result(self):  # pragma: no cover
         raise NotImplementedError
 
 
 class Rms(_Metric):
     """Root mean square of an output over ``window = (t0, t1)`` [s] (default: all t),
-    trapezoidal as :func:`suspctl.analysis.metrics.rms`."""
+    trapezoidal as :func:`suspctl.analysis.metrics.rms`.
+
+    Parameters
+    ----------
+    output : str
+        Name of the plant output the metric reads.
+    window : (float or None, float or None), optional
+        Times ``(t0, t1)`` [s] the metric covers (None: the start or the end; default
+        all of ``t``).
+    name : str, optional
+        Key of the result (default ``rms_<output>``).
+    """
 
     def __init__(self, output: str, window=None, name: str | None = None):
         super().__init__(output, name or f"rms_{output}")
         self.window = window
 
-    def bind(self, N, t):
-        super().bind(N, t)
+    def _bind(self, N, t):
+        super()._bind(N, t)
         k0, k1 = _window_range(t, self.window)
         tw = t[k0:k1]
         d = np.diff(tw)
@@ -91,30 +117,41 @@ class Rms(_Metric):
         self._w, self._span = w, tw[-1] - tw[0]
         self._acc = np.zeros(N)
 
-    def update(self, designs, s, e, y):
+    def _update(self, designs, s, e, y):
         w = self._w[s:e]
         if w.any():
             self._acc[designs] += (y * y) @ w
 
-    def result(self):
+    def _result(self):
         return {self.name: np.sqrt(self._acc / self._span)}
 
 
 class Peak(_Metric):
     """``max |y|`` over ``window`` and its time (the first such sample), as
-    :func:`suspctl.analysis.metrics.peak`: ``peak_<output>``, ``peak_<output>_time``."""
+    :func:`suspctl.analysis.metrics.peak`: ``peak_<output>``, ``peak_<output>_time``.
+
+    Parameters
+    ----------
+    output : str
+        Name of the plant output the metric reads.
+    window : (float or None, float or None), optional
+        Times ``(t0, t1)`` [s] the metric covers (None: the start or the end; default
+        all of ``t``).
+    name : str, optional
+        Key of the result (default ``peak_<output>``).
+    """
 
     def __init__(self, output: str, window=None, name: str | None = None):
         super().__init__(output, name or f"peak_{output}")
         self.window = window
 
-    def bind(self, N, t):
-        super().bind(N, t)
+    def _bind(self, N, t):
+        super()._bind(N, t)
         self._k0, self._k1 = _window_range(t, self.window)
         self._best = np.full(N, -np.inf)
         self._at = np.zeros(N, dtype=np.int64)
 
-    def update(self, designs, s, e, y):
+    def _update(self, designs, s, e, y):
         lo, hi = max(s, self._k0), min(e, self._k1)
         if hi <= lo:
             return
@@ -127,7 +164,7 @@ class Peak(_Metric):
         self._best[designs[better]] = v[better]
         self._at[designs[better]] = lo + k[better]
 
-    def result(self):
+    def _result(self):
         return {self.name: self._best.copy(), f"{self.name}_time": self.t[self._at]}
 
 
@@ -135,7 +172,19 @@ class TyreLoadRatio(Peak):
     """Peak dynamic tyre-load ratio ``max |F_dyn| / F_static`` [-] of a tyre-force
     output over ``window`` (>= 1 means the wheel leaves the road), and its time.
 
-    ``static_load`` [N] is a scalar or one value per design (shape (N,))."""
+    Parameters
+    ----------
+    output : str
+        Name of a dynamic tyre-force output [N] (or a tyre deflection [m], with
+        ``static_load`` then the static deflection).
+    static_load : float or array_like, shape (N,)
+        Static wheel load [N] (the same unit as the output), one value or one per design.
+    window : (float or None, float or None), optional
+        Times ``(t0, t1)`` [s] the metric covers (None: the start or the end; default
+        all of ``t``).
+    name : str, optional
+        Key of the result (default ``tyre_load_ratio_<output>``).
+    """
 
     def __init__(self, output: str, static_load, window=None, name: str | None = None):
         super().__init__(output, window, name or f"tyre_load_ratio_{output}")
@@ -144,14 +193,14 @@ class TyreLoadRatio(Peak):
             raise ValueError(f"static_load = {static_load!r}: must be finite and > 0 [N]")
         self.static_load = load
 
-    def bind(self, N, t):
+    def _bind(self, N, t):
         if self.static_load.ndim and self.static_load.shape != (N,):
             raise ValueError(f"static_load has shape {self.static_load.shape}; give one "
                              f"value or one per design ({N},)")
-        super().bind(N, t)
+        super()._bind(N, t)
 
-    def result(self):
-        r = super().result()
+    def _result(self):
+        r = super()._result()
         r[self.name] = r[self.name] / self.static_load
         return r
 
@@ -164,6 +213,15 @@ class FirstPeak(_Metric):
     The overall peak is known only at the end, so the metric keeps every local
     maximum that beats all earlier ones (the first qualifying one must) and drops
     those below ``threshold`` times the running peak: few per design in practice.
+
+    Parameters
+    ----------
+    output : str
+        Name of the plant output the metric reads.
+    threshold : float
+        Fraction [-] of the overall peak a local maximum must reach (0 to 1).
+    name : str, optional
+        Key of the result (default ``first_peak_<output>``).
     """
 
     def __init__(self, output: str, threshold: float = 0.01, name: str | None = None):
@@ -172,8 +230,8 @@ class FirstPeak(_Metric):
             raise ValueError(f"threshold = {threshold!r}: must be in [0, 1]")
         self.threshold = float(threshold)
 
-    def bind(self, N, t):
-        super().bind(N, t)
+    def _bind(self, N, t):
+        super()._bind(N, t)
         self._top = np.zeros(N)
         self._top_at = np.zeros(N, dtype=np.int64)
         self._top_val = np.zeros(N)
@@ -182,7 +240,7 @@ class FirstPeak(_Metric):
         self._tail_y = np.zeros(N)
         self._rec = [np.zeros(0, np.int64), np.zeros(0, np.int64), np.zeros(0), np.zeros(0)]
 
-    def update(self, designs, s, e, y):
+    def _update(self, designs, s, e, y):
         idx = np.arange(designs.start, designs.stop) if isinstance(designs, slice) else designs
         a = np.abs(y)
         # overall peak (first occurrence), as argmax
@@ -221,7 +279,7 @@ class FirstPeak(_Metric):
         keep = parts[3] >= self.threshold * self._top[parts[0]]
         self._rec = [p[keep] for p in parts]
 
-    def result(self):
+    def _result(self):
         value = self._top_val.copy()
         at = self._top_at.copy()
         d, k, val, mag = self._rec
@@ -242,19 +300,33 @@ class WeightedRms(Rms):
     """ISO 2631-1 frequency-weighted RMS acceleration a_w [m/s²] of an acceleration
     output over ``window``, as :func:`suspctl.analysis.comfort.weighted_rms`: the
     weighting filter runs tile by tile on the sampled output (first-order hold, state
-    carried between tiles), then the RMS."""
+    carried between tiles), then the RMS.
+
+    Parameters
+    ----------
+    output : str
+        Name of an acceleration output [m/s²].
+    kind : str
+        ISO 2631-1 weighting (:func:`suspctl.analysis.comfort.weighting`), e.g.
+        ``"Wk"`` (vertical, seated) or ``"Wd"`` (horizontal).
+    window : (float or None, float or None), optional
+        Times ``(t0, t1)`` [s] the metric covers (None: the start or the end; default
+        all of ``t``).
+    name : str, optional
+        Key of the result (default ``weighted_rms_<output>``).
+    """
 
     def __init__(self, output: str, kind: str = "Wk", window=None, name: str | None = None):
         super().__init__(output, window, name or f"weighted_rms_{output}")
         self.kind = kind
 
-    def bind(self, N, t):
+    def _bind(self, N, t):
         import control
 
         from .analysis.comfort import weighting
         from .sim import _groups, discretise
 
-        super().bind(N, t)
+        super()._bind(N, t)
         H = control.ss(weighting(self.kind))
         dt = (t[-1] - t[0]) / (t.size - 1)
         Ad, Bd0, Bd1 = discretise(np.asarray(H.A)[None], np.asarray(H.B)[None], dt)
@@ -264,7 +336,7 @@ class WeightedRms(Rms):
         self._state = np.zeros((N,) + self._filter.state.shape[1:], self._filter.state.dtype)
         self._u_prev = np.zeros((N, 1))
 
-    def update(self, designs, s, e, y):
+    def _update(self, designs, s, e, y):
         from . import _kernels
 
         f = self._filter
@@ -286,13 +358,23 @@ class WeightedRms(Rms):
         aw = np.matmul(rep(f.W), Z.transpose(1, 2, 0))[:, 0]
         self._state[designs] = state
         self._u_prev[designs] = y[:, -1:]
-        super().update(designs, s, e, aw)
+        super()._update(designs, s, e, aw)
 
 
 @dataclass(frozen=True)
 class ReducedResponse:
     """Per-design metrics of a batch simulation: ``response["rms_heave_acc"]`` has
-    shape (N,); ``metrics`` holds them all by name."""
+    shape (N,); ``metrics`` holds them all by name.
+
+    Attributes
+    ----------
+    t : ndarray, shape (T,)
+        Times of the simulation [s].
+    metrics : dict of str to ndarray
+        Each metric by name, shape (N,), in its output's SI unit (times in s).
+    final_state : ndarray, shape (N, n), optional
+        State of every design at ``t[-1]``.
+    """
 
     t: np.ndarray
     metrics: dict
@@ -313,7 +395,18 @@ class ReducedResponse:
 
 
 class ReduceSink:
-    """Hands each output tile of :func:`suspctl.simulate_batch` to the metrics."""
+    """Hands each output tile of :func:`suspctl.simulate_batch` to the metrics.
+
+    Parameters
+    ----------
+    metrics : list of streaming metrics
+        :class:`Rms`, :class:`Peak`, :class:`FirstPeak`, :class:`WeightedRms`,
+        :class:`TyreLoadRatio` (bound here to the batch and ``t``).
+    batch : suspctl.plants.PlantBatch
+        The designs simulated (checks the output names).
+    t : ndarray, shape (T,)
+        Times [s].
+    """
 
     def __init__(self, metrics, batch, t):
         metrics = list(metrics)
@@ -333,16 +426,45 @@ class ReduceSink:
         self._buf = np.empty(0)
 
     def target(self, designs, s, e, shape):
+        """A scratch array of ``shape`` (designs, outputs, e - s) for one tile.
+
+        Parameters
+        ----------
+        designs : slice or ndarray of int
+            Designs of the tile (unused: every tile shares one buffer).
+        s, e : int
+            First and one-past-last sample of the tile.
+        shape : tuple of int
+            (designs, outputs, samples).
+        """
         size = int(np.prod(shape))
         if self._buf.size < size:
             self._buf = np.empty(size)
         return self._buf[:size].reshape(shape)
 
     def done(self, designs, s, e, tile):
+        """Fold a finished tile into every metric.
+
+        Parameters
+        ----------
+        designs : slice or ndarray of int
+            Designs of the tile (rows of ``tile``).
+        s, e : int
+            First and one-past-last sample of the tile.
+        tile : ndarray, shape (designs, outputs, e - s)
+            The outputs of :attr:`outputs`, in SI units.
+        """
         for m, c in zip(self.metrics, self._col):
             m.update(designs, s, e, tile[:, c])
 
     def result(self, final_state) -> ReducedResponse:
+        """Every metric's result, as one :class:`ReducedResponse`.
+
+        Parameters
+        ----------
+        final_state : ndarray, shape (N, n)
+            State of every design at the last time.
+        """
         out: dict = {}
         for m in self.metrics:
             r = m.result()
