@@ -225,8 +225,9 @@ def main():
         if case in todo:
             summary[case] = run(case, args.n, args.loop, args.rounds, engines)
     print(f"end: {_load()}")
-    print(f"issue 13 section 1, N {args.n}, 5 s at 1 ms, best of {args.rounds} against the "
-          "forced_response loop of the same run (per-round range; CPU-time ratio):")
+    if summary:
+        print(f"issue 13 section 1, N {args.n}, 5 s at 1 ms, best of {args.rounds} against the "
+              "forced_response loop of the same run (per-round range; CPU-time ratio):")
     for case, variant, target in TARGETS:
         for eng in engines:
             if case in summary:
