@@ -14,14 +14,17 @@ controller would.
 
 :func:`simulate_batch` discretises N plants with one stacked matrix exponential and
 runs the recursion for all of them together.  The recursion is done in the modal
-coordinates of ``Ad`` (diagonal, so each step is one element-wise multiply-add over
-all designs and states; a numba kernel when installed, else a numpy loop); where an
-eigenvector basis is ill-conditioned (cond > 1e4) it falls back to dense batched
-products.  The state recursion only fills a tile of regressors ``[z, u]``; the
-outputs of a whole tile are one batched matrix product ``y = [CV, D] [z; u]``
-written straight into the result (or an ``out=`` buffer, or handed to streaming
-metrics).  Either way the result agrees with ``control.forced_response`` to
-rounding (tested to 1e-9 relative).
+coordinates of ``Ad`` (eigenvectors of ``A``, eigenvalues ``exp(lam dt)``: each step is
+one complex multiply-add per mode); where an eigenvector basis is ill-conditioned
+(1-norm condition number >= 1e4, as near critical damping) it falls back to the dense
+recursion.  The recursion only fills regressors ``[z, u]``; the outputs are BLAS
+products ``y = [CV, D] [z; u]``.  With numba installed the compiled recursion runs one
+design at a time (four modes in registers) and each time tile's outputs are one
+product from regressors still in cache, written straight into the result (or an
+``out=`` buffer); the pure-numpy route advances all designs of a chunk together, one
+vector operation per sample, and tiles feed the products (or the streaming metrics).
+Either way the result agrees with ``control.forced_response`` to rounding (tested to
+1e-9 relative on every output; the two engines to 1e-12).
 """
 
 from __future__ import annotations
@@ -46,18 +49,33 @@ __all__ = [
     "time_vector",
 ]
 
-# largest eigenvector condition number the modal recursion accepts: its error grows
-# with cond(V) (near critical damping 2e-7 at 2e6); above this the dense recursion runs
+# largest eigenvector condition number (1-norm, from the inverse the modal route needs
+# anyway) the modal recursion accepts: its error grows with cond(V) (near critical
+# damping 2e-7 at 2e6); from this on the dense recursion runs
 _MODAL_COND_LIMIT = 1e4
 # designs discretised and simulated together, and the regressor buffer of one time
 # tile: measured (CPU time, N = 1000 full cars) the compiled kernel likes small chunks
 # that stay in cache, the numpy loop long ones (fewer interpreted steps per design)
 _CHUNK = {"numba": 128, "numpy": 1024}
 _TILE_BYTES = {"numba": 4 * 2**20, "numpy": 8 * 2**20}
+# regressors of ONE design when the compiled kernel writes straight into an output
+# array: a tile that stays in the core's L2 cache while BLAS reads it (measured 25-30 %
+# faster than tiles of many designs, whose regressors fall out to L3)
+_DESIGN_TILE_BYTES = 2**20
 
 
 def time_vector(duration: float, dt: float, start: float = 0.0) -> np.ndarray:
-    """Evenly spaced times ``start, start + dt, ..., start + duration`` [s]."""
+    """Evenly spaced times ``start, start + dt, ..., start + duration`` [s].
+
+    Parameters
+    ----------
+    duration : float
+        Length of the time span [s], > 0.
+    dt : float
+        Sample time [s], 0 < dt <= duration.
+    start : float
+        First time [s].
+    """
     if not (np.isfinite(duration) and duration > 0):
         raise ValueError(f"duration = {duration!r}: must be finite and > 0 [s]")
     if not (np.isfinite(dt) and 0 < dt <= duration):
@@ -140,28 +158,39 @@ class _ModalGroup:
 
     dense = False
 
-    def __init__(self, lam, V, Bd0, Bd1, C, D, x0):
+    def __init__(self, lam, V, Vi, Bd0, Bd1, C, D, x0):
         keep = _pairs(lam[0].imag == 0)
         weight = np.where(lam[0, keep].imag == 0, 1.0, 2.0)
-        Vi = np.linalg.inv(V)[:, keep]
+        Vi = Vi[:, keep]
         self.lam = np.ascontiguousarray(lam[:, keep])
         self.G0 = np.ascontiguousarray(Vi @ Bd0)
         self.G1 = np.ascontiguousarray(Vi @ Bd1)
         Ng, r, m = self.G0.shape
-        self.G01T = np.concatenate([self.G0.reshape(Ng * r, m).T,
-                                    self.G1.reshape(Ng * r, m).T])
+        self.G01T = None  # built by the numpy kernel on first use
         self.Vw = V[:, :, keep] * weight
-        CV = C @ self.Vw  # (Ng, p, r)
         p = C.shape[1]
         self.W = np.empty((Ng, p, 2 * r + m))
-        self.W[:, :, 0:2 * r:2] = CV.real
-        self.W[:, :, 1:2 * r:2] = -CV.imag
+        self.W[:, :, 0:2 * r:2] = C @ self.Vw.real  # two real products: cheaper than one complex
+        self.W[:, :, 1:2 * r:2] = -(C @ self.Vw.imag)
         self.W[:, :, 2 * r:] = D
         self.state = np.ascontiguousarray((Vi @ x0[..., None])[..., 0].astype(complex))
 
-    def advance(self, engine, u, u_prev, has_prev, Z, nb):
-        kernel = _kernels.modal_numba if engine == "numba" else _kernels.modal_numpy
-        kernel(self.lam, self.G0, self.G1, self.G01T, u, u_prev, has_prev, self.state, Z, nb)
+    def advance(self, engine, u, u_prev, has_prev, Z, L, nb):
+        """Advance one tile; returns the regressors as a (Ng, 2r + m, nb) operand."""
+        Ng, K = self.W.shape[0], self.W.shape[2]
+        if engine == "numba":  # design-major: each design's block is contiguous
+            Zt = Z[:Ng * K * L].reshape(Ng, K, L)
+            _kernels.modal_numba(self.lam, self.G0, self.G1, u, u_prev, has_prev,
+                                 self.state, Zt, nb)
+            return Zt[:, :, :nb]
+        if self.G01T is None:
+            r, m = self.G0.shape[1:]
+            self.G01T = np.concatenate([self.G0.reshape(Ng * r, m).T,
+                                        self.G1.reshape(Ng * r, m).T])
+        Zt = Z[:L * Ng * K].reshape(L, Ng, K)
+        _kernels.modal_numpy(self.lam, self.G0, self.G1, self.G01T, u, u_prev, has_prev,
+                             self.state, Zt, nb)
+        return Zt[:nb].transpose(1, 2, 0)
 
     def final_state(self):
         return (self.Vw @ self.state[..., None])[..., 0].real
@@ -177,19 +206,35 @@ class _DenseGroup:
         self.W = np.concatenate([C, D], axis=2)
         self.state = x0.copy()
 
-    def advance(self, engine, u, u_prev, has_prev, Z, nb):
-        _kernels.dense_numpy(self.Ad, self.Bd0, self.Bd1, u, u_prev, has_prev, self.state, Z, nb)
+    def advance(self, engine, u, u_prev, has_prev, Z, L, nb):
+        """Advance one tile; returns the regressors as a (Ng, n + m, nb) operand."""
+        Ng, K = self.W.shape[0], self.W.shape[2]
+        Zt = Z[:L * Ng * K].reshape(L, Ng, K)
+        _kernels.dense_numpy(self.Ad, self.Bd0, self.Bd1, u, u_prev, has_prev, self.state,
+                             Zt, nb)
+        return Zt[:nb].transpose(1, 2, 0)
 
     def final_state(self):
         return self.state
 
 
-def _groups(Ad, Bd0, Bd1, C, D, x0):
-    """Split N discretised designs into groups that share one recursion:
+def _groups(A, dt, Ad, Bd0, Bd1, C, D, x0):
+    """Split N discretised designs into groups that share one recursion.
+
+    The modal basis comes from the continuous ``A`` (same eigenvectors as ``Ad =
+    exp(A dt)``, eigenvalues ``exp(lam dt)``; 20 % cheaper than decomposing ``Ad``):
     ``[(positions, group), ...]``, positions a slice when the group is all of them."""
     N = Ad.shape[0]
-    lam, V = np.linalg.eig(Ad)
-    cond = np.linalg.cond(V)
+    lam, V = np.linalg.eig(A)
+    lam = np.exp(lam * dt)  # a real eigenvalue stays exactly real, a pair stays conjugate
+    try:  # the inverse is needed anyway; with it the 1-norm condition costs nothing
+        Vi = np.linalg.inv(V)
+        cond = np.abs(V).sum(axis=1).max(axis=-1) * np.abs(Vi).sum(axis=1).max(axis=-1)
+    except np.linalg.LinAlgError:  # an exactly singular basis somewhere: one by one
+        cond = np.linalg.cond(V, 1)
+        Vi = np.empty_like(V)
+        for i in np.flatnonzero(np.isfinite(cond) & (cond < _MODAL_COND_LIMIT)):
+            Vi[i] = np.linalg.inv(V[i])
     well = np.isfinite(cond) & (cond < _MODAL_COND_LIMIT)
     members: dict[bytes, list[int]] = {}
     for i in range(N):
@@ -201,7 +246,7 @@ def _groups(Ad, Bd0, Bd1, C, D, x0):
         if key == b"dense":
             grp = _DenseGroup(Ad[sel], Bd0[sel], Bd1[sel], C[sel], D[sel], x0[sel])
         else:
-            grp = _ModalGroup(lam[sel], V[sel], Bd0[sel], Bd1[sel], C[sel], D[sel], x0[sel])
+            grp = _ModalGroup(lam[sel], V[sel], Vi[sel], Bd0[sel], Bd1[sel], C[sel], D[sel], x0[sel])
         out.append((sel, grp))
     return out
 
@@ -237,6 +282,29 @@ class _ArraySink:
             self.out[designs, :, s:e] = tile
 
 
+def _design_by_design(grp, u, shared, designs, out, Z):
+    """The compiled modal recursion one design at a time, each time tile's outputs one
+    BLAS product ``out[i, :, s:e] = W_i Z_i`` from regressors still in cache; returns
+    the (possibly grown) regressor buffer ``Z``."""
+    T = u.shape[-1]
+    K = grp.W.shape[2]
+    L = int(max(16, min(T, _DESIGN_TILE_BYTES // (8 * K))))
+    if Z is None or Z.size < L * K:
+        Z = np.empty(L * K)
+    Zt = Z[:L * K].reshape(1, K, L)
+    for d, i in enumerate(designs):
+        one = slice(d, d + 1)
+        lam, G0, G1, state = grp.lam[one], grp.G0[one], grp.G1[one], grp.state[one]
+        u_prev = None
+        for s in range(0, T, L):
+            e = min(T, s + L)
+            ut = u[None, :, s:e] if shared else u[i:i + 1, :, s:e]
+            _kernels.modal_numba(lam, G0, G1, ut, u_prev, s > 0, state, Zt, e - s)
+            np.matmul(grp.W[d], Zt[0, :, :e - s], out=out[i, :, s:e])
+            u_prev = ut[:, :, -1]
+    return Z
+
+
 def _run(A, B, C, D, u, x0, dt, method, engine, sink, chunk) -> np.ndarray:
     """Discretise and simulate design chunk by design chunk, time tile by time tile,
     handing each output tile (designs, p, samples) to ``sink``; returns final states."""
@@ -253,21 +321,24 @@ def _run(A, B, C, D, u, x0, dt, method, engine, sink, chunk) -> np.ndarray:
     for a in range(0, N, chunk):
         b = min(N, a + chunk)
         Ad, Bd0, Bd1 = discretise(A[a:b], B[a:b], dt, method)
-        for sel, grp in _groups(Ad, Bd0, Bd1, C[a:b], D[a:b], x0[a:b]):
+        for sel, grp in _groups(A[a:b], dt, Ad, Bd0, Bd1, C[a:b], D[a:b], x0[a:b]):
             glob = slice(a + sel.start, a + sel.stop) if isinstance(sel, slice) else a + sel
             Ng, K = grp.W.shape[0], grp.W.shape[2]
+            if engine == "numba" and not grp.dense and isinstance(sink, _ArraySink):
+                Z = _design_by_design(grp, u, shared, np.arange(N)[glob], sink.out, Z)
+                x_final[glob] = grp.final_state()
+                continue
             L = int(max(16, min(T, _TILE_BYTES[engine] // max(1, 8 * Ng * K))))
             if Z is None or Z.size < L * Ng * K:  # one buffer, reused: no fresh pages
                 Z = np.empty(L * Ng * K)
-            Zt = Z[:L * Ng * K].reshape(L, Ng, K)
             u_prev = None
             for s in range(0, T, L):
                 e = min(T, s + L)
                 nb = e - s
                 ut = u[None, :, s:e] if shared else u[glob, :, s:e]
-                grp.advance(engine, ut, u_prev, s > 0, Zt, nb)
+                Zop = grp.advance(engine, ut, u_prev, s > 0, Z, L, nb)
                 tile = sink.target(glob, s, e, (Ng, p, nb))
-                np.matmul(grp.W, Zt[:nb].transpose(1, 2, 0), out=tile)
+                np.matmul(grp.W, Zop, out=tile)
                 sink.done(glob, s, e, tile)
                 u_prev = ut[:, :, -1]
             x_final[glob] = grp.final_state()
@@ -320,7 +391,17 @@ class Response:
 
     def plot(self, *outputs: str, ax=None, **kwargs):
         """Time histories of the named outputs (default: every output), one axis
-        each (:func:`suspctl.plotting.plot_responses`); returns the Figure."""
+        each (:func:`suspctl.plotting.plot_responses`); returns the Figure.
+
+        Parameters
+        ----------
+        *outputs : str
+            Output names to plot (none: all).
+        ax : matplotlib Axes or sequence of Axes, optional
+            Where to draw (default a new figure).
+        **kwargs
+            Passed on to :func:`suspctl.plotting.plot_response`.
+        """
         from .plotting import plot_response
 
         names = list(outputs) or list(self.output_names)
@@ -328,7 +409,13 @@ class Response:
 
     def to_dataframe(self, inputs: bool = False):
         """Every output (and input if ``inputs``) as a column, indexed by ``t`` [s]
-        (pandas is an optional extra)."""
+        (pandas is an optional extra).
+
+        Parameters
+        ----------
+        inputs : bool
+            Add the inputs as columns too.
+        """
         from .display import require_pandas
 
         pd = require_pandas()
@@ -338,7 +425,13 @@ class Response:
         return pd.DataFrame(data, index=pd.Index(self.t, name="t"))
 
     def window(self, t0: float | None = None, t1: float | None = None) -> Response:
-        """The part of the response with ``t0 <= t <= t1``."""
+        """The part of the response with ``t0 <= t <= t1``.
+
+        Parameters
+        ----------
+        t0, t1 : float, optional
+            First and last time kept [s] (None: the start or the end).
+        """
         keep = np.ones(self.t.shape, bool)
         if t0 is not None:
             keep &= self.t >= t0 - 1e-12
@@ -353,6 +446,17 @@ class BatchResponse:
     """Time responses of N systems: ``outputs`` has shape (N, p, T).
 
     ``np.asarray(response)`` is ``outputs``; ``response["heave_acc"]`` is (N, T).
+
+    Attributes
+    ----------
+    t : ndarray, shape (T,)
+        Times [s].
+    outputs : ndarray, shape (N, p, T)
+        Every output of every design, in SI units.
+    output_names : tuple of str
+        Names of the p outputs, in order.
+    final_state : ndarray, shape (N, n), optional
+        State of every design at ``t[-1]``.
     """
 
     t: np.ndarray
@@ -517,6 +621,10 @@ def simulate(plant, road_or_inputs, t, *, x0=None, method: str = "foh",
     x0 : array_like, optional
         Initial state (default zero: static equilibrium).
     method : {"foh", "zoh"}
+        Input interpolation between samples (``"foh"`` as ``forced_response``).
+    **road_kwargs
+        Options of :func:`suspctl.roads.road_inputs` when ``road_or_inputs`` is a
+        Profile: ``speed`` [m/s], ``wheelbase`` [m], ``right``, ``delay`` [s].
 
     Returns
     -------
