@@ -35,8 +35,6 @@ import suspctl
 # TEMPORARY (issue 11 section 5): module prefixes whose docstrings other branches are
 # fixing. Remove an entry as soon as its modules pass; the test below insists on it.
 PENDING: frozenset[str] = frozenset({
-    "suspctl.sim",
-    "suspctl.streaming",
 })
 
 # TEMPORARY: modules whose doctests fail on this branch (specs.py's uses a name it never

@@ -218,12 +218,33 @@ class _DenseGroup:
         return self.state
 
 
-def _groups(A, dt, Ad, Bd0, Bd1, C, D, x0):
+def recursion_groups(A, dt, Ad, Bd0, Bd1, C, D, x0):
     """Split N discretised designs into groups that share one recursion.
 
     The modal basis comes from the continuous ``A`` (same eigenvectors as ``Ad =
-    exp(A dt)``, eigenvalues ``exp(lam dt)``; 20 % cheaper than decomposing ``Ad``):
-    ``[(positions, group), ...]``, positions a slice when the group is all of them."""
+    exp(A dt)``, eigenvalues ``exp(lam dt)``; 20 % cheaper than decomposing ``Ad``).
+    A design whose eigenvector matrix has a 1-norm condition number of 1e4 or more
+    goes to the dense recursion.
+
+    Parameters
+    ----------
+    A : ndarray, shape (N, n, n)
+        Continuous-time state matrices [1/s].
+    dt : float
+        Sample step [s].
+    Ad, Bd0, Bd1 : ndarray
+        The exact first-order-hold discretisation (:func:`discretise`).
+    C, D : ndarray, shape (N, p, n) and (N, p, m)
+        Output matrices.
+    x0 : ndarray, shape (N, n)
+        Initial states.
+
+    Returns
+    -------
+    list of (slice or ndarray, object)
+        ``[(positions, group), ...]``: the designs of each group (a slice when the
+        group is all of them) and the recursion that advances them.
+    """
     N = Ad.shape[0]
     lam, V = np.linalg.eig(A)
     lam = np.exp(lam * dt)  # a real eigenvalue stays exactly real, a pair stays conjugate
@@ -321,7 +342,7 @@ def _run(A, B, C, D, u, x0, dt, method, engine, sink, chunk) -> np.ndarray:
     for a in range(0, N, chunk):
         b = min(N, a + chunk)
         Ad, Bd0, Bd1 = discretise(A[a:b], B[a:b], dt, method)
-        for sel, grp in _groups(A[a:b], dt, Ad, Bd0, Bd1, C[a:b], D[a:b], x0[a:b]):
+        for sel, grp in recursion_groups(A[a:b], dt, Ad, Bd0, Bd1, C[a:b], D[a:b], x0[a:b]):
             glob = slice(a + sel.start, a + sel.stop) if isinstance(sel, slice) else a + sel
             Ng, K = grp.W.shape[0], grp.W.shape[2]
             if engine == "numba" and not grp.dense and isinstance(sink, _ArraySink):

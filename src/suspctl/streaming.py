@@ -324,13 +324,13 @@ class WeightedRms(Rms):
         import control
 
         from .analysis.comfort import weighting
-        from .sim import _groups, discretise
+        from .sim import discretise, recursion_groups
 
         super()._bind(N, t)
         H = control.ss(weighting(self.kind))
         dt = (t[-1] - t[0]) / (t.size - 1)
         Ad, Bd0, Bd1 = discretise(np.asarray(H.A)[None], np.asarray(H.B)[None], dt)
-        (_, self._filter), = _groups(np.asarray(H.A)[None], dt, Ad, Bd0, Bd1,
+        (_, self._filter), = recursion_groups(np.asarray(H.A)[None], dt, Ad, Bd0, Bd1,
                                      np.asarray(H.C)[None], np.asarray(H.D)[None],
                                      np.zeros((1, H.nstates)))
         self._state = np.zeros((N,) + self._filter.state.shape[1:], self._filter.state.dtype)
