@@ -23,8 +23,9 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..analysis.metrics import rms
+from ..errors import unknown
 from ..roads import road_inputs
-from ..signals import base_of
+from ..signals import base_of, corner_of
 from ..sim import simulate, time_vector
 
 __all__ = ["LimitSet", "LimitCheck", "TunedToLimits", "tune_to_limits", "simulate_scenario"]
@@ -169,10 +170,10 @@ class LimitSet:
                              "simulate a plant form that outputs them")
         ratios = []
         for n in tyre:
-            corner = n[len("tyre_force"):].lstrip("_")
+            corner = corner_of(n)
             if corner not in static_loads:
-                raise KeyError(f"no static load for corner {corner!r}; have "
-                               f"{sorted(static_loads)}")
+                raise unknown("corner of the static wheel loads (pass "
+                              "params.static_wheel_loads())", corner, sorted(static_loads))
             ratios.append(float(np.abs(res[n]).max()) / float(static_loads[corner]))
         pt = max(float(np.abs(res[n]).max()) for n in travel)
         pr = max(ratios)

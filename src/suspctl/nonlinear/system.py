@@ -220,7 +220,7 @@ def assemble(car, limits: Limits, designs=None) -> NonlinearSystem:
     out_names = list(m.outputs)
     Dt_rows = []
     for name in out_names:
-        oa = model._resolve(by_name[name])[2]
+        oa = model.output_coefficients(by_name[name])[2]
         Dt_rows.append(np.broadcast_to((oa[..., None, :] @ Minv @ DtT)[..., 0, :], lead + (nc,)))
     Dt = np.stack(Dt_rows, axis=-2)
     # plant outputs extended by state outputs (sensors of full-state feedback)

@@ -162,8 +162,21 @@ class SecondOrderModel:
             "'velocity' (inputs road_vel_<c> [m/s])"
         )
 
-    def _resolve(self, o: OutputDef):
-        """Effective (q, v, a, r, rv) coefficients of an output (batched if the model is)."""
+    def output_coefficients(self, o: OutputDef):
+        """Effective coefficients of an output on positions, velocities, accelerations,
+        road displacements and road velocities (batched if the model is).
+
+        Parameters
+        ----------
+        o : OutputDef
+            One of :attr:`outputs`.
+
+        Returns
+        -------
+        tuple of ndarray
+            ``(q, v, a, r, rv)``; an element output (a spring or damper force) is
+            expanded through the element's stiffness and damping.
+        """
         if o.element is None:
             return o.q, o.v, o.a, o.r, o.rv
         e = o.element
@@ -195,7 +208,7 @@ class SecondOrderModel:
         for o in self.outputs:
             # y = q.q + v.(x_v + G r) + a.Minv(-K q - C(x_v + G r) + B_r r + B_u u)
             #     + (a.G + rv) r' + r.r ; the r' term makes an output improper
-            oq, ov, oa, orr, orv = self._resolve(o)
+            oq, ov, oa, orr, orv = self.output_coefficients(o)
             improper = vecmat(oa, G) + orv
             if np.any(np.abs(improper) > 1e-12 * max(1.0, float(np.abs(improper).max()))):
                 continue
@@ -238,7 +251,7 @@ class SecondOrderModel:
         for o in self.outputs:
             # position part must be a combination L of the deflections:
             # q.q + r.r = L (D q - E r)
-            oq, ov, oa, orr, orv = self._resolve(o)
+            oq, ov, oa, orr, orv = self.output_coefficients(o)
             lead = np.broadcast_shapes(np.shape(oq)[:-1], np.shape(orr)[:-1])
             target = np.concatenate([np.broadcast_to(oq, lead + np.shape(oq)[-1:]),
                                      np.broadcast_to(orr, lead + np.shape(orr)[-1:])], axis=-1)
