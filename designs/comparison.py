@@ -42,7 +42,7 @@ from suspctl.plants import plant
 from suspctl.plotting import plot_limits, plot_scatter
 from suspctl.report import Report, add_design_modes, add_parameters, lift_off_note
 from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
-from suspctl.signals import base_of
+from suspctl.signals import base_of, corner_of
 from suspctl.sim import time_vector
 from suspctl.specs import (
     ForceLimit,
@@ -144,10 +144,8 @@ def nonlinear_designs(params, found):
     label = "quarter" if params.corners.keys() == {""} else "full"
     ids = {"skyhook": "skyhook", "PD": "pd", "SAS": "sas", "LQR": "lqr", "H∞": "hinf"}
     lim = typical_limits(params)
-    corners = params.corners
-    c_pass = float(np.mean([c.damping for c in corners.values()]))
-    semi = lim.semi_active(0.2 * c_pass, 3.0 * c_pass)
-    ground = groundhook_design(found["skyhook"].plant, 0.5 * c_pass)
+    semi = lim.semi_active(*rules.semi_active_damper_range(params))
+    ground = groundhook_design(found["skyhook"].plant, rules.groundhook_coefficient(params))
     out = {f"passive.{label}": None}
     out.update({f"{ids[k]}.{label}": d for k, d in found.items()})
     out[f"groundhook.{label}"] = ground
@@ -163,7 +161,7 @@ def metrics(res, loads):
     travel = [n for n in res.output_names if base_of(n) == "travel"]
     tyre = [n for n in res.output_names if base_of(n) == "tyre_force"]
     force = [n for n in res.output_names if base_of(n) == "force"]
-    ratio = [rms(t, res[n]) / loads[n[len("tyre_force"):].lstrip("_")] for n in tyre]
+    ratio = [rms(t, res[n]) / loads[corner_of(n)] for n in tyre]
     return {"rms_heave_acc": rms(t, res["heave_acc"]),
             "rms_travel": max(rms(t, res[n]) for n in travel),
             "rms_tyre_load_ratio": max(ratio),

@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from suspctl import presets
-from suspctl.design import study002_ga
+from suspctl.design import rules, study002_ga
 from suspctl.design.rules import (
     absorber_reach,
     bryson_weights,
@@ -175,3 +175,15 @@ def test_study002_ga_is_the_thesis_problem():
         assert p.sprung_mass == pytest.approx(10 * p.unsprung_mass)
         assert p.tyre_stiffness == pytest.approx(12 * p.spring_stiffness)
         assert 15.0 <= p.unsprung_mass <= 35.0
+
+
+def test_semi_active_and_groundhook_rules_scale_the_passive_damping():
+    full = presets.get("study000").params
+    mean = sum(c.damping for c in full.corners.values()) / 4  # by hand over the 4 corners
+    assert rules.mean_passive_damping(full) == pytest.approx(mean, rel=1e-15)
+    assert rules.semi_active_damper_range(full) == pytest.approx((0.2 * mean, 3.0 * mean))
+    assert rules.groundhook_coefficient(QC, 0.5) == pytest.approx(0.5 * QC.damping)
+    with pytest.raises(ValueError, match="below"):
+        rules.semi_active_damper_range(QC, 2.0, 1.0)
+    with pytest.raises(ValueError, match="share"):
+        rules.groundhook_coefficient(QC, -1.0)

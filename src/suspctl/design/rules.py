@@ -38,21 +38,18 @@ import numpy as np
 from ..analysis.modes import modes
 from ..errors import unknown
 from ..model import car_model
+from ..signals import signal_name
 from .hinf import PeakConstraint
 from .idt import idt_for
 from .sas import SasGains
 
 __all__ = ["modal_mass_stiffness", "skyhook_coefficients", "sas_gains", "heave_pd",
            "pd_mode_gains", "static_tyre_deflections", "bryson_weights", "peak_constraints",
-           "AbsorberReach", "absorber_reach", "BODY_ACCELERATIONS"]
+           "AbsorberReach", "absorber_reach", "BODY_ACCELERATIONS", "mean_passive_damping",
+           "semi_active_damper_range", "groundhook_coefficient"]
 
 #: Body-acceleration outputs a comfort weight acts on (those the plant has).
 BODY_ACCELERATIONS = ("heave_acc", "pitch_acc", "roll_acc")
-
-
-def _at(base: str, corner: str) -> str:
-    """The signal ``base`` at a corner (``base`` alone for the quarter car's ``""``)."""
-    return f"{base}_{corner}" if corner else base
 
 
 def _positive(name: str, value) -> float:
@@ -119,7 +116,7 @@ def skyhook_coefficients(model, zeta: float = 0.7) -> dict[str, float]:
     params = car_model(model).params
     corners = params.corners
     share = params.sprung_mass / len(corners)
-    return {_at("force", c): 2 * zeta * np.sqrt(corner.spring_stiffness * share)
+    return {signal_name("force", c): 2 * zeta * np.sqrt(corner.spring_stiffness * share)
             for c, corner in corners.items()}
 
 
@@ -289,8 +286,8 @@ def bryson_weights(model, stroke: float, comfort: float = 1.0) -> dict[str, floa
     model = car_model(model)
     weights = {}
     for c, defl in static_tyre_deflections(model).items():
-        weights[_at("travel", c)] = 1 / stroke**2
-        weights[_at("tyre_defl", c)] = 1 / defl**2
+        weights[signal_name("travel", c)] = 1 / stroke**2
+        weights[signal_name("tyre_defl", c)] = 1 / defl**2
     weights.update({a: comfort for a in BODY_ACCELERATIONS if a in model.plant.output_labels})
     return weights
 
@@ -319,9 +316,9 @@ def peak_constraints(model, stroke: float, force: float, energy: float,
         Every travel, then every tyre deflection (if ``tyre``), then the force.
     """
     defl = static_tyre_deflections(model)
-    cons = [PeakConstraint(_at("travel", c), stroke, energy) for c in defl]
+    cons = [PeakConstraint(signal_name("travel", c), stroke, energy) for c in defl]
     if tyre:
-        cons += [PeakConstraint(_at("tyre_defl", c), d, energy) for c, d in defl.items()]
+        cons += [PeakConstraint(signal_name("tyre_defl", c), d, energy) for c, d in defl.items()]
     cons.append(PeakConstraint("force", force, energy))
     return cons
 
@@ -387,3 +384,61 @@ def absorber_reach(model, variables: dict) -> AbsorberReach:
     return AbsorberReach(mass_min=m_lo, mass_max=m_hi,
                          stiffness_max=variables["absorber.stiffness"][1],
                          lever_arm=abs(absorber.y), roll_inertia=params.roll_inertia)
+
+
+def mean_passive_damping(model) -> float:
+    """The car's passive strut damping, averaged over its corners [N·s/m].
+
+    Parameters
+    ----------
+    model : CarModel or parameter set
+        The car.
+
+    Returns
+    -------
+    float
+    """
+    corners = car_model(model).params.corners
+    return float(np.mean([c.damping for c in corners.values()]))
+
+
+def semi_active_damper_range(model, low: float = 0.2, high: float = 3.0) -> tuple[float, float]:
+    """Damping range of a semi-active damper replacing the passive one:
+    ``(low, high) ×`` :func:`mean_passive_damping`.
+
+    Parameters
+    ----------
+    model : CarModel or parameter set
+        The car.
+    low, high : float
+        Fractions of the passive damping, ``0 < low < high`` [-] (defaults: a damper
+        that reaches from a fifth to three times the passive one).
+
+    Returns
+    -------
+    (float, float)
+        ``(c_min, c_max)`` [N·s/m].
+    """
+    _positive("low", low)
+    _positive("high", high)
+    if not low < high:
+        raise ValueError(f"low = {low!r} must be below high = {high!r}")
+    c = mean_passive_damping(model)
+    return low * c, high * c
+
+
+def groundhook_coefficient(model, share: float = 0.5) -> float:
+    """Groundhook coefficient as a share of the passive damping [N·s/m].
+
+    Parameters
+    ----------
+    model : CarModel or parameter set
+        The car.
+    share : float
+        Fraction of :func:`mean_passive_damping` [-], > 0.
+
+    Returns
+    -------
+    float
+    """
+    return _positive("share", share) * mean_passive_damping(model)
