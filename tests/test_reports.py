@@ -181,3 +181,28 @@ def test_cli_show_prints_the_comparison_table(fast_reports, capsys):
     assert "bump.first_peak_heave_acc" in out and "6.894" in out and "specs:" in out
     assert cli(["show", "999", "--out", str(fast_reports)]) == 2
     assert "available: 000, 001" in capsys.readouterr().err
+
+
+def test_studies_run_with_one_blas_thread(tmp_path):
+    # A short search can end elsewhere when a threaded BLAS sums in another order, so
+    # the runner pins BLAS to one thread: the report is the same on every machine.
+    from suspctl.report.runner import run_studies
+    from suspctl.studies import Study
+
+    script = tmp_path / "probe.py"
+    script.write_text(
+        '"""Probe."""\nSTUDY = "probe"\n'
+        "def main(out_dir, fast=False):\n"
+        "    import json, pathlib\n"
+        "    from threadpoolctl import threadpool_info\n"
+        "    blas = [p['num_threads'] for p in threadpool_info() if p['user_api'] == 'blas']\n"
+        "    pathlib.Path(out_dir).mkdir(parents=True, exist_ok=True)\n"
+        "    pathlib.Path(out_dir, 'blas.json').write_text(json.dumps(blas))\n")
+    from threadpoolctl import threadpool_info, threadpool_limits
+
+    with threadpool_limits(limits=2, user_api="blas"):  # a machine with threaded BLAS
+        assert {p["num_threads"] for p in threadpool_info() if p["user_api"] == "blas"} == {2}
+        failures = run_studies([Study("probe", "Probe.", script)], out_dir=tmp_path / "out")
+    assert failures == 0
+    blas = json.loads((tmp_path / "out" / "blas.json").read_text())
+    assert blas and set(blas) == {1}

@@ -41,7 +41,17 @@ def run_studies(studies, out_dir: str | Path = "reports", fast: bool = False) ->
         Folder of the reports (one sub-folder per study, plus ``index.html``).
     fast : bool
         Passed to each study's ``main``: coarser grids and fewer samples.
+
+    Notes
+    -----
+    BLAS runs on one thread while the studies run (:func:`threadpoolctl.threadpool_limits`):
+    a short search (the fast mode's two-generation PD tuning) can end at another point
+    when the summation order of a multi-threaded BLAS changes the last bits, so one
+    thread makes the report the same on every machine and equal to what the tests
+    (``OPENBLAS_NUM_THREADS=1``) record; on the small matrices of a car, threads only
+    cost time.
     """
+    from threadpoolctl import threadpool_limits
     from tqdm.auto import tqdm
 
     out_dir = Path(out_dir)
@@ -52,7 +62,8 @@ def run_studies(studies, out_dir: str | Path = "reports", fast: bool = False) ->
         bar.set_postfix_str(study.id)
         t0 = time.perf_counter()
         try:
-            load_study(study).main(out_dir, fast=fast)
+            with threadpool_limits(limits=1, user_api="blas"):
+                load_study(study).main(out_dir, fast=fast)
         except Exception:  # noqa: BLE001 -- keep going: one broken study must not hide the others
             failures.append(study.id)
             print(f"\nstudy {study.id} failed:\n{traceback.format_exc()}", file=sys.stderr)
