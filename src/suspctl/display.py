@@ -15,6 +15,8 @@ import math
 
 import numpy as np
 
+from .docstrings import fill_doc
+
 __all__ = [
     "design_html",
     "design_repr",
@@ -34,6 +36,25 @@ _STYLE = ("border-collapse:collapse;font-size:12px;margin:4px 0",
           "border:1px solid #ccd;padding:2px 6px;text-align:left",
           "border:1px solid #ccd;padding:2px 6px;text-align:right;"
           "font-variant-numeric:tabular-nums")
+
+
+# The repr and the HTML view of each result take the same argument: documented once.
+def _one_argument(declaration: str, description: str) -> str:
+    return (f"Parameters\n----------\n{declaration}\n    {description}\n\n"
+            "Returns\n-------\nstr")
+
+
+_documented = fill_doc(
+    modal=_one_argument("an : ModalAnalysis", "The result of :func:`suspctl.analysis.modes`."),
+    design=_one_argument("d : DesignResult", "A design result (``name``, ``gains``, "
+                         "``sensors``, ``actuators``, ``timings``)."),
+    response=_one_argument("res : Response", "A time response (:func:`suspctl.simulate`)."),
+    frequency=_one_argument("fr : FrequencyResponse",
+                            "One input-output channel's frequency response."),
+    spec_rows=_one_argument("rows : sequence of SpecRow",
+                            "Evaluated specs (``id``, ``description``, ``value``, "
+                            "``relation``, ``limit``, ``unit``, ``passed``)."),
+)
 
 
 def _num(v, digits: int = 4) -> str:
@@ -111,34 +132,22 @@ def _mode_rows(an):
              r["f_undamped_hz"] if an.undamped else None) for r in an.rows()]
 
 
+@_documented
 def modes_repr(an) -> str:
     """One-line summary of a modal analysis (each damped mode's frequency and ζ).
 
-    Parameters
-    ----------
-    an : ModalAnalysis
-        The result of :func:`suspctl.analysis.modes`.
-
-    Returns
-    -------
-    str
+    {modal}
     """
     inner = ", ".join(f"{m.name} {m.frequency_hz:.3g} Hz ζ={m.damping_ratio:.3g}"
                       for m in an.damped)
     return f"<ModalAnalysis {len(an.damped)} modes: {inner}>"
 
 
+@_documented
 def modes_html(an) -> str:
     """HTML table of a modal analysis: per mode f_n [Hz], ζ, f_d [Hz], undamped f [Hz].
 
-    Parameters
-    ----------
-    an : ModalAnalysis
-        The result of :func:`suspctl.analysis.modes`.
-
-    Returns
-    -------
-    str
+    {modal}
     """
     return html_table(["mode", "dominant DOF", "f_n [Hz]", "ζ [-]", "f_d [Hz]",
                        "undamped f [Hz]"], _mode_rows(an),
@@ -191,17 +200,11 @@ def _sensor_matrix(d, value):
     return None
 
 
+@_documented
 def design_repr(d) -> str:
     """One-line summary of a design: name, γ if any, sensors -> actuators, the first gains.
 
-    Parameters
-    ----------
-    d : DesignResult
-        A design result (``name``, ``gains``, ``sensors``, ``actuators``, ``timings``).
-
-    Returns
-    -------
-    str
+    {design}
     """
     def text(k, v):
         m = _sensor_matrix(d, v)
@@ -218,17 +221,11 @@ def design_repr(d) -> str:
             f"{', '.join(d.actuators)}; gains {gains}{more}>")
 
 
+@_documented
 def design_html(d) -> str:
     """HTML tables of a design: facts (family, signals, stability, γ, timings, specs) and gains.
 
-    Parameters
-    ----------
-    d : DesignResult
-        A design result (``name``, ``gains``, ``sensors``, ``actuators``, ``timings``).
-
-    Returns
-    -------
-    str
+    {design}
     """
     facts = html_table(["", ""], _design_facts(d), caption=f"{type(d).__name__} {d.name}")
     plain = [(k, _gain_text(v)) for k, v in d.gains.items() if _sensor_matrix(d, v) is None]
@@ -258,17 +255,11 @@ def _signal_rows(res):
     return rows
 
 
+@_documented
 def response_repr(res) -> str:
     """One-line summary of a time response: samples, time span [s], outputs.
 
-    Parameters
-    ----------
-    res : Response
-        A time response (:func:`suspctl.simulate`).
-
-    Returns
-    -------
-    str
+    {response}
     """
     t = res.t
     span = f"{t[0]:.4g}-{t[-1]:.4g} s" if t.size else "empty"
@@ -277,17 +268,11 @@ def response_repr(res) -> str:
     return f"<Response {res.name!r}: {t.size} samples {span}; {shown}>"
 
 
+@_documented
 def response_html(res) -> str:
     """HTML table of a time response: per output its unit, min, max and RMS.
 
-    Parameters
-    ----------
-    res : Response
-        A time response (:func:`suspctl.simulate`).
-
-    Returns
-    -------
-    str
+    {response}
     """
     t = res.t
     cap = (f"Response {res.name}: {t.size} samples, {t[0]:.4g}-{t[-1]:.4g} s"
@@ -296,34 +281,22 @@ def response_html(res) -> str:
                       caption=cap)
 
 
+@_documented
 def frequency_repr(fr) -> str:
     """One-line summary of a frequency response: channel, grid [Hz], peak |G|.
 
-    Parameters
-    ----------
-    fr : FrequencyResponse
-        One input-output channel's frequency response.
-
-    Returns
-    -------
-    str
+    {frequency}
     """
     g, f = fr.peak()
     return (f"<FrequencyResponse {fr.input} -> {fr.output}: {fr.f.size} points "
             f"{fr.f[0]:.3g}-{fr.f[-1]:.3g} Hz; peak |G| {g:.4g} at {f:.3g} Hz>")
 
 
+@_documented
 def frequency_html(fr) -> str:
     """HTML table of a frequency response: channel, grid [Hz], peak |G| (and dB), |G| at the first frequency.
 
-    Parameters
-    ----------
-    fr : FrequencyResponse
-        One input-output channel's frequency response.
-
-    Returns
-    -------
-    str
+    {frequency}
     """
     from .signals import unit
 
@@ -339,18 +312,11 @@ def frequency_html(fr) -> str:
 
 
 # ------------------------------------------------------------------ specs
+@_documented
 def spec_rows_repr(rows) -> str:
     """Text table of evaluated specs, headed by how many passed.
 
-    Parameters
-    ----------
-    rows : sequence of SpecRow
-        Evaluated specs (``id``, ``description``, ``value``, ``relation``, ``limit``,
-        ``unit``, ``passed``).
-
-    Returns
-    -------
-    str
+    {spec_rows}
     """
     from .specs import format_rows
 
@@ -358,18 +324,11 @@ def spec_rows_repr(rows) -> str:
     return f"{passed} of {len(rows)} specs passed\n" + format_rows(list(rows))
 
 
+@_documented
 def spec_rows_html(rows) -> str:
     """HTML table of evaluated specs with pass/FAIL per row.
 
-    Parameters
-    ----------
-    rows : sequence of SpecRow
-        Evaluated specs (``id``, ``description``, ``value``, ``relation``, ``limit``,
-        ``unit``, ``passed``).
-
-    Returns
-    -------
-    str
+    {spec_rows}
     """
     passed = sum(bool(r.passed) for r in rows)
     body = [(r.id, r.description, r.value, f"{r.relation} {_num(r.limit)}", r.unit,

@@ -24,6 +24,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .docstrings import fill_doc
 from .errors import unknown
 
 __all__ = [
@@ -87,10 +88,22 @@ class _Metric:
         raise NotImplementedError
 
 
-class Rms(_Metric):
-    """Root mean square of an output over ``window = (t0, t1)`` [s] (default: all t),
-    trapezoidal as :func:`suspctl.analysis.metrics.rms`.
+class _Windowed(_Metric):
+    """A metric of one output over ``window = (t0, t1)`` [s], samples ``[_k0, _k1)``;
+    its result key defaults to ``<prefix>_<output>``."""
 
+    _prefix = ""
+
+    def __init__(self, output: str, window=None, name: str | None = None):
+        super().__init__(output, name or f"{self._prefix}_{output}")
+        self.window = window
+
+    def _bind(self, N, t):
+        super()._bind(N, t)
+        self._k0, self._k1 = _window_range(t, self.window)
+
+
+_WINDOWED_PARAMETERS = """
     Parameters
     ----------
     output : str
@@ -99,16 +112,29 @@ class Rms(_Metric):
         Times ``(t0, t1)`` [s] the metric covers (None: the start or the end; default
         all of ``t``).
     name : str, optional
-        Key of the result (default ``rms_<output>``).
+        Key of the result (default ``<prefix>_<output>``).
     """
 
-    def __init__(self, output: str, window=None, name: str | None = None):
-        super().__init__(output, name or f"rms_{output}")
-        self.window = window
+
+def _windowed(prefix: str):
+    """Decorator: the ``{windowed}`` Parameters of a windowed metric whose key starts
+    with ``prefix``."""
+    return fill_doc(windowed=_WINDOWED_PARAMETERS.replace("<prefix>", prefix))
+
+
+@_windowed("rms")
+class Rms(_Windowed):
+    """Root mean square of an output over ``window = (t0, t1)`` [s] (default: all t),
+    trapezoidal as :func:`suspctl.analysis.metrics.rms`.
+
+    {windowed}
+    """
+
+    _prefix = "rms"
 
     def _bind(self, N, t):
         super()._bind(N, t)
-        k0, k1 = _window_range(t, self.window)
+        k0, k1 = self._k0, self._k1
         tw = t[k0:k1]
         d = np.diff(tw)
         w = np.zeros(t.size)
@@ -126,28 +152,18 @@ class Rms(_Metric):
         return {self.name: np.sqrt(self._acc / self._span)}
 
 
-class Peak(_Metric):
+@_windowed("peak")
+class Peak(_Windowed):
     """``max |y|`` over ``window`` and its time (the first such sample), as
     :func:`suspctl.analysis.metrics.peak`: ``peak_<output>``, ``peak_<output>_time``.
 
-    Parameters
-    ----------
-    output : str
-        Name of the plant output the metric reads.
-    window : (float or None, float or None), optional
-        Times ``(t0, t1)`` [s] the metric covers (None: the start or the end; default
-        all of ``t``).
-    name : str, optional
-        Key of the result (default ``peak_<output>``).
+    {windowed}
     """
 
-    def __init__(self, output: str, window=None, name: str | None = None):
-        super().__init__(output, name or f"peak_{output}")
-        self.window = window
+    _prefix = "peak"
 
     def _bind(self, N, t):
         super()._bind(N, t)
-        self._k0, self._k1 = _window_range(t, self.window)
         self._best = np.full(N, -np.inf)
         self._at = np.zeros(N, dtype=np.int64)
 
