@@ -20,9 +20,19 @@ import control
 import numpy as np
 
 from ..closedloop import close_loop, loop_transfer, require_stable, with_state_outputs
+from ..docstrings import fill_doc
 
 __all__ = ["Design", "DesignResult", "static_controller", "combine_controllers", "finish",
-           "empty_controller"]
+           "empty_controller", "ROAD_PARAMETERS"]
+
+#: numpydoc lines of the ``road`` and ``t`` parameters of a design's ``simulate``
+#: (filled in with :func:`suspctl.docstrings.fill_doc`).
+ROAD_PARAMETERS = """
+road : Profile or dict or ndarray
+    The road profile, or the input samples by name.
+t : ndarray
+    Evenly spaced times [s].
+"""
 
 
 @runtime_checkable
@@ -197,15 +207,13 @@ class DesignResult:
                 f"build the plant in the design's form (inputs {list(self.plant.input_labels)})")
         return close_loop(target, self.controller, name=f"{self.name}_closed_{plant.name}")
 
+    @fill_doc(road=ROAD_PARAMETERS)
     def simulate(self, road, t, **road_kwargs):
         """Closed-loop response on a road (see :func:`suspctl.simulate`).
 
         Parameters
         ----------
-        road : Profile or dict or ndarray
-            The road profile, or the input samples by name.
-        t : ndarray
-            Evenly spaced times [s].
+        {road}
         **road_kwargs
             Road options of :func:`suspctl.roads.road_inputs` (``speed`` [m/s], ...).
 

@@ -27,33 +27,21 @@ import control
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from ..docstrings import fill_doc
 from ..errors import SolverError
-from ..model import CarModel, as_plant, require_model
+from ..model import CarModel, require_model
 from ..params import FullCar, HalfCarPitch, HalfCarRoll, QuarterCar
 from ..plants import plant as build_plant
 from ..sim import Response, check_time, input_array
-from .result import DesignResult, finish, static_controller
+from .result import ROAD_PARAMETERS, DesignResult
+from .velocity_feedback import (
+    actuator_inputs,
+    body_velocity_sensor,
+    corner_sensor,
+    corner_velocity_feedback,
+)
 
 __all__ = ["skyhook_design", "SemiActiveSkyhook", "clipped_skyhook", "body_velocity_sensor"]
-
-
-def _forces(plant) -> list[str]:
-    return [n for n in plant.input_labels if n.startswith("force")]
-
-
-def body_velocity_sensor(force: str) -> str:
-    """Body velocity signal above an actuator (``heave_vel`` for the quarter car).
-
-    Parameters
-    ----------
-    force : str
-        Actuator input name (``force`` or ``force_<c>``).
-
-    Returns
-    -------
-    str
-    """
-    return "heave_vel" if force == "force" else "body_vel_" + force[len("force_"):]
 
 
 def skyhook_design(model, c_sky: float | dict, name: str = "skyhook") -> DesignResult:
@@ -74,19 +62,9 @@ def skyhook_design(model, c_sky: float | dict, name: str = "skyhook") -> DesignR
     DesignResult
         ``gains = {"c_sky_<force>": c}`` [N·s/m]; ``info["law"]`` states the law.
     """
-    start = time.perf_counter()
-    plant = as_plant(model)
-    actuators = _forces(plant)
-    coeff = {a: float(c_sky[a] if isinstance(c_sky, dict) else c_sky) for a in actuators}
-    for a, c in coeff.items():
-        if not (np.isfinite(c) and c >= 0):
-            raise ValueError(f"c_sky[{a!r}] = {c!r}: must be finite and >= 0 [N·s/m]")
-    sensors = [body_velocity_sensor(a) for a in actuators]
-    K = -np.diag([coeff[a] for a in actuators])
-    controller = static_controller(K, sensors, actuators, name=name)
-    return finish(name, plant, controller, {f"c_sky_{a}": c for a, c in coeff.items()},
-                  {"law": "F_c = -c_sky * body velocity above corner c (ideal, active)"},
-                  start=start)
+    return corner_velocity_feedback(
+        model, c_sky, body_velocity_sensor, -1.0, "c_sky",
+        "F_c = -c_sky * body velocity above corner c (ideal, active)", name)
 
 
 def _without_strut_damping(params):
@@ -131,7 +109,7 @@ class SemiActiveSkyhook:
     @property
     def actuators(self) -> list[str]:
         """The damper force inputs (``force`` / ``force_<c>``)."""
-        return _forces(self.plant)
+        return actuator_inputs(self.plant)
 
     @property
     def controller(self):
@@ -188,15 +166,13 @@ class SemiActiveSkyhook:
             ratio = np.where(dissipative, self.c_sky * v_body / np.where(v_rel == 0, 1, v_rel), 0.0)
         return np.where(dissipative, np.clip(ratio, self.c_min, self.c_max), self.c_min)
 
+    @fill_doc(road=ROAD_PARAMETERS)
     def simulate(self, road, t, rtol: float = 1e-8, **road_kwargs) -> Response:
         """Nonlinear simulation on a road.
 
         Parameters
         ----------
-        road : Profile or dict or ndarray
-            The road profile, or the input samples by name.
-        t : ndarray
-            Evenly spaced times [s].
+        {road}
         rtol : float
             Relative tolerance of :func:`scipy.integrate.solve_ivp`.
         **road_kwargs
@@ -221,7 +197,7 @@ class SemiActiveSkyhook:
         fi = [p.input_labels.index(a) for a in self.actuators]
         ri = [k for k in range(len(p.input_labels)) if k not in fi]
         iv = [p.output_labels.index(body_velocity_sensor(a)) for a in self.actuators]
-        ir = [p.output_labels.index(a.replace("force", "travel_vel")) for a in self.actuators]
+        ir = [p.output_labels.index(corner_sensor(a, "travel_vel")) for a in self.actuators]
         if np.any(D[np.ix_(iv + ir, fi)]) or np.any(D[np.ix_(iv + ir, ri)]):
             raise ValueError("velocity sensors with feedthrough are not supported")
         road_u = u_all[ri]
