@@ -16,6 +16,7 @@ import numpy as np
 import scipy.linalg
 
 from ..analysis.norms import hinf_norm
+from ..docstrings import fill_doc
 from ..errors import MissingDependencyError, SolverError
 from .generalised import GeneralisedPlant
 
@@ -104,6 +105,20 @@ def _bisect(feasible, rtol, upper, what):
     return hi
 
 
+# What the two Riccati bisections share: the search and what it returns.
+_bisection = fill_doc(bisection="""
+    rtol : float
+        Relative width at which the bisection stops.
+    upper : float, optional
+        A first guess of a feasible γ (default 1, doubled until feasible).
+
+    Returns
+    -------
+    float
+        The smallest feasible γ found (within ``rtol`` above the optimum).
+    """)
+
+@_bisection
 def riccati_gamma(gp: GeneralisedPlant, rtol: float = 1e-6, upper: float | None = None) -> float:
     """Optimal state-feedback γ by bisection on the H-infinity Riccati equation
     (needs ``D11 = 0`` and ``D12' D12 > 0``).
@@ -118,15 +133,7 @@ def riccati_gamma(gp: GeneralisedPlant, rtol: float = 1e-6, upper: float | None 
     ----------
     gp : GeneralisedPlant
         State-feedback problem.
-    rtol : float
-        Relative width at which the bisection stops.
-    upper : float, optional
-        A first guess of a feasible γ (default 1, doubled until feasible).
-
-    Returns
-    -------
-    float
-        The smallest feasible γ found (within ``rtol`` above the optimum).
+    {bisection}
 
     Raises
     ------
@@ -156,6 +163,7 @@ def riccati_gamma(gp: GeneralisedPlant, rtol: float = 1e-6, upper: float | None 
     return _bisect(feasible, rtol, upper, "Riccati bisection")
 
 
+@_bisection
 def riccati_gamma_output(gp: GeneralisedPlant, rtol: float = 1e-6,
                          upper: float | None = None) -> float:
     """Optimal output-feedback γ by bisection on the two H-infinity Riccati
@@ -172,15 +180,7 @@ def riccati_gamma_output(gp: GeneralisedPlant, rtol: float = 1e-6,
     ----------
     gp : GeneralisedPlant
         Output-feedback problem (``C2``, ``D21`` given).
-    rtol : float
-        Relative width at which the bisection stops.
-    upper : float, optional
-        A first guess of a feasible γ (default 1, doubled until feasible).
-
-    Returns
-    -------
-    float
-        The smallest feasible γ found (within ``rtol`` above the optimum).
+    {bisection}
 
     Raises
     ------

@@ -205,12 +205,10 @@ class ScheduledHinfDesign:
                 f"{AB0.shape}; close it with close_at(plant, theta) on a plant of the "
                 "design's form")
         theta = float(np.sum((AB - AB0) * AB1) / np.sum(AB1 * AB1))
-        err = np.abs(AB0 + theta * AB1 - AB).max()
-        if err > 1e-8 * max(1.0, np.abs(AB).max()):
-            raise OutsideScheduleError(
-                f"plant {plant.name!r} is not on the design's scheduled family (off the "
-                f"line through its plants by {err:.3g} in [A B]), so it has no theta of its "
-                "own; close the gain at the measured theta with close_at(plant, theta)")
+        _require_on_line(AB0, AB1, theta, AB, 1e-8, lambda err: OutsideScheduleError(
+            f"plant {plant.name!r} is not on the design's scheduled family (off the "
+            f"line through its plants by {err:.3g} in [A B]), so it has no theta of its "
+            "own; close the gain at the measured theta with close_at(plant, theta)"))
         return theta
 
     def close(self, plant) -> control.StateSpace:
@@ -286,17 +284,24 @@ def _curvature(B2_1, D12_1, W1, eps, n, nw, nz):
     return symmetric(E + E.T)
 
 
+def _require_on_line(M0, M1, theta: float, M, rtol: float, error) -> None:
+    """Raise ``error(err)`` if ``M`` is off the line ``M0 + θ M1`` at ``theta`` by more
+    than ``rtol`` times its largest entry (at least 1); ``err`` is the largest entry of
+    ``|M0 + θ M1 - M|``."""
+    err = np.abs(M0 + theta * M1 - M).max()
+    if err > rtol * max(1.0, np.abs(M).max()):
+        raise error(err)
+
+
 def _affine_fit(mats, theta, what):
     """``(M0, M1)`` with ``M(θ) = M0 + θ M1`` through the end points, checked at all."""
     M1 = (mats[-1] - mats[0]) / (theta[-1] - theta[0])
     M0 = mats[0] - theta[0] * M1
     for k, (M, th) in enumerate(zip(mats, theta)):
-        err = np.abs(M0 + th * M1 - M).max()
-        if err > 1e-9 * max(1.0, np.abs(M).max()):
-            raise ValueError(
-                f"the plants' {what} matrices are not affine in theta (point {k}, error "
-                f"{err:.3g}); schedule on a quantity they are affine in, e.g. "
-                "theta = 1/sprung_mass, not the mass")
+        _require_on_line(M0, M1, th, M, 1e-9, lambda err, k=k: ValueError(
+            f"the plants' {what} matrices are not affine in theta (point {k}, error "
+            f"{err:.3g}); schedule on a quantity they are affine in, e.g. "
+            "theta = 1/sprung_mass, not the mass"))
     return M0, M1
 
 

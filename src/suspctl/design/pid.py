@@ -35,6 +35,7 @@ from scipy.optimize import NonlinearConstraint, differential_evolution
 from ..analysis.metrics import rms as rms_metric
 from ..analysis.metrics import step_metrics
 from ..closedloop import close_loop, closed_loop_batch
+from ..docstrings import fill_doc
 from ..errors import SpecNotMetError, UnstableSystemError, unknown
 from ..model import as_plant
 from ..sim import simulate_batch, time_vector
@@ -388,6 +389,17 @@ class PidStudy:
                           name=f"pid_{self.gain}_closed")
 
 
+# The road step both the gain sweep and the PD tuning judge a loop by.
+_step_test = fill_doc(step="""
+    step_input : str
+        Road input stepped by ``step_height`` [m] at t = 0.
+    step_height : float
+        Step height [m].
+    window : (float, float)
+        Simulation and RMS window [s].
+    """)
+
+@_step_test
 def pid_sweep(model, gain: str, values, *, measurement: str, actuators, output_map=None,
               response: str, step_input: str, step_height: float = 0.1,
               window=(0.0, 3.0), base=None, tau: float = 0.005, dt: float = 1e-3,
@@ -410,12 +422,7 @@ def pid_sweep(model, gain: str, values, *, measurement: str, actuators, output_m
         Actuator force per unit command (default 1 each).
     response : str
         Output whose step response is judged.
-    step_input : str
-        Road input stepped by ``step_height`` [m] at t = 0.
-    step_height : float
-        Step height [m].
-    window : (float, float)
-        Simulation and RMS window [s].
+    {step}
     base : dict, optional
         The other gains (default 0).
     tau : float
@@ -492,6 +499,7 @@ def _bound_side(value: float, lo: float, hi: float) -> str | None:
     return None
 
 
+@_step_test
 def tune_pd(model, *, measurement: str, actuators, output_map=None, response: str,
             step_input: str, step_height: float = 0.1, window=(0.0, 3.0),
             overshoot_max: float = 5.0, settling_max: float = 2.0,
@@ -515,12 +523,7 @@ def tune_pd(model, *, measurement: str, actuators, output_map=None, response: st
         Actuator force per unit command (default 1 each; see :func:`pid_controller`).
     response : str
         Output whose step response is judged (often the measurement itself).
-    step_input : str
-        Road input stepped by ``step_height`` [m] at t = 0.
-    step_height : float
-        Step height [m].
-    window : (float, float)
-        Simulation and RMS window [s].
+    {step}
     overshoot_max : float
         Overshoot limit [%] (classical, relative to the final value).
     settling_max : float
