@@ -39,6 +39,19 @@ def _previous_inputs(u, u_prev, has_prev, j0, nb):
     return u[:, :, j0 - 1:nb - 1]
 
 
+def _start_tile(Z, X, width, u, has_prev, state, nb):
+    """Write the tile's inputs into the regressor columns ``Z[:nb, :, width:]`` and, on
+    the very first tile, ``state`` into its first sample ``X[0]`` (``X`` the state
+    columns of ``Z``, as a view).  Returns ``(j0, n_new)``: the first sample the
+    recursion computes and how many it computes."""
+    if u.shape[1]:
+        Z[:nb, :, width:] = u.transpose(2, 0, 1)
+    j0 = 0 if has_prev else 1
+    if not has_prev:
+        X[0] = state
+    return j0, nb - j0
+
+
 def modal_numpy(lam, G0, G1, G01T, u, u_prev, has_prev, state, Z, nb):
     """Modal recursion over one tile with numpy (one vector operation per sample).
 
@@ -59,12 +72,7 @@ def modal_numpy(lam, G0, G1, G01T, u, u_prev, has_prev, state, Z, nb):
     Nc, r = lam.shape
     m = u.shape[1]
     Zc = Z[:nb, :, :2 * r].view(complex)  # (nb, Nc, r), a view
-    if m:
-        Z[:nb, :, 2 * r:] = u.transpose(2, 0, 1)
-    j0 = 0 if has_prev else 1
-    if not has_prev:
-        Zc[0] = state
-    n_new = nb - j0
+    j0, n_new = _start_tile(Z, Zc, 2 * r, u, has_prev, state, nb)
     if n_new <= 0:
         return
     g = None
@@ -95,12 +103,7 @@ def dense_numpy(Ad, Bd0, Bd1, u, u_prev, has_prev, state, Z, nb):
     n = Ad.shape[-1]
     m = u.shape[1]
     X = Z[:nb, :, :n]
-    if m:
-        Z[:nb, :, n:] = u.transpose(2, 0, 1)
-    j0 = 0 if has_prev else 1
-    if not has_prev:
-        X[0] = state
-    n_new = nb - j0
+    j0, n_new = _start_tile(Z, X, n, u, has_prev, state, nb)
     if n_new <= 0:
         return
     g = None
