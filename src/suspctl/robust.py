@@ -5,8 +5,9 @@ robustness tools.
 dense grid over a sprung-mass range, or samples of an uncertain car) and returns the
 worst H-infinity norm of the design's performance channel.  The Monte Carlo and
 worst-case analysis of any design over an uncertain car (batched, in-process or on
-Dask) lives in :mod:`suspctl.robustness` and :mod:`suspctl.uncertain`; its main names
-are re-exported here so that ``from suspctl import robust`` reaches all of it.
+Dask) lives in :mod:`suspctl.robustness` and :mod:`suspctl.uncertain`; every public
+name of :mod:`suspctl.robustness` and the uncertain car's main names are re-exported
+here so that ``from suspctl import robust`` reaches all of it.
 """
 
 from __future__ import annotations
@@ -16,21 +17,12 @@ import numpy as np
 from .analysis.norms import hinf_norm
 from .closedloop import with_state_outputs
 from .design.generalised import generalised_plant
-from .robustness import (
-    Analysis,
-    Requirement,
-    RobustResult,
-    WorstCase,
-    analyse,
-    evaluate,
-    worst_case,
-    worst_versus,
-)
+from .robustness import *  # noqa: F403 -- robust reaches all of suspctl.robustness
+from .robustness import __all__ as _robustness_names
 from .uncertain import Choice, Range, UncertainCar, sample
 
-__all__ = ["worst_norm", "norms_over", "Analysis", "Requirement", "RobustResult", "WorstCase",
-           "analyse", "evaluate", "worst_case", "worst_versus", "Range", "Choice",
-           "UncertainCar", "sample"]
+__all__ = ["worst_norm", "norms_over", *_robustness_names, "Range", "Choice", "UncertainCar",
+           "sample"]
 
 
 def _channel(design, disturbances, performance):
