@@ -3,8 +3,9 @@ import itertools
 
 import numpy as np
 import pytest
+from cars import P001, P003, P004, QC
 
-from suspctl import presets, roads
+from suspctl import roads
 from suspctl.analysis import first_peak
 from suspctl.closedloop import close_loop, closed_loop_batch
 from suspctl.covariance import iso8608_rms
@@ -39,11 +40,6 @@ from suspctl.specs import (
     assert_specs,
     evaluate_specs,
 )
-
-P003 = presets.get("study003").params
-P004 = presets.get("study004").params
-P001 = presets.get("study001").params
-QC = presets.get("study002").params
 
 
 # ------------------------------------------------------------------------- IDT

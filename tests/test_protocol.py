@@ -5,8 +5,9 @@ on a perturbed car is the same controller closed by hand on that car."""
 import control
 import numpy as np
 import pytest
+from cars import P003, P004, QC
 
-from suspctl import presets, roads
+from suspctl import roads
 from suspctl.closedloop import with_state_outputs
 from suspctl.design import (
     Bump,
@@ -36,9 +37,6 @@ from suspctl.errors import InfeasibleDesignError
 from suspctl.model import car_model
 from suspctl.specs import Scenario
 
-QC = presets.get("study002").params
-P003 = presets.get("study003").params
-P004 = presets.get("study004").params
 HEAVY = 1.5  # perturbed sprung mass factor
 
 

@@ -216,19 +216,25 @@ def test_mixed_batch_scatters_modal_and_dense_groups(monkeypatch):
         assert _rel_err(res.outputs[k], control.forced_response(s, t, u).outputs) < 1e-9
 
 
-def _critical_damping() -> float:
-    """Damping [N·s/m] at which the study-002 quarter car's body mode turns from
-    oscillatory to two real modes (bisection on the eigenvalues)."""
+def _mode_turns_real(a_of, lo: float, hi: float) -> float:
+    """Damping [N·s/m] in (lo, hi) at which the number of real eigenvalues of the
+    state matrix ``a_of(c)`` changes: a mode turns from oscillatory to two real modes
+    (bisection)."""
     def n_real(c):
-        A = np.asarray(quarter_car(dataclasses.replace(QC, damping=c)).A)
-        return int(np.sum(np.linalg.eigvals(A).imag == 0))
+        return int(np.sum(np.linalg.eigvals(a_of(c)).imag == 0))
 
-    lo, hi = 2000.0, 5000.0
     assert n_real(lo) != n_real(hi)
     for _ in range(100):
         mid = 0.5 * (lo + hi)
         lo, hi = (mid, hi) if n_real(mid) == n_real(lo) else (lo, mid)
     return lo
+
+
+def _critical_damping() -> float:
+    """Damping [N·s/m] at which the study-002 quarter car's body mode turns from
+    oscillatory to two real modes."""
+    return _mode_turns_real(
+        lambda c: np.asarray(quarter_car(dataclasses.replace(QC, damping=c)).A), 2000.0, 5000.0)
 
 
 @pytest.mark.parametrize("offset", [1e-4, 1e-6, 1e-8, 1e-10, 1e-12, -1e-6, -1e-10])
@@ -250,17 +256,11 @@ def test_near_critically_damped_cars_stay_exact(offset):
 
 def _critical_seat_damping(car) -> float:
     """Seat damping [N·s/m] at which the full car's seat mode turns from oscillatory
-    to two real modes (bisection on the eigenvalues of the 16-state plant)."""
-    def n_real(c):
-        A = np.asarray(plant(dataclasses.replace(car, seat=dataclasses.replace(car.seat, damping=c))).A)
-        return int(np.sum(np.linalg.eigvals(A).imag == 0))
+    to two real modes (eigenvalues of the 16-state plant)."""
+    def seat_damped(c):
+        return dataclasses.replace(car, seat=dataclasses.replace(car.seat, damping=c))
 
-    lo, hi = 1000.0, 30000.0
-    assert n_real(lo) != n_real(hi)
-    for _ in range(100):
-        mid = 0.5 * (lo + hi)
-        lo, hi = (mid, hi) if n_real(mid) == n_real(lo) else (lo, mid)
-    return lo
+    return _mode_turns_real(lambda c: np.asarray(plant(seat_damped(c)).A), 1000.0, 30000.0)
 
 
 @pytest.mark.parametrize("offset", [1e-6, 1e-10, -1e-8])
