@@ -33,12 +33,15 @@ def fill_doc(**parts: str):
     Raises
     ------
     ValueError
-        The docstring names a block that ``parts`` lacks, or names none at all.
+        The docstring names a block that ``parts`` lacks, or names none at all (a
+        stripped docstring, ``python -OO``, is left as it is).
     """
     blocks = {k: textwrap.dedent(v).strip("\n") for k, v in parts.items()}
 
     def fill(obj):
-        names = [m.group("name") for m in _PLACEHOLDER.finditer(obj.__doc__ or "")]
+        if obj.__doc__ is None:  # docstrings stripped (python -OO): nothing to fill
+            return obj
+        names = [m.group("name") for m in _PLACEHOLDER.finditer(obj.__doc__)]
         lacking = [n for n in names if n not in blocks]
         if lacking or not names:
             raise ValueError(f"{obj.__qualname__}'s docstring names "
