@@ -8,18 +8,9 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from suspctl import presets
+from suspctl import params, presets
 from suspctl.analysis import modes
-from suspctl.params import (
-    GRAVITY,
-    Absorber,
-    Corner,
-    FullCar,
-    HalfCarPitch,
-    HalfCarRoll,
-    QuarterCar,
-    Seat,
-)
+from suspctl.params import GRAVITY, Corner, FullCar, HalfCarPitch, HalfCarRoll, QuarterCar
 from suspctl.plants import (
     full_car,
     half_car_pitch,
@@ -296,8 +287,8 @@ def corners(draw):
 
 @st.composite
 def full_cars(draw):
-    seat = draw(st.sampled_from([None, Seat(mass=80, stiffness=4e4, damping=800, x=0.3, y=0.4)]))
-    absorber = draw(st.sampled_from([None, Absorber(mass=5, stiffness=900, damping=20, x=0.2, y=-0.3)]))
+    seat = draw(st.sampled_from([None, params.Seat(mass=80, stiffness=4e4, damping=800, x=0.3, y=0.4)]))
+    absorber = draw(st.sampled_from([None, params.Absorber(mass=5, stiffness=900, damping=20, x=0.2, y=-0.3)]))
     return FullCar(sprung_mass=500 + 100 * draw(positive), pitch_inertia=500 + 200 * draw(positive),
                    roll_inertia=100 + 50 * draw(positive), front_distance=0.5 + draw(positive) / 10,
                    rear_distance=0.5 + draw(positive) / 10, left_distance=0.4 + draw(positive) / 40,
@@ -340,7 +331,7 @@ def test_absorber_on_a_heavy_body_rings_at_its_tuning_frequency():
     """A light absorber on a body far heavier than it: its mode is sqrt(k/m)/2π and its
     shape is almost pure absorber motion (pins the absorber's mass/spring/mount wiring)."""
     base = _symmetric_full_car()
-    ab = Absorber(mass=2.0, stiffness=800.0, damping=0.0, x=0.3, y=-0.2)
+    ab = params.Absorber(mass=2.0, stiffness=800.0, damping=0.0, x=0.3, y=-0.2)
     car = dataclasses.replace(base, absorber=ab)
     mode = modes(car).find("absorber", which="undamped")
     assert mode.frequency_hz == pytest.approx(ab.tuning_frequency_hz, rel=2e-3)

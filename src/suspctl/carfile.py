@@ -36,15 +36,7 @@ import tomllib
 from pathlib import Path
 
 from .errors import CarFileError
-from .params import (
-    Absorber,
-    Corner,
-    FullCar,
-    HalfCarPitch,
-    HalfCarRoll,
-    QuarterCar,
-    Seat,
-)
+from .params import Absorber, Corner, FullCar, HalfCarPitch, HalfCarRoll, QuarterCar, Seat
 
 __all__ = ["CAR_TABLES", "car_toml", "load_car", "load_preset", "save_car"]
 

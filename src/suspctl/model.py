@@ -158,7 +158,7 @@ def require_model(model, who: str) -> CarModel:
     Parameters
     ----------
     model : CarModel
-        The car model.
+        The car model (anything else raises the ``TypeError`` below).
     who : str
         The calling function's name, for the message.
 

@@ -235,12 +235,13 @@ def road_inputs_of(names) -> list[str]:
 
 
 def corners_of(names) -> tuple[str, ...]:
-    """Corner suffixes of the road inputs among ``names``, in input order (each once).
+    """Corner suffixes of the road inputs among ``names``, in input order (each once):
+    the corners of :func:`road_inputs_of`.
 
     Parameters
     ----------
     names : iterable of str
-        Input names, e.g. ``plant.input_labels``.
+        Input names, as for :func:`road_inputs_of`.
 
     Returns
     -------

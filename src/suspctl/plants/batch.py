@@ -182,12 +182,13 @@ class PlantBatch(StateMatrices):
         return _index("output", self.outputs, name)
 
     def input_index(self, name: str) -> int:
-        """Position of input ``name``, as :meth:`output_index` for the inputs.
+        """Position of input ``name`` (``UnknownNameError`` listing the inputs); see
+        :meth:`output_index`.
 
         Parameters
         ----------
         name : str
-            Input name.
+            Input name, one of ``inputs``.
         """
         return _index("input", self.inputs, name)
 
