@@ -151,7 +151,30 @@ def units(params) -> dict[str, str]:
 
 
 @dataclass(frozen=True)
-class Corner:
+class _Body:
+    """The sprung-mass field first in :class:`QuarterCar` (kept apart so that the
+    strut fields of :class:`_Strut` follow it in the field order)."""
+
+    sprung_mass: float = param_field("kg", "positive")
+
+
+@dataclass(frozen=True)
+class _Strut:
+    """The wheel, strut and tyre fields that :class:`Corner` and :class:`QuarterCar`
+    share (documented on :class:`Corner`), validated from their metadata."""
+
+    unsprung_mass: float = param_field("kg", "positive")
+    spring_stiffness: float = param_field("N/m", "positive")
+    damping: float = param_field("N·s/m", "nonnegative")
+    tyre_stiffness: float = param_field("N/m", "positive")
+    tyre_damping: float = param_field("N·s/m", "nonnegative", default=0.0)
+
+    def __post_init__(self):
+        validate_fields(self)
+
+
+@dataclass(frozen=True)
+class Corner(_Strut):
     """One suspension corner: unsprung mass, suspension strut and tyre.
 
     The actuator of an active suspension acts in parallel with this strut.
@@ -170,15 +193,6 @@ class Corner:
         Vertical tyre damping [N·s/m]; 0 for the usual undamped-tyre model.
     """
 
-    unsprung_mass: float = param_field("kg", "positive")
-    spring_stiffness: float = param_field("N/m", "positive")
-    damping: float = param_field("N·s/m", "nonnegative")
-    tyre_stiffness: float = param_field("N/m", "positive")
-    tyre_damping: float = param_field("N·s/m", "nonnegative", default=0.0)
-
-    def __post_init__(self):
-        validate_fields(self)
-
 
 def _check_corner(owner: str, name: str, value) -> None:
     if not isinstance(value, Corner):
@@ -188,7 +202,7 @@ def _check_corner(owner: str, name: str, value) -> None:
 
 
 @dataclass(frozen=True)
-class QuarterCar:
+class QuarterCar(_Strut, _Body):
     """Two-mass quarter car: sprung (body) mass on a spring-damper strut, unsprung
     (wheel) mass on a tyre spring (and optional tyre damper).
 
@@ -198,27 +212,11 @@ class QuarterCar:
     ----------
     sprung_mass : float
         Body mass carried by this corner [kg].
-    unsprung_mass : float
-        Wheel (unsprung) mass [kg].
-    spring_stiffness : float
-        Suspension spring stiffness [N/m].
-    damping : float
-        Suspension damper coefficient [N·s/m].
-    tyre_stiffness : float
-        Vertical tyre stiffness [N/m].
-    tyre_damping : float
-        Vertical tyre damping [N·s/m] (default 0).
+    unsprung_mass, spring_stiffness, damping, tyre_stiffness, tyre_damping : float
+        The wheel, strut and tyre, as in :class:`Corner`: wheel (unsprung) mass [kg],
+        spring stiffness [N/m], damper coefficient [N·s/m], vertical tyre stiffness
+        [N/m] and tyre damping [N·s/m] (default 0).
     """
-
-    sprung_mass: float = param_field("kg", "positive")
-    unsprung_mass: float = param_field("kg", "positive")
-    spring_stiffness: float = param_field("N/m", "positive")
-    damping: float = param_field("N·s/m", "nonnegative")
-    tyre_stiffness: float = param_field("N/m", "positive")
-    tyre_damping: float = param_field("N·s/m", "nonnegative", default=0.0)
-
-    def __post_init__(self):
-        validate_fields(self)
 
     @property
     def corners(self) -> dict[str, Corner]:
