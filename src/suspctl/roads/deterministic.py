@@ -143,6 +143,26 @@ class FiniteBump(Profile):
     at: float = _coordinate()
     domain: str = "space"
 
+    def exosystem(self, speed: float | None = None) -> Exosystem:
+        """The bump as the output of an autonomous linear system (for exact RMS),
+        active from ``at`` for ``length``.
+
+        Parameters
+        ----------
+        speed : float, optional
+            Vehicle speed [m/s]; required for a space profile.
+        """
+        k = _time_scale(self, speed)
+        S, xi0, height, velocity = self._generator(k)
+        return Exosystem(S=S, xi0=xi0, height=height, velocity=velocity, start=self.at / k,
+                         duration=self.length / k)
+
+    def _generator(self, k: float):
+        """``S``, ``xi0`` and the height and velocity rows of the bump's exosystem, with
+        ``k`` units of the coordinate per second."""
+        raise NotImplementedError(f"{type(self).__name__} has no exosystem; use "
+                                  "HalfSineBump or CosineBump")
+
 
 @dataclass(frozen=True)
 class HalfSineBump(FiniteBump):
@@ -163,20 +183,10 @@ class HalfSineBump(FiniteBump):
         w = np.pi / self.length
         return np.where(inside, self.height_m * w * np.cos(w * (s - self.at)), 0.0)
 
-    def exosystem(self, speed: float | None = None) -> Exosystem:
-        """The bump as the output of an autonomous linear system (for exact RMS).
-
-        Parameters
-        ----------
-        speed : float, optional
-            Vehicle speed [m/s]; required for a space profile.
-        """
-        k = _time_scale(self, speed)
+    def _generator(self, k: float):
         w = np.pi / self.length * k
-        return Exosystem(S=np.array([[0.0, w], [-w, 0.0]]), xi0=np.array([0.0, 1.0]),
-                         height=np.array([self.height_m, 0.0]),
-                         velocity=np.array([0.0, self.height_m * w]),
-                         start=self.at / k, duration=self.length / k)
+        return (np.array([[0.0, w], [-w, 0.0]]), np.array([0.0, 1.0]),
+                np.array([self.height_m, 0.0]), np.array([0.0, self.height_m * w]))
 
 
 @dataclass(frozen=True)
@@ -187,7 +197,8 @@ class CosineBump(FiniteBump):
     Attributes
     ----------
     height_m, length, at, domain
-        As :class:`FiniteBump`: height h [m], length and start [m or s], coordinate.
+        Height h [m], length and start [m or s] and coordinate of the bump, the
+        fields of :class:`FiniteBump`.
     """
 
     def height(self, s):
@@ -200,21 +211,11 @@ class CosineBump(FiniteBump):
         w = 2 * np.pi / self.length
         return np.where(inside, 0.5 * self.height_m * w * np.sin(w * (s - self.at)), 0.0)
 
-    def exosystem(self, speed: float | None = None) -> Exosystem:
-        """The bump as the output of an autonomous linear system (for exact RMS).
-
-        Parameters
-        ----------
-        speed : float, optional
-            Vehicle speed [m/s]; required for a space profile.
-        """
-        k = _time_scale(self, speed)
+    def _generator(self, k: float):
         w = 2 * np.pi / self.length * k
         S = np.array([[0.0, 0.0, 0.0], [0.0, 0.0, w], [0.0, -w, 0.0]])
         h = 0.5 * self.height_m
-        return Exosystem(S=S, xi0=np.array([1.0, 0.0, 1.0]), height=np.array([h, 0.0, -h]),
-                         velocity=np.array([0.0, h * w, 0.0]), start=self.at / k,
-                         duration=self.length / k)
+        return S, np.array([1.0, 0.0, 1.0]), np.array([h, 0.0, -h]), np.array([0.0, h * w, 0.0])
 
     def velocity_energy(self, speed: float) -> float:
         """``∫ (dz/dt)² dt`` of the road velocity at ``speed`` [m²/s] (the disturbance
@@ -460,9 +461,20 @@ class PulseTrain(Profile):
         raise ValueError("a PulseTrain has no finite slope; use a displacement-input plant")
 
 
+@dataclass(frozen=True)
+class _Wave(Profile):
+    """The fields of the periodic waves :class:`Square` and :class:`Triangle`
+    (documented on :class:`Square`), zero before ``at``."""
+
+    amplitude_m: float = _height()
+    period: float = param_field(_S, "positive")
+    at: float = _coordinate()
+    domain: str = "space"
+
+
 @_old_names({"amplitude": "amplitude_m", "start": "at"})
 @dataclass(frozen=True)
-class Square(Profile):
+class Square(_Wave):
     """Square wave between +amplitude_m and -amplitude_m of the given period (from
     ``at``).
 
@@ -478,10 +490,6 @@ class Square(Profile):
         Coordinate of the profile.
     """
 
-    amplitude_m: float = _height()
-    period: float = param_field(_S, "positive")
-    at: float = _coordinate()
-    domain: str = "space"
     smooth = False
 
     def height(self, s):
@@ -496,26 +504,16 @@ class Square(Profile):
 
 @_old_names({"amplitude": "amplitude_m", "start": "at"})
 @dataclass(frozen=True)
-class Triangle(Profile):
+class Triangle(_Wave):
     """Triangle wave of amplitude ``amplitude_m`` and the given period, starting at 0
     and rising (from ``at``).
 
     Attributes
     ----------
-    amplitude_m : float
-        Amplitude [m].
-    period : float
-        Wavelength [m] or period [s].
-    at : float
-        Start [m or s].
-    domain : {"space", "time"}
-        Coordinate of the profile.
+    amplitude_m, period, at, domain
+        As :class:`Square`: amplitude [m], wavelength [m] or period [s], start [m or s]
+        and the profile's coordinate.
     """
-
-    amplitude_m: float = _height()
-    period: float = param_field(_S, "positive")
-    at: float = _coordinate()
-    domain: str = "space"
 
     def height(self, s):
         s = np.asarray(s, dtype=float)
@@ -542,10 +540,9 @@ class GaussianPulse(Profile):
         Peak height [m].
     width : float
         Standard deviation [m or s].
-    at : float
-        Centre [m or s].
-    domain : {"space", "time"}
-        Coordinate of the profile.
+    at, domain
+        Centre [m or s] and coordinate (``"space"`` or ``"time"``, as for
+        :class:`Profile`).
     """
 
     height_m: float = _height()
