@@ -360,7 +360,7 @@ def field_value(params, path: str) -> float:
     params : dataclass instance
         A parameter set.
     path : str
-        Field name, dotted for nested parts.
+        Field name, dotted for nested parts (as for :func:`field_unit`).
 
     Returns
     -------

@@ -52,6 +52,15 @@ def _check(p, cls):
         raise TypeError(f"expected suspctl.params.{cls.__name__}, got {type(p).__name__}")
 
 
+def _body(p, cls, name: str, corner_set: str) -> Assembly:
+    """The assembly of model ``name`` (corners ``CORNER_SETS[corner_set]``) with its
+    body's ``heave`` DOF, after checking that ``p`` is a ``cls``."""
+    _check(p, cls)
+    asm = Assembly(name, corners=CORNER_SETS[corner_set])
+    asm.dof("heave", p.sprung_mass)
+    return asm
+
+
 # ------------------------------------------------------------------ quarter car
 def quarter_car_mechanics(p: QuarterCar) -> SecondOrderModel:
     """Second-order form of the quarter car; DOFs ``heave`` (body) and ``wheel`` [m].
@@ -61,9 +70,7 @@ def quarter_car_mechanics(p: QuarterCar) -> SecondOrderModel:
     p : QuarterCar
         Validated parameters.
     """
-    _check(p, QuarterCar)
-    asm = Assembly("quarter_car", corners=CORNER_SETS["quarter"])
-    asm.dof("heave", p.sprung_mass)
+    asm = _body(p, QuarterCar, "quarter_car", "quarter")
     asm.dof("wheel", p.unsprung_mass)
     add_body_outputs(asm, ("heave",))
     add_corner(asm, "", p.corners[""], body_point={"heave": 1.0}, wheel_point={"wheel": 1.0})
@@ -99,11 +106,10 @@ def half_car_pitch_mechanics(p: HalfCarPitch) -> SecondOrderModel:
     Parameters
     ----------
     p : HalfCarPitch
-        Validated parameters.
+        Validated parameters; ``front_distance`` a and ``rear_distance`` b [m] place
+        the axles.
     """
-    _check(p, HalfCarPitch)
-    asm = Assembly("half_car_pitch", corners=CORNER_SETS["pitch"])
-    asm.dof("heave", p.sprung_mass)
+    asm = _body(p, HalfCarPitch, "half_car_pitch", "pitch")
     asm.dof("pitch", p.pitch_inertia, unit="rad")
     asm.dof("wheel_front", p.front.unsprung_mass)
     asm.dof("wheel_rear", p.rear.unsprung_mass)
@@ -121,8 +127,10 @@ def half_car_pitch(p: HalfCarPitch, road: str = "displacement") -> control.State
 
     Parameters
     ----------
-    p, road
-        The HalfCarPitch parameters and the road-input form, as for :func:`plant`.
+    p : HalfCarPitch
+        Validated pitch-plane parameters (axle distances, pitch inertia, two corners).
+    road : {"displacement", "velocity"}
+        Road-input form, as for :func:`plant`.
     """
     return half_car_pitch_mechanics(p).state_space(road)
 
@@ -136,11 +144,9 @@ def half_car_roll_mechanics(p: HalfCarRoll) -> SecondOrderModel:
     Parameters
     ----------
     p : HalfCarRoll
-        Validated parameters.
+        Validated parameters; ``p.axle`` chooses the wheel DOFs.
     """
-    _check(p, HalfCarRoll)
-    asm = Assembly("half_car_roll", corners=CORNER_SETS["roll"])
-    asm.dof("heave", p.sprung_mass)
+    asm = _body(p, HalfCarRoll, "half_car_roll", "roll")
     asm.dof("roll", p.roll_inertia, unit="rad")
     half_track, half_strut = 0.5 * p.track_width, 0.5 * p.strut_track
     if p.axle == "beam":
@@ -175,7 +181,8 @@ def half_car_roll(p: HalfCarRoll, road: str = "displacement") -> control.StateSp
     Parameters
     ----------
     p, road
-        The HalfCarRoll parameters and the road-input form, as for :func:`plant`.
+        The HalfCarRoll parameters (independent wheels or a beam axle) and the
+        road-input form, as for :func:`plant`.
     """
     return half_car_roll_mechanics(p).state_space(road)
 
@@ -189,11 +196,9 @@ def full_car_mechanics(p: FullCar) -> SecondOrderModel:
     Parameters
     ----------
     p : FullCar
-        Validated parameters.
+        Validated parameters, with the optional ``seat`` and ``absorber``.
     """
-    _check(p, FullCar)
-    asm = Assembly("full_car", corners=CORNER_SETS["full"])
-    asm.dof("heave", p.sprung_mass)
+    asm = _body(p, FullCar, "full_car", "full")
     asm.dof("pitch", p.pitch_inertia, unit="rad")
     asm.dof("roll", p.roll_inertia, unit="rad")
     for c in CORNER_SETS["full"]:
@@ -224,8 +229,10 @@ def full_car(p: FullCar, road: str = "displacement") -> control.StateSpace:
 
     Parameters
     ----------
-    p, road
-        The FullCar parameters and the road-input form, as for :func:`plant`.
+    p : FullCar
+        Validated parameters; ``p.seat`` and ``p.absorber``, when set, add their DOFs.
+    road : str
+        ``"displacement"`` or ``"velocity"``: the road-input form of :func:`plant`.
     """
     return full_car_mechanics(p).state_space(road)
 

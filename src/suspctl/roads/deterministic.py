@@ -355,10 +355,8 @@ class Sine(Profile):
     ----------
     amplitude_m : float
         Amplitude [m].
-    period : float
-        Wavelength [m] or period [s].
-    at : float
-        Start [m or s].
+    period, at : float
+        Wavelength [m] or period [s], and start [m or s].
     cycles : float, optional
         Number of periods (default: unlimited).
     domain : {"space", "time"}
