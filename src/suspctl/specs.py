@@ -319,6 +319,7 @@ class OutputLimit(Spec):
     scenario: Scenario
     window: tuple | None = None
     kind = ""  # row id prefix, set by each subclass
+    label = ""  # the metric in words, "{}" standing for the output; set by each subclass
 
     def measure(self, t, y) -> float:  # pragma: no cover - abstract
         """The metric of samples ``y`` at times ``t`` over the window.
@@ -333,8 +334,8 @@ class OutputLimit(Spec):
         raise NotImplementedError
 
     def describe(self) -> str:
-        """What the row measures, in words."""
-        raise NotImplementedError  # pragma: no cover - abstract
+        """What the row measures, in words (``label`` with the output's name)."""
+        return self.label.format(self.output)
 
     def evaluate(self, ctx):
         t, y = ctx.signal(self.scenario, self.output)
@@ -355,13 +356,10 @@ class RmsLimit(OutputLimit):
         test drive and the time window [s].
     """
 
-    kind = "rms"
+    kind, label = "rms", "RMS {}"
 
     def measure(self, t, y) -> float:
         return rms(t, y, self.window)
-
-    def describe(self) -> str:
-        return f"RMS {self.output}"
 
 
 @dataclass(frozen=True)
@@ -371,17 +369,13 @@ class PeakLimit(OutputLimit):
     Attributes
     ----------
     output, limit, scenario, window
-        As :class:`OutputLimit`: the output, its largest allowed peak (SI unit), the
-        test drive and the time window [s].
+        As :class:`OutputLimit`, ``limit`` being the largest allowed peak (SI unit).
     """
 
-    kind = "peak"
+    kind, label = "peak", "peak |{}|"
 
     def measure(self, t, y) -> float:
         return peak(t, y, self.window)[0]
-
-    def describe(self) -> str:
-        return f"peak |{self.output}|"
 
 
 _DEGREES = {"rad": "deg", "rad/s": "deg/s", "rad/s²": "deg/s²"}
@@ -547,6 +541,14 @@ class ForceLimit(WorstPeak):
     what = "|actuator force|"
 
 
+def _margin(ctx, actuator: str, key: str) -> float:
+    """Margin ``key`` of :func:`loop_margins` for the loop broken at ``actuator``."""
+    if ctx.design is None:
+        raise ValueError("margins need the DesignResult (plant and controller), not "
+                         "just the closed loop")
+    return loop_margins(ctx.design.loop(actuator))[key]
+
+
 @dataclass(frozen=True)
 class GainMargin(Spec):
     """Gain margin [dB] of the loop broken at ``actuator`` >= ``limit`` (needs a
@@ -564,10 +566,7 @@ class GainMargin(Spec):
     limit: float
 
     def evaluate(self, ctx):
-        if ctx.design is None:
-            raise ValueError("margins need the DesignResult (plant and controller), not "
-                             "just the closed loop")
-        value = loop_margins(ctx.design.loop(self.actuator))["gain_margin_db"]
+        value = _margin(ctx, self.actuator, "gain_margin_db")
         return SpecRow(f"gain_margin.{self.actuator}", f"gain margin at {self.actuator}",
                        value, self.limit, value >= self.limit, "dB", ">=")
 
@@ -578,19 +577,16 @@ class PhaseMargin(Spec):
 
     Attributes
     ----------
-    actuator : str
-        Actuator input where the loop is broken, e.g. ``"force_fl"``.
-    limit : float
-        Smallest allowed phase margin [deg].
+    actuator, limit
+        Actuator input where the loop is broken (as for :class:`GainMargin`) and the
+        smallest allowed phase margin [deg].
     """
 
     actuator: str
     limit: float
 
     def evaluate(self, ctx):
-        if ctx.design is None:
-            raise ValueError("margins need the DesignResult (plant and controller)")
-        value = loop_margins(ctx.design.loop(self.actuator))["phase_margin_deg"]
+        value = _margin(ctx, self.actuator, "phase_margin_deg")
         if not np.isfinite(value):
             value = float("inf")  # the loop gain never crosses 1: no phase limit
         return SpecRow(f"phase_margin.{self.actuator}", f"phase margin at {self.actuator}",
