@@ -152,8 +152,8 @@ def units(params) -> dict[str, str]:
 
 @dataclass(frozen=True)
 class _Body:
-    """The sprung-mass field first in :class:`QuarterCar` (kept apart so that the
-    strut fields of :class:`_Strut` follow it in the field order)."""
+    """The sprung-mass field every car starts with (kept apart so that, in
+    :class:`QuarterCar`, the strut fields of :class:`_Strut` follow it)."""
 
     sprung_mass: float = param_field("kg", "positive")
 
@@ -235,7 +235,7 @@ GRAVITY = 9.81
 
 
 @dataclass(frozen=True)
-class HalfCarPitch:
+class HalfCarPitch(_Body):
     """Four-DOF pitch-plane half car: body heave and pitch, front and rear wheel hop.
 
     ``front`` and ``rear`` are the corners of one side of the car (a "bicycle" model):
@@ -258,7 +258,6 @@ class HalfCarPitch:
         Rear corner (unsprung mass, strut, tyre).
     """
 
-    sprung_mass: float = param_field("kg", "positive")
     pitch_inertia: float = param_field("kg·m²", "positive")
     front_distance: float = param_field("m", "positive")
     rear_distance: float = param_field("m", "positive")
@@ -290,7 +289,7 @@ class HalfCarPitch:
 
 
 @dataclass(frozen=True)
-class HalfCarRoll:
+class HalfCarRoll(_Body):
     """Four-DOF roll-plane half car: body heave and roll, and either two independent
     wheels or one rigid (beam) axle with heave and roll.
 
@@ -322,7 +321,6 @@ class HalfCarRoll:
         Distance from a body pitch pivot forward of the axle to the axle [m], or None.
     """
 
-    sprung_mass: float = param_field("kg", "positive")
     roll_inertia: float = param_field("kg·m²", "positive")
     track_width: float = param_field("m", "positive")
     left: Corner = field(default=None)
@@ -435,7 +433,7 @@ class Absorber(MountedMass):
 
 
 @dataclass(frozen=True)
-class FullCar:
+class FullCar(_Body):
     """Seven-DOF full car (heave, pitch, roll, four wheels), optionally with a seat
     (8 DOF) and a tuned vibration absorber (one more DOF).
 
@@ -471,7 +469,6 @@ class FullCar:
         Optional tuned vibration absorber (adds the ``absorber`` DOF).
     """
 
-    sprung_mass: float = param_field("kg", "positive")
     pitch_inertia: float = param_field("kg·m²", "positive")
     roll_inertia: float = param_field("kg·m²", "positive")
     front_distance: float = param_field("m", "positive")
