@@ -151,7 +151,30 @@ def units(params) -> dict[str, str]:
 
 
 @dataclass(frozen=True)
-class Corner:
+class _Body:
+    """The sprung-mass field every car starts with (kept apart so that, in
+    :class:`QuarterCar`, the strut fields of :class:`_Strut` follow it)."""
+
+    sprung_mass: float = param_field("kg", "positive")
+
+
+@dataclass(frozen=True)
+class _Strut:
+    """The wheel, strut and tyre fields that :class:`Corner` and :class:`QuarterCar`
+    share (documented on :class:`Corner`), validated from their metadata."""
+
+    unsprung_mass: float = param_field("kg", "positive")
+    spring_stiffness: float = param_field("N/m", "positive")
+    damping: float = param_field("N·s/m", "nonnegative")
+    tyre_stiffness: float = param_field("N/m", "positive")
+    tyre_damping: float = param_field("N·s/m", "nonnegative", default=0.0)
+
+    def __post_init__(self):
+        validate_fields(self)
+
+
+@dataclass(frozen=True)
+class Corner(_Strut):
     """One suspension corner: unsprung mass, suspension strut and tyre.
 
     The actuator of an active suspension acts in parallel with this strut.
@@ -170,15 +193,6 @@ class Corner:
         Vertical tyre damping [N·s/m]; 0 for the usual undamped-tyre model.
     """
 
-    unsprung_mass: float = param_field("kg", "positive")
-    spring_stiffness: float = param_field("N/m", "positive")
-    damping: float = param_field("N·s/m", "nonnegative")
-    tyre_stiffness: float = param_field("N/m", "positive")
-    tyre_damping: float = param_field("N·s/m", "nonnegative", default=0.0)
-
-    def __post_init__(self):
-        validate_fields(self)
-
 
 def _check_corner(owner: str, name: str, value) -> None:
     if not isinstance(value, Corner):
@@ -188,7 +202,7 @@ def _check_corner(owner: str, name: str, value) -> None:
 
 
 @dataclass(frozen=True)
-class QuarterCar:
+class QuarterCar(_Strut, _Body):
     """Two-mass quarter car: sprung (body) mass on a spring-damper strut, unsprung
     (wheel) mass on a tyre spring (and optional tyre damper).
 
@@ -198,27 +212,11 @@ class QuarterCar:
     ----------
     sprung_mass : float
         Body mass carried by this corner [kg].
-    unsprung_mass : float
-        Wheel (unsprung) mass [kg].
-    spring_stiffness : float
-        Suspension spring stiffness [N/m].
-    damping : float
-        Suspension damper coefficient [N·s/m].
-    tyre_stiffness : float
-        Vertical tyre stiffness [N/m].
-    tyre_damping : float
-        Vertical tyre damping [N·s/m] (default 0).
+    unsprung_mass, spring_stiffness, damping, tyre_stiffness, tyre_damping : float
+        The wheel, strut and tyre, as in :class:`Corner`: wheel (unsprung) mass [kg],
+        spring stiffness [N/m], damper coefficient [N·s/m], vertical tyre stiffness
+        [N/m] and tyre damping [N·s/m] (default 0).
     """
-
-    sprung_mass: float = param_field("kg", "positive")
-    unsprung_mass: float = param_field("kg", "positive")
-    spring_stiffness: float = param_field("N/m", "positive")
-    damping: float = param_field("N·s/m", "nonnegative")
-    tyre_stiffness: float = param_field("N/m", "positive")
-    tyre_damping: float = param_field("N·s/m", "nonnegative", default=0.0)
-
-    def __post_init__(self):
-        validate_fields(self)
 
     @property
     def corners(self) -> dict[str, Corner]:
@@ -237,7 +235,7 @@ GRAVITY = 9.81
 
 
 @dataclass(frozen=True)
-class HalfCarPitch:
+class HalfCarPitch(_Body):
     """Four-DOF pitch-plane half car: body heave and pitch, front and rear wheel hop.
 
     ``front`` and ``rear`` are the corners of one side of the car (a "bicycle" model):
@@ -260,7 +258,6 @@ class HalfCarPitch:
         Rear corner (unsprung mass, strut, tyre).
     """
 
-    sprung_mass: float = param_field("kg", "positive")
     pitch_inertia: float = param_field("kg·m²", "positive")
     front_distance: float = param_field("m", "positive")
     rear_distance: float = param_field("m", "positive")
@@ -292,7 +289,7 @@ class HalfCarPitch:
 
 
 @dataclass(frozen=True)
-class HalfCarRoll:
+class HalfCarRoll(_Body):
     """Four-DOF roll-plane half car: body heave and roll, and either two independent
     wheels or one rigid (beam) axle with heave and roll.
 
@@ -324,7 +321,6 @@ class HalfCarRoll:
         Distance from a body pitch pivot forward of the axle to the axle [m], or None.
     """
 
-    sprung_mass: float = param_field("kg", "positive")
     roll_inertia: float = param_field("kg·m²", "positive")
     track_width: float = param_field("m", "positive")
     left: Corner = field(default=None)
@@ -437,7 +433,7 @@ class Absorber(MountedMass):
 
 
 @dataclass(frozen=True)
-class FullCar:
+class FullCar(_Body):
     """Seven-DOF full car (heave, pitch, roll, four wheels), optionally with a seat
     (8 DOF) and a tuned vibration absorber (one more DOF).
 
@@ -473,7 +469,6 @@ class FullCar:
         Optional tuned vibration absorber (adds the ``absorber`` DOF).
     """
 
-    sprung_mass: float = param_field("kg", "positive")
     pitch_inertia: float = param_field("kg·m²", "positive")
     roll_inertia: float = param_field("kg·m²", "positive")
     front_distance: float = param_field("m", "positive")
