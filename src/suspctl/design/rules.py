@@ -387,16 +387,17 @@ def absorber_reach(model, variables: dict) -> AbsorberReach:
 
 
 def mean_passive_damping(model) -> float:
-    """The car's passive strut damping, averaged over its corners [N·s/m].
+    """The car's passive strut damping, averaged over its corners.
 
     Parameters
     ----------
     model : CarModel or parameter set
-        The car.
+        The car whose struts are averaged.
 
     Returns
     -------
     float
+        Mean damping coefficient [N·s/m].
     """
     corners = car_model(model).params.corners
     return float(np.mean([c.damping for c in corners.values()]))
