@@ -55,7 +55,7 @@ def run(penalty: float = 1e-3):
             at = type(err).__name__
         tm = d.timings
         print(f"{label:<23}{d.generalised.n:>7}{d.gamma_lmi:>10.5g}{d.gamma_achieved:>10.5g}"
-              f"{ric:>10.5g}{rep:>13}{ach:>13}{at:>13}{tm['build_s']:>9.3f}{tm['compile_s']:>10.3f}"
+              f"{ric:>10.5g}{rep:>13}{ach:>13}{at:>13}{tm['build_s']:>9.3f}{tm.get('compile_s', float('nan')):>10.3f}"
               f"{tm['solve_s']:>9.3f}   (total {total:.2f} s)")
         if name in ("study002", "sun2011_quarter_car"):
             b = invariant_point_bound(params)
@@ -100,7 +100,7 @@ def constrained_designs():
         print(f"{label}: LMI bound {d.gamma_lmi:.5g}, achieved {d.gamma_achieved:.5g} "
               f"(bound/achieved - 1 = {d.gamma_lmi / d.gamma_achieved - 1:+.2%}), "
               f"unconstrained optimum {free.gamma_achieved:.5g}; build {tm['build_s']:.3f} s, "
-              f"compile {tm['compile_s']:.3f} s, solve {tm['solve_s']:.3f} s "
+              f"compile {tm.get('compile_s', float('nan')):.3f} s, solve {tm['solve_s']:.3f} s "
               f"(total {total:.2f} s)")
         for sig, pk in d.peaks.items():
             print(f"    {sig:<12} limit {pk['limit']:<10.5g} worst-case peak "

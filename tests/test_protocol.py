@@ -33,7 +33,7 @@ from suspctl.design import (
     tune_pd,
     tune_to_limits,
 )
-from suspctl.errors import InfeasibleDesignError
+from suspctl.errors import InfeasibleDesignError, UnknownNameError
 from suspctl.model import car_model
 from suspctl.specs import Scenario
 
@@ -177,9 +177,18 @@ def test_the_passive_result_has_an_empty_controller_and_its_car_as_loop():
     assert res.controller.nstates == 0
     chosen = res.params[res.chosen]
     np.testing.assert_array_equal(res.closed_loop.A, car_model(chosen).plant.A)
-    assert chosen.damping != QC.damping or len(res.params) == 1
+    # the chosen car is the design its objective value belongs to
+    from suspctl.design import evaluate_objectives
+
+    np.testing.assert_allclose(evaluate_objectives([chosen], [Objective("RC", "heave_acc", bump)])[0],
+                               res.F[res.chosen], rtol=1e-9)
+    # on a heavier car: the design's damping, the perturbed body mass
     heavy = quarter.replace(sprung_mass=HEAVY * QC.sprung_mass)
-    assert res.close(heavy.plant) is heavy.plant
+    by_hand = heavy.replace(damping=chosen.damping).plant
+    np.testing.assert_array_equal(res.close(heavy).A, by_hand.A)
+    assert not np.allclose(res.close(heavy).A, res.closed_loop.A)
+    with pytest.raises(TypeError, match="car_model"):
+        res.close(heavy.plant)  # parameters cannot be put on a bare plant
 
 
 def test_the_semi_active_skyhook_recloses_on_a_perturbed_car():
@@ -274,3 +283,40 @@ def test_lqr_without_a_stabilising_solution_is_an_infeasible_design():
                    inputs=["force"], outputs=["travel"], name="uncontrollable")
     with pytest.raises(InfeasibleDesignError, match="no stabilising solution"):
         lqr_design(p, {"travel": 1.0})
+
+
+def test_a_nonlinear_scenario_is_refused_on_the_linear_loop():
+    # tune_to_limits and LimitSet.check go through simulate_scenario's road cache; a
+    # scenario with travel limits must not quietly run on the linear closed loop.
+    from suspctl.design import NonlinearRoad, simulate_scenario
+    from suspctl.nonlinear import Limits
+
+    d = skyhook_design(car_model(QC), 2000.0)
+    bump = roads.HalfSineBump(0.05, 1.0)
+    linear = Scenario("bump", bump, duration=1.0, speed=10.0)
+    assert simulate_scenario(d, linear)["heave"].shape == (1001,)
+    with pytest.raises(ValueError, match="nonlinear"):
+        simulate_scenario(d, NonlinearRoad(bump, 1.0, Limits(lift_off=True), speed=10.0))
+
+
+def test_a_coefficient_dict_must_name_exactly_the_actuators():
+    pitch = car_model(P003)
+    ok = skyhook_design(pitch, {"force_front": 2000.0, "force_rear": 1800.0})
+    assert ok.gains == {"c_sky_force_front": 2000.0, "c_sky_force_rear": 1800.0}
+    with pytest.raises(UnknownNameError, match="force_rear"):   # one missing
+        skyhook_design(pitch, {"force_front": 2000.0})
+    with pytest.raises(UnknownNameError, match="force_rare"):   # one misspelt
+        skyhook_design(pitch, {"force_front": 2000.0, "force_rear": 1.0, "force_rare": 1.0})
+
+
+@pytest.mark.parametrize("coordinates", ["absolute", "deflection"])
+def test_hinf_keeps_the_plant_the_caller_passed(coordinates):
+    from suspctl.design import hinf_state_feedback
+
+    model = car_model(QC, road="velocity")
+    d = hinf_state_feedback(model, ["road_vel"], {"heave_acc": 1.0, "force": 1e-4},
+                            coordinates=coordinates)
+    assert d.plant is model.plant
+    assert "compile_s" not in d.timings or np.isfinite(d.timings["compile_s"])
+    np.testing.assert_allclose(np.sort_complex(d.close(model.plant).poles()),
+                               np.sort_complex(d.closed_loop.poles()), rtol=1e-9)

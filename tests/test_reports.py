@@ -201,7 +201,8 @@ def test_studies_run_with_one_blas_thread(tmp_path):
     from threadpoolctl import threadpool_info, threadpool_limits
 
     with threadpool_limits(limits=2, user_api="blas"):  # a machine with threaded BLAS
-        assert {p["num_threads"] for p in threadpool_info() if p["user_api"] == "blas"} == {2}
+        # (a single-threaded BLAS another package loads stays at 1)
+        assert 2 in {p["num_threads"] for p in threadpool_info() if p["user_api"] == "blas"}
         failures = run_studies([Study("probe", "Probe.", script)], out_dir=tmp_path / "out")
     assert failures == 0
     blas = json.loads((tmp_path / "out" / "blas.json").read_text())

@@ -10,6 +10,9 @@ import sys
 from pathlib import Path
 
 import pytest
+from conftest import DESIGNS
+
+from suspctl.studies import find_studies
 
 sys.path.insert(0, str(Path(__file__).parent / "golden"))
 from identity import figures_of
@@ -27,10 +30,19 @@ def _same(a, b) -> bool:
     return a == b
 
 
-@pytest.mark.parametrize("study", sorted(GOLDEN))
+STUDIES = sorted(s.id for s in find_studies(DESIGNS))
+
+
+def test_every_study_has_a_record():
+    assert sorted(GOLDEN) == STUDIES, ("record the new study's figures with "
+                                      "tests/golden/update.py (or drop a removed one)")
+
+
+@pytest.mark.parametrize("study", STUDIES)
 def test_fast_figures_are_unchanged(fast_reports, study):
     ours = figures_of(fast_reports / study / "results.json")
-    recorded = GOLDEN[study]
+    recorded = GOLDEN.get(study)
+    assert recorded is not None, f"study {study} has no record in tests/golden/fast_figures.json"
     assert sorted(ours) == sorted(recorded), (
         f"study {study}: figure ids changed: new {sorted(set(ours) - set(recorded))}, "
         f"gone {sorted(set(recorded) - set(ours))}")

@@ -304,7 +304,7 @@ def hinf_state_feedback(model, disturbances, performance: dict,
         ``gamma_achieved`` the worst achieved norm over the given plants,
         ``vertex_gammas`` each plant's achieved norm; ``plant``/``closed_loop`` are of
         the first plant, ``peaks`` the worst case over the vertices; ``timings``
-        [s]: ``build_s``, ``compile_s``, ``solve_s``, ``verify_s`` and ``wall_s``
+        [s]: ``build_s``, ``compile_s`` (when cvxpy reports it), ``solve_s``, ``verify_s`` and ``wall_s``
         (the whole design).
 
     Raises
@@ -363,7 +363,8 @@ def hinf_state_feedback(model, disturbances, performance: dict,
                                               else "")
     total = solve(prob, what)
     # cvxpy's own split of the call: canonicalisation ("compile") and the solver's time
-    timings["compile_s"] = float(getattr(prob, "compilation_time", None) or float("nan"))
+    if getattr(prob, "compilation_time", None) is not None:  # cvxpy may not report it
+        timings["compile_s"] = float(prob.compilation_time)
     stats = getattr(prob, "solver_stats", None)
     timings["solve_s"] = float(stats.solve_time) if stats is not None and stats.solve_time \
         is not None else total
@@ -423,7 +424,8 @@ def hinf_state_feedback(model, disturbances, performance: dict,
                     "velocity-input plants (road='velocity') or coordinates='absolute'")
         controller = static_controller(K_plant @ M, sensors, list(gp.controls), name)
     else:
-        # the physical controller: static gain on the plant's states
+        # the physical controller: static gain on the plant's states (closed on the
+        # plant with state outputs; the result keeps the plant the caller passed)
         full = with_state_outputs(plants[0])
         sensors = state_signal_names(plants[0])
         controller = static_controller(K_plant, sensors, list(gp.controls), name)
@@ -473,8 +475,8 @@ def hinf_state_feedback(model, disturbances, performance: dict,
                                  "deflection needs an observer)")
     timings["wall_s"] = time.perf_counter() - t_start
     return StateFeedbackHinfDesign(
-        name=name, plant=full, controller=controller, closed_loop=loop,
-        gains={"K": K_phys[:, :gp_full.n_plant]}, sensors=tuple(sensors),
+        name=name, plant=full if deflection else plants[0],
+        controller=controller, closed_loop=loop, gains={"K": K_phys[:, :gp_full.n_plant]}, sensors=tuple(sensors),
         actuators=tuple(gp.controls), info=info, gamma_lmi=gamma, gamma_achieved=achieved,
         peak_frequency_hz=w_peak / (2 * np.pi), generalised=gp, K_reduced=K_red,
         timings=timings, peaks=peaks, vertex_gammas=tuple(float(a) for a, _ in norms),

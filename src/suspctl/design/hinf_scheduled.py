@@ -170,7 +170,7 @@ class ScheduledHinfDesign:
         achieved, w = hinf_norm(gp.closed_loop_state_feedback(K))
         info = dict(self.info, theta=float(theta))
         return StateFeedbackHinfDesign(
-            name=self.name, plant=full, controller=controller, closed_loop=loop,
+            name=self.name, plant=plant, controller=controller, closed_loop=loop,
             gains={"K": K}, sensors=tuple(sensors), actuators=self.actuators, info=info,
             gamma_lmi=self.gamma_lmi, gamma_achieved=achieved,
             peak_frequency_hz=w / (2 * np.pi), generalised=gp, K_reduced=K, peaks={},

@@ -54,6 +54,9 @@ def simulate_scenario(design, scenario):
     Response
     """
     loop = _loop_of(design)
+    if scenario.nonlinear:
+        raise ValueError(f"scenario {scenario.name!r} has travel limits (the nonlinear car); "
+                         "check it with suspctl.nonlinear, not on the linear closed loop")
     names = tuple(n for n in loop.input_labels if n.startswith("road"))
     try:
         key = (scenario, names)
@@ -64,9 +67,7 @@ def simulate_scenario(design, scenario):
         if len(_ROADS) >= 8:
             _ROADS.pop(next(iter(_ROADS)))
         t = time_vector(scenario.duration, scenario.dt)
-        _ROADS[key] = (t, road_inputs(list(names), t, scenario.road, speed=scenario.speed,
-                                      wheelbase=scenario.wheelbase, right=scenario.right,
-                                      delay=scenario.delay))
+        _ROADS[key] = (t, road_inputs(list(names), t, scenario.road, **scenario.road_kwargs()))
     t, u = _ROADS[key]
     return simulate(loop, u, t)
 

@@ -32,7 +32,7 @@ import numpy as np
 from ..analysis.metrics import peak as peak_metric
 from ..analysis.metrics import rms as rms_metric
 from ..errors import unknown
-from ..model import CarModel, as_plant, car_model, require_model
+from ..model import CarModel, car_model, require_model
 from ..plants.batch import field_unit, plant_batch, replace_field
 from ..roads import Profile
 from ..scenario import NonlinearRoad, Scenario, TimeRoad
@@ -283,8 +283,8 @@ class PassiveResult:
     A passive car has no controller: :attr:`controller` is an empty static
     controller (no sensors, no actuators, no states) and :attr:`closed_loop` is the
     plant of the chosen car, :attr:`chosen` (the knee of the front; the optimum of a
-    single-objective run), in the template model's road form.  :meth:`close` returns
-    the plant it is given (closing an empty controller changes nothing).
+    single-objective run), in the template model's road form.  :meth:`close` puts the
+    chosen design's parameters on another car (a perturbed one) and returns its plant.
 
     Attributes
     ----------
@@ -384,19 +384,34 @@ class PassiveResult:
         return self.car().plant
 
     def close(self, plant):
-        """The passive "loop" on another plant: the plant itself.
+        """The chosen passive design on another car (a perturbed one): its design
+        variables and their ties replace those fields of that car's parameters, every
+        other field (the perturbation) is kept.
+
+        A passive design's "controller" is its parameters, so it needs the car's
+        parameters, not only its plant.  A perturbation of a designed or tied field is
+        overwritten by the design's value.
 
         Parameters
         ----------
-        plant : control.StateSpace or CarModel
-            Any plant (a model gives its plant).
+        plant : CarModel
+            The other car (same structure as the template).
 
         Returns
         -------
         control.StateSpace
-            ``plant`` unchanged (there is no controller to close).
+            The plant of that car with the chosen design's parameters, in the given
+            model's road form.
+
+        Raises
+        ------
+        TypeError
+            ``plant`` is a bare plant or parameter set (wrap it: ``car_model(params)``).
         """
-        return as_plant(plant)
+        other = require_model(plant, "PassiveResult.close")
+        x = self.X[self.chosen]
+        return car_model(_params_of(other.params, x, list(self.variables), self.ties),
+                         road=other.road).plant
 
 
 def knee_point(F: np.ndarray) -> int:

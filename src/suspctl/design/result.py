@@ -6,8 +6,11 @@ design) and ``close(plant)`` (the same controller closed on another plant with t
 signals).  :class:`DesignResult` is the linear controller's result; the other results
 (:class:`~suspctl.design.pid.PidStudy`, :class:`~suspctl.design.limits.TunedToLimits`,
 :class:`~suspctl.design.passive.PassiveResult`,
-:class:`~suspctl.design.skyhook.SemiActiveSkyhook`, the H∞ designs) follow the same
-protocol.
+:class:`~suspctl.design.skyhook.SemiActiveSkyhook`, the fixed-gain H∞ designs) follow
+the same protocol, each in its own way (see :class:`Design`).  The one exception is
+:class:`~suspctl.design.hinf_scheduled.ScheduledHinfDesign`: its law ``(K0 + θ K1) x`` is
+bilinear in θ and the states, so it has no single LTI controller; ``close(plant)`` and
+``close_at(plant, θ)`` freeze it.
 """
 
 from __future__ import annotations
@@ -47,10 +50,14 @@ class Design(Protocol):
 
     Attributes
     ----------
-    controller : control.StateSpace
-        Inputs: the sensors (plant output names); outputs: the actuator forces.
-    closed_loop : control.StateSpace
-        The controller closed on the design's plant by signal name.
+    controller : object
+        A linear design's is a ``control.StateSpace`` (inputs: the sensors, plant
+        output names; outputs: the actuator forces); a passive design's is an empty one;
+        the semi-active skyhook's is its clipped law (a function).
+    closed_loop : object
+        A linear design's is the controller closed on the design's plant by signal
+        name; a passive design's is the chosen car's plant; the semi-active skyhook's
+        is the object itself (nonlinear: simulate it).
     timings : dict
         Wall-clock seconds by phase; ``"wall_s"`` is the whole design.
     """
@@ -64,9 +71,10 @@ class Design(Protocol):
 
         Parameters
         ----------
-        plant : control.StateSpace
+        plant : control.StateSpace or CarModel
             Another plant with the design's sensor outputs and actuator inputs (e.g.
-            a perturbed car, ``model.replace(sprung_mass=...).plant``).
+            a perturbed car, ``model.replace(sprung_mass=...).plant``); a passive
+            design needs the :class:`~suspctl.model.CarModel` (its parameters).
         """
 
 @dataclass(frozen=True)

@@ -136,13 +136,14 @@ class SemiActiveSkyhook:
         -------
         SemiActiveSkyhook
         """
+        start = time.perf_counter()
         if isinstance(plant, CarModel):
             plant = build_plant(_without_strut_damping(plant.params))
         if not isinstance(plant, control.StateSpace):
             raise TypeError(f"plant must be a CarModel or a control.StateSpace, got "
                             f"{type(plant).__name__}")
         return SemiActiveSkyhook(plant, self.c_sky, self.c_min, self.c_max,
-                                 dict(self.timings))
+                                 {"wall_s": time.perf_counter() - start})
 
     def damping(self, v_body: np.ndarray, v_rel: np.ndarray) -> np.ndarray:
         """Damper coefficient demanded by the clipped skyhook law [N·s/m].

@@ -9,6 +9,7 @@ import time
 import numpy as np
 
 from ..docstrings import fill_doc
+from ..errors import unknown
 from ..model import as_plant
 from ..signals import corner_of, signal_name
 from .result import DesignResult, finish, static_controller
@@ -119,10 +120,17 @@ def corner_velocity_feedback(model, coefficient, sensor_of, sign: float, key: st
     ValueError
         A coefficient is negative or not finite, or (with ``missing_message``) a sensor
         is not a plant output.
+    UnknownNameError
+        ``coefficient`` is a dict whose keys are not exactly the plant's actuators.
     """
     start = time.perf_counter()
     plant = as_plant(model)
     actuators = actuator_inputs(plant)
+    if isinstance(coefficient, dict):
+        for a in sorted(set(coefficient) ^ set(actuators)):
+            kind = ("actuator of the plant" if a in coefficient
+                    else "actuator (a coefficient for it is missing; the dict needs every one)")
+            raise unknown(f"{kind} in {key}", a, actuators)
     coeff = {a: float(coefficient[a] if isinstance(coefficient, dict) else coefficient)
              for a in actuators}
     for a, c in coeff.items():
