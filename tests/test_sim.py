@@ -275,6 +275,15 @@ def test_near_critically_damped_full_car_with_seat_stays_exact(offset):
     systems = [plant(x) for x in cars]
     Ad, _, _ = discretise(np.asarray(systems[1].A), np.asarray(systems[1].B), 1e-3)
     assert np.linalg.cond(np.linalg.eig(Ad)[1]) > 1e4  # really near-defective
+    # and the routing sends that design (only) to the dense recursion
+    from suspctl import sim
+    from suspctl.plants import PlantBatch
+
+    b = PlantBatch.from_systems(systems)
+    Ads, Bd0, Bd1 = discretise(b.A, b.B, 1e-3)
+    groups = sim.recursion_groups(b.A, 1e-3, Ads, Bd0, Bd1, b.C, b.D, np.zeros(b.A.shape[:2]))
+    dense = [np.arange(3)[sel].tolist() for sel, g in groups if type(g).__name__ == "_DenseGroup"]
+    assert dense == [[1]], dense
     t = time_vector(1.5, 1e-3)
     u = np.zeros((systems[0].ninputs, t.size))
     u[0] = roads.HalfSineBump(0.05, 1.0, at=2.0).height(10.0 * t)
