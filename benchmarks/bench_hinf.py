@@ -18,6 +18,7 @@ from __future__ import annotations
 from suspctl import presets
 from suspctl.design import hinf_state_feedback, hinfsyn_check, invariant_point_bound, riccati_gamma
 from suspctl.plants import plant
+from suspctl.signals import CORNER_SETS, road_input, signal_name
 
 CASES = [
     ("quarter (study002)", "study002"),
@@ -73,7 +74,7 @@ def constrained_designs():
     beside its exact worst-case peak (closed-loop Gramian)."""
     from suspctl.design import PeakConstraint
 
-    corners = ("fl", "fr", "rl", "rr")
+    corners = CORNER_SETS["full"]
     cases = []
     q = presets.get("study002").params
     E = 0.01
@@ -85,10 +86,10 @@ def constrained_designs():
     for name in ("study000", "study001"):
         # displacement-input plant, designed on deflection coordinates (the default): the
         # road enters as its velocity, energy 0.04 m^2/s as in designs/comparison.py
-        cons = [PeakConstraint(f"travel_{c}", 0.08, 0.04) for c in corners]
+        cons = [PeakConstraint(signal_name("travel", c), 0.08, 0.04) for c in corners]
         cons.append(PeakConstraint("force", 2500.0, 0.04))
         cases.append((f"full car ({name})", plant(presets.get(name).params),
-                      [f"road_{c}" for c in corners],
+                      [road_input(c) for c in corners],
                       {"heave_acc": 1.0, "pitch_acc": 1.0, "roll_acc": 1.0, "force": 1e-3},
                       cons))
     print("\nconstrained designs (peak limits for a bounded disturbance energy E)")

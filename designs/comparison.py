@@ -42,7 +42,7 @@ from suspctl.plants import plant
 from suspctl.plotting import plot_limits, plot_scatter
 from suspctl.report import Report, add_design_modes, add_parameters, lift_off_note
 from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
-from suspctl.signals import base_of, corner_of
+from suspctl.signals import base_of, corner_of, road_input
 from suspctl.sim import time_vector
 from suspctl.specs import (
     ForceLimit,
@@ -123,7 +123,7 @@ def families_for(params, label, fast):
 
         def hinf(s):
             cons = rules.peak_constraints(model, STROKE, FORCE, E / s, tyre=False)
-            return hinf_state_feedback(p, [f"road_{c}" for c in params.corners],
+            return hinf_state_feedback(p, [road_input(c) for c in params.corners],
                                        {"heave_acc": 1.0, "pitch_acc": 1.0, "roll_acc": 1.0,
                                         "force": 1e-3}, constraints=cons)
 

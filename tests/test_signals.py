@@ -12,6 +12,7 @@ from suspctl.signals import (
     corner_of,
     corners_of,
     force_input,
+    force_inputs_of,
     front_of,
     is_road_input,
     is_velocity_road,
@@ -45,6 +46,14 @@ def test_road_inputs_are_told_from_other_inputs():
     assert is_road_input("road") and is_road_input("road_vel_rr") and is_road_input("road_left")
     assert not is_road_input("force_fl") and not is_road_input("roadster")
     assert not is_velocity_road("road_fl")
+
+
+def test_force_inputs_are_the_actuators_of_every_plant_and_not_a_command():
+    for preset in ("study002", "study003", "study004", "study000"):
+        p = plant(presets.get(preset).params)
+        assert force_inputs_of(p.input_labels) == [force_input(c)
+                                                   for c in corners_of(p.input_labels)]
+    assert force_inputs_of(["road_w", "force_cmd", "force_rl", "force"]) == ["force_rl", "force"]
 
 
 def test_front_of_a_rear_signal_and_a_clear_error_for_a_front_one():

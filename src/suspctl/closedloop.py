@@ -18,6 +18,7 @@ import numpy as np
 
 from .errors import UnstableSystemError, unknown
 from .plants.batch import PlantBatch
+from .signals import corner_of, is_velocity_road, road_input
 
 __all__ = [
     "close_loop",
@@ -295,7 +296,7 @@ def displacement_form(system: control.StateSpace) -> control.StateSpace:
         A system with ``road_vel_<c>`` inputs [m/s].
     """
     names = list(system.input_labels)
-    vel = [i for i, n in enumerate(names) if n.startswith("road_vel")]
+    vel = [i for i, n in enumerate(names) if is_velocity_road(n)]
     if not vel:
         raise ValueError(f"{system.name or 'the system'} has no road_vel inputs "
                          f"(inputs: {', '.join(names)}); it already takes displacements")
@@ -305,7 +306,7 @@ def displacement_form(system: control.StateSpace) -> control.StateSpace:
     keep = [k for k in range(C.shape[0]) if not np.any(np.abs(D[k, vel]) > 0)]
     B[:, vel] = A @ Bv
     D[:, vel] = C @ Bv
-    new_names = [("road" + n[len("road_vel"):]) if i in vel else n for i, n in enumerate(names)]
+    new_names = [road_input(corner_of(n)) if i in vel else n for i, n in enumerate(names)]
     outputs = [system.output_labels[k] for k in keep]
     return control.ss(A, B, C[keep], D[keep], inputs=new_names, outputs=outputs,
                       states=list(system.state_labels),

@@ -41,6 +41,7 @@ __all__ = [
     "signal_name",
     "corners_of",
     "force_input",
+    "force_inputs_of",
     "road_input",
     "is_road_input",
     "is_velocity_road",
@@ -232,6 +233,27 @@ def road_inputs_of(names) -> list[str]:
     list of str
     """
     return [n for n in names if is_road_input(n)]
+
+
+def force_inputs_of(names) -> list[str]:
+    """The actuator force inputs [N] among ``names`` (``force`` or ``force_<c>``), in
+    their order.
+
+    Like :func:`road_inputs_of` it goes through :func:`base_of`: a name that only
+    starts with ``force`` (e.g. a command ``force_cmd``) is not an actuator input.
+
+    Parameters
+    ----------
+    names : iterable of str
+        Input names, e.g. ``plant.input_labels``.
+
+    Returns
+    -------
+    list of str
+        E.g. ``["force_fl", "force_fr", "force_rl", "force_rr"]``, or ``["force"]`` for
+        the quarter car.
+    """
+    return [n for n in names if base_of(n) == "force"]
 
 
 def corners_of(names) -> tuple[str, ...]:

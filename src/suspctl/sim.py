@@ -39,6 +39,7 @@ from . import _kernels
 from .errors import MissingDependencyError, unknown
 from .plants.batch import as_batch
 from .roads import Profile, road_inputs
+from .signals import is_velocity_road
 
 __all__ = [
     "BatchResponse",
@@ -655,7 +656,7 @@ def simulate(plant, road_or_inputs, t, *, x0=None, method: str = "foh",
         raise TypeError(f"plant must be a control.StateSpace, got {type(plant).__name__}")
     t, _ = _check_time(t)
     if isinstance(road_or_inputs, Profile) and _has_jumps(road_or_inputs, road_kwargs) and any(
-            n.startswith("road_vel") for n in plant.input_labels):
+            is_velocity_road(n) for n in plant.input_labels):
         from .closedloop import displacement_form
 
         plant = displacement_form(plant)  # exact: a step needs no velocity impulse

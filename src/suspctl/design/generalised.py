@@ -146,6 +146,9 @@ def generalised_plant(plant: control.StateSpace, disturbances, performance: dict
     if not isinstance(performance, dict):
         raise TypeError(f"performance must be a dict {{signal: weight}}, got "
                         f"{type(performance).__name__} {performance!r}")
+    # the documented default is every input whose name starts with "force" -- wider than
+    # signals.force_inputs_of, so a weighted problem's command input (e.g. "force_cmd")
+    # stays a default control
     controls = [n for n in plant.input_labels if n.startswith("force")] if controls is None \
         else list(controls)
     for n in list(disturbances) + controls:

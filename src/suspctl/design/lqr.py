@@ -38,6 +38,7 @@ import numpy as np
 from ..closedloop import state_signal_names, with_state_outputs
 from ..errors import InfeasibleDesignError, unknown
 from ..model import as_plant
+from ..signals import force_inputs_of, is_road_input, is_velocity_road
 from .result import DesignResult, finish, static_controller
 
 __all__ = ["lqr_weights", "lqr_design", "road_invariant_sensors", "road_displacement_inputs",
@@ -83,7 +84,7 @@ def lqr_weights(plant: control.StateSpace, weights: dict, force_weight) -> tuple
     R : ndarray, shape (n_forces, n_forces)
     N : ndarray, shape (n_states, n_forces)
     """
-    forces = [n for n in plant.input_labels if n.startswith("force")]
+    forces = force_inputs_of(plant.input_labels)
     fi = [plant.input_labels.index(f) for f in forces]
     C, D = np.asarray(plant.C), np.asarray(plant.D)[:, fi]
     n = C.shape[1]
@@ -123,7 +124,7 @@ def road_displacement_inputs(plant) -> list[int]:
     list of int
     """
     return [i for i, n in enumerate(plant.input_labels)
-            if (n == "road" or n.startswith("road_")) and not n.startswith("road_vel")]
+            if is_road_input(n) and not is_velocity_road(n)]
 
 
 def static_road_followers(plant, names, road_idx=None, G0=None) -> list[str]:
@@ -210,7 +211,7 @@ def road_invariant_sensors(plant: control.StateSpace) -> tuple[list[str], np.nda
     A, _B, C, D = (np.asarray(x, dtype=float) for x in (plant.A, plant.B, plant.C, plant.D))
     n = A.shape[0]
     road_idx = road_displacement_inputs(plant)
-    force_idx = [i for i, s in enumerate(plant.input_labels) if s.startswith("force")]
+    force_idx = [plant.input_labels.index(f) for f in force_inputs_of(plant.input_labels)]
     G0 = road_dc_gain(plant, road_idx)
     labels = list(plant.output_labels)
     scale = max(1.0, float(np.abs(C).max()))
@@ -272,7 +273,7 @@ def lqr_design(model, weights: dict, force_weight=1e-8,
     if coordinates not in ("deflection", "absolute"):
         raise ValueError(f"coordinates = {coordinates!r}: must be 'deflection' (regulate "
                          "deflections; the default) or 'absolute' (absolute positions)")
-    forces = [n for n in plant.input_labels if n.startswith("force")]
+    forces = force_inputs_of(plant.input_labels)
     if not forces:
         raise ValueError(
             f"lqr_design needs a plant with actuator force inputs (force, force_<corner>); "

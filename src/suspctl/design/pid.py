@@ -38,6 +38,7 @@ from ..closedloop import close_loop, closed_loop_batch
 from ..docstrings import fill_doc
 from ..errors import SpecNotMetError, UnstableSystemError, unknown
 from ..model import as_plant
+from ..signals import road_inputs_of
 from ..sim import simulate_batch, time_vector
 from .result import DesignResult, finish
 
@@ -136,7 +137,7 @@ def pid_controller(kp: float, ki: float = 0.0, kd: float = 0.0, tau: float = 0.0
 
 
 def _step_inputs(plant, step_input: str, height: float, t: np.ndarray) -> np.ndarray:
-    roads = [n for n in plant.input_labels if n.startswith("road")]
+    roads = road_inputs_of(plant.input_labels)
     if step_input not in roads:
         raise unknown("road input", step_input, roads)
     u = np.zeros((len(roads), t.size))
@@ -216,7 +217,7 @@ class _Evaluator:
         self.window, self.threshold, self.ki = window, settling_threshold, ki
         self.t = time_vector(window[1], dt)
         self.u = _step_inputs(plant, step_input, height, self.t)
-        roads = [n for n in plant.input_labels if n.startswith("road")]
+        roads = road_inputs_of(plant.input_labels)
         self.i_step, self.height = roads.index(step_input), float(height)
         self.evaluations = 0
         self._memo: dict[tuple, tuple] = {}

@@ -38,7 +38,7 @@ import numpy as np
 from ..analysis.modes import modes
 from ..errors import unknown
 from ..model import car_model
-from ..signals import signal_name
+from ..signals import road_inputs_of, signal_name
 from .hinf import PeakConstraint
 from .idt import idt_for
 from .sas import SasGains
@@ -197,7 +197,7 @@ def heave_pd(model, *, step_height: float = 0.1, window=(0.0, 3.0),
     model = car_model(model)
     p = model.plant
     idt = idt_for(model)
-    step_input = next(n for n in p.input_labels if n.startswith("road"))
+    step_input = road_inputs_of(p.input_labels)[0]
     pd = tune_pd(p, measurement="heave", actuators=idt.actuators,
                  output_map=idt.T[:, idt.modes.index("heave")], response="heave",
                  step_input=step_input, step_height=step_height, window=window,

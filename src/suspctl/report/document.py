@@ -278,6 +278,14 @@ class Report:
         Random seed of the run, recorded in ``results.json``.
     command : str, optional
         The command that made the report (default: this process's ``sys.argv``).
+
+    Attributes
+    ----------
+    parameter_sets : list of (str, dict)
+        The car parameter tables already listed in this report, in order: the car's
+        name and ``{field: value text}`` (filled by
+        :func:`suspctl.report.add_parameters`, which lists a later car that mostly
+        repeats one of them by its differing fields only).
     """
 
     def __init__(self, study: str, title: str, source: str, summary: list[str] | None = None,
@@ -292,6 +300,7 @@ class Report:
         self.figures: list[dict] = []
         self.specs: list[dict] = []
         self.assumptions: list[str] = []
+        self.parameter_sets: list[tuple[str, dict]] = []
         self._ids: set[str] = set()
 
     # ------------------------------------------------------------ sections

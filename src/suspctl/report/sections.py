@@ -8,6 +8,7 @@ import numpy as np
 
 from ..analysis import frequency_response, modes, resonance, subsystem
 from ..plotting import plot_frequency_responses, plot_poles, plot_responses
+from ..signals import road_inputs_of
 from .document import Report, fmt, parameters_rows
 
 __all__ = ["add_parameters", "add_model", "add_design_modes", "add_responses", "add_bode"]
@@ -47,7 +48,7 @@ def add_parameters(report: Report, car, heading: str | None = None) -> None:
     report.section(heading or f"Parameters: {preset.name}")
     report.text(f"{preset.description}. Source: {preset.source}.")
     rows = parameters_rows(preset.params)
-    listed = getattr(report, "_parameter_sets", [])
+    listed = report.parameter_sets
     base = None
     for name, earlier in listed:
         same = {r[0] for r in rows} & set(earlier)
@@ -71,7 +72,6 @@ def add_parameters(report: Report, car, heading: str | None = None) -> None:
                      title=f"{type(preset.params).__name__} fields of {preset.name}",
                      collapsed=True if elsewhere else None)
     listed.append((preset.name, {r[0]: r[1] for r in rows}))
-    report._parameter_sets = listed
     if preset.notes:
         report.text("How the source's table was read:")
         report.bullets(preset.notes)
@@ -117,7 +117,7 @@ def add_model(report: Report, params, label: str, closed_loops: dict | None = No
     from ..plants import plant as build_plant
 
     p = build_plant(params)
-    road = next((n for n in p.input_labels if n.startswith("road")), None)
+    road = next(iter(road_inputs_of(p.input_labels)), None)
     zeros, caption_zeros = {}, ""
     if road is not None and "heave_acc" in p.output_labels:
         zeros[f"zeros {road} → heave_acc"] = control.zeros(subsystem(p, road, "heave_acc"))

@@ -45,7 +45,7 @@ import numpy as np
 from ..covariance import lyapunov_covariance
 from ..errors import InvalidRangeError, unknown
 from ..roads import HalfSineBump, Profile
-from ..signals import corner_of
+from ..signals import REAR_CORNERS, base_of, corner_of, force_inputs_of, is_velocity_road
 from ..uncertain import (
     Samples,
     UncertainCar,
@@ -303,8 +303,8 @@ def passive_design(plant: control.StateSpace):
     """
     from ..design.result import finish, static_controller
 
-    forces = [n for n in plant.input_labels if n.startswith("force")]
-    sensor = next(n for n in plant.output_labels if n.startswith("travel"))
+    forces = force_inputs_of(plant.input_labels)
+    sensor = next(n for n in plant.output_labels if base_of(n) == "travel")
     ctrl = static_controller(np.zeros((len(forces), 1)), [sensor], forces, "passive")
     return finish("passive", plant, ctrl, {})
 
@@ -333,7 +333,7 @@ def _scheduled_job(design, car: UncertainCar, analysis: Analysis) -> _Job:
     ctrl = (np.zeros((0, 0)), np.zeros((0, p)), np.zeros((m, 0)), K0, tuple(design.sensors),
             tuple(design.actuators))
     dist = list(design.info.get("disturbances", []))
-    form = "velocity" if any(d.startswith("road_vel") for d in dist) else "displacement"
+    form = "velocity" if any(is_velocity_road(d) for d in dist) else "displacement"
     probe = sampled_plants(car, car.nominal_row()[None], form, ctrl[4])
     close_batch(probe, *ctrl)
     perf = analysis.performance
@@ -349,7 +349,7 @@ def _job(design, car: UncertainCar, analysis: Analysis) -> _Job:
     if hasattr(design, "gain_at") and hasattr(design, "K1"):
         return _scheduled_job(design, car, analysis)
     ctrl = controller_arrays(design.controller)
-    form = "velocity" if any(n.startswith("road_vel") for n in design.plant.input_labels) \
+    form = "velocity" if any(is_velocity_road(n) for n in design.plant.input_labels) \
         else "displacement"
     # fail early, in this process, if the controller does not fit the sampled plants
     probe = sampled_plants(car, car.nominal_row()[None], form, ctrl[4])
@@ -436,8 +436,7 @@ def _rms_metrics(job: _Job, closed, values, loads, out, ok):
         sel = classes == c
         scale[sel] = np.sqrt(job.analysis.road_filter.intensity(c, speeds[sel]))
     names = list(closed.outputs)
-    travel = [o for o in names if o == "travel" or (o.startswith("travel_") and
-              not o.startswith("travel_vel"))]
+    travel = [o for o in names if base_of(o) == "travel"]
     tyre = [o for o in names if o == "tyre_force" or o.startswith("tyre_force_")]
     force = [o for o in names[len(names) - len(job.controller[5]):]]
     extra = ["pitch_acc"] if "pitch_acc" in names else []
@@ -472,15 +471,15 @@ def _bump_inputs(job: _Job, closed, speeds, t):
     wheelbase = getattr(job.car.params, "wheelbase", None)
     u = np.zeros((speeds.size, len(closed.inputs), t.size))
     for k, name in enumerate(closed.inputs):
-        rear = name.rsplit("_", 1)[-1] in ("rear", "rl", "rr")
+        rear = corner_of(name) in REAR_CORNERS
         delay = (wheelbase / speeds) if rear else np.zeros_like(speeds)
         if prof.domain == "space":
             s = speeds[:, None] * (t[None, :] - delay[:, None])
-            u[:, k] = prof.slope(s) * speeds[:, None] if name.startswith("road_vel") \
+            u[:, k] = prof.slope(s) * speeds[:, None] if is_velocity_road(name) \
                 else prof.height(s)
         else:
             s = t[None, :] - delay[:, None]
-            u[:, k] = prof.slope(s) if name.startswith("road_vel") else prof.height(s)
+            u[:, k] = prof.slope(s) if is_velocity_road(name) else prof.height(s)
     return u
 
 
@@ -488,8 +487,7 @@ def _peak_metrics(job: _Job, closed, values, loads, out, ok):
     from ..sim import simulate_batch, time_vector
 
     names = list(closed.outputs)
-    travel = [o for o in names if o == "travel" or (o.startswith("travel_") and
-                                                    not o.startswith("travel_vel"))]
+    travel = [o for o in names if base_of(o) == "travel"]
     tyre = [o for o in names if o == "tyre_force" or o.startswith("tyre_force_")]
     force = names[len(names) - len(job.controller[5]):]
     t = time_vector(job.analysis.duration, job.analysis.dt)

@@ -13,6 +13,13 @@ import numpy as np
 from ..errors import UnstableSystemError, unknown
 from ..plants.batch import PlantBatch, plant_batch
 from ..roads import ISO8608_CLASSES
+from ..signals import (
+    REAR_CORNERS,
+    corner_of,
+    force_inputs_of,
+    is_road_input,
+    is_velocity_road,
+)
 
 __all__ = [
     "sampled_plants",
@@ -115,12 +122,12 @@ def close_batch(plants: PlantBatch, Ac, Bc, Cc, Dc, sensors, actuators) -> Plant
             raise unknown("sensor (output of the sampled plant)", s, plants.outputs)
     for a in actuators:
         if a not in plants.inputs:
-            forces = [n for n in plants.inputs if n.startswith("force")]
+            forces = force_inputs_of(plants.inputs)
             raise unknown("actuator (force input of the sampled plant)", a, forces)
     A, B, C, D = plants.A, plants.B, plants.C, plants.D
     N, n = A.shape[:2]
     q = Ac.shape[0]
-    roads = [i for i, nm in enumerate(plants.inputs) if nm.startswith("road")]
+    roads = [i for i, nm in enumerate(plants.inputs) if is_road_input(nm)]
     ia = [plants.inputs.index(a) for a in actuators]
     iy = [plants.outputs.index(s) for s in sensors]
     Bw, Bu = B[:, :, roads], B[:, :, ia]
@@ -193,7 +200,7 @@ class RoadFilter:
 
 
 def _is_rear(name: str) -> bool:
-    return name.rsplit("_", 1)[-1] in ("rear", "rl", "rr")
+    return corner_of(name) in REAR_CORNERS
 
 
 def road_shaping(closed: PlantBatch, speeds, scale, wheelbase: float | None,
@@ -225,7 +232,7 @@ def road_shaping(closed: PlantBatch, speeds, scale, wheelbase: float | None,
     N, n = len(closed), closed.nstates
     speeds = np.asarray(speeds, float)
     a = 2 * np.pi * road_filter.n_c * speeds  # (N,)
-    velocity = [nm.startswith("road_vel") for nm in closed.inputs]
+    velocity = [is_velocity_road(nm) for nm in closed.inputs]
     if len(set(velocity)) != 1:
         raise ValueError(f"mixed displacement and velocity road inputs {closed.inputs}")
     velocity = velocity[0]
