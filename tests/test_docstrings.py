@@ -11,12 +11,6 @@ the object and the parameters it leaves out.
 
 The doctests of every module (private ones included) run here too, so an example in a
 docstring that stops working fails CI.
-
-``PENDING`` and ``PENDING_DOCTESTS`` are TEMPORARY: they list the module prefixes whose
-docstrings were still being fixed on other branches when this test was written (issue 11,
-section 5). An object under a pending prefix that fails is an expected failure (xfail),
-not a pass; and a pending entry that no longer has anything to excuse fails
-``test_pending_entry_still_needed``, so the sets can only shrink. Empty them.
 """
 
 from __future__ import annotations
@@ -31,15 +25,6 @@ import pytest
 from numpydoc.docscrape import ClassDoc, FunctionDoc
 
 import suspctl
-
-# TEMPORARY (issue 11 section 5): module prefixes whose docstrings other branches are
-# fixing. Remove an entry as soon as its modules pass; the test below insists on it.
-PENDING: frozenset[str] = frozenset({
-})
-
-# TEMPORARY: modules whose doctests fail on this branch (specs.py's uses a name it never
-# imports: NameError). Same rule: the entry must go once the doctests pass.
-PENDING_DOCTESTS: frozenset[str] = frozenset()
 
 DOCTEST_FLAGS = doctest.ELLIPSIS | doctest.NORMALIZE_WHITESPACE
 
@@ -122,10 +107,6 @@ def docstring_problem(obj) -> str | None:
     return f"undocumented parameters: {', '.join(missing)}" if missing else None
 
 
-def _pending(name: str, prefixes) -> str | None:
-    return next((p for p in sorted(prefixes) if name == p or name.startswith(p + ".")), None)
-
-
 TARGETS = _targets()
 
 
@@ -181,19 +162,7 @@ def test_the_check_catches_an_undocumented_parameter():
 @pytest.mark.parametrize("name", sorted(TARGETS))
 def test_every_parameter_documented(name):
     problem = docstring_problem(TARGETS[name])
-    if problem is None:
-        return
-    pending = _pending(name, PENDING)
-    if pending:
-        pytest.xfail(f"{name}: {problem} (PENDING {pending!r})")
-    pytest.fail(f"{name}: {problem}")
-
-
-@pytest.mark.parametrize("prefix", sorted(PENDING))
-def test_pending_entry_still_needed(prefix):
-    failing = [n for n in TARGETS if _pending(n, {prefix}) and docstring_problem(TARGETS[n])]
-    assert failing, (f"PENDING entry {prefix!r} excuses nothing any more: remove it from "
-                     "PENDING in tests/test_docstrings.py")
+    assert problem is None, f"{name}: {problem}"
 
 
 def test_doctests_are_found():
@@ -203,15 +172,4 @@ def test_doctests_are_found():
 @pytest.mark.parametrize("module_name", sorted(DOCTESTS))
 def test_doctests_pass(module_name):
     failures = _run_doctests(module_name)
-    if not failures:
-        return
-    if module_name in PENDING_DOCTESTS:
-        pytest.xfail(f"doctests of {module_name} fail (PENDING_DOCTESTS)")
-    pytest.fail("\n".join(failures))
-
-
-@pytest.mark.parametrize("module_name", sorted(PENDING_DOCTESTS))
-def test_pending_doctest_entry_still_needed(module_name):
-    assert module_name in DOCTESTS and _run_doctests(module_name), (
-        f"PENDING_DOCTESTS entry {module_name!r} excuses nothing any more: remove it from "
-        "PENDING_DOCTESTS in tests/test_docstrings.py")
+    assert not failures, "\n".join(failures)
