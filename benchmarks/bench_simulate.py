@@ -36,6 +36,7 @@ import subprocess
 import sys
 import time
 import tracemalloc
+from pathlib import Path
 
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
@@ -178,9 +179,16 @@ def stream(n, path):
         vals = np.column_stack([rms(t, y[:, k]) for k in range(len(subset))]
                                + [peak(t, y[:, k])[0] for k in range(len(subset))])
     dt = time.perf_counter() - t0
-    np.save(f"/tmp/bench_stream_{path}.npy", vals)
+    np.save(_stream_file(path), vals)
     print(json.dumps({"path": path, "ms_per_design": 1e3 * dt / n, "base_mb": base,
                       "peak_mb": _peak_rss_mb()}))
+
+
+def _stream_file(path: str) -> str:
+    """Where a streaming child leaves its metrics for the parent to compare."""
+    import tempfile
+
+    return str(Path(tempfile.gettempdir()) / f"suspctl_bench_stream_{path}.npy")
 
 
 def run_stream(n, rounds):
@@ -190,7 +198,7 @@ def run_stream(n, rounds):
             cp = subprocess.run([sys.executable, __file__, "--stream-child", path, "--stream-n",
                                  str(n)], capture_output=True, text=True, check=True)
             res[path].append(json.loads(cp.stdout.strip().splitlines()[-1]))
-    a, b = np.load("/tmp/bench_stream_reduce.npy"), np.load("/tmp/bench_stream_unreduced.npy")
+    a, b = np.load(_stream_file("reduce")), np.load(_stream_file("unreduced"))
     rel = np.abs(a - b).max() / np.abs(b).max()
     print(f"stream: full car N {n}, 5 s at 1 ms, RMS + peak of 3 outputs")
     for path, rs in res.items():
