@@ -27,12 +27,19 @@ Names say how the gains are found:
   ``pid_sweep`` (one gain swept) returns a :class:`PidStudy`;
 * ``optimise_*`` -- a genetic algorithm over the car's own parameters:
   ``optimise_passive`` returns a :class:`PassiveResult` (no controller: an empty one;
-  its ``closed_loop`` is the chosen car's plant);
+  its ``closed_loop`` is the chosen car's plant; ``close(model)`` puts the chosen
+  parameters on another :class:`~suspctl.model.CarModel`); :func:`study002_ga` is
+  study 002's problem ready to run (a :class:`GaProblem`);
 * ``hinf_*`` -- H∞ synthesis by LMIs: ``hinf_state_feedback`` and
   ``hinf_output_feedback`` return an :class:`HinfDesign` (a :class:`DesignResult`
   with the LMI bound and the achieved norm); ``hinf_scheduled`` returns a
   :class:`ScheduledHinfDesign`, a gain schedule ``K0 + θ K1`` with no single loop:
-  ``close_at(plant, θ)`` closes it at one load and returns an :class:`HinfDesign`.
+  ``close_at(plant, θ)`` closes it at one load and ``close(plant)`` at the plant's own
+  θ, each returning an :class:`HinfDesign`.
+
+:mod:`suspctl.design.rules` holds the tuning rules the studies share (skyhook, SAS and
+Bryson rules, modal mass and stiffness, study 004's heave PD, peak constraints, the
+semi-active damper range).
 
 Building blocks (``pid_controller``, ``sas_controller``, ``static_controller``,
 ``combine_controllers``) return a bare named ``control.StateSpace`` controller, and
