@@ -64,11 +64,14 @@ def test_full_car_has_no_warp_and_the_table_inertias():
 
 # ------------------------------------------------------------------- skyhook
 def test_skyhook_coefficient_per_corner_by_hand():
-    assert skyhook_coefficients(QC) == {"force": pytest.approx(2258.6, abs=0.05)}
-    # 2 * 0.7 * sqrt(10000 N/m * 840/4 kg) = 2028.8 N·s/m on every corner of study 000
-    c = skyhook_coefficients(P000, zeta=0.7)
-    assert c == {f"force_{k}": pytest.approx(2028.79, abs=0.01) for k in ("fl", "fr", "rl", "rr")}
-    assert skyhook_coefficients(QC, zeta=0.35)["force"] == pytest.approx(2258.6 / 2, abs=0.05)
+    # c = 2 ζ sqrt(k m_s / n): the body share m_s/n on its corner spring k at ratio ζ
+    quarter = 2 * 0.7 * np.sqrt(QC.spring_stiffness * QC.sprung_mass)  # ≈ 2258.6 N·s/m
+    assert skyhook_coefficients(QC) == {"force": pytest.approx(quarter, rel=1e-12)}
+    c = skyhook_coefficients(P000, zeta=0.7)  # 10 kN/m corners, 840/4 kg each: ≈ 2028.8
+    assert c == {f"force_{k}": pytest.approx(
+        2 * 0.7 * np.sqrt(P000.corners[k].spring_stiffness * P000.sprung_mass / 4), rel=1e-12)
+        for k in ("fl", "fr", "rl", "rr")}
+    assert skyhook_coefficients(QC, zeta=0.35)["force"] == pytest.approx(quarter / 2, rel=1e-12)
     with pytest.raises(ValueError, match="zeta"):
         skyhook_coefficients(QC, zeta=0.0)
 
@@ -131,7 +134,6 @@ def test_absorber_reach_follows_the_bounds():
     car = presets.get("study000_absorber").params  # y = -0.1 m, roll inertia 820 kg·m²
     reach = absorber_reach(car, presets.ga_space("000")[0])
     assert reach.max_tuning_frequency_hz == pytest.approx(np.sqrt(100.0 / 1.0) / (2 * np.pi))
-    assert reach.max_tuning_frequency_hz == pytest.approx(1.5915, abs=1e-4)
     assert reach.max_roll_inertia_ratio == pytest.approx(10.0 * 0.1**2 / 820.0)
     # four times the stiffness doubles the reachable frequency; twice the mass, the ratio
     wider = absorber_reach(car, {"absorber.mass": (1.0, 20.0),
@@ -187,3 +189,10 @@ def test_semi_active_and_groundhook_rules_scale_the_passive_damping():
         rules.semi_active_damper_range(QC, 2.0, 1.0)
     with pytest.raises(ValueError, match="share"):
         rules.groundhook_coefficient(QC, -1.0)
+
+
+def test_bad_rule_inputs_name_the_parameter():
+    with pytest.raises(ValueError, match="kd = nan"):
+        rules.pd_mode_gains(QC, 1e4, float("nan"))
+    with pytest.raises(UnknownNameError, match="tyre_deflection"):
+        study002_ga({"tyre_deflection": 1.0})  # the output is tyre_defl

@@ -7,6 +7,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from .. import presets
+from ..errors import unknown
 from ..model import car_model
 from ..roads import HalfSineBump
 from .passive import Bump, Objective, optimise_passive
@@ -69,10 +70,20 @@ def study002_ga(relative: dict | None = None) -> GaProblem:
     Returns
     -------
     GaProblem
+
+    Raises
+    ------
+    UnknownNameError
+        A key of ``relative`` is not an output of the quarter car.
     """
     bump = Bump(HalfSineBump(presets.THESIS_BUMP_002["height"], presets.THESIS_BUMP_002["length"]),
                 t_end=2.0, speed=presets.THESIS_BUMP_002["speed"])
     relative = {"travel": 1.0, "tyre_defl": 1.0} if relative is None else relative
+    car = presets.get("study002").params
+    outputs = car_model(car).plant.output_labels
+    for name in relative:  # a wrong name would otherwise fail only once the GA runs
+        if name not in outputs:
+            raise unknown("output of the quarter car (study002_ga relative=)", name, outputs)
     variables, ties = presets.ga_space("002")
-    return GaProblem(presets.get("study002").params, variables,
+    return GaProblem(car, variables,
                      (Objective("RC", "heave_acc", bump), Objective("RH", relative, bump)), ties)

@@ -229,7 +229,14 @@ def pd_mode_gains(model, kp: float, kd: float, scale: float = 1.0) -> dict:
     dict
         ``{mode: (kp_j, kd_j)}`` [N/m, N·s/m for heave; N·m/rad, N·m·s/rad for
         pitch and roll], for :func:`suspctl.design.pd_cascade`.
+
+    Raises
+    ------
+    ValueError
+        ``kp``, ``kd`` or ``scale`` is not finite and positive.
     """
+    for name, value in (("kp", kp), ("kd", kd), ("scale", scale)):
+        _positive(name, value)
     modal = modal_mass_stiffness(model)
     if "heave" not in modal:
         raise unknown("body mode (heave PD)", "heave", modal)
