@@ -176,12 +176,6 @@ def select_studies(studies: list[Study], wanted: list[str] | None) -> list[Study
     -------
     list of Study
 
-    Notes
-    -----
-    A script that cannot be parsed (a syntax error, not UTF-8) or whose ``STUDY`` is
-    not a valid id (:func:`suspctl.report.store.check_study_id`) is skipped with a
-    :class:`suspctl.errors.SkippedFileWarning` naming it; the others are returned.
-
     Raises
     ------
     suspctl.errors.UnknownNameError
