@@ -1,5 +1,7 @@
 """Cars as TOML files: read (:func:`load_car`, :func:`load_preset`) and write
-(:func:`car_toml`, :func:`save_car`).
+(:func:`car_toml`, :func:`save_car`), and the record a file holds (:class:`Preset`:
+a named car with its provenance; :mod:`suspctl.presets` re-exports it and holds the
+seed studies' cars).
 
 A car file holds one top-level table named after the parameter class in snake case
 -- ``[quarter_car]``, ``[half_car_pitch]``, ``[half_car_roll]`` or ``[full_car]`` --
@@ -58,12 +60,13 @@ import dataclasses
 import math
 import re
 import tomllib
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from .errors import CarFileError
 from .params import Absorber, Corner, FullCar, HalfCarPitch, HalfCarRoll, QuarterCar, Seat
 
-__all__ = ["CAR_TABLES", "car_toml", "load_car", "load_preset", "save_car",
+__all__ = ["CAR_TABLES", "Preset", "car_toml", "load_car", "load_preset", "save_car",
            "MAX_CAR_FILE_BYTES", "MAX_NESTING"]
 
 #: Largest car file read [bytes]; a real one is a few kB.
@@ -306,6 +309,37 @@ def load_car(path: str | Path):
     return _car_and_about(Path(path))[0]
 
 
+@dataclass(frozen=True)
+class Preset:
+    """A named parameter set with its provenance.
+
+    Attributes
+    ----------
+    name : str
+        The preset's name (what :func:`get` takes).
+    study : str or None
+        Seed study id ("000" ... "004"), or None for a literature car.
+    source : str
+        Title of the document the values come from.
+    description : str
+        One line saying what the car is.
+    params : QuarterCar | HalfCarPitch | HalfCarRoll | FullCar
+        The validated parameters (SI units).
+    assumptions : tuple of str
+        Every value the document omits, with the value chosen and why.
+    notes : tuple of str
+        How the document's table was read (mislabels, duplicates, derived values).
+    """
+
+    name: str
+    study: str | None
+    source: str
+    description: str
+    params: object
+    assumptions: tuple = field(default=())
+    notes: tuple = field(default=())
+
+
 def load_preset(path: str | Path):
     """A car file as a :class:`suspctl.presets.Preset` (name, description, source,
     assumptions and notes from the optional top-level keys).
@@ -320,8 +354,6 @@ def load_preset(path: str | Path):
     suspctl.errors.CarFileError
         As :func:`load_car`.
     """
-    from .presets import Preset
-
     path = Path(path)
     car, about = _car_and_about(path)
     return Preset(name=about.get("name", path.stem), study=None,

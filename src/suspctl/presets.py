@@ -12,9 +12,9 @@ table was read (``notes``: mislabelled columns, duplicates) and, as explicit
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
 from types import MappingProxyType
 
+from .carfile import Preset
 from .errors import unknown
 from .params import Absorber, Corner, FullCar, HalfCarPitch, HalfCarRoll, QuarterCar, Seat
 
@@ -54,37 +54,6 @@ _GA_TIES = {
 #: Study 002's test bump, from the thesis' appendix code: (height [m], length [m],
 #: speed [m/s]) -- 0.1 m high, 1 m long, at 10 km/h.
 THESIS_BUMP_002 = MappingProxyType({"height": 0.1, "length": 1.0, "speed": 50 / 18})
-
-
-@dataclass(frozen=True)
-class Preset:
-    """A named parameter set with its provenance.
-
-    Attributes
-    ----------
-    name : str
-        The preset's name (what :func:`get` takes).
-    study : str or None
-        Seed study id ("000" ... "004"), or None for a literature car.
-    source : str
-        Title of the document the values come from.
-    description : str
-        One line saying what the car is.
-    params : QuarterCar | HalfCarPitch | HalfCarRoll | FullCar
-        The validated parameters (SI units).
-    assumptions : tuple of str
-        Every value the document omits, with the value chosen and why.
-    notes : tuple of str
-        How the document's table was read (mislabels, duplicates, derived values).
-    """
-
-    name: str
-    study: str | None
-    source: str
-    description: str
-    params: object
-    assumptions: tuple = field(default=())
-    notes: tuple = field(default=())
 
 
 def _seed(study: str, name: str, car, description: str, assumptions=(), notes=()) -> Preset:
