@@ -20,6 +20,7 @@ from .docstrings import fill_doc
 __all__ = [
     "design_html",
     "design_repr",
+    "format_rows",
     "frequency_html",
     "frequency_repr",
     "html_table",
@@ -325,14 +326,31 @@ def frequency_html(fr) -> str:
 
 
 # ------------------------------------------------------------------ specs
+def format_rows(rows) -> str:
+    """Plain-text table of spec rows.
+
+    Parameters
+    ----------
+    rows : list of SpecRow
+        The rows to print.
+
+    Returns
+    -------
+    str
+    """
+    lines = [f"{'spec':<28}{'value':>14}  {'required':<18}{'unit':<7} result  description"]
+    for r in rows:
+        lines.append(f"{r.id:<28}{r.value:>14.5g}  {r.relation + ' ' + format(r.limit, '.5g'):<18}"
+                     f"{r.unit:<7} {'pass' if r.passed else 'FAIL':<6}  {r.description}")
+    return "\n".join(lines)
+
+
 @_documented
 def spec_rows_repr(rows) -> str:
     """Text table of evaluated specs, headed by how many passed.
 
     {spec_rows}
     """
-    from .specs import format_rows
-
     passed = sum(bool(r.passed) for r in rows)
     return f"{passed} of {len(rows)} specs passed\n" + format_rows(list(rows))
 

@@ -28,6 +28,7 @@ import numpy as np
 from .analysis.frequency import loop_margins
 from .analysis.metrics import DEFAULT_TAIL_FRACTION, peak, rms, step_metrics
 from .closedloop import is_stable
+from .display import format_rows
 from .errors import unknown
 from .plants.silent import silent_modes
 from .scenario import Scenario
@@ -827,25 +828,6 @@ def _refuse_duplicates(ids, specs) -> None:
                 f"{type(spec).__name__}, items {seen[row_id]} and {i} of the list): give "
                 f"one its own id, e.g. {type(spec).__name__}(..., id={row_id + '.2'!r})")
         seen[row_id] = i
-
-
-def format_rows(rows: list[SpecRow]) -> str:
-    """Plain-text table of spec rows.
-
-    Parameters
-    ----------
-    rows : list of SpecRow
-        The rows to print.
-
-    Returns
-    -------
-    str
-    """
-    lines = [f"{'spec':<28}{'value':>14}  {'required':<18}{'unit':<7} result  description"]
-    for r in rows:
-        lines.append(f"{r.id:<28}{r.value:>14.5g}  {r.relation + ' ' + format(r.limit, '.5g'):<18}"
-                     f"{r.unit:<7} {'pass' if r.passed else 'FAIL':<6}  {r.description}")
-    return "\n".join(lines)
 
 
 def assert_specs(target, specs) -> list[SpecRow]:
