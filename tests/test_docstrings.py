@@ -138,8 +138,8 @@ def _run_doctests(module_name: str) -> list[str]:
 def test_the_walk_finds_the_public_api():
     # A walk that silently found nothing would make every test below vacuous.
     assert len(TARGETS) > 200
-    assert "suspctl.sim.simulate" in TARGETS
-    assert "suspctl.sim.simulate_batch" in TARGETS
+    assert "suspctl.sim.single.simulate" in TARGETS
+    assert "suspctl.sim.batch.simulate_batch" in TARGETS
 
 
 def test_the_check_catches_an_undocumented_parameter():

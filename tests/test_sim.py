@@ -87,9 +87,9 @@ def test_parameter_field_batch_equals_rebuilt_plants():
 
 
 def test_dense_fallback_is_exact_too(monkeypatch):
-    from suspctl import sim
+    from suspctl.sim import discrete
 
-    monkeypatch.setattr(sim, "_MODAL_COND_LIMIT", 0.0)  # force the dense path
+    monkeypatch.setattr(discrete, "_MODAL_COND_LIMIT", 0.0)  # force the dense path
     sys = quarter_car(QC)
     t = time_vector(1.0, 1e-3)
     u = np.vstack([0.05 * (t > 0.2), 0 * t])
@@ -164,7 +164,7 @@ def _bump_batch(name, field, n, duration=1.0):
 @pytest.mark.parametrize("small_tiles", [False, True])
 def test_numba_and_numpy_engines_agree_and_match_forced_response(monkeypatch, small_tiles):
     import suspctl._kernels as kernels
-    from suspctl import sim
+    from suspctl.sim import batch as sim
 
     if not kernels.HAVE_NUMBA:
         pytest.skip("numba not installed")

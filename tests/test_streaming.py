@@ -30,7 +30,7 @@ def _full_car_batch(n, duration):
 
 @pytest.mark.parametrize("engine,chunk,tile", [("numpy", 5, 7000), ("auto", 128, None)])
 def test_streamed_metrics_equal_the_unreduced_ones(monkeypatch, engine, chunk, tile):
-    from suspctl import sim
+    from suspctl.sim import batch as sim
 
     if tile:  # many time tiles and design chunks: every carry across a boundary is used
         monkeypatch.setattr(sim, "_TILE_BYTES", {"numba": tile, "numpy": tile})
