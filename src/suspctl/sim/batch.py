@@ -183,7 +183,7 @@ def simulate_batch(plants, t, u, x0=None, method: str = "foh",
     if reduce is not None:
         if out is not None or outputs is not None:
             raise ValueError("reduce= computes its own outputs: give no out= or outputs=")
-        from ..streaming import ReduceSink
+        from .sinks import ReduceSink
 
         sink = ReduceSink(reduce, batch, t)
         idx = [batch.output_index(o) for o in sink.outputs]
