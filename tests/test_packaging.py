@@ -6,10 +6,9 @@ Both README tests read the README when they run, so editing the text is enough t
 change what they check.
 """
 
-import ast
+import importlib.util
 import re
 import tomllib
-from collections import defaultdict
 
 from conftest import ROOT
 
@@ -18,11 +17,16 @@ import suspctl
 SRC = ROOT / "src" / "suspctl"
 README = ROOT / "README.md"
 
-# Imported from any layer: the typed errors and the signal-name vocabulary.
-EVERYWHERE = {"errors", "signals"}
-# The one sanctioned upstream import: a ``.plot()`` convenience method on a response
-# imports the plotting module when it is called (never at import time).
-LAZY_ALLOWED = {"plotting", "display"}
+
+def _import_graph():
+    """``tools/import_graph.py`` (the script that prints the cycles), loaded as a module."""
+    spec = importlib.util.spec_from_file_location("import_graph", ROOT / "tools" / "import_graph.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+IMPORT_GRAPH = _import_graph()
 
 
 def _pyproject():
@@ -79,75 +83,88 @@ def _layers(text: str | None = None) -> list[set[str]]:
     return steps
 
 
-def _imports() -> tuple[dict, dict]:
-    """(import-time, inside-a-function) imports between top-level parts of suspctl:
-    part -> {imported part: [file:line, ...]}."""
-    eager, lazy = defaultdict(dict), defaultdict(dict)
-    for path in sorted(SRC.rglob("*.py")):
-        parts = list(path.relative_to(SRC).with_suffix("").parts)
-        package = parts[:-1]
-        if parts[-1] == "__init__":
-            parts = parts[:-1]
-        if not parts:
-            continue
-        here = parts[0]
-        tree = ast.parse(path.read_text(encoding="utf-8"))
+def _step_of(module: str, layers: list[set[str]]) -> int | None:
+    """The step of ``module`` (``suspctl.sim.batch``): that of the longest name the
+    sentence gives that is the module or a package holding it (``sim``), else None."""
+    parts = module.split(".")[1:]
+    for k in range(len(parts), 0, -1):
+        name = ".".join(parts[:k])
+        for i, step in enumerate(layers):
+            if name in step:
+                return i
+    return None
 
-        def visit(node, in_function, here=here, package=package, path=path):
-            for child in ast.iter_child_nodes(node):
-                inner = in_function or isinstance(child, (ast.FunctionDef, ast.AsyncFunctionDef))
-                targets = []
-                if isinstance(child, ast.ImportFrom):
-                    if child.level:
-                        base = package[:len(package) - (child.level - 1)]
-                        mod = base + (child.module.split(".") if child.module else [])
-                        targets = mod[:1] if mod else [a.name for a in child.names]
-                    elif child.module == "suspctl":
-                        targets = [a.name for a in child.names]
-                    elif child.module and child.module.startswith("suspctl."):
-                        targets = [child.module.split(".")[1]]
-                elif isinstance(child, ast.Import):
-                    targets = [a.name.split(".")[1] for a in child.names
-                               if a.name.startswith("suspctl.")]
-                for target in targets:
-                    if target != here:
-                        where = (lazy if inner else eager)[here].setdefault(target, [])
-                        where.append(f"{path.relative_to(SRC)}:{child.lineno}")
-                visit(child, inner)
 
-        visit(tree, False)
-    return eager, lazy
+def _layering_problems(edges: dict, layers: list[set[str]]) -> list[str]:
+    """Everything the sentence gets wrong about ``edges`` (module -> {module: [where]},
+    as tools/import_graph.py builds them): a module it does not place, an import of a
+    later step (at import time or inside a function alike), and every import loop."""
+    problems = []
+    for module in sorted(edges):
+        if module != "suspctl" and _step_of(module, layers) is None:
+            problems.append(f"the layering sentence does not say where {module} stands")
+    for here, targets in sorted(edges.items()):
+        for target, where in sorted(targets.items()):
+            if target == "suspctl":  # the package root: __version__, no imports of its own
+                continue
+            a, b = _step_of(here, layers), _step_of(target, layers)
+            if a is not None and b is not None and b > a:
+                problems.append(f"{here} (step {a}) imports {target} (step {b}): "
+                                f"{', '.join(where)}")
+    for cycle in IMPORT_GRAPH.cycles(edges):
+        problems.append("import loop among " + ", ".join(cycle))
+    return problems
 
 
 def test_the_readme_layering_sentence_names_real_modules():
     for step in _layers():
         for name in step:
-            assert (SRC / f"{name}.py").is_file() or (SRC / name / "__init__.py").is_file(), (
+            path = SRC.joinpath(*name.split("."))
+            assert path.with_suffix(".py").is_file() or (path / "__init__.py").is_file(), (
                 f"the README's layering sentence names `{name}`, which is not a module of "
                 "suspctl")
 
 
 def test_the_readme_layering_sentence_is_true():
-    layers = _layers()
-    step_of = {name: i for i, step in enumerate(layers) for name in step}
-    eager, lazy = _imports()
-    upstream = []
-    for kind, graph in (("imports", eager), ("imports inside a function", lazy)):
-        for here, targets in graph.items():
-            for target, where in targets.items():
-                if target in EVERYWHERE or here not in step_of or target not in step_of:
-                    continue
-                if kind != "imports" and target in LAZY_ALLOWED:
-                    continue
-                if step_of[target] > step_of[here]:
-                    upstream.append(f"{here} {kind} {target} ({', '.join(where)})")
-    assert not upstream, ("the README says data flows one way, but:\n" + "\n".join(upstream))
+    """Every module stands in a step, every import -- at import time or inside a function,
+    no exemptions -- comes from its own step or an earlier one, and no import loop
+    exists (``python3 tools/import_graph.py`` prints the loops and where they are)."""
+    problems = _layering_problems(IMPORT_GRAPH.graph(SRC), _layers())
+    assert not problems, "the README says data flows one way, but:\n" + "\n".join(problems)
 
 
 def test_the_import_check_sees_imports():
-    # A parser that found nothing would make the layering test vacuous.
-    eager, _ = _imports()
-    assert "plants" in eager["sim"] and "plants" in eager["closedloop"]
+    # A parser that found nothing would make the layering test vacuous: it sees
+    # import-time imports, imports inside functions, relative and absolute ones.
+    edges = IMPORT_GRAPH.graph(SRC)
+    assert "suspctl.plants.batch" in edges["suspctl.sim.batch"]
+    assert any(w.endswith("(lazy)") for w in edges["suspctl.sim.response"]["suspctl.plotting"])
+    assert "suspctl.analysis.modes" in edges["suspctl.design.result"]
+    assert "suspctl.robustness.executor" in edges["suspctl.uncertain"]
+    assert len(edges) > 90 and sum(map(len, edges.values())) > 350
+    # the package root imports nothing (its attributes load on first use)
+    assert edges["suspctl"] == {}
+
+
+def test_the_layering_check_catches_a_loop_and_an_upward_lazy_import(tmp_path):
+    """A fake package with a lazy upward import and a loop: both are reported."""
+    pkg = tmp_path / "suspctl"
+    (pkg / "low").mkdir(parents=True)
+    (pkg / "__init__.py").write_text("")
+    (pkg / "low" / "__init__.py").write_text("from .a import f\n")
+    (pkg / "low" / "a.py").write_text("def f():\n    from ..high import g\n")
+    (pkg / "low" / "b.py").write_text("from . import c\n")
+    (pkg / "low" / "c.py").write_text("def h():\n    from suspctl.low import b\n")
+    (pkg / "high.py").write_text("from suspctl.low.a import f\n\ndef g():\n    pass\n")
+    edges = IMPORT_GRAPH.graph(pkg)
+    problems = _layering_problems(edges, _layers("Data flows one way: `x` -> `y` -> `low` -> `high`. "))
+    assert any("suspctl.low.a (step 2) imports suspctl.high (step 3)" in p
+               and "(lazy)" in p for p in problems), problems
+    assert "import loop among suspctl.low.b, suspctl.low.c" in problems, problems
+    assert "import loop among suspctl.high, suspctl.low.a" in problems, problems
+    # and a module the sentence does not place
+    problems = _layering_problems(edges, _layers("Data flows one way: `x` -> `y` -> `low` -> `other`. "))
+    assert "the layering sentence does not say where suspctl.high stands" in problems
 
 
 def test_the_package_docstring_states_the_same_layering():

@@ -1,11 +1,16 @@
 """suspctl: a control-design workbench for vehicle suspensions.
 
-Data flows one way: `params`/`presets` -> `plants` -> `model`/`roads`/`sim`/`covariance`/`scenario`/
-`closedloop` -> `analysis` -> `design` -> `implement` -> `specs` -> `plotting` -> `report`.
-Parameters build plants; roads, simulation, covariances and closed loops use plants;
-designs use the analyses; implement takes designs to the car (sensors, sampling, export);
-specs measure designs; reports draw them. The README says the same, and
-tests/test_packaging.py checks both against the imports.
+Data flows one way: `errors`/`signals`/`docstrings`/`memory`/`_kernels`/`robustness.executor`
+-> `params`/`carfile`/`presets` -> `plants` -> `display`/`plotting`
+-> `model`/`roads`/`sim`/`covariance`/`scenario`/`closedloop`/`uncertain` -> `nonlinear`
+-> `analysis`/`streaming` -> `design` -> `implement` -> `specs`/`robustness`/`robust` -> `report`
+-> `studies`/`cli`.
+Shared helpers come first; parameters build plants; results show themselves (tables,
+plots) from what they are handed; roads, simulation, covariances and closed loops use
+plants; designs use the analyses; implement takes designs to the car (sensors,
+sampling, export); specs and the robustness studies measure designs; reports draw
+them. The README says the same, and tests/test_packaging.py checks both against every
+import (none forms a loop).
 """
 
 import importlib
