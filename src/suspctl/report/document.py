@@ -22,70 +22,47 @@ compare with ``limit`` (``"<="``, ``"<"``, ``">="``) and ``unit`` the unit of bo
 paper by more than 5 % must carry a note saying why (:meth:`Report.compare` refuses
 it otherwise).  The only run-dependent values are wall times (ids ending in
 ``wall_s``); everything else is identical for the same seed.
+
+This module holds the :class:`Report` builder; what it uses has a module of its own
+(moved verbatim in issue 25, re-exported here): :mod:`.numbers` (formatting, relative
+differences, edge flags), :mod:`.atomic` (atomic writes), :mod:`.provenance`
+(versions, the calling script), :mod:`.rendering` (Jinja2 and the stylesheet),
+:mod:`.verdicts` (spec baselines and verdicts), :mod:`.parameters` (parameter rows)
+and :mod:`.index_page` (the folder's index page).
 """
 
 from __future__ import annotations
 
-import dataclasses
 import datetime
 import json
-import math
-import os
-import platform
 import re
 import shlex
 import sys
-import tempfile
-from importlib import metadata
-from importlib.resources import files
 from pathlib import Path
-from urllib.parse import quote
 
-import jinja2
 import numpy as np
 
-from ..errors import ReportWriteError
-from .store import check_study_id, read_results_or_warn, write_study
+from .atomic import FILE_MODE, atomic_write
+from .index_page import write_index
+from .numbers import (
+    BOUND_RTOL,
+    DB_TOL_NOTE,
+    REL_TOL_NOTE,
+    _jsonable,
+    edge_flags,
+    fmt,
+    relative_difference,
+)
+from .parameters import parameters_rows
+from .provenance import _calling_script, versions
+from .rendering import _css, _environment
+from .store import check_study_id, write_study
 from .validity import LIFT_OFF, is_tyre_load_ratio, lift_off_note, lifts_off
+from .verdicts import _baseline_values, _verdicts
 
 __all__ = ["Report", "atomic_write", "versions", "fmt", "edge_flags", "REL_TOL_NOTE",
-           "BOUND_RTOL", "FILE_MODE", "COLLAPSE_ROWS", "relative_difference"]
-
-#: Relative difference above which a comparison needs an explanatory note.
-REL_TOL_NOTE = 0.05
-DB_TOL_NOTE = 1.0  # dB: a level further than this from the paper's needs a note
-
-
-def relative_difference(ours, paper) -> float | None:
-    """Relative difference of our figure from the published one, ``(ours - paper) / |paper|``.
-
-    The one definition used by the report, its index page and ``suspctl show``.
-
-    Parameters
-    ----------
-    ours : float or None
-        Our value (in the figure's unit).
-    paper : float or None
-        The source's value, same unit (None where it printed nothing).
-
-    Returns
-    -------
-    float or None
-        The signed relative difference [-] (0.05 is 5 %), or None when either value is
-        missing or the paper's is 0.
-
-    Examples
-    --------
-    >>> round(relative_difference(1.05, 1.0), 12)
-    0.05
-    >>> round(relative_difference(-0.9, -1.0), 12)  # ours is larger: positive
-    0.1
-    >>> relative_difference(1.0, None) is None
-    True
-    """
-    if ours is None or paper is None or paper == 0:
-        return None
-    return (float(ours) - float(paper)) / abs(float(paper))
+           "BOUND_RTOL", "FILE_MODE", "COLLAPSE_ROWS", "relative_difference",
+           "parameters_rows", "write_index"]
 
 #: Tables with more rows than this are folded (``<details>``) unless told otherwise.
 COLLAPSE_ROWS = 12
@@ -94,198 +71,6 @@ COLLAPSE_ROWS = 12
 _FIXED_ANCHORS = {"published-figures": "Published figures next to ours",
                   "our-figures": "Our figures", "specs": "Closed-loop specifications",
                   "assumptions": "Assumptions", "provenance": "Provenance"}
-
-_PACKAGES = ("suspctl", "numpy", "scipy", "control", "cvxpy", "clarabel", "pymoo",
-             "matplotlib", "jinja2", "slycot")
-
-
-def versions() -> dict:
-    """Python and package versions (``"not installed"`` where absent)."""
-    out = {"python": platform.python_version()}
-    for pkg in _PACKAGES:
-        try:
-            out[pkg] = metadata.version(pkg)
-        except metadata.PackageNotFoundError:
-            out[pkg] = "not installed"
-    return out
-
-
-def fmt(value, digits: int = 4) -> str:
-    """A number with ``digits`` significant figures ("—" for None/NaN).
-
-    Parameters
-    ----------
-    value : float, int, bool or None
-        The number (bools print "yes"/"no", infinities "∞"; anything else as ``str``).
-    digits : int
-        Significant figures of a non-integer float.
-    """
-    if value is None:
-        return "—"
-    if isinstance(value, (bool, np.bool_)):
-        return "yes" if value else "no"
-    if isinstance(value, (int, np.integer)):
-        return str(int(value))
-    try:
-        v = float(value)
-    except (TypeError, ValueError):
-        return str(value)
-    if not math.isfinite(v):
-        return "∞" if v > 0 else ("-∞" if v < 0 else "—")
-    if v == 0:
-        return "0"
-    if v.is_integer() and abs(v) < 1e9:
-        return str(int(v))
-    return f"{v:.{digits}g}"
-
-
-def _jsonable(value):
-    if isinstance(value, (np.floating, float)):
-        v = float(value)
-        return v if math.isfinite(v) else None
-    if isinstance(value, (np.integer,)):
-        return int(value)
-    if isinstance(value, (np.bool_, bool)):
-        return bool(value)
-    if isinstance(value, dict):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple, np.ndarray)):
-        return [_jsonable(v) for v in value]
-    return value
-
-
-#: Permission bits of every written report file: readable by everyone, like a file
-#: written with ``open()`` under the usual umask (``mkstemp`` alone gives 0600).
-FILE_MODE = 0o644
-
-
-#: How close (relative) to a search bound a value counts as "on the bound".
-BOUND_RTOL = 0.01
-
-
-def edge_flags(value, bounds=None, at=None, over=None) -> list[str]:
-    """Sentences flagging a figure found on a search bound or at a grid/window edge.
-
-    Parameters
-    ----------
-    value : float or None
-        The figure.
-    bounds : (float, float), optional
-        The search range of ``value``; within :data:`BOUND_RTOL` (1 %) of an end --
-        relative to that end, or to the range's width where the end is 0 -- is "on
-        the bound".
-    at : float, optional
-        Where the value was found (a time [s], a frequency [Hz]).
-    over : array_like or (float, float), optional
-        The grid (or the ``(start, end)`` window) searched; ``at`` within half a grid
-        step (or 1e-9 of the window) of its first or last sample is "at the edge".
-
-    Returns
-    -------
-    list of str
-        One sentence per symptom found (empty: none).
-
-    Examples
-    --------
-    >>> edge_flags(1.0e6, bounds=(1.0, 1.0e6))
-    ['On the upper search bound (1e+06): a limit of the search, not an interior optimum.']
-    >>> edge_flags(3.0, at=0.0, over=[0.0, 0.5, 1.0])
-    ['Found at the first sample of its grid/window (0): possibly an artefact of the range, not a peak.']
-    >>> edge_flags(3.0, at=0.5, over=[0.0, 0.5, 1.0])
-    []
-    """
-    flags: list[str] = []
-    if bounds is not None and value is not None and math.isfinite(value):
-        lo, hi = (float(b) for b in bounds)
-        if not lo <= hi:
-            raise ValueError(f"bounds = {bounds!r}: lower above upper")
-        width = hi - lo
-        for side, b in (("lower", lo), ("upper", hi)):
-            scale = abs(b) if b != 0 else width
-            if abs(value - b) <= BOUND_RTOL * scale:
-                flags.append(f"On the {side} search bound ({b:g}): a limit of the search, "
-                             "not an interior optimum.")
-                break
-    if at is not None and over is not None:
-        grid = np.asarray(over, dtype=float).ravel()
-        if grid.size < 2:
-            raise ValueError(f"over = {over!r}: give the grid or a (start, end) window")
-        first, last = float(grid[0]), float(grid[-1])
-        step = np.diff(grid)
-        tol = (0.5 * float(np.min(np.abs(step))) if grid.size > 2
-               else 1e-9 * abs(last - first))
-        for side, edge in (("first", first), ("last", last)):
-            if abs(float(at) - edge) <= tol:
-                flags.append(f"Found at the {side} sample of its grid/window ({edge:g}): "
-                             "possibly an artefact of the range, not a peak.")
-                break
-    return flags
-
-
-def atomic_write(path: Path, text: str, mode: int = FILE_MODE) -> None:
-    """Write ``text`` to ``path`` via a temporary file in the same folder + rename.
-
-    Parameters
-    ----------
-    path : path-like
-        Destination; its folder is created if needed.
-    text : str
-        UTF-8 content.
-    mode : int
-        Permission bits of the written file (default ``0o644``: the temporary file
-        that ``tempfile.mkstemp`` creates is private to its owner, and a rename keeps
-        that, so the bits are set explicitly before the rename).
-    """
-    path = Path(path)
-    try:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
-    except OSError as err:
-        raise ReportWriteError(err.errno, f"cannot write {path}: {err}") from None
-    try:
-        with os.fdopen(fd, "w", encoding="utf-8") as fh:
-            fh.write(text)
-            fh.flush()
-            os.fchmod(fh.fileno(), mode)
-            os.fsync(fh.fileno())
-        os.replace(tmp, path)
-    except BaseException as err:
-        try:
-            os.unlink(tmp)
-        except OSError:
-            pass
-        if isinstance(err, OSError) and not isinstance(err, ReportWriteError):
-            raise ReportWriteError(err.errno, f"cannot write {path}: {err}; the previous "
-                                   "file, if any, is left as it was") from None
-        raise
-
-
-def _environment() -> jinja2.Environment:
-    loader = jinja2.FunctionLoader(
-        lambda name: (files("suspctl.report") / "templates" / name).read_text(encoding="utf-8"))
-    return jinja2.Environment(loader=loader, autoescape=True, undefined=jinja2.StrictUndefined,
-                              keep_trailing_newline=True)
-
-
-def _css() -> str:
-    return (files("suspctl.report") / "templates" / "style.css").read_text(encoding="utf-8")
-
-
-def _calling_script() -> str | None:
-    """The file of the first stack frame outside suspctl: the script or design file
-    that builds the report (None when run interactively)."""
-    import inspect
-
-    package = Path(__file__).resolve().parents[1]
-    for frame in inspect.stack()[2:]:
-        name = frame.filename
-        if name.startswith("<"):
-            continue
-        path = Path(name).resolve()
-        if package in path.parents:
-            continue
-        return str(path) if path.is_file() else None
-    return None
 
 
 class Report:
@@ -686,108 +471,3 @@ class Report:
         files = {"results.json": json.dumps(self.results(), indent=2) + "\n",
                  "index.html": self.html()}
         return write_study(out_dir, self.study, files)
-
-
-def write_index(out_dir: str | Path, command: str | None = None) -> Path:
-    """``<out_dir>/index.html`` linking every ``<study>/results.json`` found.
-
-    Only folders named as valid study ids and holding both files are listed; a
-    corrupt ``results.json`` is skipped with a
-    :class:`suspctl.errors.SkippedFileWarning` naming it.  Links are relative paths
-    ``<id>/index.html``.
-
-    Parameters
-    ----------
-    out_dir : str or Path
-        The report folder.
-    command : str, optional
-        The command shown in the page (default: this process's ``sys.argv``).
-    """
-    out = Path(out_dir)
-    studies = []
-    for res in sorted(out.glob("*/results.json")):
-        try:
-            check_study_id(res.parent.name)
-        except ValueError:
-            continue  # not a study folder (hidden, or a name no report writes)
-        if not (res.parent / "index.html").is_file():
-            continue
-        data = read_results_or_warn(res)
-        if data is None:
-            continue
-        rels = [relative_difference(f.get("ours"), f.get("paper"))
-                for f in data.get("figures", [])]
-        rels = [r for r in rels if r is not None]
-        close = sum(abs(r) <= REL_TOL_NOTE for r in rels)
-        specs = data.get("specs", [])
-        studies.append({"study": data.get("study", res.parent.name), "title": data.get("title", ""),
-                        "source": data.get("source", ""), "href": f"{quote(res.parent.name)}/index.html",
-                        "n_compared": len(rels), "n_close": close,
-                        "n_passed": sum(bool(s.get("passed")) for s in specs),
-                        "n_specs": len(specs)})
-    html = _environment().get_template("index.html").render(
-        studies=studies, date=datetime.date.today().isoformat(),
-        command=command or " ".join(shlex.quote(a) for a in sys.argv), css=_css())
-    path = out / "index.html"
-    atomic_write(path, html)
-    return path
-
-
-#: Design label of the passive car: its spec rows are every spec table's baseline.
-PASSIVE = "passive"
-
-
-def _baseline_values(specs: list[dict]) -> dict:
-    """Spec id -> the passive car's value of the same spec (text), for rows of a
-    design ``P`` whose twin row exists under ``P`` with one dot-separated part
-    replaced by ``passive`` (``skyhook.full.peak.travel`` -> ``passive.full.peak.travel``)."""
-    by_id = {s["id"]: s for s in specs}
-    out = {}
-    for s in specs:
-        design = s.get("design") or ""
-        if not design or not s["id"].startswith(design + "."):
-            continue
-        suffix = s["id"][len(design) + 1:]
-        parts = design.split(".")
-        for k in range(len(parts)):
-            twin = ".".join(parts[:k] + [PASSIVE] + parts[k + 1:]) + "." + suffix
-            if twin == s["id"]:
-                out[s["id"]] = "(this is the baseline)"
-                break
-            if twin in by_id:
-                b = by_id[twin]
-                out[s["id"]] = f"{fmt(b['value'])} {'pass' if b['passed'] else 'FAIL'}"
-                break
-    return out
-
-
-def _verdicts(specs: list[dict]) -> list[dict]:
-    """One verdict per design (rows grouped by their ``design``), passive first."""
-    groups: dict = {}
-    for s in specs:
-        groups.setdefault(s.get("design") or "", []).append(s)
-    order = sorted(groups, key=lambda d: (PASSIVE not in d.split("."), d == ""))
-    out = []
-    for design in order:
-        rows = groups[design]
-        failing = [s["id"] for s in rows if not s["passed"]]
-        text = (f"meets all {len(rows)} specs" if not failing else
-                f"fails {len(failing)} of {len(rows)}: {', '.join(failing)}")
-        out.append({"design": design or "(no design prefix)", "passed": not failing,
-                    "text": text, "baseline": PASSIVE in design.split(".")})
-    return out
-
-
-def parameters_rows(params, prefix: str = "") -> list[tuple]:
-    """(field, value, unit) rows of a parameter set, nested parts flattened."""
-    rows = []
-    for f in dataclasses.fields(params):
-        value = getattr(params, f.name)
-        name = f"{prefix}{f.name}"
-        if dataclasses.is_dataclass(value):
-            rows += parameters_rows(value, prefix=f"{name}.")
-        elif value is None:
-            continue
-        else:
-            rows.append((name, value, f.metadata.get("unit", "")))
-    return rows
