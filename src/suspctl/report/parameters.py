@@ -12,7 +12,16 @@ __all__ = ["parameters_rows"]
 
 
 def parameters_rows(params, prefix: str = "") -> list[tuple]:
-    """(field, value, unit) rows of a parameter set, nested parts flattened."""
+    """(field, value, unit) rows of a parameter set, nested parts flattened.
+
+    Parameters
+    ----------
+    params : dataclass
+        A parameter set (:mod:`suspctl.params`; values in SI units, each field's unit in
+        its ``metadata["unit"]``); fields that are None are left out.
+    prefix : str
+        Prepended to every field name (``"fl."`` for a nested corner).
+    """
     rows = []
     for f in dataclasses.fields(params):
         value = getattr(params, f.name)
