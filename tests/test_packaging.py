@@ -105,7 +105,7 @@ def _layering_problems(edges: dict, layers: list[set[str]]) -> list[str]:
             problems.append(f"the layering sentence does not say where {module} stands")
     for here, targets in sorted(edges.items()):
         for target, where in sorted(targets.items()):
-            if target == "suspctl":  # the package root: __version__, no imports of its own
+            if target == "suspctl":  # the package root, for __version__ (its loaders are lazy)
                 continue
             a, b = _step_of(here, layers), _step_of(target, layers)
             if a is not None and b is not None and b > a:
@@ -142,8 +142,9 @@ def test_the_import_check_sees_imports():
     assert "suspctl.analysis.modes" in edges["suspctl.design.result"]
     assert "suspctl.robustness.executor" in edges["suspctl.uncertain"]
     assert len(edges) > 90 and sum(map(len, edges.values())) > 350
-    # the package root imports nothing (its attributes load on first use)
-    assert edges["suspctl"] == {}
+    # the PEP 562 loaders import by string: those edges count too
+    assert any("(import_module)" in w for w in edges["suspctl"]["suspctl.sim"])
+    assert "suspctl.report.document" in edges["suspctl.report"]
 
 
 def test_the_layering_check_catches_a_loop_and_an_upward_lazy_import(tmp_path):

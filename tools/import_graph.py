@@ -5,12 +5,15 @@ closes a loop). A node is a module (``suspctl.analysis.metrics``) or a package's
 ``__init__`` (``suspctl.analysis``); ``from suspctl.x import y`` is an edge to the
 submodule ``suspctl.x.y`` when there is one, else to ``suspctl.x``. The parent packages
 Python imports on the way are not edges (every submodule would then loop through its
-package's ``__init__``).
+package's ``__init__``). A module that calls ``importlib.import_module`` (a PEP 562
+loader such as ``suspctl/__init__.py``'s) has an edge to every module of its package
+that one of its strings names.
 
 Usage::
 
     python3 tools/import_graph.py            # the cycles (strongly connected components)
     python3 tools/import_graph.py --edges    # and every edge with file:line
+    python3 tools/import_graph.py --src /elsewhere/src/suspctl   # another checkout
 """
 
 from __future__ import annotations
@@ -81,9 +84,21 @@ def graph(src: Path = SRC) -> dict[str, dict[str, list[str]]]:
                 visit(child, inner)
 
         visit(tree, False)
+        # A PEP 562 loader (``importlib.import_module(_WHERE[name], __name__)``) imports
+        # by string: every string of such a module that names one of its package's
+        # modules (".document", "sim") is an edge, as lazy as any function-level import.
+        if any((isinstance(n, ast.Attribute) and n.attr == "import_module")
+               or (isinstance(n, ast.Name) and n.id == "import_module") for n in ast.walk(tree)):
+            for node in ast.walk(tree):
+                if isinstance(node, ast.Constant) and isinstance(node.value, str):
+                    name = ".".join(package + [node.value.lstrip(".")])
+                    if node.value.strip(".") and name in known and name != here:
+                        edges[here].setdefault(name, []).append(
+                            f"{path.relative_to(src.parent)}:{node.lineno} (import_module)")
     for name in known:
         edges.setdefault(name, {})
-    return dict(edges)
+    return {here: {target: list(dict.fromkeys(where)) for target, where in targets.items()}
+            for here, targets in edges.items()}
 
 
 def cycles(edges: dict[str, dict[str, list[str]]]) -> list[list[str]]:
@@ -128,8 +143,10 @@ def cycles(edges: dict[str, dict[str, list[str]]]) -> list[list[str]]:
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--edges", action="store_true", help="print every edge too")
+    parser.add_argument("--src", type=Path, default=SRC,
+                        help="the package folder (default: this tree's src/suspctl)")
     args = parser.parse_args(argv)
-    edges = graph()
+    edges = graph(args.src)
     found = cycles(edges)
     print(f"{len(edges)} modules, {sum(map(len, edges.values()))} import edges, "
           f"{len(found)} cycle(s)")
