@@ -28,7 +28,7 @@ from suspctl.design import (
     hinf_output_feedback,
     hinf_state_feedback,
 )
-from suspctl.design.hinf_checks import riccati_gamma_output
+from suspctl.design.hinf.checks import riccati_gamma_output
 from suspctl.model import car_model
 from suspctl.params import QuarterCar
 

@@ -10,7 +10,7 @@ on these plants; SLICOT's sb10ad at a stated level 0.1 % above the LMI's gamma
 
 Performance: z = [heave_acc, pitch_acc, roll_acc (where modelled), 1e-3 * force],
 disturbances: every road velocity input.  The full car's road-warp integrator is
-removed from the synthesis model (see suspctl.design.generalised).
+removed from the synthesis model (see suspctl.design.hinf.generalised).
 """
 
 from __future__ import annotations
@@ -123,7 +123,7 @@ def output_feedback_benchmark():
         riccati_gamma_output,
         weighted_quarter_car,
     )
-    from suspctl.design.generalised import GeneralisedPlant
+    from suspctl.design.hinf.generalised import GeneralisedPlant
 
     print("\noutput feedback, weighted quarter car (study002), 9 states, y = [travel, heave_acc]")
     head = (f"{'beta':>6}{'LMI':>11}{'achieved':>11}{'DGKF opt.':>11}{'ach./opt.-1':>13}"

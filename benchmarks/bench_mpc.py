@@ -1,4 +1,4 @@
-"""Per-step solve time of the preview MPC (suspctl.design.mpc) against its targets, and
+"""Per-step solve time of the preview MPC (suspctl.design.preview.mpc) against its targets, and
 the same hard-force-limit problem through python-control's MPC.
 
     python benchmarks/bench_mpc.py                 # everything (about a minute)
@@ -36,7 +36,7 @@ import time
 import numpy as np
 
 from suspctl import presets
-from suspctl.design.mpc import MpcLimits, preview_mpc
+from suspctl.design.preview.mpc import MpcLimits, preview_mpc
 from suspctl.model import car_model
 from suspctl.roads import ISO8608, CosineBump
 from suspctl.sim import discretise, time_vector

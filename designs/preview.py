@@ -7,7 +7,7 @@ travel 1e3 /m², tyre deflection 1e4 /m², force 1e-6 /N²) and the same sample 
 (10 ms quarter car, 20 ms full car): ``lqr`` is the discrete LQR (no preview),
 ``preview`` adds 0.3 s of look-ahead at every wheel, ``wheelbase_preview`` (full car)
 previews only the rear wheels from the front, ``mpc`` is the look-ahead MPC of
-:mod:`suspctl.design.mpc` holding the limit set (hard force and force rate, soft
+:mod:`suspctl.design.preview.mpc` holding the limit set (hard force and force rate, soft
 travel and tyre load).  Not tuned per family to the limit set (the comparison's
 ``tune_to_limits`` is not applied): ``within_limits`` says which design meets it.
 """
@@ -17,8 +17,8 @@ from __future__ import annotations
 import numpy as np
 
 from suspctl import presets, roads, simulate
-from suspctl.design.mpc import MpcLimits, PreviewMpc, preview_mpc
 from suspctl.design.preview import preview_lqr_design
+from suspctl.design.preview.mpc import MpcLimits, PreviewMpc, preview_mpc
 from suspctl.model import car_model
 from suspctl.nonlinear import Limits, Stop
 from suspctl.nonlinear import simulate as nonlinear_simulate

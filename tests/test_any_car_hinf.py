@@ -1,6 +1,6 @@
 """H-infinity on cars and problems the studies never meet (issue 19, section 2).
 
-* the solver-status rule of :mod:`suspctl.design.lmi` (inaccurate is a failed solve,
+* the solver-status rule of :mod:`suspctl.design.hinf.lmi` (inaccurate is a failed solve,
   never a result unless verified, never a verdict), on stub problems that return each
   status, and its a-posteriori check on a real SDP whose point is corrupted;
 * MATLAB's "Robust Control of an Active Suspension" benchmark solved at beta = 0.01,
@@ -24,8 +24,8 @@ from suspctl.design import (
     hinf_state_feedback,
     limited_energy_max,
 )
-from suspctl.design.hinf_checks import riccati_gamma_output
-from suspctl.design.lmi import SOLVER_ATTEMPTS, constraints_hold, solve_verified
+from suspctl.design.hinf.checks import riccati_gamma_output
+from suspctl.design.hinf.lmi import SOLVER_ATTEMPTS, constraints_hold, solve_verified
 from suspctl.errors import InfeasibleDesignError, SolverError
 from suspctl.model import car_model
 from suspctl.params import Absorber, Corner, FullCar, QuarterCar, Seat

@@ -227,7 +227,7 @@ def test_worst_case_peak_is_reached_by_the_worst_disturbance():
 
 # --------------------------------------------- output feedback on the weighted benchmark
 def _state_feedback_part(gp):
-    from suspctl.design.generalised import GeneralisedPlant
+    from suspctl.design.hinf.generalised import GeneralisedPlant
 
     return GeneralisedPlant(gp.A, gp.B1, gp.B2, gp.C1, gp.D11, gp.D12, gp.states,
                             gp.disturbances, gp.controls, gp.performance, n_plant=gp.n_plant)
@@ -316,7 +316,7 @@ def test_timings_sum_to_no_more_than_the_whole_design():
 def test_an_unstable_loop_raises_unstable_system_error(monkeypatch):
     """A gain that destabilises the plant (the LMI's, reversed and tripled, as a sign
     error in the controller would give) is refused with the typed error, not SolverError."""
-    import suspctl.design.hinf as hinf_module
+    import suspctl.design.hinf.state_feedback as hinf_module
     from suspctl.errors import SolverError, UnstableSystemError
 
     real = hinf_module.static_controller
@@ -345,7 +345,7 @@ def test_the_riccati_design_is_determined_by_its_problem(comfort):
     # by ~1e-3 (a flat optimum); the central controller moves by round-off only
     import control as ct
 
-    from suspctl.design.hinf_checks import invariant_point_bound
+    from suspctl.design.hinf.checks import invariant_point_bound
 
     qc, w = _comparison_channel(comfort)
     pv = plant(qc, road="velocity")

@@ -1,11 +1,11 @@
-"""Constrained preview MPC (suspctl.design.mpc): reduces to the preview LQR, holds its
+"""Constrained preview MPC (suspctl.design.preview.mpc): reduces to the preview LQR, holds its
 limits, runs on the nonlinear car, records what it could not solve."""
 
 import numpy as np
 import pytest
 
-from suspctl.design.mpc import MpcLimits, PreviewMpc, preview_mpc
 from suspctl.design.preview import preview_lqr_design
+from suspctl.design.preview.mpc import MpcLimits, PreviewMpc, preview_mpc
 from suspctl.model import car_model
 from suspctl.nonlinear import Limits, Stop
 from suspctl.roads import CosineBump

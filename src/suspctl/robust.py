@@ -16,8 +16,8 @@ import numpy as np
 
 from .analysis.norms import hinf_norm
 from .closedloop import with_state_outputs
-from .design.generalised import generalised_plant
-from .design.hinf import _deflection_form
+from .design.hinf.generalised import generalised_plant
+from .design.hinf.state_feedback import _deflection_form
 from .robustness import *  # noqa: F403 -- robust reaches all of suspctl.robustness
 from .robustness import __all__ as _robustness_names
 from .uncertain import Choice, Range, UncertainCar, sample

@@ -51,7 +51,7 @@ Preview (:mod:`suspctl.design.preview`): ``preview_lqr_design`` -- a discrete LQ
 preview design (state feedback plus feed-forward of the road ahead, from a look-ahead
 sensor or the front axle) -- returns a :class:`PreviewDesign`, whose ``controller`` and
 ``closed_loop`` are discrete-time systems with the previewed road as input.
-``preview_mpc`` (:mod:`suspctl.design.mpc`) adds hard actuator and soft car limits to
+``preview_mpc`` (:mod:`suspctl.design.preview.mpc`) adds hard actuator and soft car limits to
 the same model and returns a :class:`PreviewMpc`: the second exception to
 :class:`Design` besides the scheduled H∞ -- a constrained MPC has no linear closed loop;
 it is run step by step (``simulate`` on the linear car, ``simulate_nonlinear`` on
@@ -60,41 +60,41 @@ is active.
 """
 
 from . import rules
-from .generalised import GeneralisedPlant, generalised_plant
-from .groundhook import groundhook_design
-from .hinf import HinfDesign, PeakConstraint, PoleRegion, hinf_state_feedback
-from .hinf_checks import hinfsyn_check, invariant_point_bound, riccati_gamma, riccati_gamma_output
-from .hinf_limited import hinf_limited, limited_energy_max
-from .hinf_output import hinf_output_feedback
-from .hinf_problems import (
+from .hinf.checks import hinfsyn_check, invariant_point_bound, riccati_gamma, riccati_gamma_output
+from .hinf.generalised import GeneralisedPlant, generalised_plant
+from .hinf.limited import hinf_limited, limited_energy_max
+from .hinf.output_feedback import hinf_output_feedback
+from .hinf.problems import (
     BENCHMARK_CAR,
     WeightedProblem,
     active_suspension_benchmark,
     weighted_quarter_car,
 )
-from .hinf_scheduled import ScheduledHinfDesign, hinf_scheduled
-from .idt import IDT, idt_for, idt_full, idt_pitch, idt_roll
+from .hinf.scheduled import ScheduledHinfDesign, hinf_scheduled
+from .hinf.state_feedback import HinfDesign, PeakConstraint, PoleRegion, hinf_state_feedback
 from .limits import LimitCheck, LimitSet, TunedToLimits, simulate_scenario, tune_to_limits
 from .lqr import lqr_design, lqr_weights, road_invariant_sensors
-from .mpc import MpcLimits, PreviewMpc, preview_mpc
 from .passive import (
-                   Bump,
-                   Constraint,
-                   NonlinearRoad,
-                   Objective,
-                   PassiveResult,
-                   RandomRoad,
-                   TimeRoad,
-                   evaluate_objectives,
-                   knee_point,
-                   optimise_passive,
+    Bump,
+    Constraint,
+    NonlinearRoad,
+    Objective,
+    PassiveResult,
+    RandomRoad,
+    TimeRoad,
+    evaluate_objectives,
+    knee_point,
+    optimise_passive,
 )
-from .passive_problems import GaProblem, study002_ga
+from .passive.problems import GaProblem, study002_ga
 from .pid import PidStudy, pid_controller, pid_sweep, tune_pd
 from .preview import PreviewDesign, preview_lqr_design
+from .preview.mpc import MpcLimits, PreviewMpc, preview_mpc
 from .result import Design, DesignResult, combine_controllers, empty_controller, static_controller
-from .sas import GAINS_003, SasGains, pd_cascade, sas_controller, sas_design
-from .skyhook import SemiActiveSkyhook, clipped_skyhook, skyhook_design
+from .sas.cascade import GAINS_003, SasGains, pd_cascade, sas_controller, sas_design
+from .sas.idt import IDT, idt_for, idt_full, idt_pitch, idt_roll
+from .velocity.groundhook import groundhook_design
+from .velocity.skyhook import SemiActiveSkyhook, clipped_skyhook, skyhook_design
 
 __all__ = [
     "rules",

@@ -6,9 +6,9 @@ design) and ``close(plant)`` (the same controller closed on another plant with t
 signals).  :class:`DesignResult` is the linear controller's result; the other results
 (:class:`~suspctl.design.pid.PidStudy`, :class:`~suspctl.design.limits.TunedToLimits`,
 :class:`~suspctl.design.passive.PassiveResult`,
-:class:`~suspctl.design.skyhook.SemiActiveSkyhook`, the fixed-gain H∞ designs) follow
+:class:`~suspctl.design.velocity.skyhook.SemiActiveSkyhook`, the fixed-gain H∞ designs) follow
 the same protocol, each in its own way (see :class:`Design`).  The one exception is
-:class:`~suspctl.design.hinf_scheduled.ScheduledHinfDesign`: its law ``(K0 + θ K1) x`` is
+:class:`~suspctl.design.hinf.scheduled.ScheduledHinfDesign`: its law ``(K0 + θ K1) x`` is
 bilinear in θ and the states, so it has no single LTI controller; ``close(plant)`` and
 ``close_at(plant, θ)`` freeze it.
 """

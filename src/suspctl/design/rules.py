@@ -39,9 +39,9 @@ from ..analysis.modes import modes
 from ..errors import unknown
 from ..model import car_model
 from ..signals import road_inputs_of, signal_name
-from .hinf import PeakConstraint
-from .idt import idt_for
-from .sas import SasGains
+from .hinf.state_feedback import PeakConstraint
+from .sas.cascade import SasGains
+from .sas.idt import idt_for
 
 __all__ = ["modal_mass_stiffness", "skyhook_coefficients", "sas_gains", "heave_pd",
            "pd_mode_gains", "static_tyre_deflections", "bryson_weights", "peak_constraints",

@@ -11,7 +11,7 @@ channel).
 
 from __future__ import annotations
 
-from ..design.hinf_output import hinf_output_feedback
+from ..design.hinf.output_feedback import hinf_output_feedback
 from ..model import as_plant
 from .sensors import sensors_of, with_sensor_outputs
 

@@ -3,7 +3,7 @@
 
 A velocity-input full car has a mode at s = 0 that the forces cannot move (the wheels'
 warp integrates the road warp; see
-:func:`suspctl.design.generalised.remove_silent_integrators`).  It stays at s = 0 in
+:func:`suspctl.design.hinf.generalised.remove_silent_integrators`).  It stays at s = 0 in
 every closed loop (z = 1 in a sampled one), so "stable" here means: every other mode
 decays.  Issue 16 §1 plans a structural helper for this in :mod:`suspctl.closedloop`;
 until it is on main this module does it by the eigenvectors.

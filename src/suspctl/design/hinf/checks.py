@@ -15,9 +15,9 @@ import control
 import numpy as np
 import scipy.linalg
 
-from ..analysis.norms import hinf_norm
-from ..docstrings import fill_doc
-from ..errors import MissingDependencyError, SolverError
+from ...analysis.norms import hinf_norm
+from ...docstrings import fill_doc
+from ...errors import MissingDependencyError, SolverError
 from .generalised import GeneralisedPlant
 
 __all__ = [
@@ -44,7 +44,7 @@ def worst_case_peaks(gp: GeneralisedPlant, K: np.ndarray, rows) -> dict:
         State-feedback gain on ``gp``'s states [N per state unit].
     rows : list of tuple
         The unscaled ``(r, q, _, name, constraint)`` of
-        :func:`~suspctl.design.lmi.peak_constraint_rows` (``t``, ``su`` ones),
+        :func:`~suspctl.design.hinf.lmi.peak_constraint_rows` (``t``, ``su`` ones),
         normalised by ``sqrt(E) / limit``.
 
     Returns

@@ -20,8 +20,8 @@ from dataclasses import dataclass, field
 import control
 import numpy as np
 
-from ..errors import InfeasibleDesignError, unknown
-from ..plants.silent import silent_modes
+from ...errors import InfeasibleDesignError, unknown
+from ...plants.silent import silent_modes
 
 __all__ = ["GeneralisedPlant", "generalised_plant", "remove_silent_integrators", "common_reduction"]
 

@@ -26,13 +26,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import InfeasibleDesignError, SolverError
-from ..model import require_model
-from ..signals import signal_name
-from .hinf import PeakConstraint, StateFeedbackHinfDesign, _lmi_setup, hinf_state_feedback
+from ...errors import InfeasibleDesignError, SolverError
+from ...model import require_model
+from ...signals import signal_name
+from ..lqr import road_displacement_inputs
 from .lmi import LMI_STRICTNESS, solve_verified, symmetric
-from .lqr import road_displacement_inputs
-from .rules import static_tyre_deflections
+from .state_feedback import PeakConstraint, StateFeedbackHinfDesign, _lmi_setup, hinf_state_feedback
 
 __all__ = ["hinf_limited", "limited_energy_max"]
 
@@ -56,12 +55,16 @@ def _setup(model, stroke, force_max, tyre_load_ratio, disturbances, comfort, for
         disturbances = [d.replace("road_vel", "road") for d in disturbances]
         bad = [d for d in disturbances if d not in roads]
         if bad:
-            from ..errors import unknown
+            from ...errors import unknown
 
             raise unknown("road input", bad[0], roads)
     if comfort is None:
         comfort = {n: 1.0 for n in _BODY_ACCELERATIONS if n in p.output_labels}
     performance = {**dict(comfort), "force": float(force_weight)}
+    # design.rules imports this family (PeakConstraint): imported when called, so
+    # design/hinf/ imports without design.rules half-initialised
+    from ..rules import static_tyre_deflections
+
     defl = static_tyre_deflections(disp)
     limits = [("travel", c, stroke) for c in defl] + \
         [("tyre_defl", c, tyre_load_ratio * d) for c, d in defl.items()]

@@ -7,7 +7,7 @@ the states and scaling of the forces, :func:`scaling` and :func:`scaled_matrices
 the spread of the data, :func:`conditioning`), the solver call (:func:`solve`), the
 a-posteriori check of an inaccurate solve (:func:`certificate_holds`) and the
 diagnosis of infeasible constraints (:func:`diagnose_infeasibility`).  The
-formulation is explained in :mod:`suspctl.design.hinf`; the output-feedback and
+formulation is explained in :mod:`suspctl.design.hinf.state_feedback`; the output-feedback and
 scheduled syntheses (:mod:`.hinf_output`, :mod:`.hinf_scheduled`) reuse the scaling,
 the solver call and :data:`LMI_STRICTNESS`.
 """
@@ -22,8 +22,8 @@ import control
 import numpy as np
 import scipy.linalg
 
-from ..errors import InfeasibleDesignError, MissingDependencyError, SolverError, unknown
-from ..model import as_plant
+from ...errors import InfeasibleDesignError, MissingDependencyError, SolverError, unknown
+from ...model import as_plant
 from .generalised import GeneralisedPlant
 
 __all__ = [
@@ -368,7 +368,7 @@ def symmetric(M):
 
 def state_feedback_lmi(vertices, D11, constraints_s, pole_region, gamma=None, which=None):
     """cvxpy problem of the state-feedback bounded-real lemma in ``μ = γ²`` form,
-    with one ``Q`` and ``Y`` common to every vertex (:mod:`suspctl.design.hinf`).
+    with one ``Q`` and ``Y`` common to every vertex (:mod:`suspctl.design.hinf.state_feedback`).
 
     Parameters
     ----------

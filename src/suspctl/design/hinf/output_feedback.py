@@ -21,7 +21,7 @@ then at ``γ (1 + 5e-4)`` maximising the smallest eigenvalue of ``[[X, I], [I, Y
 per cent above the optimum); the states are therefore rebalanced from the solution
 (``T⁻¹ X T⁻ᵀ = Tᵀ Y T`` diagonal) and the LMI solved again, ``refine`` times, which
 brings γ to within ~0.05 % of the optimum of the two-Riccati bisection
-(:func:`~suspctl.design.hinf_checks.riccati_gamma_output`).  Every solve follows the
+(:func:`~suspctl.design.hinf.checks.riccati_gamma_output`).  Every solve follows the
 rule of :mod:`.lmi` (:func:`~.lmi.solve_verified`): an inaccurate pass is retried with
 other solver settings, and when every setting fails the states are rebalanced from
 its last iterate and the LMI solved again, so an inaccurate first solve on a badly
@@ -41,12 +41,11 @@ import time
 import control
 import numpy as np
 
-from ..analysis.norms import hinf_norm
-from ..closedloop import close_loop
-from ..errors import NormMismatchError, SolverError, UnstableSystemError
-from ..model import as_plant
+from ...analysis.norms import hinf_norm
+from ...closedloop import close_loop
+from ...errors import NormMismatchError, SolverError, UnstableSystemError
+from ...model import as_plant
 from .generalised import generalised_plant, remove_silent_integrators
-from .hinf import HinfDesign
 from .lmi import (
     LMI_STRICTNESS,
     conditioning,
@@ -55,6 +54,7 @@ from .lmi import (
     solve_verified,
     symmetric,
 )
+from .state_feedback import HinfDesign
 
 __all__ = ["hinf_output_feedback"]
 

@@ -30,8 +30,8 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
-from ..params import QuarterCar
-from ..plants import plant as build_plant
+from ...params import QuarterCar
+from ...plants import plant as build_plant
 from .generalised import GeneralisedPlant, generalised_plant
 
 __all__ = ["WeightedProblem", "weighted_quarter_car", "active_suspension_benchmark",

@@ -40,13 +40,13 @@ from dataclasses import dataclass, field
 import control
 import numpy as np
 
-from ..analysis.norms import hinf_norm
-from ..closedloop import close_loop, state_signal_names, with_state_outputs
-from ..errors import NormMismatchError, OutsideScheduleError, SolverError
-from ..model import as_plant
+from ...analysis.norms import hinf_norm
+from ...closedloop import close_loop, state_signal_names, with_state_outputs
+from ...errors import NormMismatchError, OutsideScheduleError, SolverError
+from ...model import as_plant
+from ..result import static_controller
+from .checks import riccati_gamma
 from .generalised import GeneralisedPlant, common_reduction, generalised_plant
-from .hinf import StateFeedbackHinfDesign
-from .hinf_checks import riccati_gamma
 from .lmi import (
     LMI_STRICTNESS,
     scaled_matrices,
@@ -55,7 +55,7 @@ from .lmi import (
     symmetric,
     vertex_plants,
 )
-from .result import static_controller
+from .state_feedback import StateFeedbackHinfDesign
 
 __all__ = ["ScheduledHinfDesign", "hinf_scheduled"]
 

@@ -69,18 +69,25 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
-from ..analysis.norms import hinf_norm
-from ..closedloop import close_loop, state_signal_names, with_state_outputs
-from ..errors import (
+from ...analysis.norms import hinf_norm
+from ...closedloop import close_loop, state_signal_names, with_state_outputs
+from ...errors import (
     InfeasibleDesignError,
     NormMismatchError,
     SolverError,
     UnstableSystemError,
     unknown,
 )
-from ..plants.silent import silent_modes
+from ...plants.silent import silent_modes
+from ..lqr import (
+    road_dc_gain,
+    road_displacement_inputs,
+    road_invariant_sensors,
+    static_road_followers,
+)
+from ..result import DesignResult, static_controller
+from .checks import worst_case_peaks
 from .generalised import GeneralisedPlant, common_reduction, generalised_plant
-from .hinf_checks import worst_case_peaks
 from .lmi import (
     INACCURATE_MARGIN,
     certificate_holds,
@@ -93,13 +100,6 @@ from .lmi import (
     state_feedback_lmi,
     vertex_plants,
 )
-from .lqr import (
-    road_dc_gain,
-    road_displacement_inputs,
-    road_invariant_sensors,
-    static_road_followers,
-)
-from .result import DesignResult, static_controller
 
 __all__ = ["PeakConstraint", "PoleRegion", "HinfDesign", "StateFeedbackHinfDesign",
            "hinf_state_feedback"]
@@ -213,7 +213,7 @@ def _central_controller(matrices, gp: GeneralisedPlant, margin: float):
 
     import scipy.linalg
 
-    from .hinf_checks import _stabilising_care, riccati_gamma
+    from .checks import _stabilising_care, riccati_gamma
 
     A, B1, B2, C1, D12 = matrices
     gs = dataclasses.replace(gp, A=A, B1=B1, B2=B2, C1=C1, D12=D12)
@@ -417,7 +417,7 @@ def hinf_state_feedback(model, disturbances, performance: dict,
         ``"lmi"`` (default): minimise γ over the LMIs above.  The minimum is a flat
         set of gains (only the worst frequency is pinned), so the solver's point in
         it can move with round-off.  ``"riccati"``: the optimal γ* by bisection on
-        the H-infinity Riccati equation (:func:`~suspctl.design.hinf_checks.riccati_gamma`,
+        the H-infinity Riccati equation (:func:`~suspctl.design.hinf.checks.riccati_gamma`,
         to 1e-10 relative), then the *central* controller
         ``K = -(D12'D12)⁻¹ (B2'X + D12'C1)`` of the Riccati solution ``X`` at
         ``γ = (1 + gamma_margin) γ*`` -- one controller, a smooth function of the

@@ -35,12 +35,12 @@ import time
 import control
 import numpy as np
 
-from ..closedloop import state_signal_names, with_state_outputs
-from ..errors import InfeasibleDesignError, unknown
-from ..model import as_plant
-from ..plants.silent import silent_modes
-from ..signals import force_inputs_of, is_road_input, is_velocity_road
-from .result import DesignResult, finish, static_controller
+from ...closedloop import state_signal_names, with_state_outputs
+from ...errors import InfeasibleDesignError, unknown
+from ...model import as_plant
+from ...plants.silent import silent_modes
+from ...signals import force_inputs_of, is_road_input, is_velocity_road
+from ..result import DesignResult, finish, static_controller
 
 __all__ = ["lqr_weights", "lqr_design", "road_invariant_sensors", "road_displacement_inputs",
            "road_dc_gain", "static_road_followers"]
@@ -120,7 +120,7 @@ def _is_real(value) -> bool:
 
 def _check_lqr_arguments(plant, weights, force_weight, forces) -> None:
     """Typed errors naming the argument (issue 21): not numpy's or a KeyError."""
-    from ..errors import InvalidArgumentError
+    from ...errors import InvalidArgumentError
 
     if not isinstance(weights, dict):
         raise InvalidArgumentError(

@@ -29,15 +29,15 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from ..analysis.metrics import peak as peak_metric
-from ..analysis.metrics import rms as rms_metric
-from ..errors import unknown
-from ..model import CarModel, car_model, require_model
-from ..plants.batch import field_unit, plant_batch, replace_field
-from ..roads import Profile
-from ..scenario import NonlinearRoad, Scenario, TimeRoad
-from ..sim import simulate_batch, time_vector
-from .result import empty_controller
+from ...analysis.metrics import peak as peak_metric
+from ...analysis.metrics import rms as rms_metric
+from ...errors import unknown
+from ...model import CarModel, car_model, require_model
+from ...plants.batch import field_unit, plant_batch, replace_field
+from ...roads import Profile
+from ...scenario import NonlinearRoad, Scenario, TimeRoad
+from ...sim import simulate_batch, time_vector
+from ..result import empty_controller
 
 __all__ = [
     "Bump",
@@ -190,7 +190,7 @@ def _evaluate_metrics(template, field_values: dict, items: list, params_list=Non
             batches[road_form] = b.with_combinations(combos) if combos else b
         return batches[road_form]
 
-    from ..covariance import bump_energy, iso8608_rms
+    from ...covariance import bump_energy, iso8608_rms
 
     for ks in groups.values():
         road = items[ks[0]].road
@@ -211,8 +211,8 @@ def _evaluate_metrics(template, field_values: dict, items: list, params_list=Non
                 else:
                     vals[:, j] = peak_metric(t, y, road.window)[0]
         elif isinstance(road, Scenario):  # with travel limits: the nonlinear car
-            from ..nonlinear import simulate_batch as nonlinear_batch
-            from ..plants.batch import mechanics_batch
+            from ...nonlinear import simulate_batch as nonlinear_batch
+            from ...plants.batch import mechanics_batch
 
             if any(not isinstance(items[k].output, str) for k in ks):
                 raise ValueError("NonlinearRoad objectives take output names, not combinations")
@@ -265,7 +265,7 @@ def evaluate_objectives(params_list, objectives) -> np.ndarray:
 def _time_road_inputs(road: Scenario, inputs: tuple):
     """Sampled road inputs of a linear Scenario (cached: a GA evaluates the same road every
     generation, and an ISO 8608 profile is costly to synthesise)."""
-    from ..roads import road_inputs
+    from ...roads import road_inputs
 
     t = time_vector(road.duration, road.dt)
     sig = road_inputs(list(inputs), t, road.road, **road.road_kwargs())

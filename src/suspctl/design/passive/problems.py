@@ -6,11 +6,11 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
-from .. import presets
-from ..errors import unknown
-from ..model import car_model
-from ..roads import HalfSineBump
-from .passive import Bump, Objective, optimise_passive
+from ... import presets
+from ...errors import unknown
+from ...model import car_model
+from ...roads import HalfSineBump
+from .ga import Bump, Objective, optimise_passive
 
 __all__ = ["GaProblem", "study002_ga"]
 

@@ -32,16 +32,16 @@ import control
 import numpy as np
 from scipy.optimize import NonlinearConstraint, differential_evolution
 
-from ..analysis.metrics import rms as rms_metric
-from ..analysis.metrics import step_metrics
-from ..closedloop import close_loop, closed_loop_batch
-from ..docstrings import fill_doc
-from ..errors import IncompatibleModelError, SpecNotMetError, UnstableSystemError, unknown
-from ..model import as_plant
-from ..plants.silent import silent_modes
-from ..signals import road_inputs_of
-from ..sim import simulate_batch, time_vector
-from .result import DesignResult, finish
+from ...analysis.metrics import rms as rms_metric
+from ...analysis.metrics import step_metrics
+from ...closedloop import close_loop, closed_loop_batch
+from ...docstrings import fill_doc
+from ...errors import IncompatibleModelError, SpecNotMetError, UnstableSystemError, unknown
+from ...model import as_plant
+from ...plants.silent import silent_modes
+from ...signals import road_inputs_of
+from ...sim import simulate_batch, time_vector
+from ..result import DesignResult, finish
 
 __all__ = ["pid_controller", "pid_matrices", "PidStudy", "pid_sweep", "tune_pd", "step_response_metrics",
            "ON_BOUND_REL", "LIMIT_MARGIN"]

@@ -50,11 +50,11 @@ import control
 import numpy as np
 import scipy.linalg
 
-from ..errors import InfeasibleDesignError
-from ..model import as_plant
-from ..signals import force_inputs_of, front_of, is_velocity_road
-from ..sim import Response, check_time, discretise
-from .lqr import (
+from ...errors import InfeasibleDesignError
+from ...model import as_plant
+from ...signals import force_inputs_of, front_of, is_velocity_road
+from ...sim import Response, check_time, discretise
+from ..lqr import (
     lqr_weights,
     road_displacement_inputs,
     road_invariant_sensors,
@@ -514,7 +514,7 @@ class PreviewDesign:
         **road_kwargs
             ``speed``, ``wheelbase``... of :func:`suspctl.roads.road_inputs`.
         """
-        from ..roads import Profile, road_inputs
+        from ...roads import Profile, road_inputs
 
         t, dt = check_time(t)
         if abs(dt - self.dt) > 1e-9 * self.dt:
@@ -532,7 +532,7 @@ class PreviewDesign:
         R = np.zeros((len(roads), te.size))
         for k, v in dict(road).items():
             if k not in roads:
-                from ..errors import unknown
+                from ...errors import unknown
 
                 raise unknown("road input", k, roads)
             v = np.broadcast_to(np.asarray(v, float), t.shape)
@@ -624,7 +624,7 @@ def _closed_loop(plant: control.StateSpace, design: PreviewDesign, name: str) ->
     """Discrete closed loop of ``design``'s controller on ``plant`` (module docstring):
     states ``[ξ, delay lines]`` with ``ξ = x - B_d1 r`` (first-order-hold road),
     inputs the road channels."""
-    from ..errors import UnknownNameError
+    from ...errors import UnknownNameError
 
     pm = design.model
     missing = [s for s in design.sensors if s not in plant.output_labels]
@@ -765,7 +765,7 @@ def preview_lqr_design(model, weights: dict, force_weight=1e-8, dt: float = 0.01
     plant = as_plant(model)
     wheelbase = None
     if mode == "wheelbase":
-        from ..model import CarModel
+        from ...model import CarModel
 
         params = model.params if isinstance(model, CarModel) else None
         wheelbase = getattr(params, "wheelbase", None)

@@ -46,11 +46,11 @@ from dataclasses import dataclass, field
 import numpy as np
 import scipy.sparse as sp
 
-from ..errors import MissingDependencyError
-from ..signals import signal_name
-from ..sim import Response, discretise
-from .lqr import road_dc_gain
-from .preview import PreviewDesign, preview_lqr_design
+from ...errors import MissingDependencyError
+from ...signals import signal_name
+from ...sim import Response, discretise
+from ..lqr import road_dc_gain
+from .lq import PreviewDesign, preview_lqr_design
 
 __all__ = ["MpcLimits", "PreviewMpc", "MpcResponse", "preview_mpc"]
 
@@ -227,8 +227,8 @@ class PreviewMpc:
             if params is None:
                 raise ValueError("a tyre_load_ratio limit needs the car's parameters "
                                  "(tyre stiffness, damping, static loads): pass params=")
-            from ..nonlinear import static_tyre_loads
-            from ..plants import mechanics
+            from ...nonlinear import static_tyre_loads
+            from ...plants import mechanics
 
             mech = mechanics(params)
             loads = static_tyre_loads(mech)[0] if mech.batch_shape else \
@@ -517,10 +517,10 @@ class PreviewMpc:
             The nonlinear car's outputs (``tyre_force_total_<c>``, ``contact_<c>``...)
             at the samples.
         """
-        from ..errors import SolverError
-        from ..nonlinear import assemble
-        from ..nonlinear.forces import force_law
-        from .result import finish, static_controller
+        from ...errors import SolverError
+        from ...nonlinear import assemble
+        from ...nonlinear.forces import force_law
+        from ..result import finish, static_controller
 
         if limits.force_limit is not None or limits.force_rate_limit is not None \
                 or limits.bandwidth_hz is not None or limits.damper_bounds is not None:
@@ -619,7 +619,7 @@ class PreviewMpc:
                 z = base + Bd1[:, nsl] @ nu_end
                 nu = nu_end
             if not np.all(np.isfinite(z)) or np.abs(z[:nxp]).max() > 1e3:
-                from ..errors import SimulationDivergedError
+                from ...errors import SimulationDivergedError
 
                 raise SimulationDivergedError(f"the MPC on the nonlinear car diverged at "
                                               f"t = {t[k]:.6g} s")

@@ -32,11 +32,11 @@ from dataclasses import dataclass, field
 import control
 import numpy as np
 
-from ..errors import IncompatibleModelError, unknown
-from ..model import require_model
-from ..signals import signal_name
+from ...errors import IncompatibleModelError, unknown
+from ...model import require_model
+from ...signals import signal_name
+from ..result import DesignResult, combine_controllers, finish, static_controller
 from .idt import IDT, idt_for
-from .result import DesignResult, combine_controllers, finish, static_controller
 
 __all__ = ["SasGains", "GAINS_003", "sas_controller", "sas_design", "pd_cascade"]
 
@@ -307,7 +307,7 @@ def pd_cascade(model, attitude_pd: dict, tau: float = 0.005, ride: dict | None =
     IncompatibleModelError
         A PD on an absolute attitude of a velocity-form plant without ``washout``.
     """
-    from .pid import pid_controller
+    from ..pid import pid_controller
 
     start = time.perf_counter()
     model = require_model(model, "pd_cascade")

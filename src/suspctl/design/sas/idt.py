@@ -21,9 +21,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from ..model import require_model
-from ..params import FullCar, HalfCarPitch, HalfCarRoll, QuarterCar
-from ..signals import CORNER_SETS, force_input
+from ...model import require_model
+from ...params import FullCar, HalfCarPitch, HalfCarRoll, QuarterCar
+from ...signals import CORNER_SETS, force_input
 
 __all__ = ["IDT", "idt_pitch", "idt_roll", "idt_full", "idt_for"]
 

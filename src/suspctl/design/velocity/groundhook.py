@@ -6,8 +6,8 @@ design on the nonlinear car with damper bounds (:mod:`suspctl.nonlinear`)."""
 
 from __future__ import annotations
 
-from .result import DesignResult
-from .velocity_feedback import corner_velocity_feedback, wheel_velocity_sensor
+from ..result import DesignResult
+from .law import corner_velocity_feedback, wheel_velocity_sensor
 
 __all__ = ["groundhook_design", "wheel_velocity_sensor"]
 

@@ -8,11 +8,11 @@ import time
 
 import numpy as np
 
-from ..docstrings import fill_doc
-from ..errors import unknown
-from ..model import as_plant
-from ..signals import corner_of, signal_name
-from .result import DesignResult, finish, static_controller
+from ...docstrings import fill_doc
+from ...errors import unknown
+from ...model import as_plant
+from ...signals import corner_of, signal_name
+from ..result import DesignResult, finish, static_controller
 
 __all__ = ["actuator_inputs", "body_velocity_sensor", "corner_sensor",
            "corner_velocity_feedback", "wheel_velocity_sensor"]

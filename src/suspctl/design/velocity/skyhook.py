@@ -27,14 +27,14 @@ import control
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from ..docstrings import fill_doc
-from ..errors import SolverError
-from ..model import CarModel, require_model
-from ..params import FullCar, HalfCarPitch, HalfCarRoll, QuarterCar
-from ..plants import plant as build_plant
-from ..sim import Response, check_time, input_array
-from .result import ROAD_PARAMETERS, DesignResult
-from .velocity_feedback import (
+from ...docstrings import fill_doc
+from ...errors import SolverError
+from ...model import CarModel, require_model
+from ...params import FullCar, HalfCarPitch, HalfCarRoll, QuarterCar
+from ...plants import plant as build_plant
+from ...sim import Response, check_time, input_array
+from ..result import ROAD_PARAMETERS, DesignResult
+from .law import (
     actuator_inputs,
     body_velocity_sensor,
     corner_sensor,
