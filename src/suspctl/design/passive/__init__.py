@@ -1,17 +1,17 @@
-"""Passive-parameter optimisation by genetic algorithms: objectives on the car's own
-parameters, the GA and its Pareto front, and the studies' problems ready to run.
+"""Passive-parameter optimisation by genetic algorithms: objectives and constraints on a
+road (:mod:`.objectives`), the GA and its Pareto front (:mod:`.ga`), and the studies'
+problems ready to run (:mod:`.problems`).
 """
-from .ga import (
+
+from .ga import PassiveResult, knee_point, optimise_passive
+from .objectives import (
     Bump,
     Constraint,
     NonlinearRoad,
     Objective,
-    PassiveResult,
     RandomRoad,
     TimeRoad,
     evaluate_objectives,
-    knee_point,
-    optimise_passive,
     output_name,
 )
 from .problems import GaProblem, study002_ga

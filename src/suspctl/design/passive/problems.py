@@ -10,7 +10,8 @@ from ... import presets
 from ...errors import unknown
 from ...model import car_model
 from ...roads import HalfSineBump
-from .ga import Bump, Objective, optimise_passive
+from .ga import optimise_passive
+from .objectives import Bump, Objective
 
 __all__ = ["GaProblem", "study002_ga"]
 
