@@ -5,15 +5,8 @@ suspctl design (:func:`simulate`, batched: :func:`simulate_batch`), with a
 
 from .limits import Limits, Stop
 from .reference import reference_simulate
-from .simulate import (
-                       DIVERGENCE_LIMIT,
-                       NonlinearBatchResponse,
-                       NonlinearResponse,
-                       crossing_times,
-                       negative_time,
-                       simulate,
-                       simulate_batch,
-)
+from .response import NonlinearBatchResponse, NonlinearResponse, crossing_times, negative_time
+from .simulate import DIVERGENCE_LIMIT, simulate, simulate_batch
 from .system import NonlinearSystem, assemble, static_tyre_loads
 
 __all__ = [

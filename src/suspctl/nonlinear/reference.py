@@ -20,7 +20,9 @@ from ..signals import signal_name
 from ..sim import check_time
 from .forces import force_law
 from .limits import Limits
-from .simulate import NonlinearResponse, flush_block, road_samples
+from .response import NonlinearResponse
+from .road import road_samples
+from .simulate import flush_block
 from .system import assemble
 
 __all__ = ["reference_simulate"]
@@ -189,7 +191,7 @@ def reference_simulate(car, road, t, *, limits: Limits, design=None, speed=None,
         wk = known(t[k], ks) if k < t.size - 1 or k == 0 else known(t[k], t.size - 2)
         nu, _ = nu_of(Z[k], wk)
         W[k, :nk], W[k, nu_sl] = wk, nu
-    from .simulate import NonlinearBatchResponse  # noqa: F401 (type of the batch)
+    from .response import NonlinearBatchResponse  # noqa: F401 (type of the batch)
 
     names = list(sysm.output_names)
     extra = ([signal_name("contact", c) for c in sysm.corners]
