@@ -15,14 +15,15 @@ metadata (unit and rule, as :mod:`suspctl.params`): a bad value raises ``ValueEr
 naming it.
 
 Modules: :mod:`.profile` (the base class), :mod:`.deterministic` (steps, bumps,
-waves), :mod:`.iso8608` (random roads), :mod:`.inputs` (a profile under every wheel,
-rear delay), :mod:`.speed` (km/h, validated speeds).
+pulses), :mod:`.periodic` (waves), :mod:`.iso8608` (random roads), :mod:`.inputs` (a
+profile under every wheel, rear delay), :mod:`.speed` (km/h, validated speeds).
 """
 
-from . import deterministic, inputs, iso8608, profile, speed
+from . import deterministic, inputs, iso8608, periodic, profile, speed
 from .deterministic import *  # noqa: F403 -- each module lists its names once
 from .inputs import *  # noqa: F403
 from .iso8608 import *  # noqa: F403
+from .periodic import *  # noqa: F403
 from .profile import *  # noqa: F403
 from .speed import *  # noqa: F403
 
@@ -30,6 +31,7 @@ __all__ = [
     *speed.__all__,
     *profile.__all__,
     *deterministic.__all__,
+    *periodic.__all__,
     *iso8608.__all__,
     *inputs.__all__,
 ]

@@ -1,23 +1,24 @@
-"""Deterministic road profiles: steps, bumps, periodic waves and pulses.
+"""Deterministic road events: flat, steps, bumps and a Gaussian pulse.
 
 Each is a frozen dataclass validated from its field metadata (unit and rule, see
 :func:`suspctl.params.param_field`): heights are finite and non-zero (negative for a
 pothole or a step down), lengths and periods finite and > 0, starts finite.  ``at``,
 ``length``, ``period``, ``width``, ``rise`` and ``fall`` are in the unit of the
 profile's coordinate s: m for ``domain="space"``, s for ``domain="time"``.
+
+The periodic waves are :mod:`.periodic`'s.
 """
 
 from __future__ import annotations
 
-import functools
-import warnings
 from dataclasses import dataclass
 
 import numpy as np
 
 from ..params import param_field
+from ._fields import _S, _coordinate, _height, _time_scale
 from .profile import Profile
-from .speed import positive, vehicle_speed
+from .speed import positive
 
 __all__ = [
     "Flat",
@@ -26,53 +27,10 @@ __all__ = [
     "HalfSineBump",
     "CosineBump",
     "CubicStepBump",
-    "Sine",
-    "PulseTrain",
-    "Square",
-    "Triangle",
     "GaussianPulse",
     "Exosystem",
     "adams_step",
 ]
-
-_S = "m or s"  # unit of a profile coordinate (space or time domain)
-
-def _old_names(renamed: dict):
-    """Accept a profile's former keyword names (``start=``, ``amplitude=``) with a
-    DeprecationWarning, and keep them readable as properties: every profile now
-    names its size ``height_m`` / ``amplitude_m`` [m] and its start ``at``."""
-    def decorate(cls):
-        init = cls.__init__
-
-        @functools.wraps(init)
-        def __init__(self, *args, **kwargs):
-            for old, new in renamed.items():
-                if old in kwargs:
-                    if new in kwargs:
-                        raise TypeError(f"{cls.__name__}: give {new}= only ({old}= is its "
-                                        "former name)")
-                    warnings.warn(f"{cls.__name__}({old}=...) is now {cls.__name__}({new}=...)",
-                                  DeprecationWarning, stacklevel=2)
-                    kwargs[new] = kwargs.pop(old)
-            init(self, *args, **kwargs)
-
-        cls.__init__ = __init__
-        for old, new in renamed.items():
-            setattr(cls, old, property(lambda self, _n=new: getattr(self, _n),
-                                       doc=f"Former name of ``{new}``."))
-        return cls
-
-    return decorate
-
-
-def _height():
-    """A road height field [m]: finite, non-zero (negative: a pothole, a step down)."""
-    return param_field("m", "nonzero")
-
-
-def _coordinate(rule: str = "finite", default=0.0):
-    """A field in the unit of the profile coordinate (m in space, s in time)."""
-    return param_field(_S, rule, default)
 
 
 @dataclass(frozen=True)
@@ -267,15 +225,6 @@ class Exosystem:
     duration: float
 
 
-def _time_scale(profile, speed) -> float:
-    """Units of the profile's coordinate per second: the speed for space profiles."""
-    if profile.domain == "time":
-        return 1.0
-    if speed is None:
-        raise ValueError(f"{type(profile).__name__} is defined in space: give the speed [m/s]")
-    return vehicle_speed(speed)
-
-
 def adams_step(s, s0: float, h0: float, s1: float, h1: float) -> np.ndarray:
     """ADAMS ``STEP(x, x0, h0, x1, h1)``: h0 before x0, h1 after x1 and the cubic
     ``h0 + (h1 - h0) Δ² (3 - 2Δ)``, ``Δ = (x - x0)/(x1 - x0)``, in between.
@@ -346,212 +295,6 @@ class CubicStepBump(Profile):
     def slope(self, s):
         a, r, f, h = self.at, self.rise, self.fall, self.height_m
         return _adams_step_slope(s, a, 0.0, a + r, h) + _adams_step_slope(s, a + r, 0.0, a + r + f, -h)
-
-
-@_old_names({"amplitude": "amplitude_m", "start": "at"})
-@dataclass(frozen=True)
-class Sine(Profile):
-    """``amplitude_m * sin(2π (s - at) / period)`` for s >= at (0 before), and for
-    at most ``cycles`` periods when given.  ``period`` is a wavelength [m] in space or a
-    period [s] in time (``frequency = 1 / period``).
-
-    ``ramp_in`` (same unit as s, default 0) multiplies the sine by the raised-cosine
-    window ``(1 - cos(π (s - at) / ramp_in)) / 2`` over its first ``ramp_in``: the
-    height, its slope and the slope's derivative are then continuous at the start, so
-    a simulation from rest sees no velocity jump (a plain sine starts with slope
-    ``2π amplitude / period``, a velocity step through every damper and tyre).
-
-    Attributes
-    ----------
-    amplitude_m : float
-        Amplitude [m].
-    period, at : float
-        Wavelength [m] or period [s], and start [m or s].
-    cycles : float, optional
-        Number of periods (default: unlimited).
-    domain : {"space", "time"}
-        Coordinate of the profile.
-    ramp_in : float
-        Length of the raised-cosine ramp-in [m or s] (0: none).
-    """
-
-    amplitude_m: float = _height()
-    period: float = param_field(_S, "positive")
-    at: float = _coordinate()
-    cycles: float | None = param_field("-", "positive", None)
-    domain: str = "space"
-    ramp_in: float = _coordinate("nonnegative")
-
-    def _active(self, s):
-        s = np.asarray(s, dtype=float)
-        on = s >= self.at
-        if self.cycles is not None:
-            on &= s <= self.at + self.cycles * self.period
-        return s, on
-
-    def _window(self, s):
-        """Ramp-in window and its derivative."""
-        if self.ramp_in <= 0:
-            return np.ones(s.shape), np.zeros(s.shape)
-        u = np.clip((s - self.at) / self.ramp_in, 0.0, 1.0)
-        inside = (u > 0) & (u < 1)
-        return (0.5 * (1 - np.cos(np.pi * u)),
-                np.where(inside, 0.5 * np.pi / self.ramp_in * np.sin(np.pi * u), 0.0))
-
-    def breaks(self, s0, s1):
-        pts = [self.at, self.at + self.ramp_in]
-        if self.cycles is not None:
-            pts.append(self.at + self.cycles * self.period)
-        return self._pieces(s0, s1, pts)
-
-    def height(self, s):
-        s, on = self._active(s)
-        win, _ = self._window(s)
-        return np.where(on, win * self.amplitude_m * np.sin(2 * np.pi * (s - self.at) / self.period),
-                        0.0)
-
-    def slope(self, s):
-        s, on = self._active(s)
-        w = 2 * np.pi / self.period
-        win, dwin = self._window(s)
-        phase = w * (s - self.at)
-        return np.where(on, self.amplitude_m * (win * w * np.cos(phase) + dwin * np.sin(phase)),
-                        0.0)
-
-    @property
-    def steady_start(self) -> float:
-        """Where the full-amplitude sine begins (``at + ramp_in``)."""
-        return self.at + self.ramp_in
-
-
-@_old_names({"start": "at"})
-@dataclass(frozen=True)
-class PulseTrain(Profile):
-    """Rectangular pulses of ``height_m`` and ``width``, every ``period``, from
-    ``at`` (``count`` pulses, or unlimited).
-
-    Attributes
-    ----------
-    height_m : float
-        Pulse height [m].
-    width : float
-        Pulse width [m or s], at most the period.
-    period : float
-        Pulse spacing [m or s].
-    at : float
-        Start of the first pulse [m or s].
-    count : int, optional
-        Number of pulses (default: unlimited).
-    domain : {"space", "time"}
-        Coordinate of the profile.
-    """
-
-    height_m: float = _height()
-    width: float = param_field(_S, "positive")
-    period: float = param_field(_S, "positive")
-    at: float = _coordinate()
-    count: int | None = None
-    domain: str = "space"
-    smooth = False
-
-    def __post_init__(self):
-        super().__post_init__()
-        if self.width > self.period:
-            raise ValueError(f"PulseTrain.width = {self.width}: must not exceed the period "
-                             f"{self.period}")
-        if self.count is not None and (not isinstance(self.count, int) or self.count < 1):
-            raise ValueError(f"PulseTrain.count = {self.count!r}: must be an integer >= 1")
-
-    def breaks(self, s0, s1):
-        return self._periodic(s0, s1, self.at, self.period, [0.0, self.width])
-
-    def height(self, s):
-        s = np.asarray(s, dtype=float)
-        rel = s - self.at
-        k = np.floor(rel / self.period)
-        on = (rel >= 0) & (rel - k * self.period < self.width)
-        if self.count is not None:
-            on &= k < self.count
-        return np.where(on, self.height_m, 0.0)
-
-    def slope(self, s):
-        raise ValueError("a PulseTrain has no finite slope; use a displacement-input plant")
-
-
-@dataclass(frozen=True)
-class _Wave(Profile):
-    """The fields of the periodic waves :class:`Square` and :class:`Triangle`
-    (documented on :class:`Square`), zero before ``at``."""
-
-    amplitude_m: float = _height()
-    period: float = param_field(_S, "positive")
-    at: float = _coordinate()
-    domain: str = "space"
-
-
-@_old_names({"amplitude": "amplitude_m", "start": "at"})
-@dataclass(frozen=True)
-class Square(_Wave):
-    """Square wave between +amplitude_m and -amplitude_m of the given period (from
-    ``at``).
-
-    Attributes
-    ----------
-    amplitude_m : float
-        Amplitude [m].
-    period : float
-        Wavelength [m] or period [s].
-    at : float
-        Start [m or s].
-    domain : {"space", "time"}
-        Coordinate of the profile.
-    """
-
-    smooth = False
-
-    def breaks(self, s0, s1):
-        return self._periodic(s0, s1, self.at, self.period, [0.0, 0.5 * self.period])
-
-    def height(self, s):
-        s = np.asarray(s, dtype=float)
-        rel = s - self.at
-        phase = np.mod(rel, self.period) / self.period
-        return np.where(rel >= 0, np.where(phase < 0.5, self.amplitude_m, -self.amplitude_m), 0.0)
-
-    def slope(self, s):
-        raise ValueError("a Square wave has no finite slope; use a displacement-input plant")
-
-
-@_old_names({"amplitude": "amplitude_m", "start": "at"})
-@dataclass(frozen=True)
-class Triangle(_Wave):
-    """Triangle wave of amplitude ``amplitude_m`` and the given period, starting at 0
-    and rising (from ``at``).
-
-    Attributes
-    ----------
-    amplitude_m, period, at, domain
-        As :class:`Square`: amplitude [m], wavelength [m] or period [s], start [m or s]
-        and the profile's coordinate.
-    """
-
-    def breaks(self, s0, s1):
-        # the start (rising from 0) and every crest and trough
-        return self._periodic(s0, s1, self.at, self.period,
-                              [0.0, 0.25 * self.period, 0.75 * self.period])
-
-    def height(self, s):
-        s = np.asarray(s, dtype=float)
-        rel = s - self.at
-        p = np.mod(rel / self.period + 0.25, 1.0)  # p = 0.25 at rel = 0 (zero, rising)
-        tri = 4.0 * np.abs(p - 0.5) - 1.0  # +1 at p=0, -1 at p=0.5
-        return np.where(rel >= 0, -self.amplitude_m * tri, 0.0)
-
-    def slope(self, s):
-        s = np.asarray(s, dtype=float)
-        rel = s - self.at
-        p = np.mod(rel / self.period + 0.25, 1.0)
-        return np.where(rel >= 0, -self.amplitude_m * 4.0 * np.sign(p - 0.5) / self.period, 0.0)
 
 
 @dataclass(frozen=True)
