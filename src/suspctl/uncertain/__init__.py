@@ -1,0 +1,31 @@
+"""Uncertain cars (:mod:`.car`: a validated parameter set plus ranges for named
+quantities) and reproducible samples of them (:mod:`.sampling`).
+"""
+
+from .car import Choice, Range, UncertainCar
+from .sampling import (
+    METHODS,
+    SEED_BLOCK,
+    Samples,
+    positive_count,
+    sample,
+    sample_bytes,
+    sample_count,
+    sample_rows,
+    structured_rows,
+)
+
+__all__ = [
+    "Range",
+    "Choice",
+    "UncertainCar",
+    "Samples",
+    "sample",
+    "sample_rows",
+    "sample_count",
+    "structured_rows",
+    "sample_bytes",
+    "positive_count",
+    "SEED_BLOCK",
+    "METHODS",
+]
