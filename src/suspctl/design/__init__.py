@@ -57,6 +57,32 @@ the same model and returns a :class:`PreviewMpc`: the second exception to
 it is run step by step (``simulate`` on the linear car, ``simulate_nonlinear`` on
 :mod:`suspctl.nonlinear`'s), and ``design`` is the preview LQR it equals while no limit
 is active.
+
+Layout, one sub-package per family (each re-exports its names; every public name is
+also here):
+
+* shared, at this level: :mod:`.result` (the :class:`Design` protocol, results and
+  controller building blocks), :mod:`.rules` (the studies' tuning rules),
+  :mod:`.limits` (limit sets and tuning a family to them);
+* :mod:`.hinf` -- H∞ by LMIs: :mod:`~.hinf.generalised` (the generalised plant),
+  :mod:`~.hinf.lmi` (the LMI machinery and the solver-status rule),
+  :mod:`~.hinf.state_feedback`, :mod:`~.hinf.output_feedback`, :mod:`~.hinf.scheduled`,
+  :mod:`~.hinf.limited`, :mod:`~.hinf.problems` (standard weighted problems) and
+  :mod:`~.hinf.checks` (independent checks and bounds);
+* :mod:`.velocity` -- velocity feedback: :mod:`~.velocity.skyhook`,
+  :mod:`~.velocity.groundhook` and their shared :mod:`~.velocity.law`;
+* :mod:`.passive` -- the GA over the car's own parameters: :mod:`~.passive.objectives`,
+  :mod:`~.passive.ga`, :mod:`~.passive.problems`;
+* :mod:`.pid` -- :mod:`~.pid.controller`, :mod:`~.pid.step` (the step responses a gain
+  is judged by), :mod:`~.pid.sweep`, :mod:`~.pid.tune`;
+* :mod:`.sas` -- :mod:`~.sas.cascade` (the SAS) and :mod:`~.sas.idt` (input decoupling);
+* :mod:`.lqr` -- :mod:`~.lqr.riccati` (LQR on physical outputs, and the road-input
+  helpers the preview, MPC and H∞ designs share);
+* :mod:`.preview` -- designs that see the road ahead: :mod:`~.preview.lq` (preview LQR)
+  and :mod:`~.preview.mpc` (the constrained MPC).
+
+What makes a design implementable (estimators, sampled controllers, margins, C export)
+is the next layer, :mod:`suspctl.implement`, not a design family.
 """
 
 from . import rules
