@@ -14,7 +14,7 @@ depends on the car and the limits; :func:`hinf_limited` computes it first, by on
 semidefinite program (minimise ``ν = 1/E`` over a common ``Q, Y`` with the Lyapunov
 inequality ``A_cl Q + Q A_cl' + B1 B1' < 0`` and each limit's row
 ``[[ν s_max², c Q + d Y], [*, Q]] >= 0``; the reachable-set bound of
-:mod:`.hinf` is then valid for every ``E < 1/ν``), solved by the rule of :mod:`.lmi`.
+:mod:`.state_feedback` is then valid for every ``E < 1/ν``), solved by the rule of :mod:`.lmi`.
 ``energy=None`` designs at ``backoff · E_max`` (default half of it, so the limits do
 not use up every degree of freedom and γ stays close to the unconstrained optimum);
 an explicit ``energy`` above ``E_max`` is refused at once with

@@ -8,7 +8,7 @@ the spread of the data, :func:`conditioning`), the solver call (:func:`solve`), 
 a-posteriori check of an inaccurate solve (:func:`certificate_holds`) and the
 diagnosis of infeasible constraints (:func:`diagnose_infeasibility`).  The
 formulation is explained in :mod:`suspctl.design.hinf.state_feedback`; the output-feedback and
-scheduled syntheses (:mod:`.hinf_output`, :mod:`.hinf_scheduled`) reuse the scaling,
+scheduled syntheses (:mod:`.output_feedback`, :mod:`.scheduled`) reuse the scaling,
 the solver call and :data:`LMI_STRICTNESS`.
 """
 

@@ -40,7 +40,7 @@ Robust design: given a sequence of plants (the vertices of a polytope), one ``Q`
 and ``Y`` satisfy the lemma and every constraint at each vertex; the bound then holds
 for every plant in the convex hull of the vertices' matrices (see
 :func:`hinf_state_feedback`).  A gain scheduled on a measured load is in
-:mod:`.hinf_scheduled`.
+:mod:`.scheduled`.
 
 Numerics (:mod:`.lmi`): states are balanced (diagonal similarity from
 :func:`scipy.linalg.matrix_balance`) and forces scaled to unit input columns before
@@ -58,7 +58,7 @@ worst-case peak of each constrained signal, ``sqrt(E · c_cl W c_cl')`` with the
 closed-loop Gramian ``W``, is reported beside its limit (``StateFeedbackHinfDesign.peaks``).
 An unstable closed loop raises :class:`~suspctl.errors.UnstableSystemError`.  The
 independent cross-checks (Riccati bisections, SLICOT, the quarter car's invariant
-point) are in :mod:`.hinf_checks`.
+point) are in :mod:`.checks`.
 """
 
 from __future__ import annotations
@@ -312,7 +312,7 @@ def _deflection_form(p: control.StateSpace, disturbances, watched) -> control.St
 
 def _lmi_setup(model, disturbances, performance, controls, constraints, scale, coordinates):
     """The data of the state-feedback LMI (shared by :func:`hinf_state_feedback` and
-    :mod:`.hinf_limited`): the plants in design coordinates, their generalised plants
+    :mod:`.limited`): the plants in design coordinates, their generalised plants
     before and after the common silent-integrator reduction, the scaling, the scaled
     vertices and the scaled constraint rows."""
     from types import SimpleNamespace
