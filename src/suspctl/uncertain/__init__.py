@@ -2,17 +2,15 @@
 quantities) and reproducible samples of them (:mod:`.sampling`).
 """
 
-from .car import Choice, Range, UncertainCar
+from .car import Choice, Range, UncertainCar, sample_bytes, structured_rows
 from .sampling import (
     METHODS,
     SEED_BLOCK,
     Samples,
     positive_count,
     sample,
-    sample_bytes,
     sample_count,
     sample_rows,
-    structured_rows,
 )
 
 __all__ = [

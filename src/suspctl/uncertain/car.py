@@ -18,7 +18,9 @@ range that crosses zero or any bound that would make the field non-physical rais
 :class:`~suspctl.errors.UnknownNameError` or :class:`~suspctl.errors.InvalidRangeError`
 naming the field and the fix.
 
-Its samples are :mod:`suspctl.uncertain.sampling`'s.
+The rows of its box (every vertex, a full grid) are here (:func:`structured_rows`,
+with the memory check every set of samples passes); its random and Latin-hypercube
+samples are :mod:`suspctl.uncertain.sampling`'s.
 """
 
 from __future__ import annotations
@@ -32,9 +34,8 @@ import numpy as np
 from ..errors import InvalidRangeError, UnknownNameError, unknown
 from ..plants.batch import field_unit, field_value, replace_field
 from ..roads import ISO8608_CLASSES
-from .sampling import structured_rows
 
-__all__ = ["Range", "Choice", "UncertainCar"]
+__all__ = ["Range", "Choice", "UncertainCar", "structured_rows", "sample_bytes"]
 
 #: Quantities that are not fields of the parameter set.
 SPECIAL = ("speed", "road_class")
@@ -370,3 +371,62 @@ class UncertainCar:
         row = np.asarray(row, dtype=float)
         return {d.name: (d.choices[int(row[k])] if d.discrete else float(row[k]))
                 for k, d in enumerate(self.dims)}
+
+
+def structured_rows(car: UncertainCar, method: str, levels: int) -> np.ndarray:
+    """Every sample row (n, d) of the ``"vertices"`` or ``"grid"`` design of ``car``:
+    each continuous quantity at its two bounds (vertices) or ``levels`` evenly spaced
+    values (grid), each choice by index, all combinations.
+
+    Parameters
+    ----------
+    car : UncertainCar
+        The uncertain quantities (the columns).
+    method : {"vertices", "grid"}
+        Corners of the box or a full grid.
+    levels : int
+        Values per continuous quantity on the grid (ignored by ``"vertices"``).
+    """
+    axes = _structured_axes(car, method, levels)
+    count = math.prod(a.size for a in axes)
+    _check_sample_memory(car, count, f"the {method} design")
+    if not axes:
+        return np.empty((1, 0))
+    # the rows of itertools.product (the last quantity varies fastest), without tuples
+    grids = np.meshgrid(*axes, indexing="ij")
+    return np.stack([g.ravel() for g in grids], axis=1).reshape(-1, len(car.dims))
+
+
+def _structured_axes(car: UncertainCar, method: str, levels: int) -> list:
+    axes = []
+    for d in car.dims:
+        if d.discrete:
+            axes.append(np.arange(len(d.choices), dtype=float))
+        elif method == "vertices":
+            axes.append(np.array([d.low, d.high]) if d.high > d.low else np.array([d.low]))
+        else:
+            axes.append(np.linspace(d.low, d.high, levels))
+    return axes
+
+
+def sample_bytes(car: UncertainCar, n: int) -> int:
+    """Memory of ``n`` samples of ``car`` [bytes]: the rows (n x d float64) twice (the
+    chunks and their concatenation).
+
+    Parameters
+    ----------
+    car : UncertainCar
+        The uncertain car (d = its number of quantities).
+    n : int
+        Number of samples.
+    """
+    return 2 * 8 * int(n) * max(len(car.dims), 1)
+
+
+def _check_sample_memory(car: UncertainCar, n: int, what: str) -> None:
+    from ..memory import check_fits
+
+    check_fits(sample_bytes(car, n), f"{what}: {n} samples of {len(car.dims)} quantities",
+               "Draw fewer samples (Latin-hypercube samples cover the box with far fewer "
+               "than a fine grid), fewer grid levels or quantities, or analyse the samples "
+               "in chunks (sample_rows(car, n, start=, stop=)) on a Dask scheduler.")

@@ -13,22 +13,17 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
 from ..errors import InvalidRangeError, unknown
-
-if TYPE_CHECKING:  # the car's module imports this one (structured_rows)
-    from .car import UncertainCar
+from .car import UncertainCar, _check_sample_memory, _structured_axes, structured_rows
 
 __all__ = [
     "Samples",
     "sample",
     "sample_rows",
     "sample_count",
-    "structured_rows",
-    "sample_bytes",
     "positive_count",
     "SEED_BLOCK",
     "METHODS",
@@ -89,65 +84,6 @@ def _block_unit(method: str, seed: int, block: int, size: int, d: int) -> np.nda
     from scipy.stats import qmc
 
     return qmc.LatinHypercube(d=d, rng=rng).random(size)
-
-
-def structured_rows(car: UncertainCar, method: str, levels: int) -> np.ndarray:
-    """Every sample row (n, d) of the ``"vertices"`` or ``"grid"`` design of ``car``:
-    each continuous quantity at its two bounds (vertices) or ``levels`` evenly spaced
-    values (grid), each choice by index, all combinations.
-
-    Parameters
-    ----------
-    car : UncertainCar
-        The uncertain quantities (the columns).
-    method : {"vertices", "grid"}
-        Corners of the box or a full grid.
-    levels : int
-        Values per continuous quantity on the grid (ignored by ``"vertices"``).
-    """
-    axes = _structured_axes(car, method, levels)
-    count = math.prod(a.size for a in axes)
-    _check_sample_memory(car, count, f"the {method} design")
-    if not axes:
-        return np.empty((1, 0))
-    # the rows of itertools.product (the last quantity varies fastest), without tuples
-    grids = np.meshgrid(*axes, indexing="ij")
-    return np.stack([g.ravel() for g in grids], axis=1).reshape(-1, len(car.dims))
-
-
-def _structured_axes(car: UncertainCar, method: str, levels: int) -> list:
-    axes = []
-    for d in car.dims:
-        if d.discrete:
-            axes.append(np.arange(len(d.choices), dtype=float))
-        elif method == "vertices":
-            axes.append(np.array([d.low, d.high]) if d.high > d.low else np.array([d.low]))
-        else:
-            axes.append(np.linspace(d.low, d.high, levels))
-    return axes
-
-
-def sample_bytes(car: UncertainCar, n: int) -> int:
-    """Memory of ``n`` samples of ``car`` [bytes]: the rows (n x d float64) twice (the
-    chunks and their concatenation).
-
-    Parameters
-    ----------
-    car : UncertainCar
-        The uncertain car (d = its number of quantities).
-    n : int
-        Number of samples.
-    """
-    return 2 * 8 * int(n) * max(len(car.dims), 1)
-
-
-def _check_sample_memory(car: UncertainCar, n: int, what: str) -> None:
-    from ..memory import check_fits
-
-    check_fits(sample_bytes(car, n), f"{what}: {n} samples of {len(car.dims)} quantities",
-               "Draw fewer samples (Latin-hypercube samples cover the box with far fewer "
-               "than a fine grid), fewer grid levels or quantities, or analyse the samples "
-               "in chunks (sample_rows(car, n, start=, stop=)) on a Dask scheduler.")
 
 
 def sample_rows(car: UncertainCar, n: int, method: str = "random", seed: int = 0,
