@@ -14,7 +14,7 @@ depends on the car and the limits; :func:`hinf_limited` computes it first, by on
 semidefinite program (minimise ``ν = 1/E`` over a common ``Q, Y`` with the Lyapunov
 inequality ``A_cl Q + Q A_cl' + B1 B1' < 0`` and each limit's row
 ``[[ν s_max², c Q + d Y], [*, Q]] >= 0``; the reachable-set bound of
-:mod:`.hinf` is then valid for every ``E < 1/ν``), solved by the rule of :mod:`.lmi`.
+:mod:`.state_feedback` is then valid for every ``E < 1/ν``), solved by the rule of :mod:`.lmi`.
 ``energy=None`` designs at ``backoff · E_max`` (default half of it, so the limits do
 not use up every degree of freedom and γ stays close to the unconstrained optimum);
 an explicit ``energy`` above ``E_max`` is refused at once with
@@ -26,13 +26,12 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import InfeasibleDesignError, SolverError
-from ..model import require_model
-from ..signals import signal_name
-from .hinf import PeakConstraint, StateFeedbackHinfDesign, _lmi_setup, hinf_state_feedback
+from ...errors import InfeasibleDesignError, SolverError
+from ...model import require_model
+from ...signals import signal_name
+from ..lqr import road_displacement_inputs
 from .lmi import LMI_STRICTNESS, solve_verified, symmetric
-from .lqr import road_displacement_inputs
-from .rules import static_tyre_deflections
+from .state_feedback import PeakConstraint, StateFeedbackHinfDesign, _lmi_setup, hinf_state_feedback
 
 __all__ = ["hinf_limited", "limited_energy_max"]
 
@@ -56,12 +55,16 @@ def _setup(model, stroke, force_max, tyre_load_ratio, disturbances, comfort, for
         disturbances = [d.replace("road_vel", "road") for d in disturbances]
         bad = [d for d in disturbances if d not in roads]
         if bad:
-            from ..errors import unknown
+            from ...errors import unknown
 
             raise unknown("road input", bad[0], roads)
     if comfort is None:
         comfort = {n: 1.0 for n in _BODY_ACCELERATIONS if n in p.output_labels}
     performance = {**dict(comfort), "force": float(force_weight)}
+    # design.rules imports this family (PeakConstraint): imported when called, so
+    # design/hinf/ imports without design.rules half-initialised
+    from ..rules import static_tyre_deflections
+
     defl = static_tyre_deflections(disp)
     limits = [("travel", c, stroke) for c in defl] + \
         [("tyre_defl", c, tyre_load_ratio * d) for c, d in defl.items()]
