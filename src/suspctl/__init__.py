@@ -1,7 +1,7 @@
 """suspctl: a control-design workbench for vehicle suspensions.
 
 Data flows one way: `errors`/`signals`/`docstrings`/`memory`/`_kernels`/`robustness.executor`
--> `params`/`carfile`/`presets` -> `plants` -> `display`/`plotting`
+-> `fields`/`vehicle_ranges`/`params`/`carfile`/`presets` -> `plants` -> `display`/`plotting`
 -> `model`/`roads`/`sim`/`covariance`/`scenario`/`closedloop`/`uncertain` -> `nonlinear`
 -> `analysis`/`streaming` -> `design` -> `implement` -> `specs`/`robustness`/`robust` -> `report`
 -> `studies`/`cli`.
