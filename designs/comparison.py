@@ -43,7 +43,7 @@ from suspctl.design import (
 )
 from suspctl.errors import InfeasibleDesignError, SolverError, UnstableSystemError, unknown
 from suspctl.model import car_model
-from suspctl.plants import plant
+from suspctl.plants import plant, static_tyre_loads
 from suspctl.plotting import plot_limits, plot_scatter
 from suspctl.report import (
     Report,
@@ -90,7 +90,7 @@ def families_for(params, label, fast):
     ``build`` ignores the scale), and the static tyre loads."""
     model = car_model(params)
     p = model.plant
-    loads = params.static_wheel_loads()
+    loads = static_tyre_loads(params)  # the car's own equilibrium, not the lever rule
     out = {"passive": (lambda s: p, None, "the car's own springs and dampers")}
     # ideal skyhook: zeta 0.7 on the corner's share of the body, times the scale
     c_sky = rules.skyhook_coefficients(model, ZETA_SKY)

@@ -15,7 +15,7 @@ import numpy as np
 
 from suspctl import roads
 from suspctl.analysis import weighted_rms
-from suspctl.plants import plant
+from suspctl.plants import plant, static_tyre_loads
 from suspctl.report import add_bode, add_model, add_responses
 from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
 from suspctl.sim import time_vector
@@ -80,7 +80,7 @@ def main(out_dir="reports", fast: bool = False):
             # velocity-input model of the same car, on this smooth input
             rep.add_specs(evaluate_specs(p, [Stable()]))
             rep.add_specs(evaluate_specs(plant(car, road="velocity"),
-                                         [TyreLoadRatio(car.static_wheel_loads(), sc)]))
+                                         [TyreLoadRatio(static_tyre_loads(car), sc)]))
     rep.section("Peaks over all inputs")
     rep.table(["input", "peak heave [m]", "peak pitch [deg]", "peak roll [deg]",
                "peak seat [m]", "seat a_w (ISO 2631 Wk) [m/s²]"], peaks,

@@ -25,7 +25,7 @@ import numpy as np
 from suspctl import presets, roads
 from suspctl.analysis import first_peak, rms, settling_time
 from suspctl.design import evaluate_objectives, study002_ga
-from suspctl.plants import plant
+from suspctl.plants import plant, static_tyre_loads
 from suspctl.plotting import plot_pareto
 from suspctl.report import add_bode, add_model, add_responses
 from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
@@ -256,7 +256,7 @@ def main(out_dir="reports", fast: bool = False):
     sc = Scenario("thesis bump (0.1 m, 1 m, 10 km/h)", roads.HalfSineBump(HEIGHT, 1.0),
                   duration=5.0, speed=SPEED)
     rows = evaluate_specs(plant(kp), [Stable(), PeakTravel(0.1, sc),
-                                      TyreLoadRatio(kp.static_wheel_loads(), sc)])
+                                      TyreLoadRatio(static_tyre_loads(kp), sc)])
     rep.add_specs(rows)
 
     # ------------------------------------------------ beyond the linear model

@@ -30,6 +30,7 @@ __all__ = [
     "InvalidAddressError",
     "InvalidArgumentError",
     "VehicleRangeWarning",
+    "LiftOffAtRestError",
 ]
 
 
@@ -187,3 +188,9 @@ class VehicleRangeWarning(UserWarning):
     The ranges are :data:`suspctl.params.VEHICLE_RANGES` and
     :data:`suspctl.params.MODE_RANGES_HZ`.  A warning, not an error: a test rig or a
     scale model may lie outside them (silence it with :mod:`warnings` filters)."""
+
+
+class LiftOffAtRestError(ValueError):
+    """A car whose static equilibrium leaves a tyre with no load (a wheel off the
+    ground at rest), so no linear model about that rest position is the car; names the
+    corner, its load and what would put the wheel back on the road."""

@@ -487,7 +487,8 @@ class QuarterCar(_Strut, _Body):
 
     def static_wheel_loads(self) -> dict[str, float]:
         """Static tyre load of the one corner [N]: sprung plus unsprung weight, with
-        g = 9.81 m/s²."""
+        g = 9.81 m/s² (one tyre: the equilibrium
+        :func:`suspctl.plants.static_tyre_loads`, which every figure uses, is this)."""
         return {"": GRAVITY * (self.sprung_mass + self.unsprung_mass)}
 
 
@@ -540,7 +541,11 @@ class HalfCarPitch(_Body):
         return {"front": self.front, "rear": self.rear}
 
     def static_wheel_loads(self) -> dict[str, float]:
-        """Static tyre load of each corner [N] (body weight split by lever rule)."""
+        """Static tyre load of each corner [N] (body weight split by lever rule).
+
+        Two tyres are a statically determinate support, so this is the car's
+        equilibrium :func:`suspctl.plants.static_tyre_loads` (which every figure uses)
+        whatever the stiffnesses."""
         L = self.wheelbase
         w = GRAVITY * self.sprung_mass
         return {
@@ -625,7 +630,11 @@ class HalfCarRoll(_Body):
         return {"left": self.left, "right": self.right}
 
     def static_wheel_loads(self) -> dict[str, float]:
-        """Static tyre load of each side [N] (body centred between the wheels)."""
+        """Static tyre load of each side [N] (body centred between the wheels).
+
+        Two tyres are a statically determinate support, so this is the car's
+        equilibrium :func:`suspctl.plants.static_tyre_loads` (which every figure uses)
+        whatever the stiffnesses."""
         return {
             side: GRAVITY * (0.5 * self.sprung_mass + c.unsprung_mass)
             for side, c in self.corners.items()
@@ -844,10 +853,17 @@ class FullCar(_Body):
         return x, y
 
     def static_wheel_loads(self) -> dict[str, float]:
-        """Static tyre load of each corner [N]: body weight split by the lever rule in
-        both directions (the statically determinate split of a rigid body on four
-        equal-compliance supports is not unique; this is the usual approximation),
-        plus seat/absorber weight carried the same way, plus the unsprung weight."""
+        """Static tyre loads [N] by the lever rule -- an approximation; the car's
+        static tyre loads are :func:`suspctl.plants.static_tyre_loads`.
+
+        Body weight split by the lever rule in both directions, plus seat/absorber
+        weight carried the same way, plus the unsprung weight.  Four tyres are a
+        statically indeterminate support: the true split depends on the corners'
+        stiffnesses (springs in series with tyres, anti-roll bars), and this rule is
+        it only where the corners are alike (one stiffness per axle, the car
+        symmetric left to right).  With study001's unequal rear springs it overloads
+        the softer rear-right tyre by a few per cent; every tyre-load figure (ratios,
+        lift-off, Bryson weights) uses the equilibrium."""
         L = self.wheelbase
         loads = {}
         carried = [(self.sprung_mass, 0.0, 0.0)]

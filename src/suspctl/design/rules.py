@@ -38,6 +38,7 @@ import numpy as np
 from ..analysis.modes import modes
 from ..errors import unknown
 from ..model import car_model
+from ..plants import static_tyre_deflections as plant_static_tyre_deflections
 from ..signals import road_inputs_of, signal_name
 from .hinf import PeakConstraint
 from .idt import idt_for
@@ -246,7 +247,10 @@ def pd_mode_gains(model, kp: float, kd: float, scale: float = 1.0) -> dict:
 
 
 def static_tyre_deflections(model) -> dict[str, float]:
-    """Static tyre deflection per corner: static wheel load / tyre stiffness.
+    """Static tyre deflection per corner [m]: static tyre load / tyre stiffness, the
+    load being the car's own equilibrium under gravity
+    (:func:`suspctl.plants.static_tyre_loads`; the lever rule only where the corners
+    are alike).
 
     Parameters
     ----------
@@ -259,16 +263,15 @@ def static_tyre_deflections(model) -> dict[str, float]:
         ``{corner: deflection}`` [m]; the dynamic tyre deflection at which the
         wheel leaves the road.
     """
-    params = car_model(model).params
-    loads = params.static_wheel_loads()
-    return {c: loads[c] / corner.tyre_stiffness for c, corner in params.corners.items()}
+    return plant_static_tyre_deflections(car_model(model).params)
 
 
 def bryson_weights(model, stroke: float, comfort: float = 1.0) -> dict[str, float]:
     """LQR output weights by Bryson's rule, 1 / (largest allowed value)².
 
-    Per corner: travel ``1/stroke²`` and tyre deflection ``1/(static tyre
-    deflection)²``; then ``comfort`` on every body acceleration the plant outputs.
+    Per corner: travel ``1/stroke²`` [1/m²] and tyre deflection ``1/(static tyre
+    deflection)²`` [1/m²] (:func:`static_tyre_deflections`: the car's own static
+    equilibrium); then ``comfort`` on every body acceleration the plant outputs.
     The control weight by the same rule is ``1/F_max²`` (``force_weight`` of
     :func:`suspctl.design.lqr_design`).
 

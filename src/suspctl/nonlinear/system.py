@@ -30,8 +30,7 @@ import control
 import numpy as np
 
 from ..errors import unknown
-from ..params import GRAVITY
-from ..plants import SecondOrderModel, mechanics
+from ..plants import SecondOrderModel, mechanics, static_tyre_load_array
 from ..signals import signal_name
 from .limits import Limits
 
@@ -64,23 +63,22 @@ def car_model(car) -> SecondOrderModel:
 
 
 def static_tyre_loads(model: SecondOrderModel) -> np.ndarray:
-    """Static tyre load of every corner [N], shape (N, n_corners), from the model's
-    own static equilibrium under gravity ``K q_s = -g M 1`` (translational DOFs).
+    """Static tyre load of every corner [N], shape (N, n_corners): the model's own
+    equilibrium under gravity ``K q_s = -g M 1`` (translational DOFs), the one
+    definition of :func:`suspctl.plants.static_tyre_load_array` (its docstring gives
+    the formula).
 
     Parameters
     ----------
     model : SecondOrderModel
         The batched model (leading axis N).
+
+    Raises
+    ------
+    suspctl.errors.LiftOffAtRestError
+        A corner's load is not positive (that wheel would be off the ground at rest).
     """
-    vertical = np.array([u == "m" for u in model.dof_units], dtype=float)
-    weight = -GRAVITY * (model.mass @ vertical)  # (N, n)
-    q_s = np.linalg.solve(model.stiffness, weight[..., None])[..., 0]
-    loads = []
-    for c in model.corners:
-        e = model.elements.index(signal_name("tyre_defl", c))
-        defl = q_s @ model.deflection_map[e]
-        loads.append(-model.element_stiffness[..., e] * defl)
-    return np.stack(loads, axis=-1)
+    return static_tyre_load_array(model)
 
 
 @dataclass

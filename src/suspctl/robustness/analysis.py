@@ -45,7 +45,6 @@ from __future__ import annotations
 import dataclasses
 import functools
 import math
-import operator
 from dataclasses import dataclass, field
 
 import control
@@ -439,17 +438,18 @@ def _job(design, car: UncertainCar, analysis: Analysis) -> _Job:
 
 
 def _static_loads(car: UncertainCar, values: np.ndarray) -> dict:
-    """Static wheel load of each corner [N] per sample (linear in the masses)."""
-    from ..plants.batch import replace_field
+    """Static tyre load of each corner [N] per sample: each sampled car's own
+    equilibrium under gravity (:func:`suspctl.plants.static_tyre_load_array`), so a
+    sampled stiffness moves the split between the corners of a full car as well as a
+    sampled mass."""
+    from ..plants.batch import mechanics_batch
+    from ..plants.statics import static_tyre_load_array
 
-    base = car.params.static_wheel_loads()
-    out = {c: np.full(values.shape[0], v) for c, v in base.items()}
-    for f, v in car.fields_of(values).items():
-        cur = float(operator.attrgetter(f)(car.params))
-        bumped = replace_field(car.params, f, cur + 1.0).static_wheel_loads()
-        for c in out:
-            out[c] = out[c] + (v - cur) * (bumped[c] - base[c])
-    return out
+    fields = car.fields_of(values)
+    N = np.atleast_2d(values).shape[0]
+    model = mechanics_batch(car.params, fields) if fields else mechanics_batch([car.params])
+    loads = np.broadcast_to(static_tyre_load_array(model), (N, len(model.corners)))
+    return {c: loads[:, j].copy() for j, c in enumerate(model.corners)}
 
 
 @functools.lru_cache(maxsize=1)
