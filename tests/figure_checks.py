@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import control
 import numpy as np
+from statics_by_hand import tyre_loads_by_hand
 
 from suspctl import presets, roads
 from suspctl.model import car_model
@@ -1368,7 +1369,7 @@ def _pv_roads(ctx, label, road_name, t, s):
 def _pv_metrics(ctx, params, out: dict, R, dt) -> dict:
     """The study's metrics, computed here from named samples."""
     corners = list(params.corners)
-    loads = params.static_wheel_loads()
+    loads = tyre_loads_by_hand(params)  # the equilibrium, typed in the tests
     trav, ratio, force = [], [], []
     for j, c in enumerate(corners):
         sfx = f"_{c}" if c else ""

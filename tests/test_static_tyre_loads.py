@@ -1,8 +1,8 @@
 """One static tyre load everywhere: the car's own equilibrium under gravity.
 
-The reference here is typed from the parameters by hand (rigid body, series springs
-and tyres, anti-roll bars, seat and absorber) and solved with numpy; it does not read
-suspctl's element list, mechanics or GRAVITY.
+The reference (:mod:`statics_by_hand`) is typed from the parameters by hand (rigid
+body, series springs and tyres, anti-roll bars, seat and absorber) and solved with
+numpy; it does not read suspctl's element list, mechanics or GRAVITY.
 """
 
 import warnings
@@ -11,56 +11,14 @@ from dataclasses import replace
 import numpy as np
 import pytest
 from cars import P001, P003, P004, QC, suv
+from statics_by_hand import CORNERS, G
+from statics_by_hand import full_car_tyre_loads as _reference_full
 
 from suspctl.design import rules
 from suspctl.errors import LiftOffAtRestError, VehicleRangeWarning
 from suspctl.params import Absorber, Seat
 from suspctl.plants import mechanics, plant, static_tyre_deflections, static_tyre_loads
 from suspctl.signals import signal_name
-
-G = 9.81  # m/s², typed here: a different suspctl.params.GRAVITY would be caught
-CORNERS = ("fl", "fr", "rl", "rr")
-
-
-def _reference_full(car) -> dict:
-    """Equilibrium of a FullCar by hand: DOFs z, θ, φ, w_fl..w_rr, [seat], [absorber];
-    a body point (x, y) sits at z - x θ + y φ (ISO 8855, pitch nose down)."""
-    names = ["z", "pitch", "roll", *CORNERS]
-    mounted = [(n, m) for n, m in (("seat", car.seat), ("absorber", car.absorber)) if m is not None]
-    names += [n for n, _ in mounted]
-    n = len(names)
-    idx = {k: i for i, k in enumerate(names)}
-    K = np.zeros((n, n))
-    f = np.zeros(n)
-
-    def body(x, y):
-        v = np.zeros(n)
-        v[idx["z"]], v[idx["pitch"]], v[idx["roll"]] = 1.0, -x, y
-        return v
-
-    def spring(k, d):
-        K[:] += k * np.outer(d, d)
-
-    travel = {}
-    for c in CORNERS:
-        corner = car.corners[c]
-        wheel = np.zeros(n)
-        wheel[idx[c]] = 1.0
-        travel[c] = body(*car.corner_position(c)) - wheel
-        spring(corner.spring_stiffness * corner.spring_motion_ratio ** 2, travel[c])
-        spring(corner.tyre_stiffness, wheel)
-        f[idx[c]] -= G * corner.unsprung_mass
-    for axle, bar in (("f", car.front_anti_roll_bar), ("r", car.rear_anti_roll_bar)):
-        track = car.corner_position(axle + "l")[1] - car.corner_position(axle + "r")[1]
-        spring(bar / track ** 2, travel[axle + "l"] - travel[axle + "r"])
-    f[idx["z"]] -= G * car.sprung_mass
-    for name, m in mounted:
-        own = np.zeros(n)
-        own[idx[name]] = 1.0
-        spring(m.stiffness, own - body(m.x, m.y))
-        f[idx[name]] -= G * m.mass
-    q = np.linalg.solve(K, f)
-    return {c: -car.corners[c].tyre_stiffness * q[idx[c]] for c in CORNERS}
 
 
 def _weight(car) -> float:
