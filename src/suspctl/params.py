@@ -860,8 +860,8 @@ class FullCar(_Body):
         weight carried the same way, plus the unsprung weight.  Four tyres are a
         statically indeterminate support: the true split depends on the corners'
         stiffnesses (springs in series with tyres, anti-roll bars), and this rule is
-        it only where the corners are alike (one stiffness per axle, the car
-        symmetric left to right).  With study001's unequal rear springs it overloads
+        it only where the car is alike left and right (mirror-symmetric corners,
+        the centre of gravity and the seat/absorber on the centre line).  With study001's unequal rear springs it overloads
         the softer rear-right tyre by a few per cent; every tyre-load figure (ratios,
         lift-off, Bryson weights) uses the equilibrium."""
         L = self.wheelbase

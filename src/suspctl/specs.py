@@ -582,7 +582,8 @@ class PeakTravel(WorstPeak):
 class TyreLoadRatio(Spec):
     """Peak dynamic tyre load / static load of every corner < ``limit`` (1: the wheel
     would lift off).  ``static_loads`` maps corner suffixes ("" for the quarter car)
-    to static tyre loads [N] (e.g. ``params.static_wheel_loads()``).
+    to static tyre loads [N] (the car's equilibrium,
+    :func:`suspctl.plants.static_tyre_loads`).
 
     Attributes
     ----------

@@ -174,7 +174,7 @@ class LimitSet:
             corner = corner_of(n)
             if corner not in static_loads:
                 raise unknown("corner of the static wheel loads (pass "
-                              "params.static_wheel_loads())", corner, sorted(static_loads))
+                              "suspctl.plants.static_tyre_loads(params))", corner, sorted(static_loads))
             ratios.append(float(np.abs(res[n]).max()) / float(static_loads[corner]))
         pt = max(float(np.abs(res[n]).max()) for n in travel)
         pr = max(ratios)

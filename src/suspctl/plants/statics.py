@@ -25,9 +25,14 @@ support: the loads are those of the lever rule (the parameter sets'
 ``static_wheel_loads()``) whatever the stiffnesses.  A full car stands on four: the
 support is statically indeterminate, and how the weight splits between diagonally
 opposite corners depends on the corners' stiffnesses (springs in series with tyres,
-anti-roll bars).  The lever rule is the equilibrium only where the corners are alike
-(one stiffness per axle and the car symmetric left to right); elsewhere it is an
-approximation, and these loads are the car's own.
+anti-roll bars).  The lever rule is the equilibrium where the corners are alike
+left and right (mirror-symmetric corners, the centre of gravity and the mounted
+masses on the centre line), whatever the front and rear; then the body sits level in
+roll and the bars do no work.  Elsewhere it is an approximation: its body loads
+``F_c`` over the corners' series compliances must put the four body corners on one
+plane, ``(d_fl - d_fr) / t_f = (d_rl - d_rr) / t_r`` [rad], which a product-of-levers
+split meets only by chance (study001's rear springs of unequal rate put 4.6 % too
+much on its rear-right tyre).  These loads are the car's own.
 
 A corner whose load is not positive would be off the ground at rest: a linear model
 of that car is not the car, and every function here raises
