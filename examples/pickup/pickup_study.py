@@ -25,7 +25,7 @@ from suspctl.analysis import (
 from suspctl.closedloop import displacement_form
 from suspctl.design import hinf_state_feedback, lqr_design
 from suspctl.design.rules import peak_constraints
-from suspctl.plants import quarter_car
+from suspctl.plants import quarter_car, static_tyre_loads
 from suspctl.plotting import plot_frequency_responses
 from suspctl.report import add_bode, add_model, add_responses
 from suspctl.sim import simulate, time_vector
@@ -127,7 +127,7 @@ def main(out_dir, fast: bool = False) -> Path:
     bump_test = specs.Scenario("bump", bump, duration=float(t[-1]), speed=SPEED)  # as the plots
     checks = [specs.Stable(), specs.PeakTravel(STROKE, bump_test),
               specs.ForceLimit(FORCE, bump_test),
-              specs.TyreLoadRatio(car.static_wheel_loads(), bump_test),
+              specs.TyreLoadRatio(static_tyre_loads(car), bump_test),
               specs.ComfortLimit(1.0, bump_test)]
     for label, d in active.items():
         rep.add_specs(specs.evaluate_specs(d, checks, prefix="hinf" if label == "H∞" else "lqr"))

@@ -6,6 +6,7 @@ from pathlib import Path
 import pytest
 
 from suspctl import presets, roads
+from suspctl.plants import static_tyre_loads
 from suspctl.specs import (
     ComfortLimit,
     PeakTravel,
@@ -31,5 +32,5 @@ def test_active_designs_meet_the_specs(car, name):
     _, _, active = study.designs(car)
     bump = Scenario("bump", roads.CosineBump(0.05, 2.0), duration=3.0, speed=study.SPEED)
     assert_specs(active[name], [Stable(), PeakTravel(study.STROKE, bump),
-                                TyreLoadRatio(car.static_wheel_loads(), bump),
+                                TyreLoadRatio(static_tyre_loads(car), bump),
                                 ComfortLimit(1.0, bump)])

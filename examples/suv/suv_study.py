@@ -26,6 +26,7 @@ from pathlib import Path
 from suspctl import roads, specs
 from suspctl.design import hinf_state_feedback, lqr_design, rules, skyhook_design
 from suspctl.model import car_model
+from suspctl.plants import static_tyre_loads
 from suspctl.report import add_model, add_responses
 from suspctl.report.robust_section import scenario_text
 from suspctl.robustness import (
@@ -167,7 +168,7 @@ def main(out_dir, fast: bool = False) -> Path:
                "RMS pitch acc [rad/s²]", "Wk-weighted [m/s²]"], rows,
               caption="Closed form (Lyapunov) on the nominal car: " + scenario_text(rough))
     checks = [specs.Stable(), specs.PeakTravel(STROKE, scenario), specs.ForceLimit(FORCE, scenario),
-              specs.TyreLoadRatio(car.static_wheel_loads(), scenario)]
+              specs.TyreLoadRatio(static_tyre_loads(car), scenario)]
     for k, d in active.items():
         if k != "passive":
             rep.add_specs(specs.evaluate_specs(d, checks, prefix={"H∞": "hinf"}.get(k, k.lower())))

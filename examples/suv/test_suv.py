@@ -10,6 +10,7 @@ from pathlib import Path
 
 import pytest
 
+from suspctl.plants import static_tyre_loads
 from suspctl.specs import ForceLimit, PeakTravel, Stable, TyreLoadRatio, assert_specs
 
 HERE = Path(__file__).parent
@@ -33,7 +34,7 @@ def test_active_designs_meet_the_specs_on_a_left_bump(car, designs, name):
     bump = study.bump_left(car)
     assert_specs(designs[name], [Stable(), PeakTravel(study.STROKE, bump),
                                  ForceLimit(study.FORCE, bump),
-                                 TyreLoadRatio(car.static_wheel_loads(), bump)])
+                                 TyreLoadRatio(static_tyre_loads(car), bump)])
 
 
 def test_the_robustness_hook_exports_every_design_and_scenario():
