@@ -215,3 +215,16 @@ def test_a_car_that_lifts_a_wheel_at_rest_is_an_error_naming_it():
 
     with pytest.raises(LiftOffAtRestError):
         nonlinear_loads(SecondOrderModel.stack([mechanics(tail_heavy)]))
+
+
+def test_four_identical_corners_need_the_cg_centred_one_way_for_the_lever_rule():
+    """Four alike corners: the body loads are planar in (x, y); the lever rule's
+    product of levers is planar only when the CG is centred in x or in y."""
+    car = suv(seat=False)
+    same = replace(car, rl=car.fl, rr=car.fl)
+    centred = replace(same, right_distance=same.left_distance)
+    assert static_tyre_loads(centred) == pytest.approx(centred.static_wheel_loads(), rel=1e-10)
+    off = replace(same, left_distance=0.95, right_distance=0.67)  # and a != b already
+    loads, lever = static_tyre_loads(off), off.static_wheel_loads()
+    assert loads == pytest.approx(_reference_full(off), rel=1e-10)
+    assert max(abs(loads[c] - lever[c]) / loads[c] for c in CORNERS) > 1e-3
