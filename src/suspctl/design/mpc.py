@@ -41,7 +41,7 @@ next move, or the preview LQR's force, each clipped to the hard force and rate l
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import scipy.sparse as sp
@@ -50,7 +50,7 @@ from ..errors import MissingDependencyError
 from ..signals import signal_name
 from ..sim import Response, discretise
 from .lqr import road_dc_gain
-from .preview import PreviewDesign, preview_lqr_design
+from .preview import PreviewDesign, preview_lqr_design, simulate_sampled
 
 __all__ = ["MpcLimits", "PreviewMpc", "MpcResponse", "preview_mpc"]
 
@@ -444,8 +444,10 @@ class PreviewMpc:
         return force, record
 
     # ------------------------------------------------------------ simulation
-    def simulate(self, road, t, **road_kwargs) -> MpcResponse:
-        """Closed loop on the linear car (the exact discrete plant at ``dt``).
+    def simulate(self, road, t, substeps: int = 1, **road_kwargs) -> MpcResponse:
+        """Closed loop on the linear car: the exact discrete plant at ``dt``, or at
+        ``dt / substeps`` on the road itself with the MPC sampled
+        (:func:`~suspctl.design.preview.simulate_sampled`).
 
         Parameters
         ----------
@@ -453,6 +455,8 @@ class PreviewMpc:
             Road profile (with ``road_kwargs``) or ``{road: samples}`` under the wheels.
         t : numpy.ndarray
             Times [s], spaced by ``dt``.
+        substeps : int
+            Plant steps per controller sample (outputs at every plant step).
         **road_kwargs
             ``speed`` [m/s], ``wheelbase`` [m]... of :func:`suspctl.roads.road_inputs`.
 
@@ -460,37 +464,12 @@ class PreviewMpc:
         -------
         MpcResponse
         """
-        d = self.design
-        pm = d.model
-        t = np.asarray(t, float)
-        R = d.road_samples(road, t, **road_kwargs)
-        plant = d.plant
-        A, B, C, Dm = (np.asarray(x, float) for x in (plant.A, plant.B, plant.C, plant.D))
-        ri = [plant.input_labels.index(r) for r in pm.roads]
-        fi = [plant.input_labels.index(f) for f in pm.forces]
-        G = np.linalg.solve(A, B[:, ri])
-        Ad, Bd0, Bd1 = discretise(A, B[:, ri], self.dt, "foh")
-        _, Bf, _ = discretise(A, B[:, fi], self.dt, "zoh")
-        T = t.size
         self.reset()
-        x = -G @ R[:, 0]
-        Y = np.zeros((C.shape[0] + self.m, T))
-        times, cpus, iters, events = np.zeros(T), np.zeros(T), np.zeros(T, int), []
-        for k in range(T):
-            F, rec = self.step(x + G @ R[:, k], pm.slot_values(R, k), R[:, k])
-            times[k], cpus[k], iters[k] = rec["solve_s"], rec["cpu_s"], rec["iterations"]
-            if rec["fallback"]:
-                events.append({"t": float(t[k]), "status": rec["status"],
-                               "applied": F.tolist(), "fallback": rec["fallback"]})
-            Y[:-self.m, k] = C @ x + Dm[:, ri] @ R[:, k] + Dm[:, fi] @ F
-            Y[-self.m:, k] = F
-            x = Ad @ x + Bd0 @ R[:, k] + Bd1 @ R[:, k + 1] + Bf @ F
-        return MpcResponse(t, Y, tuple(plant.output_labels) + tuple(pm.forces),
-                           R[:, :T], tuple(pm.roads), "mpc", x, solve_times=times, cpu_times=cpus,
-                           iterations=iters, events=events)
+        res = simulate_sampled(self.design, self.step, road, t, substeps, **road_kwargs)
+        return replace(res, name="mpc")
 
     def simulate_nonlinear(self, params, road, t, limits, substeps: int = 10,
-                           **road_kwargs) -> MpcResponse:
+                           fine: bool = False, **road_kwargs) -> MpcResponse:
         """Closed loop on the nonlinear car of :mod:`suspctl.nonlinear` (tyre lift-off,
         travel stops): the MPC sees the true plant state at each sample and its force is
         held over the sample, integrated in ``substeps`` exact steps per sample.
@@ -508,6 +487,9 @@ class PreviewMpc:
             ``force_rate_limit``, ``bandwidth_hz`` and damper bounds are refused).
         substeps : int
             Integration steps per controller sample.
+        fine : bool
+            Record the outputs at every integration step (``(T - 1) substeps + 1``
+            times), not only at the samples.
         **road_kwargs
             ``speed`` [m/s], ``wheelbase`` [m]...
 
@@ -515,7 +497,8 @@ class PreviewMpc:
         -------
         MpcResponse
             The nonlinear car's outputs (``tyre_force_total_<c>``, ``contact_<c>``...)
-            at the samples.
+            at the samples (``fine``: at every integration step, on the road profile itself
+            there, not linear between the samples; ``inputs`` those heights).
         """
         from ..errors import SolverError
         from ..nonlinear import assemble
@@ -540,6 +523,10 @@ class PreviewMpc:
         R = d.road_samples(road, t, **road_kwargs)
         T = t.size
         h = self.dt / substeps
+        if fine:
+            from .preview import fine_road
+
+            Rf = fine_road(d, road, t, substeps, R, **road_kwargs)[1]
         Az, Bw = sysm.Az[0], sysm.Bw[0]
         Ad, Bd0, Bd1 = discretise(Az, Bw, h, "foh")
         cols, nsl = sysm.cols, sysm.nu_slice
@@ -561,7 +548,10 @@ class PreviewMpc:
         corners = sysm.corners
         extra = [signal_name("tyre_force_total", c) for c in corners] + \
             [signal_name("contact", c) for c in corners]
-        Y = np.zeros((len(names) + len(extra), T))
+        every = substeps if fine else 1
+        nrec = (T - 1) * every + 1
+        Y = np.zeros((len(names) + len(extra), nrec))
+        Rrec = np.zeros((len(pm.roads), nrec))
         times, cpus, iters, events = np.zeros(T), np.zeros(T), np.zeros(T, int), []
         tyre_rows = sysm.srows["tyre_element"]
 
@@ -585,6 +575,17 @@ class PreviewMpc:
             raise SolverError(f"the limit forces did not converge at t = {when:.6g} s; use "
                               "more substeps")
 
+        def record(j, z_, w_, r_):
+            Y[:len(names), j] = sysm.Yz[0] @ z_ + sysm.Yw[0] @ w_
+            f_e = (Sz @ z_ + Sw @ w_)[tyre_rows]
+            total = sysm.loads[0] - f_e
+            if limits.lift_off:
+                total = np.maximum(total, 0.0)
+            nc = len(corners)
+            Y[len(names):len(names) + nc, j] = total
+            Y[len(names) + nc:, j] = (sysm.loads[0] - f_e > 0).astype(float)
+            Rrec[:, j] = r_
+
         for k in range(T):
             x = z[:nxp]
             F, rec = self.step(x + G @ R[:, k], pm.slot_values(R, k), R[:, k])
@@ -594,6 +595,8 @@ class PreviewMpc:
                                "applied": F.tolist(), "fallback": rec["fallback"]})
             nu[dl] = F
             slope = (R[:, k + 1] - R[:, k]) / self.dt
+            if fine:
+                slope = (Rf[:, k * substeps + 1] - Rf[:, k * substeps]) / h
             w_now = w_of(R[:, k], slope, nu)
             # the road slope changes at the sample: the tyre (damping) and stop forces
             # start from the state and the new slope
@@ -601,29 +604,30 @@ class PreviewMpc:
             nu = solve(Sz @ z + Sw @ w0, nu, F, t[k], Sw[:, nsl])
             # outputs at the sample (force held from now)
             w_now = w_of(R[:, k], slope, nu)
-            s_now = Sz @ z + Sw @ w_now
-            Y[:len(names), k] = sysm.Yz[0] @ z + sysm.Yw[0] @ w_now
-            f_e = s_now[tyre_rows]
-            total = sysm.loads[0] - f_e
-            if limits.lift_off:
-                total = np.maximum(total, 0.0)
-            nc = len(corners)
-            Y[len(names):len(names) + nc, k] = total
-            Y[len(names) + nc:, k] = (sysm.loads[0] - f_e > 0).astype(float)
+            record(k * every, z, w_now, R[:, k])
             for i in range(substeps):
-                ra = R[:, k] + (i / substeps) * (R[:, k + 1] - R[:, k])
-                rb = R[:, k] + ((i + 1) / substeps) * (R[:, k + 1] - R[:, k])
+                if fine:  # the road itself at the steps: its slope changes at each
+                    ra, rb = Rf[:, k * substeps + i], Rf[:, k * substeps + i + 1]
+                    slope = (rb - ra) / h
+                    nu = solve(Sz @ z + Sw @ w_of(ra, slope, 0 * nu), nu, F, t[k],
+                               Sw[:, nsl])
+                else:
+                    ra = R[:, k] + (i / substeps) * (R[:, k + 1] - R[:, k])
+                    rb = R[:, k] + ((i + 1) / substeps) * (R[:, k + 1] - R[:, k])
                 wa, wb = w_of(ra, slope, nu), w_of(rb, slope, 0 * nu)
                 base = Ad @ z + Bd0 @ wa + Bd1 @ wb
                 nu_end = solve(Sz @ base + Sw @ wb, nu, F, t[k] + (i + 1) * h)
                 z = base + Bd1[:, nsl] @ nu_end
                 nu = nu_end
+                if fine and i < substeps - 1 and k < T - 1:
+                    record(k * every + i + 1, z, w_of(rb, slope, nu), rb)
             if not np.all(np.isfinite(z)) or np.abs(z[:nxp]).max() > 1e3:
                 from ..errors import SimulationDivergedError
 
                 raise SimulationDivergedError(f"the MPC on the nonlinear car diverged at "
                                               f"t = {t[k]:.6g} s")
-        return MpcResponse(t, Y, tuple(names) + tuple(extra), R[:, :T], tuple(pm.roads),
+        tr = t[0] + (self.dt / every) * np.arange(nrec) if fine else t
+        return MpcResponse(tr, Y, tuple(names) + tuple(extra), Rrec, tuple(pm.roads),
                            "mpc_nonlinear", z[:nxp], solve_times=times, cpu_times=cpus, iterations=iters,
                            events=events)
 
