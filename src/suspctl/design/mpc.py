@@ -355,9 +355,22 @@ class PreviewMpc:
         s = osqp.OSQP()
         s.setup(self._Hqp, self.q0.copy(), self._A, self.l.copy(), self.u.copy(),
                 verbose=False, eps_abs=self.eps, eps_rel=self.eps, max_iter=self.max_iter,
-                polishing=False, warm_starting=True, check_termination=5,
+                polishing=False, warm_starting=True,
+                # termination checked at every iteration: a warm-started step with no limit
+                # active stops after one (every fifth: never before five)
+                check_termination=1,
                 adaptive_rho_interval=25)  # fixed, not timing-based: reproducible runs
         self._solver = s
+        # the bounds' infinities as OSQP's (what its update() would clip them to every step)
+        inf = float(s.constant("OSQP_INFTY"))
+        np.clip(self.l, -inf, inf, out=self.l)
+        np.clip(self.u, -inf, inf, out=self.u)
+        # every step: the compiled solver's own vector update and solve (osqp's Python
+        # solve() also copies its whole info record into a namespace, about as long as
+        # the solve itself here); the public calls where the extension is not there
+        ext = getattr(s, "_solver", None)
+        self._ext = ext if all(hasattr(ext, a) for a in ("update_data_vec", "solve", "info",
+                                                          "solution")) else None
         self.last_force = np.zeros(self.m) if force is None else np.asarray(force, float)
         self._plan = None
         self._osqp_solved = osqp.SolverStatus.OSQP_SOLVED
@@ -396,15 +409,15 @@ class PreviewMpc:
         l[a:b], u[a:b] = -1.0 - fz, 1.0 - fz
         if self._Dm is not None:
             a, b = self._rows["rate"]
-            dk = self._Dm @ fz
+            dk = fz.copy()  # = Dm @ fz: each move less the one before
+            dk[m:] -= fz[:-m]
             dk[:m] -= self.last_force / fs
             d = lim.force_rate * self.dt / fs
             l[a:b], u[a:b] = -d - dk, d - dk
         if "soft_hi" in self._rows:
             V = np.zeros((Np + 1, self.nr))
-            for val, (c, i) in zip(slots, pm.slots):
-                if i <= Np:
-                    V[i, c] = val
+            c, i = pm._slot_index
+            V[i, c] = slots  # the preview is at most the horizon (checked at set-up)
             r = heights + self.dt * np.cumsum(V[:Np], axis=0)  # r_{j}, j = 1..Np
             kk = self.soft_steps
             g = (r[kk - 1] @ self.Cg.T + V[kk] @ self.Cv.T).reshape(-1) + self.Sz @ z0
@@ -412,16 +425,21 @@ class PreviewMpc:
             u[a:b] = 1.0 - g
             a, b = self._rows["soft_lo"]
             l[a:b] = -1.0 - g
-        self._solver.update(l=l, u=u)
-        res = self._solver.solve(raise_error=False)
+        if self._ext is not None:
+            self._ext.update_data_vec(q=None, l=l, u=u)
+            self._ext.solve()
+            info, x = self._ext.info, self._ext.solution.x
+        else:
+            self._solver.update(l=l, u=u)
+            res = self._solver.solve(raise_error=False)
+            info, x = res.info, res.x
         dt_solve = time.perf_counter() - t0
         cpu_solve = time.thread_time() - c0
-        status = res.info.status
-        record = {"solve_s": dt_solve, "cpu_s": cpu_solve, "iterations": int(res.info.iter),
+        status = info.status
+        record = {"solve_s": dt_solve, "cpu_s": cpu_solve, "iterations": int(info.iter),
                   "status": status, "fallback": None}
-        if res.info.status_val == self._osqp_solved and res.x is not None \
-                and np.all(np.isfinite(res.x)):
-            plan = ((self.Fc @ res.x[:self.nc] + fz) * fs).reshape(Np, m)
+        if info.status_val == self._osqp_solved and x is not None and np.all(np.isfinite(x)):
+            plan = ((self.Fc @ x[:self.nc] + fz) * fs).reshape(Np, m)
             force = plan[0]
             self._plan = plan
         else:
