@@ -2,14 +2,21 @@
 wheelbase-only) and constrained MPC against passive and LQR, on the 002 quarter car
 and the 001 full car, over a bump, a pothole and an ISO 8608 road.
 
-Every active design has the same sampled LQ cost (weights on body accelerations,
-travel 1e3 /m², tyre deflection 1e4 /m², force 1e-6 /N²) and the same sample time
-(10 ms quarter car, 20 ms full car): ``lqr`` is the discrete LQR (no preview),
-``preview`` adds 0.3 s of look-ahead at every wheel, ``wheelbase_preview`` (full car)
-previews only the rear wheels from the front, ``mpc`` is the look-ahead MPC of
-:mod:`suspctl.design.mpc` holding the limit set (hard force and force rate, soft
-travel and tyre load).  Not tuned per family to the limit set (the comparison's
-``tune_to_limits`` is not applied): ``within_limits`` says which design meets it.
+Every active design has the same kind of sampled LQ cost (weights on body
+accelerations times a comfort scale, travel 1e3 /m², tyre deflection 1e4 /m², force
+1e-6 /N²) and the same sample time (10 ms quarter car, 20 ms full car): ``lqr`` is the
+discrete LQR (no preview), ``preview`` adds 0.3 s of look-ahead at every wheel,
+``wheelbase_preview`` (full car) previews only the rear wheels from the front, ``mpc``
+is the look-ahead MPC of :mod:`suspctl.design.mpc` holding the limit set (hard force
+and force rate, soft travel and tyre load).  As the comparison does, each active
+family is tuned to one limit set (:func:`suspctl.design.tune_to_limits` over its
+comfort scale) on the rough road: the most comfortable member (RMS body acceleration)
+whose peak travel, force and tyre-load ratio stay inside the limits there, and the
+page says what stopped each tuning.  The bump and the pothole are stress cases, as
+the comparison's harsh road: the same designs, checked, not re-tuned (on both, at
+15 m/s, even the passive car lifts a wheel).  The controllers are sampled; the
+car is integrated at 2 ms on the road itself (so the 1 m pothole, 3 samples of 20 ms,
+reaches the wheels as it is, not linear between samples).
 """
 
 from __future__ import annotations
@@ -17,8 +24,10 @@ from __future__ import annotations
 import numpy as np
 
 from suspctl import presets, roads, simulate
+from suspctl.design import LimitCheck, LimitSet, tune_to_limits
 from suspctl.design.mpc import MpcLimits, PreviewMpc, preview_mpc
 from suspctl.design.preview import preview_lqr_design
+from suspctl.errors import InfeasibleDesignError
 from suspctl.model import car_model
 from suspctl.nonlinear import Limits, Stop
 from suspctl.nonlinear import simulate as nonlinear_simulate
@@ -30,24 +39,39 @@ SEED = 3
 SPEED = 15.0  # m/s (quarter car); the full car at wheelbase / 0.16 s (14.94 m/s)
 PREVIEW = 0.3  # s of look-ahead
 HORIZON = 0.5  # s, MPC horizon
-FORCE, RATE, TRAVEL, TYRE = 1500.0, 1e5, 0.04, 0.9  # the limit set
-LIMITS = MpcLimits(force=FORCE, force_rate=RATE, travel=TRAVEL, tyre_load_ratio=TYRE)
+FORCE, RATE, TRAVEL, TYRE = 1500.0, 1e5, 0.04, 0.9  # the limit set (TYRE: the MPC's margin)
+#: the limit set every design is tuned to (on TUNING_ROAD) and checked against
+LIMITS = LimitSet(stroke=TRAVEL, force=FORCE, tyre_load_ratio=1.0)
+#: the MPC holds the force hard and its soft limits inside the limit set (the soft
+#: penalty lets a limit be exceeded a little: 5 % travel and 10 % tyre-load margin)
+MPC_LIMITS = MpcLimits(force=FORCE, force_rate=RATE, travel=0.95 * TRAVEL,
+                       tyre_load_ratio=TYRE)
 # the MPC's real-time set-up (as benchmarks/bench_mpc.py): OSQP tolerance 1e-3, at most
 # 200 iterations (more: a recorded event), soft limits at steps 1-5 and every fifth
 REALTIME = {"eps": 1e-3, "soft_dense": 5, "soft_stride": 5, "max_iter": 200}
 FORCE_WEIGHT = 1e-6
+PLANT_STEP = 2e-3  # s, the car's integration step (controllers sampled at dt)
+TUNING_ROAD = "rough"
 ROADS = {"bump": roads.CosineBump(0.05, 2.0, at=5.0),
          "pothole": roads.CosineBump(-0.05, 1.0, at=5.0),
          "rough": roads.ISO8608("C", seed=SEED, fade_in=5.0)}
 SWEEP = (0.0, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5)
 HOLDS = 0.05  # nonlinear peak within 5 % of the linear one: the linear verdict holds
+#: the comfort scale's search range of every active family (scale 1: the weights above)
+BOUNDS = (1e-3, 1e4)
+ACTIVE = ("lqr", "preview", "wheelbase_preview", "mpc")
+STOP_WORDS = {"limit": "a limit binds: {}", "interior optimum": "interior comfort optimum",
+              "upper bound": "the top of its comfort range",
+              "lower bound": "the bottom of its comfort range",
+              "no feasible member": "no member inside the limits"}
 
 
-def weights(label: str) -> dict:
+def weights(label: str, comfort: float = 1.0) -> dict:
+    """The LQ output weights, ``comfort`` on every body acceleration [1/(m/s²)²]."""
     if label == "quarter":
-        return {"heave_acc": 1.0, "travel": 1e3, "tyre_defl": 1e4}
+        return {"heave_acc": comfort, "travel": 1e3, "tyre_defl": 1e4}
     corners = ("fl", "fr", "rl", "rr")
-    return {"heave_acc": 1.0, "pitch_acc": 1.0, "roll_acc": 1.0,
+    return {"heave_acc": comfort, "pitch_acc": comfort, "roll_acc": comfort,
             **{f"travel_{c}": 1e3 for c in corners}, **{f"tyre_defl_{c}": 1e4 for c in corners}}
 
 
@@ -61,21 +85,84 @@ def setup(label: str, fast: bool) -> dict:
         kw = {"speed": params.wheelbase / 0.16, "delay": 0.16}
     duration = {"bump": 2.0, "pothole": 2.0, "rough": 4.0 if fast else 10.0}
     return {"params": params, "model": car_model(params), "dt": dt, "road_kw": kw,
-            "duration": duration, "weights": weights(label)}
+            "duration": duration, "substeps": round(dt / PLANT_STEP), "fast": fast}
 
 
-def designs(label: str, s: dict) -> dict:
-    """``{design: object}``: None (passive), a PreviewDesign or a PreviewMpc."""
-    m, W, dt, kw = s["model"], s["weights"], s["dt"], s["road_kw"]
-    out = {"passive": None,
-           "lqr": preview_lqr_design(m, W, FORCE_WEIGHT, dt, preview_time=0.0, name="lqr"),
-           "preview": preview_lqr_design(m, W, FORCE_WEIGHT, dt, preview_time=PREVIEW)}
-    if label == "full":
-        out["wheelbase_preview"] = preview_lqr_design(m, W, FORCE_WEIGHT, dt, mode="wheelbase",
-                                                      speed=kw["speed"])
-    out["mpc"] = preview_mpc(m, W, FORCE_WEIGHT, dt, HORIZON, LIMITS, preview_time=PREVIEW,
-                             **REALTIME)
+def build(label: str, s: dict, name: str, scale: float):
+    """One member of a family at comfort scale ``scale``: a PreviewDesign or a PreviewMpc."""
+    m, dt, kw = s["model"], s["dt"], s["road_kw"]
+    W = weights(label, scale)
+    if name == "lqr":
+        return preview_lqr_design(m, W, FORCE_WEIGHT, dt, preview_time=0.0, name="lqr")
+    if name == "preview":
+        return preview_lqr_design(m, W, FORCE_WEIGHT, dt, preview_time=PREVIEW)
+    if name == "wheelbase_preview":
+        return preview_lqr_design(m, W, FORCE_WEIGHT, dt, mode="wheelbase", speed=kw["speed"])
+    if name == "mpc":
+        return preview_mpc(m, W, FORCE_WEIGHT, dt, HORIZON, MPC_LIMITS, preview_time=PREVIEW,
+                           **REALTIME)
+    raise KeyError(name)
+
+
+class Member:
+    """A family member as :func:`~suspctl.design.tune_to_limits` takes it: ``controller``,
+    ``closed_loop`` and ``close`` of the preview LQR (the MPC's: of its terminal preview
+    LQR); :attr:`design` is what the study runs."""
+
+    def __init__(self, design):
+        self.design = design
+        base = design.design if isinstance(design, PreviewMpc) else design
+        self.controller, self.closed_loop, self.close = (base.controller, base.closed_loop,
+                                                         base.close)
+
+
+class OnTuningRoad:
+    """:data:`LIMITS` checked on :data:`TUNING_ROAD` (the sampled design on the car
+    integrated at :data:`PLANT_STEP`); ``check`` is what
+    :func:`~suspctl.design.tune_to_limits` calls."""
+
+    def __init__(self, s: dict):
+        self.s = s
+
+    def check(self, member, scenario=None, static_loads=None) -> LimitCheck:
+        res, R, _t = run(self.s, member.design, TUNING_ROAD)
+        return limit_check(metrics(res, R, self.s["params"]))
+
+
+def limit_check(v: dict) -> LimitCheck:
+    """A :class:`LimitCheck` from one road's metrics (LimitSet's rules: travel <= stroke,
+    tyre-load ratio < its limit, force <= its limit)."""
+    pt, pr, pf = v["peak_travel"], v["peak_tyre_load_ratio"], v["peak_force"]
+    failing = tuple(k for k, bad in (("travel", pt > LIMITS.stroke),
+                                     ("tyre_load_ratio", pr >= LIMITS.tyre_load_ratio),
+                                     ("force", pf > LIMITS.force * (1 + 1e-9))) if bad)
+    worst = max(pt / LIMITS.stroke, pr / LIMITS.tyre_load_ratio, pf / LIMITS.force)
+    return LimitCheck(pt, pr, pf, v["rms_heave_acc"], not failing, failing, worst)
+
+
+def tuned_designs(label: str, s: dict) -> dict:
+    """``{design: (object, tuned or None)}``: passive (None, not tuned) and every active
+    family tuned to :data:`LIMITS` on :data:`TUNING_ROAD`."""
+    out = {"passive": (None, None)}
+    grid, refine = (5, 3) if s["fast"] else (9, 6)
+    for name in ACTIVE:
+        if name == "wheelbase_preview" and label == "quarter":
+            continue
+        tuned = tune_to_limits(lambda c, name=name: Member(build(label, s, name, c)),
+                               OnTuningRoad(s), None, {}, bounds=BOUNDS, grid=grid,
+                               refine=refine, no_design=(InfeasibleDesignError,))
+        out[name] = (tuned.design.design, tuned)
     return out
+
+
+def stop_text(tuned) -> str:
+    """What stopped one family's tuning, in words."""
+    if tuned is None:
+        return "not tuned (no parameter)"
+    words = {"travel": "travel", "tyre_load_ratio": "tyre load", "force": "force",
+             "no design": "no design beyond"}
+    return STOP_WORDS[tuned.stopped_by].format(", ".join(words.get(b, b)
+                                                          for b in tuned.binding))
 
 
 def corner_signals(res, params, R, dt) -> dict:
@@ -96,31 +183,34 @@ def corner_signals(res, params, R, dt) -> dict:
     return {k: np.array(v) for k, v in out.items()}
 
 
-def metrics(res, params, R, dt) -> dict:
-    sig = corner_signals(res, params, R, dt)
+def metrics(res, R, params) -> dict:
+    """The study's metrics of one response (at the car's integration steps); ``R`` the
+    heights under the wheels there."""
+    sig = corner_signals(res, params, R, res.t[1] - res.t[0])
     acc = np.asarray(res["heave_acc"])
     out = {"rms_heave_acc": float(np.sqrt(np.mean(acc ** 2))),
            "peak_heave_acc": float(np.abs(acc).max()),
            "peak_travel": float(np.abs(sig["travel"]).max()),
            "peak_force": float(np.abs(sig["force"]).max()),
            "peak_tyre_load_ratio": float(np.abs(sig["ratio"]).max())}
-    out["within_limits"] = float(out["peak_travel"] <= TRAVEL * 1.005
-                                 and out["peak_force"] <= FORCE * (1 + 1e-9)
-                                 and out["peak_tyre_load_ratio"] < 1.0)
+    out["within_limits"] = float(limit_check(out).within)
     return out
 
 
-def wheel_roads(label, s, road, t) -> np.ndarray:
-    """Heights under every wheel (nr, T + extra) [m] as the discrete designs see them."""
-    d = preview_lqr_design(s["model"], s["weights"], FORCE_WEIGHT, s["dt"], preview_time=PREVIEW)
-    return d.road_samples(road, t, **s["road_kw"])
-
-
-def run(label, s, name, design, road, t):
-    """The linear response of one design on one road."""
+def run(s, design, road_name):
+    """The linear response of one design on one road at the car's integration step
+    (controllers sampled at ``dt``), the heights under the wheels there and the sample
+    times."""
+    road = ROADS[road_name]
+    t = time_vector(s["duration"][road_name], s["dt"])
     if design is None:
-        return simulate(s["model"].plant, road, t, **s["road_kw"])
-    return design.simulate(road, t, **s["road_kw"])
+        tf = time_vector(s["duration"][road_name], s["dt"] / s["substeps"])
+        res = simulate(s["model"].plant, road, tf, **s["road_kw"])
+        names = [n for n in res.input_names if n.startswith("road")]
+        R = np.array([res.inputs[res.input_names.index(n)] for n in names])
+        return res, R, t
+    res = design.simulate(road, t, substeps=s["substeps"], **s["road_kw"])
+    return res, res.inputs, t
 
 
 def nonlinear_limits(params) -> Limits:
@@ -129,20 +219,23 @@ def nonlinear_limits(params) -> Limits:
                   rebound_stop=Stop(0.06, 10 * k))
 
 
-def nonlinear_peak(label, s, name, design, road, t) -> tuple[float, float]:
-    """Peak |heave_acc| on the nonlinear car and on the linear car, same sampling."""
-    params, kw = s["params"], s["road_kw"]
+def nonlinear_peak(s, design, road_name, linear) -> float:
+    """Peak |heave_acc| on the nonlinear car (the same steps as ``linear``)."""
+    params, kw, road = s["params"], s["road_kw"], ROADS[road_name]
     lim = nonlinear_limits(params)
     if design is None:
-        tf = time_vector(t[-1] - t[0], 1e-3)
-        nl = nonlinear_simulate(params, road, tf, limits=lim, **kw)
-        lin = simulate(s["model"].plant, road, tf, **kw)
-        return float(np.abs(nl["heave_acc"]).max()), float(np.abs(lin["heave_acc"]).max())
+        nl = nonlinear_simulate(params, road, linear.t, limits=lim, **kw)
+        return float(np.abs(nl["heave_acc"]).max())
     mpc = design if isinstance(design, PreviewMpc) else \
         PreviewMpc(design, max(HORIZON, design.info["preview_time_s"]), MpcLimits(force=1e9))
-    nl = mpc.simulate_nonlinear(params, road, t, lim, **kw)
-    lin = mpc.simulate(road, t, **kw)
-    return float(np.abs(nl["heave_acc"]).max()), float(np.abs(lin["heave_acc"]).max())
+    t = time_vector(s["duration"][road_name], s["dt"])
+    nl = mpc.simulate_nonlinear(params, road, t, lim, substeps=s["substeps"], fine=True, **kw)
+    return float(np.abs(nl["heave_acc"]).max())
+
+
+UNITS = {"rms_heave_acc": "m/s²", "peak_heave_acc": "m/s²", "peak_travel": "m",
+         "peak_force": "N", "peak_tyre_load_ratio": "-", "within_limits": "-",
+         "nonlinear.linear_holds": "-"}
 
 
 def main(out_dir="reports", fast: bool = False):
@@ -151,70 +244,103 @@ def main(out_dir="reports", fast: bool = False):
                      "Passive, discrete LQR, preview LQR (0.3 s look-ahead; wheelbase-only on "
                      "the full car) and the constrained preview MPC on the 002 quarter car "
                      "and the 001 full car, over a 50 mm bump, a 50 mm pothole and an ISO "
-                     "8608 class C road; the preview swept from 0 to 0.5 s; verdicts on the "
-                     "nonlinear car; the MPC's per-step solve times."])
+                     "8608 class C road, each active family tuned to one limit set; the "
+                     "preview swept from 0 to 0.5 s; verdicts on the nonlinear car; the "
+                     "MPC's per-step solve times."])
     rep.add_assumptions([
-        f"Limit set: |force| <= {FORCE:g} N, |force rate| <= {RATE:g} N/s (hard, MPC), "
-        f"|travel| <= {TRAVEL} m and dynamic tyre load <= {TYRE} x static (soft in the MPC, "
-        "quadratic penalty 1e6); within_limits checks travel, force and tyre ratio < 1.",
+        f"Limit set (every design, peaks on the road): |travel| <= {TRAVEL} m, "
+        f"|force| <= {FORCE:g} N, dynamic tyre load < static (ratio < 1). The MPC holds "
+        f"|force| <= {FORCE:g} N and |force rate| <= {RATE:g} N/s hard and keeps travel "
+        f"<= {0.95 * TRAVEL:g} m and tyre load <= {TYRE} x static soft (quadratic penalty "
+        "1e6; the margins leave room for the soft excess).",
+        "Tuning, as the comparison's: each active family is one-parameter, its comfort "
+        "scale (the weight on every body acceleration, 1/(m/s²)², range "
+        f"{BOUNDS[0]:g}-{BOUNDS[1]:g}), tuned by suspctl.design.tune_to_limits (log grid, "
+        "bisection next to the first infeasible member) on the rough road; the member "
+        "kept is the most comfortable (RMS body acceleration) whose peaks there meet the "
+        "limit set. Passive has nothing to tune. The bump and the pothole are stress "
+        "cases (the same designs, checked, not re-tuned): at 15 m/s both lift a wheel of "
+        "the passive car, so no tuning could meet the limit set on them.",
         "Roads: 50 mm x 2 m cosine bump and 50 mm x 1 m cosine pothole at 5 m, ISO 8608 "
         f"class C (seed {SEED}, 5 m fade-in); quarter car at {SPEED:g} m/s, full car at "
         "wheelbase / 0.16 s (rear delay 8 samples of 20 ms), both tracks the same.",
+        f"Sampling: the controllers run at 10 ms (quarter) and 20 ms (full car); the car is "
+        f"integrated exactly at {PLANT_STEP * 1e3:g} ms on the road itself (the pothole "
+        "lasts 67 ms: 33 steps), so every figure is at the car's steps, not only at the "
+        "controller's samples.",
         "Nonlinear car: tyre lift-off and 60 mm stops (10 x the softest spring); the "
         f"linear verdict holds when the nonlinear peak body acceleration is within "
         f"{HOLDS:.0%} of the linear one.  Discrete designs run on it through the MPC's "
         "co-simulation (LQR and preview LQR: the MPC with no active limit, which equals "
-        "them), ten substeps per sample.",
+        f"them), at the same {PLANT_STEP * 1e3:g} ms steps.",
     ])
     for label in ("quarter", "full"):
         s = setup(label, fast)
-        ds = designs(label, s)
+        ds = tuned_designs(label, s)
         rep.section(f"{label} car")
-        rows = []
+        rows, tuning = [], []
         solve = []
-        for road_name, road in ROADS.items():
-            t = time_vector(s["duration"][road_name], s["dt"])
-            R = wheel_roads(label, s, road, t)[:, :t.size]
-            for name, d in ds.items():
-                res = run(label, s, name, d, road, t)
+        for name, (_d, tuned) in ds.items():
+            if tuned is not None:
+                rep.compare(f"{label}.{name}.limit_scale", f"{label} car, {name}: tuned "
+                            "comfort scale", "-", tuned.scale,
+                            note=("on a search bound; " if tuned.on_bound else "")
+                            + f"stopped by: {stop_text(tuned)}")
+            c = tuned.check if tuned is not None else None
+            tuning.append((name, "—" if tuned is None else tuned.scale, stop_text(tuned),
+                           "—" if tuned is None else len(tuned.history),
+                           "—" if tuned is None else ("within" if tuned.within else
+                                                      "outside: " + ", ".join(c.failing))))
+        for road_name in ROADS:
+            for name, (d, _tuned) in ds.items():
+                res, R, _t = run(s, d, road_name)
                 if name == "mpc":
                     solve.append(res.solve_times)
                     if res.events:
                         rep.text(f"{label} {road_name}: {len(res.events)} MPC steps unsolved "
                                  f"(first at t = {res.events[0]['t']:.3f} s: "
                                  f"{res.events[0]['fallback']}).")
-                vals = metrics(res, s["params"], R, s["dt"])
-                nl, lin = nonlinear_peak(label, s, name, d, road, t)
+                vals = metrics(res, R, s["params"])
+                lin = vals["peak_heave_acc"]
+                nl = nonlinear_peak(s, d, road_name, res)
                 vals["nonlinear.linear_holds"] = float(abs(nl - lin) <= HOLDS * lin)
                 base = f"{label}.{road_name}.{name}"
-                units = {"rms_heave_acc": "m/s²", "peak_heave_acc": "m/s²", "peak_travel": "m",
-                         "peak_force": "N", "peak_tyre_load_ratio": "-", "within_limits": "-",
-                         "nonlinear.linear_holds": "-"}
                 for key, v in vals.items():
                     rep.compare(f"{base}.{key}", f"{label} car, {road_name}, {name}: {key}",
-                                units[key], v, None)
-                rows.append((road_name, name, *(round(vals[k], 4) for k in units)))
+                                UNITS[key], v, None)
+                rows.append((road_name, name, *(round(vals[k], 4) for k in UNITS)))
+        rep.table(["design", "tuned comfort scale [-]", "tuning stopped by", "members tried",
+                   f"limits ({TUNING_ROAD} road)"], tuning,
+                  caption=f"{label} car: each active family tuned to the limit set (travel "
+                          f"{TRAVEL} m, force {FORCE:g} N, tyre-load ratio < 1) on the "
+                          f"{TUNING_ROAD} road; 'stopped by' says why its search ended: a limit the next, "
+                          "more comfortable member breaks, an interior comfort optimum, or "
+                          "the end of the comfort range.")
         rep.table(["road", "design", "RMS heave acc [m/s²]", "peak heave acc [m/s²]",
                    "peak travel [m]", "peak force [N]", "peak tyre ratio [-]", "within limits",
-                   "nonlinear holds"], rows, caption=f"{label} car: every design on every road.")
+                   "nonlinear holds"], rows, caption=f"{label} car: every tuned design on "
+                                                    "every road.")
         st = np.concatenate(solve)
         rep.compare(f"{label}.mpc.solve_median_wall_s", f"{label} car MPC: median solve time",
                     "s", float(np.median(st)), None)
         rep.compare(f"{label}.mpc.solve_p99_wall_s", f"{label} car MPC: 99th percentile solve "
                     "time", "s", float(np.percentile(st, 99)), None)
-        # the preview sweep: expected cost under white road slope, and the bump's peak
+        # the preview sweep at the tuned preview LQR's comfort scale: expected cost under
+        # white road slope, and the bump's peaks (at the car's steps)
+        scale = ds["preview"][1].scale
         sweep = []
-        t = time_vector(2.0, s["dt"])
         for Tp in SWEEP:
-            d = preview_lqr_design(s["model"], s["weights"], FORCE_WEIGHT, s["dt"],
+            d = preview_lqr_design(s["model"], weights(label, scale), FORCE_WEIGHT, s["dt"],
                                    preview_time=Tp)
-            r = d.simulate(ROADS["bump"], t, **s["road_kw"])
-            sweep.append((Tp, round(d.expected_cost(), 5), round(float(np.abs(r["heave_acc"]).max()), 4),
+            r, _R, _t = run(s, d, "bump")
+            sweep.append((Tp, round(d.expected_cost(), 5),
+                          round(float(np.abs(r["heave_acc"]).max()), 4),
                           round(max(float(np.abs(r[f]).max()) for f in d.actuators), 1)))
-        tau = ds["lqr"].info["slowest_time_constant_s"]
+        tau = build(label, s, "lqr", ds["lqr"][1].scale).info["slowest_time_constant_s"]
         rep.table(["preview [s]", "expected cost per sample (unit slope variance)",
                    "bump peak heave acc [m/s²]", "bump peak force [N]"], sweep,
-                  caption=f"{label} car: the cost never rises with preview and levels off "
+                  caption=f"{label} car, the preview LQR at its tuned comfort scale "
+                          f"{scale:.3g}: the cost never rises with preview and levels off "
                           f"after a few time constants of the slowest closed-loop mode "
                           f"(τ = {tau:.3f} s): sample i's gain decays as ρ^i.")
     return rep.write(out_dir)

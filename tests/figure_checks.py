@@ -637,6 +637,8 @@ def _s003_readings(ctx, fig):
 _FAMILY = {"passive": "passive", "skyhook": "skyhook", "pd": "PD", "sas": "SAS",
            "lqr": "LQR", "hinf": "H∞"}
 _CARS = {"quarter": "study002", "full": "study000"}
+#: the comparison's sampled rows (suspctl.report.preview_rows): preview LQR and MPC
+_SAMPLED = ("preview", "mpc")
 #: the H-infinity performance channel of each car in designs/comparison.py (stated
 #: there; typed again here on purpose so that a change of it is noticed): from the road
 #: velocity under each wheel to [sqrt(rho) body accelerations; travel / stroke; tyre
@@ -703,11 +705,61 @@ def _cmp_run(ctx, fid, car, stress=False):
     return ctx.cached(("run", fid, car, stress), build)
 
 
+def _cmp_sampled_design(ctx, fid, car):
+    """A sampled family's member rebuilt at its published comfort scale."""
+    from suspctl.report.preview_rows import preview_families
+
+    scale = ctx.value(f"{fid}.{car}.limit_scale")
+    params = presets.get(_CARS[car]).params
+    return ctx.cached(("sampled_design", fid, car, scale),
+                      lambda: preview_families(params, car, ctx.module.LIMITS)[fid](scale))
+
+
+def _cmp_sampled_run(ctx, fid, car):
+    """The comparison road typed here at 1 ms (tracks, rear delay); the preview LQR by
+    hand (augmented-state feedback on a plant discretised here), the MPC on the
+    nonlinear car's matrices with every limit off."""
+    from suspctl.nonlinear import Limits
+
+    def build():
+        mod = ctx.module
+        d = _cmp_sampled_design(ctx, fid, car)
+        params = presets.get(_CARS[car]).params
+        duration = 8.0 if ctx.fast else 20.0
+        dt = d.dt
+        sub = round(dt / 1e-3)
+        T = round(duration / dt) + 1
+        nf = (T - 1) * sub + 1
+        cls = mod.ROAD_CLASS[car]
+        left = roads.ISO8608(cls, seed=mod.SEED, fade_in=5.0)
+        right = roads.ISO8608(cls, seed=mod.SEED + 1, fade_in=5.0)
+        kw = dict(speed=mod.SPEED)
+        if car == "full":
+            kw.update(wheelbase=params.wheelbase, right=right)
+        p = car_model(params).plant
+        names = [n for n in p.input_labels if n.startswith("road")]
+        extra = round(0.3 / dt) + 2  # the look-ahead typed here: 0.3 s
+        te = 1e-3 * np.arange((T + extra) * sub)
+        ins = profile_inputs(p, left, te, **kw)
+        Rf = np.array([ins[n] for n in names])
+        if fid == "preview":
+            out = _preview_by_hand(p, d, names, Rf, sub, T)
+        else:
+            res = d.simulate_nonlinear(params, left, dt * np.arange(T), Limits(), substeps=sub,
+                                       fine=True, **kw)
+            out = {n: res[n] for n in res.output_names}
+        out = {k: np.asarray(v)[:nf] for k, v in out.items()}
+        out["t"] = 1e-3 * np.arange(nf)
+        out["loads"] = params.static_wheel_loads()
+        return out
+    return ctx.cached(("sampled_run", fid, car), build)
+
+
 def _cmp_figure(ctx, fig):
     fid, car, metric = fig["id"].split(".")
     stress = metric.startswith("stress_")
     metric = metric[len("stress_"):] if stress else metric
-    r = _cmp_run(ctx, fid, car, stress)
+    r = _cmp_sampled_run(ctx, fid, car) if fid in _SAMPLED else _cmp_run(ctx, fid, car, stress)
     t, loads = r["t"], r["loads"]
 
     def signals(base):
@@ -741,9 +793,14 @@ def _cmp_figure(ctx, fig):
 def _cmp_scale(ctx, fig):
     fid, car, _ = fig["id"].split(".")
     params = presets.get(_CARS[car]).params
-    fams, _ = ctx.cached(("families", car),
-                         lambda: ctx.module.families_for(params, car, ctx.fast))
-    lo, hi = fams[_FAMILY[fid]][1]
+    if fid in _SAMPLED:
+        from suspctl.report.preview_rows import BOUNDS
+
+        lo, hi = BOUNDS
+    else:
+        fams, _ = ctx.cached(("families", car),
+                             lambda: ctx.module.families_for(params, car, ctx.fast))
+        lo, hi = fams[_FAMILY[fid]][1]
     v = fig["ours"]
     assert lo * (1 - 1e-9) <= v <= hi * (1 + 1e-9), (v, lo, hi)
     on_bound = min(abs(v - lo) / lo, abs(v - hi) / hi) <= 0.01
@@ -1353,11 +1410,13 @@ _BUMP_ROUTES = (
 
 # --------------------------------------------------------------------------- preview
 def _pv_roads(ctx, label, road_name, t, s):
-    """Wheel heights typed here (profile at each wheel's distance), N samples beyond."""
+    """Wheel heights typed here (profile at each wheel's distance) at the car's
+    integration steps (``substeps`` per sample), N samples beyond."""
     mod = ctx.module
     model = s["model"]
+    sub = s["substeps"]
     extra = round(mod.PREVIEW / s["dt"]) + 2
-    te = t[0] + s["dt"] * np.arange(t.size + extra)
+    te = t[0] + (s["dt"] / sub) * np.arange((t.size + extra) * sub)
     kw = s["road_kw"]
     ins = profile_inputs(model.plant, mod.ROADS[road_name], te, speed=kw["speed"],
                          delay=kw.get("delay", 0.0))
@@ -1395,67 +1454,90 @@ def _pv_setup(ctx, label):
 
 
 def _pv_design(ctx, label, design):
+    """The family's member rebuilt at its published tuned comfort scale."""
     s = _pv_setup(ctx, label)
-    return ctx.cached(("pv_designs", label), lambda: ctx.module.designs(label, s))[design]
+    scale = ctx.value(f"{label}.{design}.limit_scale")
+    return ctx.cached(("pv_design", label, design, scale),
+                      lambda: ctx.module.build(label, s, design, scale))
 
 
 def _pv_run(ctx, label, road_name, design):
-    """Second routes per design: passive by control.forced_response; the discrete LQR
-    and preview LQR as full augmented-state feedback on a plant discretised here (scipy
-    expm); the MPC on the nonlinear car's matrices with every limit off."""
-    from scipy.linalg import expm
-
+    """Second routes per design, at the car's integration steps: passive by
+    control.forced_response; the discrete LQR and preview LQR as full augmented-state
+    feedback at the samples on a plant discretised here at the finer step (scipy expm);
+    the MPC on the nonlinear car's matrices with every limit off."""
     from suspctl.nonlinear import Limits
 
     def build():
         s = _pv_setup(ctx, label)
-        dt = s["dt"]
+        dt, sub = s["dt"], s["substeps"]
+        h = dt / sub
         t = np.arange(round(s["duration"][road_name] / dt) + 1) * dt
-        R, names = _pv_roads(ctx, label, road_name, t, s)
+        Rf, names = _pv_roads(ctx, label, road_name, t, s)
         T = t.size
+        nf = (T - 1) * sub + 1
+        tf = np.arange(nf) * h
         p = s["model"].plant
         if design == "passive":
-            out = forced(p, t, {n: R[j, :T] for j, n in enumerate(names)})
+            out = forced(p, tf, {n: Rf[j, :nf] for j, n in enumerate(names)})
         elif design == "mpc":
             mpc = _pv_design(ctx, label, "mpc")
             res = mpc.simulate_nonlinear(s["params"], ctx.module.ROADS[road_name], t, Limits(),
-                                         **s["road_kw"])
+                                         substeps=sub, fine=True, **s["road_kw"])
+            assert res.t.size == nf, (res.t.size, nf)
             out = {n: res[n] for n in res.output_names}
         else:
             d = _pv_design(ctx, label, design)
             pm = d.model
-            A, B = np.asarray(p.A), np.asarray(p.B)
-            ri = [p.input_labels.index(n) for n in names]
-            fi = [p.input_labels.index(f) for f in pm.forces]
-            n, m, nr = A.shape[0], len(fi), len(ri)
-            M = np.zeros((n + m + 2 * nr, n + m + 2 * nr))  # [x, F, r, Δr/dt]: F held, r linear
-            M[:n, :n], M[:n, n:n + m], M[:n, n + m:n + m + nr] = A * dt, B[:, fi] * dt, B[:, ri] * dt
-            M[n + m:n + m + nr, n + m + nr:] = np.eye(nr) * dt
-            E = expm(M)
-            Ad, Bf = E[:n, :n], E[:n, n:n + m]
-            Br0, Br1 = E[:n, n + m:n + m + nr], E[:n, n + m + nr:]
-            G = np.linalg.solve(A, B[:, ri])
             if pm.mode == "wheelbase":  # the rear roads: the front ones D samples later
-                D = d.info["delay_samples"]
+                D = d.info["delay_samples"] * sub
                 for j, nm in enumerate(names):
                     if pm.source[nm] != nm:
                         f = names.index(pm.source[nm])
-                        R[j] = np.concatenate([np.full(D, R[f, 0]), R[f, :-D]])
-            x = -G @ R[:, 0]
-            C, Dm = np.asarray(p.C), np.asarray(p.D)
-            Y = np.zeros((C.shape[0], T))
-            F = np.zeros((m, T))
-            K = d.gains["K"]
-            for k in range(T):
-                slots = [(R[c, k + i + 1] - R[c, k + i]) / dt for c, i in pm.slots]
-                F[:, k] = -K @ np.concatenate([x + G @ R[:, k], slots])
-                Y[:, k] = C @ x + Dm[:, ri] @ R[:, k] + Dm[:, fi] @ F[:, k]
-                x = Ad @ x + Bf @ F[:, k] + Br0 @ R[:, k] + Br1 @ ((R[:, k + 1] - R[:, k]) / dt)
-            out = dict(zip(p.output_labels, Y))
-            out.update(dict(zip(pm.forces, F)))
-        return _pv_metrics(ctx, s["params"], out, R[:, :T], dt)
+                        Rf[j] = np.concatenate([np.full(D, Rf[f, 0]), Rf[f, :-D]])
+            out = _preview_by_hand(p, d, names, Rf, sub, T)
+        return _pv_metrics(ctx, s["params"], out, Rf[:, :nf], h)
 
     return ctx.cached(("pv_run", label, road_name, design), build)
+
+
+def _preview_by_hand(p, d, names, Rf, sub, T) -> dict:
+    """A preview LQR as full augmented-state feedback at its samples on the plant ``p``
+    discretised here (scipy expm) at ``dt / sub``, on the heights ``Rf`` at those steps:
+    ``{output or force: samples}`` at the ``(T - 1) sub + 1`` steps."""
+    from scipy.linalg import expm
+
+    pm = d.model
+    dt = pm.dt
+    h = dt / sub
+    nf = (T - 1) * sub + 1
+    A, B = np.asarray(p.A), np.asarray(p.B)
+    ri = [p.input_labels.index(n) for n in names]
+    fi = [p.input_labels.index(f) for f in pm.forces]
+    n, m, nr = A.shape[0], len(fi), len(ri)
+    M = np.zeros((n + m + 2 * nr, n + m + 2 * nr))  # [x, F, r, Δr/h]: F held, r linear
+    M[:n, :n], M[:n, n:n + m], M[:n, n + m:n + m + nr] = A * h, B[:, fi] * h, B[:, ri] * h
+    M[n + m:n + m + nr, n + m + nr:] = np.eye(nr) * h
+    E = expm(M)
+    Ad, Bf = E[:n, :n], E[:n, n:n + m]
+    Br0, Br1 = E[:n, n + m:n + m + nr], E[:n, n + m + nr:]
+    G = np.linalg.solve(A, B[:, ri])
+    R = Rf[:, ::sub]  # what the controller samples
+    x = -G @ Rf[:, 0]
+    C, Dm = np.asarray(p.C), np.asarray(p.D)
+    Y = np.zeros((C.shape[0], nf))
+    F = np.zeros((m, nf))
+    K = d.gains["K"]
+    for k in range(T):
+        slots = [(R[c, k + i + 1] - R[c, k + i]) / dt for c, i in pm.slots]
+        f_k = -K @ np.concatenate([x + G @ Rf[:, k * sub], slots])
+        for j in range(k * sub, min((k + 1) * sub, nf)):
+            F[:, j] = f_k
+            Y[:, j] = C @ x + Dm[:, ri] @ Rf[:, j] + Dm[:, fi] @ f_k
+            x = Ad @ x + Bf @ f_k + Br0 @ Rf[:, j] + Br1 @ ((Rf[:, j + 1] - Rf[:, j]) / h)
+    out = dict(zip(p.output_labels, Y))
+    out.update(dict(zip(pm.forces, F)))
+    return out
 
 
 def _pv_figure(ctx, fig):
@@ -1466,9 +1548,25 @@ def _pv_figure(ctx, fig):
 def _pv_within(ctx, fig):
     base = fig["id"].rsplit(".", 1)[0]
     mod = ctx.module
-    return float(ctx.value(f"{base}.peak_travel") <= mod.TRAVEL * 1.005
+    return float(ctx.value(f"{base}.peak_travel") <= mod.TRAVEL
                  and ctx.value(f"{base}.peak_force") <= mod.FORCE * (1 + 1e-9)
                  and ctx.value(f"{base}.peak_tyre_load_ratio") < 1.0)
+
+
+def _pv_scale(ctx, fig):
+    """A tuned comfort scale: inside the study's range, said to be on a bound exactly
+    when within 1 %, and the member rebuilt at it gives the published figures on every
+    road."""
+    label, design, _ = fig["id"].split(".")
+    lo, hi = ctx.module.BOUNDS
+    v = fig["ours"]
+    assert lo * (1 - 1e-9) <= v <= hi * (1 + 1e-9), (v, lo, hi)
+    on_bound = min(abs(v - lo) / lo, abs(v - hi) / hi) <= 0.01
+    assert on_bound == ("bound" in fig["note"]), (fig["id"], v, fig["note"])
+    _follows(ctx, fig, [i for i in ctx.figures if i.startswith(f"{label}.")
+                        and i.split(".")[2:3] == [design]
+                        and i.split(".")[-1].startswith(("rms_", "peak_"))])
+    return v
 
 
 def _pv_holds(ctx, fig):
@@ -1478,6 +1576,10 @@ def _pv_holds(ctx, fig):
 
 ROUTES: list[Route] = [
     # ------------------------------------------------------------------ preview
+    Route(("preview:*.limit_scale",),
+          "an argument: inside the study's comfort range, said to be on a bound exactly "
+          "when within 1 %, and the member rebuilt at it gives the published RMS and peaks "
+          "on every road", _pv_scale, rtol=0.0, kind="consequence", catch=0.05),
     Route(("preview:*.within_limits",),
           "consistency: recomputed from the same case's published peak travel, force and "
           "tyre-load ratio against the study's limit set", _pv_within, rtol=0.0),
@@ -1487,9 +1589,10 @@ ROUTES: list[Route] = [
           kind="consistency"),
     Route(("preview:*.*.passive.*", "preview:*.*.lqr.*", "preview:*.*.preview.*",
            "preview:*.*.wheelbase_preview.*", "preview:*.*.mpc.*"),
-          "passive: control.forced_response on roads typed here; LQR and preview LQR: "
-          "augmented-state feedback on a plant discretised here by scipy expm; MPC: run on "
-          "the nonlinear car's matrices with every limit off", _pv_figure, rtol=1e-4,
+          "at the car's integration steps: passive by control.forced_response on roads "
+          "typed here; LQR and preview LQR (rebuilt at the published comfort scale): "
+          "augmented-state feedback at the samples on a plant discretised here by scipy "
+          "expm; MPC: run on the nonlinear car's matrices with every limit off", _pv_figure, rtol=1e-4,
           atol=1e-9),
     # ----------------------------------------------------------- robustness
     Route(("robustness:hinf_*.worst_gamma",),
@@ -1554,6 +1657,13 @@ ROUTES: list[Route] = [
           "|C (jw - A)^-1 B + D| on a 60 001-point log grid 1e-3...1e3 Hz: its interior "
           "maxima, and the DC gain -C A^-1 B + D", _s004_bode, rtol=2e-3, atol=0.01),
     # ----------------------------------------------------------- comparison
+    Route(tuple(f"comparison:{f}.{c}.{m}" for f in _SAMPLED for c in _CARS
+                for m in ("rms_*", "peak_*", "within_limits")),
+          "the sampled design rebuilt at its published comfort scale on the road typed here "
+          "at 1 ms (tracks, rear delay): the preview LQR as augmented-state feedback at its "
+          "samples on a plant discretised here (scipy expm), the MPC on the nonlinear car's "
+          "matrices with every limit off; metrics and limits recomputed", _cmp_figure,
+          rtol=1e-4, atol=1e-9),
     Route(("comparison:*.quarter.rms_*", "comparison:*.full.rms_*",
            "comparison:*.quarter.peak_*", "comparison:*.full.peak_*",
            "comparison:*.quarter.within_limits", "comparison:*.full.within_limits",
