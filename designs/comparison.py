@@ -54,6 +54,7 @@ from suspctl.report import (
     lift_off_note,
 )
 from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
+from suspctl.report.preview_rows import add_preview_rows
 from suspctl.signals import base_of, corner_of, road_input
 from suspctl.sim import time_vector
 from suspctl.specs import (
@@ -360,6 +361,7 @@ def main(out_dir="reports", fast: bool = False):
                                or "none: no design is inside the limits on this road")
                  + ". Not ranked (outside the limits): " + (", ".join(unranked) or "none")
                  + ".")
+        add_preview_rows(rep, label, params, sc, LIMITS, loads, fast, ranked)  # sampled rows
         if label in STRESS_CLASS:
             add_stress_case(rep, label, params, loops, loads, duration)
         rep.figure(plot_limits(limit_points, "RMS body acceleration [m/s²] (comfort)",
