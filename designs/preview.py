@@ -189,12 +189,21 @@ def metrics(res, R, params) -> dict:
     sig = corner_signals(res, params, R, res.t[1] - res.t[0])
     acc = np.asarray(res["heave_acc"])
     out = {"rms_heave_acc": float(np.sqrt(np.mean(acc ** 2))),
-           "peak_heave_acc": float(np.abs(acc).max()),
+           "peak_heave_acc": max(float(np.abs(acc).max()), peak_before_update(res)),
            "peak_travel": float(np.abs(sig["travel"]).max()),
            "peak_force": float(np.abs(sig["force"]).max()),
            "peak_tyre_load_ratio": float(np.abs(sig["ratio"]).max())}
     out["within_limits"] = float(limit_check(out).within)
     return out
+
+
+def peak_before_update(res, name: str = "heave_acc") -> float:
+    """Peak |output| just before the force updates (the held force steps at every sample,
+    so an acceleration jumps there: its left limits are peaks the steps alone miss)."""
+    Yb = getattr(res, "before_update", np.zeros((0, 0)))
+    if Yb.size == 0:
+        return 0.0
+    return float(np.abs(Yb[res.output_names.index(name), 1:]).max())
 
 
 def run(s, design, road_name):
@@ -220,7 +229,7 @@ def nonlinear_limits(params) -> Limits:
 
 
 def nonlinear_peak(s, design, road_name, linear) -> float:
-    """Peak |heave_acc| on the nonlinear car (the same steps as ``linear``)."""
+    """Peak |heave_acc| on the nonlinear car at the same steps as ``linear``."""
     params, kw, road = s["params"], s["road_kw"], ROADS[road_name]
     lim = nonlinear_limits(params)
     if design is None:
@@ -267,7 +276,9 @@ def main(out_dir="reports", fast: bool = False):
         f"Sampling: the controllers run at 10 ms (quarter) and 20 ms (full car); the car is "
         f"integrated exactly at {PLANT_STEP * 1e3:g} ms on the road itself (the pothole "
         "lasts 67 ms: 33 steps), so every figure is at the car's steps, not only at the "
-        "controller's samples.",
+        "controller's samples; a peak body acceleration also counts each sample's value "
+        "just before the held force steps (the acceleration jumps there), which keeps it "
+        "within 0.4 % of a 0.125 ms run on the quarter car's pothole and bump.",
         "Nonlinear car: tyre lift-off and 60 mm stops (10 x the softest spring); the "
         f"linear verdict holds when the nonlinear peak body acceleration is within "
         f"{HOLDS:.0%} of the linear one.  Discrete designs run on it through the MPC's "
@@ -301,7 +312,7 @@ def main(out_dir="reports", fast: bool = False):
                                  f"(first at t = {res.events[0]['t']:.3f} s: "
                                  f"{res.events[0]['fallback']}).")
                 vals = metrics(res, R, s["params"])
-                lin = vals["peak_heave_acc"]
+                lin = float(np.abs(res["heave_acc"]).max())  # at the steps, as the nonlinear
                 nl = nonlinear_peak(s, d, road_name, res)
                 vals["nonlinear.linear_holds"] = float(abs(nl - lin) <= HOLDS * lin)
                 base = f"{label}.{road_name}.{name}"

@@ -1439,7 +1439,9 @@ def _pv_metrics(ctx, params, out: dict, R, dt) -> dict:
         ratio.append(np.abs(f_t).max() / loads[c])
         force.append(np.abs(out.get(f"force{sfx}", np.zeros(1))).max())
     acc = np.asarray(out["heave_acc"])
-    return {"rms_heave_acc": float(np.sqrt(np.mean(acc**2))), "peak_heave_acc": float(np.abs(acc).max()),
+    before = np.abs(out.get("heave_acc_before", np.zeros(1)))  # left limits at the updates
+    return {"rms_heave_acc": float(np.sqrt(np.mean(acc**2))),
+            "peak_heave_acc": float(max(np.abs(acc).max(), before.max())),
             "peak_travel": float(max(trav)), "peak_force": float(max(force)),
             "peak_tyre_load_ratio": float(max(ratio))}
 
@@ -1486,6 +1488,8 @@ def _pv_run(ctx, label, road_name, design):
                                          substeps=sub, fine=True, **s["road_kw"])
             assert res.t.size == nf, (res.t.size, nf)
             out = {n: res[n] for n in res.output_names}
+            out["heave_acc_before"] = res.before_update[
+                res.output_names.index("heave_acc"), 1:]
         else:
             d = _pv_design(ctx, label, design)
             pm = d.model
@@ -1527,8 +1531,11 @@ def _preview_by_hand(p, d, names, Rf, sub, T) -> dict:
     C, Dm = np.asarray(p.C), np.asarray(p.D)
     Y = np.zeros((C.shape[0], nf))
     F = np.zeros((m, nf))
+    before = np.zeros((C.shape[0], T))  # each sample's outputs with the force held till then
     K = d.gains["K"]
+    f_k = np.zeros(m)
     for k in range(T):
+        before[:, k] = C @ x + Dm[:, ri] @ Rf[:, k * sub] + Dm[:, fi] @ f_k
         slots = [(R[c, k + i + 1] - R[c, k + i]) / dt for c, i in pm.slots]
         f_k = -K @ np.concatenate([x + G @ Rf[:, k * sub], slots])
         for j in range(k * sub, min((k + 1) * sub, nf)):
@@ -1537,6 +1544,7 @@ def _preview_by_hand(p, d, names, Rf, sub, T) -> dict:
             x = Ad @ x + Bf @ f_k + Br0 @ Rf[:, j] + Br1 @ ((Rf[:, j + 1] - Rf[:, j]) / h)
     out = dict(zip(p.output_labels, Y))
     out.update(dict(zip(pm.forces, F)))
+    out["heave_acc_before"] = before[list(p.output_labels).index("heave_acc"), 1:]
     return out
 
 

@@ -136,12 +136,18 @@ class MpcResponse(Response):
         OSQP iterations per step (T,).
     events : list of dict
         Steps whose QP did not solve: ``{"t", "status", "applied", "fallback"}``.
+    before_update : numpy.ndarray
+        Outputs at each sample just before its force update (p, T), the left limits of
+        the outputs a force step moves (accelerations): with them a peak between two
+        steps of a run at a finer step than the samples is not missed (empty where not
+        recorded).
     """
 
     solve_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
     cpu_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
     iterations: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
     events: list = field(default_factory=list)
+    before_update: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
 
     def solve_stats(self) -> dict:
         """Median and 99th percentile of the per-step solve time [s] (wall and thread
@@ -516,7 +522,9 @@ class PreviewMpc:
         MpcResponse
             The nonlinear car's outputs (``tyre_force_total_<c>``, ``contact_<c>``...)
             at the samples (``fine``: at every integration step, on the road profile itself
-            there, not linear between the samples; ``inputs`` those heights).
+            there, not linear between the samples; ``inputs`` those heights;
+            ``before_update`` the outputs at each sample with the force held until then,
+            its first column zero: nothing was held before the first sample).
         """
         from ..errors import SolverError
         from ..nonlinear import assemble
@@ -570,6 +578,7 @@ class PreviewMpc:
         nrec = (T - 1) * every + 1
         Y = np.zeros((len(names) + len(extra), nrec))
         Rrec = np.zeros((len(pm.roads), nrec))
+        Yb = np.zeros((Y.shape[0], T if fine else 0))  # fine: outputs before each update
         times, cpus, iters, events = np.zeros(T), np.zeros(T), np.zeros(T, int), []
         tyre_rows = sysm.srows["tyre_element"]
 
@@ -593,7 +602,7 @@ class PreviewMpc:
             raise SolverError(f"the limit forces did not converge at t = {when:.6g} s; use "
                               "more substeps")
 
-        def record(j, z_, w_, r_):
+        def record(j, z_, w_, r_, Y=Y, Rrec=Rrec):
             Y[:len(names), j] = sysm.Yz[0] @ z_ + sysm.Yw[0] @ w_
             f_e = (Sz @ z_ + Sw @ w_)[tyre_rows]
             total = sysm.loads[0] - f_e
@@ -602,7 +611,8 @@ class PreviewMpc:
             nc = len(corners)
             Y[len(names):len(names) + nc, j] = total
             Y[len(names) + nc:, j] = (sysm.loads[0] - f_e > 0).astype(float)
-            Rrec[:, j] = r_
+            if Rrec is not None:
+                Rrec[:, j] = r_
 
         for k in range(T):
             x = z[:nxp]
@@ -639,6 +649,8 @@ class PreviewMpc:
                 nu = nu_end
                 if fine and i < substeps - 1 and k < T - 1:
                     record(k * every + i + 1, z, w_of(rb, slope, nu), rb)
+                elif fine and k < T - 1:  # the next sample's left limit (force still held)
+                    record(k + 1, z, w_of(rb, slope, nu), rb, Y=Yb, Rrec=None)
             if not np.all(np.isfinite(z)) or np.abs(z[:nxp]).max() > 1e3:
                 from ..errors import SimulationDivergedError
 
@@ -647,7 +659,7 @@ class PreviewMpc:
         tr = t[0] + (self.dt / every) * np.arange(nrec) if fine else t
         return MpcResponse(tr, Y, tuple(names) + tuple(extra), Rrec, tuple(pm.roads),
                            "mpc_nonlinear", z[:nxp], solve_times=times, cpu_times=cpus, iterations=iters,
-                           events=events)
+                           events=events, before_update=Yb)
 
 
 def preview_mpc(model, weights: dict, force_weight, dt: float, horizon: float,

@@ -565,7 +565,7 @@ class PreviewDesign:
             Every plant output and force; inputs the road channels (``substeps >
             1``: the road heights under the wheels at the plant's steps).
         """
-        if substeps != 1:
+        if isinstance(substeps, bool) or substeps != 1:  # (simulate_sampled refuses a bool)
             K = self.gains["K"]
             return simulate_sampled(self, lambda x, v, r: (-K @ np.concatenate([x, v]), None),
                                     road, t, substeps, **road_kwargs)
@@ -607,7 +607,8 @@ def simulate_sampled(design: PreviewDesign, law, road, t, substeps: int = 1,
     MpcResponse
         Plant outputs and forces at every plant step (``(T - 1) substeps + 1`` times);
         ``solve_times``, ``cpu_times``, ``iterations`` per sample and ``events`` from
-        the records.
+        the records; ``before_update`` the outputs at each sample with the force
+        held until then (zero before the first sample).
 
     Raises
     ------
@@ -669,13 +670,15 @@ def simulate_sampled(design: PreviewDesign, law, road, t, substeps: int = 1,
          + np.einsum("ijk,tk->tij", QB[:S], Fk)).reshape(T * S, n)[:nf].T
     Fs = np.repeat(Fk, S, axis=0)[:nf].T
     Y = np.vstack([C @ X + Cr @ Rf[:, :nf] + Cf @ Fs, Fs])
+    Fprev = np.vstack([np.zeros((1, m)), Fk[:-1]]).T  # the force held up to each sample
+    Yb = np.vstack([C @ Xs.T + Cr @ Rf[:, :T * S:S] + Cf @ Fprev, Fprev])
     if not np.all(np.isfinite(Y)):
         from ..errors import SimulationDivergedError
 
         raise SimulationDivergedError(f"the sampled loop of {design.name!r} diverged")
     return MpcResponse(te[:nf], Y, tuple(plant.output_labels) + tuple(pm.forces),
                        Rf[:, :nf], tuple(roads), design.name, x, solve_times=times,
-                       cpu_times=cpus, iterations=iters, events=events)
+                       cpu_times=cpus, iterations=iters, events=events, before_update=Yb)
 
 
 _HEIGHTS: dict = {}  # a few road evaluations (a tuning runs the same road many times)
