@@ -14,7 +14,10 @@ time of updating the bounds and solving (``MpcResponse.solve_times``); its media
 shared machine the wall time also counts other processes).  Real-time set-up
 (``REALTIME``): OSQP tolerance 1e-3, at most 200 iterations per step (more is a
 recorded event, the previous plan's next move applied), soft limits at the first five
-predicted steps and every fifth after.
+predicted steps and every fifth after.  The QP's matrices are fixed (factorised once
+per run); each step updates only the bounds (``update_data_vec`` of the compiled
+solver), warm-started from the last solution, termination checked at every iteration
+(a step with no limit active stops after one).
 
 python-control: ``control.optimal`` (the optimiser behind ``create_mpc_iosystem``: one
 :class:`~control.optimal.OptimalControlProblem` solved by scipy ``minimize`` per step)
@@ -176,8 +179,10 @@ def main(argv=None):
         print(f"  solve median {med * 1e3:.3f} ms (target < {tm * 1e3:g} ms: "
               f"{'met' if med < tm else 'NOT met'}); p99 {p99 * 1e3:.3f} ms (target < "
               f"{tp * 1e3:g} ms: {'met' if p99 < tp else 'NOT met'}); max {st.max() * 1e3:.3f} ms")
-        print(f"  thread CPU time: median {np.median(ct) * 1e3:.3f} ms, p99 "
-              f"{np.percentile(ct, 99) * 1e3:.3f} ms (wall minus what other processes took)")
+        cm, cp = np.median(ct), np.percentile(ct, 99)
+        print(f"  thread CPU time: median {cm * 1e3:.3f} ms ({'met' if cm < tm else 'NOT met'}); "
+              f"p99 {cp * 1e3:.3f} ms ({'met' if cp < tp else 'NOT met'}) (the solver's own "
+              "time: on a loaded machine the wall time also counts other processes)")
         print(f"  OSQP iterations median {np.median(it):.0f}, p99 {np.percentile(it, 99):.0f}, "
               f"max {it.max()}; events (unsolved steps) {events}")
     if args.pc_steps > 0:
