@@ -21,6 +21,8 @@ reaches the wheels as it is, not linear between samples).
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
 from suspctl import presets, roads, simulate
@@ -347,13 +349,21 @@ def main(out_dir="reports", fast: bool = False):
             sweep.append((Tp, round(d.expected_cost(), 5),
                           round(float(np.abs(r["heave_acc"]).max()), 4),
                           round(max(float(np.abs(r[f]).max()) for f in d.actuators), 1)))
-        tau = build(label, s, "lqr", ds["lqr"][1].scale).info["slowest_time_constant_s"]
+        d0 = preview_lqr_design(s["model"], weights(label, scale), FORCE_WEIGHT, s["dt"],
+                                preview_time=0.0)
+        tau = d0.info["slowest_time_constant_s"]
+        costs = [row[1] for row in sweep]
+        rises = any(b > a * (1 + 1e-9) for a, b in itertools.pairwise(costs))
+        last = 1 - costs[-1] / costs[-2]
         rep.table(["preview [s]", "expected cost per sample (unit slope variance)",
                    "bump peak heave acc [m/s²]", "bump peak force [N]"], sweep,
                   caption=f"{label} car, the preview LQR at its tuned comfort scale "
-                          f"{scale:.3g}: the cost never rises with preview and levels off "
-                          f"after a few time constants of the slowest closed-loop mode "
-                          f"(τ = {tau:.3f} s): sample i's gain decays as ρ^i.")
+                          f"{scale:.3g}: the expected cost "
+                          + ("rises somewhere" if rises else "never rises") + " with preview;"
+                          f" from {SWEEP[-2]:g} to {SWEEP[-1]:g} s it falls by {last:.2%}. "
+                          f"Sample i's gain decays as ρ^i, ρ the closed loop's spectral "
+                          f"radius (slowest time constant τ = {tau:.3f} s): the cost levels "
+                          "off once the preview is a few τ long.")
     return rep.write(out_dir)
 
 
