@@ -41,16 +41,17 @@ next move, or the preview LQR's force, each clipped to the hard force and rate l
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, replace
 
 import numpy as np
 import scipy.sparse as sp
 
 from ...errors import MissingDependencyError
 from ...signals import signal_name
-from ...sim import Response, discretise
+from ...sim import discretise
 from ..lqr import road_dc_gain
-from .lq import PreviewDesign, preview_lqr_design
+from .lq import PreviewDesign, preview_lqr_design, simulate_sampled
+from .response import MpcResponse
 
 __all__ = ["MpcLimits", "PreviewMpc", "MpcResponse", "preview_mpc"]
 
@@ -106,50 +107,6 @@ class MpcLimits:
         if self.tyre_load_ratio is not None and self.tyre_load_ratio > 1.0:
             raise ValueError(f"MpcLimits.tyre_load_ratio = {self.tyre_load_ratio!r}: above 1 "
                              "the limit allows lift-off; give a value in (0, 1]")
-
-
-@dataclass(frozen=True)
-class MpcResponse(Response):
-    """A closed-loop MPC response: outputs at the samples plus the solver's record.
-
-    Attributes
-    ----------
-    t : numpy.ndarray
-        Times (T,) [s].
-    outputs : numpy.ndarray
-        Outputs (p, T).
-    output_names : tuple of str
-        Output names (plant outputs and forces; nonlinear car: its outputs).
-    inputs : numpy.ndarray
-        Road heights under the wheels (nr, T) [m].
-    input_names : tuple of str
-        Road input names.
-    name : str
-        Response name.
-    final_state : numpy.ndarray or None
-        Plant state at the end.
-    solve_times : numpy.ndarray
-        Wall-clock seconds of each step's QP update and solve (T,).
-    cpu_times : numpy.ndarray
-        The same in thread CPU seconds (T,).
-    iterations : numpy.ndarray
-        OSQP iterations per step (T,).
-    events : list of dict
-        Steps whose QP did not solve: ``{"t", "status", "applied", "fallback"}``.
-    """
-
-    solve_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    cpu_times: np.ndarray = field(default_factory=lambda: np.zeros(0))
-    iterations: np.ndarray = field(default_factory=lambda: np.zeros(0, int))
-    events: list = field(default_factory=list)
-
-    def solve_stats(self) -> dict:
-        """Median and 99th percentile of the per-step solve time [s] (wall and thread
-        CPU) and the event count."""
-        st, ct = self.solve_times, self.cpu_times
-        return {"median_s": float(np.median(st)), "p99_s": float(np.percentile(st, 99)),
-                "max_s": float(st.max()), "cpu_median_s": float(np.median(ct)),
-                "cpu_p99_s": float(np.percentile(ct, 99)), "events": len(self.events)}
 
 
 class PreviewMpc:
@@ -355,9 +312,22 @@ class PreviewMpc:
         s = osqp.OSQP()
         s.setup(self._Hqp, self.q0.copy(), self._A, self.l.copy(), self.u.copy(),
                 verbose=False, eps_abs=self.eps, eps_rel=self.eps, max_iter=self.max_iter,
-                polishing=False, warm_starting=True, check_termination=5,
+                polishing=False, warm_starting=True,
+                # termination checked at every iteration: a warm-started step with no limit
+                # active stops after one (every fifth: never before five)
+                check_termination=1,
                 adaptive_rho_interval=25)  # fixed, not timing-based: reproducible runs
         self._solver = s
+        # the bounds' infinities as OSQP's (what its update() would clip them to every step)
+        inf = float(s.constant("OSQP_INFTY"))
+        np.clip(self.l, -inf, inf, out=self.l)
+        np.clip(self.u, -inf, inf, out=self.u)
+        # every step: the compiled solver's own vector update and solve (osqp's Python
+        # solve() also copies its whole info record into a namespace, about as long as
+        # the solve itself here); the public calls where the extension is not there
+        ext = getattr(s, "_solver", None)
+        self._ext = ext if all(hasattr(ext, a) for a in ("update_data_vec", "solve", "info",
+                                                          "solution")) else None
         self.last_force = np.zeros(self.m) if force is None else np.asarray(force, float)
         self._plan = None
         self._osqp_solved = osqp.SolverStatus.OSQP_SOLVED
@@ -396,15 +366,15 @@ class PreviewMpc:
         l[a:b], u[a:b] = -1.0 - fz, 1.0 - fz
         if self._Dm is not None:
             a, b = self._rows["rate"]
-            dk = self._Dm @ fz
+            dk = fz.copy()  # = Dm @ fz: each move less the one before
+            dk[m:] -= fz[:-m]
             dk[:m] -= self.last_force / fs
             d = lim.force_rate * self.dt / fs
             l[a:b], u[a:b] = -d - dk, d - dk
         if "soft_hi" in self._rows:
             V = np.zeros((Np + 1, self.nr))
-            for val, (c, i) in zip(slots, pm.slots):
-                if i <= Np:
-                    V[i, c] = val
+            c, i = pm._slot_index
+            V[i, c] = slots  # the preview is at most the horizon (checked at set-up)
             r = heights + self.dt * np.cumsum(V[:Np], axis=0)  # r_{j}, j = 1..Np
             kk = self.soft_steps
             g = (r[kk - 1] @ self.Cg.T + V[kk] @ self.Cv.T).reshape(-1) + self.Sz @ z0
@@ -412,16 +382,21 @@ class PreviewMpc:
             u[a:b] = 1.0 - g
             a, b = self._rows["soft_lo"]
             l[a:b] = -1.0 - g
-        self._solver.update(l=l, u=u)
-        res = self._solver.solve(raise_error=False)
+        if self._ext is not None:
+            self._ext.update_data_vec(q=None, l=l, u=u)
+            self._ext.solve()
+            info, x = self._ext.info, self._ext.solution.x
+        else:
+            self._solver.update(l=l, u=u)
+            res = self._solver.solve(raise_error=False)
+            info, x = res.info, res.x
         dt_solve = time.perf_counter() - t0
         cpu_solve = time.thread_time() - c0
-        status = res.info.status
-        record = {"solve_s": dt_solve, "cpu_s": cpu_solve, "iterations": int(res.info.iter),
+        status = info.status
+        record = {"solve_s": dt_solve, "cpu_s": cpu_solve, "iterations": int(info.iter),
                   "status": status, "fallback": None}
-        if res.info.status_val == self._osqp_solved and res.x is not None \
-                and np.all(np.isfinite(res.x)):
-            plan = ((self.Fc @ res.x[:self.nc] + fz) * fs).reshape(Np, m)
+        if info.status_val == self._osqp_solved and x is not None and np.all(np.isfinite(x)):
+            plan = ((self.Fc @ x[:self.nc] + fz) * fs).reshape(Np, m)
             force = plan[0]
             self._plan = plan
         else:
@@ -444,8 +419,10 @@ class PreviewMpc:
         return force, record
 
     # ------------------------------------------------------------ simulation
-    def simulate(self, road, t, **road_kwargs) -> MpcResponse:
-        """Closed loop on the linear car (the exact discrete plant at ``dt``).
+    def simulate(self, road, t, substeps: int = 1, **road_kwargs) -> MpcResponse:
+        """Closed loop on the linear car: the exact discrete plant at ``dt``, or at
+        ``dt / substeps`` on the road itself with the MPC sampled
+        (:func:`~suspctl.design.preview.simulate_sampled`).
 
         Parameters
         ----------
@@ -453,6 +430,8 @@ class PreviewMpc:
             Road profile (with ``road_kwargs``) or ``{road: samples}`` under the wheels.
         t : numpy.ndarray
             Times [s], spaced by ``dt``.
+        substeps : int
+            Plant steps per controller sample (outputs at every plant step).
         **road_kwargs
             ``speed`` [m/s], ``wheelbase`` [m]... of :func:`suspctl.roads.road_inputs`.
 
@@ -460,37 +439,12 @@ class PreviewMpc:
         -------
         MpcResponse
         """
-        d = self.design
-        pm = d.model
-        t = np.asarray(t, float)
-        R = d.road_samples(road, t, **road_kwargs)
-        plant = d.plant
-        A, B, C, Dm = (np.asarray(x, float) for x in (plant.A, plant.B, plant.C, plant.D))
-        ri = [plant.input_labels.index(r) for r in pm.roads]
-        fi = [plant.input_labels.index(f) for f in pm.forces]
-        G = np.linalg.solve(A, B[:, ri])
-        Ad, Bd0, Bd1 = discretise(A, B[:, ri], self.dt, "foh")
-        _, Bf, _ = discretise(A, B[:, fi], self.dt, "zoh")
-        T = t.size
         self.reset()
-        x = -G @ R[:, 0]
-        Y = np.zeros((C.shape[0] + self.m, T))
-        times, cpus, iters, events = np.zeros(T), np.zeros(T), np.zeros(T, int), []
-        for k in range(T):
-            F, rec = self.step(x + G @ R[:, k], pm.slot_values(R, k), R[:, k])
-            times[k], cpus[k], iters[k] = rec["solve_s"], rec["cpu_s"], rec["iterations"]
-            if rec["fallback"]:
-                events.append({"t": float(t[k]), "status": rec["status"],
-                               "applied": F.tolist(), "fallback": rec["fallback"]})
-            Y[:-self.m, k] = C @ x + Dm[:, ri] @ R[:, k] + Dm[:, fi] @ F
-            Y[-self.m:, k] = F
-            x = Ad @ x + Bd0 @ R[:, k] + Bd1 @ R[:, k + 1] + Bf @ F
-        return MpcResponse(t, Y, tuple(plant.output_labels) + tuple(pm.forces),
-                           R[:, :T], tuple(pm.roads), "mpc", x, solve_times=times, cpu_times=cpus,
-                           iterations=iters, events=events)
+        res = simulate_sampled(self.design, self.step, road, t, substeps, **road_kwargs)
+        return replace(res, name="mpc")
 
     def simulate_nonlinear(self, params, road, t, limits, substeps: int = 10,
-                           **road_kwargs) -> MpcResponse:
+                           fine: bool = False, **road_kwargs) -> MpcResponse:
         """Closed loop on the nonlinear car of :mod:`suspctl.nonlinear` (tyre lift-off,
         travel stops): the MPC sees the true plant state at each sample and its force is
         held over the sample, integrated in ``substeps`` exact steps per sample.
@@ -508,6 +462,9 @@ class PreviewMpc:
             ``force_rate_limit``, ``bandwidth_hz`` and damper bounds are refused).
         substeps : int
             Integration steps per controller sample.
+        fine : bool
+            Record the outputs at every integration step (``(T - 1) substeps + 1``
+            times), not only at the samples.
         **road_kwargs
             ``speed`` [m/s], ``wheelbase`` [m]...
 
@@ -515,7 +472,10 @@ class PreviewMpc:
         -------
         MpcResponse
             The nonlinear car's outputs (``tyre_force_total_<c>``, ``contact_<c>``...)
-            at the samples.
+            at the samples (``fine``: at every integration step, on the road profile itself
+            there, not linear between the samples; ``inputs`` those heights;
+            ``before_update`` the outputs at each sample with the force held until then,
+            its first column zero: nothing was held before the first sample).
         """
         from ...errors import SolverError
         from ...nonlinear import assemble
@@ -540,6 +500,10 @@ class PreviewMpc:
         R = d.road_samples(road, t, **road_kwargs)
         T = t.size
         h = self.dt / substeps
+        if fine:
+            from .lq import fine_road
+
+            Rf = fine_road(d, road, t, substeps, R, **road_kwargs)[1]
         Az, Bw = sysm.Az[0], sysm.Bw[0]
         Ad, Bd0, Bd1 = discretise(Az, Bw, h, "foh")
         cols, nsl = sysm.cols, sysm.nu_slice
@@ -561,7 +525,11 @@ class PreviewMpc:
         corners = sysm.corners
         extra = [signal_name("tyre_force_total", c) for c in corners] + \
             [signal_name("contact", c) for c in corners]
-        Y = np.zeros((len(names) + len(extra), T))
+        every = substeps if fine else 1
+        nrec = (T - 1) * every + 1
+        Y = np.zeros((len(names) + len(extra), nrec))
+        Rrec = np.zeros((len(pm.roads), nrec))
+        Yb = np.zeros((Y.shape[0], T if fine else 0))  # fine: outputs before each update
         times, cpus, iters, events = np.zeros(T), np.zeros(T), np.zeros(T, int), []
         tyre_rows = sysm.srows["tyre_element"]
 
@@ -585,6 +553,18 @@ class PreviewMpc:
             raise SolverError(f"the limit forces did not converge at t = {when:.6g} s; use "
                               "more substeps")
 
+        def record(j, z_, w_, r_, Y=Y, Rrec=Rrec):
+            Y[:len(names), j] = sysm.Yz[0] @ z_ + sysm.Yw[0] @ w_
+            f_e = (Sz @ z_ + Sw @ w_)[tyre_rows]
+            total = sysm.loads[0] - f_e
+            if limits.lift_off:
+                total = np.maximum(total, 0.0)
+            nc = len(corners)
+            Y[len(names):len(names) + nc, j] = total
+            Y[len(names) + nc:, j] = (sysm.loads[0] - f_e > 0).astype(float)
+            if Rrec is not None:
+                Rrec[:, j] = r_
+
         for k in range(T):
             x = z[:nxp]
             F, rec = self.step(x + G @ R[:, k], pm.slot_values(R, k), R[:, k])
@@ -594,6 +574,8 @@ class PreviewMpc:
                                "applied": F.tolist(), "fallback": rec["fallback"]})
             nu[dl] = F
             slope = (R[:, k + 1] - R[:, k]) / self.dt
+            if fine:
+                slope = (Rf[:, k * substeps + 1] - Rf[:, k * substeps]) / h
             w_now = w_of(R[:, k], slope, nu)
             # the road slope changes at the sample: the tyre (damping) and stop forces
             # start from the state and the new slope
@@ -601,31 +583,34 @@ class PreviewMpc:
             nu = solve(Sz @ z + Sw @ w0, nu, F, t[k], Sw[:, nsl])
             # outputs at the sample (force held from now)
             w_now = w_of(R[:, k], slope, nu)
-            s_now = Sz @ z + Sw @ w_now
-            Y[:len(names), k] = sysm.Yz[0] @ z + sysm.Yw[0] @ w_now
-            f_e = s_now[tyre_rows]
-            total = sysm.loads[0] - f_e
-            if limits.lift_off:
-                total = np.maximum(total, 0.0)
-            nc = len(corners)
-            Y[len(names):len(names) + nc, k] = total
-            Y[len(names) + nc:, k] = (sysm.loads[0] - f_e > 0).astype(float)
+            record(k * every, z, w_now, R[:, k])
             for i in range(substeps):
-                ra = R[:, k] + (i / substeps) * (R[:, k + 1] - R[:, k])
-                rb = R[:, k] + ((i + 1) / substeps) * (R[:, k + 1] - R[:, k])
+                if fine:  # the road itself at the steps: its slope changes at each
+                    ra, rb = Rf[:, k * substeps + i], Rf[:, k * substeps + i + 1]
+                    slope = (rb - ra) / h
+                    nu = solve(Sz @ z + Sw @ w_of(ra, slope, 0 * nu), nu, F, t[k],
+                               Sw[:, nsl])
+                else:
+                    ra = R[:, k] + (i / substeps) * (R[:, k + 1] - R[:, k])
+                    rb = R[:, k] + ((i + 1) / substeps) * (R[:, k + 1] - R[:, k])
                 wa, wb = w_of(ra, slope, nu), w_of(rb, slope, 0 * nu)
                 base = Ad @ z + Bd0 @ wa + Bd1 @ wb
                 nu_end = solve(Sz @ base + Sw @ wb, nu, F, t[k] + (i + 1) * h)
                 z = base + Bd1[:, nsl] @ nu_end
                 nu = nu_end
+                if fine and i < substeps - 1 and k < T - 1:
+                    record(k * every + i + 1, z, w_of(rb, slope, nu), rb)
+                elif fine and k < T - 1:  # the next sample's left limit (force still held)
+                    record(k + 1, z, w_of(rb, slope, nu), rb, Y=Yb, Rrec=None)
             if not np.all(np.isfinite(z)) or np.abs(z[:nxp]).max() > 1e3:
                 from ...errors import SimulationDivergedError
 
                 raise SimulationDivergedError(f"the MPC on the nonlinear car diverged at "
                                               f"t = {t[k]:.6g} s")
-        return MpcResponse(t, Y, tuple(names) + tuple(extra), R[:, :T], tuple(pm.roads),
+        tr = t[0] + (self.dt / every) * np.arange(nrec) if fine else t
+        return MpcResponse(tr, Y, tuple(names) + tuple(extra), Rrec, tuple(pm.roads),
                            "mpc_nonlinear", z[:nxp], solve_times=times, cpu_times=cpus, iterations=iters,
-                           events=events)
+                           events=events, before_update=Yb)
 
 
 def preview_mpc(model, weights: dict, force_weight, dt: float, horizon: float,
