@@ -8,6 +8,7 @@ from .lq import (
     check_sample_time,
     preview_lqr_design,
     preview_model,
+    simulate_sampled,
 )
 from .mpc import (
     MpcLimits,
@@ -23,6 +24,7 @@ __all__ = [
     "preview_lqr_design",
     "check_sample_time",
     "PREVIEW_MODES",
+    "simulate_sampled",
     "MpcLimits",
     "PreviewMpc",
     "MpcResponse",
