@@ -73,6 +73,7 @@ from .hinf_problems import (
     weighted_quarter_car,
 )
 from .hinf_scheduled import ScheduledHinfDesign, hinf_scheduled
+from .hinf_weights import comfort_band
 from .idt import IDT, idt_for, idt_full, idt_pitch, idt_roll
 from .limits import LimitCheck, LimitSet, TunedToLimits, simulate_scenario, tune_to_limits
 from .lqr import lqr_design, lqr_weights, road_invariant_sensors
@@ -108,6 +109,7 @@ __all__ = [
     "LimitSet", "LimitCheck", "TunedToLimits", "tune_to_limits", "simulate_scenario",
     "GeneralisedPlant", "generalised_plant", "HinfDesign", "PeakConstraint", "PoleRegion",
     "hinf_state_feedback", "hinf_output_feedback", "riccati_gamma", "invariant_point_bound",
+    "comfort_band",
     "hinfsyn_check", "riccati_gamma_output", "WeightedProblem", "weighted_quarter_car",
     "active_suspension_benchmark", "BENCHMARK_CAR",
     "ScheduledHinfDesign", "hinf_scheduled", "hinf_limited", "limited_energy_max",

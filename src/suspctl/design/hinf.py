@@ -271,6 +271,31 @@ def _refined_optimum(A, B1, B2, C1, D12, g0: float) -> float:
     return g0
 
 
+def _weighted_controller(K: np.ndarray, gp: GeneralisedPlant, M: np.ndarray, sensors,
+                         name: str) -> control.StateSpace:
+    """The physical controller of a state feedback ``u = K [x; x_w]`` on the plant's
+    states ``x = M y`` (``y`` the ``sensors``) and the frequency weights' states ``x_w``.
+
+    Without weight states it is the static gain ``K M``.  With them the controller
+    carries the weights as its own states, driven as in the generalised plant,
+    ``x_w' = A_ww x_w + A_wx x + B_w2 u`` (the weighted signals are the plant's outputs
+    ``c x + d u``; :func:`_lmi_setup` refuses weights the disturbances reach), so with
+    ``u = K_x x + K_w x_w``::
+
+        x_w' = (A_ww + B_w2 K_w) x_w + (A_wx + B_w2 K_x) M y,    u = K_w x_w + K_x M y
+
+    and the closed loop has exactly the poles of ``A + B2 K`` of the generalised plant.
+    """
+    n = gp.n_plant
+    Kx, Kw = K[:, :n], K[:, n:]
+    if gp.n == n:
+        return static_controller(Kx @ M, list(sensors), list(gp.controls), name)
+    Aww, Awx, Bw2 = gp.A[n:, n:], gp.A[n:, :n], gp.B2[n:]
+    return control.ss(Aww + Bw2 @ Kw, (Awx + Bw2 @ Kx) @ M, Kw, Kx @ M,
+                      inputs=list(sensors), outputs=list(gp.controls),
+                      states=list(gp.states[n:]), name=name)
+
+
 # ----------------------------------------------------- deflection coordinates
 def _road_vel_name(name: str) -> str:
     """``road`` -> ``road_vel``, ``road_fl`` -> ``road_vel_fl``."""
@@ -310,7 +335,8 @@ def _deflection_form(p: control.StateSpace, disturbances, watched) -> control.St
                       states=list(p.state_labels), name=f"{p.name}_deflection")
 
 
-def _lmi_setup(model, disturbances, performance, controls, constraints, scale, coordinates):
+def _lmi_setup(model, disturbances, performance, controls, constraints, scale, coordinates,
+               dynamic_weights=False):
     """The data of the state-feedback LMI (shared by :func:`hinf_state_feedback` and
     :mod:`.hinf_limited`): the plants in design coordinates, their generalised plants
     before and after the common silent-integrator reduction, the scaling, the scaled
@@ -328,13 +354,25 @@ def _lmi_setup(model, disturbances, performance, controls, constraints, scale, c
                                for d in disturbances]
     else:
         plants, design_disturbances = originals, disturbances
-    for w in performance.values():
-        if not isinstance(w, (int, float, np.floating)):
-            raise ValueError("state feedback takes static performance weights; use "
-                             "hinf_output_feedback for transfer-function weights")
+    dynamic = [k for k, w in performance.items() if not isinstance(w, (int, float, np.floating))]
+    if dynamic and not dynamic_weights:
+        raise ValueError(
+            f"frequency weights on {dynamic} need the central Riccati controller "
+            "(hinf_state_feedback(..., method='riccati')) or hinf_output_feedback: the "
+            "minimum-gamma LMI's optimum on weight states is reached only by unbounded "
+            "gains; use static weights here")
     gps_full = [generalised_plant(p, design_disturbances, performance, controls)
                 for p in plants]
     gp_full = gps_full[0]
+    for g in gps_full:
+        # a weight's states must be rebuilt by the controller from what it measures
+        # (the plant's states and its own force), so the disturbances must not reach them
+        if g.n > g.n_plant and np.abs(g.B1[g.n_plant:]).max() > 0.0:
+            raise ValueError(
+                f"the frequency-weighted signals {dynamic} feed the disturbances straight "
+                "through, so a state feedback cannot rebuild their weights' states; weight "
+                "a strictly proper signal (e.g. an acceleration on a velocity-input or "
+                "deflection-coordinate plant) or use hinf_output_feedback")
     constraints = list(constraints or [])
     # constraint outputs must not see a silent integrator either
     extras = []
@@ -385,7 +423,14 @@ def hinf_state_feedback(model, disturbances, performance: dict,
     disturbances : list of str
         Disturbance inputs (e.g. ``["road_vel"]``).
     performance : dict
-        ``{signal: weight}``, static weights (e.g. ``{"heave_acc": 1.0, "force": 1e-3}``).
+        ``{signal: weight}`` (e.g. ``{"heave_acc": 1.0, "force": 1e-3}``).  A weight is
+        a number or a stable SISO ``control`` system (a frequency weight, e.g. a
+        comfort band-pass); a frequency-weighted signal must not feed the disturbances
+        straight through (accelerations of a velocity-input or deflection-coordinate
+        plant do not), and the controller then carries the weight's states as its own
+        (``gains["K_weights"]`` acts on them).  Frequency weights need
+        ``method="riccati"`` (the minimum-γ LMI reaches its optimum on weight states
+        only by unbounded gains).
     controls : list of str, optional
         Actuators (default all ``force*`` inputs).
     constraints : list of PeakConstraint, optional
@@ -459,7 +504,7 @@ def hinf_state_feedback(model, disturbances, performance: dict,
     timings = {}
     t0 = time.perf_counter()
     d = _lmi_setup(model, disturbances, performance, controls, constraints, scale,
-                   coordinates)
+                   coordinates, dynamic_weights=method == "riccati")
     (originals, disturbances, deflection, plants, design_disturbances, gps_full, gp_full,
      constraints, gps, P, notes, gp, t, su, vertices, cons_s, labels) = (
         d.originals, d.disturbances, d.deflection, d.plants, d.design_disturbances,
@@ -543,7 +588,6 @@ def hinf_state_feedback(model, disturbances, performance: dict,
         raise SolverError(f"the LMI's controller exceeds the limit of {', '.join(over)} "
                           "(exact worst-case peak from the closed-loop Gramian); the solve "
                           f"({status}) is not trusted")
-    K_plant = K_phys[:, :gp_full.n_plant]
     if deflection:
         # u = K x̃ = K M y_s from travel, tyre deflection and velocities (road-invariant)
         full = originals[0]
@@ -556,13 +600,13 @@ def hinf_state_feedback(model, disturbances, performance: dict,
                     f"vertex {k} maps its sensors to deflection coordinates differently "
                     "from vertex 0, so one gain on x̃ is not one controller; use "
                     "velocity-input plants (road='velocity') or coordinates='absolute'")
-        controller = static_controller(K_plant @ M, sensors, list(gp.controls), name)
     else:
         # the physical controller: static gain on the plant's states (closed on the
         # plant with state outputs; the result keeps the plant the caller passed)
         full = with_state_outputs(plants[0])
         sensors = state_signal_names(plants[0])
-        controller = static_controller(K_plant, sensors, list(gp.controls), name)
+        M = np.eye(gp_full.n_plant)
+    controller = _weighted_controller(K_phys, gp_full, M, sensors, name)
     loop = close_loop(full, controller, name=f"{name}_closed")
     lam = silent_modes(loop).eigenvalues(loop.A)  # the road-warp integrator by structure
     if lam.real.max() > 1e-9 * max(1.0, np.abs(lam).max()):
@@ -611,7 +655,10 @@ def hinf_state_feedback(model, disturbances, performance: dict,
     timings["wall_s"] = time.perf_counter() - t_start
     return StateFeedbackHinfDesign(
         name=name, plant=full if deflection else plants[0],
-        controller=controller, closed_loop=loop, gains={"K": K_phys[:, :gp_full.n_plant]}, sensors=tuple(sensors),
+        controller=controller, closed_loop=loop,
+        gains={"K": K_phys[:, :gp_full.n_plant]} | (
+            {"K_weights": K_phys[:, gp_full.n_plant:]} if gp_full.n > gp_full.n_plant else {}),
+        sensors=tuple(sensors),
         actuators=tuple(gp.controls), info=info, gamma_lmi=gamma, gamma_achieved=achieved,
         peak_frequency_hz=w_peak / (2 * np.pi), generalised=gp, K_reduced=K_red,
         timings=timings, peaks=peaks, vertex_gammas=tuple(float(a) for a, _ in norms),

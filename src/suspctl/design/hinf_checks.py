@@ -19,6 +19,7 @@ from ..analysis.norms import hinf_norm
 from ..docstrings import fill_doc
 from ..errors import MissingDependencyError, SolverError
 from .generalised import GeneralisedPlant
+from .hinf_weights import weight_gain
 
 __all__ = [
     "riccati_gamma",
@@ -232,8 +233,10 @@ def invariant_point_bound(params, weight: float = 1.0) -> dict:
     ----------
     params : QuarterCar
         The quarter car (SI units).
-    weight : float
-        Weight on ``heave_acc`` in the performance channel.
+    weight : float or control.StateSpace
+        Weight on ``heave_acc`` in the performance channel: a number, or a SISO
+        frequency weight (e.g. :func:`~suspctl.design.hinf_weights.comfort_band` times
+        a number), whose gain at the wheel-hop frequency scales the bound.
 
     Returns
     -------
@@ -244,7 +247,8 @@ def invariant_point_bound(params, weight: float = 1.0) -> dict:
     """
     kt, mu, ms = params.tyre_stiffness, params.unsprung_mass, params.sprung_mass
     w = np.sqrt(kt / mu)
-    return {"bound": float(weight * kt / (ms * w)), "frequency_hz": float(w / (2 * np.pi)),
+    gain = weight_gain(weight, w / (2 * np.pi))
+    return {"bound": float(gain * kt / (ms * w)), "frequency_hz": float(w / (2 * np.pi)),
             "tyre_damping_ignored": float(params.tyre_damping)}
 
 
