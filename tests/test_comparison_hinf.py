@@ -1,0 +1,186 @@
+"""The comparison's H∞ design on its band-limited comfort channel: γ well above the
+wheel-hop invariant-point floor and moved by the tuning, the design determined by its
+problem (round-off perturbations and BLAS thread counts move it < 1e-6), the γ routes
+of figure_checks object to a ±1 % corruption, and the same machinery on a full car in
+velocity form that no preset describes."""
+
+import dataclasses
+import json
+import os
+import subprocess
+import sys
+
+import figure_checks as fc
+import numpy as np
+import pytest
+from cars import suv
+from conftest import ROOT
+
+from suspctl import presets
+from suspctl.design import comfort_band, hinf_state_feedback, invariant_point_bound
+from suspctl.model import car_model
+from suspctl.report.runner import load_study
+from suspctl.studies import find_studies
+
+CMP = load_study(next(s for s in find_studies(ROOT / "designs") if s.id == "comparison"))
+QC = presets.get("study002").params
+#: γ* must be at least this factor above the invariant-point floor (measured: 4.5 at
+#: the fast tuned scale 0.316; 2.8 at 3): a γ on the floor says nothing about the design
+FLOOR_MARGIN = 1.5
+
+
+def _hinf(params, scale, label="quarter"):
+    fams, loads = CMP.families_for(params, label, fast=True)
+    return fams["H∞"][0](scale), loads
+
+
+@pytest.mark.parametrize("scale", [0.03, 0.3, 3.0])
+def test_gamma_is_well_above_the_invariant_point_floor_and_moves_with_the_tuning(scale):
+    d, _ = _hinf(QC, scale)
+    g = d.info["gamma_optimal"]
+    floor = invariant_point_bound(QC, weight=np.sqrt(scale) * comfort_band(*CMP.COMFORT_BAND))
+    assert g >= FLOOR_MARGIN * floor["bound"], (g, floor)
+    # the unweighted comfort term alone would put the floor 9x higher: the weight is what
+    # takes the invariant point out of the channel
+    assert floor["bound"] < 0.15 * invariant_point_bound(QC, np.sqrt(scale))["bound"]
+    up, _ = _hinf(QC, 2 * scale)
+    assert up.info["gamma_optimal"] > 1.05 * g  # the tuning scale decides γ
+    assert d.controller.nstates == comfort_band().nstates  # it carries the weight's states
+
+
+def _figures(params=QC, scale=1.0):
+    """What the study would publish for its quarter-car H∞ at ``scale``."""
+    d, _ = _hinf(params, scale)
+    floor = invariant_point_bound(params, weight=np.sqrt(scale)
+                                  * comfort_band(*CMP.COMFORT_BAND))["bound"]
+    return d, {"hinf.quarter.limit_scale": scale, "hinf.quarter.gamma_lmi": d.gamma_lmi,
+               "hinf.quarter.gamma_achieved": d.gamma_achieved,
+               "hinf.quarter.gamma_floor": floor}
+
+
+@pytest.mark.parametrize("fid", ["hinf.quarter.gamma_lmi", "hinf.quarter.gamma_achieved",
+                                 "hinf.quarter.gamma_floor"])
+def test_gamma_routes_agree_and_object_to_one_percent_either_way(fid):
+    _, figs = _figures()
+    results = {"figures": [{"id": k, "ours": v, "note": ""} for k, v in figs.items()]}
+    ctx = fc.Context("comparison", results, CMP, fast=True)
+    route = fc.route_for("comparison", fid)
+    fig = ctx.figures[fid]
+    assert route.agrees(fig["ours"], route.recompute(ctx, fig)), fid
+    for factor in (0.99, 1.01):
+        with ctx.corrupted(fig, fig["ours"] * factor) as bad:
+            try:
+                second = route.recompute(ctx, bad)
+            except AssertionError:
+                continue
+            assert not route.agrees(bad["ours"], second), (fid, factor)
+
+
+def _quarter_fingerprint(params):
+    d, loads = _hinf(params, 0.5)
+    out = {"gamma_lmi": d.gamma_lmi, "gamma_achieved": d.gamma_achieved}
+    for name, m in (("A", d.controller.A), ("B", d.controller.B), ("C", d.controller.C),
+                    ("D", d.controller.D)):
+        out[name] = np.asarray(m, dtype=float)
+    sc = CMP.scenario_for(params, "quarter", "C", 3.0)
+    out.update(CMP.metrics(CMP.simulate_scenario(d.closed_loop, sc), loads))
+    return out
+
+
+def _moved(a, b):
+    return max(float(np.abs(np.asarray(a[k]) - np.asarray(b[k])).max()
+                     / max(np.abs(np.asarray(b[k])).max(), 1e-300)) for k in a)
+
+
+def test_the_quarter_car_hinf_is_determined_by_its_problem():
+    """Round-off-sized changes of the car (masses and stiffnesses x (1 + 1e-12)) move
+    the controller, γ and the road figures by < 1e-6 relative (they moved 0.5 % when
+    γ sat on the invariant point and the LMI had a flat set of answers)."""
+    base = _quarter_fingerprint(QC)
+    for field in ("sprung_mass", "tyre_stiffness", "spring_stiffness"):
+        bumped = dataclasses.replace(QC, **{field: getattr(QC, field) * (1 + 1e-12)})
+        assert _moved(_quarter_fingerprint(bumped), base) < 1e-6, field
+
+
+_THREADS_SCRIPT = """
+import json, numpy as np
+from suspctl import presets
+from suspctl.report.runner import load_study
+from suspctl.studies import find_studies
+C = load_study(next(s for s in find_studies("designs") if s.id == "comparison"))
+fams, _ = C.families_for(presets.get("study002").params, "quarter", fast=True)
+d = fams["H∞"][0](0.5)
+print(json.dumps({"g": d.gamma_lmi, "a": d.gamma_achieved,
+                  "K": np.hstack([np.ravel(d.controller.C), np.ravel(d.controller.D)]).tolist()}))
+"""
+
+
+def test_the_quarter_car_hinf_is_the_same_under_one_and_two_blas_threads():
+    out = []
+    for threads in ("1", "2"):
+        env = {**os.environ, "OPENBLAS_NUM_THREADS": threads, "OMP_NUM_THREADS": threads,
+               "PYTHONPATH": str(ROOT / "src")}
+        run = subprocess.run([sys.executable, "-c", _THREADS_SCRIPT], env=env, cwd=ROOT,
+                             capture_output=True, text=True, timeout=600, check=True)
+        out.append(json.loads(run.stdout.strip().splitlines()[-1]))
+    one, two = out
+    assert two["g"] == pytest.approx(one["g"], rel=1e-9)
+    assert two["a"] == pytest.approx(one["a"], rel=1e-6)
+    k1, k2 = np.array(one["K"]), np.array(two["K"])
+    assert np.abs(k1 - k2).max() <= 1e-6 * np.abs(k1).max()
+
+
+def test_band_limited_hinf_on_a_velocity_form_suv_no_preset_describes():
+    """Frequency weights on a user's full car in velocity form (its road-warp
+    integrator projected out): the controller carries the three comfort weights' states,
+    the achieved norm agrees with the tests' own weighted frequency sweep, γ moves with
+    the comfort weight, and a round-off change of the car moves γ and the gains < 1e-6."""
+    car = suv()
+
+    def design(params, rho):
+        m = car_model(params, road="velocity")
+        w = {a: np.sqrt(rho) * comfort_band(*CMP.COMFORT_BAND)
+             for a in ("heave_acc", "pitch_acc", "roll_acc")}
+        w["force"] = 1.0 / CMP.FORCE
+        dist = [n for n in m.plant.input_labels if n.startswith("road_vel")]
+        return hinf_state_feedback(m.plant, dist, w, method="riccati",
+                                   gamma_margin=CMP.HINF_MARGIN), dist
+
+    d, dist = design(car, 1.0)
+    assert d.controller.nstates == 3 * comfort_band().nstates
+    loop = d.closed_loop
+    rows = [(o, 1.0, True) for o in ("heave_acc", "pitch_acc", "roll_acc")]
+    rows += [(o, 1.0 / CMP.FORCE, False) for o in loop.output_labels
+             if o.startswith("force_")]
+    sub = loop[[loop.output_labels.index(o) for o, _, _ in rows],
+               [loop.input_labels.index(n) for n in dist]]
+    W = np.diag([s for _, s, _ in rows])
+    swept = fc._sweep_norm(np.asarray(sub.A), np.asarray(sub.B), W @ np.asarray(sub.C),
+                           W @ np.asarray(sub.D), np.array([b for _, _, b in rows]), False)
+    assert swept == pytest.approx(d.gamma_achieved, rel=1e-4)
+    assert design(car, 4.0)[0].info["gamma_optimal"] > 1.05 * d.info["gamma_optimal"]
+    bumped = design(dataclasses.replace(car, sprung_mass=car.sprung_mass * (1 + 1e-12)),
+                    1.0)[0]
+    assert bumped.gamma_lmi == pytest.approx(d.gamma_lmi, rel=1e-9)
+    K = np.asarray(d.controller.D)
+    assert np.abs(np.asarray(bumped.controller.D) - K).max() <= 1e-6 * np.abs(K).max()
+
+
+def test_the_comparison_channel_on_the_suv_in_deflection_coordinates():
+    """The comparison's own full-car channel (per-corner travel and tyre deflection, band-
+    limited comfort) on the SUV: a stable loop whose achieved norm is within the
+    certificate, γ moved by the comfort scale."""
+    from suspctl.signals import road_input
+
+    car = suv(seat=False)
+    m = car_model(car)
+    dist = [road_input(c) for c in car.corners]
+
+    def design(rho):
+        return hinf_state_feedback(m.plant, dist, CMP.hinf_weights(m, rho), method="riccati",
+                                   gamma_margin=CMP.HINF_MARGIN)
+
+    d = design(1.0)
+    assert d.gamma_achieved <= d.gamma_lmi * (1 + 1e-6)
+    assert d.gamma_achieved >= d.info["gamma_optimal"] * (1 - 1e-6)
+    assert design(4.0).info["gamma_optimal"] > 1.05 * d.info["gamma_optimal"]
