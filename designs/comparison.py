@@ -3,7 +3,10 @@ the same limits before it is ranked.
 
 Passive, ideal skyhook, PD (tuned by study 004's minimum-RMS method), cascade SAS
 with input decoupling, LQR (Bryson weights) and H-infinity state feedback on the
-LQR's own weighted output (the central Riccati controller 5 % above the optimal γ),
+LQR's own weighted output with its comfort term band-limited to the body band
+(0.5-8 Hz, as ISO 2631 weights comfort; unweighted, the wheel-hop invariant point set γ
+and γ said nothing about the design) -- the central Riccati controller 5 % above the
+optimal γ --,
 on study 002's quarter car over an ISO 8608 class C road and on study 000's full car
 (with seat, no absorber) over class B -- on class C the passive full car already lifts
 a wheel, so class C is its stress case: the same designs, checked, not re-tuned --,
@@ -20,7 +23,7 @@ no member inside the limits is shown, marked outside the limits, and not ranked.
 Reported per design and car: RMS body acceleration (comfort), RMS travel, RMS and
 peak tyre-load ratio, peak force, whether the limits hold (``within_limits``), and
 for H-infinity its certified γ, achieved norm and (quarter car) the invariant-point
-floor of its channel.
+floor of its channel through the comfort weight.
 """
 
 from __future__ import annotations
@@ -417,15 +420,19 @@ def add_hinf_gamma(rep, label, params, design, scale, build):
                     "the channel, sqrt(ρ)·|W_c|·k_t/(m_s ω_t) at the wheel-hop frequency "
                     f"{floor['frequency_hz']:.4g} Hz (no force between body and wheel moves "
                     "it)", "-", floor["bound"])
+        passed = floor["bound"] / invariant_point_bound(params, float(np.sqrt(scale)))["bound"]
         text += (f" Its floor, the weighted body acceleration at the invariant point "
                  f"({floor['frequency_hz']:.4g} Hz, where no force between body and wheel "
-                 f"moves it; the comfort weight passes {floor['bound'] / float(np.sqrt(scale)) / invariant_point_bound(params)['bound']:.3g} "
-                 f"of it), is {floor['bound']:.4g}: γ* is {g_opt / floor['bound']:.3g} times "
-                 "the floor, so the in-band trade-off, not the invariant point, sets it.")
+                 f"moves it; the comfort weight passes {passed:.3g} of it), is "
+                 f"{floor['bound']:.4g}: γ* is {g_opt / floor['bound']:.3g} times the floor, "
+                 "so the in-band trade-off, not the invariant point, sets it.")
     else:
         text += (" (A full car has no controller-independent floor of this kind: at one "
                  "wheel's hop frequency the other corners' forces still move the body.)")
-    rep.text(text)
+    rep.text(text + " The price of a γ that measures the design: body acceleration above "
+             f"{COMFORT_BAND[1]:g} Hz is weighted little, so the unweighted RMS body "
+             "acceleration of the table counts wheel-hop content this design does not try "
+             "to reduce (weighting it puts γ back on the invariant point).")
 
 
 def export_designs(fast: bool = False, names=None) -> dict:
