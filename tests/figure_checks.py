@@ -906,6 +906,8 @@ def _hinf_optimum(ctx, car):
         C1, D12 = np.array(C1), np.array(D12)
 
         def feasible(g):
+            # γ is reachable iff the central controller of scipy's Riccati solution at γ
+            # stabilises the loop and keeps its norm (SLICOT's ab13dd) below γ
             Bb = np.hstack([B2, B1])
             R = scipy.linalg.block_diag(D12.T @ D12, -g**2 * np.eye(B1.shape[1]))
             S = np.hstack([C1.T @ D12, np.zeros((N, B1.shape[1]))])
@@ -913,11 +915,12 @@ def _hinf_optimum(ctx, car):
                 X = scipy.linalg.solve_continuous_are(Ag, Bb, C1.T @ C1, R, s=S)
             except (np.linalg.LinAlgError, ValueError):
                 return False
-            K = -np.linalg.solve(R, Bb.T @ X + S.T)
-            closed = np.linalg.eigvals(Ag + Bb @ K)
-            Xs = 0.5 * (X + X.T)
-            return bool(closed.real.max() < 0
-                        and np.linalg.eigvalsh(Xs).min() >= -1e-9 * np.abs(Xs).max())
+            Ku = -np.linalg.solve(D12.T @ D12, B2.T @ X + D12.T @ C1)
+            Acl = Ag + B2 @ Ku
+            if np.linalg.eigvals(Acl).real.max() >= 0:
+                return False
+            closed = control.ss(Acl, B1, C1 + D12 @ Ku, np.zeros((C1.shape[0], B1.shape[1])))
+            return bool(float(control.norm(closed, p="inf")) < g)
 
         lo, hi = 1e-3, 1.0
         while not feasible(hi):

@@ -184,3 +184,20 @@ def test_the_comparison_channel_on_the_suv_in_deflection_coordinates():
     assert d.gamma_achieved <= d.gamma_lmi * (1 + 1e-6)
     assert d.gamma_achieved >= d.info["gamma_optimal"] * (1 - 1e-6)
     assert design(4.0).info["gamma_optimal"] > 1.05 * d.info["gamma_optimal"]
+
+
+@pytest.mark.slow
+def test_fast_mode_tunes_every_family_and_publishes_gamma_off_its_floor(fast_reports):
+    """Fast mode tunes every active family (H∞ included), as its caption says: each has
+    a tuned scale and says what stopped it; the published quarter-car γ* is at least
+    FLOOR_MARGIN above the published floor."""
+    data = json.loads((fast_reports / "comparison" / "results.json").read_text())
+    figs = {f["id"]: f for f in data["figures"]}
+    for car in ("quarter", "full"):
+        for fid in ("skyhook", "pd", "sas", "lqr", "hinf"):
+            scale = figs[f"{fid}.{car}.limit_scale"]
+            assert "stopped by" in scale["note"], (fid, car, scale)
+    g_opt = figs["hinf.quarter.gamma_lmi"]["ours"] / (1 + CMP.HINF_MARGIN)
+    assert g_opt >= FLOOR_MARGIN * figs["hinf.quarter.gamma_floor"]["ours"]
+    html = (fast_reports / "comparison" / "index.html").read_text()
+    assert "after tuning to the limit set" in html and "comfort band-pass" in html

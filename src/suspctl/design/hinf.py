@@ -242,7 +242,9 @@ def _refined_optimum(A, B1, B2, C1, D12, g0: float) -> float:
     The bisection's feasibility test (a Riccati solve, residual and sign checks)
     flips within ~1e-5 of the optimum wherever round-off lands; this function is
     smooth there, so Brent's method finds one γ*.  Where the Hamiltonian has
-    eigenvalues on the imaginary axis (below the optimum) the function is -1.  Returns
+    eigenvalues on the imaginary axis (below the optimum; also those round-off sorts
+    into the left half, seen by a stable subspace that is not Lagrangian) the function
+    is -1, so an optimum where eigenvalues reach the axis is found as that step.  Returns
     ``g0`` when no sign change is bracketed near it."""
     import scipy.linalg
     import scipy.optimize
@@ -255,12 +257,19 @@ def _refined_optimum(A, B1, B2, C1, D12, g0: float) -> float:
     def lowest(g):
         H = np.block([[Ah, -(B2 @ R1i @ B2.T - B1 @ B1.T / g**2)], [-Qh, -Ah.T]])
         try:
-            _, Z, sdim = scipy.linalg.schur(H, sort="lhp")
+            T, Z, sdim = scipy.linalg.schur(H, sort="lhp")
         except np.linalg.LinAlgError:  # eigenvalues on the imaginary axis (sorting fails)
             return -1.0
         if sdim != n:  # eigenvalues on the imaginary axis: below the optimum
             return -1.0
+        lam = np.linalg.eigvals(T)
         M = Z[:n, :n].T @ Z[n:, :n]
+        # eigenvalues on the imaginary axis that round-off sorted into the left half (a
+        # frequency-weighted channel's optimum is where they reach the axis): the
+        # subspace is then not Lagrangian (U1'U2 not symmetric) and gives no X
+        if np.abs(lam.real).min() <= 1e-8 * np.abs(lam).max() or \
+                np.abs(M - M.T).max() > 1e-8 * max(np.abs(M).max(), 1e-300):
+            return -1.0
         return float(np.linalg.eigvalsh(0.5 * (M + M.T)).min())
 
     for width in (2e-3, 1e-2, 5e-2):
