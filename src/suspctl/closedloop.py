@@ -102,7 +102,12 @@ def _has_algebraic_loop(plant, controller) -> bool:
     Dc = np.asarray(controller.D)
     iy = [plant.output_labels.index(n) for n in controller.input_labels]
     ia = [plant.input_labels.index(n) for n in controller.output_labels]
-    return bool(np.any(np.abs(Dc @ D[np.ix_(iy, ia)]) > 0))
+    Dyu = D[np.ix_(iy, ia)]
+    # a numerical loop, or a structural one: a controller that reads a signal its own
+    # force feeds through (an accelerometer into a filter state) while passing other
+    # sensors straight through -- control.interconnect refuses both
+    return bool(np.any(np.abs(Dc @ Dyu) > 0)
+                or (np.any(Dyu != 0) and np.any(Dc != 0)))
 
 
 def with_state_outputs(plant: control.StateSpace) -> control.StateSpace:

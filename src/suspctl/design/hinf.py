@@ -280,28 +280,49 @@ def _refined_optimum(A, B1, B2, C1, D12, g0: float) -> float:
     return g0
 
 
-def _weighted_controller(K: np.ndarray, gp: GeneralisedPlant, M: np.ndarray, sensors,
-                         name: str) -> control.StateSpace:
+def _weighted_signals(p: control.StateSpace, performance: dict):
+    """``[(signal, weight B column)]`` of the frequency-weighted performance signals
+    (plant outputs), in the order :func:`~.generalised.generalised_plant` gives their
+    weights' states."""
+    out = []
+    for sig, w in performance.items():
+        if isinstance(w, (int, float, np.floating)):
+            continue
+        if sig not in p.output_labels:
+            raise ValueError(f"a frequency weight on {sig!r}: weight plant outputs only "
+                             "(an accelerometer's signal, say), not control inputs")
+        out.append((sig, np.asarray(control.ss(w).B, dtype=float)[:, 0]))
+    return out
+
+
+def _weighted_controller(K: np.ndarray, gp: GeneralisedPlant, weighted, M: np.ndarray,
+                         sensors, name: str) -> control.StateSpace:
     """The physical controller of a state feedback ``u = K [x; x_w]`` on the plant's
     states ``x = M y`` (``y`` the ``sensors``) and the frequency weights' states ``x_w``.
 
     Without weight states it is the static gain ``K M``.  With them the controller
-    carries the weights as its own states, driven as in the generalised plant,
-    ``x_w' = A_ww x_w + A_wx x + B_w2 u`` (the weighted signals are the plant's outputs
-    ``c x + d u``; :func:`_lmi_setup` refuses weights the disturbances reach), so with
-    ``u = K_x x + K_w x_w``::
-
-        x_w' = (A_ww + B_w2 K_w) x_w + (A_wx + B_w2 K_x) M y,    u = K_w x_w + K_x M y
-
-    and the closed loop has exactly the poles of ``A + B2 K`` of the generalised plant.
+    carries the weights as its own states, each driven by its measured signal (the
+    plant output it weights, e.g. ``heave_acc`` from an accelerometer), as in the
+    generalised plant: ``x_w' = A_w x_w + B_w s``, so ``u = K_x M y + K_w x_w`` closes
+    exactly the loop ``A + B2 K`` of the generalised plant, the controller's own
+    dynamics are the (stable) weights, and on a car whose force differs from the
+    command (lag, saturation) the weights see the real signal.  ``weighted`` is
+    ``[(signal, B_w)]`` in the order of the weights' states.
     """
     n = gp.n_plant
     Kx, Kw = K[:, :n], K[:, n:]
     if gp.n == n:
         return static_controller(Kx @ M, list(sensors), list(gp.controls), name)
-    Aww, Awx, Bw2 = gp.A[n:, n:], gp.A[n:, :n], gp.B2[n:]
-    return control.ss(Aww + Bw2 @ Kw, (Awx + Bw2 @ Kx) @ M, Kw, Kx @ M,
-                      inputs=list(sensors), outputs=list(gp.controls),
+    Aww = gp.A[n:, n:]
+    Bs = np.zeros((Aww.shape[0], len(weighted)))
+    start = 0
+    for k, (_sig, bw) in enumerate(weighted):
+        Bs[start:start + len(bw), k] = bw
+        start += len(bw)
+    inputs = list(sensors) + [sig for sig, _ in weighted]
+    B = np.hstack([np.zeros((Aww.shape[0], len(sensors))), Bs])
+    D = np.hstack([Kx @ M, np.zeros((Kx.shape[0], len(weighted)))])
+    return control.ss(Aww, B, Kw, D, inputs=inputs, outputs=list(gp.controls),
                       states=list(gp.states[n:]), name=name)
 
 
@@ -615,7 +636,8 @@ def hinf_state_feedback(model, disturbances, performance: dict,
         full = with_state_outputs(plants[0])
         sensors = state_signal_names(plants[0])
         M = np.eye(gp_full.n_plant)
-    controller = _weighted_controller(K_phys, gp_full, M, sensors, name)
+    weighted = _weighted_signals(plants[0], performance)
+    controller = _weighted_controller(K_phys, gp_full, weighted, M, sensors, name)
     loop = close_loop(full, controller, name=f"{name}_closed")
     lam = silent_modes(loop).eigenvalues(loop.A)  # the road-warp integrator by structure
     if lam.real.max() > 1e-9 * max(1.0, np.abs(lam).max()):
