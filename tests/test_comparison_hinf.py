@@ -46,6 +46,9 @@ def test_gamma_is_well_above_the_invariant_point_floor_and_moves_with_the_tuning
     up, _ = _hinf(QC, 2 * scale)
     assert up.info["gamma_optimal"] > 1.05 * g  # the tuning scale decides γ
     assert d.controller.nstates == comfort_band().nstates  # it carries the weight's states
+    # ... fed by an accelerometer, so its own dynamics are the stable weight
+    assert "heave_acc" in d.controller.input_labels
+    assert np.linalg.eigvals(d.controller.A).real.max() < 0
 
 
 def _figures(params=QC, scale=1.0):
