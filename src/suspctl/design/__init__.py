@@ -98,6 +98,7 @@ from .hinf.problems import (
 )
 from .hinf.scheduled import ScheduledHinfDesign, hinf_scheduled
 from .hinf.state_feedback import HinfDesign, PeakConstraint, PoleRegion, hinf_state_feedback
+from .hinf.weights import comfort_band
 from .limits import LimitCheck, LimitSet, TunedToLimits, simulate_scenario, tune_to_limits
 from .lqr import lqr_design, lqr_weights, road_invariant_sensors
 from .passive import (
@@ -134,6 +135,7 @@ __all__ = [
     "LimitSet", "LimitCheck", "TunedToLimits", "tune_to_limits", "simulate_scenario",
     "GeneralisedPlant", "generalised_plant", "HinfDesign", "PeakConstraint", "PoleRegion",
     "hinf_state_feedback", "hinf_output_feedback", "riccati_gamma", "invariant_point_bound",
+    "comfort_band",
     "hinfsyn_check", "riccati_gamma_output", "WeightedProblem", "weighted_quarter_car",
     "active_suspension_benchmark", "BENCHMARK_CAR",
     "ScheduledHinfDesign", "hinf_scheduled", "hinf_limited", "limited_energy_max",

@@ -242,7 +242,9 @@ def _refined_optimum(A, B1, B2, C1, D12, g0: float) -> float:
     The bisection's feasibility test (a Riccati solve, residual and sign checks)
     flips within ~1e-5 of the optimum wherever round-off lands; this function is
     smooth there, so Brent's method finds one γ*.  Where the Hamiltonian has
-    eigenvalues on the imaginary axis (below the optimum) the function is -1.  Returns
+    eigenvalues on the imaginary axis (below the optimum; also those round-off sorts
+    into the left half, seen by a stable subspace that is not Lagrangian) the function
+    is -1, so an optimum where eigenvalues reach the axis is found as that step.  Returns
     ``g0`` when no sign change is bracketed near it."""
     import scipy.linalg
     import scipy.optimize
@@ -255,12 +257,19 @@ def _refined_optimum(A, B1, B2, C1, D12, g0: float) -> float:
     def lowest(g):
         H = np.block([[Ah, -(B2 @ R1i @ B2.T - B1 @ B1.T / g**2)], [-Qh, -Ah.T]])
         try:
-            _, Z, sdim = scipy.linalg.schur(H, sort="lhp")
+            T, Z, sdim = scipy.linalg.schur(H, sort="lhp")
         except np.linalg.LinAlgError:  # eigenvalues on the imaginary axis (sorting fails)
             return -1.0
         if sdim != n:  # eigenvalues on the imaginary axis: below the optimum
             return -1.0
+        lam = np.linalg.eigvals(T)
         M = Z[:n, :n].T @ Z[n:, :n]
+        # eigenvalues on the imaginary axis that round-off sorted into the left half (a
+        # frequency-weighted channel's optimum is where they reach the axis): the
+        # subspace is then not Lagrangian (U1'U2 not symmetric) and gives no X
+        if np.abs(lam.real).min() <= 1e-8 * np.abs(lam).max() or \
+                np.abs(M - M.T).max() > 1e-8 * max(np.abs(M).max(), 1e-300):
+            return -1.0
         return float(np.linalg.eigvalsh(0.5 * (M + M.T)).min())
 
     for width in (2e-3, 1e-2, 5e-2):
@@ -269,6 +278,52 @@ def _refined_optimum(A, B1, B2, C1, D12, g0: float) -> float:
         if fa < 0 < fb:
             return float(scipy.optimize.brentq(lowest, a, b, xtol=1e-15 * g0, rtol=1e-15))
     return g0
+
+
+def _weighted_signals(p: control.StateSpace, performance: dict):
+    """``[(signal, weight B column)]`` of the frequency-weighted performance signals
+    (plant outputs), in the order :func:`~.generalised.generalised_plant` gives their
+    weights' states."""
+    out = []
+    for sig, w in performance.items():
+        if isinstance(w, (int, float, np.floating)):
+            continue
+        if sig not in p.output_labels:
+            raise ValueError(f"a frequency weight on {sig!r}: weight plant outputs only "
+                             "(an accelerometer's signal, say), not control inputs")
+        out.append((sig, np.asarray(control.ss(w).B, dtype=float)[:, 0]))
+    return out
+
+
+def _weighted_controller(K: np.ndarray, gp: GeneralisedPlant, weighted, M: np.ndarray,
+                         sensors, name: str) -> control.StateSpace:
+    """The physical controller of a state feedback ``u = K [x; x_w]`` on the plant's
+    states ``x = M y`` (``y`` the ``sensors``) and the frequency weights' states ``x_w``.
+
+    Without weight states it is the static gain ``K M``.  With them the controller
+    carries the weights as its own states, each driven by its measured signal (the
+    plant output it weights, e.g. ``heave_acc`` from an accelerometer), as in the
+    generalised plant: ``x_w' = A_w x_w + B_w s``, so ``u = K_x M y + K_w x_w`` closes
+    exactly the loop ``A + B2 K`` of the generalised plant, the controller's own
+    dynamics are the (stable) weights, and on a car whose force differs from the
+    command (lag, saturation) the weights see the real signal.  ``weighted`` is
+    ``[(signal, B_w)]`` in the order of the weights' states.
+    """
+    n = gp.n_plant
+    Kx, Kw = K[:, :n], K[:, n:]
+    if gp.n == n:
+        return static_controller(Kx @ M, list(sensors), list(gp.controls), name)
+    Aww = gp.A[n:, n:]
+    Bs = np.zeros((Aww.shape[0], len(weighted)))
+    start = 0
+    for k, (_sig, bw) in enumerate(weighted):
+        Bs[start:start + len(bw), k] = bw
+        start += len(bw)
+    inputs = list(sensors) + [sig for sig, _ in weighted]
+    B = np.hstack([np.zeros((Aww.shape[0], len(sensors))), Bs])
+    D = np.hstack([Kx @ M, np.zeros((Kx.shape[0], len(weighted)))])
+    return control.ss(Aww, B, Kw, D, inputs=inputs, outputs=list(gp.controls),
+                      states=list(gp.states[n:]), name=name)
 
 
 # ----------------------------------------------------- deflection coordinates
@@ -310,7 +365,8 @@ def _deflection_form(p: control.StateSpace, disturbances, watched) -> control.St
                       states=list(p.state_labels), name=f"{p.name}_deflection")
 
 
-def _lmi_setup(model, disturbances, performance, controls, constraints, scale, coordinates):
+def _lmi_setup(model, disturbances, performance, controls, constraints, scale, coordinates,
+               dynamic_weights=False):
     """The data of the state-feedback LMI (shared by :func:`hinf_state_feedback` and
     :mod:`.limited`): the plants in design coordinates, their generalised plants
     before and after the common silent-integrator reduction, the scaling, the scaled
@@ -328,13 +384,25 @@ def _lmi_setup(model, disturbances, performance, controls, constraints, scale, c
                                for d in disturbances]
     else:
         plants, design_disturbances = originals, disturbances
-    for w in performance.values():
-        if not isinstance(w, (int, float, np.floating)):
-            raise ValueError("state feedback takes static performance weights; use "
-                             "hinf_output_feedback for transfer-function weights")
+    dynamic = [k for k, w in performance.items() if not isinstance(w, (int, float, np.floating))]
+    if dynamic and not dynamic_weights:
+        raise ValueError(
+            f"frequency weights on {dynamic} need the central Riccati controller "
+            "(hinf_state_feedback(..., method='riccati')) or hinf_output_feedback: the "
+            "minimum-gamma LMI's optimum on weight states is reached only by unbounded "
+            "gains; use static weights here")
     gps_full = [generalised_plant(p, design_disturbances, performance, controls)
                 for p in plants]
     gp_full = gps_full[0]
+    for g in gps_full:
+        # a weight's states must be rebuilt by the controller from what it measures
+        # (the plant's states and its own force), so the disturbances must not reach them
+        if g.n > g.n_plant and np.abs(g.B1[g.n_plant:]).max() > 0.0:
+            raise ValueError(
+                f"the frequency-weighted signals {dynamic} feed the disturbances straight "
+                "through, so a state feedback cannot rebuild their weights' states; weight "
+                "a strictly proper signal (e.g. an acceleration on a velocity-input or "
+                "deflection-coordinate plant) or use hinf_output_feedback")
     constraints = list(constraints or [])
     # constraint outputs must not see a silent integrator either
     extras = []
@@ -385,7 +453,14 @@ def hinf_state_feedback(model, disturbances, performance: dict,
     disturbances : list of str
         Disturbance inputs (e.g. ``["road_vel"]``).
     performance : dict
-        ``{signal: weight}``, static weights (e.g. ``{"heave_acc": 1.0, "force": 1e-3}``).
+        ``{signal: weight}`` (e.g. ``{"heave_acc": 1.0, "force": 1e-3}``).  A weight is
+        a number or a stable SISO ``control`` system (a frequency weight, e.g. a
+        comfort band-pass); a frequency-weighted signal must not feed the disturbances
+        straight through (accelerations of a velocity-input or deflection-coordinate
+        plant do not), and the controller then carries the weight's states as its own
+        (``gains["K_weights"]`` acts on them).  Frequency weights need
+        ``method="riccati"`` (the minimum-γ LMI reaches its optimum on weight states
+        only by unbounded gains).
     controls : list of str, optional
         Actuators (default all ``force*`` inputs).
     constraints : list of PeakConstraint, optional
@@ -459,7 +534,7 @@ def hinf_state_feedback(model, disturbances, performance: dict,
     timings = {}
     t0 = time.perf_counter()
     d = _lmi_setup(model, disturbances, performance, controls, constraints, scale,
-                   coordinates)
+                   coordinates, dynamic_weights=method == "riccati")
     (originals, disturbances, deflection, plants, design_disturbances, gps_full, gp_full,
      constraints, gps, P, notes, gp, t, su, vertices, cons_s, labels) = (
         d.originals, d.disturbances, d.deflection, d.plants, d.design_disturbances,
@@ -543,7 +618,6 @@ def hinf_state_feedback(model, disturbances, performance: dict,
         raise SolverError(f"the LMI's controller exceeds the limit of {', '.join(over)} "
                           "(exact worst-case peak from the closed-loop Gramian); the solve "
                           f"({status}) is not trusted")
-    K_plant = K_phys[:, :gp_full.n_plant]
     if deflection:
         # u = K x̃ = K M y_s from travel, tyre deflection and velocities (road-invariant)
         full = originals[0]
@@ -556,13 +630,14 @@ def hinf_state_feedback(model, disturbances, performance: dict,
                     f"vertex {k} maps its sensors to deflection coordinates differently "
                     "from vertex 0, so one gain on x̃ is not one controller; use "
                     "velocity-input plants (road='velocity') or coordinates='absolute'")
-        controller = static_controller(K_plant @ M, sensors, list(gp.controls), name)
     else:
         # the physical controller: static gain on the plant's states (closed on the
         # plant with state outputs; the result keeps the plant the caller passed)
         full = with_state_outputs(plants[0])
         sensors = state_signal_names(plants[0])
-        controller = static_controller(K_plant, sensors, list(gp.controls), name)
+        M = np.eye(gp_full.n_plant)
+    weighted = _weighted_signals(plants[0], performance)
+    controller = _weighted_controller(K_phys, gp_full, weighted, M, sensors, name)
     loop = close_loop(full, controller, name=f"{name}_closed")
     lam = silent_modes(loop).eigenvalues(loop.A)  # the road-warp integrator by structure
     if lam.real.max() > 1e-9 * max(1.0, np.abs(lam).max()):
@@ -611,7 +686,10 @@ def hinf_state_feedback(model, disturbances, performance: dict,
     timings["wall_s"] = time.perf_counter() - t_start
     return StateFeedbackHinfDesign(
         name=name, plant=full if deflection else plants[0],
-        controller=controller, closed_loop=loop, gains={"K": K_phys[:, :gp_full.n_plant]}, sensors=tuple(sensors),
+        controller=controller, closed_loop=loop,
+        gains={"K": K_phys[:, :gp_full.n_plant]} | (
+            {"K_weights": K_phys[:, gp_full.n_plant:]} if gp_full.n > gp_full.n_plant else {}),
+        sensors=tuple(sensors),
         actuators=tuple(gp.controls), info=info, gamma_lmi=gamma, gamma_achieved=achieved,
         peak_frequency_hz=w_peak / (2 * np.pi), generalised=gp, K_reduced=K_red,
         timings=timings, peaks=peaks, vertex_gammas=tuple(float(a) for a, _ in norms),
