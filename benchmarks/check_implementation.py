@@ -15,10 +15,11 @@ from pathlib import Path
 
 import numpy as np
 
-from suspctl import presets, roads
+from suspctl import presets
 from suspctl.errors import SampleTimeError
 from suspctl.implement import (
     SENSOR_SETS,
+    rate_grid,
     road_table,
     sampled_design,
     sampled_estimated_design,
@@ -68,15 +69,18 @@ def main(fast: bool) -> None:
     cmp_ = _comparison()
     designs = cmp_.export_designs(fast=fast, names=["lqr.quarter", "lqr.full"])
     duration = 8.0 if fast else 20.0
-    left = roads.ISO8608("C", seed=cmp_.SEED, fade_in=5.0)
-    right = roads.ISO8608("C", seed=cmp_.SEED + 1, fade_in=5.0)
+    per_decade = 3 if fast else 12  # the comparison's grid of the slowest-rate search
     for did, d in designs.items():
-        kw = {"speed": cmp_.SPEED}
-        if did.endswith("full"):
-            kw.update(wheelbase=presets.get("study000").params.wheelbase, right=right)
-        table = road_table(left, duration, **kw)
-        f = implementation_figures(d, table, duration, dt=1e-3, delay=1)
-        print(f"== {did} (controller reads {', '.join(d.controller.input_labels)})")
+        label = did.split(".")[1]
+        params = presets.get("study002" if label == "quarter" else "study000").params
+        sc = cmp_.scenario_for(params, label, cmp_.ROAD_CLASS[label], duration)
+        # the comparison's road, sampled every 1 ms and linear between (as its report)
+        table = road_table(sc.road, duration, h=1e-3, speed=sc.speed, wheelbase=sc.wheelbase,
+                           right=sc.right)
+        f = implementation_figures(d, table, duration, dt=1e-3, delay=1,
+                                   rates=rate_grid(per_decade))
+        print(f"== {did} on {sc.name} (controller reads "
+              f"{', '.join(d.controller.input_labels)})")
         def row(label, m, keys=("rms_heave_acc", "rms_travel", "rms_tyre_force", "rms_force")):
             if isinstance(m, dict):
                 print(f"  {label:<34}" + "".join(f"{m[k]:>12.5g}" for k in keys))
@@ -93,9 +97,10 @@ def main(fast: bool) -> None:
         for dl, sl in f["slowest"].items():
             if isinstance(sl, dict):
                 row(f"at slowest rate {sl['rate_hz']:.4g} Hz, delay {dl}", sl["figures"])
-                print(f"    unstable from {sl['unstable_rate_hz']:.4g} Hz "
-                      f"(dt {sl['unstable_dt_s']:.4g} s)" if np.isfinite(sl["unstable_dt_s"])
-                      else "    stable at every rate down to 1 Hz")
+                print(f"    next slower rate of the grid {sl['next_rate_hz']:.4g} Hz: "
+                      f"{sl['next_outcome']}; "
+                      + (f"unstable from {sl['unstable_rate_hz']:.4g} Hz (grid)"
+                         if sl["unstable_rate_hz"] else "stable at every grid rate"))
             else:
                 row(f"slowest rate, delay {dl}", sl)
         for s in SENSOR_SETS:

@@ -403,7 +403,27 @@ def main(out_dir="reports", fast: bool = False):
                        + ".")
         rep.text("The ranking above is that of the linear model under the limit set. On the "
                  "nonlinear car (tyre lift-off, stops, actuator limits and lag) " + verdict)
+        add_implementation(rep, label, loops, sc, duration, fast)
     return rep.write(out_dir)
+
+
+#: the sensor set of the ``D.C.estimated.rms_heave_acc`` ids: body accelerometers and
+#: travel (ride-height) sensors at every corner, what production semi-active cars fit
+DEFAULT_SENSORS = "body_acc+travel"
+
+
+def add_implementation(rep, label, loops, sc, duration, fast):
+    """Issue 22's "From design to the car" for one car's active designs on its ranking
+    road: estimated (three sensor sets, the ids on DEFAULT_SENSORS), sampled at 1 kHz
+    with one sample of delay, the slowest rate within 5 % (a coarser grid, 3 rates per
+    decade, in fast mode) and the all-loop disk margin."""
+    from suspctl.report.implementation_section import add_implementation_section
+
+    designs = {f"{FIDS[f]}.{label}": d for f, d in loops.items() if f != "passive"}
+    return add_implementation_section(
+        rep, designs, sc.road, duration, default_set=DEFAULT_SENSORS, dt=1e-3, delay=1,
+        per_decade=3 if fast else 12, heading=f"From design to the car: {label} car",
+        speed=sc.speed, wheelbase=sc.wheelbase, right=sc.right)
 
 
 def export_designs(fast: bool = False, names=None) -> dict:

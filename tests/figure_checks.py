@@ -26,6 +26,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import control
+import implementation_checks as _impl
 import numpy as np
 
 from suspctl import presets, roads
@@ -1554,6 +1555,23 @@ ROUTES: list[Route] = [
           "|C (jw - A)^-1 B + D| on a 60 001-point log grid 1e-3...1e3 Hz: its interior "
           "maxima, and the DC gain -C A^-1 B + D", _s004_bode, rtol=2e-3, atol=0.01),
     # ----------------------------------------------------------- comparison
+    Route(("comparison:*.estimated.rms_heave_acc",),
+          "the Kalman gain solved by scipy's CARE from the filter's stated model (and "
+          "checked against the design's), the observer-based controller assembled here, "
+          "closed on the car by control.interconnect, forced_response on the road typed "
+          "here", _impl.estimated_rms, rtol=1e-4),
+    Route(("comparison:*.sampled.rms_heave_acc",),
+          "the sampled loop simulated here: the car stepped by a block matrix exponential "
+          "(force held, road linear), the controller by scipy cont2discrete, the delay a "
+          "queue, on the road typed here", _impl.sampled_rms, rtol=1e-4),
+    Route(("comparison:*.slowest_rate_hz",),
+          "a rate of the grid 10^(j/n) Hz (n = 3 fast, 12 full; 10 kHz to 1 Hz) at which the "
+          "loop simulated here keeps every figure within 5 % of forced_response's ideal, the "
+          "next slower rate of the grid outside 5 % or unstable (eigenvalues of the loop's "
+          "period map built here)", _impl.slowest_rate, rtol=1e-3),
+    Route(("comparison:*.disk_margin_db",),
+          "control.disk_margins (slycot's mu bound, ab13md) of -K P built here, on a "
+          "4000-point frequency grid", _impl.disk_margin, rtol=2e-2),
     Route(("comparison:*.quarter.rms_*", "comparison:*.full.rms_*",
            "comparison:*.quarter.peak_*", "comparison:*.full.peak_*",
            "comparison:*.quarter.within_limits", "comparison:*.full.within_limits",

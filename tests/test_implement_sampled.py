@@ -188,3 +188,49 @@ def test_discrete_kalman_filter_keeps_the_full_car_stable_where_the_discretised_
     assert abs(fast["rms_heave_acc"] / cont - 1) < 0.01
     with pytest.raises(SampleTimeError, match="0 or 1"):
         sampled_estimated_design(q, sq, 1e-3, 2)
+
+
+def test_rate_grid_is_the_stated_log_grid_and_refuses_bad_input():
+    from suspctl.implement import rate_grid
+
+    g = rate_grid(3)
+    assert g[0] == pytest.approx(1e4) and g[-1] == pytest.approx(1.0) and g.size == 13
+    assert np.allclose(g[:-1] / g[1:], 10 ** (1 / 3))
+    assert rate_grid(12).size == 49
+    for bad in ({"per_decade": 0}, {"per_decade": 2.5}, {"fastest_hz": 1.0, "slowest_hz": 2.0},
+                {"fastest_hz": float("nan")}):
+        with pytest.raises(SampleTimeError):
+            rate_grid(**bad)
+
+
+def test_slowest_rate_on_grid_is_within_and_its_next_slower_rate_is_not():
+    """The grid search's answer holds at its rate and at every faster one; the next
+    slower rate leaves the band or is unstable; a tighter band can only be faster; a
+    band no rate meets is a SampleTimeError."""
+    from suspctl.implement import rate_grid, slowest_rate_on_grid
+    from suspctl.implement.sampled import METRICS
+
+    d = _lqr()
+    table = road_table(ROAD, 3.0, speed=20.0)
+    ref = ideal_metrics(d, table, 3.0)
+    grid = rate_grid(3, fastest_hz=1e4, slowest_hz=10.0)
+    r = slowest_rate_on_grid(d, table, 3.0, 0.05, delay=1, rates=grid, reference=ref)
+    i = int(np.argmin(np.abs(grid - r["rate_hz"])))
+    assert grid[i] == r["rate_hz"] and r["next_rate_hz"] == grid[i + 1]
+
+    def dev(rate):
+        sd = sampled_design(d, 1 / rate, 1, check_stable=False)
+        if not sd.is_stable():
+            return np.inf
+        m = sampled_metrics(sd, table, 3.0)
+        return max(abs(m[k] / ref[k] - 1) for k in METRICS if ref[k] > 0)
+
+    assert all(dev(g) <= 0.05 for g in grid[:i + 1])
+    assert dev(grid[i + 1]) > 0.05
+    assert r["next_outcome"] == ("unstable" if np.isinf(dev(grid[i + 1])) else "outside")
+    tight = slowest_rate_on_grid(d, table, 3.0, 0.02, delay=1, rates=grid, reference=ref)
+    assert tight["rate_hz"] >= r["rate_hz"]
+    with pytest.raises(SampleTimeError, match="fastest rate of the grid"):
+        slowest_rate_on_grid(d, table, 3.0, 1e-9, delay=1, rates=grid, reference=ref)
+    with pytest.raises(SampleTimeError, match="descending"):
+        slowest_rate_on_grid(d, table, 3.0, 0.05, rates=grid[::-1], reference=ref)

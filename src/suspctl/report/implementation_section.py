@@ -20,8 +20,6 @@ measure only), ``D.sampled.rms_heave_acc`` (at ``dt`` with ``delay``),
 
 from __future__ import annotations
 
-import numpy as np
-
 from ..errors import SampleTimeError, UnknownNameError, UnobservableError, UnstableSystemError
 from ..implement import (
     SENSOR_KINDS,
@@ -29,11 +27,12 @@ from ..implement import (
     disk_margins,
     estimated_design,
     ideal_metrics,
+    rate_grid,
     road_table,
     sampled_design,
     sampled_metrics,
     sensor_set,
-    slowest_rate_within,
+    slowest_rate_on_grid,
 )
 from ..signals import base_of
 from .document import Report, fmt
@@ -49,7 +48,7 @@ def _needs_estimation(design) -> bool:
 
 def implementation_figures(design, road, duration: float, *, sets=tuple(SENSOR_SETS),
                            dt: float = 1e-3, delay: int = 1, tolerance: float = 0.05,
-                           **road_kwargs) -> dict:
+                           rates=None, **road_kwargs) -> dict:
     """Every figure of the section for one design.
 
     Parameters
@@ -68,6 +67,9 @@ def implementation_figures(design, road, duration: float, *, sets=tuple(SENSOR_S
         Computation delay of the delayed case [samples].
     tolerance : float
         Relative band of the slowest rate (0.05: 5 %).
+    rates : array_like, optional
+        The grid of the slowest-rate search [Hz], fastest first (default
+        :func:`~suspctl.implement.sampled.rate_grid`: 12 per decade, 10 kHz to 1 Hz).
     **road_kwargs
         ``speed`` [m/s], ``wheelbase`` [m], ``right`` ...
 
@@ -75,8 +77,8 @@ def implementation_figures(design, road, duration: float, *, sets=tuple(SENSOR_S
     -------
     dict
         ``ideal``, ``estimated`` ({set: figures or the reason none}), ``sampled``
-        ({delay: figures}), ``slowest`` ({delay: :func:`slowest_rate_within`'s dict or
-        a reason}), ``margins`` (:class:`~suspctl.implement.margins.DiskMargins`),
+        ({delay: figures}), ``slowest`` ({delay: :func:`slowest_rate_on_grid`'s dict
+        or a reason}), ``margins`` (:class:`~suspctl.implement.margins.DiskMargins`),
         ``needs_estimation`` (bool).
     """
     if not callable(road):
@@ -100,8 +102,8 @@ def implementation_figures(design, road, duration: float, *, sets=tuple(SENSOR_S
         except _NO as err:
             sampled[d] = f"unstable: {err}"
         try:
-            slowest[d] = slowest_rate_within(design, road, duration, tolerance, delay=d,
-                                             reference=ideal)
+            slowest[d] = slowest_rate_on_grid(design, road, duration, tolerance, delay=d,
+                                              rates=rates, reference=ideal)
         except _NO as err:
             slowest[d] = f"none: {err}"
     return {"ideal": ideal, "estimated": est, "sampled": sampled, "slowest": slowest,
@@ -116,6 +118,7 @@ def add_implementation_section(report: Report, designs: dict, road, duration: fl
                                sets=tuple(SENSOR_SETS), default_set: str = "all",
                                dt: float = 1e-3, delay: int = 1, tolerance: float = 0.05,
                                record: bool = True, heading: str = "From design to the car",
+                               per_decade: int = 12, road_step: float = 1e-3,
                                **road_kwargs) -> dict:
     """Add the section for every design and (``record``) its results.json ids.
 
@@ -144,6 +147,13 @@ def add_implementation_section(report: Report, designs: dict, road, duration: fl
         Record the ids.
     heading : str
         The section's heading.
+    per_decade : int
+        Rates per decade of the slowest-rate search's grid
+        (:func:`~suspctl.implement.sampled.rate_grid`, 10 kHz down to 1 Hz; a fast
+        report may take fewer).
+    road_step : float
+        Spacing of the road's samples, linear between them [s] (1 ms: the ideal's
+        step, so the 1 kHz loop meets the road at its samples).
     **road_kwargs
         ``speed`` [m/s], ``wheelbase`` [m], ``right`` ...
 
@@ -155,17 +165,25 @@ def add_implementation_section(report: Report, designs: dict, road, duration: fl
     import control
 
     report.section(heading)
-    table = road_table(road, duration, **road_kwargs)
+    table = road_table(road, duration, h=road_step, **road_kwargs)
+    rates = rate_grid(per_decade)
     report.text(
         f"Each active design as a car would run it. Estimated: the design's controller fed by "
         f"a steady-state Kalman filter (python-control lqe) on a sensor set ({', '.join(sets)}; "
         "noise densities suspctl.implement.DEFAULT_NOISE, the road the filter expects ISO "
         "8608 class C at 20 m/s under every wheel). Sampled: the controller at "
         f"{1 / dt:g} Hz, zero-order hold, with 0 and {delay} sample(s) of computation delay, "
-        "on the car discretised exactly at that rate. Slowest rate: the longest sample time "
-        f"at which every figure stays within {tolerance:.0%} of the ideal (bisection). Disk "
+        "on the car discretised exactly at that rate. Slowest rate: the rates "
+        f"10^(j/{per_decade}) Hz ({per_decade} per decade, {rates[0]:.4g} Hz down to "
+        f"{rates[-1]:.4g} Hz) are tried fastest first; the slowest rate is the last one "
+        f"down to which every figure (RMS body acceleration, travel, tyre force, force) "
+        f"stays within {tolerance:.0%} of the ideal, the next slower rate of the grid "
+        "being outside that band or unstable. Unstable: the fastest rate of the same grid "
+        "at which the sampled loop is unstable (eigenvalues). The road: its samples every "
+        f"{road_step * 1e3:g} ms, linear between them. Disk "
         "margins at the plant input, balanced disk (skew 0); all loops: every actuator "
-        "perturbed at once (diagonal).")
+        f"perturbed at once (diagonal). The estimated ids use the sensor set {default_set} "
+        f"({', '.join(SENSOR_SETS[default_set])} at every corner).")
     out, rows, mrows, skipped = {}, [], [], []
     for did, design in designs.items():
         if not isinstance(getattr(design, "controller", None), control.StateSpace) or \
@@ -173,13 +191,13 @@ def add_implementation_section(report: Report, designs: dict, road, duration: fl
             skipped.append(did)
             continue
         f = implementation_figures(design, table, duration, sets=sets, dt=dt, delay=delay,
-                                   tolerance=tolerance)
+                                   tolerance=tolerance, rates=rates)
         out[did] = f
         sl = {d: (fmt(v["rate_hz"]) if isinstance(v, dict) else "—")
               for d, v in f["slowest"].items()}
-        un = {d: (fmt(v["unstable_rate_hz"]) if isinstance(v, dict) and
-                  np.isfinite(v["unstable_dt_s"]) else "stable to 1 Hz" if isinstance(v, dict)
-                  else "—") for d, v in f["slowest"].items()}
+        un = {d: (fmt(v["unstable_rate_hz"]) if isinstance(v, dict) and v["unstable_rate_hz"]
+                  else f"stable to {rates[-1]:.4g} Hz" if isinstance(v, dict) else "—")
+              for d, v in f["slowest"].items()}
         rows.append([did, ", ".join(design.controller.input_labels), _cell(f["ideal"])]
                     + [_cell(f["estimated"][s]) for s in sets]
                     + [_cell(f["sampled"][d]) for d in sorted(f["sampled"])]
@@ -204,10 +222,13 @@ def add_implementation_section(report: Report, designs: dict, road, duration: fl
                               f"{delay} sample(s) of delay", "m/s²",
                               f["sampled"][delay]["rms_heave_acc"])
             if isinstance(f["slowest"].get(delay), dict):
+                sl = f["slowest"][delay]
                 report.record(f"{did}.slowest_rate_hz",
                               f"{did}: slowest rate within {tolerance:.0%} of the ideal "
-                              f"figures ({delay} sample(s) of delay)", "Hz",
-                              f["slowest"][delay]["rate_hz"])
+                              f"figures ({delay} sample(s) of delay; grid 10^(j/{per_decade}) "
+                              "Hz)", "Hz", sl["rate_hz"],
+                              note=f"next slower rate of the grid {sl['next_rate_hz']:.4g} Hz: "
+                                   f"{sl['next_outcome']}")
             report.record(f"{did}.disk_margin_db", f"{did}: all-loop disk-based gain margin "
                           "at the plant input", "dB", m.all_loops["gain_margin_db"],
                           note="below the threshold" if m.below_threshold else "")
