@@ -26,6 +26,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 import control
+import implementation_checks as _impl
 import numpy as np
 from statics_by_hand import tyre_loads_by_hand
 
@@ -1814,6 +1815,25 @@ ROUTES: list[Route] = [
           "samples on a plant discretised here (scipy expm), the MPC on the nonlinear car's "
           "matrices with every limit off; metrics and limits recomputed", _cmp_figure,
           rtol=1e-4, atol=1e-9),
+    Route(("comparison:*.estimated.rms_heave_acc",),
+          "the Kalman gain solved by scipy's CARE from the filter's stated model (and "
+          "checked against the design's), the observer-based controller assembled here, "
+          "closed on the car by control.interconnect, forced_response on the road typed "
+          "here", _impl.estimated_rms, rtol=1e-4),
+    Route(("comparison:*.sampled.rms_heave_acc",),
+          "the sampled loop simulated here: the car stepped by a block matrix exponential "
+          "(force held, road linear), the controller by scipy cont2discrete, the delay a "
+          "queue, on the road typed here", _impl.sampled_rms, rtol=1e-4),
+    Route(("comparison:*.slowest_rate_hz",),
+          "a rate of the grid 10^(j/n) Hz (n = 3 fast, 12 full; 10 kHz to 1 Hz) at which the "
+          "loop simulated here keeps every figure within 5 % of forced_response's ideal, the "
+          "next slower rate of the grid outside 5 % or unstable (eigenvalues of the loop's "
+          "period map built here)", _impl.slowest_rate, rtol=1e-3),
+    Route(("comparison:*.disk_margin_db",),
+          "control.disk_margins (slycot's mu bound, ab13md) of -K P built here, on a "
+          "4000-point frequency grid (the study's 500 points miss part of a lightly "
+          "damped peak: full car LQR 1.397 dB against 1.346 dB, H-inf 1.256 against "
+          "1.201 dB, 4.6 %)", _impl.disk_margin, rtol=8e-2),
     Route(("comparison:*.quarter.rms_*", "comparison:*.full.rms_*",
            "comparison:*.quarter.peak_*", "comparison:*.full.peak_*",
            "comparison:*.quarter.within_limits", "comparison:*.full.within_limits",
