@@ -1831,9 +1831,9 @@ ROUTES: list[Route] = [
           "period map built here)", _impl.slowest_rate, rtol=1e-3),
     Route(("comparison:*.disk_margin_db",),
           "control.disk_margins (slycot's mu bound, ab13md) of -K P built here, on a "
-          "4000-point frequency grid (the study's 500 points miss part of a lightly "
-          "damped peak: full car LQR 1.397 dB against 1.346 dB, H-inf 1.256 against "
-          "1.201 dB, 4.6 %)", _impl.disk_margin, rtol=8e-2),
+          "4000-point frequency grid (suspctl zooms on its peak; a 4000-point grid is "
+          "within 2e-3 of a 20000-point one on a lightly damped full-car LQR)",
+          _impl.disk_margin, rtol=5e-3),
     Route(("comparison:*.quarter.rms_*", "comparison:*.full.rms_*",
            "comparison:*.quarter.peak_*", "comparison:*.full.peak_*",
            "comparison:*.quarter.within_limits", "comparison:*.full.within_limits",

@@ -49,10 +49,17 @@ def test_siso_disk_margin_by_hand():
     Cs = np.asarray(p.C)[[p.output_labels.index(s) for s in d.controller.input_labels]]
     K = np.asarray(d.controller.D)
     L = np.array([(-K @ Cs @ np.linalg.solve(1j * w * np.eye(4) - A, B))[0, 0] for w in W])
-    alpha = 1 / np.max(np.abs(1 / (1 + L) - 0.5))
+    alpha_grid = 1 / np.max(np.abs(1 / (1 + L) - 0.5))
+    # by hand on a grid 200 times finer: the margin between W's points
+    fine = np.logspace(-2, 4, 60000)
+    X = np.linalg.solve(1j * fine[:, None, None] * np.eye(4)[None] - A[None],
+                        np.broadcast_to(B, (fine.size, 4, 1)))
+    Lf = (-K @ Cs @ X)[:, 0, 0]
+    alpha = 1 / np.max(np.abs(1 / (1 + Lf) - 0.5))
     m = disk_margins(d, omega=W)
-    assert m.all_loops["disk_margin"] == pytest.approx(alpha, rel=1e-9)
-    assert m.loops["force"]["disk_margin"] == pytest.approx(alpha, rel=1e-9)
+    assert alpha < alpha_grid  # W's 300 points miss part of the peak ...
+    assert m.all_loops["disk_margin"] == pytest.approx(alpha, rel=1e-6)  # ... the zoom does not
+    assert m.loops["force"]["disk_margin"] == pytest.approx(alpha, rel=1e-6)
     gm, pm = disk_from_alpha(alpha)
     assert gm == pytest.approx(20 * np.log10((1 + alpha / 2) / (1 - alpha / 2)))
     assert pm == pytest.approx(np.degrees(2 * np.arctan(alpha / 2)))
@@ -81,9 +88,16 @@ def test_all_loops_equal_control_disk_margins_with_slycot(which):
             d = estimated_design(d, sensor_set(d.plant, "body_acc+travel"))
     for skew in (0.0, 1.0):
         m = disk_margins(d, skew=skew, omega=W)
-        dm, dgm, dpm = control.disk_margins(input_loop(d), W, skew=skew)
+        # slycot on W and on a dense band around the peak suspctl zoomed on
+        w_peak = 2 * np.pi * m.all_loops["frequency_hz"]
+        dense = np.union1d(W, np.geomspace(0.97 * w_peak, 1.03 * w_peak, 300))
+        dm, dgm, dpm = control.disk_margins(input_loop(d), dense, skew=skew)
+        assert m.all_loops["disk_margin"] <= control.disk_margins(
+            input_loop(d), W, skew=skew)[0] * (1 + 1e-6)  # the zoom only finds less margin
         assert m.all_loops["phase_margin_deg"] == pytest.approx(dpm, rel=1e-3)
-        assert m.all_loops["disk_margin"] == pytest.approx(dm, rel=1e-4)
+        # rel 2e-3: the estimated loop's peak is flat across many frequencies, where the
+        # minimiser's D-scaling and ab13md's differ in the third digit
+        assert m.all_loops["disk_margin"] == pytest.approx(dm, rel=2e-3)
         assert m.all_loops["gain_margin_db"] == pytest.approx(dgm, rel=1e-3)
         # all loops at once never leave more margin than one loop at a time
         assert m.all_loops["disk_margin"] <= min(

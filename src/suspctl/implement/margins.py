@@ -14,8 +14,12 @@ loop stable while ``f_i`` stays inside the disk of size α, the disk margin:
 is the disk of the sensitivity, ``σ = -1`` of the complementary sensitivity.
 
 * Loop at a time: each actuator's SISO loop (the others closed,
-  :func:`suspctl.closedloop.loop_transfer`), :func:`control.disk_margins`, with the
-  classical gain and phase margins (:func:`control.stability_margins`) beside it.
+  :func:`suspctl.closedloop.loop_transfer`), its peak ``|S + (σ - 1)/2|`` as
+  :func:`control.disk_margins` computes it, with the classical gain and phase margins
+  (:func:`control.stability_margins`) beside it.
+* Both on the frequency grid, then zoomed on the peak between its grid neighbours, so
+  a lightly damped peak narrower than the grid's spacing is not missed (the tests hold
+  the result against :func:`control.disk_margins` on a dense grid).
 * All loops at once: the μ upper bound by diagonal scaling,
   ``min_D σ̄(D M D⁻¹)``, computed here frequency by frequency (scipy's minimiser over
   log D, started from Osborne's balancing), so slycot (which
@@ -222,7 +226,8 @@ def disk_margins(design, skew: float = 0.0, omega=None, plant=None,
     skew : float
         Skew σ of the disk (0 balanced, 1 sensitivity, -1 complementary sensitivity).
     omega : array_like, optional
-        Frequencies [rad/s] (default 1e-3 ... 3e4 rad/s, 500 points).
+        Frequencies [rad/s] (default 1e-3 ... 3e4 rad/s, 500 points); the all-loop
+        peak is then zoomed on between its grid neighbours (4 rounds of 41 points).
     plant : control.StateSpace, optional
         The car (default the design's).
     threshold_db : float
@@ -249,22 +254,43 @@ def disk_margins(design, skew: float = 0.0, omega=None, plant=None,
     loops = {}
     for a in ctrl.output_labels:
         Li = loop_transfer(sp, ctrl, a)
-        dm, dgm, dpm = control.disk_margins(Li, omega, skew=skew)
+        dm = 1.0 / _refined_peak(Li, omega, skew)[0]
+        dgm, dpm = disk_from_alpha(dm, skew)
         with np.errstate(over="ignore", invalid="ignore"):  # its polynomial route overflows
             gm, pm = control.stability_margins(Li)[:2]
         loops[a] = {"disk_margin": float(dm), "gain_margin_db": float(dgm),
                     "phase_margin_deg": float(dpm), "classical_gain_margin_db": _db(gm),
                     "classical_phase_margin_deg": float(pm) if np.isfinite(pm) else float("inf")}
     L = input_loop(design, plant)
-    m = L.ninputs
-    resp = L.frequency_response(omega)
-    G = np.asarray(resp.complex).reshape(m, m, omega.size)
-    eye = np.eye(m)
-    Ms = np.linalg.inv(eye[None] + np.moveaxis(G, 2, 0)) + 0.5 * (skew - 1) * eye[None]
-    peak, k = _peak_mu(Ms)
+    peak, w_peak = _refined_peak(L, omega, skew)
     alpha = 1.0 / peak
     gm, pm = disk_from_alpha(alpha, skew)
     return DiskMargins(getattr(design, "name", "design"), float(skew), loops,
                        {"disk_margin": float(alpha), "gain_margin_db": gm,
-                        "phase_margin_deg": pm, "frequency_hz": float(omega[k] / (2 * np.pi))},
+                        "phase_margin_deg": pm, "frequency_hz": float(w_peak / (2 * np.pi))},
                        threshold_db, omega)
+
+
+def _skewed_sensitivities(L, omega, skew):
+    """``(I + L(jω))⁻¹ + (σ - 1)/2 I`` at every ω, shape (len(omega), m, m)."""
+    m = L.ninputs
+    G = np.asarray(L.frequency_response(omega).complex).reshape(m, m, omega.size)
+    eye = np.eye(m)
+    return np.linalg.inv(eye[None] + np.moveaxis(G, 2, 0)) + 0.5 * (skew - 1) * eye[None]
+
+
+def _refined_peak(L, omega, skew, rounds: int = 4, points: int = 41):
+    """The peak of μ over ``omega``, then zoomed ``rounds`` times on ``points`` frequencies
+    between the peak's neighbours: a lightly damped peak narrower than the grid's
+    spacing (3.5 % on the default grid) is not missed.  Returns (peak, ω [rad/s])."""
+    peak, k = _peak_mu(_skewed_sensitivities(L, omega, skew))
+    w_peak, grid = float(omega[k]), omega
+    for _ in range(rounds):
+        lo, hi = grid[max(k - 1, 0)], grid[min(k + 1, grid.size - 1)]
+        if hi <= lo:
+            break
+        grid = np.geomspace(lo, hi, points)
+        p, k = _peak_mu(_skewed_sensitivities(L, grid, skew))
+        if p > peak:
+            peak, w_peak = p, float(grid[k])
+    return peak, w_peak
