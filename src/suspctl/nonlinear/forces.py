@@ -69,41 +69,115 @@ class ForceLaw:
         self._sat = bool(np.isfinite(self.f_max).any())
         self._semi = np.isfinite(self.c_max)
         self._has_rate = self._rho.stop > self._rho.start
+        # everything __call__ needs that does not depend on s, computed once: the law
+        # runs a few times per step of every nonlinear simulation (issue 24).  The
+        # operations left in __call__ are the same ones in the same order (a negation
+        # and an index are exact), so the forces are the same to the last bit.
+        r = sysm.srows
+        tr0, tv0 = r["travel"].start, r["travel_vel"].start
+        self._r_flin, self._r_cmd, self._r_tyre = r["f_lin"], r.get("command"), r["tyre_element"]
+        self._neg_fmax = -self.f_max
+        self._any_semi = bool(self._semi.any())
+        self._all_semi = bool(self._semi.all())
+        if self._any_semi:
+            self._v_cols = tv0 + np.asarray(sysm.actuator_corner)
+            self._neg_cmx = -np.where(self._semi, self.c_max, 0.0)
+            self._neg_cmin = -self.c_min
+        self._neg_rate = -self.rate
+        j = self._comp
+        self._comp_cols = (tr0 + j, tv0 + j, self._stop.start + j)
+        self._comp_par = (-self.comp_clear[j], self.comp_k[j], self.comp_c[j])
+        j = self._reb
+        self._reb_cols = (tr0 + j, tv0 + j, self._stop.start + j)
+        self._reb_par = (self.reb_clear[j], self.reb_k[j], self.reb_c[j])
+        self._packed = None
 
     def __call__(self, s: np.ndarray, rows=None) -> np.ndarray:
         """Deviations ν = [δ, ρ, stop, tyre] (N, nν) from switching signals s (N, ns)
         (of the members ``rows`` of the batch, if given)."""
+        if _kernel() is not None and s.dtype == np.float64 and s.ndim == 2:
+            return self._compiled(s, rows)
+        return self._numpy(s, rows)
+
+    def _pack(self):
+        """The constants of the compiled law as one int and one float table."""
         sysm = self.sys
-        r = sysm.srows
+        na = len(sysm.actuators)
+        act_i = np.zeros((na, 1), dtype=np.int64)
+        act_f = np.zeros((na, 6))
+        if na:
+            act_f[:, 0], act_f[:, 1], act_f[:, 2] = self.f_max, self._neg_fmax, self.rate
+            act_f[:, 3] = self._neg_rate
+            if self._any_semi:
+                act_i[:, 0] = self._v_cols
+                act_f[:, 4], act_f[:, 5] = self._neg_cmx, self._neg_cmin
+        stops = []
+        for cols, par in ((self._comp_cols, self._comp_par), (self._reb_cols, self._reb_par)):
+            stops.append((np.ascontiguousarray(np.column_stack(cols), dtype=np.int64),
+                          np.ascontiguousarray(np.column_stack(par), dtype=float)))
+        semi = np.asarray(self._semi, dtype=np.int64)
+        if not na:
+            semi = np.zeros(0, dtype=np.int64)
+        flags = np.array([
+            self._r_flin.start if na else 0,
+            self._r_cmd.start if (na and self._has_rate) else 0,
+            self._delta.start, self._rho.start, self._tyre.start, self._r_tyre.start,
+            int(self._sat), int(self._has_rate and na > 0), int(self._any_semi),
+            int(bool(self.lift_off)), na, self._n, self._tyre.stop - self._tyre.start],
+            dtype=np.int64)
+        self._packed = (flags, act_i, act_f, semi, stops[0][0], stops[0][1],
+                        stops[1][0], stops[1][1], float(self.omega))
+        return self._packed
+
+    def _compiled(self, s, rows):
+        packed = self._packed or self._pack()
+        flags, act_i, act_f, semi, ci, cf, ri, rf, omega = packed
+        loads = self.loads if rows is None else self.loads[rows]
+        loads = np.ascontiguousarray(loads, dtype=float)
+        if loads.shape[0] != s.shape[0]:
+            loads = np.ascontiguousarray(np.broadcast_to(loads, (s.shape[0], loads.shape[1])))
         out = np.zeros((s.shape[0], self._n))
-        tr0, tv0 = r["travel"].start, r["travel_vel"].start
-        if sysm.actuators:
-            f_lin = s[:, r["f_lin"]]
-            f = np.clip(f_lin, -self.f_max, self.f_max) if self._sat else f_lin
-            if self._semi.any():
-                semi = self._semi
-                v = s[:, tv0 + sysm.actuator_corner]
-                cmx = np.where(semi, self.c_max, 0.0)
-                lo = np.where(semi, np.minimum(-cmx * v, -self.c_min * v), -np.inf)
-                hi = np.where(semi, np.maximum(-cmx * v, -self.c_min * v), np.inf)
-                f = np.clip(f, lo, hi)
+        _kernel()(np.ascontiguousarray(s), out, loads, flags, act_i, act_f, semi, ci, cf,
+                  ri, rf, omega)
+        return out
+
+    def _numpy(self, s, rows):
+        """:meth:`__call__` in numpy (numba not installed)."""
+        out = np.zeros((s.shape[0], self._n))
+        # np.minimum(np.maximum(x, lo), hi) is np.clip(x, lo, hi) for numbers (numpy
+        # defines clip so), without clip's Python wrappers
+        if self.sys.actuators:
+            f_lin = s[:, self._r_flin]
+            f = np.minimum(np.maximum(f_lin, self._neg_fmax), self.f_max) if self._sat \
+                else f_lin
+            if self._any_semi:
+                v = s[:, self._v_cols]
+                a, b = self._neg_cmx * v, self._neg_cmin * v
+                lo, hi = np.minimum(a, b), np.maximum(a, b)
+                if not self._all_semi:
+                    lo = np.where(self._semi, lo, -np.inf)
+                    hi = np.where(self._semi, hi, np.inf)
+                f = np.minimum(np.maximum(f, lo), hi)
             out[:, self._delta] = f - f_lin
             if self._has_rate:
-                demand = self.omega * (s[:, r["command"]] - f_lin)
-                out[:, self._rho] = np.clip(demand, -self.rate, self.rate) - demand
+                demand = self.omega * (s[:, self._r_cmd] - f_lin)
+                out[:, self._rho] = np.minimum(np.maximum(demand, self._neg_rate),
+                                               self.rate) - demand
         if self._comp.size:
-            j = self._comp
-            pc = -self.comp_clear[j] - s[:, tr0 + j]
-            force = np.maximum(self.comp_k[j] * pc - self.comp_c[j] * s[:, tv0 + j], 0.0)
-            out[:, self._stop.start + j] += np.where(pc > 0, force, 0.0)
+            tr, tv, st = self._comp_cols
+            neg_clear, k, c = self._comp_par
+            pc = neg_clear - s[:, tr]
+            force = np.maximum(k * pc - c * s[:, tv], 0.0)
+            out[:, st] += np.where(pc > 0, force, 0.0)
         if self._reb.size:
-            j = self._reb
-            pr = s[:, tr0 + j] - self.reb_clear[j]
-            force = np.maximum(self.reb_k[j] * pr + self.reb_c[j] * s[:, tv0 + j], 0.0)
-            out[:, self._stop.start + j] -= np.where(pr > 0, force, 0.0)
+            tr, tv, st = self._reb_cols
+            clear, k, c = self._reb_par
+            pr = s[:, tr] - clear
+            force = np.maximum(k * pr + c * s[:, tv], 0.0)
+            out[:, st] -= np.where(pr > 0, force, 0.0)
         if self.lift_off:
             loads = self.loads if rows is None else self.loads[rows]
-            out[:, self._tyre] = np.maximum(s[:, r["tyre_element"]] - loads, 0.0)
+            out[:, self._tyre] = np.maximum(s[:, self._r_tyre] - loads, 0.0)
         return out
 
     def margins(self, s: np.ndarray) -> dict:
@@ -120,6 +194,59 @@ class ForceLaw:
                "compression_stop": -self.comp_clear - travel,
                "rebound_stop": travel - self.reb_clear}
         return out
+
+
+_LAW = []  # [compiled law] once numba has compiled it (or [None] without numba)
+
+
+def _kernel():
+    """The compiled force law (numba, cached on disk), or None without numba."""
+    if not _LAW:
+        import importlib.util
+
+        if importlib.util.find_spec("numba") is None:
+            _LAW.append(None)
+        else:
+            import numba
+
+            _LAW.append(numba.njit(cache=True, nogil=True, fastmath=False)(_law_rows))
+    return _LAW[0]
+
+
+def _law_rows(s, out, loads, flags, act_i, act_f, semi, ci, cf, ri, rf, omega):  # pragma: no cover
+    """:meth:`ForceLaw._numpy` as loops (compiled by numba): the same operations on
+    each element, in the same order, so the same forces to the last bit (a clip is
+    ``min(max(x, lo), hi)``, as numpy defines it)."""
+    flin0, cmd0, delta0, rho0, tyre0, rtyre0 = (flags[0], flags[1], flags[2], flags[3],
+                                                 flags[4], flags[5])
+    sat, has_rate, any_semi, lift = flags[6] != 0, flags[7] != 0, flags[8] != 0, flags[9] != 0
+    na, nt = flags[10], flags[12]
+    for i in range(s.shape[0]):
+        for a in range(na):
+            f_lin = s[i, flin0 + a]
+            f = f_lin
+            if sat:
+                f = min(max(f, act_f[a, 1]), act_f[a, 0])
+            if any_semi and semi[a] != 0:
+                v = s[i, act_i[a, 0]]
+                x, y = act_f[a, 4] * v, act_f[a, 5] * v
+                lo, hi = min(x, y), max(x, y)
+                f = min(max(f, lo), hi)
+            out[i, delta0 + a] = f - f_lin
+            if has_rate:
+                demand = omega * (s[i, cmd0 + a] - f_lin)
+                out[i, rho0 + a] = min(max(demand, act_f[a, 3]), act_f[a, 2]) - demand
+        for q in range(ci.shape[0]):
+            pc = cf[q, 0] - s[i, ci[q, 0]]
+            force = max(cf[q, 1] * pc - cf[q, 2] * s[i, ci[q, 1]], 0.0)
+            out[i, ci[q, 2]] += force if pc > 0 else 0.0
+        for q in range(ri.shape[0]):
+            pr = s[i, ri[q, 0]] - rf[q, 0]
+            force = max(rf[q, 1] * pr + rf[q, 2] * s[i, ri[q, 1]], 0.0)
+            out[i, ri[q, 2]] -= force if pr > 0 else 0.0
+        if lift:
+            for c in range(nt):
+                out[i, tyre0 + c] = max(s[i, rtyre0 + c] - loads[i, c], 0.0)
 
 
 def force_law(sysm: NonlinearSystem) -> ForceLaw:
