@@ -50,6 +50,11 @@ from suspctl.sim import simulate_batch, time_vector
 CASES = {
     "quarter": ("study002", "damping", ["heave_acc", "travel", "tyre_force"]),
     "full": ("study001", "fl.damping", ["heave_acc", "travel_fl", "seat_acc"]),
+    # the studies' own workload (issue 24 section 3): the full car with seat (study 000's,
+    # 45 outputs) on an ISO 8608 class B road under all four wheels (left and right tracks
+    # their own, rear wheels delayed by the wheelbase), as the comparison simulates it;
+    # the designs differ in every corner's damping
+    "road4": ("study000", "fl.damping", ["heave_acc", "travel_fl", "seat_acc"]),
 }
 
 
@@ -59,8 +64,26 @@ def _setup(case, n):
     obj = car
     for part in field.split("."):
         obj = getattr(obj, part)
-    batch = plant_batch(car, fields={field: float(obj) * np.linspace(0.5, 1.5, n)})
     t = time_vector(5.0, 1e-3)
+    if case == "road4":
+        scale = np.linspace(0.5, 1.5, n)
+        fields = {}
+        for c in car.corners:
+            obj = car
+            for part in f"{c}.damping".split("."):
+                obj = getattr(obj, part)
+            fields[f"{c}.damping"] = float(obj) * scale
+        batch = plant_batch(car, fields=fields)
+        sig = roads.road_inputs([i for i in batch.inputs if i.startswith("road")], t,
+                                roads.ISO8608("B", seed=7, fade_in=5.0), speed=20.0,
+                                wheelbase=car.wheelbase,
+                                right=roads.ISO8608("B", seed=8, fade_in=5.0))
+        u = np.zeros((len(batch.inputs), t.size))
+        for k, name in enumerate(batch.inputs):
+            if name in sig:
+                u[k] = sig[name]
+        return batch, t, u, subset
+    batch = plant_batch(car, fields={field: float(obj) * np.linspace(0.5, 1.5, n)})
     u = np.zeros((len(batch.inputs), t.size))
     u[0] = roads.HalfSineBump(0.05, 1.0, at=5.0).height(10.0 * t)  # 50 mm bump at 10 m/s
     return batch, t, u, subset
@@ -84,7 +107,8 @@ def _peak_alloc(fn) -> float:
 # issue 13 section 1: (case, variant without the engine, least ratio asked for)
 TARGETS = [("quarter", "all outputs out=", 100), ("quarter", "all outputs", 100),
            ("full", "all outputs out=", 50), ("full", "all outputs", 50),
-           ("full", "3 outputs out=", 100), ("full", "3 outputs", 100)]
+           ("full", "3 outputs out=", 100), ("full", "3 outputs", 100),
+           ("road4", "all outputs out=", 50), ("road4", "all outputs", 50)]
 
 
 def run(case, n, n_loop, rounds, engines):
@@ -216,25 +240,25 @@ def main():
     ap.add_argument("--loop", type=int, default=50, help="designs timed in the loop")
     ap.add_argument("--rounds", type=int, default=3)
     ap.add_argument("--engines", default="numba,numpy")
-    ap.add_argument("--only", choices=["quarter", "full", "stream"], action="append")
+    ap.add_argument("--only", choices=["quarter", "full", "road4", "stream"], action="append")
     ap.add_argument("--stream-n", type=int, default=10000)
     ap.add_argument("--stream-child", choices=["reduce", "unreduced"], help=argparse.SUPPRESS)
     args = ap.parse_args()
     if args.stream_child:
         stream(args.stream_n, args.stream_child)
         return
-    todo = args.only or ["quarter", "full", "stream"]
+    todo = args.only or ["quarter", "full", "road4", "stream"]
     print(f"start: {_load()}")
     if "stream" in todo:
         run_stream(args.stream_n, args.rounds)
     engines = args.engines.split(",")
     summary = {}
-    for case in ("quarter", "full"):
+    for case in ("quarter", "full", "road4"):
         if case in todo:
             summary[case] = run(case, args.n, args.loop, args.rounds, engines)
     print(f"end: {_load()}")
     if summary:
-        print(f"issue 13 section 1, N {args.n}, 5 s at 1 ms, best of {args.rounds} against the "
+        print(f"issue 13 section 1 and issue 24 section 3 (road4: every road input), N {args.n}, 5 s at 1 ms, best of {args.rounds} against the "
               "forced_response loop of the same run (per-round range; CPU-time ratio):")
     for case, variant, target in TARGETS:
         for eng in engines:
