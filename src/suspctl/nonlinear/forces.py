@@ -95,8 +95,9 @@ class ForceLaw:
     def __call__(self, s: np.ndarray, rows=None) -> np.ndarray:
         """Deviations ν = [δ, ρ, stop, tyre] (N, nν) from switching signals s (N, ns)
         (of the members ``rows`` of the batch, if given)."""
-        if _kernel() is not None and s.dtype == np.float64 and s.ndim == 2:
-            return self._compiled(s, rows)
+        kernel = _LAW[0] if _LAW else _kernel()
+        if kernel is not None and s.dtype == np.float64 and s.ndim == 2:
+            return self._compiled(kernel, s, rows)
         return self._numpy(s, rows)
 
     def _pack(self):
@@ -126,19 +127,20 @@ class ForceLaw:
             int(bool(self.lift_off)), na, self._n, self._tyre.stop - self._tyre.start],
             dtype=np.int64)
         self._packed = (flags, act_i, act_f, semi, stops[0][0], stops[0][1],
-                        stops[1][0], stops[1][1], float(self.omega))
+                        stops[1][0], stops[1][1], float(self.omega),
+                        np.ascontiguousarray(self.loads, dtype=float))
         return self._packed
 
-    def _compiled(self, s, rows):
+    def _compiled(self, kernel, s, rows):
         packed = self._packed or self._pack()
-        flags, act_i, act_f, semi, ci, cf, ri, rf, omega = packed
-        loads = self.loads if rows is None else self.loads[rows]
-        loads = np.ascontiguousarray(loads, dtype=float)
+        flags, act_i, act_f, semi, ci, cf, ri, rf, omega, loads_all = packed
+        loads = loads_all if rows is None else loads_all[rows]
         if loads.shape[0] != s.shape[0]:
             loads = np.ascontiguousarray(np.broadcast_to(loads, (s.shape[0], loads.shape[1])))
         out = np.zeros((s.shape[0], self._n))
-        _kernel()(np.ascontiguousarray(s), out, loads, flags, act_i, act_f, semi, ci, cf,
-                  ri, rf, omega)
+        if not s.flags.c_contiguous:
+            s = np.ascontiguousarray(s)
+        kernel(s, out, loads, flags, act_i, act_f, semi, ci, cf, ri, rf, omega)
         return out
 
     def _numpy(self, s, rows):

@@ -20,6 +20,11 @@ ISO8608_CLASSES = {
 }
 
 
+# (road, derivative, shape, positions' bytes) -> sums: the last few position sets (a road
+# with the same parameters is the same road: equal profiles share their sums)
+_SUMS: dict = {}
+
+
 @dataclass(frozen=True)
 class ISO8608(Profile):
     """ISO 8608 random road of class A-H, by harmonic superposition.
@@ -111,6 +116,21 @@ class ISO8608(Profile):
         block of samples is one complex matrix-vector product instead of one cosine
         per sample and harmonic."""
         s = np.asarray(s, dtype=float)
+        # every check of a study samples the same road at the same positions (a tuning,
+        # the nonlinear car, the stress case): the sums are kept for the last few
+        # position sets (the key is the positions' bytes: the same numbers, exactly)
+        key = (self, derivative, s.shape, s.tobytes()) if s.size > 256 else None
+        if key is not None and key in _SUMS:
+            return _SUMS[key].copy()
+        out = self._sum_of(s, derivative)
+        if key is not None:
+            if len(_SUMS) >= 16:
+                _SUMS.pop(next(iter(_SUMS)))
+            _SUMS[key] = out.copy()
+        return out
+
+    def _sum_of(self, s, derivative: bool):
+        """:meth:`_sum` computed (not remembered)."""
         flat = s.reshape(-1)
         w = 2 * np.pi * self._n
         amp = self._amp * (w if derivative else 1.0)
