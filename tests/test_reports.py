@@ -109,15 +109,17 @@ def test_index_links_every_study(fast_reports):
         assert f'href="{study}/index.html"' in html
 
 
-def test_same_seed_gives_identical_results_json(tmp_path):
+def test_same_seed_gives_identical_results_json(tmp_path, fast_reports):
+    # one run here against the session's run of the same studies in a spawned worker
+    # (another process, another BLAS start-up, nothing remembered between them): two
+    # runs each, of the slowest studies, were 4 study runs of the suite's time (issue 24)
+    a = tmp_path / "a"
     (study,) = select_studies(find_studies(DESIGNS), ["003"])
-    a, b = tmp_path / "a", tmp_path / "b"
     load_study(study).main(a, fast=True)
-    load_study(study).main(b, fast=True)
-    assert (a / "003" / "results.json").read_text() == (b / "003" / "results.json").read_text()
+    assert (a / "003" / "results.json").read_text() == \
+        (fast_reports / "003" / "results.json").read_text()
     (study,) = select_studies(find_studies(DESIGNS), ["002"])
     load_study(study).main(a, fast=True)
-    load_study(study).main(b, fast=True)
 
     def without_timing(path):
         data = json.loads(path.read_text())
@@ -126,7 +128,8 @@ def test_same_seed_gives_identical_results_json(tmp_path):
                 f["ours"] = None
         return data
 
-    assert without_timing(a / "002" / "results.json") == without_timing(b / "002" / "results.json")
+    assert without_timing(a / "002" / "results.json") == \
+        without_timing(fast_reports / "002" / "results.json")
 
 
 def test_html_is_autoescaped(tmp_path):
