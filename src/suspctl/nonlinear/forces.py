@@ -97,8 +97,31 @@ class ForceLaw:
         (of the members ``rows`` of the batch, if given)."""
         kernel = _LAW[0] if _LAW else _kernel()
         if kernel is not None and s.dtype == np.float64 and s.ndim == 2:
-            return self._compiled(kernel, s, rows)
+            return self._compiled(kernel, s, rows, None)[0]
         return self._numpy(s, rows)
+
+    def update(self, s: np.ndarray, nu: np.ndarray, rows=None) -> tuple:
+        """One step of the fixed-point iteration for ν: ``(new, err, size)`` with
+        ``new = self(s, rows)``, ``err = max |new - nu|`` and ``size = max |new|``
+        (0 for an empty ν), the reductions done with the law where it is compiled.
+
+        Parameters
+        ----------
+        s : numpy.ndarray
+            Switching signals (N, ns).
+        nu : numpy.ndarray
+            The previous iterate (N, nν).
+        rows : array_like, optional
+            Members of the batch the rows of ``s`` belong to.
+        """
+        kernel = _LAW[0] if _LAW else _kernel()
+        if kernel is not None and s.dtype == np.float64 and s.ndim == 2 \
+                and nu.dtype == np.float64 and nu.shape == (s.shape[0], self._n):
+            return self._compiled(kernel, s, rows, nu)
+        new = self._numpy(s, rows)
+        if not new.size:
+            return new, 0.0, 0.0
+        return new, float(np.abs(new - nu).max()), float(np.abs(new).max())
 
     def _pack(self):
         """The constants of the compiled law as one int and one float table."""
@@ -131,7 +154,7 @@ class ForceLaw:
                         np.ascontiguousarray(self.loads, dtype=float))
         return self._packed
 
-    def _compiled(self, kernel, s, rows):
+    def _compiled(self, kernel, s, rows, prev):
         packed = self._packed or self._pack()
         flags, act_i, act_f, semi, ci, cf, ri, rf, omega, loads_all = packed
         loads = loads_all if rows is None else loads_all[rows]
@@ -140,8 +163,13 @@ class ForceLaw:
         out = np.zeros((s.shape[0], self._n))
         if not s.flags.c_contiguous:
             s = np.ascontiguousarray(s)
-        kernel(s, out, loads, flags, act_i, act_f, semi, ci, cf, ri, rf, omega)
-        return out
+        if prev is None:
+            prev = out
+        elif not prev.flags.c_contiguous:
+            prev = np.ascontiguousarray(prev)
+        err, size = kernel(s, out, prev, loads, flags, act_i, act_f, semi, ci, cf, ri, rf,
+                           omega)
+        return out, err, size
 
     def _numpy(self, s, rows):
         """:meth:`__call__` in numpy (numba not installed)."""
@@ -215,10 +243,12 @@ def _kernel():
     return _LAW[0]
 
 
-def _law_rows(s, out, loads, flags, act_i, act_f, semi, ci, cf, ri, rf, omega):  # pragma: no cover
+def _law_rows(s, out, prev, loads, flags, act_i, act_f, semi, ci, cf, ri, rf,
+              omega):  # pragma: no cover
     """:meth:`ForceLaw._numpy` as loops (compiled by numba): the same operations on
     each element, in the same order, so the same forces to the last bit (a clip is
-    ``min(max(x, lo), hi)``, as numpy defines it)."""
+    ``min(max(x, lo), hi)``, as numpy defines it).  Returns ``(max |out - prev|, max
+    |out|)`` (exact reductions: the order of a maximum does not matter)."""
     flin0, cmd0, delta0, rho0, tyre0, rtyre0 = (flags[0], flags[1], flags[2], flags[3],
                                                  flags[4], flags[5])
     sat, has_rate, any_semi, lift = flags[6] != 0, flags[7] != 0, flags[8] != 0, flags[9] != 0
@@ -249,6 +279,22 @@ def _law_rows(s, out, loads, flags, act_i, act_f, semi, ci, cf, ri, rf, omega): 
         if lift:
             for c in range(nt):
                 out[i, tyre0 + c] = max(s[i, rtyre0 + c] - loads[i, c], 0.0)
+    err = 0.0
+    size = 0.0
+    nan = False
+    for i in range(out.shape[0]):
+        for j in range(out.shape[1]):
+            d = abs(out[i, j] - prev[i, j])
+            if d != d:  # a NaN propagates, as through numpy's max
+                nan = True
+            elif d > err:
+                err = d
+            a = abs(out[i, j])
+            if a > size:
+                size = a
+    if nan:
+        err = np.nan
+    return err, size
 
 
 def force_law(sysm: NonlinearSystem) -> ForceLaw:

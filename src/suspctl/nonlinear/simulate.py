@@ -500,10 +500,8 @@ def simulate_batch(car, road, t, *, limits: Limits, designs=None, speed=None,
 
     def solve_nu(s0, nu, G, when, rows=None):
         for _ in range(_MAX_ITER):
-            new = law(s0 + _mv(G, nu), rows)
-            err = np.abs(new - nu).max() if new.size else 0.0
-            nu = new
-            if err <= 1e-9 * (1.0 + np.abs(nu).max()):
+            nu, err, size = law.update(s0 + _mv(G, nu), nu, rows)
+            if err <= 1e-9 * (1.0 + size):
                 return nu
         raise SolverError(f"the limit forces did not converge at t = {when:.6g} s (fixed-point "
                           f"iteration, last change {err:.3g} N): the step dt = {dt:g} s is too "
