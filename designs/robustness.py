@@ -252,7 +252,8 @@ def main(out_dir="reports", fast: bool = False, samples: int | None = None, exec
         f"{SPEED_RANGE[0]:g}-{SPEED_RANGE[1]:g} m/s, uniform; all uniform and independent.",
         f"RMS metrics: stationary ISO 8608 class {ROAD_CLASS} road by the Lyapunov route, the "
         "road as white noise through a first-order filter with cut-on 0.011 cycles/m (the "
-        "standard's band edge), rear wheel delayed by wheelbase/speed (Padé 4). Peak metrics: "
+        "standard's band edge), rear wheel delayed by wheelbase/speed exactly (a lagged "
+        "covariance expm(Fτ)P, no Padé approximant). Peak metrics: "
         "half-sine bump 0.05 m high and 2 m long at the sample's speed, simulated 3 s at 2 ms.",
         "γ: H-infinity norm from the road velocities (independent per wheel) to the H∞ "
         "design's performance outputs [heave_acc; 1e-4 F (; pitch_acc)], the same channel for "

@@ -50,8 +50,7 @@ def _frequency_rms(loop, outputs, coherence: Coherence, speed, wheelbase):
     a = 2 * np.pi * rf.n_c * speed
     q = rf.intensity("C", speed)
     w = np.concatenate([np.linspace(1e-4, 200, 8001), np.geomspace(200, 2e4, 1500)[1:]])
-    num, den = control.pade(wheelbase / speed, 4)
-    delay = np.polyval(num, 1j * w) / np.polyval(den, 1j * w)  # the analysis' rear delay
+    delay = np.exp(-1j * w * wheelbase / speed)  # the rear wheels' delay, exact
     n = w / (2 * np.pi * speed)
     gamma = {"identical": np.ones_like(n), "independent": np.zeros_like(n),
              "rational": 1 / (1 + (n / coherence.n_half) ** 2)}[coherence.model]

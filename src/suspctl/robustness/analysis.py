@@ -82,6 +82,7 @@ from .batch import (
     sampled_plants,
 )
 from .executor import run_chunks
+from .randomroad import road_variances
 
 __all__ = [
     "Analysis",
@@ -522,9 +523,16 @@ def _rms_metrics(job: _Job, closed, values, loads, out, ok):
     wheelbase = getattr(car.params, "wheelbase", None)
     sub = _subset(closed, ok)
     var, var_wk = 0.0, 0.0
+    rf = job.analysis.road_filter
     for prefilter, right_sign in job.analysis.coherence.parts(speeds):
         # independent parts of the two-track road: their variances add
-        A, B, C = road_shaping(sub, speeds, scale, wheelbase, job.analysis.road_filter,
+        if rf.pade_order is None:  # the rear wheels' delay exact
+            v, v_wk = road_variances(sub, speeds, scale, wheelbase, rf, outputs,
+                                     right_sign=right_sign, prefilter=prefilter,
+                                     weighting=_wk_matrices())
+            var, var_wk = var + v, var_wk + v_wk
+            continue
+        A, B, C = road_shaping(sub, speeds, scale, wheelbase, rf,
                                outputs, right_sign=right_sign, prefilter=prefilter)
         P = lyapunov_covariance(A, B, np.eye(1))
         var = var + np.einsum("npi,nij,npj->np", C, P, C)

@@ -173,8 +173,11 @@ class RoadFilter:
     ``n_c`` (default 0.011 cycles/m, the standard's lower band edge and that of
     :class:`suspctl.roads.ISO8608`), finite below it: the same road as
     :func:`suspctl.covariance.iso8608_rms` (one definition, ``ISO8608_CUT_ON``).  The road velocity is
-    ``z' = -a z + w``.  Rear wheels (``road_rear``) see the front road ``L / v`` later
-    through a Padé approximant (all-pass: exact magnitude).
+    ``z' = -a z + w``.  Rear wheels (``road_rear``) see the front road ``L / v`` later:
+    exactly (:func:`suspctl.robustness.randomroad.road_variances`, the default), or,
+    given ``pade_order``, through a Padé approximant of that order (all-pass: exact
+    magnitude, but a phase that is wrong once ``ω L / v`` is large: order 4 put the
+    half car's heave RMS 6 % low at 10 m/s, 25 % low under LQR).
 
     Parameters
     ----------
@@ -182,14 +185,20 @@ class RoadFilter:
         Cut-on spatial frequency [cycles/m].
     n0 : float
         Reference spatial frequency of ISO 8608's Gd(n0) [cycles/m].
-    pade_order : int
-        Order of the Padé approximant of the rear-wheel delay.
+    pade_order : int or None
+        None (default): the rear-wheel delay exact; an int: the order of a Padé
+        approximant of it (kept to compare with).
     """
 
-    def __init__(self, n_c: float = ISO8608_CUT_ON, n0: float = 0.1, pade_order: int = 4):
+    def __init__(self, n_c: float = ISO8608_CUT_ON, n0: float = 0.1,
+                 pade_order: int | None = None):
         if not (np.isfinite(n_c) and n_c > 0):
             raise ValueError(f"n_c = {n_c!r}: the road filter's cut-on must be > 0 [cycles/m]")
-        self.n_c, self.n0, self.pade_order = float(n_c), float(n0), int(pade_order)
+        if pade_order is not None and int(pade_order) < 1:
+            raise ValueError(f"pade_order = {pade_order!r}: must be a positive order, or None "
+                             "for the exact delay")
+        self.n_c, self.n0 = float(n_c), float(n0)
+        self.pade_order = None if pade_order is None else int(pade_order)
 
     def intensity(self, road_class: str, speed) -> np.ndarray:
         """Two-sided intensity of w [m²/s] at ``speed`` [m/s].
