@@ -1,7 +1,12 @@
 """Robustness at scale: any design over an uncertain car, in chunks, on Dask or not.
 
 * :mod:`suspctl.uncertain` -- uncertain cars and their samples;
-* :mod:`.analysis` -- Monte Carlo metrics, yield, worst case (vertices + local search);
+* :mod:`.analysis` -- Monte Carlo metrics, yield, worst case (vertices + local search),
+  one import path for the modules that hold them: :mod:`.requirements` (metrics and
+  specs), :mod:`.settings` (:class:`Analysis`), :mod:`.metric_groups` (batched metric
+  groups), :mod:`.jobs` (job plumbing), :mod:`.montecarlo` (:func:`analyse`),
+  :mod:`.worstcase` (:func:`worst_case`);
+* :mod:`.randomroad` -- random-road variances with the rear wheels' delay exact;
 * :mod:`.batch` -- batched closed loops, the random road as a filter, batched H∞ norms;
 * :mod:`.executor` -- in-process, ``"local"`` LocalCluster, or any Dask scheduler;
 * :mod:`.plan` -- :class:`DesignSet`, what a study's ``export_designs(fast)`` hands to
