@@ -27,6 +27,7 @@ from dataclasses import dataclass
 
 import control
 import numpy as np
+from robust_routes import YIELD_ATOL
 
 from suspctl import presets, roads
 from suspctl.model import car_model
@@ -41,9 +42,8 @@ __all__ = ["Route", "ROUTES", "KINDS", "route_for", "Context"]
 #: parameter) and the route rebuilds what follows from it -- the study's other
 #: published figures -- which must agree; ``"count"`` and ``"timing"``: no second route
 #: is possible (a number of evaluations, a run time): the route checks consistency only;
-#: ``"consistency"``: a second route is possible but not written yet (the robustness
-#: yields and worst cases: each sample's RMS and bump metrics would have to be
-#: recomputed here), the route checks consistency only.  Figures of the last three
+#: ``"consistency"``: a second route is possible but not written yet, the route checks
+#: consistency only.  Figures of the last three
 #: kinds are never called verified (``tests/test_routes_can_fail.py`` lists them); every
 #: other route must object to a corrupted figure.
 KINDS = ("independent", "consequence", "count", "timing", "consistency")
@@ -1279,51 +1279,73 @@ def _rob_certificate(ctx, fig, worst) -> float:
     return worst
 
 
-def _rob_yield(ctx, fig):
-    fam, car_label, key = fig["id"].split(".")
-    figs = ctx.figures
-    prefix = f"{fam}.{car_label}."
-    n = 64 if ctx.fast else 20_000
-    v = fig["ours"]
-    assert 0.0 <= v <= 100.0
-    assert abs(v * n / 100 - round(v * n / 100)) < 1e-6, f"{v} % is not a count of {n} samples"
-    parts = [f["ours"] for k, f in figs.items() if k.startswith(prefix + "yield_")]
-    if key == "yield":
-        assert v <= min(parts) + 1e-9, (v, parts)
-        assert v >= 100 - sum(100 - x for x in parts) - 1e-9, (v, parts)
-        return v
-    if key == "yield_stable" and ctx.fast:
-        # every sample closed by design.close() on its own plant, poles by numpy
-        from suspctl.uncertain import sample_rows
+def _rob_metrics(ctx, fam, car_label, which):
+    """Every yield metric of design ``fam`` by the routes of ``robust_routes`` at the
+    study's Latin-hypercube rows, at independent uniform rows or at the box vertices."""
+    import robust_routes as rr
 
+    from suspctl.uncertain import sample_rows
+
+    def build():
         designs, _, car, _ = _rob_designs(ctx, car_label)
-        rows = sample_rows(car, n, method="lhs", seed=ctx.module.SEED)
-        design = designs[fam]
-        base = getattr(design, "plant", None)
-        velocity = (any(i.startswith("road_vel") for i in base.input_labels) if base is not None
-                    else any(d.startswith("road_vel") for d in design.info["disturbances"]))
-        stable = 0
-        for row in rows:
-            q_params = car.params_at(row)
-            q = plant(q_params, road="velocity" if velocity else "displacement")
-            if hasattr(design, "close_at"):  # scheduled: the gain at this sample's mass
-                loop = design.close_at(q, 1 / q_params.sprung_mass).closed_loop
-            else:
-                loop = design.close(q) if hasattr(design, "controller") else q
-            stable += np.linalg.eigvals(np.asarray(loop.A)).real.max() < 0
-        return 100.0 * stable / n
-    return v
+        n = 64 if ctx.fast else 20_000
+        rows = {"study": lambda: sample_rows(car, n, method="lhs", seed=ctx.module.SEED),
+                "independent": lambda: rr.independent_rows(car, _ROB_INDEPENDENT,
+                                                           ctx.module.SEED + 1009),
+                "vertices": lambda: rr.vertex_rows(car)}[which]()
+        return rows, [rr.metrics_at(designs[fam], car, r) for r in rows]
+    return ctx.cached(("rob_metrics", fam, car_label, which), build)
+
+
+#: Samples of the independent Monte Carlo that checks each yield as an estimate.
+_ROB_INDEPENDENT = 64
+
+
+def _rob_yield(ctx, fig):
+    """The yield recounted on the study's rows by the routes typed in
+    ``tests/robust_routes.py``; the published yield must also lie within the binomial
+    tolerance of an independent Monte Carlo (other sampler, other seed)."""
+    import robust_routes as rr
+
+    fam, car_label, key = fig["id"].split(".")
+    reqs = ctx.module.requirements()
+    n = 64 if ctx.fast else 20_000
+    _, indep = _rob_metrics(ctx, fam, car_label, "independent")
+    p_ind = rr.yield_of(indep, reqs, key)
+    v = fig["ours"]
+    assert v is not None and 0.0 <= v <= 100.0, v
+    tol = 100 * rr.binomial_tolerance(v / 100, n, p_ind / 100, len(indep))
+    assert abs(v - p_ind) <= tol, (f"{fig['id']} = {v} %, an independent Monte Carlo of "
+                                   f"{len(indep)} samples gives {p_ind} % (binomial "
+                                   f"tolerance {tol:.3g} %)")
+    _, study = _rob_metrics(ctx, fam, car_label, "study")
+    return rr.yield_of(study, reqs, key)
 
 
 def _rob_worst(ctx, fig):
-    """Null exactly when a sampled loop is unstable (the yield of stability below
-    100 %), positive otherwise."""
-    fam, car_label, _ = fig["id"].split(".")
-    unstable = ctx.value(f"{fam}.{car_label}.yield_stable") < 100.0
-    if unstable:
-        return None
-    assert fig["ours"] is not None and fig["ours"] > 0, fig["ours"]
-    return fig["ours"]
+    """The worst value by the routes of ``tests/robust_routes.py``: at the worst
+    parameters the study's search reports (its table's "at" column), at every vertex of
+    the box and at every study sample; None where one of those loops is unstable."""
+    import robust_routes as rr
+
+    from suspctl.robustness import Analysis, worst_case
+
+    fam, car_label, which = fig["id"].split(".")
+    metric = which.removeprefix("worst_")
+    designs, _, car, _ = _rob_designs(ctx, car_label)
+    found = []
+    for kind in ("study", "vertices"):
+        found += [m[metric] for m in _rob_metrics(ctx, fam, car_label, kind)[1]]
+
+    def located():
+        wc = worst_case(designs[fam], car, metric,
+                        analysis=Analysis(dt=0.005 if ctx.fast else 0.002),
+                        maxfev=8 if ctx.fast else 120)
+        row = np.array([wc.params[nm] for nm in car.names], float)
+        return rr.metrics_at(designs[fam], car, row)[metric]
+    found.append(ctx.cached(("rob_located", fam, car_label, metric), located))
+    worst = max(found)
+    return None if not np.isfinite(worst) else float(worst)
 
 
 _NAMED_DOF_MODE = ("|lambda|/2pi of the mode the named DOF dominates by kinetic energy, from "
@@ -1501,17 +1523,21 @@ ROUTES: list[Route] = [
           "the worst achieved norm as above (the scheduled design's at the nominal tyre and "
           "damper over its mass range): the certificate never below it and at most "
           "CERTIFICATE_SLACK above", _rob_gamma, rtol=CERTIFICATE_SLACK),
-    Route(("robustness:*.yield_stable",),
-          "each of the 64 Latin-hypercube samples closed one by one with design.close() and "
-          "its poles computed by numpy (fast mode); otherwise a count of samples",
-          _rob_yield, rtol=0.0, atol=1e-9),
     Route(("robustness:*.yield", "robustness:*.yield_*"),
-          "consistency only: a count of the samples, the all-spec yield at most each spec's "
-          "and at least the Bonferroni bound", _rob_yield, rtol=0.0, kind="consistency"),
-    Route(("robustness:*.worst_rms_heave_acc", "robustness:*.worst_peak_tyre_load_ratio"),
-          "consistency only: null exactly where a sampled loop is unstable, positive "
-          "otherwise; the worst case's search is tested in tests/test_robust.py", _rob_worst,
-          rtol=0.0, kind="consistency"),
+          "each study sample closed one by one by design.close() and every metric "
+          "recomputed in tests/robust_routes.py (numpy poles, the spectrum integrated with "
+          "the exact rear delay, the bump by forced_response at 1 ms), the samples "
+          "meeting each spec recounted; and within a binomial tolerance of an independent "
+          "Monte Carlo (numpy uniform samples, another seed)", _rob_yield, rtol=0.0,
+          atol=YIELD_ATOL + 1e-9),
+    Route(("robustness:*.worst_rms_heave_acc",),
+          "the largest RMS by the spectrum integral of tests/robust_routes.py at the "
+          "search's reported worst parameters, every vertex and every study sample (null "
+          "where one of those loops is unstable)", _rob_worst, rtol=1e-3),
+    Route(("robustness:*.worst_peak_tyre_load_ratio",),
+          "the largest bump peak by forced_response at 1 ms (tests/robust_routes.py) at "
+          "the search's reported worst parameters, every vertex and every study sample "
+          "(null where one of those loops is unstable)", _rob_worst, rtol=6e-2),
     # ------------------------------------------------------ beyond the linear model
     Route(("*:*.nonlinear.peak_heave_acc",),
           "the nonlinear car at a 5x finer step (2x for the long random-road runs)",

@@ -12,8 +12,7 @@ that a value lies within its bounds, cannot object and fails this test.
 
 Figures that no second route can check (counts, run times: ``kind`` ``"count"`` or
 ``"timing"`` in the table) and those whose second route is not written yet (``kind``
-``"consistency"``: the robustness yields and worst cases) are not corrupted and are
-listed as not verified.
+``"consistency"``) are not corrupted and are listed as not verified.
 
 The routes' computations are cached by the figures they read, so a corruption reruns
 only what depends on the corrupted figure (the fast reports are made once per session,
