@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import control
 import numpy as np
-from robust_routes import YIELD_ATOL
+from robust_routes import BUMP_YIELD_ATOL, YIELD_ATOL
 
 from suspctl import presets, roads
 from suspctl.model import car_model
@@ -1523,6 +1523,12 @@ ROUTES: list[Route] = [
           "the worst achieved norm as above (the scheduled design's at the nominal tyre and "
           "damper over its mass range): the certificate never below it and at most "
           "CERTIFICATE_SLACK above", _rob_gamma, rtol=CERTIFICATE_SLACK),
+    Route(("robustness:*.yield", "robustness:*.yield_tyre_bump", "robustness:*.yield_force"),
+          "as the RMS yields below, the bump specs' samples recounted from forced_response "
+          "at 1 ms on the continuous bump; fast mode simulates the bump at 5 ms, which moves "
+          "the half car's H-infinity peaks by up to 7 % and so up to 4 of 64 samples across "
+          "a limit (measured): the tolerance is BUMP_YIELD_ATOL", _rob_yield, rtol=0.0,
+          atol=BUMP_YIELD_ATOL + 1e-9),
     Route(("robustness:*.yield", "robustness:*.yield_*"),
           "each study sample closed one by one by design.close() and every metric "
           "recomputed in tests/robust_routes.py (numpy poles, the spectrum integrated with "
@@ -1537,7 +1543,8 @@ ROUTES: list[Route] = [
     Route(("robustness:*.worst_peak_tyre_load_ratio",),
           "the largest bump peak by forced_response at 1 ms (tests/robust_routes.py) at "
           "the search's reported worst parameters, every vertex and every study sample "
-          "(null where one of those loops is unstable)", _rob_worst, rtol=6e-2),
+          "(null where one of those loops is unstable); fast mode's 5 ms bump step puts "
+          "the half car's H-infinity peak 6.4 % below it (measured)", _rob_worst, rtol=8e-2),
     # ------------------------------------------------------ beyond the linear model
     Route(("*:*.nonlinear.peak_heave_acc",),
           "the nonlinear car at a 5x finer step (2x for the long random-road runs)",

@@ -33,6 +33,7 @@ from suspctl.analysis.comfort import weighting
 from suspctl.plants import plant
 
 __all__ = ["metrics_at", "yield_of", "passes", "independent_rows", "vertex_rows", "YIELD_ATOL",
+           "BUMP_YIELD_ATOL",
            "binomial_tolerance"]
 
 GD_C, N0, N_C, G = 256e-6, 0.1, 0.011, 9.81
@@ -41,6 +42,10 @@ GD_C, N0, N_C, G = 256e-6, 0.1, 0.011, 9.81
 #: here) of a limit may fall on either side of it.
 YIELD_ATOL_SAMPLES = 2
 YIELD_ATOL = 100.0 * YIELD_ATOL_SAMPLES / 64
+#: The same for the bump specs (peak tyre load, peak force): fast mode's 5 ms bump step
+#: moves the half car's H-infinity peaks by up to 7 % against 1 ms here, which put 3-4
+#: of 64 samples on the other side of the tyre-load limit (measured).
+BUMP_YIELD_ATOL = 100.0 * 5 / 64
 
 
 def binomial_tolerance(p1, n1, p2, n2, z=4.0) -> float:
