@@ -273,21 +273,63 @@ def loop_transfer(plant: control.StateSpace, controller: control.StateSpace,
         force inputs.
     actuator : str
         The controller output (plant force input) at which the loop is broken.
+
+    Returns
+    -------
+    control.StateSpace
+        ``L`` from ``inject`` to ``loop`` (the car's and the controller's states).
+
+    Notes
+    -----
+    Built from the stacked matrices, so a controller fed by a sensor with feedthrough
+    from the forces (a body accelerometer under an H∞ controller with a direct term)
+    closes its algebraic loop exactly, where :func:`control.interconnect` refuses it.
+
+    Raises
+    ------
+    UnknownNameError
+        An actuator, sensor or force the plant or the controller does not have.
+    UnstableSystemError
+        The algebraic loop ``I - P D_c D_su`` is singular (an ill-posed loop).
     """
     if actuator not in controller.output_labels:
         raise unknown("actuator", actuator, controller.output_labels)
-    ctrl_cut = control.ss(controller.A, controller.B, np.asarray(controller.C),
-                          np.asarray(controller.D), inputs=list(controller.input_labels),
-                          outputs=[f"{n}_cmd" if n == actuator else n
-                                   for n in controller.output_labels],
-                          states=list(controller.state_labels), name="ctrl_cut")
-    loop = control.interconnect(
-        [plant, ctrl_cut], inplist=[actuator], outlist=[f"{actuator}_cmd"],
-        inputs=["inject"], outputs=["command"], check_unused=False,
-        name=f"loop_{actuator}",
-    )
-    return control.ss(loop.A, loop.B, -np.asarray(loop.C), -np.asarray(loop.D),
-                      inputs=["inject"], outputs=["loop"], name=f"L_{actuator}")
+    outs, ins = list(plant.output_labels), list(plant.input_labels)
+    for n in controller.input_labels:
+        if n not in outs:
+            raise unknown("plant output (controller input)", n, outs)
+    for n in controller.output_labels:
+        if n not in ins:
+            raise unknown("plant input (controller output)", n, ins)
+    A, B, C, D = (np.asarray(m, dtype=float) for m in (plant.A, plant.B, plant.C, plant.D))
+    Ac, Bc, Cc, Dc = (np.asarray(m, dtype=float)
+                      for m in (controller.A, controller.B, controller.C, controller.D))
+    rows = [outs.index(n) for n in controller.input_labels]
+    cols = [ins.index(n) for n in controller.output_labels]
+    Bu, Cs, Dsu = B[:, cols], C[rows], D[np.ix_(rows, cols)]
+    m = len(cols)
+    k = list(controller.output_labels).index(actuator)
+    e = np.zeros((m, 1))
+    e[k] = 1.0
+    P = np.eye(m) - e @ e.T  # every command but the cut one reaches the car
+    # u = P (Cc xc + Dc y) + e w,  y = Cs x + Dsu u: the algebraic loop solved exactly
+    M = np.eye(m) - P @ Dc @ Dsu
+    if np.linalg.cond(M) > 1e12:
+        raise UnstableSystemError(
+            f"loop at {actuator!r}: the sensor feedthrough closes an algebraic loop "
+            "I - K D that is singular (an ill-posed loop); remove the direct feedthrough "
+            "from the force to a sensor the controller feeds back")
+    Mi = np.linalg.inv(M)
+    Ux, Uc, Uw = Mi @ P @ Dc @ Cs, Mi @ P @ Cc, Mi @ e  # u = Ux x + Uc xc + Uw w
+    Ys = (Cs + Dsu @ Ux, Dsu @ Uc, Dsu @ Uw)  # y = ...
+    Acl = np.block([[A + Bu @ Ux, Bu @ Uc], [Bc @ Ys[0], Ac + Bc @ Ys[1]]])
+    Bcl = np.vstack([Bu @ Uw, Bc @ Ys[2]])
+    # the cut command: e' (Cc xc + Dc y); L = -command
+    Ccl = -np.hstack([e.T @ Dc @ Ys[0], e.T @ (Cc + Dc @ Ys[1])])
+    Dcl = -(e.T @ Dc @ Ys[2])
+    states = list(plant.state_labels) + [f"ctrl_{s}" for s in controller.state_labels]
+    return control.ss(Acl, Bcl, Ccl, Dcl, inputs=["inject"], outputs=["loop"],
+                      states=states, name=f"L_{actuator}")
 
 
 def displacement_form(system: control.StateSpace) -> control.StateSpace:
