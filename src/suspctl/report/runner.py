@@ -43,8 +43,14 @@ def _run_one(study, out_dir: Path, fast: bool) -> tuple:
     return study.id, time.perf_counter() - t0, None
 
 
+def _line(text: str) -> None:
+    """One whole line to stderr in one write: lines of parallel workers never mix."""
+    sys.stderr.write(text + "\n")
+    sys.stderr.flush()
+
+
 def _start_line(study) -> None:
-    print(f"  {study.id:<11} started", file=sys.stderr, flush=True)
+    _line(f"  {study.id:<11} started")
 
 
 def _run_in_worker(study, out_dir: Path, fast: bool) -> tuple:
@@ -91,8 +97,7 @@ def run_studies(studies, out_dir: str | Path = "reports", fast: bool = False,
 
     def done(sid, seconds, error):
         if error is None:
-            print(f"  {sid:<11} {seconds:6.1f} s  -> {out_dir / sid / 'index.html'}",
-                  file=sys.stderr, flush=True)
+            _line(f"  {sid:<11} {seconds:6.1f} s  -> {out_dir / sid / 'index.html'}")
             return
         failures.append(sid)
         print(f"\nstudy {sid} failed after {seconds:.1f} s:\n{error}", file=sys.stderr,
