@@ -12,11 +12,10 @@ from suspctl import presets
 from suspctl.design import lqr_design, rules, skyhook_design
 from suspctl.errors import SampleTimeError
 from suspctl.implement import estimated_design, sensor_set
+from suspctl.implement.rates import ideal_metrics, sampled_metrics
 from suspctl.implement.sampled import (
-    ideal_metrics,
     road_table,
     sampled_design,
-    sampled_metrics,
     sensor_plant,
     simulate_discrete,
     stability_limit,
@@ -172,7 +171,7 @@ def test_discrete_kalman_filter_keeps_the_full_car_stable_where_the_discretised_
     """The continuous filter discretised at 1 kHz destabilises the full car's LQR on
     body accelerometers and travel; the filter designed at the rate (dlqe) does not,
     and at a fast rate it gives the continuous estimated design's figures back."""
-    from suspctl.implement.sampled import sampled_estimated_design
+    from suspctl.implement.sampled_estimated import sampled_estimated_design
 
     full = presets.get("study000").params
     d = _lqr(full)

@@ -78,8 +78,9 @@ also here):
 * :mod:`.sas` -- :mod:`~.sas.cascade` (the SAS) and :mod:`~.sas.idt` (input decoupling);
 * :mod:`.lqr` -- :mod:`~.lqr.riccati` (LQR on physical outputs, and the road-input
   helpers the preview, MPC and H∞ designs share);
-* :mod:`.preview` -- designs that see the road ahead: :mod:`~.preview.lq` (preview LQR)
-  and :mod:`~.preview.mpc` (the constrained MPC).
+* :mod:`.preview` -- designs that see the road ahead: :mod:`~.preview.model` (the
+  preview-augmented model), :mod:`~.preview.lq` (preview LQR), :mod:`~.preview.simulate`
+  (its sampled runs) and :mod:`~.preview.mpc` (the constrained MPC).
 
 What makes a design implementable (estimators, sampled controllers, margins, C export)
 is the next layer, :mod:`suspctl.implement`, not a design family.

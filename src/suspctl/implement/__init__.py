@@ -24,19 +24,21 @@ from .estimator import EstimatedDesign, RoadModel, estimated_design, estimator_m
 from .export import c_identifier, discrete_controller_run, export_design, write_c, write_fmu
 from .margins import DISK_MARGIN_THRESHOLD_DB, DiskMargins, disk_margins, input_loop
 from .output_feedback import hinf_on_sensors
-from .sampled import (
-    METRICS,
-    SampledDesign,
+from .rates import (
     ideal_metrics,
     rate_grid,
-    road_table,
-    sampled_design,
-    sampled_estimated_design,
     sampled_metrics,
     slowest_rate_on_grid,
     slowest_rate_within,
+)
+from .sampled import (
+    METRICS,
+    SampledDesign,
+    road_table,
+    sampled_design,
     stability_limit,
 )
+from .sampled_estimated import sampled_estimated_design
 from .sensors import (
     DEFAULT_NOISE,
     SENSOR_KINDS,

@@ -41,7 +41,7 @@ python-control's :func:`control.lqe` gives the gain (continuous time).  A sample
 controller should not discretise that continuous filter: between samples the car is
 driven by held forces, which the continuous filter does not know, and at rates near
 its fast poles the loop goes unstable (the full car's LQR on body accelerometers and
-travel at 1 kHz).  :func:`~suspctl.implement.sampled.sampled_estimated_design` designs
+travel at 1 kHz).  :func:`~suspctl.implement.sampled_estimated.sampled_estimated_design` designs
 the filter at the sample rate instead (:func:`control.dlqe` on the exactly discretised
 car, from :func:`estimator_model`).  :func:`control.create_estimator_iosystem` is not
 used: it builds a nonlinear I/O system, not the ``control.StateSpace`` every design of

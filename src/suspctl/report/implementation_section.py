@@ -69,7 +69,7 @@ def implementation_figures(design, road, duration: float, *, sets=tuple(SENSOR_S
         Relative band of the slowest rate (0.05: 5 %).
     rates : array_like, optional
         The grid of the slowest-rate search [Hz], fastest first (default
-        :func:`~suspctl.implement.sampled.rate_grid`: 12 per decade, 10 kHz to 1 Hz).
+        :func:`~suspctl.implement.rates.rate_grid`: 12 per decade, 10 kHz to 1 Hz).
     **road_kwargs
         ``speed`` [m/s], ``wheelbase`` [m], ``right`` ...
 
@@ -149,7 +149,7 @@ def add_implementation_section(report: Report, designs: dict, road, duration: fl
         The section's heading.
     per_decade : int
         Rates per decade of the slowest-rate search's grid
-        (:func:`~suspctl.implement.sampled.rate_grid`, 10 kHz down to 1 Hz; a fast
+        (:func:`~suspctl.implement.rates.rate_grid`, 10 kHz down to 1 Hz; a fast
         report may take fewer).
     road_step : float
         Spacing of the road's samples, linear between them [s] (1 ms: the ideal's

@@ -50,8 +50,9 @@ from ...errors import MissingDependencyError
 from ...signals import signal_name
 from ...sim import discretise
 from ..lqr import road_dc_gain
-from .lq import PreviewDesign, preview_lqr_design, simulate_sampled
+from .lq import PreviewDesign, preview_lqr_design
 from .response import MpcResponse
+from .simulate import simulate_sampled
 
 __all__ = ["MpcLimits", "PreviewMpc", "MpcResponse", "preview_mpc"]
 
@@ -501,7 +502,7 @@ class PreviewMpc:
         T = t.size
         h = self.dt / substeps
         if fine:
-            from .lq import fine_road
+            from .simulate import fine_road
 
             Rf = fine_road(d, road, t, substeps, R, **road_kwargs)[1]
         Az, Bw = sysm.Az[0], sysm.Bw[0]
