@@ -32,6 +32,7 @@ from suspctl.design import GAINS_003, sas_design
 from suspctl.model import car_model
 from suspctl.plants import plant
 from suspctl.report import add_bode, add_model, add_responses
+from suspctl.report.implementation_section import add_implementation_section
 from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
 from suspctl.sim import simulate, time_vector
 from suspctl.specs import PeakLimit, Scenario, Stable, evaluate_specs
@@ -315,6 +316,11 @@ def main(out_dir="reports", fast: bool = False):
     add_nonlinear_section(rep, {"passive": None, **{f"sas_{v}": d for v, d in designs_step40.items()}},
                           car, profile, time_vector(t_end, 1e-3), limits=typical_limits(car),
                           speed=roads.kmh(kmh), wheelbase=car.wheelbase, road_label=label)
+    add_implementation_section(rep, {f"sas_{v}": d for v, d in designs_step40.items()},
+                               profile, t_end, record=False, per_decade=3 if fast else 12,
+                               speed=roads.kmh(kmh), wheelbase=car.wheelbase,
+                               heading=f"From design to the car: the SAS designs on {label}, "
+                                       "measured, sampled and their margins")
     return rep.write(out_dir)
 
 

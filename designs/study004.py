@@ -38,6 +38,7 @@ from suspctl.report import (
     add_model,
     add_responses,
 )
+from suspctl.report.implementation_section import add_implementation_section
 from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
 from suspctl.specs import (
     ForceLimit,
@@ -361,6 +362,11 @@ def main(out_dir="reports", fast: bool = False):
                           roads.CubicStepBump(0.05, 0.25, domain="time"), runs["passive"].t,
                           limits=typical_limits(car), right=None, headline="roll",
                           road_label="the 50 mm left-wheel bump")
+    add_implementation_section(rep, {"pd_cascade": active},
+                               roads.CubicStepBump(0.05, 0.25, domain="time"), WINDOW[1],
+                               record=False, per_decade=3 if fast else 12, right=None,
+                               heading="From design to the car: the cascade PD measured, "
+                                       "sampled and its margins")
     return rep.write(out_dir)
 
 

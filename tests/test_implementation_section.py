@@ -2,6 +2,7 @@
 from the same computations the implement modules give, and shows both tables."""
 
 import numpy as np
+import pytest
 from cars import QC
 
 from suspctl.design import lqr_design, rules, skyhook_design
@@ -48,3 +49,13 @@ def test_section_records_the_ids_and_they_match_the_modules(tmp_path):
                       disk_margins(lqr).all_loops["gain_margin_db"], rtol=1e-9)
     html = rep.html()
     assert "From design to the car" in html and "passive.quarter" in html
+
+
+@pytest.mark.parametrize("study", ["comparison", "003", "004"])
+def test_every_study_with_linear_active_designs_shows_design_to_the_car(fast_reports, study):
+    """Issue 22 §5: the comparison, 003 (SAS) and 004 (cascade PD) take each active design
+    through sensors, sampling and margins on their pages."""
+    page = (fast_reports / study / "index.html").read_text(encoding="utf-8")
+    assert "From design to the car" in page
+    assert "all-loop disk margin" in page
+    assert "slowest rate within 5%" in page

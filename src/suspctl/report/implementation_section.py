@@ -182,8 +182,9 @@ def add_implementation_section(report: Report, designs: dict, road, duration: fl
         "at which the sampled loop is unstable (eigenvalues). The road: its samples every "
         f"{road_step * 1e3:g} ms, linear between them. Disk "
         "margins at the plant input, balanced disk (skew 0); all loops: every actuator "
-        f"perturbed at once (diagonal). The estimated ids use the sensor set {default_set} "
-        f"({', '.join(SENSOR_SETS[default_set])} at every corner).")
+        "perturbed at once (diagonal)."
+        + (f" The estimated ids use the sensor set {default_set} "
+           f"({', '.join(SENSOR_SETS[default_set])} at every corner)." if record else ""))
     out, rows, mrows, skipped = {}, [], [], []
     for did, design in designs.items():
         if not isinstance(getattr(design, "controller", None), control.StateSpace) or \
