@@ -140,7 +140,7 @@ def test_the_import_check_sees_imports():
     assert "suspctl.plants.batch" in edges["suspctl.sim.batch"]
     assert any(w.endswith("(lazy)") for w in edges["suspctl.sim.response"]["suspctl.plotting"])
     assert "suspctl.analysis.modes" in edges["suspctl.design.result"]
-    assert "suspctl.robustness.executor" in edges["suspctl.uncertain"]
+    assert "suspctl.robustness.executor" in edges["suspctl.uncertain.sampling"]
     assert len(edges) > 90 and sum(map(len, edges.values())) > 350
     # the PEP 562 loaders import by string: those edges count too
     assert any("(import_module)" in w for w in edges["suspctl"]["suspctl.sim"])
