@@ -33,6 +33,7 @@ from suspctl.errors import InfeasibleDesignError
 from suspctl.model import car_model
 from suspctl.nonlinear import Limits, Stop
 from suspctl.nonlinear import simulate as nonlinear_simulate
+from suspctl.plants import static_tyre_loads
 from suspctl.report import Report
 from suspctl.sim import time_vector
 
@@ -170,7 +171,7 @@ def stop_text(tuned) -> str:
 def corner_signals(res, params, R, dt) -> dict:
     """Travel, force and dynamic tyre-load ratio of every corner from a response."""
     corners = list(params.corners)
-    loads = params.static_wheel_loads()
+    loads = static_tyre_loads(params)  # the car's own equilibrium, not the lever rule
     out = {"travel": [], "ratio": [], "force": []}
     for j, c in enumerate(corners):
         sfx = f"_{c}" if c else ""
