@@ -3,10 +3,7 @@ the same limits before it is ranked.
 
 Passive, ideal skyhook, PD (tuned by study 004's minimum-RMS method), cascade SAS
 with input decoupling, LQR (Bryson weights) and H-infinity state feedback on the
-LQR's own weighted output with its comfort term band-limited to the body band
-(0.5-8 Hz, as ISO 2631 weights comfort; unweighted, the wheel-hop invariant point set γ
-and γ said nothing about the design) -- the central Riccati controller 5 % above the
-optimal γ --,
+LQR's own weighted output (the central Riccati controller 5 % above the optimal γ),
 on study 002's quarter car over an ISO 8608 class C road and on study 000's full car
 (with seat, no absorber) over class B -- on class C the passive full car already lifts
 a wheel, so class C is its stress case: the same designs, checked, not re-tuned --,
@@ -23,7 +20,7 @@ no member inside the limits is shown, marked outside the limits, and not ranked.
 Reported per design and car: RMS body acceleration (comfort), RMS travel, RMS and
 peak tyre-load ratio, peak force, whether the limits hold (``within_limits``), and
 for H-infinity its certified γ, achieved norm and (quarter car) the invariant-point
-floor of its channel through the comfort weight.
+floor of its channel.
 """
 
 from __future__ import annotations
@@ -34,7 +31,6 @@ from suspctl import presets, roads
 from suspctl.analysis import rms
 from suspctl.design import (
     LimitSet,
-    comfort_band,
     hinf_state_feedback,
     invariant_point_bound,
     lqr_design,
@@ -82,9 +78,6 @@ LIMITS = LimitSet(stroke=STROKE, force=FORCE, tyre_load_ratio=1.0)
 ROAD_CLASS = {"quarter": "C", "full": "B"}
 STRESS_CLASS = {"full": "C"}
 HINF_MARGIN = 0.05  # the H-inf design's gamma above the Riccati optimum (relative)
-# the H-inf comfort weight's band [Hz] (Butterworth: 2nd-order high-pass, 4th-order
-# low-pass): the body band ISO 2631 weights, not the wheel-hop invariant point (~13 Hz)
-COMFORT_BAND = (0.5, 8.0)
 ZETA_SKY = 0.7
 WASHOUT = 2.0  # s, washout on the absolute attitude of PD and SAS (no static force)
 # a scale at which the family has no (stable, solvable) design counts as infeasible
@@ -140,11 +133,8 @@ def families_for(params, label, fast):
         return hinf_state_feedback(hp, dist, hinf_weights(model, s), method="riccati",
                                    gamma_margin=HINF_MARGIN)
 
-    note = ("z = [sqrt(ρ)·W_c(s)·body accelerations; travel/stroke; tyre deflection/static "
-            "deflection; force/F_max] (the LQR's weighted output with its comfort term "
-            f"band-limited: W_c a Butterworth band-pass {COMFORT_BAND[0]:g}-"
-            f"{COMFORT_BAND[1]:g} Hz, 2nd-order high-pass, 4th-order low-pass, unit gain in "
-            "the body band, whose states the controller carries), from the road velocity"
+    note = ("z = [sqrt(ρ)·body accelerations; travel/stroke; tyre deflection/static "
+            "deflection; force/F_max] (the LQR's weighted output), from the road velocity"
             + ("" if label == "quarter" else " under each wheel (deflection coordinates: "
                "no static force after a road step)")
             + f"; ρ = scale; the central H∞ controller at γ = (1 + {HINF_MARGIN:g})·γ* "
@@ -157,16 +147,10 @@ def families_for(params, label, fast):
 
 
 def hinf_weights(model, comfort: float) -> dict:
-    """The H∞ performance channel: the square roots of the LQR's Bryson weights, the
-    comfort term (``sqrt(comfort)`` on each body acceleration) band-limited by
-    :func:`~suspctl.design.comfort_band` to ``COMFORT_BAND``, and 1/F_max on every
-    force."""
+    """The H∞ performance channel: the square roots of the LQR's Bryson weights
+    (comfort ``comfort`` on each body acceleration) and 1/F_max on every force."""
     w = {k: float(np.sqrt(v)) for k, v in
          rules.bryson_weights(model, STROKE, comfort=comfort).items()}
-    band = comfort_band(*COMFORT_BAND)
-    for k in list(w):
-        if k in ("heave_acc", "pitch_acc", "roll_acc"):
-            w[k] = w[k] * band
     w["force"] = 1.0 / FORCE
     return w
 
@@ -320,7 +304,31 @@ def main(out_dir="reports", fast: bool = False):
                 rep.compare(f"hinf.{label}.gamma_achieved",
                             f"H∞ ({label} car): achieved closed-loop H∞ norm (at "
                             f"{design.peak_frequency_hz:.3g} Hz)", "-", design.gamma_achieved)
-                add_hinf_gamma(rep, label, params, design, scale, build)
+                floor_text = ""
+                if label == "quarter":
+                    floor = invariant_point_bound(params, weight=float(np.sqrt(scale)))
+                    rep.compare("hinf.quarter.gamma_floor", "H∞ (quarter car): invariant-point "
+                                "floor of the channel, sqrt(ρ)·k_t/(m_s ω_t) at the wheel-hop "
+                                f"frequency {floor['frequency_hz']:.4g} Hz (no force between "
+                                "body and wheel moves it)", "-", floor["bound"])
+                    above = g_opt / floor["bound"] - 1
+                    floor_text = (
+                        f" Its floor, the body-acceleration term alone at the invariant "
+                        f"point ({floor['frequency_hz']:.4g} Hz), is {floor['bound']:.4g}; "
+                        f"the optimum is {100 * above:.2g} % above it. "
+                        + ("The channel's other terms set the worst case, so the tuning "
+                           "decides γ." if above > 0.01 else
+                           "At the tuned comfort weight the invariant point sets the worst "
+                           "case, so γ says little beyond the floor; the design is still one "
+                           "controller (the central one at the margin above γ*, a smooth "
+                           "function of ρ and the weights), and the tuning shows in the rows "
+                           "above, not in γ."))
+                rep.text(f"H∞ ({label} car): certified γ = {design.gamma_lmi:.5g} (the Riccati "
+                         f"optimum γ* = {g_opt:.5g} plus {HINF_MARGIN:.0%}), achieved "
+                         f"{design.gamma_achieved:.5g} at {design.peak_frequency_hz:.3g} Hz: "
+                         "the worst-case gain from road velocity [m/s] to the normalised "
+                         "vector [sqrt(ρ)·acceleration, travel/stroke, tyre deflection/static "
+                         "deflection, force/F_max]." + floor_text)
             status = "within" if check.within else "outside: " + ", ".join(check.failing)
             rows.append((family, m["rms_heave_acc"], m["rms_travel"], m["rms_tyre_load_ratio"],
                          check.peak_tyre_load_ratio, check.peak_travel, m["peak_force"], status,
@@ -399,43 +407,6 @@ def main(out_dir="reports", fast: bool = False):
                  "nonlinear car (tyre lift-off, stops, actuator limits and lag) " + verdict)
         add_implementation(rep, label, loops, sc, duration, fast)
     return rep.write(out_dir)
-
-
-def add_hinf_gamma(rep, label, params, design, scale, build):
-    """What the H∞ design's γ measures, against its floor (quarter car: the wheel-hop
-    invariant point through the comfort weight) and at half and twice the tuned scale
-    (the tuning moves γ: the design is not pinned to a floor)."""
-    g_opt = design.info["gamma_optimal"]
-    neighbours = [build(f * scale).info["gamma_optimal"] for f in (0.5, 2.0)]
-    text = (f"H∞ ({label} car): certified γ = {design.gamma_lmi:.5g} (the Riccati optimum "
-            f"γ* = {g_opt:.5g} plus {HINF_MARGIN:.0%}), achieved {design.gamma_achieved:.5g} "
-            f"at {design.peak_frequency_hz:.3g} Hz. γ is the worst-case gain from road "
-            "velocity [m/s] to the normalised vector [sqrt(ρ)·W_c·body accelerations, "
-            "travel/stroke, tyre deflection/static deflection, force/F_max], W_c the "
-            f"comfort band-pass {COMFORT_BAND[0]:g}-{COMFORT_BAND[1]:g} Hz: 1/γ m/s is the "
-            "amplitude of the sinusoidal road velocity that, at the worst frequency, brings "
-            "that vector to unit size. At half and twice the tuned ρ the optimum is "
-            f"γ* = {neighbours[0]:.5g} and {neighbours[1]:.5g}: the tuning moves γ.")
-    if label == "quarter":
-        floor = invariant_point_bound(params, weight=float(np.sqrt(scale))
-                                      * comfort_band(*COMFORT_BAND))
-        rep.compare("hinf.quarter.gamma_floor", "H∞ (quarter car): invariant-point floor of "
-                    "the channel, sqrt(ρ)·|W_c|·k_t/(m_s ω_t) at the wheel-hop frequency "
-                    f"{floor['frequency_hz']:.4g} Hz (no force between body and wheel moves "
-                    "it)", "-", floor["bound"])
-        passed = floor["bound"] / invariant_point_bound(params, float(np.sqrt(scale)))["bound"]
-        text += (f" Its floor, the weighted body acceleration at the invariant point "
-                 f"({floor['frequency_hz']:.4g} Hz, where no force between body and wheel "
-                 f"moves it; the comfort weight passes {passed:.3g} of it), is "
-                 f"{floor['bound']:.4g}: γ* is {g_opt / floor['bound']:.3g} times the floor, "
-                 "so the in-band trade-off, not the invariant point, sets it.")
-    else:
-        text += (" (A full car has no controller-independent floor of this kind: at one "
-                 "wheel's hop frequency the other corners' forces still move the body.)")
-    rep.text(text + " The price of a γ that measures the design: body acceleration above "
-             f"{COMFORT_BAND[1]:g} Hz is weighted little, so the unweighted RMS body "
-             "acceleration of the table counts wheel-hop content this design does not try "
-             "to reduce (weighting it puts γ back on the invariant point).")
 
 
 #: the sensor set of the ``D.C.estimated.rms_heave_acc`` ids: body accelerometers and

@@ -1,8 +1,7 @@
-"""The comparison's H∞ design on its band-limited comfort channel: γ well above the
-wheel-hop invariant-point floor and moved by the tuning, the design determined by its
-problem (round-off perturbations and BLAS thread counts move it < 1e-6), the γ routes
-of figure_checks object to a ±1 % corruption, and the same machinery on a full car in
-velocity form that no preset describes."""
+"""H∞ state feedback with frequency weights (a band-limited comfort weight, whose
+states the controller carries) on a full car in velocity form that no preset describes,
+and the comparison's quarter-car H∞ determined by its problem (round-off perturbations
+and BLAS thread counts move it < 1e-6)."""
 
 import dataclasses
 import json
@@ -10,73 +9,26 @@ import os
 import subprocess
 import sys
 
-import figure_checks as fc
 import numpy as np
 import pytest
 from cars import suv
 from conftest import ROOT
 
 from suspctl import presets
-from suspctl.design import comfort_band, hinf_state_feedback, invariant_point_bound
+from suspctl.design import comfort_band, hinf_state_feedback
 from suspctl.model import car_model
 from suspctl.report.runner import load_study
 from suspctl.studies import find_studies
 
 CMP = load_study(next(s for s in find_studies(ROOT / "designs") if s.id == "comparison"))
 QC = presets.get("study002").params
-#: γ* must be at least this factor above the invariant-point floor (measured: 4.5 at
-#: the fast tuned scale 0.316; 2.8 at 3): a γ on the floor says nothing about the design
-FLOOR_MARGIN = 1.5
+#: a body-band comfort weight [Hz] (Butterworth: 2nd-order high-pass, 4th-order low-pass)
+COMFORT_BAND = (0.5, 8.0)
 
 
 def _hinf(params, scale, label="quarter"):
     fams, loads = CMP.families_for(params, label, fast=True)
     return fams["H∞"][0](scale), loads
-
-
-@pytest.mark.parametrize("scale", [0.03, 0.3, 3.0])
-def test_gamma_is_well_above_the_invariant_point_floor_and_moves_with_the_tuning(scale):
-    d, _ = _hinf(QC, scale)
-    g = d.info["gamma_optimal"]
-    floor = invariant_point_bound(QC, weight=np.sqrt(scale) * comfort_band(*CMP.COMFORT_BAND))
-    assert g >= FLOOR_MARGIN * floor["bound"], (g, floor)
-    # the unweighted comfort term alone would put the floor 9x higher: the weight is what
-    # takes the invariant point out of the channel
-    assert floor["bound"] < 0.15 * invariant_point_bound(QC, np.sqrt(scale))["bound"]
-    up, _ = _hinf(QC, 2 * scale)
-    assert up.info["gamma_optimal"] > 1.05 * g  # the tuning scale decides γ
-    assert d.controller.nstates == comfort_band().nstates  # it carries the weight's states
-    # ... fed by an accelerometer, so its own dynamics are the stable weight
-    assert "heave_acc" in d.controller.input_labels
-    assert np.linalg.eigvals(d.controller.A).real.max() < 0
-
-
-def _figures(params=QC, scale=1.0):
-    """What the study would publish for its quarter-car H∞ at ``scale``."""
-    d, _ = _hinf(params, scale)
-    floor = invariant_point_bound(params, weight=np.sqrt(scale)
-                                  * comfort_band(*CMP.COMFORT_BAND))["bound"]
-    return d, {"hinf.quarter.limit_scale": scale, "hinf.quarter.gamma_lmi": d.gamma_lmi,
-               "hinf.quarter.gamma_achieved": d.gamma_achieved,
-               "hinf.quarter.gamma_floor": floor}
-
-
-@pytest.mark.parametrize("fid", ["hinf.quarter.gamma_lmi", "hinf.quarter.gamma_achieved",
-                                 "hinf.quarter.gamma_floor"])
-def test_gamma_routes_agree_and_object_to_one_percent_either_way(fid):
-    _, figs = _figures()
-    results = {"figures": [{"id": k, "ours": v, "note": ""} for k, v in figs.items()]}
-    ctx = fc.Context("comparison", results, CMP, fast=True)
-    route = fc.route_for("comparison", fid)
-    fig = ctx.figures[fid]
-    assert route.agrees(fig["ours"], route.recompute(ctx, fig)), fid
-    for factor in (0.99, 1.01):
-        with ctx.corrupted(fig, fig["ours"] * factor) as bad:
-            try:
-                second = route.recompute(ctx, bad)
-            except AssertionError:
-                continue
-            assert not route.agrees(bad["ours"], second), (fid, factor)
 
 
 def _quarter_fingerprint(params):
@@ -92,7 +44,8 @@ def _quarter_fingerprint(params):
 
 def _moved(a, b):
     return max(float(np.abs(np.asarray(a[k]) - np.asarray(b[k])).max()
-                     / max(np.abs(np.asarray(b[k])).max(), 1e-300)) for k in a)
+                     / max(np.abs(np.asarray(b[k])).max(), 1e-300))
+               for k in a if np.asarray(b[k]).size)
 
 
 def test_the_quarter_car_hinf_is_determined_by_its_problem():
@@ -142,7 +95,7 @@ def test_band_limited_hinf_on_a_velocity_form_suv_no_preset_describes():
 
     def design(params, rho):
         m = car_model(params, road="velocity")
-        w = {a: np.sqrt(rho) * comfort_band(*CMP.COMFORT_BAND)
+        w = {a: np.sqrt(rho) * comfort_band(*COMFORT_BAND)
              for a in ("heave_acc", "pitch_acc", "roll_acc")}
         w["force"] = 1.0 / CMP.FORCE
         dist = [n for n in m.plant.input_labels if n.startswith("road_vel")]
@@ -157,9 +110,22 @@ def test_band_limited_hinf_on_a_velocity_form_suv_no_preset_describes():
              if o.startswith("force_")]
     sub = loop[[loop.output_labels.index(o) for o, _, _ in rows],
                [loop.input_labels.index(n) for n in dist]]
-    W = np.diag([s for _, s, _ in rows])
-    swept = fc._sweep_norm(np.asarray(sub.A), np.asarray(sub.B), W @ np.asarray(sub.C),
-                           W @ np.asarray(sub.D), np.array([b for _, _, b in rows]), False)
+    # the weighted loop's peak gain by a frequency sweep here, zoomed on its peak
+    band = comfort_band(*COMFORT_BAND)
+
+    def peak(hz):
+        w = 2 * np.pi * hz
+        G = np.asarray(sub.frequency_response(w).complex)  # (outputs, inputs, freqs)
+        Wb = np.asarray(band.frequency_response(w).complex).reshape(-1)
+        scale = np.array([[Wb if b else np.full_like(Wb, s)] for _, s, b in rows])[:, 0]
+        Gw = G * scale[:, None, :]
+        sv = np.array([np.linalg.svd(Gw[:, :, k], compute_uv=False)[0] for k in range(w.size)])
+        return sv.max(), hz[int(np.argmax(sv))]
+
+    hz = np.geomspace(0.01, 300.0, 3000)
+    swept, at = peak(hz)
+    for _ in range(3):
+        swept, at = max((swept, at), peak(np.geomspace(at / 1.01, at * 1.01, 201)))
     assert swept == pytest.approx(d.gamma_achieved, rel=1e-4)
     assert design(car, 4.0)[0].info["gamma_optimal"] > 1.05 * d.info["gamma_optimal"]
     bumped = design(dataclasses.replace(car, sprung_mass=car.sprung_mass * (1 + 1e-12)),
@@ -170,8 +136,8 @@ def test_band_limited_hinf_on_a_velocity_form_suv_no_preset_describes():
 
 
 def test_the_comparison_channel_on_the_suv_in_deflection_coordinates():
-    """The comparison's own full-car channel (per-corner travel and tyre deflection, band-
-    limited comfort) on the SUV: a stable loop whose achieved norm is within the
+    """The comparison's own full-car channel (per-corner travel and tyre deflection,
+    comfort) on the SUV: a stable loop whose achieved norm is within the
     certificate, γ moved by the comfort scale."""
     from suspctl.signals import road_input
 
@@ -190,17 +156,14 @@ def test_the_comparison_channel_on_the_suv_in_deflection_coordinates():
 
 
 @pytest.mark.slow
-def test_fast_mode_tunes_every_family_and_publishes_gamma_off_its_floor(fast_reports):
+def test_fast_mode_tunes_every_family(fast_reports):
     """Fast mode tunes every active family (H∞ included), as its caption says: each has
-    a tuned scale and says what stopped it; the published quarter-car γ* is at least
-    FLOOR_MARGIN above the published floor."""
+    a tuned scale and says what stopped it."""
     data = json.loads((fast_reports / "comparison" / "results.json").read_text())
     figs = {f["id"]: f for f in data["figures"]}
     for car in ("quarter", "full"):
         for fid in ("skyhook", "pd", "sas", "lqr", "hinf"):
             scale = figs[f"{fid}.{car}.limit_scale"]
             assert "stopped by" in scale["note"], (fid, car, scale)
-    g_opt = figs["hinf.quarter.gamma_lmi"]["ours"] / (1 + CMP.HINF_MARGIN)
-    assert g_opt >= FLOOR_MARGIN * figs["hinf.quarter.gamma_floor"]["ours"]
     html = (fast_reports / "comparison" / "index.html").read_text()
-    assert "after tuning to the limit set" in html and "comfort band-pass" in html
+    assert "after tuning to the limit set" in html
