@@ -237,8 +237,9 @@ def main(out_dir="reports", fast: bool = False):
         "simulation on the ranking road.",
         "Each active family is one-parameter (its scale) and tuned in both modes by "
         "suspctl.design.tune_to_limits on the ranking road: log grid over the scale's range, "
-        "bisection next to the first infeasible point, the most comfortable feasible "
-        "member kept. Tuning and ranking use the same road, so the ranking says which "
+        "bisection next to the first infeasible point or, where comfort has its own "
+        "optimum inside the limits, as many steps narrowing it between its neighbours; "
+        "the most comfortable feasible member kept. Tuning and ranking use the same road, so the ranking says which "
         "family does best when allowed exactly these limits on it. 'Stopped by' says why "
         "the search ended: a limit that the next, more aggressive member breaks; an "
         "interior comfort optimum (the members on both sides are feasible and less "

@@ -78,6 +78,59 @@ def test_tune_to_limits_says_when_the_limits_did_not_decide():
     assert none.stopped_by == "no feasible member"
 
 
+class _Member:
+    """A stand-in family member: the protocol's attributes and its scale."""
+
+    def __init__(self, scale):
+        self.scale, self.controller, self.closed_loop = scale, None, None
+
+    def close(self, plant):
+        return None
+
+
+class _KnownComfort:
+    """Limits whose check is a known function of the scale: comfort best at ``best``
+    (RMS 1 + (log10 s - log10 best)²) and, optionally, the force limit broken above
+    ``force_above``."""
+
+    def __init__(self, best, force_above=np.inf):
+        self.best, self.force_above = best, force_above
+
+    def check(self, member, scenario, static_loads=None):
+        from suspctl.design import LimitCheck
+
+        s = member.scale
+        rms_value = 1.0 + (np.log10(s) - np.log10(self.best)) ** 2
+        ok = s <= self.force_above
+        return LimitCheck(0.01, 0.5, s, rms_value, ok, () if ok else ("force",),
+                          0.5 if ok else 2.0)
+
+
+@pytest.mark.parametrize("best", [0.05, 0.4, 2.7, 13.0])
+def test_tune_to_limits_narrows_an_interior_optimum_between_grid_points(best):
+    # grid points 10^(-3 + 1.25 k): the optimum lies between them, not on one
+    grid_only = tune_to_limits(_Member, _KnownComfort(best), ROAD, LOADS, bounds=(1e-3, 1e2),
+                               grid=5, refine=0)
+    tuned = tune_to_limits(_Member, _KnownComfort(best), ROAD, LOADS, bounds=(1e-3, 1e2),
+                           grid=5, refine=8)
+    assert tuned.stopped_by == grid_only.stopped_by == "interior optimum"
+    grid_error = abs(np.log10(grid_only.scale / best))
+    assert grid_error > 0.05  # the case is one the grid alone gets wrong
+    # eight narrowing steps: within a small fraction of the grid's 1.25 decades
+    assert abs(np.log10(tuned.scale / best)) < grid_error / 4
+    assert tuned.check.rms_heave_acc < grid_only.check.rms_heave_acc
+    assert len(tuned.history) == 5 + 8  # one evaluation per step
+
+
+def test_tune_to_limits_stops_at_a_limit_before_the_comfort_optimum():
+    # comfort would be best at 5.0, but force breaks above 3.0: the search bisects up to
+    # the limit from below and names it (the nearest evaluated member above is infeasible)
+    tuned = tune_to_limits(_Member, _KnownComfort(5.0, force_above=3.0), ROAD, LOADS,
+                           bounds=(1e-3, 1e2), grid=5, refine=10)
+    assert tuned.within and 2.9 < tuned.scale <= 3.0
+    assert tuned.stopped_by == "limit" and tuned.binding == ("force",)
+
+
 def test_tune_to_limits_says_when_no_member_is_inside():
     tuned = tune_to_limits(lambda s: skyhook_design(plant(QC), 1000.0 * s),
                            LimitSet(stroke=0.08, force=2500.0, tyre_load_ratio=0.01),

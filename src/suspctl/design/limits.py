@@ -284,7 +284,8 @@ def tune_to_limits(build: Callable[[float], object], limits: LimitSet, scenario,
         Grid points (>= 2).
     refine : int
         Bisection steps between the best feasible grid point and its infeasible
-        neighbour.
+        neighbour; where no limit stopped it (an interior comfort optimum), as many
+        steps narrowing the bracket of its evaluated neighbours around it.
     no_design : tuple of exception types
         Errors of ``build`` that mean "no design at this scale" (e.g.
         :class:`~suspctl.errors.InfeasibleDesignError`); such scales count as
@@ -339,11 +340,9 @@ def tune_to_limits(build: Callable[[float], object], limits: LimitSet, scenario,
                              "no feasible member", (), {"wall_s": time.perf_counter() - start})
     i = min(feasible, key=lambda k: checks[k].rms_heave_acc)
     best_s, best_c = scales[i], checks[i]
-    broken = {}  # side -> the limits failing at the nearest infeasible scale on that side
     for j in (i - 1, i + 1):  # refine towards an infeasible neighbour
         if 0 <= j < len(scales) and not checks[j].within:
             a, b = best_s, scales[j]
-            failing_b = checks[j].failing
             for _ in range(refine):
                 m = float(np.sqrt(a * b))
                 c = evaluate(m)
@@ -352,22 +351,67 @@ def tune_to_limits(build: Callable[[float], object], limits: LimitSet, scenario,
                         best_s, best_c = m, c
                     a = m
                 else:
-                    b, failing_b = m, c.failing
-            broken[j - i] = (a, failing_b)
+                    b = m
     near = _near_bound(best_s, lo, hi)
-    # the limits decided it when the chosen member is the last feasible one before an
-    # infeasible member (the more aggressive side first); otherwise comfort has its own
-    # minimum inside the limits
-    against = [f for side in (1, -1) if side in broken and broken[side][0] == best_s
-               for f in [broken[side][1]]]
+    # the limits decided it when the chosen member's nearest evaluated neighbour is
+    # infeasible (the more aggressive side first); otherwise comfort has its own
+    # minimum inside the limits, which is narrowed down between its neighbours
+    against = _limits_against(history, best_s)
+    if not against and not near:
+        best_s, best_c = _narrow_interior(evaluate, history, best_s, best_c, refine)
+        near = _near_bound(best_s, lo, hi)
+        against = _limits_against(history, best_s)
     if against:
-        stopped, binding = "limit", tuple(against[0])
+        stopped, binding = "limit", tuple(against)
     elif near:
         stopped, binding = ("upper bound" if best_s >= hi / 1.01 else "lower bound"), ()
     else:
         stopped, binding = "interior optimum", ()
     return TunedToLimits(best_s, designs[best_s], best_c, True, near, history, stopped,
                          binding, {"wall_s": time.perf_counter() - start})
+
+
+def _narrow_interior(evaluate, history, best_s, best_c, steps):
+    """An interior comfort optimum located between its evaluated neighbours.
+
+    The bracket is the nearest evaluated scale on each side of ``best_s`` (both less
+    comfortable or infeasible); each step tries the geometric midpoint of its wider half
+    and keeps the half that holds the best feasible member (golden-section style, one
+    evaluation per step), so the optimum is found to the bracket's final width, not the
+    grid's."""
+    below = [s for s, _ in history if s < best_s]
+    above = [s for s, _ in history if s > best_s]
+    if not below or not above:
+        return best_s, best_c
+    a, b = max(below), min(above)
+    for _ in range(steps):
+        wide_up = np.log(b / best_s) >= np.log(best_s / a)
+        m = float(np.sqrt(best_s * b) if wide_up else np.sqrt(a * best_s))
+        c = evaluate(m)
+        if c.within and c.rms_heave_acc < best_c.rms_heave_acc:
+            if wide_up:
+                a = best_s
+            else:
+                b = best_s
+            best_s, best_c = m, c
+        elif wide_up:
+            b = m
+        else:
+            a = m
+    return best_s, best_c
+
+
+def _limits_against(history, best_s) -> tuple:
+    """The limits failed by the nearest evaluated member on either side of ``best_s``
+    (the more aggressive side first); empty when both are feasible or absent."""
+    for side in (1, -1):
+        others = [(s, c) for s, c in history if side * (s - best_s) > 0]
+        if others:
+            _, c = min(others, key=lambda sc: abs(sc[0] - best_s))
+            c = _NO_DESIGN if c is None else c
+            if not c.within:
+                return tuple(c.failing)
+    return ()
 
 
 # internal stand-in for a scale without a design: never feasible, never the closest
