@@ -187,19 +187,9 @@ def metrics(res, loads):
             "peak_force": max((float(np.abs(res[n]).max()) for n in force), default=0.0)}
 
 
-STOP_WORDS = {"limit": "a limit binds: {}", "interior optimum": "interior comfort optimum "
-              "(more gain is less comfortable before any limit binds)",
-              "upper bound": "the family's reach (best at the top of its range)",
-              "lower bound": "the family's reach (best at the bottom of its range)",
-              "no feasible member": "no member inside the limits"}
-LIMIT_WORDS = {"travel": "stroke", "tyre_load_ratio": "tyre load", "force": "force",
-               "no design": "no design beyond"}
-
-
 def stop_text(tuned) -> str:
     """What stopped one family's tuning, in words."""
-    return STOP_WORDS[tuned.stopped_by].format(
-        ", ".join(LIMIT_WORDS.get(b, b) for b in tuned.binding))
+    return tuned.reason
 
 
 def scenario_for(params, label, road_class, duration):

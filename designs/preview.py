@@ -63,10 +63,6 @@ HOLDS = 0.05  # nonlinear peak within 5 % of the linear one: the linear verdict 
 #: the comfort scale's search range of every active family (scale 1: the weights above)
 BOUNDS = (1e-3, 1e4)
 ACTIVE = ("lqr", "preview", "wheelbase_preview", "mpc")
-STOP_WORDS = {"limit": "a limit binds: {}", "interior optimum": "interior comfort optimum",
-              "upper bound": "the top of its comfort range",
-              "lower bound": "the bottom of its comfort range",
-              "no feasible member": "no member inside the limits"}
 
 
 def weights(label: str, comfort: float = 1.0) -> dict:
@@ -162,10 +158,7 @@ def stop_text(tuned) -> str:
     """What stopped one family's tuning, in words."""
     if tuned is None:
         return "not tuned (no parameter)"
-    words = {"travel": "travel", "tyre_load_ratio": "tyre load", "force": "force",
-             "no design": "no design beyond"}
-    return STOP_WORDS[tuned.stopped_by].format(", ".join(words.get(b, b)
-                                                          for b in tuned.binding))
+    return tuned.reason
 
 
 def corner_signals(res, params, R, dt) -> dict:

@@ -59,6 +59,7 @@ def test_tune_to_limits_stops_where_a_limit_becomes_active():
     assert tuned.check == limits.check(tuned.design, ROAD, LOADS)
     # it says so: a limit stopped it, the force
     assert tuned.stopped_by == "limit" and tuned.binding == ("force",)
+    assert tuned.reason == "a limit binds: force"  # the words every report prints
 
 
 def test_tune_to_limits_says_when_the_limits_did_not_decide():
@@ -136,6 +137,7 @@ def test_tune_to_limits_says_when_no_member_is_inside():
                            LimitSet(stroke=0.08, force=2500.0, tyre_load_ratio=0.01),
                            ROAD, LOADS, bounds=(0.1, 10.0), grid=3, refine=1)
     assert not tuned.within and "tyre_load_ratio" in tuned.check.failing
+    assert tuned.reason == "no member inside the limits"
     with pytest.raises(ValueError, match="bounds"):
         tune_to_limits(lambda s: None, LimitSet(0.08, 2500.0), ROAD, LOADS, bounds=(1.0, 1.0))
 

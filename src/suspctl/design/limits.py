@@ -236,6 +236,14 @@ class TunedToLimits:
     timings: dict = field(default_factory=dict, compare=False)
 
     @property
+    def reason(self) -> str:
+        """What stopped the search, in words (as a report prints it), e.g.
+        ``"a limit binds: tyre load"`` or ``"interior comfort optimum (more gain is less
+        comfortable before any limit binds)"``."""
+        limits = ", ".join(_LIMIT_WORDS.get(b, b) for b in self.binding)
+        return _STOP_WORDS.get(self.stopped_by, self.stopped_by).format(limits)
+
+    @property
     def controller(self):
         """The chosen design's controller."""
         return self.design.controller
@@ -413,6 +421,15 @@ def _limits_against(history, best_s) -> tuple:
                 return tuple(c.failing)
     return ()
 
+
+_STOP_WORDS = {"limit": "a limit binds: {}",
+               "interior optimum": "interior comfort optimum (more gain is less "
+                                   "comfortable before any limit binds)",
+               "upper bound": "the family's reach (best at the top of its range)",
+               "lower bound": "the family's reach (best at the bottom of its range)",
+               "no feasible member": "no member inside the limits"}
+_LIMIT_WORDS = {"travel": "travel", "tyre_load_ratio": "tyre load", "force": "force",
+                "no design": "no design beyond"}
 
 # internal stand-in for a scale without a design: never feasible, never the closest
 _NO_DESIGN = LimitCheck(float("inf"), float("inf"), float("inf"), float("inf"), False,

@@ -201,7 +201,7 @@ def add_preview_rows(rep, label: str, params, scenario, limits, loads: dict,
                     "holds on the road, else 0", "-", 1.0 if check.within else 0.0,
                     note="" if check.within else "outside the limits ("
                     + ", ".join(check.failing) + "): not ranked")
-        stopped = tuned.stopped_by + (f" ({', '.join(tuned.binding)})" if tuned.binding else "")
+        stopped = tuned.reason
         rep.compare(f"{fid}.{label}.limit_scale", f"{name} ({label} car): tuned comfort "
                     "scale of the family", "-", tuned.scale,
                     note=("on a search bound; " if tuned.on_bound else "")
