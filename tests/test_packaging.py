@@ -308,3 +308,24 @@ def test_the_readme_names_functions_that_exist():
                 assert hasattr(obj, attr), f"README names {name}: no {attr!r}"
                 obj = getattr(obj, attr)
             break
+
+
+def _modules_without_a_job_line(root):
+    """Modules under ``root`` whose docstring's first line does not say what they do
+    (no docstring, or a first line under 20 characters such as ``"Helpers."``)."""
+    import ast
+
+    out = []
+    for path in sorted(root.rglob("*.py")):
+        doc = ast.get_docstring(ast.parse(path.read_text(encoding="utf-8"))) or ""
+        if len(doc.strip().split("\n")[0]) < 20:
+            out.append(str(path.relative_to(root)))
+    return out
+
+
+def test_every_module_says_its_one_job_in_its_first_line(tmp_path):
+    assert _modules_without_a_job_line(SRC) == []
+    (tmp_path / "bare.py").write_text("x = 1\n")
+    (tmp_path / "vague.py").write_text('"""Helpers."""\n')
+    (tmp_path / "fine.py").write_text('"""Exact simulation of linear plants."""\n')
+    assert _modules_without_a_job_line(tmp_path) == ["bare.py", "vague.py"]
