@@ -12,13 +12,12 @@ from suspctl import presets
 from suspctl.design import lqr_design, rules, skyhook_design
 from suspctl.errors import SampleTimeError
 from suspctl.implement import estimated_design, sensor_set
-from suspctl.implement.rates import ideal_metrics, sampled_metrics
+from suspctl.implement.rates import ideal_metrics, sampled_metrics, stability_limit
 from suspctl.implement.sampled import (
     road_table,
     sampled_design,
     sensor_plant,
     simulate_discrete,
-    stability_limit,
 )
 from suspctl.model import car_model
 from suspctl.plants import plant

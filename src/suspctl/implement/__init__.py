@@ -30,13 +30,13 @@ from .rates import (
     sampled_metrics,
     slowest_rate_on_grid,
     slowest_rate_within,
+    stability_limit,
 )
 from .sampled import (
     METRICS,
     SampledDesign,
     road_table,
     sampled_design,
-    stability_limit,
 )
 from .sampled_estimated import sampled_estimated_design
 from .sensors import (

@@ -1,18 +1,20 @@
 """How slow a sampled design may run: its figures against the ideal design's, rate by
 rate (a grid from 10 kHz down, or a bisection), and where the loop goes unstable
-(:func:`~suspctl.implement.sampled.stability_limit`)."""
+(:func:`stability_limit`)."""
 
 from __future__ import annotations
+
+import itertools
 
 import numpy as np
 
 from ..errors import SampleTimeError
 from ..signals import base_of
 from ..sim import simulate, time_vector
-from .sampled import METRICS, SampledDesign, road_table, sampled_design, stability_limit
+from .sampled import METRICS, SampledDesign, road_table, sampled_design
 
 __all__ = ["ideal_metrics", "sampled_metrics", "slowest_rate_within", "rate_grid",
-           "slowest_rate_on_grid"]
+           "slowest_rate_on_grid", "stability_limit"]
 
 
 
@@ -276,3 +278,60 @@ def slowest_rate_on_grid(design, road, duration: float, tolerance: float = 0.05,
             "next_rate_hz": float("nan"), "next_outcome": "end of grid", "next_figures": None,
             "reference": ref, "rates": grid, "unstable_rate_hz": 0.0}
 
+
+def _stable_at(design, dt, delay, anti_alias_hz, method) -> bool:
+    return sampled_design(design, dt, delay, anti_alias_hz, method,
+                          check_stable=False).is_stable()
+
+
+def stability_limit(design, delay: int = 0, anti_alias_hz: float | None = None,
+                    method: str = "zoh", dt_min: float = 1e-5, dt_max: float = 1.0,
+                    rtol: float = 1e-3, per_decade: int = 24) -> float:
+    """The sample time at which the sampled loop goes unstable [s] (bisection).
+
+    Parameters
+    ----------
+    design : DesignResult
+        The continuous design.
+    delay : int
+        Computation delay [samples].
+    anti_alias_hz : float, optional
+        Anti-aliasing cut-off [Hz].
+    method : {"zoh", "tustin"}
+        Controller discretisation.
+    dt_min, dt_max : float
+        Search range [s]; ``dt_min`` must be stable.
+    rtol : float
+        Relative width of the final bracket.
+    per_decade : int
+        Points per decade of the scan that brackets the first unstable sample time
+        (a band of instability narrower than one step, ~10 %, can be missed).
+
+    Returns
+    -------
+    float
+        The shortest unstable sample time found (``inf`` if stable up to ``dt_max``).
+
+    Raises
+    ------
+    SampleTimeError
+        Already unstable at ``dt_min``.
+    """
+    if not _stable_at(design, dt_min, delay, anti_alias_hz, method):
+        raise SampleTimeError(f"{design.name} is unstable even at dt = {dt_min:g} s")
+    # a log grid, not doubling: a loop can be unstable in a band of sample times only
+    grid = np.geomspace(dt_min, dt_max, int(np.ceil(per_decade * np.log10(dt_max / dt_min))) + 1)
+    lo = hi = None
+    for a, b in itertools.pairwise(grid):
+        if not _stable_at(design, b, delay, anti_alias_hz, method):
+            lo, hi = a, b
+            break
+    if hi is None:
+        return float("inf")
+    while hi / lo - 1 > rtol:
+        mid = np.sqrt(lo * hi)
+        if _stable_at(design, mid, delay, anti_alias_hz, method):
+            lo = mid
+        else:
+            hi = mid
+    return float(hi)

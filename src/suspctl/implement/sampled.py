@@ -25,7 +25,6 @@ stays within a tolerance (5 %) of the continuous design's, and
 
 from __future__ import annotations
 
-import itertools
 import time
 from dataclasses import dataclass, field
 
@@ -41,7 +40,7 @@ from .sensors import SENSOR_KINDS, with_sensor_outputs
 from .structure import silent_integrators, unstable_modes
 
 __all__ = ["SampledDesign", "sampled_design", "simulate_discrete", "road_table",
-           "stability_limit", "sensor_plant", "METRICS"]
+           "sensor_plant", "METRICS"]
 
 #: The figures compared between the ideal and the sampled loop: RMS body acceleration
 #: (comfort), the largest RMS travel and RMS dynamic tyre force over the corners, and
@@ -488,61 +487,3 @@ def sampled_design(design, dt: float, delay: int = 0, anti_alias_hz: float | Non
             f"of delay is unstable (|z| = {np.abs(bad).max():.4g} >= 1): dt is at or beyond "
             "the design's stability limit (suspctl.implement.stability_limit); sample faster")
     return result
-
-
-def _stable_at(design, dt, delay, anti_alias_hz, method) -> bool:
-    return sampled_design(design, dt, delay, anti_alias_hz, method,
-                          check_stable=False).is_stable()
-
-
-def stability_limit(design, delay: int = 0, anti_alias_hz: float | None = None,
-                    method: str = "zoh", dt_min: float = 1e-5, dt_max: float = 1.0,
-                    rtol: float = 1e-3, per_decade: int = 24) -> float:
-    """The sample time at which the sampled loop goes unstable [s] (bisection).
-
-    Parameters
-    ----------
-    design : DesignResult
-        The continuous design.
-    delay : int
-        Computation delay [samples].
-    anti_alias_hz : float, optional
-        Anti-aliasing cut-off [Hz].
-    method : {"zoh", "tustin"}
-        Controller discretisation.
-    dt_min, dt_max : float
-        Search range [s]; ``dt_min`` must be stable.
-    rtol : float
-        Relative width of the final bracket.
-    per_decade : int
-        Points per decade of the scan that brackets the first unstable sample time
-        (a band of instability narrower than one step, ~10 %, can be missed).
-
-    Returns
-    -------
-    float
-        The shortest unstable sample time found (``inf`` if stable up to ``dt_max``).
-
-    Raises
-    ------
-    SampleTimeError
-        Already unstable at ``dt_min``.
-    """
-    if not _stable_at(design, dt_min, delay, anti_alias_hz, method):
-        raise SampleTimeError(f"{design.name} is unstable even at dt = {dt_min:g} s")
-    # a log grid, not doubling: a loop can be unstable in a band of sample times only
-    grid = np.geomspace(dt_min, dt_max, int(np.ceil(per_decade * np.log10(dt_max / dt_min))) + 1)
-    lo = hi = None
-    for a, b in itertools.pairwise(grid):
-        if not _stable_at(design, b, delay, anti_alias_hz, method):
-            lo, hi = a, b
-            break
-    if hi is None:
-        return float("inf")
-    while hi / lo - 1 > rtol:
-        mid = np.sqrt(lo * hi)
-        if _stable_at(design, mid, delay, anti_alias_hz, method):
-            lo = mid
-        else:
-            hi = mid
-    return float(hi)
