@@ -1,5 +1,5 @@
-"""H-infinity synthesis by LMIs (cvxpy + clarabel), with the time-domain constraints
-real suspensions have, and every result checked independently.
+"""State-feedback H-infinity synthesis by LMIs (cvxpy + clarabel), with the time-domain
+constraints real suspensions have, and every result checked independently.
 
 State feedback (:func:`hinf_state_feedback`), bounded-real lemma in ``μ = γ²`` form
 with ``Q = P^-1``, ``Y = K Q``::
