@@ -381,7 +381,7 @@ def test_a_bad_out_of_robust_fails_before_the_study_loads(tmp_path, capsys):
 @pytest.mark.parametrize("address", ["garbage", "tcp://", "http://127.0.0.1:9",
                                      "tcp://host:99999", "tcp://a b:1", ""])
 def test_a_bad_scheduler_address_is_refused_up_front(address, capsys):
-    from suspctl.robustness.executor import check_address, connect
+    from suspctl.executor import check_address, connect
 
     with pytest.raises(InvalidAddressError, match="tcp://10.0.0.5:8786"):
         check_address(address)
@@ -396,7 +396,7 @@ def test_a_bad_scheduler_address_is_refused_up_front(address, capsys):
 
 @pytest.mark.parametrize("timeout", ["-1", "0", "nan", "inf", "abc"])
 def test_a_bad_timeout_is_refused_up_front(timeout, capsys):
-    from suspctl.robustness.executor import check_timeout
+    from suspctl.executor import check_timeout
 
     with pytest.raises(InvalidAddressError, match="above 0"):
         check_timeout(timeout)
@@ -416,10 +416,10 @@ def test_bad_samples_are_refused_up_front(samples, capsys):
 
 
 def test_a_closed_port_fails_at_once_and_shutdown_costs_nothing():
-    from suspctl.robustness.executor import connect
+    from suspctl.executor import connect
 
     code = (f"import sys, time; sys.path.insert(0, {str(SRC)!r})\n"
-            "from suspctl.robustness.executor import connect\n"
+            "from suspctl.executor import connect\n"
             "t0 = time.monotonic()\n"
             "try:\n    connect('tcp://127.0.0.1:9', timeout=10)\n"
             "except Exception as e:\n    print(type(e).__name__, time.monotonic() - t0)\n"
@@ -438,7 +438,7 @@ def test_a_closed_port_fails_at_once_and_shutdown_costs_nothing():
 _GARBAGE_SERVER = """
 import socket, sys, threading, time
 sys.path.insert(0, {src!r})
-from suspctl.robustness.executor import connect
+from suspctl.executor import connect
 server = socket.socket()
 server.bind(("127.0.0.1", 0))
 server.listen(8)
@@ -478,7 +478,7 @@ def test_a_port_that_is_no_scheduler_is_named_and_shutdown_does_not_wait():
 def test_shutdown_loggers_are_silenced_only_after_the_run():
     import logging
 
-    from suspctl.robustness.executor import SHUTDOWN_LOGGERS, quiet_shutdown
+    from suspctl.executor import SHUTDOWN_LOGGERS, quiet_shutdown
 
     comm = logging.getLogger("distributed.comm.tcp")
     with quiet_shutdown() as silence:

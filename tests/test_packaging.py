@@ -140,7 +140,10 @@ def test_the_import_check_sees_imports():
     assert "suspctl.plants.batch" in edges["suspctl.sim.batch"]
     assert any(w.endswith("(lazy)") for w in edges["suspctl.sim.response"]["suspctl.plotting"])
     assert "suspctl.analysis.modes" in edges["suspctl.design.result"]
-    assert "suspctl.robustness.executor" in edges["suspctl.uncertain.sampling"]
+    assert "suspctl.executor" in edges["suspctl.uncertain.sampling"]
+    # importing a submodule runs its parent packages' __init__: those are edges too
+    assert any("runs suspctl/design/__init__.py" in w
+               for w in edges["suspctl.report.preview_rows"]["suspctl.design"])
     assert len(edges) > 90 and sum(map(len, edges.values())) > 350
     # the PEP 562 loaders import by string: those edges count too
     assert any("(import_module)" in w for w in edges["suspctl"]["suspctl.sim"])
@@ -162,10 +165,42 @@ def test_the_layering_check_catches_a_loop_and_an_upward_lazy_import(tmp_path):
     assert any("suspctl.low.a (step 2) imports suspctl.high (step 3)" in p
                and "(lazy)" in p for p in problems), problems
     assert "import loop among suspctl.low.b, suspctl.low.c" in problems, problems
-    assert "import loop among suspctl.high, suspctl.low.a" in problems, problems
+    # (high imports suspctl.low.a, which runs suspctl/low/__init__.py on the way)
+    assert "import loop among suspctl.high, suspctl.low, suspctl.low.a" in problems, problems
     # and a module the sentence does not place
     problems = _layering_problems(edges, _layers("Data flows one way: `x` -> `y` -> `low` -> `other`. "))
     assert "the layering sentence does not say where suspctl.high stands" in problems
+
+
+def test_the_layering_check_sees_packages_run_on_the_way_and_imports_by_string(tmp_path):
+    """Importing ``suspctl.mid.leaf`` runs ``suspctl/mid/__init__.py``: a loop through it
+    is a loop; ``TYPE_CHECKING`` imports and imports by string (absolute, relative) count."""
+    pkg = tmp_path / "suspctl"
+    (pkg / "mid").mkdir(parents=True)
+    (pkg / "__init__.py").write_text("")
+    (pkg / "low.py").write_text("def f():\n    from .mid.leaf import g\n")  # leaf alone is low
+    (pkg / "mid" / "__init__.py").write_text("from .user import u\n")
+    (pkg / "mid" / "leaf.py").write_text("def g():\n    pass\n")
+    (pkg / "mid" / "user.py").write_text("from ..low import f\n\ndef u():\n    pass\n")
+    (pkg / "typed.py").write_text("from typing import TYPE_CHECKING\nif TYPE_CHECKING:\n"
+                                  "    from .high import h\n")
+    (pkg / "strings.py").write_text("import importlib\n\ndef s():\n"
+                                    "    importlib.import_module('suspctl.high')\n"
+                                    "    __import__('suspctl.mid.user')\n")
+    (pkg / "relative.py").write_text("import importlib\n\ndef r():\n"
+                                     "    importlib.import_module('.high', __package__)\n")
+    (pkg / "high.py").write_text("def h():\n    pass\n")
+    edges = IMPORT_GRAPH.graph(pkg)
+    assert "suspctl.mid" in edges["suspctl.low"]
+    assert "import loop among suspctl.low, suspctl.mid, suspctl.mid.user" in \
+        _layering_problems(edges, _layers("Data flows one way: `x` -> `y` -> `low`/`mid` -> `high`. "))
+    for module in ("typed", "strings", "relative"):
+        assert "suspctl.high" in edges[f"suspctl.{module}"], module
+    assert "suspctl.mid.user" in edges["suspctl.strings"]
+    problems = _layering_problems(edges, _layers(
+        "Data flows one way: `x` -> `typed`/`strings`/`relative` -> `low`/`mid` -> `high`. "))
+    assert any(p.startswith("suspctl.typed (step 1) imports suspctl.high") for p in problems)
+    assert any(p.startswith("suspctl.relative (step 1) imports suspctl.high") for p in problems)
 
 
 def test_the_package_docstring_states_the_same_layering():
@@ -329,3 +364,23 @@ def test_every_module_says_its_one_job_in_its_first_line(tmp_path):
     (tmp_path / "vague.py").write_text('"""Helpers."""\n')
     (tmp_path / "fine.py").write_text('"""Exact simulation of linear plants."""\n')
     assert _modules_without_a_job_line(tmp_path) == ["bare.py", "vague.py"]
+
+
+def test_the_executor_s_old_path_is_the_same_module():
+    import suspctl.executor
+    import suspctl.robustness.executor
+
+    assert suspctl.robustness.executor is suspctl.executor
+
+
+def test_the_readme_s_moved_modules_are_where_it_says():
+    text = " ".join(_readme_section("Layout").split())
+    moved = text.split("Modules that moved", 1)[1].split("old path still imports", 1)[0]
+    pairs = re.findall(r"`([\w.]+)` -> `([\w.]+)`", moved)
+    assert len(pairs) == 14, pairs
+    for old, new in pairs:
+        new = new if new.startswith("suspctl.") else f"suspctl.design.{new}"
+        old = old if old.startswith("suspctl.") else f"suspctl.design.{old}"
+        assert importlib.util.find_spec(new) is not None, new
+        assert not (SRC.parent / (old.replace(".", "/") + ".py")).exists() \
+            or old == "suspctl.robustness.executor", old

@@ -4,10 +4,13 @@ Every ``import`` counts, at module level or inside a function (a lazy import sti
 closes a loop). A node is a module (``suspctl.analysis.metrics``) or a package's
 ``__init__`` (``suspctl.analysis``); ``from suspctl.x import y`` is an edge to the
 submodule ``suspctl.x.y`` when there is one, else to ``suspctl.x``. The parent packages
-Python imports on the way are not edges (every submodule would then loop through its
-package's ``__init__``). A module that calls ``importlib.import_module`` (a PEP 562
-loader such as ``suspctl/__init__.py``'s) has an edge to every module of its package
-that one of its strings names.
+Python runs on the way are edges too (importing ``suspctl.a.b.c`` runs
+``suspctl/a/__init__.py`` and ``suspctl/a/b/__init__.py``, whatever they import),
+except the importer's own enclosing packages (already being initialised) and the root
+(its loaders are lazy). A module that calls ``importlib.import_module`` or
+``__import__`` has an edge to every module that one of its strings names: absolute
+(``"suspctl.report"``), relative (``"..report"``, from its package) or a name in its
+package (``"sim"``, as ``suspctl/__init__.py``'s PEP 562 loader has them).
 
 Usage::
 
@@ -48,6 +51,32 @@ def _resolve(name: str, known: dict[str, Path]) -> str | None:
     return None
 
 
+def _string_targets(text: str, package: list[str]) -> list[str]:
+    """The module names a string may name in an import by string, most likely first."""
+    if not text.strip(".") or not all(p.isidentifier() for p in text.strip(".").split(".")):
+        return []
+    if text.startswith("."):  # relative, from the module's package
+        level = len(text) - len(text.lstrip("."))
+        base = package[:len(package) - (level - 1)]
+        return [".".join(base + text.lstrip(".").split("."))]
+    return [text, ".".join(package + text.split("."))]  # absolute, or a name in the package
+
+
+def _add(edges, known, here: str, name: str, where: str) -> None:
+    """The edges of one import of ``name`` by ``here``: the module it names and the
+    parent packages Python runs on the way (not ``here``'s own, not the root)."""
+    target = _resolve(name, known)
+    if not target:
+        return
+    parts = target.split(".")
+    own = {".".join(here.split(".")[:k]) for k in range(1, here.count(".") + 2)}
+    parents = [".".join(parts[:k]) for k in range(2, len(parts))]
+    for t in [p for p in parents if p not in own and p in known] + [target]:
+        if t != here:
+            edges[here].setdefault(t, []).append(
+                where if t == target else f"{where} (runs {t.replace('.', '/')}/__init__.py)")
+
+
 def graph(src: Path = SRC) -> dict[str, dict[str, list[str]]]:
     """module -> {imported module: ["file:line (lazy)", ...]} over every import."""
     known = modules(src)
@@ -76,25 +105,24 @@ def graph(src: Path = SRC) -> dict[str, dict[str, list[str]]]:
                     names = [a.name for a in child.names
                              if a.name == "suspctl" or a.name.startswith("suspctl.")]
                 for name in names:
-                    target = _resolve(name, known)
-                    if target and target != here:
-                        where = f"{path.relative_to(src.parent)}:{child.lineno}"
-                        edges[here].setdefault(target, []).append(
-                            where + (" (lazy)" if inner else ""))
+                    where = f"{path.relative_to(src.parent)}:{child.lineno}"
+                    _add(edges, known, here, name, where + (" (lazy)" if inner else ""))
                 visit(child, inner)
 
         visit(tree, False)
-        # A PEP 562 loader (``importlib.import_module(_WHERE[name], __name__)``) imports
-        # by string: every string of such a module that names one of its package's
-        # modules (".document", "sim") is an edge, as lazy as any function-level import.
+        # Imports by string (a PEP 562 loader's ``importlib.import_module(_WHERE[name],
+        # __name__)``, ``__import__("suspctl.x")``): every string of such a module that
+        # names a module is an edge, as lazy as any function-level import.
         if any((isinstance(n, ast.Attribute) and n.attr == "import_module")
-               or (isinstance(n, ast.Name) and n.id == "import_module") for n in ast.walk(tree)):
+               or (isinstance(n, ast.Name) and n.id in ("import_module", "__import__"))
+               for n in ast.walk(tree)):
             for node in ast.walk(tree):
                 if isinstance(node, ast.Constant) and isinstance(node.value, str):
-                    name = ".".join(package + [node.value.lstrip(".")])
-                    if node.value.strip(".") and name in known and name != here:
-                        edges[here].setdefault(name, []).append(
-                            f"{path.relative_to(src.parent)}:{node.lineno} (import_module)")
+                    for name in _string_targets(node.value, package):
+                        if name in known:
+                            _add(edges, known, here, name, f"{path.relative_to(src.parent)}:"
+                                 f"{node.lineno} (import_module)")
+                            break
     for name in known:
         edges.setdefault(name, {})
     return {here: {target: list(dict.fromkeys(where)) for target, where in targets.items()}

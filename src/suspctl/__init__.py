@@ -1,6 +1,6 @@
 """suspctl: a control-design workbench for vehicle suspensions.
 
-Data flows one way: `errors`/`signals`/`docstrings`/`memory`/`_kernels`/`robustness.executor`
+Data flows one way: `errors`/`signals`/`docstrings`/`memory`/`_kernels`/`executor`
 -> `fields`/`vehicle_ranges`/`params`/`carfile`/`presets` -> `plants` -> `display`/`plotting`
 -> `model`/`roads`/`sim`/`covariance`/`scenario`/`closedloop`/`uncertain` -> `nonlinear`
 -> `analysis`/`streaming` -> `design` -> `implement` -> `specs`/`robustness`/`robust` -> `report`

@@ -167,7 +167,7 @@ def _cmd_robust(args) -> int:
 
     check_out_dir(args.out)  # before anything is imported or run
     if args.scheduler not in (None, "local"):
-        from .robustness.executor import probe
+        from .executor import probe
 
         probe(args.scheduler, timeout=args.timeout)  # a closed port: named before any work
     found = find_studies(args.designs)
@@ -180,9 +180,9 @@ def _cmd_robust(args) -> int:
             f"{ROBUST_HOOK}(fast=False) returning suspctl.robustness.DesignSet(s) in "
             f"{study.path.name} (see the README, 'Robustness of your own study'); "
             f"robustness studies in {args.designs}: {', '.join(ok) or 'none'}")
+    from .executor import connect, quiet_shutdown
     from .report import write_index
     from .report.runner import load_study
-    from .robustness.executor import connect, quiet_shutdown
 
     module = load_study(study)
     with ExitStack() as stack:
@@ -270,7 +270,7 @@ def _scheduler(text: str) -> str:
     """argparse type of --scheduler: 'local' or a checked address (exit 2 otherwise)."""
     if text == "local":
         return text
-    from .robustness.executor import check_address
+    from .executor import check_address
 
     try:
         check_address(text)

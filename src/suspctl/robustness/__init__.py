@@ -8,11 +8,12 @@
   :mod:`.worstcase` (:func:`worst_case`);
 * :mod:`.randomroad` -- random-road variances with the rear wheels' delay exact;
 * :mod:`.batch` -- batched closed loops, the random road as a filter, batched H∞ norms;
-* :mod:`.executor` -- in-process, ``"local"`` LocalCluster, or any Dask scheduler;
+* :mod:`suspctl.executor` -- in-process, ``"local"`` LocalCluster, or any Dask scheduler;
 * :mod:`.plan` -- :class:`DesignSet`, what a study's ``export_designs(fast)`` hands to
   ``suspctl robust`` (and ``suspctl export``).
 """
 
+from ..executor import CONNECT_TIMEOUT, connect, run_chunks
 from .analysis import (
                        BUMP_SIDES,
                        GROUPS,
@@ -36,7 +37,6 @@ from .batch import (
                        hinf_norm_batch,
                        sampled_plants,
 )
-from .executor import CONNECT_TIMEOUT, connect, run_chunks
 from .plan import HOOK, DesignSet, design_sets, exported_designs
 
 __all__ = [

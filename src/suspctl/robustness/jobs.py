@@ -9,6 +9,7 @@ from dataclasses import dataclass
 import control
 import numpy as np
 
+from ..executor import run_chunks
 from ..signals import (
     base_of,
     force_inputs_of,
@@ -23,7 +24,6 @@ from .batch import (
     controller_arrays,
     sampled_plants,
 )
-from .executor import run_chunks
 
 __all__ = ["passive_design"]
 

@@ -186,7 +186,7 @@ def analyse(design, car: UncertainCar, n: int | None = None, method: str = "rand
         Where the chunks run (:func:`suspctl.robustness.run_chunks`).
     progress : bool, optional
         Show a progress bar (default: runs of at least
-        :data:`suspctl.robustness.executor.PROGRESS_MIN_CHUNKS` chunks).
+        :data:`suspctl.executor.PROGRESS_MIN_CHUNKS` chunks).
 
 
     Returns

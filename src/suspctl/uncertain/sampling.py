@@ -195,9 +195,9 @@ def sample(car: UncertainCar, n: int | None = None, method: str = "random", seed
         ``n`` < 1 (zero samples).
     suspctl.errors.TooLargeError
         When the samples cannot fit in memory (:func:`sample_bytes` against the budget
-        of ``suspctl._memory``), before anything is drawn.
+        of :mod:`suspctl.memory`), before anything is drawn.
     """
-    from ..robustness.executor import run_chunks
+    from ..executor import run_chunks
 
     total = sample_count(car, n, method, levels)
     chunk_size = positive_count(chunk_size, "samples per chunk")

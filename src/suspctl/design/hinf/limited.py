@@ -28,6 +28,7 @@ import numpy as np
 
 from ...errors import InfeasibleDesignError, SolverError
 from ...model import require_model
+from ...plants import static_tyre_deflections
 from ...signals import signal_name
 from ..lqr import road_displacement_inputs
 from .lmi import LMI_STRICTNESS, solve_verified, symmetric
@@ -61,11 +62,7 @@ def _setup(model, stroke, force_max, tyre_load_ratio, disturbances, comfort, for
     if comfort is None:
         comfort = {n: 1.0 for n in _BODY_ACCELERATIONS if n in p.output_labels}
     performance = {**dict(comfort), "force": float(force_weight)}
-    # design.rules imports this family (PeakConstraint): imported when called, so
-    # design/hinf/ imports without design.rules half-initialised
-    from ..rules import static_tyre_deflections
-
-    defl = static_tyre_deflections(disp)
+    defl = static_tyre_deflections(disp.params)  # the car's own equilibrium
     limits = [("travel", c, stroke) for c in defl] + \
         [("tyre_defl", c, tyre_load_ratio * d) for c, d in defl.items()]
     return disp, p, disturbances, performance, limits
