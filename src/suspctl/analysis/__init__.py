@@ -1,5 +1,6 @@
-"""Analysis of plants and closed loops: modes, time metrics, comfort, frequency, and
-the closed-form random-road RMS.
+"""Analysis of plants and closed loops: modes, metrics, comfort, frequency and RMS.
+
+It covers modes, time metrics, comfort, frequency, and the closed-form random-road RMS.
 
 :func:`iso8608_rms` (from :mod:`suspctl.covariance`) gives the stationary RMS of every
 output of a velocity-input plant or closed loop on an ISO 8608 road of class A-H at a

@@ -1,5 +1,6 @@
-"""The time-domain metrics of responses, and which applies where: one import for all
-of them (step metrics, transient metrics, peaks, RMS, settling, tyre load).
+"""The time-domain metrics of responses in one import, and which metric applies where.
+
+The metrics are step metrics, transient metrics, peaks, RMS, settling and tyre load.
 
 Which metric applies where
 --------------------------

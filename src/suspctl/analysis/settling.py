@@ -1,5 +1,7 @@
-"""The settling time, one definition for the whole library: the last entry into a band,
-and settled only after a stated tail inside it (see :mod:`suspctl.analysis.metrics`).
+"""The settling time, by one definition for the whole library.
+
+The settling time is the last entry into a band, and a response is settled only after a
+stated tail inside it (see :mod:`suspctl.analysis.metrics`).
 
 Moved verbatim from ``analysis/metrics.py`` (issue 25), which re-exports them.
 """

@@ -1,5 +1,7 @@
-"""Classical step metrics (overshoot, rise, settling and peak time) of channels that
-settle to a non-zero value, of a system or of sampled arrays (:func:`step_metrics`).
+"""Classical step metrics of channels that settle to a non-zero value.
+
+:func:`step_metrics` gives the overshoot, rise, settling and peak time of a system or of
+sampled arrays.
 
 Moved verbatim from ``analysis/metrics.py`` (issue 25), which re-exports them.
 """

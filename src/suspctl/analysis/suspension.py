@@ -1,5 +1,6 @@
-"""The suspension's own measures of a response: the dynamic tyre-load ratio and the
-working space a travel history uses.
+"""The suspension's own measures of a response: tyre-load ratio and working space.
+
+They are the dynamic tyre-load ratio and the working space a travel history uses.
 
 Moved verbatim from ``analysis/metrics.py`` (issue 25), which re-exports them.
 """

@@ -1,5 +1,7 @@
-"""Transient metrics of a response that returns to zero: peak, first peak, RMS over a
-window and settling into an absolute band (:func:`transient_metrics`).
+"""Transient metrics of a response that returns to zero.
+
+:func:`transient_metrics` gives the peak, the first peak, the RMS over a window and the
+settling into an absolute band.
 
 Moved verbatim from ``analysis/metrics.py`` (issue 25), which re-exports them.
 """

@@ -1,5 +1,7 @@
-"""Stationary covariance and RMS of linear systems on random roads (Lyapunov equation),
-and exact RMS over a bump (Van Loan).
+"""Stationary RMS of linear systems on random roads, and exact RMS over a bump.
+
+The stationary covariance and RMS come from the Lyapunov equation, the exact RMS over a
+bump from Van Loan's method.
 
 For white-noise inputs ``w`` with two-sided intensity ``W`` (``E[w(t) w(s)^T] = W δ(t-s)``)
 the stationary state covariance of ``x' = A x + B w`` solves

@@ -1,5 +1,6 @@
-"""Exact RMS over a bump: the energy of a linear response to a finite road event
-(Van Loan's matrix exponential)."""
+"""Exact RMS over a bump: the energy of a linear response to a finite road event.
+
+The energy is computed by Van Loan's matrix exponential."""
 
 
 from __future__ import annotations

@@ -1,5 +1,7 @@
-"""RMS on an ISO 8608 road: its white road velocity, the shaping filter of its
-heights, the rear wheels' wheelbase delay."""
+"""Stationary RMS on an ISO 8608 road, with the rear wheels' wheelbase delay.
+
+The module gives the road's white road velocity, the shaping filter of its heights and
+the rear wheels' wheelbase delay."""
 
 
 from __future__ import annotations

@@ -1,5 +1,6 @@
-"""Stationary covariance and RMS of linear systems driven by white noise (the Lyapunov
-equation, batched)."""
+"""Stationary covariance and RMS of linear systems driven by white noise.
+
+Both come from the Lyapunov equation, batched."""
 
 
 from __future__ import annotations

@@ -1,5 +1,6 @@
-"""The batched simulator: N plants of one structure in one vectorised pass
-(:func:`simulate_batch`), design chunk by design chunk and time tile by time tile.
+"""The batched simulator: N plants of one structure in one vectorised pass.
+
+:func:`simulate_batch` runs design chunk by design chunk and time tile by time tile.
 
 Moved verbatim from the former ``sim.py`` (issue 25); :mod:`suspctl.sim` re-exports
 :func:`simulate_batch`.

@@ -1,5 +1,7 @@
-"""The time grid and the exact discretisation of linear plants, and the recursions
-(modal, or dense where the eigenvectors are ill-conditioned) that advance them.
+"""The time grid, the exact discretisation of linear plants, and their recursions.
+
+The recursions that advance them are modal, or dense where the eigenvectors are
+ill-conditioned.
 
 Moved verbatim from the former ``sim.py`` (issue 25); :mod:`suspctl.sim` re-exports
 the public names.

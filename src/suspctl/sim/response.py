@@ -1,5 +1,7 @@
-"""The results of a time simulation: :class:`Response` (one system, every signal by
-name) and :class:`BatchResponse` (N systems, outputs of shape (N, p, T)).
+"""The results of a time simulation: :class:`Response` and :class:`BatchResponse`.
+
+:class:`Response` holds one system, every signal by name; :class:`BatchResponse` holds N
+systems, outputs of shape (N, p, T).
 
 Moved verbatim from the former ``sim.py`` (issue 25); :mod:`suspctl.sim` re-exports
 both.

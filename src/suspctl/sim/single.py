@@ -1,5 +1,7 @@
-"""The single-system simulator: one plant or closed loop on a road profile or on given
-inputs (:func:`simulate`), and the input array it builds (:func:`input_array`).
+"""The single-system simulator: one plant or closed loop on a road or given inputs.
+
+:func:`simulate` runs it on a road profile or on given inputs; :func:`input_array`
+builds the input array.
 
 Moved verbatim from the former ``sim.py`` (issue 25); :mod:`suspctl.sim` re-exports
 the public names.

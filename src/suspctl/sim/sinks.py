@@ -1,5 +1,7 @@
-"""Where :func:`suspctl.sim.simulate_batch` puts each output tile: the sink protocol
-(``target(designs, s, e, shape)`` then ``done(designs, s, e, tile)``) and its sinks.
+"""The sinks that take each output tile of :func:`suspctl.sim.simulate_batch`.
+
+The sink protocol is ``target(designs, s, e, shape)`` then
+``done(designs, s, e, tile)``.
 
 An array sink writes the tiles into the (N, p, T) outputs; :class:`ReduceSink` folds
 them into per-design metrics (the protocol ``bind``/``update``/``result`` of

@@ -1,6 +1,8 @@
-"""What a spec is and what it gives back: the :class:`Spec` protocol, the
-:class:`SpecRow` every evaluation returns, and the context that simulates each of a
-closed loop's scenarios once for all its specs.
+"""What a spec is and what it gives back.
+
+This module holds the :class:`Spec` protocol, the :class:`SpecRow` every evaluation
+returns, and the context that simulates each of a closed loop's scenarios once for all
+its specs.
 
 Moved verbatim from the former ``specs.py`` (issue 25); :mod:`suspctl.specs`
 re-exports the public names.

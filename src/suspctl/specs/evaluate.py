@@ -1,6 +1,7 @@
-"""Evaluating a list of specs on a design or a closed loop: the row ids planned
-before anything is simulated, duplicates refused, the rows as :class:`SpecResults`,
-and :func:`assert_specs` for tests.
+"""Evaluating a list of specs on a design or a closed loop.
+
+The row ids are planned before anything is simulated, duplicates are refused, the rows
+come as :class:`SpecResults`, and :func:`assert_specs` serves tests.
 
 Moved verbatim from the former ``specs.py`` (issue 25); :mod:`suspctl.specs`
 re-exports the public names.

@@ -1,5 +1,7 @@
-"""The specs of the loop broken at an actuator: gain margin [dB] and phase margin [deg]
-(they need the DesignResult, plant and controller, not only the closed loop).
+"""The specs of the loop broken at an actuator: gain margin and phase margin.
+
+Gain margin [dB] and phase margin [deg] need the DesignResult, plant and controller, not
+only the closed loop.
 
 Moved verbatim from the former ``specs.py`` (issue 25); :mod:`suspctl.specs`
 re-exports both specs.

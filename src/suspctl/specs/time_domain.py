@@ -1,6 +1,7 @@
-"""The specs measured on a closed loop's poles and simulated responses: stability,
-step overshoot and settling, RMS and peak limits, ISO 2631 comfort, worst peaks over
-corners (travel, actuator force) and the tyre-load ratio.
+"""The specs measured on a closed loop's poles and simulated responses.
+
+They are stability, step overshoot and settling, RMS and peak limits, ISO 2631 comfort,
+worst peaks over corners (travel, actuator force) and the tyre-load ratio.
 
 Moved verbatim from the former ``specs.py`` (issue 25); :mod:`suspctl.specs`
 re-exports every spec.
