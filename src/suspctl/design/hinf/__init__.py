@@ -1,6 +1,8 @@
-"""H-infinity synthesis by LMIs: the generalised plant, the LMI machinery, state and
-output feedback, the load-scheduled and the limited designs, standard problems and the
-independent checks.
+"""H-infinity synthesis by LMIs, from the generalised plant to the independent checks.
+
+The package holds the generalised plant, the LMI machinery, state and output feedback,
+the load-scheduled and the limited designs, standard problems and the independent
+checks.
 """
 from .checks import (
     hinfsyn_check,

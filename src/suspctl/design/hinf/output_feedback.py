@@ -1,5 +1,6 @@
-"""Full-order dynamic output-feedback H-infinity control by the change-of-variables LMI
-(Scherer, Gahinet & Chilali, IEEE TAC 42(7), 1997).
+"""Full-order dynamic output-feedback H-infinity control by a change-of-variables LMI.
+
+The LMI is that of Scherer, Gahinet & Chilali, IEEE TAC 42(7), 1997.
 
 With the generalised plant (:mod:`.generalised`) and a strictly proper controller
 (``D_K = 0``), the variables ``X, Y`` (symmetric), ``K̂, L, M`` enter linearly:

@@ -1,5 +1,6 @@
-"""Load-scheduled H-infinity state feedback: a gain affine in a measured quantity θ,
-with a parameter-dependent Lyapunov matrix (cvxpy + clarabel).
+"""Load-scheduled H-infinity state feedback: a gain affine in a measured quantity θ.
+
+The gain comes with a parameter-dependent Lyapunov matrix (cvxpy + clarabel).
 
 The plant's matrices must be affine in θ -- for a car whose sprung mass varies, take
 ``θ = 1 / sprung_mass`` (the body row of ``A``, the force column ``B2`` and the

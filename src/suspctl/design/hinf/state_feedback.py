@@ -1,5 +1,7 @@
-"""State-feedback H-infinity synthesis by LMIs (cvxpy + clarabel), with the time-domain
-constraints real suspensions have, and every result checked independently.
+"""State-feedback H-infinity synthesis by LMIs, every result checked independently.
+
+The synthesis (cvxpy + clarabel) takes the time-domain constraints real suspensions
+have.
 
 State feedback (:func:`hinf_state_feedback`), bounded-real lemma in ``μ = γ²`` form
 with ``Q = P^-1``, ``Y = K Q``::

@@ -1,5 +1,7 @@
-"""LQR with weights on physical outputs (one Riccati design, with the road-input
-helpers the preview, MPC and H-infinity designs share).
+"""LQR with weights on physical outputs, by one Riccati design.
+
+The package also exports the road-input helpers the preview, MPC and H-infinity designs
+share.
 """
 from .riccati import (
     lqr_design,

@@ -1,6 +1,8 @@
-"""Passive-parameter optimisation by genetic algorithms: objectives and constraints on a
-road (:mod:`.objectives`), the GA and its Pareto front (:mod:`.ga`), and the studies'
-problems ready to run (:mod:`.problems`).
+"""Passive-parameter optimisation by genetic algorithms.
+
+The package holds the objectives and constraints on a road (:mod:`.objectives`), the GA
+and its Pareto front (:mod:`.ga`), and the studies' problems ready to run
+(:mod:`.problems`).
 """
 
 from .ga import PassiveResult, knee_point, optimise_passive

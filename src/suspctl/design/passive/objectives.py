@@ -1,5 +1,6 @@
-"""Objectives and constraints of the passive GA: metrics of named outputs on a road,
-evaluated for a whole population at once.
+"""Objectives and constraints of the passive GA: metrics of named outputs on a road.
+
+Each is evaluated for a whole population at once.
 
 The roads they are measured on:
 

@@ -1,6 +1,8 @@
-"""Passive-parameter GA problems ready to run: the car, its design variables, ties and
-objectives in one object, so a design script, its tests and its benchmark solve the same
-problem (the bounds themselves live with the seed data in :mod:`suspctl.presets`)."""
+"""Passive-parameter GA problems ready to run, defined once for scripts and tests.
+
+Each holds the car, its design variables, ties and objectives in one object, so a design
+script, its tests and its benchmark solve the same problem (the bounds themselves live
+with the seed data in :mod:`suspctl.presets`)."""
 
 from __future__ import annotations
 

@@ -1,6 +1,8 @@
-"""PID/PD control with a filtered derivative: the controller (:mod:`.controller`), the
-step responses a gain is judged by (:mod:`.step`), one-gain studies (:mod:`.sweep`) and
-tuning by minimum RMS of the step response (:mod:`.tune`, study 004).
+"""PID/PD control with a filtered derivative, from the controller to its tuning.
+
+The package holds the controller (:mod:`.controller`), the step responses a gain is
+judged by (:mod:`.step`), one-gain studies (:mod:`.sweep`) and tuning by minimum RMS of
+the step response (:mod:`.tune`, study 004).
 """
 
 from .controller import pid_controller, pid_matrices

@@ -1,5 +1,7 @@
-"""Batched closed-loop road-step responses of PD/PID gains: the figures a gain is
-judged by (RMS over a window, overshoot, settling time, peak force and force rate).
+"""Batched closed-loop road-step responses of PD/PID gains, and their figures.
+
+These are the figures a gain is judged by: RMS over a window, overshoot, settling time,
+peak force and force rate.
 
 The final value of each loop's response is its DC gain times the step (from the model);
 the settling rule is :func:`suspctl.analysis.metrics.settling`.

@@ -1,5 +1,6 @@
-"""Parametric study of one PID gain (study 004 figs. 10-12): the step figures per
-swept value.
+"""Parametric study of one PID gain: the step figures per swept value.
+
+See study 004, figs. 10-12.
 """
 
 from __future__ import annotations

@@ -1,5 +1,7 @@
-"""Designs that see the road ahead: the discrete preview LQR (:mod:`.lq`) and the
-constrained preview MPC on the same model (:mod:`.mpc`).
+"""Designs that see the road ahead: a preview LQR and a constrained preview MPC.
+
+They are the discrete preview LQR (:mod:`.lq`) and the constrained preview MPC on the
+same model (:mod:`.mpc`).
 """
 from .lq import (
     PREVIEW_MODES,

@@ -1,6 +1,7 @@
-"""The discrete preview model: sample counts, the preview-augmented model and its
-Riccati solve, and the register slots each road height fills (the theory is
-:mod:`suspctl.design.preview.lq`'s)."""
+"""The discrete preview model: the preview-augmented model and its Riccati solve.
+
+It also gives the sample counts and the register slots each road height fills; the
+theory is :mod:`suspctl.design.preview.lq`'s."""
 from __future__ import annotations
 
 import functools

@@ -1,6 +1,8 @@
-"""Running a preview design: its sampled controller on the continuous car (the force
-held between samples, the car integrated on the road itself) or its discrete closed
-loop on the road's samples."""
+"""Running a preview design, on the continuous car or on the road's samples.
+
+A design runs either as its sampled controller on the continuous car (the force held
+between samples, the car integrated on the road itself) or as its discrete closed loop
+on the road's samples."""
 from __future__ import annotations
 
 import control

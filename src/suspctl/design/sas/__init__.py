@@ -1,5 +1,6 @@
-"""Cascade stability augmentation (SAS) with its input-decoupling transformations
-(IDT, modal forces -> corner forces).
+"""Cascade stability augmentation (SAS) with its input-decoupling transformations.
+
+The input-decoupling transformations (IDT) turn modal forces into corner forces.
 """
 from .cascade import (
     GAINS_003,

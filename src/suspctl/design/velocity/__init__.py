@@ -1,5 +1,6 @@
-"""Velocity-feedback laws: the ideal and clipped skyhook and the groundhook, both
-``force_<c> = gain_c * v_<c>`` by one shared law (:mod:`.law`).
+"""Velocity-feedback laws: the ideal and clipped skyhook and the groundhook.
+
+Both are ``force_<c> = gain_c * v_<c>`` by one shared law (:mod:`.law`).
 """
 from .groundhook import (
     groundhook_design,

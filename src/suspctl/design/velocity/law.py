@@ -1,5 +1,7 @@
-"""Per-corner velocity feedback ``force_<c> = gain_c * v_<c>``: the one law behind the
-ideal skyhook (body velocity above each corner) and groundhook (each wheel's velocity).
+"""Per-corner velocity feedback, the one law behind the ideal skyhook and groundhook.
+
+The law is ``force_<c> = gain_c * v_<c>``, with the body velocity above each corner
+(skyhook) or each wheel's velocity (groundhook).
 """
 
 from __future__ import annotations
