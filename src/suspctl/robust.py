@@ -1,5 +1,6 @@
-"""The worst H-infinity norm of a design over a set of plants (:func:`worst_norm`), and
-the one import path of the robustness tools.
+"""The worst H-infinity norm of a design over a set of plants (:func:`worst_norm`).
+
+This module is also the one import path of the robustness tools.
 
 :func:`worst_norm` closes a design's controller on every plant of a list (e.g. a
 dense grid over a sprung-mass range, or samples of an uncertain car) and returns the

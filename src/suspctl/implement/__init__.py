@@ -1,5 +1,7 @@
-"""From a design to the car: measured sensors and estimators, sampled controllers with
-computation delay, disk margins at the plant input, and export as C source and an FMU.
+"""Implementing a design on the car: sensors, sampled controllers, margins, export.
+
+The package holds measured sensors and estimators, sampled controllers with computation
+delay, disk margins at the plant input, and export as C source and an FMU.
 
 * :mod:`.sensors` -- the sensor vocabulary (body and wheel accelerometers, travel
   sensors) with noise;

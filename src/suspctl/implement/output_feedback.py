@@ -1,6 +1,7 @@
-"""H∞ output feedback on the same measured sensors as :func:`estimated_design`, so the
-two ways to an implementable controller (an observer in front of a state feedback, or
-a dynamic controller synthesised on the measurements) can be compared.
+"""H∞ output feedback on the same measured sensors as :func:`estimated_design`.
+
+The two ways to an implementable controller (an observer in front of a state feedback,
+or a dynamic controller synthesised on the measurements) can then be compared.
 
 :func:`hinf_on_sensors` adds the sensors' outputs to the plant
 (:func:`~suspctl.implement.sensors.with_sensor_outputs`) and calls

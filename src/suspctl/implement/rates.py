@@ -1,6 +1,7 @@
-"""How slow a sampled design may run: its figures against the ideal design's, rate by
-rate (a grid from 10 kHz down, or a bisection), and where the loop goes unstable
-(:func:`stability_limit`)."""
+"""How slow a sampled design may run, and the rate at which its loop goes unstable.
+
+Its figures are set against the ideal design's, rate by rate (a grid from 10 kHz down,
+or a bisection), and :func:`stability_limit` finds where the loop goes unstable."""
 
 from __future__ import annotations
 

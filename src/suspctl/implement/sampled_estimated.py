@@ -1,5 +1,7 @@
-"""A sampled controller with its discrete Kalman filter: a state-feedback design made
-implementable at a sample time, the estimator designed at that rate."""
+"""A sampled controller with its discrete Kalman filter, for state-feedback designs.
+
+A state-feedback design is made implementable at a sample time, the estimator designed
+at that rate."""
 
 from __future__ import annotations
 

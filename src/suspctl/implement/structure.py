@@ -1,5 +1,6 @@
-"""The road-warp integrator of a velocity-input full car, for the stability checks of
-:mod:`suspctl.implement`.
+"""Stability checks of :mod:`suspctl.implement` that set aside the road-warp integrator.
+
+The integrator set aside is the road-warp integrator of a velocity-input full car.
 
 A velocity-input full car has a mode at s = 0 that the forces cannot move (the wheels'
 warp integrates the road warp; see

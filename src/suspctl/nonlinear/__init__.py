@@ -1,7 +1,9 @@
-"""The nonlinear car: tyre lift-off, travel stops, actuator saturation, rate limit and
-bandwidth, semi-active damper bounds -- for every plant, open loop or closed by any
-suspctl design (:func:`simulate`, batched: :func:`simulate_batch`), with a
-``solve_ivp`` reference (:func:`reference_simulate`) that the tests hold it to."""
+"""The nonlinear car: tyre lift-off, travel stops and actuator limits on any plant.
+
+The limits are tyre lift-off, travel stops, actuator saturation, rate limit and
+bandwidth, and semi-active damper bounds -- for every plant, open loop or closed by any
+suspctl design (:func:`simulate`, batched: :func:`simulate_batch`), with a ``solve_ivp``
+reference (:func:`reference_simulate`) that the tests hold it to."""
 
 from .limits import Limits, Stop
 from .reference import reference_simulate

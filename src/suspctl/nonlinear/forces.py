@@ -1,5 +1,7 @@
-"""The nonlinear forces ν = φ(s) of the limits (shared by the fast stepper and the
-``solve_ivp`` reference, so both integrate the same equations)."""
+"""The nonlinear forces ν = φ(s) of the limits.
+
+They are shared by the fast stepper and the ``solve_ivp`` reference, so both integrate
+the same equations."""
 
 from __future__ import annotations
 

@@ -1,5 +1,7 @@
-"""Responses of the nonlinear car: outputs, limit-force switching functions and the
-times they locate (a wheel airborne, a stop in contact).
+"""Responses of the nonlinear car, with the switching times of its limits.
+
+They hold the outputs, the limit-force switching functions and the times they locate (a
+wheel airborne, a stop in contact).
 
 Switching times (a wheel leaving the road, a stop closing) are located between
 samples by linear interpolation of the switching functions (one in an interval that

@@ -1,5 +1,6 @@
-"""The road as the nonlinear integrator drives the car with it: samples per step and
-the corners inside a step.
+"""The road as the nonlinear integrator drives the car with it.
+
+It gives the samples per step and the corners inside a step.
 
 The road as it is: a road profile names its corners (:meth:`Profile.breaks
 <suspctl.roads.Profile.breaks>`: the ends of a bump, a step's edge, a triangle's

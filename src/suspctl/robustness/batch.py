@@ -1,5 +1,7 @@
-"""Batched building blocks: sampled plants, one controller closed on all of them, the
-random road as a shaping filter, and H-infinity norms of a whole batch.
+"""Batched building blocks: sampled plants, closed loops, random road and norms.
+
+They are sampled plants, one controller closed on all of them, the random road as a
+shaping filter, and H-infinity norms of a whole batch.
 
 Everything here works on stacked arrays (a leading sample axis) so one chunk of
 samples costs a handful of vectorised linear-algebra calls, not a Python loop.

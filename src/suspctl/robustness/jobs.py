@@ -1,5 +1,6 @@
-"""Job plumbing: a design turned into what a worker needs (:class:`_Job`), and the
-chunk tasks that run it.
+"""Job plumbing: designs made ready for workers, and the chunk tasks that run them.
+
+A design is turned into what a worker needs (:class:`_Job`), and chunk tasks run it.
 """
 
 from __future__ import annotations

@@ -1,5 +1,7 @@
-"""The batched metric groups of one chunk of samples: stability, random-road RMS, bump
-peaks and H-infinity norm (the module docstring of :mod:`.analysis` defines each).
+"""The batched metric groups of one chunk of samples.
+
+The groups are stability, random-road RMS, bump peaks and H-infinity norm (the module
+docstring of :mod:`.analysis` defines each).
 """
 
 from __future__ import annotations

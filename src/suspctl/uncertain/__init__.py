@@ -1,5 +1,7 @@
-"""Uncertain cars (:mod:`.car`: a validated parameter set plus ranges for named
-quantities) and reproducible samples of them (:mod:`.sampling`).
+"""Uncertain cars and reproducible samples of them.
+
+An uncertain car (:mod:`.car`) is a validated parameter set plus ranges for named
+quantities; :mod:`.sampling` gives reproducible samples of it.
 """
 
 from .car import Choice, Range, UncertainCar, sample_bytes, structured_rows
