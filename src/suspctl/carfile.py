@@ -1,7 +1,9 @@
-"""Cars as TOML files: read (:func:`load_car`, :func:`load_preset`) and write
-(:func:`car_toml`, :func:`save_car`), and the record a file holds (:class:`Preset`:
-a named car with its provenance; :mod:`suspctl.presets` re-exports it and holds the
-seed studies' cars).
+"""Cars as TOML files: reading and writing them, and the record a file holds.
+
+Files are read by :func:`load_car` and :func:`load_preset` and written by
+:func:`car_toml` and :func:`save_car`; the record a file holds is :class:`Preset`, a
+named car with its provenance (:mod:`suspctl.presets` re-exports it and holds the seed
+studies' cars).
 
 A car file holds one top-level table named after the parameter class in snake case
 -- ``[quarter_car]``, ``[half_car_pitch]``, ``[half_car_roll]`` or ``[full_car]`` --

@@ -1,5 +1,7 @@
-"""How suspctl's result objects show themselves: a short ``repr`` for the console
-and an HTML table (``_repr_html_``) for Jupyter, plus ``to_dataframe`` for pandas.
+"""How suspctl's result objects show themselves in a console, Jupyter and pandas.
+
+They show a short ``repr`` for the console and an HTML table (``_repr_html_``) for
+Jupyter, plus ``to_dataframe`` for pandas.
 
 The classes call these functions from one-line methods, so a notebook cell that
 ends in ``modes(car)``, ``design``, ``response``, ``frequency_response(...)`` or

@@ -1,5 +1,6 @@
-"""Validated dataclass fields: each carries its SI unit and rule as metadata, and is
-checked against the rule and the bounds of any machine.
+"""Validated dataclass fields carrying their SI unit and rule as metadata.
+
+Each field is checked against its rule and against the bounds of any machine.
 
 All values are SI: masses in kg, inertias in kg·m², stiffnesses in N/m, damping
 coefficients in N·s/m, lengths in m.  Every class validates itself on construction

@@ -1,5 +1,6 @@
-"""How much memory a piece of work may take, and refusing what cannot fit before
-anything is allocated (issue 21).
+"""How much memory a piece of work may take, and refusing what cannot fit.
+
+Work that cannot fit is refused before anything is allocated (issue 21).
 
 The budget is :data:`BUDGET_FRACTION` of the memory available now (``MemAvailable``
 of ``/proc/meminfo``, or a cgroup's limit when lower), or the environment variable

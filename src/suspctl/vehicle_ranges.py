@@ -1,5 +1,7 @@
-"""Ranges of road vehicles: a warning for a field or a natural frequency outside them,
-naming the unit the value was probably written in.
+"""Ranges of road vehicles, and a warning for a value outside them.
+
+The warning is for a field or a natural frequency outside them, and names the unit the
+value was probably written in.
 
 Two ranges guard every field.  The rules and machine bounds of :mod:`suspctl.fields`
 refuse a value no machine can have, with :class:`ValueError`.  The wider net of

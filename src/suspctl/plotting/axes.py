@@ -1,5 +1,7 @@
-"""Shared figure plumbing: the axes a plot draws into (new or given), labels with units,
-line styles, angle units, labels placed clear of each other.
+"""Shared figure plumbing: axes, labels with units, line styles and angle units.
+
+It gives the axes a plot draws into (new or given), labels with units, line styles,
+angle units, and labels placed clear of each other.
 
 Moved verbatim from the former ``plotting.py`` (issue 25); :mod:`suspctl.plotting`
 re-exports the public names.

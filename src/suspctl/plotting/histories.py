@@ -1,5 +1,7 @@
-"""Time histories: responses by output, one response, road inputs, and results traced
-against one parameter.
+"""Time-history plots: responses, road inputs and results against one parameter.
+
+They plot responses by output, one response, road inputs, and results traced against one
+parameter.
 
 Moved verbatim from the former ``plotting.py`` (issue 25); :mod:`suspctl.plotting`
 re-exports the public names.

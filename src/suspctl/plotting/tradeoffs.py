@@ -1,5 +1,7 @@
-"""Design trade-offs: Pareto fronts, scatter of designs, peaks against limits, and
-parametric gain studies.
+"""Plots of design trade-offs: Pareto fronts, peaks against limits and gain studies.
+
+They plot Pareto fronts, scatter of designs, peaks against limits, and parametric gain
+studies.
 
 Moved verbatim from the former ``plotting.py`` (issue 25); :mod:`suspctl.plotting`
 re-exports the public names.

@@ -1,5 +1,6 @@
-"""Atomic file writes: a temporary file in the same folder, renamed into place, so an
-interrupted run leaves the previous file intact.
+"""Atomic file writes, so an interrupted run leaves the previous file intact.
+
+A temporary file is written in the same folder and renamed into place.
 
 Moved verbatim from ``report/document.py`` (issue 25), which re-exports
 the public names.

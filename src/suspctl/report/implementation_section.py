@@ -1,5 +1,7 @@
-"""The report section "From design to the car": each active design fed by measured
-sensors (Kalman filter), sampled with computation delay, and its disk margins.
+"""The report section "From design to the car": sensors, sampling and disk margins.
+
+It shows each active design fed by measured sensors (Kalman filter), sampled with
+computation delay, and its disk margins.
 
 One call per study script, after the designs are tuned::
 

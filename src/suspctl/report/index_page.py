@@ -1,5 +1,6 @@
-"""The index page of a report folder: one row per study found, with how many figures are
-close to the paper's and how many specs pass.
+"""The index page of a report folder: one row per study found.
+
+Each row tells how many figures are close to the paper's and how many specs pass.
 
 Moved verbatim from ``report/document.py`` (issue 25), which re-exports
 the public names.

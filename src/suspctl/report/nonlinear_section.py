@@ -1,6 +1,7 @@
-"""The report section "Beyond the linear model": every design of a study on the
-nonlinear car (tyre lift-off, travel stops, actuator limits), against its linear
-self, with a verdict per design.
+"""The report section "Beyond the linear model": each design on the nonlinear car.
+
+Every design of a study runs on the nonlinear car (tyre lift-off, travel stops, actuator
+limits), against its linear self, with a verdict per design.
 
 One call per study script::
 

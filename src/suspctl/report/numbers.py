@@ -1,6 +1,8 @@
-"""How a report writes and judges its numbers: significant figures, JSON values, the
-relative difference to the paper and the tolerance past which it needs a note, and the
-flags of a figure found on a search bound or a grid edge.
+"""How a report writes and judges its numbers.
+
+It covers significant figures, JSON values, the relative difference to the paper and the
+tolerance past which it needs a note, and the flags of a figure found on a search bound
+or a grid edge.
 
 Moved verbatim from ``report/document.py`` (issue 25), which re-exports
 the public names.

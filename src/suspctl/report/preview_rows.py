@@ -1,5 +1,7 @@
-"""The comparison's preview rows: a preview LQR and a constrained preview MPC tuned to
-the comparison's limit set on its own road, as its continuous families are.
+"""The comparison's preview rows: a preview LQR and a constrained preview MPC.
+
+They are tuned to the comparison's limit set on its own road, as its continuous families
+are.
 
 Both are sampled designs (:mod:`suspctl.design.preview`, :mod:`suspctl.design.preview.mpc`)
 with the comparison LQR's cost -- Bryson weights (``1/stroke²`` on travel,

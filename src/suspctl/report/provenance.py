@@ -1,5 +1,6 @@
-"""What a report records about how it was made: the Python and package versions, and the
-script that built it.
+"""What a report records about how it was made.
+
+It records the Python and package versions, and the script that built it.
 
 Moved verbatim from ``report/document.py`` (issue 25), which re-exports
 the public names.

@@ -1,5 +1,6 @@
-"""The Jinja2 environment (autoescaped, strict) and the stylesheet every report page
-renders with.
+"""The Jinja2 environment and the stylesheet every report page renders with.
+
+The environment is autoescaped and strict.
 
 Moved verbatim from ``report/document.py`` (issue 25), which re-exports
 the public names.

@@ -1,5 +1,7 @@
-"""Report sections every study shares: parameters and assumptions, the model (modes
-table and pole map), time responses and Bode plots."""
+"""Report sections every study shares.
+
+They are parameters and assumptions, the model (modes table and pole map), time
+responses and Bode plots."""
 
 from __future__ import annotations
 

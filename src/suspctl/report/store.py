@@ -1,5 +1,7 @@
-"""The report folder on disk: validated study ids, a study's files written whole,
-leftovers of killed runs removed, ``results.json`` read back without trusting it.
+"""The report folder on disk: how studies are named, written whole and read back.
+
+It validates study ids, writes a study's files whole, removes leftovers of killed runs,
+and reads ``results.json`` back without trusting it.
 
 A study id is a plain folder name matching :data:`STUDY_ID_PATTERN`: ASCII letters,
 digits, ``_``, ``.`` and ``-``, not starting with ``.`` or ``-``, at most 64

@@ -1,5 +1,7 @@
-"""Spec rows by design: the passive car's value of the same spec beside each row, and one
-verdict per design.
+"""Spec rows by design, beside the passive car's value, and one verdict per design.
+
+Each row shows the passive car's value of the same spec beside it, and each design gets
+one verdict.
 
 Moved verbatim from ``report/document.py`` (issue 25), which re-exports
 the public names.

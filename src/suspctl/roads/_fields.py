@@ -1,5 +1,7 @@
-"""Field helpers every deterministic road profile shares: validated heights and
-coordinates, former keyword names, the coordinate's units per second."""
+"""Field helpers every deterministic road profile shares.
+
+They give validated heights and coordinates, former keyword names, and the coordinate's
+units per second."""
 
 from __future__ import annotations
 
