@@ -346,14 +346,18 @@ def test_the_readme_names_functions_that_exist():
 
 
 def _modules_without_a_job_line(root):
-    """Modules under ``root`` whose docstring's first line does not say what they do
-    (no docstring, or a first line under 20 characters such as ``"Helpers."``)."""
+    """Modules under ``root`` whose docstring's first line does not say what they do in
+    a sentence of its own (no docstring; a first line under 20 characters such as
+    ``"Helpers."``; a summary that runs on to the next line, which ``pydoc.synopsis``
+    and module indexes cut to a fragment)."""
     import ast
 
     out = []
     for path in sorted(root.rglob("*.py")):
         doc = ast.get_docstring(ast.parse(path.read_text(encoding="utf-8"))) or ""
-        if len(doc.strip().split("\n")[0]) < 20:
+        lines = doc.strip().split("\n")
+        if (len(lines[0]) < 20 or not lines[0].rstrip().endswith((".", ":"))
+                or (len(lines) > 1 and lines[1].strip())):
             out.append(str(path.relative_to(root)))
     return out
 
@@ -363,7 +367,9 @@ def test_every_module_says_its_one_job_in_its_first_line(tmp_path):
     (tmp_path / "bare.py").write_text("x = 1\n")
     (tmp_path / "vague.py").write_text('"""Helpers."""\n')
     (tmp_path / "fine.py").write_text('"""Exact simulation of linear plants."""\n')
-    assert _modules_without_a_job_line(tmp_path) == ["bare.py", "vague.py"]
+    (tmp_path / "runs_on.py").write_text('"""Exact simulation of linear plants, one at a\n'
+                                         'time or in batches."""\n')
+    assert _modules_without_a_job_line(tmp_path) == ["bare.py", "runs_on.py", "vague.py"]
 
 
 def test_the_executor_s_old_path_is_the_same_module():
