@@ -33,6 +33,7 @@ from suspctl.design import (
 from suspctl.model import car_model
 from suspctl.plants import plant
 from suspctl.report import Report, add_parameters
+from suspctl.report.implementation_section import add_implementation_section
 from suspctl.report.nonlinear_section import add_nonlinear_section, typical_limits
 from suspctl.robustness import (
     Analysis,
@@ -408,6 +409,13 @@ def main(out_dir="reports", fast: bool = False, samples: int | None = None, exec
                               wheelbase=getattr(params, "wheelbase", None),
                               heading=f"Beyond the linear model: {label} car (nominal)",
                               road_label=f"the analysis' bump at {SPEED:g} m/s")
+        # every active design measured, sampled and its margins, on the same bump
+        add_implementation_section(
+            rep, {f"{fam}.{label}": d for fam, d in on_nominal.items() if fam != "passive"},
+            analysis.bump, 4.0, record=False, per_decade=3 if fast else 6, speed=SPEED,
+            wheelbase=getattr(params, "wheelbase", None),
+            heading=f"From design to the car: {label} car (nominal), measured, sampled and "
+                    "its margins")
     return rep.write(out_dir)
 
 

@@ -51,10 +51,11 @@ def test_section_records_the_ids_and_they_match_the_modules(tmp_path):
     assert "From design to the car" in html and "passive.quarter" in html
 
 
-@pytest.mark.parametrize("study", ["comparison", "003", "004"])
+@pytest.mark.parametrize("study", ["comparison", "003", "004", "robustness"])
 def test_every_study_with_linear_active_designs_shows_design_to_the_car(fast_reports, study):
-    """Issue 22 §5: the comparison, 003 (SAS) and 004 (cascade PD) take each active design
-    through sensors, sampling and margins on their pages."""
+    """Issue 22 §5: the comparison, 003 (SAS), 004 (cascade PD) and the robustness study
+    (every family on its nominal cars) take each active design through sensors, sampling
+    and margins on their pages."""
     page = (fast_reports / study / "index.html").read_text(encoding="utf-8")
     assert "From design to the car" in page
     assert "all-loop disk margin" in page
