@@ -231,7 +231,7 @@ def main(out_dir="reports", fast: bool = False):
         "optimum inside the limits, as many steps narrowing it between its neighbours; "
         "the most comfortable feasible member kept. Tuning and ranking use the same road, so the ranking says which "
         "family does best when allowed exactly these limits on it. 'Stopped by' says why "
-        "the search ended: a limit that the next, more aggressive member breaks; an "
+        "the search ended: a limit that the nearest member tried beside it breaks; an "
         "interior comfort optimum (the members on both sides are feasible and less "
         "comfortable, so the limits did not decide it); or the end of the family's range.",
         f"PD and SAS attitude terms act through a washout T s/(T s + 1), T = {WASHOUT:g} s "

@@ -321,8 +321,8 @@ def main(out_dir="reports", fast: bool = False):
                    f"limits ({TUNING_ROAD} road)"], tuning,
                   caption=f"{label} car: each active family tuned to the limit set (travel "
                           f"{TRAVEL} m, force {FORCE:g} N, tyre-load ratio < 1) on the "
-                          f"{TUNING_ROAD} road; 'stopped by' says why its search ended: a limit the next, "
-                          "more comfortable member breaks, an interior comfort optimum, or "
+                          f"{TUNING_ROAD} road; 'stopped by' says why its search ended: a limit the nearest "
+                          "member tried beside it breaks, an interior comfort optimum, or "
                           "the end of the comfort range.")
         rep.table(["road", "design", "RMS heave acc [m/s²]", "peak heave acc [m/s²]",
                    "peak travel [m]", "peak force [N]", "peak tyre ratio [-]", "within limits",

@@ -94,17 +94,18 @@ class _KnownComfort:
     (RMS 1 + (log10 s - log10 best)²) and, optionally, the force limit broken above
     ``force_above``."""
 
-    def __init__(self, best, force_above=np.inf):
-        self.best, self.force_above = best, force_above
+    def __init__(self, best, force_above=np.inf, travel_below=0.0):
+        self.best, self.force_above, self.travel_below = best, force_above, travel_below
 
     def check(self, member, scenario, static_loads=None):
         from suspctl.design import LimitCheck
 
         s = member.scale
         rms_value = 1.0 + (np.log10(s) - np.log10(self.best)) ** 2
-        ok = s <= self.force_above
-        return LimitCheck(0.01, 0.5, s, rms_value, ok, () if ok else ("force",),
-                          0.5 if ok else 2.0)
+        failing = (("force",) if s > self.force_above else ()) + \
+            (("travel",) if s < self.travel_below else ())
+        return LimitCheck(0.01, 0.5, s, rms_value, not failing, failing,
+                          2.0 if failing else 0.5)
 
 
 @pytest.mark.parametrize("best", [0.05, 0.4, 2.7, 13.0])
@@ -130,6 +131,19 @@ def test_tune_to_limits_stops_at_a_limit_before_the_comfort_optimum():
                            bounds=(1e-3, 1e2), grid=5, refine=10)
     assert tuned.within and 2.9 < tuned.scale <= 3.0
     assert tuned.stopped_by == "limit" and tuned.binding == ("force",)
+
+
+@pytest.mark.parametrize("case", [dict(best=2.0, force_above=5.63),
+                                  dict(best=8.0, travel_below=5.6)])
+def test_tune_to_limits_finds_an_optimum_beside_an_infeasible_neighbour(case):
+    # the grid point 5.62 is feasible, its neighbour on one side breaks a limit within
+    # a bisection step of it, and comfort is best on its other side: a limit must not
+    # end the search there (the optimum is interior, and found between grid points)
+    tuned = tune_to_limits(_Member, _KnownComfort(**case), ROAD, LOADS, bounds=(1e-3, 1e2),
+                           grid=5, refine=8)
+    assert tuned.within and tuned.stopped_by == "interior optimum", tuned.reason
+    assert abs(np.log10(tuned.scale / case["best"])) < 0.1
+    assert tuned.check.rms_heave_acc < 1.01
 
 
 def test_tune_to_limits_says_when_no_member_is_inside():

@@ -211,14 +211,15 @@ class TunedToLimits:
         Every scale evaluated, in order (None where ``build`` raised one of the
         ``no_design`` errors).
     stopped_by : str
-        What ended the search: ``"limit"`` (a more aggressive member breaks
-        :attr:`binding`: the limits decided it), ``"interior optimum"`` (the members
+        What ended the search: ``"limit"`` (the nearest member tried beside the
+        chosen one, the more aggressive side first, breaks :attr:`binding`: the
+        limits decided it), ``"interior optimum"`` (the members
         on both sides are feasible and less comfortable: comfort itself has a
         minimum inside the limits), ``"upper bound"`` / ``"lower bound"`` (the best
         feasible member is at the end of the search range: the family's reach),
         ``"no feasible member"``.
     binding : tuple of str
-        The limits broken by the nearest more aggressive member when
+        The limits broken by that nearest member when
         ``stopped_by == "limit"`` (``"travel"``, ``"tyre_load_ratio"``,
         ``"force"``, ``"no design"``); empty otherwise.
     timings : dict
@@ -292,8 +293,9 @@ def tune_to_limits(build: Callable[[float], object], limits: LimitSet, scenario,
         Grid points (>= 2).
     refine : int
         Bisection steps between the best feasible grid point and its infeasible
-        neighbour; where no limit stopped it (an interior comfort optimum), as many
-        steps narrowing the bracket of its evaluated neighbours around it.
+        neighbour; then as many steps narrowing the bracket of its evaluated
+        neighbours around the best member (an interior comfort optimum, also one just
+        beside a limit).
     no_design : tuple of exception types
         Errors of ``build`` that mean "no design at this scale" (e.g.
         :class:`~suspctl.errors.InfeasibleDesignError`); such scales count as
@@ -361,14 +363,14 @@ def tune_to_limits(build: Callable[[float], object], limits: LimitSet, scenario,
                 else:
                     b = m
     near = _near_bound(best_s, lo, hi)
-    # the limits decided it when the chosen member's nearest evaluated neighbour is
-    # infeasible (the more aggressive side first); otherwise comfort has its own
-    # minimum inside the limits, which is narrowed down between its neighbours
-    against = _limits_against(history, best_s)
-    if not against and not near:
+    # comfort may have its own minimum on either side of the best member, also beside an
+    # infeasible neighbour (the optimum below a limit just above): narrow it down between
+    # its evaluated neighbours; then the limits decided it when the chosen member's
+    # nearest evaluated neighbour is infeasible (the more aggressive side first)
+    if not near:
         best_s, best_c = _narrow_interior(evaluate, history, best_s, best_c, refine)
         near = _near_bound(best_s, lo, hi)
-        against = _limits_against(history, best_s)
+    against = _limits_against(history, best_s)
     if against:
         stopped, binding = "limit", tuple(against)
     elif near:
@@ -383,10 +385,11 @@ def _narrow_interior(evaluate, history, best_s, best_c, steps):
     """An interior comfort optimum located between its evaluated neighbours.
 
     The bracket is the nearest evaluated scale on each side of ``best_s`` (both less
-    comfortable or infeasible); each step tries the geometric midpoint of its wider half
-    and keeps the half that holds the best feasible member (golden-section style, one
-    evaluation per step), so the optimum is found to the bracket's final width, not the
-    grid's."""
+    comfortable or infeasible); each step tries the geometric midpoint of the wider of
+    its two halves (in log scale) and keeps the part that holds the best feasible member
+    (one evaluation per step), so the optimum is found to the bracket's final width, not
+    the grid's.  Beside a limit, the infeasible side is already bisected narrow, so the
+    steps go to the feasible side first."""
     below = [s for s, _ in history if s < best_s]
     above = [s for s, _ in history if s > best_s]
     if not below or not above:
