@@ -17,9 +17,10 @@ linear between samples as :func:`suspctl.simulate` drives it).  Timing at sample
 The closed loop is a discrete ``control.StateSpace`` (sample time ``dt``; inputs the
 roads, outputs every plant output then the forces); its outputs are exact at the
 sample instants (between them it says nothing), so figures are computed from those
-samples.  :func:`stability_limit` bisects the sample time at which the loop goes
-unstable; :mod:`suspctl.implement.rates` finds the slowest rate at which every figure
-stays within a tolerance (5 %) of the continuous design's, and
+samples.  :mod:`suspctl.implement.rates` finds the slowest rate at which every figure
+stays within a tolerance (5 %) of the continuous design's and
+(:func:`~suspctl.implement.rates.stability_limit`) the sample time at which the loop
+goes unstable, and
 :mod:`suspctl.implement.sampled_estimated` adds a discrete Kalman filter.
 """
 

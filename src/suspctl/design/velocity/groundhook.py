@@ -1,8 +1,7 @@
 """Groundhook damping: a damper from each wheel to the ground, for road holding.
 
 Each actuator pushes against the absolute vertical velocity of its wheel,
-``F_wheel = -c_gnd v_wheel`` -- a damper from the wheel to the ground, for road
-holding.  With ``force_<c>`` pushing the body up and the wheel down, the command is
+``F_wheel = -c_gnd v_wheel``.  With ``force_<c>`` pushing the body up and the wheel down, the command is
 ``force_<c> = +c_gnd wheel_vel_<c>``.  The clipped (semi-active) version is this design
 on the nonlinear car with damper bounds (:mod:`suspctl.nonlinear`)."""
 
