@@ -157,3 +157,57 @@ def test_bad_preview_input_is_refused():
         preview_lqr_design(car_model(P001), FW, 1e-6, 0.02, mode="wheelbase", speed=200.0)
     with pytest.raises(ValueError, match="statically"):
         preview_lqr_design(qc, {"heave": 1.0}, 1e-6, 0.01, preview_time=0.1)
+
+
+def test_held_force_cost_is_the_continuous_cost_over_each_sample():
+    """Second route for held_force_cost: the trajectory over one sample (exact, by expm)
+    and the cost integrated by Simpson's rule, for a random stable system."""
+    import scipy.integrate
+    import scipy.linalg
+
+    from suspctl.design.preview.model import held_force_cost
+
+    rng = np.random.default_rng(3)
+    n, m, dt = 4, 2, 0.02
+    A = rng.normal(size=(n, n)) - 3.0 * np.eye(n)
+    B = rng.normal(size=(n, m))
+    C, D = rng.normal(size=(3, n)), rng.normal(size=(3, m))
+    Q, N, R = C.T @ C, C.T @ D, D.T @ D + 0.1 * np.eye(m)
+    Qd, Rd, Nd = held_force_cost(A, B, Q, R, N, dt)
+    x0, F = rng.normal(size=n), rng.normal(size=m)
+    s = np.linspace(0.0, dt, 2001)
+    xs = [scipy.linalg.expm(A * t) @ x0 + np.linalg.solve(A, scipy.linalg.expm(A * t)
+                                                          - np.eye(n)) @ B @ F for t in s]
+    integrand = [x @ Q @ x + 2 * x @ N @ F + F @ R @ F for x in xs]
+    exact = scipy.integrate.simpson(integrand, x=s) / dt
+    ours = x0 @ Qd @ x0 + 2 * x0 @ Nd @ F + F @ Rd @ F
+    assert ours == pytest.approx(exact, rel=1e-9)
+    # weighting the sample instant alone is another (wrong) number
+    assert abs(x0 @ Q @ x0 + 2 * x0 @ N @ F + F @ R @ F - exact) > 1e-3 * abs(exact)
+
+
+def test_a_comfort_weighted_design_does_not_hide_body_acceleration_between_samples(
+        monkeypatch):
+    """With the outputs weighted at the sample instants alone, a large comfort weight
+    nulls the held force's body acceleration at the samples and leaves it between them;
+    with the cost integrated over each sample (held_force_cost) the design is the more
+    comfortable one over time, on a car no preset has."""
+    from suspctl.design.preview import model as preview_model_module
+    from suspctl.roads import ISO8608
+
+    model = _own_full_car()
+    comfort = {k: (1e4 if k.endswith("_acc") else w) for k, w in FW.items()}
+    t = time_vector(4.0, 0.02)
+
+    def rms_of(design):
+        res = design.simulate(ISO8608("B", seed=2, fade_in=1.0), t, substeps=10, speed=15.0,
+                              wheelbase=model.params.wheelbase, right=None)
+        a = res["heave_acc"]
+        return np.sqrt(np.mean(a ** 2)), np.sqrt(np.mean(a[::10] ** 2))
+
+    integrated = rms_of(preview_lqr_design(model, comfort, 1e-6, 0.02, preview_time=0.0))
+    monkeypatch.setattr(preview_model_module, "held_force_cost",
+                        lambda A, B, Q, R, N, dt: (Q, R, N))  # the samples alone
+    at_instants = rms_of(preview_lqr_design(model, comfort, 1e-6, 0.02, preview_time=0.0))
+    assert at_instants[1] < 0.1 * at_instants[0]  # the hiding: small at the samples only
+    assert integrated[0] < 0.9 * at_instants[0], (integrated, at_instants)

@@ -31,9 +31,14 @@ Two sources of preview (``mode``):
   not previewed, and each rear road is previewed ``D`` samples from the front's
   record (the controller keeps the last ``D`` front heights in a delay line).
 
-Cost.  Sampled: ``J = Σ_k Σ_i w_i y_i(k)² + Σ_j r_j F_j(k)²`` on the weighted outputs
-at the samples, in the same output weights as :func:`~suspctl.design.lqr.lqr_weights`
-(so zero preview is :func:`control.dlqr` of ``(A_d, B_d, Q, R, N)``).  Under the road
+Cost.  The continuous cost ``Σ_i w_i y_i² + Σ_j r_j F_j²``, in the same output weights
+as :func:`~suspctl.design.lqr.lqr_weights`, integrated over each sample with the force
+held (:func:`~suspctl.design.preview.model.held_force_cost`, Van Loan's method, as
+MATLAB's ``lqrd``) and divided by ``dt``: the per-sample cost
+``x̃ᵀQx̃ + 2x̃ᵀNF + FᵀRF`` (so zero preview is :func:`control.dlqr` of
+``(A_d, B_d, Q, R, N)``).  Weighting the outputs at the sample instants alone would let
+a comfort-weighted design null the held force's body acceleration at the samples and
+leave it large between them.  Under the road
 model "road slope white, constant between samples, variance ``σ²`` per sample and
 road" the expected cost per sample is ``σ² tr(Eᵀ P E)`` (:meth:`PreviewDesign.expected_cost`):
 every extra previewed sample ``i`` lowers it by ``σ² ‖(R + B_dᵀPB_d)^{1/2} K_i‖²``,

@@ -22,7 +22,7 @@ from ..lqr import (
 )
 
 __all__ = ["PreviewModel", "preview_model", "preview_samples", "check_sample_time",
-           "solve_preview", "PREVIEW_MODES"]
+           "solve_preview", "held_force_cost", "PREVIEW_MODES"]
 
 #: Where the preview comes from (see the module docstring).
 PREVIEW_MODES = ("lookahead", "wheelbase")
@@ -81,7 +81,8 @@ class PreviewModel:
     Ad, Bd, Gd : numpy.ndarray
         ``x̃(k+1) = Ad x̃ + Bd F + Gd v`` (n×n, n×m, n×nr).
     Q, R, N : numpy.ndarray
-        Sampled cost ``x̃ᵀQx̃ + 2x̃ᵀNF + FᵀRF``.
+        Per-sample cost ``x̃ᵀQx̃ + 2x̃ᵀNF + FᵀRF``: the continuous cost over each
+        sample with the force held (:func:`held_force_cost`).
     slots : tuple of (int, int)
         ``(road index, i)`` of each register entry: ``v_road(k + i)``.
     A_aug, B_aug, E_aug, Q_aug, N_aug : numpy.ndarray
@@ -281,7 +282,7 @@ def preview_model(model, weights: dict, force_weight, dt: float, samples: dict,
     Ad, Bz, _ = discretise(A, np.hstack([B[:, fi], G]), dt, "zoh")
     m = len(forces)
     Bd, Gd = Bz[:, :m], Bz[:, m:]
-    Q, R, N = lqr_weights(plant, weights, force_weight)
+    Q, R, N = held_force_cost(A, B[:, fi], *lqr_weights(plant, weights, force_weight), dt)
     n, nr = A.shape[0], len(roads)
     slots = tuple((c, i) for c, r in enumerate(roads) for i in range(int(samples.get(r, 0))))
     ns = len(slots)
@@ -309,6 +310,48 @@ def preview_model(model, weights: dict, force_weight, dt: float, samples: dict,
                         source={r: source.get(r, r) for r in roads}, Ad=Ad, Bd=Bd, Gd=Gd,
                         Q=Q, R=R, N=N, slots=slots, A_aug=A_aug, B_aug=B_aug, E_aug=E,
                         Q_aug=Q_aug, N_aug=N_aug)
+
+
+def held_force_cost(A, B, Q, R, N, dt: float) -> tuple:
+    """The continuous cost over one sample with the force held, as a sampled cost.
+
+    ``(1/dt) ∫_0^dt [x; F]ᵀ [[Q, N], [Nᵀ, R]] [x; F] dt`` with ``x' = A x + B F`` and
+    ``F`` constant over the sample, by one matrix exponential (Van Loan, 1978; as
+    MATLAB's ``lqrd``): the cost a discrete design minimises is then the one the car
+    feels between the samples too.  Weighting the outputs at the sample instants alone
+    lets a design null a held force's body acceleration there and leave it large in
+    between (on the 001 full car at 20 ms: 0.001 m/s² RMS at the samples, 0.29 m/s²
+    over time).  The road's own contribution within a sample is left out (it does not
+    depend on the force but through cross terms; the preview gains keep their closed
+    form).
+
+    Parameters
+    ----------
+    A, B : numpy.ndarray
+        Continuous state and force matrices (n×n, n×m).
+    Q, R, N : numpy.ndarray
+        Continuous cost weights (n×n, m×m, n×m).
+    dt : float
+        Sample time [s].
+
+    Returns
+    -------
+    (Q_d, R_d, N_d) : tuple of numpy.ndarray
+        The per-sample cost ``xᵀQ_d x + 2xᵀN_d F + FᵀR_d F`` at the sample instants.
+    """
+    n, m = B.shape
+    F = np.zeros((n + m, n + m))
+    F[:n, :n], F[:n, n:] = A, B
+    W = np.block([[Q, N], [N.T, R]])
+    M = np.zeros((2 * (n + m), 2 * (n + m)))
+    M[:n + m, :n + m] = -F.T
+    M[:n + m, n + m:] = W
+    M[n + m:, n + m:] = F
+    E = scipy.linalg.expm(M * dt)
+    Phi = E[n + m:, n + m:]
+    Wd = Phi.T @ E[:n + m, n + m:] / dt
+    Wd = 0.5 * (Wd + Wd.T)
+    return Wd[:n, :n], Wd[n:, n:], Wd[:n, n:]
 
 
 def solve_preview(pm: PreviewModel) -> tuple[np.ndarray, np.ndarray]:
