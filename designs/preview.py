@@ -2,9 +2,10 @@
 wheelbase-only) and constrained MPC against passive and LQR, on the 002 quarter car
 and the 001 full car, over a bump, a pothole and an ISO 8608 road.
 
-Every active design has the same kind of sampled LQ cost (weights on body
-accelerations times a comfort scale, travel 1e3 /m², tyre deflection 1e4 /m², force
-1e-6 /N²) and the same sample time (10 ms quarter car, 20 ms full car): ``lqr`` is the
+Every active design has the same kind of LQ cost (weights on body accelerations times
+a comfort scale, travel 1e3 /m², tyre deflection 1e4 /m², force 1e-6 /N², integrated
+over each sample with the force held, so the car's motion between the samples counts)
+and the same sample time (10 ms quarter car, 20 ms full car): ``lqr`` is the
 discrete LQR (no preview), ``preview`` adds 0.3 s of look-ahead at every wheel,
 ``wheelbase_preview`` (full car) previews only the rear wheels from the front, ``mpc``
 is the look-ahead MPC of :mod:`suspctl.design.preview.mpc` holding the limit set (hard force
@@ -270,6 +271,14 @@ def main(out_dir="reports", fast: bool = False):
         "Roads: 50 mm x 2 m cosine bump and 50 mm x 1 m cosine pothole at 5 m, ISO 8608 "
         f"class C (seed {SEED}, 5 m fade-in); quarter car at {SPEED:g} m/s, full car at "
         "wheelbase / 0.16 s (rear delay 8 samples of 20 ms), both tracks the same.",
+        "Cost: each discrete design minimises the continuous cost integrated over every "
+        "sample with the force held (suspctl.design.preview.model.held_force_cost, Van "
+        "Loan's method, as MATLAB's lqrd); weighting the outputs at the sample instants "
+        "alone let a comfort-weighted design null the body acceleration at the samples "
+        "and leave it between them (full car, 20 ms: 0.001 m/s² RMS at the samples, 0.29 "
+        "over time). A family whose comfort still improves at the top of its comfort range "
+        "('the family's reach' below) is held there by its sample time and structure, not "
+        "by the limit set.",
         f"Sampling: the controllers run at 10 ms (quarter) and 20 ms (full car); the car is "
         f"integrated exactly at {PLANT_STEP * 1e3:g} ms on the road itself (the pothole "
         "lasts 67 ms: 33 steps), so every figure is at the car's steps, not only at the "

@@ -226,7 +226,8 @@ def add_preview_rows(rep, label: str, params, scenario, limits, loads: dict,
               caption=f"Sampled designs with {PREVIEW:g} s of look-ahead at every wheel "
                       f"({SAMPLE_TIME[label] * 1e3:g} ms; the car integrated at "
                       f"{scenario.dt * 1e3:g} ms on the road itself), the comparison LQR's "
-                      "Bryson cost with the comfort weight as the family's scale, each tuned "
+                      "Bryson cost (integrated over each sample with the force held) with the "
+                      "comfort weight as the family's scale, each tuned "
                       "to the same limit set on this road. The MPC holds the force limit "
                       f"hard and travel and tyre load at {MARGINS[0]:.0%} and "
                       f"{MARGINS[1]:.0%} of the limits, soft.")
