@@ -284,7 +284,8 @@ def main(out_dir="reports", fast: bool = False):
         "lasts 67 ms: 33 steps), so every figure is at the car's steps, not only at the "
         "controller's samples; a peak body acceleration also counts each sample's value "
         "just before the held force steps (the acceleration jumps there), which keeps it "
-        "within 0.4 % of a 0.125 ms run on the quarter car's pothole and bump.",
+        "within 0.5 % of a 0.125 ms run on the quarter car's pothole and bump (0.45 % for "
+        "the tuned preview LQR on the pothole).",
         "Nonlinear car: tyre lift-off and 60 mm stops (10 x the softest spring); the "
         f"linear verdict holds when the nonlinear peak body acceleration is within "
         f"{HOLDS:.0%} of the linear one.  Discrete designs run on it through the MPC's "
