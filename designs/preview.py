@@ -194,6 +194,31 @@ def metrics(res, R, params) -> dict:
     return out
 
 
+#: how much finer the step of the peak-accuracy check is than the car's own
+FINER = 16
+
+
+def peak_step_error(s, ds) -> tuple:
+    """Largest relative difference of the peak body acceleration between the car's steps
+    and steps :data:`FINER` times finer, over the tuned linear sampled designs on the bump
+    and the pothole: ``(difference, "design on road")``."""
+    worst, where = 0.0, ""
+    for name, (d, _tuned) in ds.items():
+        if d is None or name == "mpc":
+            continue
+        for road_name in ("bump", "pothole"):
+            t = time_vector(s["duration"][road_name], s["dt"])
+            peaks = []
+            for n in (s["substeps"], s["substeps"] * FINER):
+                res = d.simulate(ROADS[road_name], t, substeps=n, **s["road_kw"])
+                peaks.append(max(float(np.abs(res["heave_acc"]).max()),
+                                 peak_before_update(res)))
+            err = abs(peaks[0] / peaks[1] - 1.0)
+            if err > worst:
+                worst, where = err, f"{name} on the {road_name}"
+    return worst, where
+
+
 def peak_before_update(res, name: str = "heave_acc") -> float:
     """Peak |output| just before the force updates (the held force steps at every sample,
     so an acceleration jumps there: its left limits are peaks the steps alone miss)."""
@@ -283,9 +308,8 @@ def main(out_dir="reports", fast: bool = False):
         f"integrated exactly at {PLANT_STEP * 1e3:g} ms on the road itself (the pothole "
         "lasts 67 ms: 33 steps), so every figure is at the car's steps, not only at the "
         "controller's samples; a peak body acceleration also counts each sample's value "
-        "just before the held force steps (the acceleration jumps there), which keeps it "
-        "within 0.5 % of a 0.125 ms run on the quarter car's pothole and bump (0.45 % for "
-        "the tuned preview LQR on the pothole).",
+        "just before the held force steps (the acceleration jumps there); each car's section "
+        "gives how far that peak is from a run at a 16 times finer step.",
         "Nonlinear car: tyre lift-off and 60 mm stops (10 x the softest spring); the "
         f"linear verdict holds when the nonlinear peak body acceleration is within "
         f"{HOLDS:.0%} of the linear one.  Discrete designs run on it through the MPC's "
@@ -338,6 +362,12 @@ def main(out_dir="reports", fast: bool = False):
                    "peak travel [m]", "peak force [N]", "peak tyre ratio [-]", "within limits",
                    "nonlinear holds"], rows, caption=f"{label} car: every tuned design on "
                                                     "every road.")
+        worst, where = peak_step_error(s, ds)
+        rep.text(f"{label} car: the peak body accelerations above, at the car's "
+                 f"{PLANT_STEP * 1e3:g} ms steps with the left limits before each force "
+                 f"update, are within {worst:.2%} of the same runs at "
+                 f"{PLANT_STEP / FINER * 1e3:g} ms (largest: {where}; the linear sampled "
+                 "designs on the bump and the pothole).")
         st = np.concatenate(solve)
         rep.compare(f"{label}.mpc.solve_median_wall_s", f"{label} car MPC: median solve time",
                     "s", float(np.median(st)), None)

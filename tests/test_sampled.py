@@ -59,10 +59,11 @@ def test_the_fine_run_sees_the_pothole_the_samples_miss():
     line_peak = max(np.abs(on_lines["heave_acc"]).max(),
                     np.abs(on_lines.before_update[i, 1:]).max())
     assert peaks[1] > 1.05 * line_peak and line_peak >= at_samples
-    # the held force steps at each sample: at 2 ms the steps alone miss the peak by
-    # about 5 %, the left limits before each update keep it within 0.5 % of 0.125 ms
-    assert steps[0] < 0.97 * peaks[1]
+    # the held force steps at each sample: at 2 ms the left limits before each update
+    # keep the peak within 0.5 % of 0.125 ms, and the steps alone miss it by several
+    # times that (about 5 % here): the left limits are what makes the 2 ms peak right
     assert abs(peaks[0] - peaks[1]) <= 5e-3 * peaks[1]
+    assert peaks[1] - steps[0] > 5 * abs(peaks[0] - peaks[1])
 
 
 def test_mpc_on_the_nonlinear_car_with_no_limit_is_the_fine_linear_run_of_an_own_car():
