@@ -128,8 +128,7 @@ def slowest_rate_within(design, road, duration: float, tolerance: float = 0.05,
         if not sd.is_stable():
             return False, None
         m = sampled_metrics(sd, road, duration)
-        ok = all(abs(m[k] - ref[k]) <= tolerance * abs(ref[k]) for k in METRICS if ref[k] > 0)
-        return ok, m
+        return _within_band(m, ref, tolerance), m
 
     limit = stability_limit(design, delay, anti_alias_hz, method)
     ok, figs = within(dt_min)
@@ -255,9 +254,7 @@ def slowest_rate_on_grid(design, road, duration: float, tolerance: float = 0.05,
         outcome, m = "unstable", None
         if sd.is_stable():
             m = sampled_metrics(sd, road, duration)
-            ok = all(abs(m[k] - ref[k]) <= tolerance * abs(ref[k])
-                     for k in METRICS if ref[k] > 0)
-            outcome = "within" if ok else "outside"
+            outcome = "within" if _within_band(m, ref, tolerance) else "outside"
         if outcome != "within":
             if last is None:
                 raise SampleTimeError(
@@ -266,8 +263,7 @@ def slowest_rate_on_grid(design, road, duration: float, tolerance: float = 0.05,
                     "fastest rate of the grid")
             unstable = float(rate) if outcome == "unstable" else 0.0
             for slower in grid[i + 1:] if outcome != "unstable" else ():
-                if not sampled_design(design, 1.0 / slower, delay, anti_alias_hz, method,
-                                      check_stable=False).is_stable():
+                if not _stable_at(design, 1.0 / slower, delay, anti_alias_hz, method):
                     unstable = float(slower)
                     break
             return {"rate_hz": float(grid[last]), "dt_s": 1.0 / float(grid[last]),
@@ -278,6 +274,13 @@ def slowest_rate_on_grid(design, road, duration: float, tolerance: float = 0.05,
     return {"rate_hz": float(grid[-1]), "dt_s": 1.0 / float(grid[-1]), "figures": figs,
             "next_rate_hz": float("nan"), "next_outcome": "end of grid", "next_figures": None,
             "reference": ref, "rates": grid, "unstable_rate_hz": 0.0}
+
+
+def _within_band(figures: dict, reference: dict, tolerance: float) -> bool:
+    """Every figure of :data:`METRICS` within ``tolerance`` of the ideal one (figures
+    whose ideal value is 0, e.g. no force, are not compared)."""
+    return all(abs(figures[k] - reference[k]) <= tolerance * abs(reference[k])
+               for k in METRICS if reference[k] > 0)
 
 
 def _stable_at(design, dt, delay, anti_alias_hz, method) -> bool:
