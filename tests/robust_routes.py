@@ -67,30 +67,41 @@ def _loop(design, params):
     return design.close(q), velocity
 
 
-_W = np.concatenate([np.linspace(0.0, 300.0, 8001)[1:], np.geomspace(300.0, 1e5, 801)[1:]])
-_WK = None
+_GRIDS: dict = {}  # points -> (frequencies [rad/s], |Wk(jω)|)
 
 
-def _rms(loop, velocity, speed, wheelbase, outputs):
-    global _WK
-    if _WK is None:
-        _WK = np.abs(control.ss(weighting("Wk"))(1j * _W)).ravel()
-    w = _W
+def _grid(points):
+    if points not in _GRIDS:
+        lin, log = points
+        w = np.concatenate([np.linspace(0.0, 300.0, lin)[1:], np.geomspace(300.0, 1e5, log)[1:]])
+        _GRIDS[points] = (w, np.abs(control.ss(weighting("Wk"))(1j * w)).ravel())
+    return _GRIDS[points]
+
+
+def exact_delay_rms(loop, outputs, speed, wheelbase, velocity=None, points=(8001, 801)):
+    """RMS of ``outputs`` (and ``"wk"``: the Wk-weighted first output) on the ISO 8608
+    class C road by the frequency integral of the spectrum, with the exact rear delay
+    exp(-jωL/v) (both wheels of one track on the same road); ``velocity`` (default: from
+    the input names) says whether the road inputs are velocities; ``points`` the
+    linear (to 300 rad/s) and log (to 1e5 rad/s) grid sizes."""
+    w, wk = _grid(points)
     a = 2 * np.pi * N_C * speed
-    q = 2 * np.pi**2 * GD_C * N0**2 * speed
+    q = 2 * np.pi**2 * GD_C * N0**2 * speed  # two-sided intensity of w [m²/s]
     ins = [k for k, nm in enumerate(loop.input_labels) if nm.startswith("road")]
     names = [loop.input_labels[k] for k in ins]
+    if velocity is None:
+        velocity = names[0].startswith("road_vel")
     A, B, C, D = (np.asarray(x, float) for x in (loop.A, loop.B, loop.C, loop.D))
     rows = [loop.output_labels.index(o) for o in outputs]
     M = 1j * w[:, None, None] * np.eye(A.shape[0])[None] - A[None]
     H = C[rows][None] @ np.linalg.solve(M, B[:, ins][None]) + D[rows][:, ins][None]
     delay = np.array([np.exp(-1j * w * wheelbase / speed) if nm.endswith("rear") else
                       np.ones_like(w) for nm in names]).T
-    Hs = (H * delay[:, None, :]).sum(axis=2)
+    Hs = (H * delay[:, None, :]).sum(axis=2)  # (F, p): one track under both wheels
     S = q / (w**2 + a**2) * (w**2 if velocity else 1.0)
-    f = np.abs(np.column_stack([Hs, Hs[:, 0] * _WK])) ** 2 * S[:, None]
+    f = np.abs(np.column_stack([Hs, Hs[:, 0] * wk])) ** 2 * S[:, None]
     out = []
-    for k in range(f.shape[1]):
+    for k in range(f.shape[1]):  # trapezoid plus a power-law tail beyond the grid
         g = f[:, k]
         p = -np.log(g[-1] / g[-2]) / np.log(w[-1] / w[-2]) if g[-2] > 0 else 2.0
         tail = g[-1] * w[-1] / (p - 1) if p > 1.05 else 0.0
@@ -134,7 +145,7 @@ def metrics_at(design, car, row) -> dict:
         loads = {"": G * (params.sprung_mass + params.unsprung_mass)}
     forces = [o for o in loop.output_labels if o.startswith("force")]
     outs = ["heave_acc"] + [f"travel{c}" for c in corners] + [f"tyre_force{c}" for c in corners]
-    r = _rms(loop, velocity, speed, L, outs)
+    r = exact_delay_rms(loop, outs, speed, L, velocity=velocity)
     b = _bump(loop, velocity, speed, L, [f"tyre_force{c}" for c in corners] + forces)
     return {
         "stable": 1.0,

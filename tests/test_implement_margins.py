@@ -90,14 +90,15 @@ def test_all_loops_equal_control_disk_margins_with_slycot(which):
         m = disk_margins(d, skew=skew, omega=W)
         # slycot on W and on a dense band around the peak suspctl zoomed on
         w_peak = 2 * np.pi * m.all_loops["frequency_hz"]
-        dense = np.union1d(W, np.geomspace(0.97 * w_peak, 1.03 * w_peak, 300))
+        band = np.geomspace(0.97 * w_peak, 1.03 * w_peak, 300) if w_peak > 0 else [0.0]
+        dense = np.union1d(W, band)
         dm, dgm, dpm = control.disk_margins(input_loop(d), dense, skew=skew)
         assert m.all_loops["disk_margin"] <= control.disk_margins(
             input_loop(d), W, skew=skew)[0] * (1 + 1e-6)  # the zoom only finds less margin
         assert m.all_loops["phase_margin_deg"] == pytest.approx(dpm, rel=1e-3)
-        # rel 2e-3: the estimated loop's peak is flat across many frequencies, where the
-        # minimiser's D-scaling and ab13md's differ in the third digit
-        assert m.all_loops["disk_margin"] == pytest.approx(dm, rel=2e-3)
+        # the estimated loop's μ is largest at ω = 0, below the grid (its lowest point
+        # left 1e-3 too much margin): the static loop is evaluated too
+        assert m.all_loops["disk_margin"] == pytest.approx(dm, rel=1e-4)
         assert m.all_loops["gain_margin_db"] == pytest.approx(dgm, rel=1e-3)
         # all loops at once never leave more margin than one loop at a time
         assert m.all_loops["disk_margin"] <= min(

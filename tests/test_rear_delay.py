@@ -15,13 +15,12 @@ from __future__ import annotations
 import dataclasses
 import importlib.util
 
-import control
 import numpy as np
 import pytest
 from conftest import DESIGNS
+from robust_routes import exact_delay_rms
 
 from suspctl import presets
-from suspctl.analysis.comfort import weighting
 from suspctl.design import hinf_state_feedback, lqr_design, rules
 from suspctl.model import car_model
 from suspctl.plants import plant
@@ -32,7 +31,8 @@ STUDY = importlib.util.module_from_spec(_spec)
 _spec.loader.exec_module(STUDY)
 
 #: ISO 8608 class C, Gd(n0) at n0 = 0.1 cycles/m [m³], and its band's cut-on [cycles/m]
-GD_C, N0, N_C = 256e-6, 0.1, 0.011
+#: the exact route's grid here: finer than the robustness routes' (a 0.6 % Padé gap)
+FINE = (30001, 3001)
 SPEEDS = np.linspace(*STUDY.SPEED_RANGE, 5)  # 10, 15, 20, 25, 30 m/s
 
 
@@ -45,34 +45,6 @@ def _cars():
         front=dataclasses.replace(study.front, tyre_stiffness=230e3),
         rear=dataclasses.replace(study.rear, unsprung_mass=72.0, damping=1500.0))
     return {"study003": study, "custom": other}
-
-
-def exact_delay_rms(loop, outputs, speed, wheelbase):
-    """RMS of ``outputs`` (and the Wk-weighted heave acceleration) by the frequency
-    integral of the spectrum with the exact rear delay exp(-jωL/v)."""
-    a = 2 * np.pi * N_C * speed
-    q = 2 * np.pi**2 * GD_C * N0**2 * speed  # two-sided intensity of w [m²/s]
-    w = np.concatenate([np.linspace(0.0, 300.0, 30001)[1:], np.geomspace(300.0, 1e5, 3001)[1:]])
-    ins = [k for k, nm in enumerate(loop.input_labels) if nm.startswith("road")]
-    names = [loop.input_labels[k] for k in ins]
-    velocity = names[0].startswith("road_vel")
-    A, B, C, D = (np.asarray(x, float) for x in (loop.A, loop.B, loop.C, loop.D))
-    rows = [loop.output_labels.index(o) for o in outputs]
-    M = 1j * w[:, None, None] * np.eye(A.shape[0])[None] - A[None]
-    H = C[rows][None] @ np.linalg.solve(M, B[:, ins][None]) + D[rows][:, ins][None]
-    delay = np.array([np.exp(-1j * w * wheelbase / speed) if nm.endswith("rear") else
-                      np.ones_like(w) for nm in names]).T
-    Hs = (H * delay[:, None, :]).sum(axis=2)  # (F, p): one track under both wheels
-    S = q / (w**2 + a**2) * (w**2 if velocity else 1.0)
-    W = np.abs(control.ss(weighting("Wk"))(1j * w)).ravel()
-    f = np.abs(np.column_stack([Hs, Hs[:, 0] * W])) ** 2 * S[:, None]
-
-    def integral(g):  # trapezoid plus a power-law tail beyond the grid
-        p = -np.log(g[-1] / g[-2]) / np.log(w[-1] / w[-2])
-        tail = g[-1] * w[-1] / (p - 1) if p > 1.05 else 0.0
-        return (np.trapezoid(g, w) + tail) / np.pi
-    var = np.array([integral(f[:, k]) for k in range(f.shape[1])])
-    return dict(zip(list(outputs) + ["wk"], np.sqrt(var)))
 
 
 def _designs(params):
@@ -113,7 +85,7 @@ def test_rms_with_the_exact_delay_at_every_speed_of_the_study(cases, label):
         loop = design.close(plant(params, road=form))
         for v in SPEEDS:
             m = evaluate(design, car, _at_speed(car, v), Analysis(groups=("rms",)))
-            ref = exact_delay_rms(loop, outs, v, params.wheelbase)
+            ref = exact_delay_rms(loop, outs, v, params.wheelbase, points=FINE)
             pairs = {
                 "rms_heave_acc": ref["heave_acc"], "rms_pitch_acc": ref["pitch_acc"],
                 "rms_heave_acc_wk": ref["wk"],
@@ -131,7 +103,7 @@ def test_the_route_sees_a_padé_delay(cases):
     """The 4th-order Padé delay (the study's old road) is caught at 10 m/s."""
     params, car, designs = cases["study003"]
     loop = designs["lqr"].close(plant(params))
-    ref = exact_delay_rms(loop, ["heave_acc"], SPEEDS[0], params.wheelbase)["heave_acc"]
+    ref = exact_delay_rms(loop, ["heave_acc"], SPEEDS[0], params.wheelbase, points=FINE)["heave_acc"]
     pade = evaluate(designs["lqr"], car, _at_speed(car, SPEEDS[0]),
                     Analysis(groups=("rms",), road_filter=RoadFilter(pade_order=4)))
     assert abs(pade["rms_heave_acc"][0] / ref - 1) > 0.05

@@ -280,8 +280,9 @@ def _skewed_sensitivities(L, omega, skew):
 
 
 def _refined_peak(L, omega, skew, rounds: int = 4, points: int = 41):
-    """The peak of μ over ``omega``, then zoomed ``rounds`` times on ``points`` frequencies
-    between the peak's neighbours: a lightly damped peak narrower than the grid's
+    """The peak of μ over ``omega`` and at ω = 0 (the static loop: μ can rise towards
+    DC, below any log grid), then zoomed ``rounds`` times on ``points`` frequencies
+    between the grid peak's neighbours: a lightly damped peak narrower than the grid's
     spacing (3.5 % on the default grid) is not missed.  Returns (peak, ω [rad/s])."""
     peak, k = _peak_mu(_skewed_sensitivities(L, omega, skew))
     w_peak, grid = float(omega[k]), omega
@@ -293,4 +294,11 @@ def _refined_peak(L, omega, skew, rounds: int = 4, points: int = 41):
         p, k = _peak_mu(_skewed_sensitivities(L, grid, skew))
         if p > peak:
             peak, w_peak = p, float(grid[k])
+    if omega.min() > 0:
+        with np.errstate(all="ignore"):
+            M0 = _skewed_sensitivities(L, np.zeros(1), skew)
+        if np.all(np.isfinite(M0)):
+            p0, _ = _peak_mu(M0)
+            if p0 > peak:
+                peak, w_peak = p0, 0.0
     return peak, w_peak
