@@ -297,11 +297,12 @@ def main(out_dir="reports", fast: bool = False):
         f"class C (seed {SEED}, 5 m fade-in); quarter car at {SPEED:g} m/s, full car at "
         "wheelbase / 0.16 s (rear delay 8 samples of 20 ms), both tracks the same.",
         "Cost: each discrete design minimises the continuous cost integrated over every "
-        "sample with the force held (suspctl.design.preview.model.held_force_cost, Van "
-        "Loan's method, as MATLAB's lqrd); weighting the outputs at the sample instants "
-        "alone let a comfort-weighted design null the body acceleration at the samples "
-        "and leave it between them (full car, 20 ms: 0.001 m/s² RMS at the samples, 0.29 "
-        "over time). A family whose comfort still improves at the top of its comfort range "
+        "sample with the force held and the road level within the sample "
+        "(suspctl.design.preview.model.held_force_cost, Van Loan's method, as MATLAB's "
+        "lqrd); weighting the outputs at the sample instants alone let a comfort-weighted "
+        "design null the body acceleration at the samples and leave it between them. The "
+        "road's slope within each sample is not yet in the cost, though the previewed "
+        "slopes are known: the preview gains are optimal for the cost without it. A family whose comfort still improves at the top of its comfort range "
         "('the family's reach' below) is held there by its sample time and structure, not "
         "by the limit set.",
         f"Sampling: the controllers run at 10 ms (quarter) and 20 ms (full car); the car is "

@@ -38,7 +38,9 @@ MATLAB's ``lqrd``) and divided by ``dt``: the per-sample cost
 ``x̃ᵀQx̃ + 2x̃ᵀNF + FᵀRF`` (so zero preview is :func:`control.dlqr` of
 ``(A_d, B_d, Q, R, N)``).  Weighting the outputs at the sample instants alone would let
 a comfort-weighted design null the held force's body acceleration at the samples and
-leave it large between them.  Under the road
+leave it large between them.  The road's slope within each sample is left out of the
+cost (see :func:`~suspctl.design.preview.model.held_force_cost`): the preview gains
+are optimal for a road level within each sample.  Under the road
 model "road slope white, constant between samples, variance ``σ²`` per sample and
 road" the expected cost per sample is ``σ² tr(Eᵀ P E)`` (:meth:`PreviewDesign.expected_cost`):
 every extra previewed sample ``i`` lowers it by ``σ² ‖(R + B_dᵀPB_d)^{1/2} K_i‖²``,

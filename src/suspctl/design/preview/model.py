@@ -320,10 +320,14 @@ def held_force_cost(A, B, Q, R, N, dt: float) -> tuple:
     MATLAB's ``lqrd``): the cost a discrete design minimises is then the one the car
     feels between the samples too.  Weighting the outputs at the sample instants alone
     lets a design null a held force's body acceleration there and leave it large in
-    between (on the 001 full car at 20 ms: 0.001 m/s² RMS at the samples, 0.29 m/s²
-    over time).  The road's own contribution within a sample is left out (it does not
-    depend on the force but through cross terms; the preview gains keep their closed
-    form).
+    between (the 001 full car at 20 ms and comfort scale 1e4, measured when this cost
+    came in: 0.001 m/s² RMS at the samples, 0.29 m/s² over time;
+    ``tests/test_preview.py`` holds the difference on a car of its own).  The road's
+    slope within a sample is left out: the cost is the one for a road level within
+    each sample.  For a previewed road that slope is known, and its cross terms with
+    the state and the force would change the preview gains (not the state gain); they
+    are not in this cost yet, so the preview gains are optimal for the level-road
+    cost, not the full one.
 
     Parameters
     ----------
