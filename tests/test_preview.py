@@ -75,8 +75,10 @@ def test_feedforward_gains_decay_with_distance(label, model, weights, dt):
     pm, n = d.model, d.model.n
     assert d.info["preview_time_s"] == pytest.approx(round(0.4 / dt) * dt)
     P = d.info["riccati"][:n, :n]
-    Acl = pm.Ad - pm.Bd @ d.gains["Kx"]
-    Hinv = np.linalg.solve(pm.R + pm.Bd.T @ P @ pm.Bd, pm.Bd.T)
+    Kx = d.gains["Kx"]
+    Acl = pm.Ad - pm.Bd @ Kx
+    H = pm.R + pm.Bd.T @ P @ pm.Bd
+    HB = np.linalg.solve(H, pm.Bd.T)
     lam, V = np.linalg.eig(Acl)
     rho = float(np.abs(lam).max())
     kappa = np.linalg.cond(V)
@@ -84,13 +86,19 @@ def test_feedforward_gains_decay_with_distance(label, model, weights, dt):
         N = pm.samples[road]
         cols = [pm.slots.index((c, i)) for i in range(N)]
         Kc = d.gains["Kv"][:, cols]
-        closed = np.stack([Hinv @ np.linalg.matrix_power(Acl.T, i) @ P @ pm.Gd[:, c]
-                           for i in range(N)], axis=1)
+        # by hand from Bellman's equation (the lq module docstring): the current slope's
+        # gain carries the cost's slope-force term, the later ones the closed loop's
+        # propagation of p
+        p = Acl.T @ P @ pm.Gd[:, c] + pm.Q_xv[:, c] - Kx.T @ pm.N_vF[c]
+        K0 = np.linalg.solve(H, pm.Bd.T @ P @ pm.Gd[:, c] + pm.N_vF[c])
+        closed = np.stack([K0] + [HB @ np.linalg.matrix_power(Acl.T, i - 1) @ p
+                                  for i in range(1, N)], axis=1)
         np.testing.assert_allclose(Kc, closed, atol=1e-8 * np.abs(closed).max())
-        norms = np.linalg.norm(Kc, axis=0)
-        bound = kappa * np.linalg.norm(Hinv, 2) * np.linalg.norm(P @ pm.Gd[:, c]) * rho ** np.arange(N)
+        norms = np.linalg.norm(Kc, axis=0)[1:]
+        bound = kappa * np.linalg.norm(HB, 2) * np.linalg.norm(p) * rho ** np.arange(N - 1)
         assert np.all(norms <= bound * (1 + 1e-9))
         assert norms[-1] < 0.5 * norms.max()
+        assert np.abs(pm.Q_xv[:, c]).max() > 0 and np.abs(pm.N_vF[c]).max() > 0
 
 
 def _ideal_simulation(d, R, T):
@@ -159,38 +167,95 @@ def test_bad_preview_input_is_refused():
         preview_lqr_design(qc, {"heave": 1.0}, 1e-6, 0.01, preview_time=0.1)
 
 
-def test_held_force_cost_is_the_continuous_cost_over_each_sample():
-    """Second route for held_force_cost: the trajectory over one sample (exact, by expm)
-    and the cost integrated by Simpson's rule, for a random stable system."""
+def test_sample_cost_is_the_continuous_cost_over_each_sample():
+    """Second route for sample_cost: the trajectory over one sample (exact, by expm)
+    with the force held and the road's slope constant, and the cost integrated by
+    Simpson's rule, for a random stable system."""
     import scipy.integrate
     import scipy.linalg
 
-    from suspctl.design.preview.model import held_force_cost
+    from suspctl.design.preview.model import held_force_cost, sample_cost
 
     rng = np.random.default_rng(3)
-    n, m, dt = 4, 2, 0.02
+    n, m, nr, dt = 4, 2, 2, 0.02
     A = rng.normal(size=(n, n)) - 3.0 * np.eye(n)
-    B = rng.normal(size=(n, m))
+    B, G = rng.normal(size=(n, m)), rng.normal(size=(n, nr))
     C, D = rng.normal(size=(3, n)), rng.normal(size=(3, m))
     Q, N, R = C.T @ C, C.T @ D, D.T @ D + 0.1 * np.eye(m)
-    Qd, Rd, Nd = held_force_cost(A, B, Q, R, N, dt)
-    x0, F = rng.normal(size=n), rng.normal(size=m)
+    cost = sample_cost(A, B, G, Q, R, N, dt)
+    x0, F, v = rng.normal(size=n), rng.normal(size=m), rng.normal(size=nr)
     s = np.linspace(0.0, dt, 2001)
-    xs = [scipy.linalg.expm(A * t) @ x0 + np.linalg.solve(A, scipy.linalg.expm(A * t)
-                                                          - np.eye(n)) @ B @ F for t in s]
-    integrand = [x @ Q @ x + 2 * x @ N @ F + F @ R @ F for x in xs]
-    exact = scipy.integrate.simpson(integrand, x=s) / dt
-    ours = x0 @ Qd @ x0 + 2 * x0 @ Nd @ F + F @ Rd @ F
+
+    def integral(v):
+        xs = [scipy.linalg.expm(A * t) @ x0 + np.linalg.solve(
+            A, scipy.linalg.expm(A * t) - np.eye(n)) @ (B @ F + G @ v) for t in s]
+        integrand = [x @ Q @ x + 2 * x @ N @ F + F @ R @ F for x in xs]
+        return scipy.integrate.simpson(integrand, x=s) / dt
+
+    level = x0 @ cost.Q @ x0 + 2 * x0 @ cost.N @ F + F @ cost.R @ F
+    ours = level + 2 * x0 @ cost.Q_xv @ v + v @ cost.Q_vv @ v + 2 * v @ cost.N_vF @ F
+    exact = integral(v)
     assert ours == pytest.approx(exact, rel=1e-9)
-    # weighting the sample instant alone is another (wrong) number
+    assert level == pytest.approx(integral(np.zeros(nr)), rel=1e-9)
+    # held_force_cost is the level-road part; leaving the slope out, or weighting the
+    # sample instant alone, is another (wrong) number
+    for a, b in zip(held_force_cost(A, B, Q, R, N, dt), cost[:3]):
+        np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-14 * np.abs(b).max())
+    assert abs(level - exact) > 1e-3 * abs(exact)
     assert abs(x0 @ Q @ x0 + 2 * x0 @ N @ F + F @ R @ F - exact) > 1e-3 * abs(exact)
+
+
+def _level_road_cost(sample_cost):
+    """sample_cost with the road's slope left out (the cost before it came in)."""
+    def level(A, B, G, Q, R, N, dt):
+        c = sample_cost(A, B, G, Q, R, N, dt)
+        return c._replace(Q_xv=0 * c.Q_xv, Q_vv=0 * c.Q_vv, N_vF=0 * c.N_vF)
+    return level
+
+
+def _integrated_cost(design, res, weights, force_weight):
+    """The continuous cost's mean over a run at the plant's steps."""
+    J = sum(w * res[o] ** 2 for o, w in weights.items())
+    J = J + sum(force_weight * res[f] ** 2 for f in design.actuators)
+    return float(np.mean(J[:-1]))
+
+
+@pytest.mark.parametrize("label,model,weights,dt", [CARS[0], CARS[2]],
+                         ids=[CARS[0][0], CARS[2][0]])
+@pytest.mark.parametrize("comfort", [1.0, 1e4])
+def test_the_previewed_slope_in_the_cost_lowers_the_cost_the_car_feels(
+        monkeypatch, label, model, weights, dt, comfort):
+    """A previewed road's slope within each sample is known: with its cross terms in the
+    cost, the preview design's continuous cost over a run (at ten plant steps per
+    sample, the road itself) is lower than with the cost of a level road, on a bump and
+    a rough road, quarter car and a full car no preset has."""
+    from suspctl.design.preview import model as preview_model_module
+    from suspctl.roads import ISO8608
+
+    w = {k: (v * comfort if k.endswith("_acc") else v) for k, v in weights.items()}
+    t = time_vector(6.0, dt)
+    kw = {"speed": 15.0}
+    if label.startswith("full"):
+        kw.update(wheelbase=model.params.wheelbase, right=None)
+    roads = (ISO8608("C", seed=2, fade_in=1.0), CosineBump(0.05, 2.0, at=5.0))
+
+    def costs():
+        d = preview_lqr_design(model, w, 1e-6, dt, preview_time=0.3)
+        return [_integrated_cost(d, d.simulate(r, t, substeps=10, **kw), w, 1e-6)
+                for r in roads]
+
+    slope = costs()
+    monkeypatch.setattr(preview_model_module, "sample_cost",
+                        _level_road_cost(preview_model_module.sample_cost))
+    level = costs()
+    assert all(a < b for a, b in zip(slope, level)), (slope, level)
 
 
 def test_a_comfort_weighted_design_does_not_hide_body_acceleration_between_samples(
         monkeypatch):
     """With the outputs weighted at the sample instants alone, a large comfort weight
     nulls the held force's body acceleration at the samples and leaves it between them;
-    with the cost integrated over each sample (held_force_cost) the design is the more
+    with the cost integrated over each sample (sample_cost) the design is the more
     comfortable one over time, on a car no preset has."""
     from suspctl.design.preview import model as preview_model_module
     from suspctl.roads import ISO8608
@@ -206,8 +271,10 @@ def test_a_comfort_weighted_design_does_not_hide_body_acceleration_between_sampl
         return np.sqrt(np.mean(a ** 2)), np.sqrt(np.mean(a[::10] ** 2))
 
     integrated = rms_of(preview_lqr_design(model, comfort, 1e-6, 0.02, preview_time=0.0))
-    monkeypatch.setattr(preview_model_module, "held_force_cost",
-                        lambda A, B, Q, R, N, dt: (Q, R, N))  # the samples alone
+    level = _level_road_cost(preview_model_module.sample_cost)
+    monkeypatch.setattr(preview_model_module, "sample_cost",  # the samples alone
+                        lambda A, B, G, Q, R, N, dt: level(A, B, G, Q, R, N, dt)._replace(
+                            Q=Q, R=R, N=N))
     at_instants = rms_of(preview_lqr_design(model, comfort, 1e-6, 0.02, preview_time=0.0))
     assert at_instants[1] < 0.1 * at_instants[0]  # the hiding: small at the samples only
     assert integrated[0] < 0.9 * at_instants[0], (integrated, at_instants)

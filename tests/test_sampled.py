@@ -51,19 +51,26 @@ def test_the_fine_run_sees_the_pothole_the_samples_miss():
     steps = [np.abs(r["heave_acc"]).max() for r in runs]
     peaks = [max(p, np.abs(r.before_update[i, 1:]).max()) for p, r in zip(steps, runs)]
     # the road between the samples is not linear: the same fine run on the samples joined
-    # by straight lines misses a tenth of the pothole's peak (9.94 against 8.92 m/s²)
+    # by straight lines misses 7 % of the pothole's peak (9.07 against 8.42 m/s², whose
+    # peak is at a sample: the discrete loop's to round-off)
     R = d.road_samples(POTHOLE, t, speed=15.0)
     K = d.gains["K"]
     on_lines = simulate_sampled(d, lambda x, v, r: (-K @ np.concatenate([x, v]), None),
                                 {"road": R[0, :t.size]}, t, 80)
     line_peak = max(np.abs(on_lines["heave_acc"]).max(),
                     np.abs(on_lines.before_update[i, 1:]).max())
-    assert peaks[1] > 1.05 * line_peak and line_peak >= at_samples
-    # the held force steps at each sample: at 2 ms the left limits before each update
-    # keep the peak within 0.5 % of 0.125 ms, and the steps alone miss it by several
-    # times that (about 5 % here): the left limits are what makes the 2 ms peak right
+    assert peaks[1] > 1.05 * line_peak and line_peak >= at_samples * (1 - 1e-12)
+    # the held force steps at each sample (by up to 8.9 m/s² here): the left limits
+    # before each update are the fine run's values just before the sample (extrapolated
+    # from its two steps before it), not those after the update
+    S, y = 80, runs[1]["heave_acc"]
+    k = np.arange(1, t.size)
+    left = 2 * y[k * S - 1] - y[k * S - 2]
+    jump = np.abs(y[k * S] - left).max()
+    assert jump > 0.5 * peaks[1]
+    assert np.abs(runs[1].before_update[i, 1:] - left).max() <= 2e-3 * jump
+    # with them the peak at 2 ms is within 0.5 % of 0.125 ms
     assert abs(peaks[0] - peaks[1]) <= 5e-3 * peaks[1]
-    assert peaks[1] - steps[0] > 5 * abs(peaks[0] - peaks[1])
 
 
 def test_mpc_on_the_nonlinear_car_with_no_limit_is_the_fine_linear_run_of_an_own_car():

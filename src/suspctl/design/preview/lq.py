@@ -19,8 +19,10 @@ last slot is the unknown, zero-mean disturbance (the road beyond the preview is
 expected to stay level).  One discrete Riccati equation of the augmented system
 (:func:`scipy.linalg.solve_discrete_are`) gives the state gain ``K_x`` (the discrete
 LQR's: the register does not change the state block) and the feed-forward gains
-``K_i`` of every previewed slope, which equal ``(R + B_dᵀPB_d)⁻¹ B_dᵀ (A_clᵀ)^i P G_d``
-and decay as ``ρ(A_cl)^i`` (``ρ`` the spectral radius of the closed loop).
+``K_i`` of every previewed slope.  With ``H = R + B_dᵀPB_d`` and ``A_cl = A_d - B_d K_x``
+they are ``K_0 = H⁻¹(B_dᵀPG_d + N_vFᵀ)`` and ``K_i = H⁻¹B_dᵀ(A_clᵀ)^(i-1) p`` with
+``p = A_clᵀPG_d + Q_xv - K_xᵀN_vFᵀ`` (``Q_xv``, ``N_vF``: the cost's road-slope terms,
+below), so they decay as ``ρ(A_cl)^i`` (``ρ`` the spectral radius of the closed loop).
 
 Two sources of preview (``mode``):
 
@@ -33,16 +35,18 @@ Two sources of preview (``mode``):
 
 Cost.  The continuous cost ``Σ_i w_i y_i² + Σ_j r_j F_j²``, in the same output weights
 as :func:`~suspctl.design.lqr.lqr_weights`, integrated over each sample with the force
-held (:func:`~suspctl.design.preview.model.held_force_cost`, Van Loan's method, as
-MATLAB's ``lqrd``) and divided by ``dt``: the per-sample cost
+held and the road linear (:func:`~suspctl.design.preview.model.sample_cost`, Van
+Loan's method, as MATLAB's ``lqrd``) and divided by ``dt``: the per-sample cost
 ``x̃ᵀQx̃ + 2x̃ᵀNF + FᵀRF`` (so zero preview is :func:`control.dlqr` of
 ``(A_d, B_d, Q, R, N)``).  Weighting the outputs at the sample instants alone would let
 a comfort-weighted design null the held force's body acceleration at the samples and
-leave it large between them.  The road's slope within each sample is left out of the
-cost (see :func:`~suspctl.design.preview.model.held_force_cost`): the preview gains
-are optimal for a road level within each sample.  Under the road
+leave it large between them.  The road's slope within each sample drives the car
+between the samples too, so the cost has its cross terms with the state and the force
+(``2x̃ᵀQ_xv v + 2vᵀN_vF F + vᵀQ_vv v``, same integral): for a previewed road the current
+slope is known and they enter the preview gains.  Under the road
 model "road slope white, constant between samples, variance ``σ²`` per sample and
-road" the expected cost per sample is ``σ² tr(Eᵀ P E)`` (:meth:`PreviewDesign.expected_cost`):
+road" the expected cost per sample is ``σ² tr(Eᵀ P E)``, plus ``σ² Q_vv`` of each road
+with no preview (:meth:`PreviewDesign.expected_cost`):
 every extra previewed sample ``i`` lowers it by ``σ² ‖(R + B_dᵀPB_d)^{1/2} K_i‖²``,
 so it never rises with preview and levels off once ``ρ^{2i}`` is small, i.e. after a
 few time constants of the slowest closed-loop mode.
@@ -141,10 +145,15 @@ class PreviewDesign:
         Returns
         -------
         float
-            ``σ² tr(Eᵀ P E)``.
+            ``σ² (tr(Eᵀ P E) + Σ Q_vv[c, c])``, the sum over the roads with no
+            preview (whose slope in the current sample is unknown when the force is
+            chosen: only its own square has a mean).
         """
-        P, E = self.info["riccati"], self.model.E_aug
-        return float(slope_variance * np.trace(E.T @ P @ E))
+        pm = self.model
+        P, E = self.info["riccati"], pm.E_aug
+        unseen = [c for c, r in enumerate(pm.roads) if pm.samples[r] == 0]
+        return float(slope_variance * (np.trace(E.T @ P @ E)
+                                       + sum(pm.Q_vv[c, c] for c in unseen)))
 
     def close(self, plant) -> control.StateSpace:
         """The same controller on another plant with the same signals (discretised at

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import functools
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import control
 import numpy as np
@@ -22,7 +23,7 @@ from ..lqr import (
 )
 
 __all__ = ["PreviewModel", "preview_model", "preview_samples", "check_sample_time",
-           "solve_preview", "held_force_cost", "PREVIEW_MODES"]
+           "solve_preview", "held_force_cost", "sample_cost", "SampleCost", "PREVIEW_MODES"]
 
 #: Where the preview comes from (see the module docstring).
 PREVIEW_MODES = ("lookahead", "wheelbase")
@@ -83,6 +84,11 @@ class PreviewModel:
     Q, R, N : numpy.ndarray
         Per-sample cost ``x̃ᵀQx̃ + 2x̃ᵀNF + FᵀRF``: the continuous cost over each
         sample with the force held (:func:`held_force_cost`).
+    Q_xv, Q_vv, N_vF : numpy.ndarray
+        The road slope's part of the same cost, ``2x̃ᵀQ_xv v + vᵀQ_vv v + 2vᵀN_vF F``
+        (n×nr, nr×nr, nr×m; :func:`sample_cost`): in ``Q_aug``/``N_aug`` at each
+        previewed road's current slot; for a road with no preview its slope is unknown
+        when the force is chosen, so it adds only ``σ² Q_vv[c, c]`` to the expected cost.
     slots : tuple of (int, int)
         ``(road index, i)`` of each register entry: ``v_road(k + i)``.
     A_aug, B_aug, E_aug, Q_aug, N_aug : numpy.ndarray
@@ -103,6 +109,9 @@ class PreviewModel:
     Q: np.ndarray
     R: np.ndarray
     N: np.ndarray
+    Q_xv: np.ndarray
+    Q_vv: np.ndarray
+    N_vF: np.ndarray
     slots: tuple
     A_aug: np.ndarray
     B_aug: np.ndarray
@@ -282,7 +291,8 @@ def preview_model(model, weights: dict, force_weight, dt: float, samples: dict,
     Ad, Bz, _ = discretise(A, np.hstack([B[:, fi], G]), dt, "zoh")
     m = len(forces)
     Bd, Gd = Bz[:, :m], Bz[:, m:]
-    Q, R, N = held_force_cost(A, B[:, fi], *lqr_weights(plant, weights, force_weight), dt)
+    cost = sample_cost(A, B[:, fi], G, *lqr_weights(plant, weights, force_weight), dt)
+    Q, R, N = cost.Q, cost.R, cost.N
     n, nr = A.shape[0], len(roads)
     slots = tuple((c, i) for c, r in enumerate(roads) for i in range(int(samples.get(r, 0))))
     ns = len(slots)
@@ -305,29 +315,90 @@ def preview_model(model, weights: dict, force_weight, dt: float, samples: dict,
     Q_aug = np.zeros((nz, nz))
     Q_aug[:n, :n] = Q
     N_aug = np.vstack([N, np.zeros((ns, m))])
+    # the slope within the current sample, known for a previewed road (its slot 0): its
+    # cross terms with the state and the force and its own square
+    now = {c: pos[(c, 0)] for c in range(nr) if (c, 0) in pos}
+    for c, j in now.items():
+        Q_aug[:n, j] = Q_aug[j, :n] = cost.Q_xv[:, c]
+        N_aug[j] = cost.N_vF[c]
+        for c2, j2 in now.items():
+            Q_aug[j, j2] = cost.Q_vv[c, c2]
     return PreviewModel(plant=plant, dt=float(dt), forces=tuple(forces), roads=tuple(roads),
                         mode=mode, samples={r: int(samples.get(r, 0)) for r in roads},
                         source={r: source.get(r, r) for r in roads}, Ad=Ad, Bd=Bd, Gd=Gd,
-                        Q=Q, R=R, N=N, slots=slots, A_aug=A_aug, B_aug=B_aug, E_aug=E,
-                        Q_aug=Q_aug, N_aug=N_aug)
+                        Q=Q, R=R, N=N, Q_xv=cost.Q_xv, Q_vv=cost.Q_vv, N_vF=cost.N_vF,
+                        slots=slots, A_aug=A_aug, B_aug=B_aug, E_aug=E, Q_aug=Q_aug,
+                        N_aug=N_aug)
+
+
+class SampleCost(NamedTuple):
+    """Per-sample cost of :func:`sample_cost` (see there): ``x̃ᵀQx̃ + 2x̃ᵀNF + FᵀRF +
+    2x̃ᵀQ_xv v + vᵀQ_vv v + 2vᵀN_vF F``."""
+
+    Q: np.ndarray
+    R: np.ndarray
+    N: np.ndarray
+    Q_xv: np.ndarray
+    Q_vv: np.ndarray
+    N_vF: np.ndarray
+
+
+def sample_cost(A, B, G, Q, R, N, dt: float) -> SampleCost:
+    """The continuous cost over one sample, force held and road slope constant.
+
+    ``(1/dt) ∫_0^dt [x; F]ᵀ [[Q, N], [Nᵀ, R]] [x; F] dt`` with ``x' = A x + B F + G v``
+    and ``F`` and ``v`` (the road's slope, a road linear between samples) constant over
+    the sample, by one matrix exponential (Van Loan, 1978; as MATLAB's ``lqrd``, which
+    has no ``v``).  The cost a discrete design minimises is then the one the car feels
+    between the samples too: weighting the outputs at the sample instants alone lets a
+    design null a held force's body acceleration there and leave it large in between
+    (the 001 full car at 20 ms and comfort scale 1e4, measured when this cost came in:
+    0.001 m/s² RMS at the samples, 0.29 m/s² over time; ``tests/test_preview.py``
+    holds the difference on a car of its own).  The road's slope within the sample
+    drives the state between the samples, so it has cross terms with the state and
+    the force: for a previewed road, whose slope is known, they shape the preview
+    gains (not the state gain).
+
+    Parameters
+    ----------
+    A, B : numpy.ndarray
+        Continuous state and force matrices (n×n, n×m).
+    G : numpy.ndarray
+        Continuous road-slope matrix (n×nr; n×0 for none) [per m/s].
+    Q, R, N : numpy.ndarray
+        Continuous cost weights (n×n, m×m, n×m).
+    dt : float
+        Sample time [s].
+
+    Returns
+    -------
+    SampleCost
+        ``(Q, R, N, Q_xv, Q_vv, N_vF)``, the per-sample cost at the sample instants
+        (n×n, m×m, n×m, n×nr, nr×nr, nr×m).
+    """
+    n, m = B.shape
+    G = np.asarray(G, float).reshape(n, -1)
+    nr = G.shape[1]
+    k = n + m + nr
+    F = np.zeros((k, k))
+    F[:n, :n], F[:n, n:n + m], F[:n, n + m:] = A, B, G
+    W = np.zeros((k, k))
+    W[:n + m, :n + m] = np.block([[Q, N], [N.T, R]])
+    M = np.zeros((2 * k, 2 * k))
+    M[:k, :k] = -F.T
+    M[:k, k:] = W
+    M[k:, k:] = F
+    E = scipy.linalg.expm(M * dt)
+    Wd = E[k:, k:].T @ E[:k, k:] / dt
+    Wd = 0.5 * (Wd + Wd.T)
+    x, f, v = slice(0, n), slice(n, n + m), slice(n + m, k)
+    return SampleCost(Wd[x, x], Wd[f, f], Wd[x, f], Wd[x, v], Wd[v, v], Wd[v, f])
 
 
 def held_force_cost(A, B, Q, R, N, dt: float) -> tuple:
-    """The continuous cost over one sample with the force held, as a sampled cost.
+    """The continuous cost over one sample with the force held, for a level road.
 
-    ``(1/dt) ∫_0^dt [x; F]ᵀ [[Q, N], [Nᵀ, R]] [x; F] dt`` with ``x' = A x + B F`` and
-    ``F`` constant over the sample, by one matrix exponential (Van Loan, 1978; as
-    MATLAB's ``lqrd``): the cost a discrete design minimises is then the one the car
-    feels between the samples too.  Weighting the outputs at the sample instants alone
-    lets a design null a held force's body acceleration there and leave it large in
-    between (the 001 full car at 20 ms and comfort scale 1e4, measured when this cost
-    came in: 0.001 m/s² RMS at the samples, 0.29 m/s² over time;
-    ``tests/test_preview.py`` holds the difference on a car of its own).  The road's
-    slope within a sample is left out: the cost is the one for a road level within
-    each sample.  For a previewed road that slope is known, and its cross terms with
-    the state and the force would change the preview gains (not the state gain); they
-    are not in this cost yet, so the preview gains are optimal for the level-road
-    cost, not the full one.
+    :func:`sample_cost` without the road's slope.
 
     Parameters
     ----------
@@ -343,19 +414,8 @@ def held_force_cost(A, B, Q, R, N, dt: float) -> tuple:
     (Q_d, R_d, N_d) : tuple of numpy.ndarray
         The per-sample cost ``xᵀQ_d x + 2xᵀN_d F + FᵀR_d F`` at the sample instants.
     """
-    n, m = B.shape
-    F = np.zeros((n + m, n + m))
-    F[:n, :n], F[:n, n:] = A, B
-    W = np.block([[Q, N], [N.T, R]])
-    M = np.zeros((2 * (n + m), 2 * (n + m)))
-    M[:n + m, :n + m] = -F.T
-    M[:n + m, n + m:] = W
-    M[n + m:, n + m:] = F
-    E = scipy.linalg.expm(M * dt)
-    Phi = E[n + m:, n + m:]
-    Wd = Phi.T @ E[:n + m, n + m:] / dt
-    Wd = 0.5 * (Wd + Wd.T)
-    return Wd[:n, :n], Wd[n:, n:], Wd[:n, n:]
+    n = np.asarray(B).shape[0]
+    return tuple(sample_cost(A, B, np.zeros((n, 0)), Q, R, N, dt)[:3])
 
 
 def solve_preview(pm: PreviewModel) -> tuple[np.ndarray, np.ndarray]:
