@@ -165,6 +165,18 @@ def test_bad_preview_input_is_refused():
         preview_lqr_design(car_model(P001), FW, 1e-6, 0.02, mode="wheelbase", speed=200.0)
     with pytest.raises(ValueError, match="statically"):
         preview_lqr_design(qc, {"heave": 1.0}, 1e-6, 0.01, preview_time=0.1)
+    for dt in (None, "0.01", True):
+        with pytest.raises(TypeError, match=r"dt = .*must be a number \[s\]"):
+            preview_lqr_design(qc, QW, 1e-6, dt, preview_time=0.1)
+    with pytest.raises(TypeError, match=r"preview_time = '0.1'.*\[s\]"):
+        preview_lqr_design(qc, QW, 1e-6, 0.01, preview_time="0.1")
+    with pytest.raises(TypeError, match=r"speed = '15'.*\[m/s\]"):
+        preview_lqr_design(qc, QW, 1e-6, 0.01, preview_distance=3.0, speed="15")
+    # a preview under half a sample would silently be no preview
+    with pytest.raises(ValueError, match="under half a sample.*longer than 0.005 s"):
+        preview_lqr_design(qc, QW, 1e-6, 0.01, preview_time=0.004)
+    assert preview_lqr_design(qc, QW, 1e-6, 0.01, preview_time=0.006).info["samples"] == {
+        "road": 1}
 
 
 def test_sample_cost_is_the_continuous_cost_over_each_sample():

@@ -29,6 +29,14 @@ __all__ = ["PreviewModel", "preview_model", "preview_samples", "check_sample_tim
 PREVIEW_MODES = ("lookahead", "wheelbase")
 
 
+def _require_number(name: str, value, unit: str, example: str) -> None:
+    """Refuse a value that is not a real number (a string, None, a bool) by name."""
+    if isinstance(value, (bool, np.bool_)) or not isinstance(
+            value, (int, float, np.integer, np.floating)):
+        raise TypeError(f"{name} = {value!r} ({type(value).__name__}): must be a number "
+                        f"[{unit}], e.g. {name}={example}")
+
+
 def check_sample_time(plant: control.StateSpace, dt: float) -> None:
     """Refuse a sample time that cannot resolve the car's oscillatory modes.
 
@@ -48,6 +56,7 @@ def check_sample_time(plant: control.StateSpace, dt: float) -> None:
         ``dt`` not finite and positive, or too coarse (names the mode and the largest
         ``dt`` that resolves it).
     """
+    _require_number("dt", dt, "s", "0.01")
     if not (np.isfinite(dt) and dt > 0):
         raise ValueError(f"dt = {dt!r}: must be finite and > 0 [s]")
     lam = np.linalg.eigvals(np.asarray(plant.A, float))
@@ -195,6 +204,12 @@ def preview_samples(plant, mode: str, dt: float, preview_time=None, preview_dist
         raise ValueError(f"mode = {mode!r}: must be 'lookahead' (a sensor sees the road "
                          "ahead of every wheel) or 'wheelbase' (the rear wheels are "
                          "previewed by the front)")
+    for name, value, unit, example in (("preview_time", preview_time, "s", "0.3"),
+                                       ("preview_distance", preview_distance, "m", "5.0"),
+                                       ("speed", speed, "m/s", "15.0"),
+                                       ("wheelbase", wheelbase, "m", "2.7")):
+        if value is not None:
+            _require_number(name, value, unit, example)
     if mode == "lookahead":
         if (preview_time is None) == (preview_distance is None):
             raise ValueError("give exactly one of preview_time [s] or preview_distance [m] "
@@ -210,6 +225,11 @@ def preview_samples(plant, mode: str, dt: float, preview_time=None, preview_dist
         if not (np.isfinite(preview_time) and preview_time >= 0):
             raise ValueError(f"preview_time = {preview_time!r}: must be finite and >= 0 [s]")
         N = round(preview_time / dt)
+        if N == 0 and preview_time > 0:
+            raise ValueError(
+                f"preview of {preview_time:.3g} s is under half a sample (dt = {dt:g} s): "
+                "it would round to no preview at all; give a preview longer than "
+                f"{dt / 2:g} s, a shorter dt, or preview_time=0 for the discrete LQR")
         return ({r: N for r in roads}, {r: r for r in roads},
                 {"preview_time_s": N * dt, "requested_preview_s": float(preview_time)})
     if preview_time is not None or preview_distance is not None:
