@@ -352,8 +352,16 @@ def preview_model(model, weights: dict, force_weight, dt: float, samples: dict,
 
 
 class SampleCost(NamedTuple):
-    """Per-sample cost of :func:`sample_cost` (see there): ``x̃ᵀQx̃ + 2x̃ᵀNF + FᵀRF +
-    2x̃ᵀQ_xv v + vᵀQ_vv v + 2vᵀN_vF F``."""
+    """Per-sample cost of :func:`sample_cost`: ``x̃ᵀQx̃ + 2x̃ᵀNF + FᵀRF + 2x̃ᵀQ_xv v +
+    vᵀQ_vv v + 2vᵀN_vF F`` (state ``x̃``, force ``F`` [N], road slopes ``v`` [m/s]).
+
+    Attributes
+    ----------
+    Q, R, N : numpy.ndarray
+        State, force and state-force weights (n×n, m×m, n×m).
+    Q_xv, Q_vv, N_vF : numpy.ndarray
+        State-slope, slope and slope-force weights (n×nr, nr×nr, nr×m).
+    """
 
     Q: np.ndarray
     R: np.ndarray
