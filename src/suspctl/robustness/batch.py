@@ -19,13 +19,10 @@ from ..errors import UnstableSystemError, unknown
 from ..plants.batch import PlantBatch, plant_batch
 from ..roads import ISO8608_CLASSES
 from ..signals import (
-    REAR_CORNERS,
-    RIGHT_CORNERS,
-    corner_of,
     force_inputs_of,
     is_road_input,
-    is_velocity_road,
 )
+from .randomroad import road_source
 
 __all__ = [
     "sampled_plants",
@@ -217,10 +214,6 @@ class RoadFilter:
         return 2.0 * np.pi**2 * ISO8608_CLASSES[road_class] * self.n0**2 * np.asarray(speed)
 
 
-def _is_rear(name: str) -> bool:
-    return corner_of(name) in REAR_CORNERS
-
-
 @dataclass(frozen=True)
 class Coherence:
     """How the random roads of the left and right tracks are related.
@@ -318,26 +311,10 @@ def road_shaping(closed: PlantBatch, speeds, scale, wheelbase: float | None,
     """
     N, n = len(closed), closed.nstates
     speeds = np.asarray(speeds, float)
-    a = 2 * np.pi * road_filter.n_c * speeds  # (N,)
-    velocity = [is_velocity_road(nm) for nm in closed.inputs]
-    if len(set(velocity)) != 1:
-        raise ValueError(f"mixed displacement and velocity road inputs {closed.inputs}")
-    velocity = velocity[0]
-    rear = [k for k, nm in enumerate(closed.inputs) if _is_rear(nm)]
-    front = [k for k in range(len(closed.inputs)) if k not in rear]
-    sign = np.array([right_sign if corner_of(nm) in RIGHT_CORNERS else 1.0
-                     for nm in closed.inputs])
-    npf = 0 if prefilter is None else 1
-    if prefilter is None:
-        gain, wp, cp, dp = 1.0, np.zeros(N), np.zeros(N), 1.0
-    else:
-        gain, wp, cp, dp = prefilter
-        wp, cp = (np.broadcast_to(np.asarray(x, float), (N,)) for x in (wp, cp))
-    # noise into the road filter: w_eff = cp p + dp w (p' = -wp p + w)
-    # source signal s (height or velocity) as coefficients of [z, p] and of w
-    s_z = -a if velocity else np.ones(N)
-    s_p = cp if velocity else np.zeros(N)
-    s_w = np.full(N, float(dp)) if velocity else np.zeros(N)
+    src = road_source(closed, speeds, road_filter, right_sign, prefilter)
+    front, rear, sign, a = src.front, src.rear, src.sign, src.a
+    npf, gain, wp, cp, dp = src.npf, src.gain, src.wp, src.cp, src.dp
+    s_z, s_p, s_w = src.s_z, src.s_p, src.s_w
     nd = road_filter.pade_order if rear else 0
     iz, ip = n, n + 1
     na = n + 1 + npf + nd

@@ -20,13 +20,103 @@ batched over the samples.
 
 from __future__ import annotations
 
+from typing import NamedTuple
+
 import numpy as np
 import scipy.linalg
 
 from ..covariance import lyapunov_covariance
 from ..signals import REAR_CORNERS, RIGHT_CORNERS, corner_of, is_velocity_road
 
-__all__ = ["road_variances"]
+__all__ = ["road_variances", "road_source", "RoadSource"]
+
+
+class RoadSource(NamedTuple):
+    """How the road filter's noise reaches a batch of closed loops (:func:`road_source`).
+
+    Attributes
+    ----------
+    velocity : bool
+        The road inputs are vertical velocities (``road_vel[_c]``), not heights.
+    front, rear : list of int
+        Road-input columns of the front (or only) and the rear wheels.
+    sign : numpy.ndarray
+        Sign of each road input (``right_sign`` under the right wheels, else 1).
+    a : numpy.ndarray
+        The road filter's pole ``2π n_c v`` of each sample [1/s].
+    npf : int
+        1 with a prefilter state, else 0.
+    gain, wp, cp, dp
+        Prefilter ``gain (dp + cp / (s + wp))`` (``wp``, ``cp`` per sample [1/s]).
+    s_z, s_p, s_w : numpy.ndarray
+        The source signal (height or velocity) as coefficients of the road-filter
+        state, the prefilter state and the white noise, per sample.
+    """
+
+    velocity: bool
+    front: list
+    rear: list
+    sign: np.ndarray
+    a: np.ndarray
+    npf: int
+    gain: object
+    wp: np.ndarray
+    cp: np.ndarray
+    dp: object
+    s_z: np.ndarray
+    s_p: np.ndarray
+    s_w: np.ndarray
+
+
+def road_source(closed, speeds, road_filter, right_sign: float = 1.0,
+                prefilter=None) -> RoadSource:
+    """The road inputs of ``closed`` and the terms by which the road filter drives them.
+
+    Parameters
+    ----------
+    closed : PlantBatch
+        Closed loops with road inputs ``road[_c]`` or ``road_vel[_c]``.
+    speeds : ndarray (N,)
+        Forward speed of each sample [m/s].
+    road_filter : RoadFilter
+        The road's shaping filter (its cut-on ``n_c``) [cycles/m].
+    right_sign : float
+        Sign of the road under the right wheels.
+    prefilter : tuple or None
+        ``(gain, omega, c, d)`` of ``gain (d + c / (s + omega))``; None: none.
+
+    Returns
+    -------
+    RoadSource
+
+    Raises
+    ------
+    ValueError
+        Mixed displacement and velocity road inputs.
+    """
+    N = len(closed)
+    speeds = np.asarray(speeds, float)
+    velocity = {is_velocity_road(nm) for nm in closed.inputs}
+    if len(velocity) != 1:
+        raise ValueError(f"mixed displacement and velocity road inputs {closed.inputs}")
+    velocity = velocity.pop()
+    rear = [k for k, nm in enumerate(closed.inputs) if corner_of(nm) in REAR_CORNERS]
+    front = [k for k in range(len(closed.inputs)) if k not in rear]
+    sign = np.array([right_sign if corner_of(nm) in RIGHT_CORNERS else 1.0
+                     for nm in closed.inputs])
+    a = 2 * np.pi * road_filter.n_c * speeds
+    if prefilter is None:
+        gain, wp, cp, dp = 1.0, np.zeros(N), np.zeros(N), 1.0
+    else:
+        gain, wp, cp, dp = prefilter
+        wp, cp = (np.broadcast_to(np.asarray(x, float), (N,)) for x in (wp, cp))
+    # noise into the road filter: w_eff = cp p + dp w (p' = -wp p + w); the source
+    # signal (road height or velocity) on [z, p] and on the white noise w
+    s_z = -a if velocity else np.ones(N)
+    s_p = cp if velocity else np.zeros(N)
+    s_w = np.full(N, float(dp)) if velocity else np.zeros(N)
+    return RoadSource(velocity, front, rear, sign, a, 0 if prefilter is None else 1, gain,
+                      wp, cp, dp, s_z, s_p, s_w)
 
 
 def road_variances(closed, speeds, scale, wheelbase: float | None, road_filter, outputs,
@@ -73,27 +163,12 @@ def road_variances(closed, speeds, scale, wheelbase: float | None, road_filter, 
     """
     N, n = len(closed), closed.nstates
     speeds = np.asarray(speeds, float)
-    velocity = {is_velocity_road(nm) for nm in closed.inputs}
-    if len(velocity) != 1:
-        raise ValueError(f"mixed displacement and velocity road inputs {closed.inputs}")
-    velocity = velocity.pop()
-    rear = [k for k, nm in enumerate(closed.inputs) if corner_of(nm) in REAR_CORNERS]
-    front = [k for k in range(len(closed.inputs)) if k not in rear]
+    src = road_source(closed, speeds, road_filter, right_sign, prefilter)
+    front, rear, sign, a = src.front, src.rear, src.sign, src.a
+    npf, gain, wp, cp, dp = src.npf, src.gain, src.wp, src.cp, src.dp
+    s_z, s_p, s_w = src.s_z, src.s_p, src.s_w
     if rear and wheelbase is None:
         raise ValueError("the plant has rear wheels: give the wheelbase [m]")
-    sign = np.array([right_sign if corner_of(nm) in RIGHT_CORNERS else 1.0
-                     for nm in closed.inputs])
-    a = 2 * np.pi * road_filter.n_c * speeds
-    npf = 0 if prefilter is None else 1
-    if prefilter is None:
-        gain, wp, cp, dp = 1.0, np.zeros(N), np.zeros(N), 1.0
-    else:
-        gain, wp, cp, dp = prefilter
-        wp, cp = (np.broadcast_to(np.asarray(x, float), (N,)) for x in (wp, cp))
-    # the source signal (road height or velocity) on [z, p] and on the white noise w
-    s_z = -a if velocity else np.ones(N)
-    s_p = cp if velocity else np.zeros(N)
-    s_w = np.full(N, float(dp)) if velocity else np.zeros(N)
     groups = [front] + ([rear] if rear else [])
     nw = 0 if weighting is None else np.asarray(weighting[0]).shape[0]
     ns = 1 + npf
