@@ -134,7 +134,10 @@ class PreviewDesign:
         return self.model.dt
 
     def expected_cost(self, slope_variance: float = 1.0) -> float:
-        """Expected cost per sample under white road slope (see the module docstring).
+        """Expected cost per sample under white road slope (see the module docstring),
+        each road's slope independent of the others' (for two tracks that are the same
+        road the left/right cross terms of ``Q_vv`` would add to it; the gains do not
+        depend on the road model).
 
         Parameters
         ----------

@@ -2,10 +2,13 @@
 
 Model and cost are those of :mod:`suspctl.design.preview`: the discrete deviation
 state ``x̃`` (exact zero-order-hold force, road linear between samples), the previewed
-road slopes in a shift register, the sampled output-weighted cost.  Over a horizon of
+road slopes in a shift register, the output-weighted cost integrated over each sample
+(its road-slope terms ``Q_xv``, ``Q_vv``, ``N_vF`` included:
+:func:`~suspctl.design.preview.model.sample_cost`).  Over a horizon of
 ``Np`` samples (``Np >= `` the preview, so the register is empty at its end) the QP is
 
-    min  Σ_{j<Np} x̃_jᵀQx̃_j + 2x̃_jᵀN F_j + F_jᵀR F_j + x̃_Npᵀ P x̃_Np + Σ (ρ₁ s + ρ₂ s²)
+    min  Σ_{j<Np} ℓ(x̃_j, F_j, v_j) + x̃_Npᵀ P x̃_Np + Σ (ρ₁ s + ρ₂ s²),
+         ℓ = x̃ᵀQx̃ + 2x̃ᵀN F + FᵀR F + 2x̃ᵀQ_xv v + vᵀQ_vv v + 2vᵀN_vF F
     s.t. x̃_{j+1} = A_d x̃_j + B_d F_j + G_d v_j             (v_j: previewed slopes, 0 after)
          |F_j| <= F_max,  |F_j - F_{j-1}| <= Ḟ_max dt          (hard; F_{-1} the last force)
          |travel_j| <= t_max (1 + s),  |tyre force_j| <= λ W (1 + s),  s >= 0   (soft)
