@@ -67,6 +67,9 @@ from suspctl.specs import (
 )
 
 STUDY = "comparison"
+#: About how long the full run takes on one core [s] (every family tuned on two
+#: cars): parallel runs of `suspctl report` start it first.
+RUN_SECONDS = 100
 SEED = 7
 SPEED = 20.0  # m/s (72 km/h)
 STROKE = 0.08  # m, travel limit

@@ -50,6 +50,9 @@ from suspctl.sim import time_vector
 from suspctl.uncertain import Range, UncertainCar
 
 STUDY = "robustness"
+#: About how long the full run takes on one core [s] (20 000 samples of two cars):
+#: parallel runs of `suspctl report` start it first.
+RUN_SECONDS = 300
 SEED = 7
 SPEED = 20.0  # m/s, nominal (the comparison's 72 km/h)
 SPEED_RANGE = (10.0, 30.0)  # m/s (36 - 108 km/h)

@@ -210,3 +210,38 @@ def test_studies_run_with_one_blas_thread(tmp_path):
     assert failures == 0
     blas = json.loads((tmp_path / "out" / "blas.json").read_text())
     assert blas and set(blas) == {1}
+
+
+def test_parallel_runs_start_the_longest_studies_first(tmp_path):
+    """A study's RUN_SECONDS hint orders the parallel start (longest first, those
+    without a hint last, in their order): the long study does not start last and run
+    alone at the end.  A hint that is not a number of seconds is named and ignored."""
+    import warnings
+
+    from suspctl.errors import SkippedFileWarning
+    from suspctl.report.runner import longest_first, run_studies
+
+    for sid, hint in (("a", None), ("b", 50), ("c", 100.5), ("d", None)):
+        (tmp_path / f"{sid}.py").write_text(
+            f'"""Probe {sid}."""\nSTUDY = "{sid}"\n'
+            + (f"RUN_SECONDS = {hint}\n" if hint else "")
+            + "def main(out_dir, fast=False):\n"
+            "    import pathlib, time\n"
+            f"    pathlib.Path(out_dir).mkdir(parents=True, exist_ok=True)\n"
+            f"    pathlib.Path(out_dir, '{sid}.start').write_text(repr(time.time()))\n"
+            "    time.sleep(0.5)\n")
+    studies = find_studies(tmp_path)
+    assert [s.run_seconds for s in studies] == [None, 50.0, 100.5, None]
+    assert [s.id for s in longest_first(studies)] == ["c", "b", "a", "d"]
+    assert run_studies(studies, out_dir=tmp_path / "out", workers=2) == 0
+    start = {s: float((tmp_path / "out" / f"{s}.start").read_text()) for s in "abcd"}
+    assert max(start["b"], start["c"]) < min(start["a"], start["d"])
+    for bad in ("-3", "'long'", "True", "float('inf')"):
+        (tmp_path / "e.py").write_text(f'"""E."""\nSTUDY = "e"\nRUN_SECONDS = {bad}\n'
+                                       "def main(out_dir, fast=False):\n    pass\n")
+        with pytest.warns(SkippedFileWarning, match=r"e\.py: RUN_SECONDS = .*ignored"):
+            found = {s.id: s for s in find_studies(tmp_path)}
+        assert found["e"].run_seconds is None
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        assert find_studies(DESIGNS)[0] is not None

@@ -2,7 +2,9 @@
 
 A design script is a Python file with a module docstring (its first line is the
 study title), a ``STUDY = "<id>"`` constant and a ``main(out_dir, fast=False)``
-function that writes ``<out_dir>/<id>/index.html`` and ``results.json``.
+function that writes ``<out_dir>/<id>/index.html`` and ``results.json``; an optional
+``RUN_SECONDS = <seconds>`` says about how long its full run takes (the order in which
+parallel runs start them: longest first).
 
 The id is a plain folder name (:data:`suspctl.report.store.STUDY_ID_PATTERN`: 1-64
 ASCII letters, digits, ``_``, ``.``, ``-``, not starting with ``.`` or ``-``, no
@@ -13,6 +15,7 @@ skipped with a :class:`suspctl.errors.SkippedFileWarning` naming it.
 from __future__ import annotations
 
 import ast
+import math
 import warnings
 from dataclasses import dataclass
 from pathlib import Path
@@ -42,15 +45,26 @@ class Study:
         First paragraph of the script's module docstring, on one line.
     path : pathlib.Path
         The script's file.
+    run_seconds : float or None
+        The script's optional ``RUN_SECONDS`` constant: about how long its full run
+        takes on one core [s], a hint by which ``suspctl report --jobs N`` starts the
+        longest studies first (None: not given, started after those that give one).
     """
 
     id: str
     title: str
     path: Path
+    run_seconds: float | None = None
 
 
 def _skip(path: Path, why: str) -> None:
     warnings.warn(f"design script {path}: {why}; skipped (the other studies go on)",
+                  SkippedFileWarning, stacklevel=3)
+
+
+def _skip_hint(path: Path, text: str) -> None:
+    warnings.warn(f"design script {path}: RUN_SECONDS = {text} is not a number of seconds "
+                  "above 0 (e.g. RUN_SECONDS = 120); the hint is ignored (the study runs)",
                   SkippedFileWarning, stacklevel=3)
 
 
@@ -75,6 +89,7 @@ def _read(path: Path) -> Study | None:
         return None
     doc = ast.get_docstring(tree) or ""
     study_id = None
+    run_seconds = None
     has_main = False
     for node in tree.body:
         if isinstance(node, ast.Assign) and any(
@@ -82,6 +97,15 @@ def _read(path: Path) -> Study | None:
         ):
             if isinstance(node.value, ast.Constant) and isinstance(node.value.value, str):
                 study_id = node.value.value
+        if isinstance(node, ast.Assign) and any(
+            isinstance(t, ast.Name) and t.id == "RUN_SECONDS" for t in node.targets
+        ):
+            value = node.value.value if isinstance(node.value, ast.Constant) else None
+            if isinstance(value, (int, float)) and not isinstance(value, bool) \
+                    and math.isfinite(value) and value > 0:
+                run_seconds = float(value)
+            else:
+                _skip_hint(path, ast.unparse(node.value))
         if isinstance(node, ast.FunctionDef) and node.name == "main":
             has_main = True
     if study_id is None or not has_main:
@@ -93,7 +117,7 @@ def _read(path: Path) -> Study | None:
         return None
     first = doc.strip().split("\n\n")[0] if doc.strip() else study_id
     title = " ".join(first.split()).rstrip(".")
-    return Study(study_id, title, path)
+    return Study(study_id, title, path, run_seconds)
 
 
 def find_studies(designs_dir: str | Path = "designs", missing_ok: bool = False) -> list[Study]:

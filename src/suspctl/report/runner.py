@@ -11,7 +11,7 @@ from pathlib import Path
 from ..errors import ReportWriteError
 from .document import write_index
 
-__all__ = ["load_study", "run_studies"]
+__all__ = ["load_study", "run_studies", "longest_first"]
 
 
 def load_study(study):
@@ -58,6 +58,20 @@ def _run_in_worker(study, out_dir: Path, fast: bool) -> tuple:
     return _run_one(study, out_dir, fast)
 
 
+def longest_first(studies) -> list:
+    """``studies`` in the order parallel workers should start them: the longest first
+    (by their ``run_seconds`` hint; those without one after them, in the order given),
+    so that a long study does not start last and run alone at the end.
+
+    Parameters
+    ----------
+    studies : sequence of suspctl.studies.Study
+        The studies to run.
+    """
+    studies = list(studies)
+    return sorted(studies, key=lambda s: -(getattr(s, "run_seconds", None) or 0.0))
+
+
 def run_studies(studies, out_dir: str | Path = "reports", fast: bool = False,
                 workers: int = 1) -> int:
     """Run each study's ``main(out_dir, fast)`` with progress, then write the index.
@@ -75,7 +89,7 @@ def run_studies(studies, out_dir: str | Path = "reports", fast: bool = False,
         Passed to each study's ``main``: coarser grids and fewer samples.
     workers : int
         Studies run at once, each in its own process (``1``: one after the other in
-        this process).  Every study is independent and seeded, and runs on one BLAS
+        this process), started longest first (:func:`longest_first`).  Every study is independent and seeded, and runs on one BLAS
         thread wherever it runs, so the reports do not depend on ``workers``.
 
     Notes
@@ -114,7 +128,8 @@ def run_studies(studies, out_dir: str | Path = "reports", fast: bool = False,
         # spawned workers: a clean interpreter each (no forked locks or threads)
         context = multiprocessing.get_context("spawn")
         with ProcessPoolExecutor(max_workers=workers, mp_context=context) as pool:
-            jobs = [pool.submit(_run_in_worker, s, out_dir, fast) for s in studies]
+            jobs = [pool.submit(_run_in_worker, s, out_dir, fast)
+                    for s in longest_first(studies)]
             for job in as_completed(jobs):
                 done(*job.result())
     index = write_index(out_dir)
