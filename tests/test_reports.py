@@ -212,6 +212,33 @@ def test_studies_run_with_one_blas_thread(tmp_path):
     assert blas and set(blas) == {1}
 
 
+def test_every_blas_a_study_loads_runs_on_one_thread_in_parallel_runs(tmp_path,
+                                                                      monkeypatch):
+    """numpy, scipy and the solvers each bring an OpenBLAS; in a fresh worker a limit set
+    before a study's imports left the ones they load at two threads, and two parallel
+    studies spun on each other (each nearly twice as slow).  Every BLAS a study has
+    loaded by the time its main runs, at import or inside main, is on one thread."""
+    from suspctl.report.runner import run_studies
+
+    for var in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
+        monkeypatch.delenv(var, raising=False)  # as a user's shell has it (conftest sets it)
+    for sid in ("p1", "p2"):
+        (tmp_path / f"{sid}.py").write_text(
+            f'"""Probe {sid}."""\nSTUDY = "{sid}"\nimport scipy.linalg\n'
+            "def main(out_dir, fast=False):\n"
+            "    import json, pathlib\n"
+            "    import cvxpy  # a solver's own BLAS, loaded inside main\n"
+            "    from threadpoolctl import threadpool_info\n"
+            "    blas = {p['filepath']: p['num_threads'] for p in threadpool_info()\n"
+            "            if p['user_api'] == 'blas'}\n"
+            "    pathlib.Path(out_dir).mkdir(parents=True, exist_ok=True)\n"
+            f"    pathlib.Path(out_dir, '{sid}.json').write_text(json.dumps(blas))\n")
+    assert run_studies(find_studies(tmp_path), out_dir=tmp_path / "out", workers=2) == 0
+    for sid in ("p1", "p2"):
+        blas = json.loads((tmp_path / "out" / f"{sid}.json").read_text())
+        assert len(blas) >= 2 and set(blas.values()) == {1}, blas
+
+
 def test_parallel_runs_start_the_longest_studies_first(tmp_path):
     """A study's RUN_SECONDS hint orders the parallel start (longest first, those
     without a hint last, in their order): the long study does not start last and run

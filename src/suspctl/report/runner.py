@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import importlib.util
+import os
 import sys
 import time
 import traceback
@@ -12,6 +13,10 @@ from ..errors import ReportWriteError
 from .document import write_index
 
 __all__ = ["load_study", "run_studies", "longest_first"]
+
+#: Environment variables by which a BLAS or OpenMP library loaded in a worker starts
+#: on one thread.
+_THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
 
 
 def load_study(study):
@@ -34,8 +39,11 @@ def _run_one(study, out_dir: Path, fast: bool) -> tuple:
 
     t0 = time.perf_counter()
     try:
+        # import first: numpy, scipy and the solvers each bring their own BLAS, and a
+        # limit reaches only the libraries loaded when it is set
+        module = load_study(study)
         with threadpool_limits(limits=1, user_api="blas"):
-            load_study(study).main(out_dir, fast=fast)
+            module.main(out_dir, fast=fast)
     except ReportWriteError as err:  # a full disk, no permission: the cause, no traceback
         return study.id, time.perf_counter() - t0, str(err)
     except Exception:  # noqa: BLE001 -- keep going: one broken study must not hide the others
@@ -54,6 +62,10 @@ def _start_line(study) -> None:
 
 
 def _run_in_worker(study, out_dir: Path, fast: bool) -> tuple:
+    # a worker is a process of its own: a BLAS loaded later still (an import inside a
+    # study's function) starts on one thread too
+    for var in _THREAD_VARIABLES:
+        os.environ[var] = "1"
     _start_line(study)
     return _run_one(study, out_dir, fast)
 
@@ -94,7 +106,10 @@ def run_studies(studies, out_dir: str | Path = "reports", fast: bool = False,
 
     Notes
     -----
-    BLAS runs on one thread while the studies run (:func:`threadpoolctl.threadpool_limits`):
+    BLAS runs on one thread while the studies run (:func:`threadpoolctl.threadpool_limits`,
+    set after a study's imports: numpy, scipy and the solvers each load their own
+    OpenBLAS, and one left at two threads per study made two parallel studies spin
+    on each other, each nearly twice as slow):
     a short search (the fast mode's two-generation PD tuning) can end at another point
     when the summation order of a multi-threaded BLAS changes the last bits, so one
     thread makes the report the same on every machine and equal to what the tests
