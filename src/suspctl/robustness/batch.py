@@ -376,21 +376,64 @@ def road_shaping(closed: PlantBatch, speeds, scale, wheelbase: float | None,
     return A, Bn, C
 
 
-def _sigma(A, B, C, D, w):
-    """σ_max of G(jw) for a batch: A (N,n,n), ..., w (N, F) -> (N, F)."""
-    N, n = A.shape[:2]
-    F = w.shape[1]
-    M = 1j * w[:, :, None, None] * np.eye(n)[None, None] - A[:, None]
-    X = np.linalg.solve(M, np.broadcast_to(B[:, None], (N, F) + B.shape[1:]).astype(complex))
-    G = C[:, None] @ X + D[:, None]
-    return np.linalg.svd(G, compute_uv=False)[..., 0]
+#: Largest eigenvector condition number for which σ_max is evaluated in modal form
+#: (its round-off grows with it: 1e8 keeps it near 1e-8 relative, far inside rtol).
+MODAL_COND_MAX = 1e8
+
+
+def _largest_singular_value(G):
+    """σ_max of a batch of small complex matrices (..., p, m), from the smaller Gram
+    matrix: a column norm (one input or output), the 2×2 closed form, else eigvalsh."""
+    p, m = G.shape[-2:]
+    if m > p:
+        G, m = np.swapaxes(G, -1, -2).conj(), p
+    if m == 1:
+        return np.sqrt((G[..., 0].real ** 2 + G[..., 0].imag ** 2).sum(-1))
+    H = np.swapaxes(G, -1, -2).conj() @ G
+    if m == 2:
+        a, d, b = H[..., 0, 0].real, H[..., 1, 1].real, H[..., 0, 1]
+        return np.sqrt((a + d) / 2 + np.hypot((a - d) / 2, np.abs(b)))
+    return np.sqrt(np.maximum(np.linalg.eigvalsh(H)[..., -1], 0.0))
+
+
+def _frequency_response(A, B, C, D):
+    """``sigma(w)``: σ_max of G(jw) for the batch at frequencies w (N, F) [rad/s].
+
+    Each system is put in modal form once (``A = V Λ V⁻¹``), so that every frequency
+    costs a diagonal, not an n×n solve; a system whose eigenvectors are
+    ill-conditioned (cond > :data:`MODAL_COND_MAX`) is evaluated by the solve."""
+    n = A.shape[1]
+    lam, V = np.linalg.eig(A)
+    cond = np.linalg.cond(V)
+    modal = np.isfinite(cond) & (cond <= MODAL_COND_MAX)
+    idx = np.flatnonzero(modal)
+    rest = np.flatnonzero(~modal)
+    CV = C[idx].astype(complex) @ V[idx]
+    ViB = np.linalg.solve(V[idx], B[idx].astype(complex))
+    Dc = D.astype(complex)
+
+    def sigma(w):
+        out = np.empty(w.shape)
+        if idx.size:
+            r = 1.0 / (1j * w[idx, :, None] - lam[idx, None, :])  # (N', F, n)
+            G = (CV[:, None] * r[:, :, None, :]) @ ViB[:, None] + Dc[idx, None]
+            out[idx] = _largest_singular_value(G)
+        if rest.size:
+            M = 1j * w[rest, :, None, None] * np.eye(n) - A[rest, None]
+            X = np.linalg.solve(M, np.broadcast_to(B[rest, None], (rest.size, w.shape[1])
+                                                   + B.shape[1:]).astype(complex))
+            out[rest] = _largest_singular_value(C[rest, None] @ X + Dc[rest, None])
+        return out
+
+    return sigma, lam
 
 
 def hinf_norm_batch(A, B, C, D, rtol: float = 1e-6, grid: int = 60) -> tuple:
     """H-infinity norms of N stable systems, certified.
 
     A frequency grid (log-spaced, plus each system's pole magnitudes) brackets the
-    peak, a batched golden-section search in log-frequency refines it, and the
+    peak, a batched golden-section search in log-frequency refines it (each system in
+    modal form, so a frequency costs no solve), and the
     Hamiltonian test certifies the result: at ``γ (1 + 10 rtol)`` no imaginary-axis
     eigenvalue may remain.  Systems that fail the certificate (a second, missed peak)
     are recomputed by :func:`suspctl.analysis.norms.hinf_norm` one by one.
@@ -415,26 +458,26 @@ def hinf_norm_batch(A, B, C, D, rtol: float = 1e-6, grid: int = 60) -> tuple:
 
     A, B, C, D = (np.asarray(x, float) for x in (A, B, C, D))
     N = A.shape[0]
-    lam = np.linalg.eigvals(A)
+    sigma, lam = _frequency_response(A, B, C, D)
     if np.any(lam.real.max(axis=1) >= 0):
         raise UnstableSystemError("H-infinity norm of an unstable system is infinite")
     base = np.logspace(-2, 4, grid)
     w = np.concatenate([np.broadcast_to(base, (N, grid)), np.abs(lam), np.abs(lam.imag)],
                        axis=1)
     w = np.maximum(w, 1e-3)
-    sv = _sigma(A, B, C, D, w)
+    sv = sigma(w)
     k = np.argmax(sv, axis=1)
     w0 = w[np.arange(N), k]
     lo, hi = np.log(w0 / 1.3), np.log(w0 * 1.3)
     g = (np.sqrt(5) - 1) / 2
     x1, x2 = hi - g * (hi - lo), lo + g * (hi - lo)
-    f1 = _sigma(A, B, C, D, np.exp(x1)[:, None])[:, 0]
-    f2 = _sigma(A, B, C, D, np.exp(x2)[:, None])[:, 0]
+    f1 = sigma(np.exp(x1)[:, None])[:, 0]
+    f2 = sigma(np.exp(x2)[:, None])[:, 0]
     for _ in range(40):
         left = f1 > f2
         hi, lo = np.where(left, x2, hi), np.where(left, lo, x1)
         x1, x2 = (np.where(left, hi - g * (hi - lo), x2), np.where(left, x1, lo + g * (hi - lo)))
-        new = _sigma(A, B, C, D, np.exp(np.where(left, x1, x2))[:, None])[:, 0]
+        new = sigma(np.exp(np.where(left, x1, x2))[:, None])[:, 0]
         f1, f2 = np.where(left, new, f2), np.where(left, f1, new)
     fpk = np.maximum.reduce([f1, f2, sv.max(axis=1)])
     wpk = np.where(f1 >= f2, np.exp(x1), np.exp(x2))
