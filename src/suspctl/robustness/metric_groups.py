@@ -177,6 +177,7 @@ def _bump_inputs(job, closed, speeds, t):
 
 def _peak_metrics(job, closed, values, loads, out, ok):
     from ..sim import simulate_batch, time_vector
+    from ..streaming import Peak
 
     names = list(closed.outputs)
     travel = [o for o in names if base_of(o) == "travel"]
@@ -186,9 +187,10 @@ def _peak_metrics(job, closed, values, loads, out, ok):
     t = time_vector(job.analysis.duration, job.analysis.dt)
     speeds = job.analysis.speeds(job.car, values)[ok]
     u = _bump_inputs(job, closed, speeds, t)
-    res = simulate_batch(_subset(closed, ok), t, u, outputs=travel + tyre + force + motion)
-    pk = np.abs(res.outputs).max(axis=2)  # (N, p)
-    col = {o: pk[:, k] for k, o in enumerate(res.output_names)}
+    # peaks streamed tile by tile: never the N x p x T outputs (hundreds of MB a chunk)
+    wanted = travel + tyre + force + motion
+    res = simulate_batch(_subset(closed, ok), t, u, reduce=[Peak(o) for o in wanted])
+    col = {o: res.metrics[f"peak_{o}"] for o in wanted}
     out["peak_travel"][ok] = np.max([col[o] for o in travel], axis=0)
     out["peak_tyre_force"][ok] = np.max([col[o] for o in tyre], axis=0)
     out["peak_tyre_load_ratio"][ok] = np.max(
