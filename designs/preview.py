@@ -39,6 +39,8 @@ from suspctl.report import Report
 from suspctl.sim import time_vector
 
 STUDY = "preview"
+#: About how long the full run takes on one core [s] (preview LQR and MPC tuned on two cars).
+RUN_SECONDS = 20
 SEED = 3
 SPEED = 15.0  # m/s (quarter car); the full car at wheelbase / 0.16 s (14.94 m/s)
 PREVIEW = 0.3  # s of look-ahead

@@ -26,6 +26,8 @@ from suspctl.specs import Scenario, Stable, evaluate_specs
 from suspctl.studies import preset_report
 
 STUDY = "000"
+#: About how long the full run takes on one core [s] (a few designs).
+RUN_SECONDS = 6
 TITLE = "Full car with seat: a vibration absorber against body roll"
 SUMMARY = [  # the report's opening paragraph
     "An 8-DOF full car (840 kg body) with a seat, to which a small vertical "

@@ -23,6 +23,8 @@ from suspctl.specs import Scenario, Stable, TyreLoadRatio, evaluate_specs
 from suspctl.studies import preset_report
 
 STUDY = "001"
+#: About how long the full run takes on one core [s] (a few designs).
+RUN_SECONDS = 5
 TITLE = "Full car with passenger seat: responses to six road inputs"
 SUMMARY = [  # the report's opening paragraph
     "An 8-DOF full car (body heave, pitch, roll, four wheels, a seat on the body floor) "

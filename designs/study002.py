@@ -34,6 +34,8 @@ from suspctl.specs import PeakTravel, Scenario, Stable, TyreLoadRatio, evaluate_
 from suspctl.studies import preset_report
 
 STUDY = "002"
+#: About how long the full run takes on one core [s] (the full GA).
+RUN_SECONDS = 18
 TITLE = "Quarter car: modal analysis, bump response and GA Pareto front"
 SUMMARY = [  # the report's opening paragraph
     "A 2-DOF quarter car (sprung m1 = 210 kg, unsprung m2 = 21 kg) over a 0.1 m "

@@ -39,6 +39,8 @@ from suspctl.specs import PeakLimit, Scenario, Stable, evaluate_specs
 from suspctl.studies import preset_report
 
 STUDY = "003"
+#: About how long the full run takes on one core [s] (sine sweeps of a half car).
+RUN_SECONDS = 15
 TITLE = "Pitch-plane half car: passive against SAS with input decoupling"
 SUMMARY = [  # the report's opening paragraph
     "A 4-DOF half car (1500 kg, 2160 kg·m², 3.1 m wheelbase) with one actuator per axle. "

@@ -52,6 +52,8 @@ from suspctl.specs import (
 from suspctl.studies import preset_report
 
 STUDY = "004"
+#: About how long the full run takes on one core [s] (PD tuning and its checks).
+RUN_SECONDS = 12
 TITLE = "Roll-plane half car: PD by minimum-RMS step response, cascade SAS"
 SUMMARY = [  # the report's opening paragraph
     "The rear axle of a compact car as a roll-plane half car whose body pivots about a "
