@@ -37,7 +37,7 @@ def _stable(rng, n, damping=None):
         A = rng.normal(size=(n, n)) * 5.0
         return A - (np.linalg.eigvals(A).real.max() + rng.uniform(0.5, 5.0)) * np.eye(n)
     blocks = []
-    for k in range(n // 2):  # lightly damped modes at 1-20 Hz
+    for _ in range(n // 2):  # lightly damped modes at 1-20 Hz
         w = 2 * np.pi * rng.uniform(1.0, 20.0)
         blocks.append(np.array([[0.0, 1.0], [-w * w, -2 * damping * w]]))
     A = -5.0 * np.eye(n)  # (a real pole left over when n is odd)
