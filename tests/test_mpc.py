@@ -93,6 +93,15 @@ def test_bad_input_is_a_typed_error_or_a_recorded_event():
     d = preview_lqr_design(qc, QW, 1e-6, 0.01, preview_time=0.1)
     with pytest.raises(ValueError, match="needs the car's parameters"):
         PreviewMpc(d, 0.3, MpcLimits(force=1e3, tyre_load_ratio=0.5))
+    for kw, err, match in ((dict(horizon="0.3"), TypeError, r"horizon = '0.3'.*\[s\]"),
+                           (dict(horizon=np.inf), ValueError, "must be finite"),
+                           (dict(eps=0.0), ValueError, "eps > 0"),
+                           (dict(eps=None), TypeError, "eps = None"),
+                           (dict(max_iter=2.5), ValueError, "whole number of OSQP"),
+                           (dict(max_iter=0), ValueError, "whole number of OSQP")):
+        args = {"horizon": 0.3, **kw}
+        with pytest.raises(err, match=match):
+            PreviewMpc(d, args.pop("horizon"), MpcLimits(force=1e3), **args)
     with pytest.raises(ValueError, match="holds the actuator limits"):
         preview_mpc(qc, QW, 1e-6, 0.01, 0.3, MpcLimits(force=1e3), preview_time=0.1) \
             .simulate_nonlinear(QC, BUMP, time_vector(0.5, 0.01), Limits(force_limit=1e3),

@@ -54,6 +54,7 @@ from ...signals import signal_name
 from ...sim import discretise
 from ..lqr import road_dc_gain
 from .lq import PreviewDesign, preview_lqr_design
+from .model import _require_number
 from .response import MpcResponse
 from .simulate import simulate_sampled
 
@@ -139,8 +140,11 @@ class PreviewMpc:
     Raises
     ------
     ValueError
-        A preview longer than the horizon, a horizon shorter than one sample, or a
-        tyre-load limit without the car's parameters.
+        A preview longer than the horizon, a horizon shorter than one sample, an
+        ``eps`` or ``max_iter`` that is no tolerance or count, or a tyre-load limit
+        without the car's parameters.
+    TypeError
+        A design, limits, horizon or ``eps`` of the wrong kind.
     """
 
     def __init__(self, design: PreviewDesign, horizon: float, limits: MpcLimits, params=None,
@@ -152,6 +156,15 @@ class PreviewMpc:
             raise TypeError(f"limits must be an MpcLimits, got {type(limits).__name__}")
         pm = design.model
         dt = pm.dt
+        _require_number("horizon", horizon, "s", "0.5")
+        _require_number("eps", eps, "-", "1e-4")
+        if not (np.isfinite(horizon) and np.isfinite(eps) and eps > 0):
+            raise ValueError(f"horizon = {horizon!r} s and eps = {eps!r} must be finite, "
+                             "eps > 0")
+        if isinstance(max_iter, bool) or not isinstance(max_iter, (int, np.integer)) \
+                or max_iter < 1:
+            raise ValueError(f"max_iter = {max_iter!r}: give a whole number of OSQP "
+                             "iterations >= 1, e.g. max_iter=4000")
         Np = round(horizon / dt)
         if Np < 1:
             raise ValueError(f"horizon = {horizon!r} s is shorter than one sample ({dt:g} s)")
