@@ -101,8 +101,9 @@ def run_studies(studies, out_dir: str | Path = "reports", fast: bool = False,
         Passed to each study's ``main``: coarser grids and fewer samples.
     workers : int
         Studies run at once, each in its own process (``1``: one after the other in
-        this process), started longest first (:func:`longest_first`).  Every study is independent and seeded, and runs on one BLAS
-        thread wherever it runs, so the reports do not depend on ``workers``.
+        this process), started longest first (:func:`longest_first`).  Every study is
+        independent and seeded, and runs on one BLAS thread wherever it runs, so the
+        reports do not depend on ``workers``.
 
     Notes
     -----
