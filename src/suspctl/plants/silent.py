@@ -39,6 +39,7 @@ unchanged.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 
 import numpy as np
@@ -67,7 +68,8 @@ _VELOCITIES = _names(_VELOCITY_BASES)
 _KNOWN = sorted(_ELEMENTS | _VELOCITIES, key=len, reverse=True)
 
 
-def _split(label: str):
+@functools.lru_cache(maxsize=4096)  # a pure function of a label, asked for every state
+def _split(label: str):                # of every system whose norm is taken
     """(prefix, name) for a state of a velocity-form car, else None."""
     for name in _KNOWN:
         if label == name:
