@@ -63,6 +63,7 @@ ROADS = {"bump": roads.CosineBump(0.05, 2.0, at=5.0),
          "rough": roads.ISO8608("C", seed=SEED, fade_in=5.0)}
 SWEEP = (0.0, 0.05, 0.1, 0.2, 0.3, 0.4, 0.5)
 HOLDS = 0.05  # nonlinear peak within 5 % of the linear one: the linear verdict holds
+STOP_CLEARANCE = 0.06  # m, travel to the bump and rebound stops of the nonlinear car
 #: the comfort scale's search range of every active family (scale 1: the weights above)
 BOUNDS = (1e-3, 1e4)
 ACTIVE = ("lqr", "preview", "wheelbase_preview", "mpc")
@@ -248,8 +249,17 @@ def run(s, design, road_name):
 
 def nonlinear_limits(params) -> Limits:
     k = min(c.spring_stiffness for c in params.corners.values())
-    return Limits(lift_off=True, compression_stop=Stop(0.06, 10 * k),
-                  rebound_stop=Stop(0.06, 10 * k))
+    return Limits(lift_off=True, compression_stop=Stop(STOP_CLEARANCE, 10 * k),
+                  rebound_stop=Stop(STOP_CLEARANCE, 10 * k))
+
+
+def travel_note(key: str, value: float) -> str:
+    """The note on a linear peak travel past the stops (the car cannot reach it)."""
+    if key != "peak_travel" or value <= STOP_CLEARANCE:
+        return ""
+    return (f"linear travel {value:.3g} m is past the {STOP_CLEARANCE * 1e3:g} mm stops: "
+            "the car cannot reach it (the stops hold it); see nonlinear.linear_holds, "
+            "the same design on the nonlinear car with its stops")
 
 
 def nonlinear_peak(s, design, road_name, linear) -> float:
@@ -314,7 +324,8 @@ def main(out_dir="reports", fast: bool = False):
         "controller's samples; a peak body acceleration also counts each sample's value "
         "just before the held force steps (the acceleration jumps there); each car's section "
         "gives how far that peak is from a run at a 16 times finer step.",
-        "Nonlinear car: tyre lift-off and 60 mm stops (10 x the softest spring); the "
+        f"Nonlinear car: tyre lift-off and {STOP_CLEARANCE * 1e3:g} mm stops (10 x the "
+        "softest spring); the "
         f"linear verdict holds when the nonlinear peak body acceleration is within "
         f"{HOLDS:.0%} of the linear one.  Discrete designs run on it through the MPC's "
         "co-simulation (LQR and preview LQR: the MPC with no active limit, which equals "
@@ -353,7 +364,7 @@ def main(out_dir="reports", fast: bool = False):
                 base = f"{label}.{road_name}.{name}"
                 for key, v in vals.items():
                     rep.compare(f"{base}.{key}", f"{label} car, {road_name}, {name}: {key}",
-                                UNITS[key], v, None)
+                                UNITS[key], v, None, note=travel_note(key, v))
                 rows.append((road_name, name, *(round(vals[k], 4) for k in UNITS)))
         rep.table(["design", "tuned comfort scale [-]", "tuning stopped by", "members tried",
                    f"limits ({TUNING_ROAD} road)"], tuning,
@@ -365,7 +376,12 @@ def main(out_dir="reports", fast: bool = False):
         rep.table(["road", "design", "RMS heave acc [m/s²]", "peak heave acc [m/s²]",
                    "peak travel [m]", "peak force [N]", "peak tyre ratio [-]", "within limits",
                    "nonlinear holds"], rows, caption=f"{label} car: every tuned design on "
-                                                    "every road.")
+                                                    "every road. A peak travel above "
+                                                    f"{STOP_CLEARANCE:g} m is past the "
+                                                    "stops: the linear car only, which "
+                                                    "the real one cannot reach ("
+                                                    "'nonlinear holds' has it on the "
+                                                    "car with its stops).")
         worst, where = peak_step_error(s, ds)
         rep.text(f"{label} car: the peak body accelerations above, at the car's "
                  f"{PLANT_STEP * 1e3:g} ms steps with the left limits before each force "

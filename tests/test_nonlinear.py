@@ -303,3 +303,23 @@ def test_the_section_says_when_the_linear_figures_hold_and_when_not():
     harsh = out["harsh"]
     assert harsh["linear_holds"] == 0 and harsh["airborne_s"] > 0 and harsh["stop_contacts"] >= 1
     assert "lift-off" in harsh["verdict"] and "stops" in harsh["verdict"]
+
+
+def test_a_linear_peak_travel_past_the_stops_says_the_car_cannot_reach_it(fast_reports):
+    """The preview study's stress roads drive the linear cars past the nonlinear car's
+    stops: each such figure carries the note (and none within the stops does)."""
+    import json
+
+    from conftest import DESIGNS
+
+    from suspctl.report.runner import load_study
+    from suspctl.studies import find_studies, select_studies
+
+    study = select_studies(find_studies(DESIGNS), ["preview"])[0]
+    stop = load_study(study).STOP_CLEARANCE
+    figs = json.loads((fast_reports / "preview" / "results.json").read_text())["figures"]
+    travel = [f for f in figs if f["id"].endswith(".peak_travel")]
+    past = [f for f in travel if f["ours"] > stop]
+    assert past and len(past) < len(travel)  # both kinds are there to check
+    for f in travel:
+        assert ("past the 60 mm stops" in f["note"]) == (f["ours"] > stop), f
