@@ -404,8 +404,17 @@ def sample_cost(A, B, G, Q, R, N, dt: float) -> SampleCost:
         ``(Q, R, N, Q_xv, Q_vv, N_vF)``, the per-sample cost at the sample instants
         (n×n, m×m, n×m, n×nr, nr×nr, nr×m).
     """
+    A, B, G = (np.asarray(x, float) for x in (A, B, G))
     n, m = B.shape
-    G = np.asarray(G, float).reshape(n, -1)
+    if G.size == 0:
+        G = G.reshape(n, 0)
+    shapes = {"A": (A.shape, (n, n)), "G": (G.shape[:1], (n,)), "Q": (np.shape(Q), (n, n)),
+              "R": (np.shape(R), (m, m)), "N": (np.shape(N), (n, m))}
+    bad = {k: got for k, (got, want) in shapes.items() if tuple(got) != want}
+    if bad or G.ndim != 2:
+        raise ValueError(f"sample_cost: shapes {bad or {'G': G.shape}} do not fit B "
+                         f"{B.shape} (n = {n} states, m = {m} forces): A n×n, G n×nr, Q "
+                         "n×n, R m×m, N n×m")
     nr = G.shape[1]
     k = n + m + nr
     F = np.zeros((k, k))
