@@ -215,6 +215,10 @@ def test_sample_cost_is_the_continuous_cost_over_each_sample():
         np.testing.assert_allclose(a, b, rtol=1e-12, atol=1e-14 * np.abs(b).max())
     assert abs(level - exact) > 1e-3 * abs(exact)
     assert abs(x0 @ Q @ x0 + 2 * x0 @ N @ F + F @ R @ F - exact) > 1e-3 * abs(exact)
+    with pytest.raises(ValueError, match=r"'G': \(3,\)"):  # a road matrix of other rows
+        sample_cost(A, B, G[:3], Q, R, N, dt)
+    with pytest.raises(ValueError, match=r"'R': \(3, 3\)"):
+        sample_cost(A, B, G, Q, np.eye(3), N, dt)
 
 
 def _level_road_cost(sample_cost):
@@ -232,15 +236,18 @@ def _integrated_cost(design, res, weights, force_weight):
     return float(np.mean(J[:-1]))
 
 
-@pytest.mark.parametrize("label,model,weights,dt", [CARS[0], CARS[2]],
-                         ids=[CARS[0][0], CARS[2][0]])
+@pytest.mark.parametrize("label,model,weights,dt,mode",
+                         [(*CARS[0], "lookahead"), (*CARS[2], "lookahead"),
+                          (*CARS[2], "wheelbase")],
+                         ids=[CARS[0][0], CARS[2][0], f"{CARS[2][0]}_wheelbase"])
 @pytest.mark.parametrize("comfort", [1.0, 1e4])
 def test_the_previewed_slope_in_the_cost_lowers_the_cost_the_car_feels(
-        monkeypatch, label, model, weights, dt, comfort):
+        monkeypatch, label, model, weights, dt, mode, comfort):
     """A previewed road's slope within each sample is known: with its cross terms in the
     cost, the preview design's continuous cost over a run (at ten plant steps per
     sample, the road itself) is lower than with the cost of a level road, on a bump and
-    a rough road, quarter car and a full car no preset has."""
+    a rough road, quarter car and a full car no preset has (look-ahead and the rear
+    previewed by the front)."""
     from suspctl.design.preview import model as preview_model_module
     from suspctl.roads import ISO8608
 
@@ -248,11 +255,13 @@ def test_the_previewed_slope_in_the_cost_lowers_the_cost_the_car_feels(
     t = time_vector(6.0, dt)
     kw = {"speed": 15.0}
     if label.startswith("full"):
-        kw.update(wheelbase=model.params.wheelbase, right=None)
+        kw = {"speed": model.params.wheelbase / (8 * dt),  # the rear 8 samples behind
+              "wheelbase": model.params.wheelbase, "right": None}
+    preview = {"preview_time": 0.3} if mode == "lookahead" else {"speed": kw["speed"]}
     roads = (ISO8608("C", seed=2, fade_in=1.0), CosineBump(0.05, 2.0, at=5.0))
 
     def costs():
-        d = preview_lqr_design(model, w, 1e-6, dt, preview_time=0.3)
+        d = preview_lqr_design(model, w, 1e-6, dt, mode=mode, **preview)
         return [_integrated_cost(d, d.simulate(r, t, substeps=10, **kw), w, 1e-6)
                 for r in roads]
 
