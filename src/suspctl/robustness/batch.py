@@ -444,7 +444,10 @@ def hinf_norm_batch(A, B, C, D, rtol: float = 1e-6, grid: int = 60) -> tuple:
         State-space matrices of the N systems, (N, n, n), (N, n, m), (N, p, n),
         (N, p, m).
     rtol : float
-        Relative tolerance of the norm.
+        Relative tolerance of the search.  The norm returned is an achieved σ_max
+        (never above the true norm) and, by the certificate, at most ``10 rtol`` below
+        it: a second peak within that band of the one found passes (a random 8-state
+        system of the tests: 7.6e-6 below).
     grid : int
         Number of log-spaced frequencies of the initial bracket.
 
