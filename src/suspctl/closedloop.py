@@ -291,6 +291,8 @@ def loop_transfer(plant: control.StateSpace, controller: control.StateSpace,
         An actuator, sensor or force the plant or the controller does not have.
     UnstableSystemError
         The algebraic loop ``I - P D_c D_su`` is singular (an ill-posed loop).
+    ValueError
+        The plant and the controller run at different sample times.
     """
     if actuator not in controller.output_labels:
         raise unknown("actuator", actuator, controller.output_labels)
@@ -328,8 +330,21 @@ def loop_transfer(plant: control.StateSpace, controller: control.StateSpace,
     Ccl = -np.hstack([e.T @ Dc @ Ys[0], e.T @ (Cc + Dc @ Ys[1])])
     Dcl = -(e.T @ Dc @ Ys[2])
     states = list(plant.state_labels) + [f"ctrl_{s}" for s in controller.state_labels]
-    return control.ss(Acl, Bcl, Ccl, Dcl, inputs=["inject"], outputs=["loop"],
-                      states=states, name=f"L_{actuator}")
+    return control.ss(Acl, Bcl, Ccl, Dcl, _common_dt(plant, controller), inputs=["inject"],
+                      outputs=["loop"], states=states, name=f"L_{actuator}")
+
+
+def _common_dt(plant, controller) -> float:
+    """The loop's sample time: both continuous (0), or one ``dt`` (a static gain fits
+    either)."""
+    dts = {float(s.dt) for s in (plant, controller)
+           if s.dt is not None and (s.dt != 0 or s.nstates)}
+    if len(dts) > 1:
+        raise ValueError(f"plant {plant.name!r} (dt = {plant.dt}) and controller "
+                         f"{controller.name!r} (dt = {controller.dt}) run at different "
+                         "sample times: sample the car at the controller's dt (or give "
+                         "both continuous)")
+    return dts.pop() if dts else 0
 
 
 def displacement_form(system: control.StateSpace) -> control.StateSpace:

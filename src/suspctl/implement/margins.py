@@ -29,6 +29,14 @@ is the disk of the sensitivity, ``σ = -1`` of the complementary sensitivity.
 
 A design whose all-loop disk-based gain margin is below
 :data:`DISK_MARGIN_THRESHOLD_DB` is flagged (``below_threshold``).
+
+A discrete controller (a sample time ``dt`` > 0: the preview LQR of
+:mod:`suspctl.design.preview`) is broken at the same place in discrete time: the car
+sampled at ``dt`` with the force held (exact, :func:`suspctl.sim.discretise`), so the
+perturbation acts on the held force sequence, ``L(z) = -K(z) P_u(z) z^-d`` with ``d``
+samples of computation delay, and the frequencies run up to the Nyquist frequency
+``π/dt``.  The controller's road channels (its ``channels``: the previewed road) are
+inputs from outside the loop and are left out.
 """
 
 from __future__ import annotations
@@ -41,7 +49,8 @@ from scipy.optimize import minimize
 
 from ..closedloop import loop_transfer
 from ..errors import UnknownNameError
-from .sampled import sensor_plant
+from ..sim import discretise
+from .sampled import sensor_plant, with_output_delay
 
 __all__ = ["DISK_MARGIN_THRESHOLD_DB", "DiskMargins", "input_loop", "disk_margins",
            "mu_upper", "disk_from_alpha"]
@@ -53,50 +62,111 @@ DISK_MARGIN_THRESHOLD_DB = 6.0
 _OMEGA = np.logspace(-3, 4.5, 500)  # rad/s: 0.16 mHz .. 5 kHz (an estimator can be slow)
 
 
-def input_loop(design, plant=None) -> control.StateSpace:
+def _loop_parts(design, plant, delay: int):
+    """(sensor plant, controller) whose series is the loop at the plant input.
+
+    A continuous controller: the car with the signals it reads (``delay`` must be 0:
+    sample it first, :func:`~suspctl.implement.sampled_design`).  A discrete one: its
+    inputs from outside the loop (``design.channels``) left out, the car sampled at its
+    ``dt`` with the force held, and ``delay`` samples of computation delay on its
+    outputs.
+    """
+    ctrl = design.controller
+    plant = design.plant if plant is None else plant
+    if isinstance(delay, bool) or not isinstance(delay, (int, np.integer)) or delay < 0:
+        raise ValueError(f"delay = {delay!r}: give a whole number of samples >= 0")
+    if not ctrl.isdtime(strict=True):
+        if delay:
+            raise ValueError(f"delay = {delay!r} samples on the continuous controller of "
+                             f"{getattr(design, 'name', '?')!r}: sample it first "
+                             "(suspctl.implement.sampled_design(design, dt, delay)), or "
+                             "give delay=0")
+        return sensor_plant(plant, ctrl.input_labels), ctrl
+    outside = set(getattr(design, "channels", ()))
+    inputs = list(ctrl.input_labels)
+    fb = [n for n in inputs if n not in outside]
+    idx = [inputs.index(n) for n in fb]
+    A, B, C, D = (np.asarray(x, dtype=float) for x in (ctrl.A, ctrl.B, ctrl.C, ctrl.D))
+    if ctrl.nstates == 0 or not np.any(B[:, idx]):
+        # the states (the preview's road registers) are driven from outside the loop
+        # only: the loop sees the static gain
+        K = control.ss(np.zeros((0, 0)), np.zeros((0, len(fb))),
+                       np.zeros((ctrl.noutputs, 0)), D[:, idx], ctrl.dt, inputs=fb,
+                       outputs=list(ctrl.output_labels), name=ctrl.name)
+    else:
+        K = control.ss(A, B[:, idx], C, D[:, idx], ctrl.dt, inputs=fb,
+                       outputs=list(ctrl.output_labels), states=list(ctrl.state_labels),
+                       name=ctrl.name)
+    sp = sensor_plant(plant, fb)
+    Ad, Bd, _ = discretise(np.asarray(sp.A, dtype=float), np.asarray(sp.B, dtype=float),
+                           ctrl.dt, "zoh")
+    spd = control.ss(Ad, Bd, sp.C, sp.D, ctrl.dt, inputs=list(sp.input_labels),
+                     outputs=list(sp.output_labels), states=list(sp.state_labels),
+                     name=f"{sp.name}_sampled")
+    return spd, with_output_delay(K, int(delay))
+
+
+def input_loop(design, plant=None, delay: int = 0) -> control.StateSpace:
     """The loop ``L = -K P_u`` broken at every actuator at once.
 
     Parameters
     ----------
-    design : DesignResult
-        A linear design (``controller`` reads plant outputs, states or sensors).
+    design : DesignResult or PreviewDesign
+        A linear design (``controller`` reads plant outputs, states or sensors;
+        continuous, or discrete with the car sampled at its rate).
     plant : control.StateSpace, optional
         The car (default the design's).
+    delay : int
+        Computation delay [samples] of a discrete controller (0 for a continuous one).
 
     Returns
     -------
     control.StateSpace
-        Inputs and outputs: the actuator forces.
+        Inputs and outputs: the actuator forces (discrete at the controller's ``dt``
+        for a discrete controller).
     """
-    ctrl = design.controller
-    plant = design.plant if plant is None else plant
-    sp = sensor_plant(plant, ctrl.input_labels)
+    sp, ctrl = _loop_parts(design, plant, delay)
+    return _input_loop(sp, ctrl, getattr(design, "name", "design"))
+
+
+def _input_loop(sp, ctrl, name) -> control.StateSpace:
     forces = list(ctrl.output_labels)
     fi = [list(sp.input_labels).index(f) for f in forces]
     yi = [list(sp.output_labels).index(s) for s in ctrl.input_labels]
+    dt = ctrl.dt if ctrl.isdtime(strict=True) else 0
     P = control.ss(sp.A, np.asarray(sp.B)[:, fi], np.asarray(sp.C)[yi],
-                   np.asarray(sp.D)[np.ix_(yi, fi)])
-    K = control.ss(ctrl.A, ctrl.B, ctrl.C, ctrl.D) if ctrl.nstates else control.ss(
+                   np.asarray(sp.D)[np.ix_(yi, fi)], dt)
+    K = control.ss(ctrl.A, ctrl.B, ctrl.C, ctrl.D, dt) if ctrl.nstates else control.ss(
         np.zeros((0, 0)), np.zeros((0, ctrl.ninputs)), np.zeros((ctrl.noutputs, 0)),
-        np.asarray(ctrl.D))
+        np.asarray(ctrl.D), dt)
     L = -control.series(P, K)
-    return control.ss(L.A, L.B, L.C, L.D, inputs=forces, outputs=[f"{f}_loop" for f in forces],
-                      name=f"L_{design.name}")
+    return control.ss(L.A, L.B, L.C, L.D, dt, inputs=forces,
+                      outputs=[f"{f}_loop" for f in forces], name=f"L_{name}")
 
 
 def _osborne(M: np.ndarray) -> tuple[np.ndarray, float]:
     """Osborne's balancing of ``|M|``: the scaling's logs and its bound σ̄(D M D⁻¹)."""
-    m = M.shape[0]
-    d = np.ones(m)
-    absM = np.abs(M) + 1e-300
+    x, bound = _osborne_batch(np.asarray(M)[None])
+    return x[0], float(bound[0])
+
+
+def _osborne_batch(Ms: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`_osborne` of every ``Ms[k]`` at once: the logs (K, m - 1) and the bounds
+    (K,)."""
+    K, m = Ms.shape[:2]
+    d = np.ones((K, m))
+    absM = np.abs(Ms) + 1e-300
+    diag = np.einsum("kii->ki", absM)
     for _ in range(20):
         for i in range(m):
-            row = np.sum(absM[i] * d[i] / d) - absM[i, i]
-            col = np.sum(absM[:, i] * d / d[i]) - absM[i, i]
-            if row > 0 and col > 0:
-                d[i] *= np.sqrt(col / row)
-    x0 = np.log(d[1:] / d[0])
-    return x0, _scaled_norm(M, x0)
+            row = np.sum(absM[:, i, :] * d[:, [i]] / d, axis=1) - diag[:, i]
+            col = np.sum(absM[:, :, i] * d / d[:, [i]], axis=1) - diag[:, i]
+            ok = (row > 0) & (col > 0)
+            d[ok, i] *= np.sqrt(col[ok] / row[ok])
+    x = np.log(d[:, 1:] / d[:, :1])
+    dd = np.exp(np.concatenate([np.zeros((K, 1)), x], axis=1))
+    bounds = np.linalg.norm(dd[:, :, None] * Ms / dd[:, None, :], 2, axis=(1, 2))
+    return x, bounds
 
 
 def _scaled_norm(M, x) -> float:
@@ -126,17 +196,25 @@ def mu_upper(M: np.ndarray) -> float:
     return float(min(res.fun, start, np.linalg.norm(M, 2)))
 
 
+#: Relative accuracy of the peak of μ over frequency: a frequency whose Osborne bound
+#: is within this of the best minimum found is not minimised (it cannot raise the
+#: peak by more); 1e-7 is far below any printed digit of a margin, and spares the
+#: minimisations on a flat peak (a peak at DC, where the zoom's points all agree).
+MU_PEAK_RTOL = 1e-7
+
+
 def _peak_mu(Ms: np.ndarray) -> tuple[float, int]:
-    """max over k of :func:`mu_upper` of ``Ms[k]``: the cheap Osborne bound everywhere,
-    the minimisation only where that bound exceeds the best value found (it is an
-    upper bound of each frequency's minimum, so the others cannot hold the peak)."""
+    """max over k of :func:`mu_upper` of ``Ms[k]`` to :data:`MU_PEAK_RTOL`: the cheap
+    Osborne bound everywhere, the minimisation only where that bound exceeds the best
+    value found by more (it is an upper bound of each frequency's minimum, so the
+    others cannot raise the peak by more)."""
     if Ms.shape[1] == 1:
         v = np.abs(Ms[:, 0, 0])
         return float(v.max()), int(np.argmax(v))
-    bounds = np.array([_osborne(M)[1] for M in Ms])
+    bounds = _osborne_batch(Ms)[1]
     best, where = -np.inf, 0
     for k in np.argsort(bounds)[::-1]:
-        if bounds[k] <= best:
+        if bounds[k] <= best * (1 + MU_PEAK_RTOL):
             break
         v = mu_upper(Ms[k])
         if v > best:
@@ -196,6 +274,10 @@ class DiskMargins:
         The flag's threshold [dB].
     omega : ndarray
         The frequencies the margins were computed on [rad/s].
+    dt : float
+        Sample time of the loop [s] (0: continuous).
+    delay : int
+        Computation delay in the loop [samples].
     """
 
     design: str
@@ -204,6 +286,8 @@ class DiskMargins:
     all_loops: dict
     threshold_db: float = DISK_MARGIN_THRESHOLD_DB
     omega: np.ndarray = field(default=None, repr=False, compare=False)
+    dt: float = 0.0
+    delay: int = 0
 
     @property
     def below_threshold(self) -> bool:
@@ -216,22 +300,28 @@ def _db(x):
 
 
 def disk_margins(design, skew: float = 0.0, omega=None, plant=None,
-                 threshold_db: float = DISK_MARGIN_THRESHOLD_DB) -> DiskMargins:
+                 threshold_db: float = DISK_MARGIN_THRESHOLD_DB,
+                 delay: int = 0) -> DiskMargins:
     """Disk margins at the plant input, loop at a time and all loops at once.
 
     Parameters
     ----------
-    design : DesignResult
-        A linear design.
+    design : DesignResult or PreviewDesign
+        A linear design: a continuous controller, or a discrete one (the loop is then
+        broken in discrete time on the car sampled at its ``dt``, force held).
     skew : float
         Skew σ of the disk (0 balanced, 1 sensitivity, -1 complementary sensitivity).
     omega : array_like, optional
-        Frequencies [rad/s] (default 1e-3 ... 3e4 rad/s, 500 points); the all-loop
-        peak is then zoomed on between its grid neighbours (4 rounds of 41 points).
+        Frequencies [rad/s] (default 1e-3 ... 3e4 rad/s, 500 points; a discrete loop's
+        stop at its Nyquist frequency ``π/dt``, which is added); the all-loop peak is
+        then zoomed on between its grid neighbours (4 rounds of 41 points).
     plant : control.StateSpace, optional
         The car (default the design's).
     threshold_db : float
         All-loop gain margin below which the design is flagged [dB].
+    delay : int
+        Computation delay of a discrete controller [samples]: the force computed at a
+        sample acts ``delay`` samples later (0 for a continuous controller).
 
     Returns
     -------
@@ -241,6 +331,9 @@ def disk_margins(design, skew: float = 0.0, omega=None, plant=None,
     ------
     UnknownNameError
         The design has no actuators (a passive car).
+    ValueError
+        A non-finite skew, a delay that is no whole number >= 0, a delay on a continuous
+        controller, or frequencies beyond a discrete loop's Nyquist frequency.
     """
     ctrl = getattr(design, "controller", None)
     if not isinstance(ctrl, control.StateSpace) or ctrl.noutputs == 0:
@@ -248,9 +341,19 @@ def disk_margins(design, skew: float = 0.0, omega=None, plant=None,
                                "loop to break at the plant input")
     if not np.isfinite(skew):
         raise ValueError(f"skew = {skew!r}: must be finite")
-    omega = _OMEGA if omega is None else np.asarray(omega, dtype=float)
-    plant = design.plant if plant is None else plant
-    sp = sensor_plant(plant, ctrl.input_labels)
+    sp, ctrl = _loop_parts(design, plant, delay)
+    dt = float(ctrl.dt) if ctrl.isdtime(strict=True) else 0.0
+    if omega is None:
+        omega = _OMEGA
+        if dt:
+            nyquist = np.pi / dt
+            omega = np.append(omega[omega < nyquist], nyquist)
+    else:
+        omega = np.asarray(omega, dtype=float)
+        if dt and omega.max() > np.pi / dt * (1 + 1e-12):
+            raise ValueError(f"omega up to {omega.max():.6g} rad/s: a loop sampled at dt = "
+                             f"{dt:g} s has no frequencies beyond its Nyquist frequency "
+                             f"π/dt = {np.pi / dt:.6g} rad/s")
     loops = {}
     for a in ctrl.output_labels:
         Li = loop_transfer(sp, ctrl, a)
@@ -261,14 +364,14 @@ def disk_margins(design, skew: float = 0.0, omega=None, plant=None,
         loops[a] = {"disk_margin": float(dm), "gain_margin_db": float(dgm),
                     "phase_margin_deg": float(dpm), "classical_gain_margin_db": _db(gm),
                     "classical_phase_margin_deg": float(pm) if np.isfinite(pm) else float("inf")}
-    L = input_loop(design, plant)
+    L = _input_loop(sp, ctrl, getattr(design, "name", "design"))
     peak, w_peak = _refined_peak(L, omega, skew)
     alpha = 1.0 / peak
     gm, pm = disk_from_alpha(alpha, skew)
     return DiskMargins(getattr(design, "name", "design"), float(skew), loops,
                        {"disk_margin": float(alpha), "gain_margin_db": gm,
                         "phase_margin_deg": pm, "frequency_hz": float(w_peak / (2 * np.pi))},
-                       threshold_db, omega)
+                       threshold_db, omega, dt, int(delay))
 
 
 def _skewed_sensitivities(L, omega, skew):

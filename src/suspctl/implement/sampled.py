@@ -41,7 +41,7 @@ from .sensors import SENSOR_KINDS, with_sensor_outputs
 from .structure import silent_integrators, unstable_modes
 
 __all__ = ["SampledDesign", "sampled_design", "simulate_discrete", "road_table",
-           "sensor_plant", "METRICS"]
+           "sensor_plant", "with_output_delay", "METRICS"]
 
 #: The figures compared between the ideal and the sampled loop: RMS body acceleration
 #: (comfort), the largest RMS travel and RMS dynamic tyre force over the corners, and
@@ -86,7 +86,32 @@ def _discrete_controller(ctrl, dt, delay, method, name):
         A, B = np.zeros((0, 0)), np.zeros((0, ctrl.ninputs))
         C, D = np.zeros((ctrl.noutputs, 0)), np.asarray(ctrl.D, dtype=float)
     states = [f"{ctrl.name}_{s}" for s in ctrl.state_labels]
-    m = ctrl.noutputs
+    return with_output_delay(control.ss(A, B, C, D, dt, inputs=list(ctrl.input_labels),
+                                        outputs=list(ctrl.output_labels), states=states,
+                                        name=name), delay)
+
+
+def with_output_delay(ctrl_d: control.StateSpace, delay: int) -> control.StateSpace:
+    """A discrete controller whose outputs act ``delay`` samples after they are computed.
+
+    Parameters
+    ----------
+    ctrl_d : control.StateSpace
+        Discrete controller (sample time ``dt`` > 0).
+    delay : int
+        Computation delay [samples], >= 0.
+
+    Returns
+    -------
+    control.StateSpace
+        The same inputs and outputs, with ``delay`` shift registers of the outputs added
+        as states ``delay<j>_<output>``.
+    """
+    A, B, C, D = (np.asarray(x, dtype=float) for x in (ctrl_d.A, ctrl_d.B, ctrl_d.C, ctrl_d.D))
+    if ctrl_d.nstates == 0:
+        A, B, C = np.zeros((0, 0)), np.zeros((0, ctrl_d.ninputs)), np.zeros((ctrl_d.noutputs, 0))
+    states = list(ctrl_d.state_labels)
+    m = ctrl_d.noutputs
     for j in range(delay):
         # shift register: q_j(k+1) = (output of the stage before)(k); the force is the last
         n = A.shape[0]
@@ -97,9 +122,9 @@ def _discrete_controller(ctrl, dt, delay, method, name):
         C2 = np.zeros((m, n + m))
         C2[:, n:] = np.eye(m)
         A, B, C, D = A2, B2, C2, np.zeros_like(D)
-        states += [f"delay{j + 1}_{a}" for a in ctrl.output_labels]
-    return control.ss(A, B, C, D, dt, inputs=list(ctrl.input_labels),
-                      outputs=list(ctrl.output_labels), states=states, name=name)
+        states += [f"delay{j + 1}_{a}" for a in ctrl_d.output_labels]
+    return control.ss(A, B, C, D, ctrl_d.dt, inputs=list(ctrl_d.input_labels),
+                      outputs=list(ctrl_d.output_labels), states=states, name=ctrl_d.name)
 
 
 def _pieces(plant, ctrl_d, anti_alias_hz):
