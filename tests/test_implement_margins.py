@@ -120,3 +120,94 @@ def test_a_passive_design_has_no_loop():
 
     with pytest.raises(UnknownNameError, match="no actuators"):
         disk_margins(Passive())
+
+
+# ---------------------------------------------------------------- discrete controllers
+def _preview_designs():
+    """Discrete preview LQRs (displacement-form cars, as preview designs need): the 002
+    quarter car and a full car that is no preset (heavier, longer, stiffer at the
+    rear), each with 0.3 s of look-ahead."""
+    from suspctl.design.preview import preview_lqr_design
+
+    qw = {"heave_acc": 1.0, "travel": 1e3, "tyre_defl": 1e4}
+    corners = ("fl", "fr", "rl", "rr")
+    fw = {"heave_acc": 1.0, "pitch_acc": 1.0, "roll_acc": 1.0,
+          **{f"travel_{c}": 1e3 for c in corners}, **{f"tyre_defl_{c}": 1e4 for c in corners}}
+    own = car_model(presets.get("study001").params).replace(
+        sprung_mass=1350.0, front_distance=1.25, rear_distance=1.45, rl__damping=1400.0,
+        rr__spring_stiffness=41_000.0)
+    return {"quarter": preview_lqr_design(car_model(presets.get("study002").params), qw,
+                                          1e-6, 0.01, preview_time=0.3),
+            "full_own": preview_lqr_design(own, fw, 1e-6, 0.02, preview_time=0.3)}
+
+
+def _state_feedback_loop(d, delay):
+    """``K_x (zI - A_d)⁻¹ B_d z^-delay``, built here: the car's state matrices sampled
+    with the force held (scipy expm), the preview LQR's state gain, the delay as a
+    shift register; no sensors, no controller realisation."""
+    from scipy.linalg import expm
+
+    p, dt = d.plant, d.dt
+    ins = list(p.input_labels)
+    A = np.asarray(p.A, dtype=float)
+    B = np.asarray(p.B, dtype=float)[:, [ins.index(a) for a in d.actuators]]
+    n, m = B.shape
+    E = expm(np.block([[A, B], [np.zeros((m, n + m))]]) * dt)
+    L = control.ss(E[:n, :n], E[:n, n:], d.gains["Kx"], np.zeros((m, m)), dt)
+    for _ in range(delay):
+        L = control.ss(np.zeros((m, m)), np.eye(m), np.eye(m), np.zeros((m, m)), dt) * L
+    return L
+
+
+@pytest.mark.parametrize("which", ["quarter", "full_own"])
+@pytest.mark.parametrize("delay", [0, 1, 2])
+def test_a_discrete_loop_equals_control_disk_margins_of_its_state_feedback(which, delay):
+    pytest.importorskip("slycot", reason="control.disk_margins needs slycot for MIMO loops")
+    d = _preview_designs()[which]
+    m = disk_margins(d, delay=delay)
+    assert m.dt == d.dt and m.delay == delay
+    nyquist = np.pi / d.dt
+    assert m.omega.max() == pytest.approx(nyquist) and 2 * np.pi * m.all_loops[
+        "frequency_hz"] <= nyquist * (1 + 1e-12)
+    dense = np.union1d(np.linspace(0.0, nyquist, 6001), np.geomspace(1e-3, 10.0, 300))
+    dm, dgm, dpm = control.disk_margins(_state_feedback_loop(d, delay), dense)
+    assert m.all_loops["disk_margin"] == pytest.approx(dm, rel=2e-4)
+    assert m.all_loops["gain_margin_db"] == pytest.approx(dgm, rel=2e-3)
+    assert m.all_loops["phase_margin_deg"] == pytest.approx(dpm, rel=2e-3)
+    assert m.all_loops["disk_margin"] <= min(
+        v["disk_margin"] for v in m.loops.values()) * (1 + 1e-9)
+
+
+def test_a_delay_is_a_phase_lag_at_the_nyquist_frequency():
+    """A static gain k on a car that is its own input (y = F), by hand: with one sample
+    of delay L(z) = k/z reaches L = -k at z = -1, where |S - 1/2| = (1 + k) / (2 (1 -
+    k)), so α = 2 (1 - k) / (1 + k); without the delay L = k at every frequency and
+    α = 2 (1 + k) / (1 - k)."""
+    class Feedthrough:
+        name = "static"
+        channels = ()
+        plant = control.ss(-1.0, 0.0, 0.0, 1.0, inputs="force", outputs="y", states="x",
+                           name="feedthrough")
+
+        def __init__(self, k, dt):
+            self.controller = control.ss(np.zeros((0, 0)), np.zeros((0, 1)),
+                                         np.zeros((1, 0)), [[-k]], dt, inputs="y",
+                                         outputs="force", name="k")
+
+    k = 0.4
+    assert disk_margins(Feedthrough(k, 1.0), delay=1).all_loops["disk_margin"] == (
+        pytest.approx(2 * (1 - k) / (1 + k), rel=1e-9))
+    assert disk_margins(Feedthrough(k, 1.0)).all_loops["disk_margin"] == (
+        pytest.approx(2 * (1 + k) / (1 - k), rel=1e-9))
+
+
+def test_bad_delays_and_frequencies_are_refused():
+    d = _preview_designs()["quarter"]
+    with pytest.raises(ValueError, match="whole number"):
+        disk_margins(d, delay=-1)
+    with pytest.raises(ValueError, match="whole number"):
+        disk_margins(d, delay=1.5)
+    with pytest.raises(ValueError, match="Nyquist"):
+        disk_margins(d, omega=[1.0, 2 * np.pi / d.dt])
+    with pytest.raises(ValueError, match="sample it first"):
+        disk_margins(_lqr(QC), delay=1)
