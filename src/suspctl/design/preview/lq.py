@@ -212,7 +212,8 @@ class PreviewDesign:
             R[roads.index(k), t.size:] = v[-1]
         return R
 
-    def simulate(self, road, t, substeps: int = 1, **road_kwargs) -> Response:
+    def simulate(self, road, t, substeps: int = 1, computation_delay: int = 0,
+                 **road_kwargs) -> Response:
         """Closed-loop response on a road, at the samples (or at ``substeps`` plant
         steps per sample, :func:`simulate_sampled`).
 
@@ -225,22 +226,44 @@ class PreviewDesign:
         substeps : int
             1: the discrete closed loop at the samples; more: the plant integrated
             at ``dt / substeps`` on the road itself, the controller sampled.
+        computation_delay : int
+            Computation delay [samples]: the force computed at a sample acts that many
+            samples later (zero force until the first one acts); the same gains, not a
+            design for the delay.  With a delay the car is always integrated on the road
+            itself (:func:`simulate_sampled`).
         **road_kwargs
-            Road options (``speed`` [m/s], ``wheelbase`` [m]...).
+            Road options (``speed`` [m/s], ``wheelbase`` [m], ``delay`` [s] of the rear
+            road...).
 
         Returns
         -------
         Response
-            Every plant output and force; inputs the road channels (``substeps >
-            1``: the road heights under the wheels at the plant's steps).
+            Every plant output and force (the force acting); inputs the road channels
+            (``substeps > 1`` or a delay: the road heights under the wheels at the
+            plant's steps).
+
+        Raises
+        ------
+        ValueError
+            A computation delay that is no whole number of samples >= 0.
         """
-        if isinstance(substeps, bool) or substeps != 1:  # (simulate_sampled refuses a bool)
+        late = computation_delay
+        if isinstance(late, bool) or not isinstance(late, (int, np.integer)) or late < 0:
+            raise ValueError(f"computation_delay = {late!r}: give a whole number of samples "
+                             ">= 0")
+        if late or isinstance(substeps, bool) or substeps != 1:  # (bool: refused there)
             K = self.gains["K"]
-            return simulate_sampled(self, lambda x, v, r: (-K @ np.concatenate([x, v]), None),
-                                    road, t, substeps, **road_kwargs)
+            waiting = [np.zeros(len(self.actuators))] * int(late)
+
+            def law(x, v, r):
+                waiting.append(-K @ np.concatenate([x, v]))
+                return waiting.pop(0), None
+
+            return simulate_sampled(self, law, road, t, substeps, **road_kwargs)
         t = np.asarray(t, float)
         R = self.road_samples(road, t, **road_kwargs)
         return simulate_closed_loop(self, self.closed_loop, R, t)
+
 
 def _closed_loop(plant: control.StateSpace, design: PreviewDesign, name: str) -> control.StateSpace:
     """Discrete closed loop of ``design``'s controller on ``plant`` (module docstring):
