@@ -51,6 +51,7 @@ from ..closedloop import loop_transfer
 from ..errors import UnknownNameError
 from ..sim import discretise
 from .sampled import sensor_plant, with_output_delay
+from .structure import require_stable_modulo, silent_integrators
 
 __all__ = ["DISK_MARGIN_THRESHOLD_DB", "DiskMargins", "input_loop", "disk_margins",
            "mu_upper", "disk_from_alpha"]
@@ -334,6 +335,9 @@ def disk_margins(design, skew: float = 0.0, omega=None, plant=None,
     ValueError
         A non-finite skew, a delay that is no whole number >= 0, a delay on a continuous
         controller, or frequencies beyond a discrete loop's Nyquist frequency.
+    UnstableSystemError
+        A discrete loop that its delay makes unstable (apart from the car's silent
+        road-warp integrator).
     """
     ctrl = getattr(design, "controller", None)
     if not isinstance(ctrl, control.StateSpace) or ctrl.noutputs == 0:
@@ -364,11 +368,18 @@ def disk_margins(design, skew: float = 0.0, omega=None, plant=None,
         loops[a] = {"disk_margin": float(dm), "gain_margin_db": float(dgm),
                     "phase_margin_deg": float(dpm), "classical_gain_margin_db": _db(gm),
                     "classical_phase_margin_deg": float(pm) if np.isfinite(pm) else float("inf")}
-    L = _input_loop(sp, ctrl, getattr(design, "name", "design"))
+    name = getattr(design, "name", "design")
+    L = _input_loop(sp, ctrl, name)
+    if dt:  # a delay can destabilise a discrete loop: no margin then
+        car = design.plant if plant is None else plant
+        require_stable_modulo(
+            control.feedback(L, np.eye(L.ninputs)).A, silent_integrators(car),
+            f"loop of {name!r} at dt = {dt:g} s with {delay} sample(s) of computation delay "
+            "(it has no margin: sample faster, or design for the delay)", dt)
     peak, w_peak = _refined_peak(L, omega, skew)
     alpha = 1.0 / peak
     gm, pm = disk_from_alpha(alpha, skew)
-    return DiskMargins(getattr(design, "name", "design"), float(skew), loops,
+    return DiskMargins(name, float(skew), loops,
                        {"disk_margin": float(alpha), "gain_margin_db": gm,
                         "phase_margin_deg": pm, "frequency_hz": float(w_peak / (2 * np.pi))},
                        threshold_db, omega, dt, int(delay))
