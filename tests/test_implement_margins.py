@@ -12,7 +12,7 @@ from cars import QC
 from suspctl import presets
 from suspctl.design import lqr_design, rules, skyhook_design
 from suspctl.design.result import empty_controller
-from suspctl.errors import UnknownNameError
+from suspctl.errors import UnknownNameError, UnstableSystemError
 from suspctl.implement import estimated_design, sensor_set
 from suspctl.implement.margins import (
     disk_from_alpha,
@@ -199,6 +199,10 @@ def test_a_delay_is_a_phase_lag_at_the_nyquist_frequency():
         pytest.approx(2 * (1 - k) / (1 + k), rel=1e-9))
     assert disk_margins(Feedthrough(k, 1.0)).all_loops["disk_margin"] == (
         pytest.approx(2 * (1 + k) / (1 - k), rel=1e-9))
+    # k = 1.5 with one sample of delay: z + 1.5 = 0, outside the unit circle -- no margin
+    assert disk_margins(Feedthrough(1.5, 1.0)).all_loops["disk_margin"] > 0
+    with pytest.raises(UnstableSystemError, match="computation delay"):
+        disk_margins(Feedthrough(1.5, 1.0), delay=1)
 
 
 def test_bad_delays_and_frequencies_are_refused():

@@ -299,3 +299,34 @@ def test_a_comfort_weighted_design_does_not_hide_body_acceleration_between_sampl
     at_instants = rms_of(preview_lqr_design(model, comfort, 1e-6, 0.02, preview_time=0.0))
     assert at_instants[1] < 0.1 * at_instants[0]  # the hiding: small at the samples only
     assert integrated[0] < 0.9 * at_instants[0], (integrated, at_instants)
+
+
+def test_a_computation_delay_holds_each_force_late():
+    """With ``computation_delay=d`` the force acting over sample k is the one the same
+    gains computed at sample k - d (zero before): the run equals the sampled car driven
+    by a law written here that queues the design's state feedback.  (The study's delayed
+    figures have their own second route: augmented-state feedback by hand,
+    tests/figure_checks.py.)"""
+    from suspctl.design.preview.simulate import simulate_sampled
+
+    d = preview_lqr_design(car_model(QC), QW, 1e-6, 0.01, preview_time=0.1)
+    t = np.arange(121) * 0.01
+    road = CosineBump(0.05, 2.0, at=0.3)
+    K = d.gains["K"]
+    for late in (1, 3):
+        queue = [np.zeros(1)] * late
+
+        def law(x, v, r, queue=queue):
+            queue.append(-K @ np.concatenate([x, v]))
+            return queue.pop(0), None
+
+        res = d.simulate(road, t, substeps=4, computation_delay=late, speed=10.0)
+        ref = simulate_sampled(d, law, road, t, 4, speed=10.0)
+        assert np.array_equal(np.asarray(res["force"]), np.asarray(ref["force"]))
+        acting = np.asarray(res["force"])[::4]
+        assert np.all(acting[:late] == 0.0) and np.abs(acting).max() > 100.0
+        undelayed = np.asarray(d.simulate(road, t, substeps=4, speed=10.0)["force"])[::4]
+        assert np.abs(acting - undelayed).max() > 10.0
+    for bad in (-1, 1.0, True, None):
+        with pytest.raises(ValueError, match="computation_delay"):
+            d.simulate(road, t, substeps=4, computation_delay=bad, speed=10.0)
