@@ -18,6 +18,15 @@ the comparison's harsh road: the same designs, checked, not re-tuned (on both, a
 15 m/s, even the passive car lifts a wheel).  The controllers are sampled; the
 car is integrated at 2 ms on the road itself (so the 1 m pothole, 3 samples of 20 ms,
 reaches the wheels as it is, not linear between samples).
+
+Each car's section ends "from design to the car" (issue 22's steps for the discrete
+designs): the signals each linear design reads and which a car measures, its all-loop
+disk margins at the plant input in discrete time with 0 and :data:`DELAY` samples of
+computation delay (:func:`suspctl.implement.disk_margins`), and its rough-road comfort
+with that delay (the same gains).  Ids ``<car>.<design>.disk_margin_db``,
+``<car>.<design>.delayed_disk_margin_db`` [dB] and
+``<car>.<design>.delayed_rms_heave_acc`` [m/s²], ``<design>`` in {``lqr``,
+``preview``, ``wheelbase_preview``}.
 """
 
 from __future__ import annotations
@@ -30,12 +39,14 @@ from suspctl import presets, roads, simulate
 from suspctl.design import LimitCheck, LimitSet, tune_to_limits
 from suspctl.design.preview import preview_lqr_design
 from suspctl.design.preview.mpc import MpcLimits, PreviewMpc, preview_mpc
-from suspctl.errors import InfeasibleDesignError
+from suspctl.errors import InfeasibleDesignError, UnstableSystemError
+from suspctl.implement import DISK_MARGIN_THRESHOLD_DB, SENSOR_KINDS, disk_margins, input_loop
 from suspctl.model import car_model
 from suspctl.nonlinear import Limits, Stop
 from suspctl.nonlinear import simulate as nonlinear_simulate
 from suspctl.plants import static_tyre_loads
 from suspctl.report import Report
+from suspctl.signals import base_of
 from suspctl.sim import time_vector
 
 STUDY = "preview"
@@ -67,6 +78,8 @@ STOP_CLEARANCE = 0.06  # m, travel to the bump and rebound stops of the nonlinea
 #: the comfort scale's search range of every active family (scale 1: the weights above)
 BOUNDS = (1e-3, 1e4)
 ACTIVE = ("lqr", "preview", "wheelbase_preview", "mpc")
+LINEAR = ("lqr", "preview", "wheelbase_preview")  # the designs with a linear loop
+DELAY = 1  # samples of computation delay in the implementation section
 
 
 def weights(label: str, comfort: float = 1.0) -> dict:
@@ -231,10 +244,10 @@ def peak_before_update(res, name: str = "heave_acc") -> float:
     return float(np.abs(Yb[res.output_names.index(name), 1:]).max())
 
 
-def run(s, design, road_name):
+def run(s, design, road_name, delay: int = 0):
     """The linear response of one design on one road at the car's integration step
-    (controllers sampled at ``dt``), the heights under the wheels there and the sample
-    times."""
+    (controllers sampled at ``dt``, the force acting ``delay`` samples after it is
+    computed), the heights under the wheels there and the sample times."""
     road = ROADS[road_name]
     t = time_vector(s["duration"][road_name], s["dt"])
     if design is None:
@@ -243,8 +256,105 @@ def run(s, design, road_name):
         names = [n for n in res.input_names if n.startswith("road")]
         R = np.array([res.inputs[res.input_names.index(n)] for n in names])
         return res, R, t
-    res = design.simulate(road, t, substeps=s["substeps"], **s["road_kw"])
+    late = {"computation_delay": delay} if delay else {}  # (the MPC runs without one)
+    res = design.simulate(road, t, substeps=s["substeps"], **late, **s["road_kw"])
     return res, res.inputs, t
+
+
+def sensors_text(design) -> str:
+    """The signals a design reads, and which of them a car measures."""
+    reads = list(design.sensors)
+    measured = [n for n in reads if base_of(n) in SENSOR_KINDS]
+    return (", ".join(reads) + "; measured on a car: "
+            + (", ".join(measured) if measured else "none"))
+
+
+def margin_cell(s, design, delay: int):
+    """The all-loop disk margin (gain [dB], phase [deg]) of a design at the plant input
+    with ``delay`` samples of computation delay, or None when the delay destabilises."""
+    try:
+        m = disk_margins(design, delay=delay)
+    except UnstableSystemError:
+        return None
+    return m
+
+
+def static_return_difference(design) -> float:
+    """The smallest |1 + λ| over the eigenvalues λ of the static loop ``L(z = 1)`` at the
+    plant input (1: the controller leaves the car's static stiffness alone; near 0: it
+    cancels it)."""
+    L = input_loop(design)
+    L0 = np.asarray(L.frequency_response([0.0]).complex).reshape(L.noutputs, L.ninputs)
+    return float(np.abs(1.0 + np.linalg.eigvals(L0)).min())
+
+
+def add_implementation(rep, label, s, ds, ideal_rms) -> None:
+    """The section "From design to the car" of one car: the sensors each linear design
+    reads, its disk margins at the plant input with 0 and :data:`DELAY` samples of
+    computation delay, and its rough-road comfort with that delay."""
+    rows, static = [], []
+    dt_ms = s["dt"] * 1e3
+    for name in LINEAR:
+        if name not in ds:
+            continue
+        d = ds[name][0]
+        res, R, _t = run(s, d, "rough", delay=DELAY)
+        late = metrics(res, R, s["params"])
+        ideal = ideal_rms[name]
+        rep.compare(f"{label}.{name}.delayed_rms_heave_acc",
+                    f"{label} car, rough road, {name} with {DELAY} sample ({DELAY * dt_ms:g} "
+                    "ms) of computation delay: RMS heave acc", "m/s²", late["rms_heave_acc"],
+                    None)
+        cells = []
+        for delay in (0, DELAY):
+            m = margin_cell(s, d, delay)
+            key = "disk_margin_db" if delay == 0 else "delayed_disk_margin_db"
+            if m is None:
+                cells += ["unstable", "—"]
+                continue
+            gm, pm = m.all_loops["gain_margin_db"], m.all_loops["phase_margin_deg"]
+            rep.compare(f"{label}.{name}.{key}",
+                        f"{label} car, {name}: all-loop disk-based gain margin at the plant "
+                        f"input, {delay} sample(s) of delay", "dB", gm, None,
+                        note=(f"below {DISK_MARGIN_THRESHOLD_DB:g} dB" if m.below_threshold
+                              else ""))
+            cells += [f"{gm:.3g}" + (" (low)" if m.below_threshold else ""),
+                      f"{pm:.3g} at {m.all_loops['frequency_hz']:.3g} Hz"]
+        if m is not None and m.all_loops["frequency_hz"] == 0.0:
+            static.append((name, static_return_difference(d)))
+        rows.append((name, sensors_text(d), round(ideal, 4), round(late["rms_heave_acc"], 4),
+                     f"{late['rms_heave_acc'] / ideal - 1:+.1%}", *cells))
+    rep.table(["design", "reads (the car's states)", "RMS heave acc, rough [m/s²]",
+               f"with {DELAY} sample of delay [m/s²]", "loss", "disk gain margin [dB]",
+               "disk phase margin [deg]", f"with {DELAY} sample of delay: gain [dB]",
+               "phase [deg]"], rows,
+              caption=f"{label} car, from design to the car: each linear design (the MPC "
+                      "has no linear loop) with the force acting at once and "
+                      f"{DELAY} sample ({DELAY * dt_ms:g} ms) later, the same gains (not "
+                      "redesigned for the delay). The disk margins are at the plant input, "
+                      "every actuator perturbed at once (diagonal, balanced disk), in "
+                      f"discrete time at {dt_ms:g} ms with the force held "
+                      "(suspctl.implement.disk_margins); below "
+                      f"{DISK_MARGIN_THRESHOLD_DB:g} dB is marked low. A margin measures "
+                      "robustness to actuator gain and phase, not comfort: a delay can "
+                      "raise it while it costs comfort.")
+    if static:
+        rep.text(f"{label} car: the margins of " + ", ".join(n for n, _ in static)
+                 + " are smallest at 0 Hz, in the static loop: the smallest return "
+                 "difference |1 + λ(L(0))| at the actuators is "
+                 + ", ".join(f"{x:.3g} ({n})" for n, x in static) + ". These designs cancel "
+                 "most of the suspension's static stiffness: an actuator gain error of "
+                 "a few per cent makes the car statically unstable, and a static force at "
+                 "the actuators (a load change) deflects the suspension up to 1/|1 + λ| "
+                 "times as far as on the passive car. The limit set checks the road's "
+                 "peaks, not this; a car needs travel feedback to its static position "
+                 "(levelling) or a larger travel weight.")
+    rep.text(f"{label} car: every preview design feeds back the car's states (body and "
+             "wheel velocity, travel and tyre deflection), of which a car measures travel "
+             "only: an estimator is needed for the rest. suspctl's estimators "
+             "(suspctl.implement.estimated_design, sampled_estimated_design) take "
+             "continuous designs; a Kalman filter for the discrete preview designs, fed "
+             "the previewed road as a known input, is not offered yet.")
 
 
 def nonlinear_limits(params) -> Limits:
@@ -336,7 +446,7 @@ def main(out_dir="reports", fast: bool = False):
         ds = tuned_designs(label, s)
         rep.section(f"{label} car")
         rows, tuning = [], []
-        solve = []
+        solve, ideal_rms = [], {}
         for name, (_d, tuned) in ds.items():
             if tuned is not None:
                 rep.compare(f"{label}.{name}.limit_scale", f"{label} car, {name}: tuned "
@@ -366,6 +476,8 @@ def main(out_dir="reports", fast: bool = False):
                     rep.compare(f"{base}.{key}", f"{label} car, {road_name}, {name}: {key}",
                                 UNITS[key], v, None, note=travel_note(key, v))
                 rows.append((road_name, name, *(round(vals[k], 4) for k in UNITS)))
+                if road_name == "rough":
+                    ideal_rms[name] = vals["rms_heave_acc"]
         rep.table(["design", "tuned comfort scale [-]", "tuning stopped by", "members tried",
                    f"limits ({TUNING_ROAD} road)"], tuning,
                   caption=f"{label} car: each active family tuned to the limit set (travel "
@@ -419,6 +531,7 @@ def main(out_dir="reports", fast: bool = False):
                           f"Sample i's gain decays as ρ^i, ρ the closed loop's spectral "
                           f"radius (slowest time constant τ = {tau:.3f} s): the cost levels "
                           "off once the preview is a few τ long.")
+        add_implementation(rep, label, s, ds, ideal_rms)
     return rep.write(out_dir)
 
 

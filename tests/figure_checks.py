@@ -1487,7 +1487,7 @@ def _pv_design(ctx, label, design):
                       lambda: ctx.module.build(label, s, design, scale))
 
 
-def _pv_run(ctx, label, road_name, design):
+def _pv_run(ctx, label, road_name, design, delay: int = 0):
     """Second routes per design, at the car's integration steps: passive by
     control.forced_response; the discrete LQR and preview LQR as full augmented-state
     feedback at the samples on a plant discretised here at the finer step (scipy expm);
@@ -1523,15 +1523,16 @@ def _pv_run(ctx, label, road_name, design):
                     if pm.source[nm] != nm:
                         f = names.index(pm.source[nm])
                         Rf[j] = np.concatenate([np.full(D, Rf[f, 0]), Rf[f, :-D]])
-            out = _preview_by_hand(p, d, names, Rf, sub, T)
+            out = _preview_by_hand(p, d, names, Rf, sub, T, delay)
         return _pv_metrics(ctx, s["params"], out, Rf[:, :nf], h)
 
-    return ctx.cached(("pv_run", label, road_name, design), build)
+    return ctx.cached(("pv_run", label, road_name, design, delay), build)
 
 
-def _preview_by_hand(p, d, names, Rf, sub, T) -> dict:
+def _preview_by_hand(p, d, names, Rf, sub, T, delay: int = 0) -> dict:
     """A preview LQR as full augmented-state feedback at its samples on the plant ``p``
-    discretised here (scipy expm) at ``dt / sub``, on the heights ``Rf`` at those steps:
+    discretised here (scipy expm) at ``dt / sub``, on the heights ``Rf`` at those steps,
+    each force acting ``delay`` samples after it is computed (zero before):
     ``{output or force: samples}`` at the ``(T - 1) sub + 1`` steps."""
     from scipy.linalg import expm
 
@@ -1558,10 +1559,12 @@ def _preview_by_hand(p, d, names, Rf, sub, T) -> dict:
     before = np.zeros((C.shape[0], T))  # each sample's outputs with the force held till then
     K = d.gains["K"]
     f_k = np.zeros(m)
+    computed = [np.zeros(m)] * delay
     for k in range(T):
         before[:, k] = C @ x + Dm[:, ri] @ Rf[:, k * sub] + Dm[:, fi] @ f_k
         slots = [(R[c, k + i + 1] - R[c, k + i]) / dt for c, i in pm.slots]
-        f_k = -K @ np.concatenate([x + G @ Rf[:, k * sub], slots])
+        computed = [*computed, -K @ np.concatenate([x + G @ Rf[:, k * sub], slots])]
+        f_k = computed[-1 - delay]
         for j in range(k * sub, min((k + 1) * sub, nf)):
             F[:, j] = f_k
             Y[:, j] = C @ x + Dm[:, ri] @ Rf[:, j] + Dm[:, fi] @ f_k
@@ -1570,6 +1573,41 @@ def _preview_by_hand(p, d, names, Rf, sub, T) -> dict:
     out.update(dict(zip(pm.forces, F)))
     out["heave_acc_before"] = before[list(p.output_labels).index("heave_acc"), 1:]
     return out
+
+
+def _pv_delayed(ctx, fig):
+    """The rough road's RMS body acceleration with the study's computation delay: the
+    augmented-state feedback by hand, each force acting DELAY samples late."""
+    label, design = fig["id"].split(".")[:2]
+    return _pv_run(ctx, label, "rough", design, ctx.module.DELAY)["rms_heave_acc"]
+
+
+def _pv_disk_margin(ctx, fig):
+    """control.disk_margins (slycot's μ) of ``K_x (zI - A_d)⁻¹ B_d z^-d`` built here: the
+    car's state matrices sampled with the force held (scipy expm), the design's state
+    gain at its published comfort scale, the delay a shift register, on a dense grid
+    from 0 to the Nyquist frequency; the loop must be stable."""
+    from scipy.linalg import expm
+
+    label, design, key = fig["id"].split(".")
+    delay = ctx.module.DELAY if key.startswith("delayed") else 0
+
+    def build():
+        d = _pv_design(ctx, label, design)
+        p, dt = d.plant, d.dt
+        ins = list(p.input_labels)
+        A = np.asarray(p.A, dtype=float)
+        B = np.asarray(p.B, dtype=float)[:, [ins.index(a) for a in d.actuators]]
+        n, m = B.shape
+        E = expm(np.block([[A, B], [np.zeros((m, n + m))]]) * dt)
+        L = control.ss(E[:n, :n], E[:n, n:], d.gains["Kx"], np.zeros((m, m)), dt)
+        for _ in range(delay):
+            L = control.ss(np.zeros((m, m)), np.eye(m), np.eye(m), np.zeros((m, m)), dt) * L
+        cl = control.feedback(L, np.eye(m))
+        assert np.abs(np.linalg.eigvals(np.asarray(cl.A))).max() < 1, "unstable loop"
+        omega = np.union1d(np.linspace(0.0, np.pi / dt, 6001), np.geomspace(1e-3, 10.0, 300))
+        return float(control.disk_margins(L, omega, skew=0.0)[1])
+    return ctx.cached(("pv-disk", label, design, delay), build)
 
 
 def _pv_figure(ctx, fig):
@@ -1626,6 +1664,14 @@ ROUTES: list[Route] = [
           "augmented-state feedback at the samples on a plant discretised here by scipy "
           "expm; MPC: run on the nonlinear car's matrices with every limit off", _pv_figure, rtol=1e-4,
           atol=1e-9),
+    Route(("preview:*.delayed_rms_heave_acc",),
+          "the rough road's RMS at the car's integration steps with the forces one sample "
+          "late: augmented-state feedback at the samples, by hand, on a plant discretised "
+          "here by scipy expm and on roads typed here", _pv_delayed, rtol=1e-4, atol=1e-9),
+    Route(("preview:*.disk_margin_db", "preview:*.delayed_disk_margin_db"),
+          "control.disk_margins (slycot's mu bound, ab13md) of K_x (zI - A_d)^-1 B_d z^-d "
+          "built here from the design's state gain and the car sampled by scipy expm, on a "
+          "dense grid from 0 to Nyquist", _pv_disk_margin, rtol=2e-3),
     # ----------------------------------------------------------- robustness
     Route(("robustness:hinf_*.worst_gamma",),
           "the worst SLICOT norm (control.norm) of the design closed by its own close() "
