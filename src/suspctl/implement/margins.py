@@ -175,9 +175,24 @@ def _scaled_norm(M, x) -> float:
     return float(np.linalg.norm((dd[:, None] * M) / dd[None, :], 2))
 
 
+def _scaled_norm_and_gradient(M, x) -> tuple[float, np.ndarray]:
+    """σ̄(D M D⁻¹) with ``D = diag(1, exp(x))`` and its gradient in ``x``: with ``u``,
+    ``v`` the top singular vectors, ``∂σ̄/∂x_i = σ̄ (|u_i|² - |v_i|²)`` (where σ̄ is
+    simple)."""
+    dd = np.exp(np.concatenate([[0.0], x]))
+    U, sv, Vh = np.linalg.svd((dd[:, None] * M) / dd[None, :])
+    g = sv[0] * (np.abs(U[:, 0]) ** 2 - np.abs(Vh[0]) ** 2)
+    return float(sv[0]), g[1:]
+
+
 def mu_upper(M: np.ndarray) -> float:
     """Upper bound of μ of a square complex matrix for a diagonal complex perturbation:
     ``min_D σ̄(D M D⁻¹)`` over positive diagonal D.
+
+    The bound is convex in ``log D``; it is minimised by BFGS with its gradient in
+    closed form (:func:`_scaled_norm_and_gradient`) from Osborne's balancing, and by
+    Nelder-Mead from there where the gradient does not vanish at the end (a repeated
+    largest singular value, where σ̄ has a kink).
 
     Parameters
     ----------
@@ -192,9 +207,14 @@ def mu_upper(M: np.ndarray) -> float:
     if M.shape[0] == 1:
         return float(abs(M[0, 0]))
     x0, start = _osborne(M)
-    res = minimize(lambda x: _scaled_norm(M, x), x0, method="Nelder-Mead",
-                   options={"xatol": 1e-9, "fatol": 1e-13, "maxiter": 4000})
-    return float(min(res.fun, start, np.linalg.norm(M, 2)))
+    res = minimize(lambda x: _scaled_norm_and_gradient(M, x), x0, jac=True, method="BFGS",
+                   options={"gtol": 1e-10, "maxiter": 200})
+    best = float(res.fun)
+    if np.abs(_scaled_norm_and_gradient(M, res.x)[1]).max() > 1e-6 * best:
+        nm = minimize(lambda x: _scaled_norm(M, x), res.x, method="Nelder-Mead",
+                      options={"xatol": 1e-9, "fatol": 1e-13, "maxiter": 4000})
+        best = min(best, float(nm.fun))
+    return float(min(best, start, np.linalg.norm(M, 2)))
 
 
 #: Relative accuracy of the peak of μ over frequency: a frequency whose Osborne bound
