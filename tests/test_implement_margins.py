@@ -75,6 +75,26 @@ def test_mu_upper_on_matrices_whose_mu_is_known():
     assert mu_upper(M) < np.linalg.norm(M, 2) * (1 - 1e-3)  # the scaling did something
     D = np.diag([3.0, -1j, 0.5, 2.0])
     assert mu_upper(D) == pytest.approx(3.0)
+    # a unitary matrix times c: every singular value c, σ̄ has a kink everywhere it is
+    # not scaled (μ = c for the repeated scalar δI, so every bound is c)
+    Q = np.linalg.qr(rng.normal(size=(4, 4)) + 1j * rng.normal(size=(4, 4)))[0]
+    assert mu_upper(2.5 * Q) == pytest.approx(2.5, rel=1e-9)
+
+
+def test_the_scaling_gradient_is_the_derivative_of_the_scaled_norm():
+    """∂σ̄(D M D⁻¹)/∂x_i = σ̄ (|u_i|² - |v_i|²), against central differences."""
+    from suspctl.implement.margins import _scaled_norm, _scaled_norm_and_gradient
+
+    rng = np.random.default_rng(7)
+    for _ in range(5):
+        M = rng.normal(size=(4, 4)) + 1j * rng.normal(size=(4, 4))
+        x = rng.normal(size=3)
+        f, g = _scaled_norm_and_gradient(M, x)
+        assert f == pytest.approx(_scaled_norm(M, x), rel=1e-13)
+        h = 1e-6
+        fd = [(_scaled_norm(M, x + h * e) - _scaled_norm(M, x - h * e)) / (2 * h)
+              for e in np.eye(3)]
+        assert np.allclose(g, fd, rtol=1e-6, atol=1e-8)
 
 
 @pytest.mark.parametrize("which", ["lqr", "estimated", "velocity_skyhook"])
