@@ -321,7 +321,8 @@ def add_implementation(rep, label, s, ds, ideal_rms) -> None:
             cells += [f"{gm:.3g}" + (" (low)" if m.below_threshold else ""),
                       f"{pm:.3g} at {m.all_loops['frequency_hz']:.3g} Hz"]
         if m is not None and m.all_loops["frequency_hz"] == 0.0:
-            static.append((name, static_return_difference(d)))
+            static.append((name, static_return_difference(d),
+                           10 ** (m.all_loops["gain_margin_db"] / 20) - 1))
         rows.append((name, sensors_text(d), round(ideal, 4), round(late["rms_heave_acc"], 4),
                      f"{late['rms_heave_acc'] / ideal - 1:+.1%}", *cells))
     rep.table(["design", "reads (the car's states)", "RMS heave acc, rough [m/s²]",
@@ -339,16 +340,19 @@ def add_implementation(rep, label, s, ds, ideal_rms) -> None:
                       "robustness to actuator gain and phase, not comfort: a delay can "
                       "raise it while it costs comfort.")
     if static:
-        rep.text(f"{label} car: the margins of " + ", ".join(n for n, _ in static)
+        rep.text(f"{label} car: the margins of " + ", ".join(n for n, _, _ in static)
                  + " are smallest at 0 Hz, in the static loop: the smallest return "
                  "difference |1 + λ(L(0))| at the actuators is "
-                 + ", ".join(f"{x:.3g} ({n})" for n, x in static) + ". These designs cancel "
-                 "most of the suspension's static stiffness: an actuator gain error of "
-                 "a few per cent makes the car statically unstable, and a static force at "
-                 "the actuators (a load change) deflects the suspension up to 1/|1 + λ| "
-                 "times as far as on the passive car. The limit set checks the road's "
-                 "peaks, not this; a car needs travel feedback to its static position "
-                 "(levelling) or a larger travel weight.")
+                 + ", ".join(f"{x:.3g} ({n})" for n, x, _ in static) + ". These designs "
+                 "cancel most of the suspension's static stiffness: a static force at the "
+                 "actuators (a load change) in that eigenvalue's direction deflects the "
+                 "suspension 1/|1 + λ| = "
+                 + ", ".join(f"{1 / x:.3g}" for _, x, _ in static) + " times as far as "
+                 "on the passive car, and a gain error on the actuators of "
+                 + ", ".join(f"{100 * e:.2g} %" for _, _, e in static) + " (the disk gain "
+                 "margin) can make the car statically unstable. The limit set checks the "
+                 "road's peaks, not this; a car needs travel feedback to its static "
+                 "position (levelling) or a larger travel weight.")
     rep.text(f"{label} car: every preview design feeds back the car's states (body and "
              "wheel velocity, travel and tyre deflection), of which a car measures travel "
              "only: an estimator is needed for the rest. suspctl's estimators "
