@@ -180,7 +180,7 @@ def _cmd_robust(args) -> int:
             f"{ROBUST_HOOK}(fast=False) returning suspctl.robustness.DesignSet(s) in "
             f"{study.path.name} (see the README, 'Robustness of your own study'); "
             f"robustness studies in {args.designs}: {', '.join(ok) or 'none'}")
-    from .executor import connect, quiet_shutdown
+    from .executor import connect, local_cluster, quiet_shutdown
     from .report import write_index
     from .report.runner import load_study
 
@@ -189,14 +189,7 @@ def _cmd_robust(args) -> int:
         silence = stack.enter_context(quiet_shutdown())
         client = None
         if args.scheduler == "local":
-            import os
-
-            from distributed import Client, LocalCluster
-
-            cluster = stack.enter_context(LocalCluster(
-                n_workers=os.cpu_count() or 1, threads_per_worker=1, processes=True,
-                host="127.0.0.1", dashboard_address=None))
-            client = stack.enter_context(Client(cluster, set_as_default=False))
+            client = stack.enter_context(local_cluster())
         elif args.scheduler:
             client = stack.enter_context(connect(args.scheduler, timeout=args.timeout))
         where = ("in-process" if client is None else

@@ -27,7 +27,7 @@ from contextlib import contextmanager
 
 from .errors import InvalidAddressError, MissingDependencyError, SchedulerUnreachableError
 
-__all__ = ["run_chunks", "connect", "check_address", "check_timeout", "CONNECT_TIMEOUT",
+__all__ = ["run_chunks", "connect", "local_cluster", "check_address", "check_timeout", "CONNECT_TIMEOUT",
            "PROGRESS_MIN_CHUNKS", "SCHEMES", "quiet_shutdown", "probe", "SHUTDOWN_LOGGERS"]
 
 #: Loggers silenced while a cluster shuts down: a worker or the scheduler closing its
@@ -233,23 +233,44 @@ def quiet_shutdown():
 
 
 @contextmanager
+def local_cluster(n_workers: int | None = None):
+    """A :class:`dask.distributed.LocalCluster` on the loopback interface for many calls.
+
+    One single-threaded worker process per core (or ``n_workers``), no dashboard;
+    started once, so every ``executor=`` call inside the ``with`` block shares it, and
+    closed (quietly: see :func:`quiet_shutdown`) on leaving it.
+
+    Parameters
+    ----------
+    n_workers : int, optional
+        Worker processes (default :func:`os.cpu_count`).
+
+    Yields
+    ------
+    dask.distributed.Client
+    """
+    distributed = _distributed()
+    n = n_workers or os.cpu_count() or 1
+    with quiet_shutdown() as silence, \
+            distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
+                                     dashboard_address=None, host="127.0.0.1") as cluster, \
+            distributed.Client(cluster, set_as_default=False) as client:
+        try:
+            yield client
+        finally:
+            silence()
+
+
+@contextmanager
 def _client(executor):
     """Yield a Client (or None for in-process) and close what was opened here."""
     if executor is None:
         yield None
         return
     if isinstance(executor, str):
-        distributed = _distributed()
         if executor == "local":
-            n = os.cpu_count() or 1
-            with quiet_shutdown() as silence, \
-                    distributed.LocalCluster(n_workers=n, threads_per_worker=1, processes=True,
-                                             dashboard_address=":0", host="127.0.0.1") as cluster, \
-                    distributed.Client(cluster, set_as_default=False) as client:
-                try:
-                    yield client
-                finally:
-                    silence()
+            with local_cluster() as client:
+                yield client
             return
         client = connect(executor)
         with quiet_shutdown() as silence:
