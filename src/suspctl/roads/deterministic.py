@@ -139,13 +139,13 @@ class HalfSineBump(FiniteBump):
     """
 
     def height(self, s):
-        s, inside = self._between(s, self.at, self.length)
-        return np.where(inside, self.height_m * np.sin(np.pi * (s - self.at) / self.length), 0.0)
+        return self._on_support(s, self.at, self.length,
+                                lambda u: self.height_m * np.sin(np.pi * u / self.length))
 
     def slope(self, s):
-        s, inside = self._between(s, self.at, self.length)
         w = np.pi / self.length
-        return np.where(inside, self.height_m * w * np.cos(w * (s - self.at)), 0.0)
+        return self._on_support(s, self.at, self.length,
+                                lambda u: self.height_m * w * np.cos(w * u))
 
     def _generator(self, k: float):
         w = np.pi / self.length * k
@@ -166,14 +166,14 @@ class CosineBump(FiniteBump):
     """
 
     def height(self, s):
-        s, inside = self._between(s, self.at, self.length)
         w = 2 * np.pi / self.length
-        return np.where(inside, 0.5 * self.height_m * (1 - np.cos(w * (s - self.at))), 0.0)
+        return self._on_support(s, self.at, self.length,
+                                lambda u: 0.5 * self.height_m * (1 - np.cos(w * u)))
 
     def slope(self, s):
-        s, inside = self._between(s, self.at, self.length)
         w = 2 * np.pi / self.length
-        return np.where(inside, 0.5 * self.height_m * w * np.sin(w * (s - self.at)), 0.0)
+        return self._on_support(s, self.at, self.length,
+                                lambda u: 0.5 * self.height_m * w * np.sin(w * u))
 
     def _generator(self, k: float):
         w = 2 * np.pi / self.length * k

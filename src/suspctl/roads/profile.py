@@ -108,3 +108,12 @@ class Profile:
         """``s`` as an array and the mask ``start <= s <= start + length``."""
         s = np.asarray(s, dtype=float)
         return s, (s >= start) & (s <= start + length)
+
+    def _on_support(self, s, start: float, length: float, shape):
+        """``shape(u)`` of ``u = s - start`` where ``start <= s <= start + length``, 0
+        elsewhere: evaluated on the support only (a bump under a long run is mostly
+        flat road)."""
+        s, inside = self._between(s, start, length)
+        out = np.zeros(s.shape)
+        out[inside] = shape(s[inside] - start)
+        return out
