@@ -66,22 +66,30 @@ _OMEGA = np.logspace(-3, 4.5, 500)  # rad/s: 0.16 mHz .. 5 kHz (an estimator can
 def _loop_parts(design, plant, delay: int):
     """(sensor plant, controller) whose series is the loop at the plant input.
 
-    A continuous controller: the car with the signals it reads (``delay`` must be 0:
-    sample it first, :func:`~suspctl.implement.sampled_design`).  A discrete one: its
-    inputs from outside the loop (``design.channels``) left out, the car sampled at its
-    ``dt`` with the force held, and ``delay`` samples of computation delay on its
-    outputs.
+    A continuous controller: the car with the signals it reads (``delay`` must be 0).
+    A discrete one: its inputs from outside the loop (``design.channels``) left out, the
+    car sampled at its ``dt`` with the force held, a sensor with feedthrough from the
+    force (an accelerometer) reading the force held until the sample (``u(k-1)``, the
+    convention of :mod:`~suspctl.implement.sampled`), and ``delay`` samples of
+    computation delay on the controller's outputs.
     """
     ctrl = design.controller
     plant = design.plant if plant is None else plant
+    name = getattr(design, "name", "?")
     if isinstance(delay, bool) or not isinstance(delay, (int, np.integer)) or delay < 0:
         raise ValueError(f"delay = {delay!r}: give a whole number of samples >= 0")
+    if plant.isdtime(strict=True):
+        raise ValueError(f"plant {plant.name!r} is discrete (dt = {plant.dt}): give the "
+                         "continuous car; a discrete controller's loop samples it at the "
+                         "controller's dt")
+    if ctrl.dt is True:
+        raise ValueError(f"the controller of {name!r} is discrete with an unspecified sample "
+                         "time (dt=True): give it its sample time in seconds")
     if not ctrl.isdtime(strict=True):
         if delay:
             raise ValueError(f"delay = {delay!r} samples on the continuous controller of "
-                             f"{getattr(design, 'name', '?')!r}: sample it first "
-                             "(suspctl.implement.sampled_design(design, dt, delay)), or "
-                             "give delay=0")
+                             f"{name!r}: a computation delay belongs to a discrete "
+                             "controller; give delay=0")
         return sensor_plant(plant, ctrl.input_labels), ctrl
     outside = set(getattr(design, "channels", ()))
     inputs = list(ctrl.input_labels)
@@ -99,11 +107,21 @@ def _loop_parts(design, plant, delay: int):
                        outputs=list(ctrl.output_labels), states=list(ctrl.state_labels),
                        name=ctrl.name)
     sp = sensor_plant(plant, fb)
-    Ad, Bd, _ = discretise(np.asarray(sp.A, dtype=float), np.asarray(sp.B, dtype=float),
+    forces = list(ctrl.output_labels)
+    fi = [list(sp.input_labels).index(f) for f in forces]
+    Ad, Bd, _ = discretise(np.asarray(sp.A, dtype=float), np.asarray(sp.B, dtype=float)[:, fi],
                            ctrl.dt, "zoh")
-    spd = control.ss(Ad, Bd, sp.C, sp.D, ctrl.dt, inputs=list(sp.input_labels),
-                     outputs=list(sp.output_labels), states=list(sp.state_labels),
-                     name=f"{sp.name}_sampled")
+    Cs, Df = np.asarray(sp.C, dtype=float), np.asarray(sp.D, dtype=float)[:, fi]
+    states = list(sp.state_labels)
+    rows = [list(sp.output_labels).index(n) for n in fb]
+    if np.any(Df[rows]):  # y(k) = C x(k) + D u(k-1): the held force as a state
+        n, m = Ad.shape[0], len(forces)
+        Ad = np.block([[Ad, np.zeros((n, m))], [np.zeros((m, n + m))]])
+        Bd = np.vstack([Bd, np.eye(m)])
+        Cs, Df = np.hstack([Cs, Df]), np.zeros_like(Df)
+        states += [f"held_{f}" for f in forces]
+    spd = control.ss(Ad, Bd, Cs, Df, ctrl.dt, inputs=forces, outputs=list(sp.output_labels),
+                     states=states, name=f"{sp.name}_sampled")
     return spd, with_output_delay(K, int(delay))
 
 
@@ -287,7 +305,9 @@ class DiskMargins:
     loops : dict
         Per actuator: ``{"disk_margin", "gain_margin_db", "phase_margin_deg"`` (disk
         based), ``"classical_gain_margin_db", "classical_phase_margin_deg"}``
-        (:func:`control.stability_margins`; ``inf`` where the loop never crosses).
+        (:func:`control.stability_margins`; ``inf`` where the loop never crosses; NaN
+        for a discrete loop, where its polynomial route is unreliable at the loop
+        orders of a sampled car).
     all_loops : dict
         ``{"disk_margin", "gain_margin_db", "phase_margin_deg", "frequency_hz"}`` for
         every actuator perturbed at once (diagonal).
@@ -317,12 +337,14 @@ class DiskMargins:
 
 
 def _db(x):
+    if x is not None and np.isnan(x):
+        return float("nan")
     return float(20 * np.log10(x)) if x is not None and np.isfinite(x) and x > 0 else float("inf")
 
 
 def disk_margins(design, skew: float = 0.0, omega=None, plant=None,
                  threshold_db: float = DISK_MARGIN_THRESHOLD_DB,
-                 delay: int = 0) -> DiskMargins:
+                 delay: int = 0, static: bool = True) -> DiskMargins:
     """Disk margins at the plant input, loop at a time and all loops at once.
 
     Parameters
@@ -343,6 +365,9 @@ def disk_margins(design, skew: float = 0.0, omega=None, plant=None,
     delay : int
         Computation delay of a discrete controller [samples]: the force computed at a
         sample acts ``delay`` samples later (0 for a continuous controller).
+    static : bool
+        Also evaluate the static loop (ω = 0) when ``omega`` starts above it (default);
+        False gives the margins over ``omega`` alone, e.g. a band away from a peak at DC.
 
     Returns
     -------
@@ -374,6 +399,8 @@ def disk_margins(design, skew: float = 0.0, omega=None, plant=None,
             omega = np.append(omega[omega < nyquist], nyquist)
     else:
         omega = np.asarray(omega, dtype=float)
+        if omega.size == 0 or not np.all(np.isfinite(omega)) or omega.min() < 0:
+            raise ValueError("omega: give finite frequencies >= 0 [rad/s]")
         if dt and omega.max() > np.pi / dt * (1 + 1e-12):
             raise ValueError(f"omega up to {omega.max():.6g} rad/s: a loop sampled at dt = "
                              f"{dt:g} s has no frequencies beyond its Nyquist frequency "
@@ -381,13 +408,16 @@ def disk_margins(design, skew: float = 0.0, omega=None, plant=None,
     loops = {}
     for a in ctrl.output_labels:
         Li = loop_transfer(sp, ctrl, a)
-        dm = 1.0 / _refined_peak(Li, omega, skew)[0]
+        dm = 1.0 / _refined_peak(Li, omega, skew, static=static)[0]
         dgm, dpm = disk_from_alpha(dm, skew)
-        with np.errstate(over="ignore", invalid="ignore"):  # its polynomial route overflows
-            gm, pm = control.stability_margins(Li)[:2]
+        gm = pm = float("nan")  # a discrete loop: not given (see DiskMargins.loops)
+        if not dt:
+            with np.errstate(over="ignore", invalid="ignore"):  # its polynomial route overflows
+                gm, pm = control.stability_margins(Li)[:2]
         loops[a] = {"disk_margin": float(dm), "gain_margin_db": float(dgm),
                     "phase_margin_deg": float(dpm), "classical_gain_margin_db": _db(gm),
-                    "classical_phase_margin_deg": float(pm) if np.isfinite(pm) else float("inf")}
+                    "classical_phase_margin_deg": (float(pm) if np.isfinite(pm) or np.isnan(pm)
+                                                   else float("inf"))}
     name = getattr(design, "name", "design")
     L = _input_loop(sp, ctrl, name)
     if dt:  # a delay can destabilise a discrete loop: no margin then
@@ -396,7 +426,7 @@ def disk_margins(design, skew: float = 0.0, omega=None, plant=None,
             control.feedback(L, np.eye(L.ninputs)).A, silent_integrators(car),
             f"loop of {name!r} at dt = {dt:g} s with {delay} sample(s) of computation delay "
             "(it has no margin: sample faster, or design for the delay)", dt)
-    peak, w_peak = _refined_peak(L, omega, skew)
+    peak, w_peak = _refined_peak(L, omega, skew, static=static)
     alpha = 1.0 / peak
     gm, pm = disk_from_alpha(alpha, skew)
     return DiskMargins(name, float(skew), loops,
@@ -405,15 +435,37 @@ def disk_margins(design, skew: float = 0.0, omega=None, plant=None,
                        threshold_db, omega, dt, int(delay))
 
 
+def _loop_response(L, omega) -> np.ndarray:
+    """``C (sI - A)⁻¹ B + D`` at ``s = jω`` (``z = e^{jω dt}`` for a discrete loop), shape
+    (len(omega), p, m), by one LU solve per frequency: a delayed discrete loop's
+    realisation (shift registers fed by a gain of 1e5 N/m) leaves ``zI - A`` with a
+    condition near 1e12 at z = 1, where python-control's evaluation lost 4e-7 of the
+    static loop; a solve keeps it to round-off."""
+    A, B, C, D = (np.asarray(x, dtype=float) for x in (L.A, L.B, L.C, L.D))
+    omega = np.asarray(omega, dtype=float)
+    if A.size == 0:
+        return np.broadcast_to(D.astype(complex), (omega.size,) + D.shape).copy()
+    dt = L.dt if L.isdtime(strict=True) else 0
+    s = np.exp(1j * omega * dt) if dt else 1j * omega
+    M = s[:, None, None] * np.eye(A.shape[0])[None] - A[None]
+    out = np.full((omega.size,) + D.shape, np.nan, dtype=complex)
+    for k in range(omega.size):
+        try:
+            out[k] = C @ np.linalg.solve(M[k], B) + D
+        except np.linalg.LinAlgError:  # a pole right on the frequency: no value there
+            pass
+    return out
+
+
 def _skewed_sensitivities(L, omega, skew):
     """``(I + L(jω))⁻¹ + (σ - 1)/2 I`` at every ω, shape (len(omega), m, m)."""
     m = L.ninputs
-    G = np.asarray(L.frequency_response(omega).complex).reshape(m, m, omega.size)
+    G = _loop_response(L, omega)
     eye = np.eye(m)
-    return np.linalg.inv(eye[None] + np.moveaxis(G, 2, 0)) + 0.5 * (skew - 1) * eye[None]
+    return np.linalg.inv(eye[None] + G) + 0.5 * (skew - 1) * eye[None]
 
 
-def _refined_peak(L, omega, skew, rounds: int = 4, points: int = 41):
+def _refined_peak(L, omega, skew, rounds: int = 4, points: int = 41, static: bool = True):
     """The peak of μ over ``omega`` and at ω = 0 (the static loop: μ can rise towards
     DC, below any log grid), then zoomed ``rounds`` times on ``points`` frequencies
     between the grid peak's neighbours: a lightly damped peak narrower than the grid's
@@ -424,11 +476,11 @@ def _refined_peak(L, omega, skew, rounds: int = 4, points: int = 41):
         lo, hi = grid[max(k - 1, 0)], grid[min(k + 1, grid.size - 1)]
         if hi <= lo:
             break
-        grid = np.geomspace(lo, hi, points)
+        grid = np.geomspace(lo, hi, points) if lo > 0 else np.linspace(lo, hi, points)
         p, k = _peak_mu(_skewed_sensitivities(L, grid, skew))
         if p > peak:
             peak, w_peak = p, float(grid[k])
-    if omega.min() > 0:
+    if static and omega.min() > 0:
         with np.errstate(all="ignore"):
             M0 = _skewed_sensitivities(L, np.zeros(1), skew)
         if np.all(np.isfinite(M0)):
