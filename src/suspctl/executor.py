@@ -248,7 +248,16 @@ def local_cluster(n_workers: int | None = None):
     Yields
     ------
     dask.distributed.Client
+
+    Raises
+    ------
+    ValueError
+        ``n_workers`` that is no whole number >= 1.
     """
+    if n_workers is not None and (isinstance(n_workers, bool) or
+                                  not isinstance(n_workers, int) or n_workers < 1):
+        raise ValueError(f"n_workers = {n_workers!r}: give a whole number of workers >= 1 "
+                         "(or None: one per core)")
     distributed = _distributed()
     n = n_workers or os.cpu_count() or 1
     with quiet_shutdown() as silence, \
