@@ -75,10 +75,13 @@ def test_mu_upper_on_matrices_whose_mu_is_known():
     assert mu_upper(M) < np.linalg.norm(M, 2) * (1 - 1e-3)  # the scaling did something
     D = np.diag([3.0, -1j, 0.5, 2.0])
     assert mu_upper(D) == pytest.approx(3.0)
-    # a unitary matrix times c: every singular value c, σ̄ has a kink everywhere it is
-    # not scaled (μ = c for the repeated scalar δI, so every bound is c)
+    # a unitary matrix times c, badly scaled: μ = c (D0 undoes the scaling; every
+    # singular value of c Q is c, a kink of σ̄), while the unscaled norm is far above c
     Q = np.linalg.qr(rng.normal(size=(4, 4)) + 1j * rng.normal(size=(4, 4)))[0]
-    assert mu_upper(2.5 * Q) == pytest.approx(2.5, rel=1e-9)
+    D0 = np.diag([1.0, 30.0, 0.2, 7.0])
+    M = D0 @ (2.5 * Q) @ np.linalg.inv(D0)
+    assert np.linalg.norm(M, 2) > 50.0
+    assert mu_upper(M) == pytest.approx(2.5, rel=1e-9)
 
 
 def test_the_scaling_gradient_is_the_derivative_of_the_scaled_norm():
@@ -199,10 +202,11 @@ def test_a_discrete_loop_equals_control_disk_margins_of_its_state_feedback(which
 
 
 def test_a_delay_is_a_phase_lag_at_the_nyquist_frequency():
-    """A static gain k on a car that is its own input (y = F), by hand: with one sample
-    of delay L(z) = k/z reaches L = -k at z = -1, where |S - 1/2| = (1 + k) / (2 (1 -
-    k)), so α = 2 (1 - k) / (1 + k); without the delay L = k at every frequency and
-    α = 2 (1 + k) / (1 - k)."""
+    """A static gain k on a car that is its own input (y = F), by hand.  The sensor
+    reads the force held until the sample (u(k-1)), so with d samples of computation
+    delay L(z) = k z^-(1+d), which reaches -k on the unit circle: |S - 1/2| peaks at
+    (1 + k) / (2 (1 - k)), so α = 2 (1 - k) / (1 + k) for every d; for k > 1 the loop
+    is unstable (z^(1+d) = -k) and has no margin."""
     class Feedthrough:
         name = "static"
         channels = ()
@@ -215,14 +219,49 @@ def test_a_delay_is_a_phase_lag_at_the_nyquist_frequency():
                                          outputs="force", name="k")
 
     k = 0.4
-    assert disk_margins(Feedthrough(k, 1.0), delay=1).all_loops["disk_margin"] == (
-        pytest.approx(2 * (1 - k) / (1 + k), rel=1e-9))
-    assert disk_margins(Feedthrough(k, 1.0)).all_loops["disk_margin"] == (
-        pytest.approx(2 * (1 + k) / (1 - k), rel=1e-9))
-    # k = 1.5 with one sample of delay: z + 1.5 = 0, outside the unit circle -- no margin
-    assert disk_margins(Feedthrough(1.5, 1.0)).all_loops["disk_margin"] > 0
-    with pytest.raises(UnstableSystemError, match="computation delay"):
-        disk_margins(Feedthrough(1.5, 1.0), delay=1)
+    for delay in (0, 1, 2):
+        assert disk_margins(Feedthrough(k, 1.0), delay=delay).all_loops["disk_margin"] == (
+            pytest.approx(2 * (1 - k) / (1 + k), rel=1e-9))
+    for delay in (0, 1):
+        with pytest.raises(UnstableSystemError, match="computation delay"):
+            disk_margins(Feedthrough(1.5, 1.0), delay=delay)
+
+
+def test_an_accelerometer_in_a_discrete_loop_reads_the_force_held_until_the_sample():
+    """A discrete static gain on the body accelerometer: the sensor reads ``C x(k) + D
+    u(k-1)`` (suspctl.implement.sampled's convention), so the loop is ``-k (C (zI -
+    A_d)⁻¹ B_d + D z⁻¹)``, built here; at a gain where sampled_design's loop is unstable
+    the margin is refused."""
+    from scipy.linalg import expm
+
+    from suspctl.implement import sampled_design
+
+    p = car_model(presets.get("study002").params).plant
+    dt = 0.01
+
+    def gain(k, dt):
+        class Acc:
+            name, channels, plant = "acc", (), p
+            controller = control.ss(np.zeros((0, 0)), np.zeros((0, 1)), np.zeros((1, 0)),
+                                    [[k]], dt, inputs="heave_acc", outputs="force", name="k")
+        return Acc()
+
+    ins, outs = list(p.input_labels), list(p.output_labels)
+    A = np.asarray(p.A, dtype=float)
+    B = np.asarray(p.B, dtype=float)[:, [ins.index("force")]]
+    C = np.asarray(p.C, dtype=float)[[outs.index("heave_acc")]]
+    D = np.asarray(p.D, dtype=float)[[outs.index("heave_acc")], [ins.index("force")]]
+    n = A.shape[0]
+    E = expm(np.block([[A, B], [np.zeros((1, n + 1))]]) * dt)
+    held = control.ss(np.block([[E[:n, :n], np.zeros((n, 1))], [np.zeros((1, n + 1))]]),
+                      np.vstack([E[:n, n:], [[1.0]]]), np.hstack([C, D.reshape(1, 1)]), 0, dt)
+    k = 100.0
+    dm = control.disk_margins(-k * held, np.linspace(0.0, np.pi / dt, 4001))[0]
+    assert disk_margins(gain(k, dt)).all_loops["disk_margin"] == pytest.approx(dm, rel=1e-4)
+    continuous = gain(1000.0, 0)
+    assert not sampled_design(continuous, dt, check_stable=False).is_stable()
+    with pytest.raises(UnstableSystemError):
+        disk_margins(gain(1000.0, dt))
 
 
 def test_bad_delays_and_frequencies_are_refused():
@@ -233,5 +272,29 @@ def test_bad_delays_and_frequencies_are_refused():
         disk_margins(d, delay=1.5)
     with pytest.raises(ValueError, match="Nyquist"):
         disk_margins(d, omega=[1.0, 2 * np.pi / d.dt])
-    with pytest.raises(ValueError, match="sample it first"):
+    with pytest.raises(ValueError, match="belongs to a discrete controller"):
         disk_margins(_lqr(QC), delay=1)
+    with pytest.raises(ValueError, match="finite frequencies >= 0"):
+        disk_margins(d, omega=[-1.0, 1.0])
+    with pytest.raises(ValueError, match="give the continuous car"):
+        disk_margins(d, plant=control.c2d(d.plant, d.dt))
+    unspecified = dataclasses.replace(d, controller=control.ss(
+        d.controller.A, d.controller.B, d.controller.C, d.controller.D, True,
+        inputs=d.controller.input_labels, outputs=d.controller.output_labels))
+    with pytest.raises(ValueError, match="unspecified sample time"):
+        disk_margins(unspecified)
+    # a grid from 0, where the full car's peak is (the zoom cannot be geometric there)
+    full = _preview_designs()["full_own"]
+    grid = np.linspace(0.0, np.pi / full.dt, 400)
+    assert disk_margins(full, omega=grid).all_loops["disk_margin"] == pytest.approx(
+        disk_margins(full).all_loops["disk_margin"], rel=1e-6)
+
+
+def test_a_delay_leaves_the_static_loop_alone():
+    """z^-d = 1 at z = 1: a full car whose margin is set at 0 Hz has the same margin with
+    any delay, to round-off (a delayed realisation is ill-conditioned at z = 1, so this
+    needs an accurate evaluation of the loop there)."""
+    d = _preview_designs()["full_own"]
+    m0, m1 = disk_margins(d), disk_margins(d, delay=1)
+    assert m0.all_loops["frequency_hz"] == m1.all_loops["frequency_hz"] == 0.0
+    assert m1.all_loops["disk_margin"] == pytest.approx(m0.all_loops["disk_margin"], rel=1e-12)
