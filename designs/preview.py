@@ -269,14 +269,33 @@ def sensors_text(design) -> str:
             + (", ".join(measured) if measured else "none"))
 
 
-def margin_cell(s, design, delay: int):
-    """The all-loop disk margin (gain [dB], phase [deg]) of a design at the plant input
-    with ``delay`` samples of computation delay, or None when the delay destabilises."""
+#: the band of the margin "away from the static loop": from this frequency to Nyquist
+DYNAMIC_FROM_HZ = 0.5
+
+
+def margin_cell(design, delay: int, dynamic: bool = False):
+    """The :class:`~suspctl.implement.DiskMargins` of a design at the plant input with
+    ``delay`` samples of computation delay (``dynamic``: over
+    :data:`DYNAMIC_FROM_HZ` to Nyquist only), or None when the delay destabilises."""
+    omega = None
+    if dynamic:
+        omega = np.geomspace(2 * np.pi * DYNAMIC_FROM_HZ, np.pi / design.dt, 400)
     try:
-        m = disk_margins(design, delay=delay)
+        return disk_margins(design, delay=delay, omega=omega, static=not dynamic)
     except UnstableSystemError:
         return None
-    return m
+
+
+def away_text(m) -> str:
+    """The margin over :data:`DYNAMIC_FROM_HZ` to Nyquist in words; a peak on the band's
+    lower edge is the static loop's flank, not a peak of its own."""
+    if m is None:
+        return "unstable"
+    at = m.all_loops["frequency_hz"]
+    if at <= DYNAMIC_FROM_HZ * 1.001:
+        return (f"{m.all_loops['gain_margin_db']:.3g} dB at the band's edge: no peak of "
+                "its own, the margin shrinks all the way down to 0 Hz")
+    return f"{m.all_loops['gain_margin_db']:.3g} dB at {at:.3g} Hz"
 
 
 def static_return_difference(design) -> float:
@@ -306,8 +325,10 @@ def add_implementation(rep, label, s, ds, ideal_rms) -> None:
                     "ms) of computation delay: RMS heave acc", "m/s²", late["rms_heave_acc"],
                     None)
         cells = []
+        undelayed = None
         for delay in (0, DELAY):
-            m = margin_cell(s, d, delay)
+            m = margin_cell(d, delay)
+            undelayed = m if delay == 0 else undelayed
             key = "disk_margin_db" if delay == 0 else "delayed_disk_margin_db"
             if m is None:
                 cells += ["unstable", "—"]
@@ -320,9 +341,10 @@ def add_implementation(rep, label, s, ds, ideal_rms) -> None:
                               else ""))
             cells += [f"{gm:.3g}" + (" (low)" if m.below_threshold else ""),
                       f"{pm:.3g} at {m.all_loops['frequency_hz']:.3g} Hz"]
-        if m is not None and m.all_loops["frequency_hz"] == 0.0:
+        if undelayed is not None and undelayed.all_loops["frequency_hz"] < 0.01:
+            away = margin_cell(d, 0, dynamic=True)
             static.append((name, static_return_difference(d),
-                           10 ** (m.all_loops["gain_margin_db"] / 20) - 1))
+                           10 ** (undelayed.all_loops["gain_margin_db"] / 20) - 1, away))
         rows.append((name, sensors_text(d), round(ideal, 4), round(late["rms_heave_acc"], 4),
                      f"{late['rms_heave_acc'] / ideal - 1:+.1%}", *cells))
     rep.table(["design", "reads (the car's states)", "RMS heave acc, rough [m/s²]",
@@ -340,22 +362,26 @@ def add_implementation(rep, label, s, ds, ideal_rms) -> None:
                       "robustness to actuator gain and phase, not comfort: a delay can "
                       "raise it while it costs comfort.")
     if static:
-        rep.text(f"{label} car: the margins of " + ", ".join(n for n, _, _ in static)
+        rep.text(f"{label} car: the margins of " + ", ".join(v[0] for v in static)
                  + " are smallest at 0 Hz, in the static loop: the smallest return "
                  "difference |1 + λ(L(0))| at the actuators is "
-                 + ", ".join(f"{x:.3g} ({n})" for n, x, _ in static) + ". These designs "
-                 "cancel most of the suspension's static stiffness: a static force at the "
-                 "actuators (a load change) in that eigenvalue's direction deflects the "
-                 "suspension 1/|1 + λ| = "
-                 + ", ".join(f"{1 / x:.3g}" for _, x, _ in static) + " times as far as "
-                 "on the passive car, and a gain error on the actuators of "
-                 + ", ".join(f"{100 * e:.2g} %" for _, _, e in static) + " (the disk gain "
-                 "margin) can make the car statically unstable. The limit set checks the "
-                 "road's peaks, not this; a car needs travel feedback to its static "
-                 "position (levelling) or a larger travel weight.")
-    rep.text(f"{label} car: every preview design feeds back the car's states (body and "
-             "wheel velocity, travel and tyre deflection), of which a car measures travel "
-             "only: an estimator is needed for the rest. suspctl's estimators "
+                 + ", ".join(f"{v[1]:.3g} ({v[0]})" for v in static) + ". These designs "
+                 "cancel most of the suspension's static stiffness: a static force offset "
+                 "at the actuators in that eigenvalue's direction deflects the suspension "
+                 "1/|1 + λ| = " + ", ".join(f"{1 / v[1]:.3g}" for v in static) + " times as "
+                 "far as on the passive car (a load on the body, which the tyre deflection "
+                 "fed back also sees, by a similar factor), and a gain error on the actuators "
+                 "of " + ", ".join(f"{100 * v[2]:.2g} %" for v in static) + " (the disk "
+                 "gain margin) can make the car statically unstable. The limit set checks "
+                 "the road's peaks, not this; travel feedback to the static position "
+                 "(levelling) or a larger travel weight would lift this limit. What it "
+                 f"would leave, the all-loop disk gain margin from {DYNAMIC_FROM_HZ:g} Hz "
+                 "to Nyquist: " + "; ".join(f"{v[0]} {away_text(v[3])}" for v in static)
+                 + ".")
+    rep.text(f"{label} car: every preview design feeds back the car's states (the "
+             "signals in the table), of which suspctl's sensor vocabulary (body and wheel "
+             "accelerometers, travel sensors) measures travel only: an estimator is needed "
+             "for the rest. suspctl's estimators "
              "(suspctl.implement.estimated_design, sampled_estimated_design) take "
              "continuous designs; a Kalman filter for the discrete preview designs, fed "
              "the previewed road as a known input, is not offered yet.")

@@ -303,9 +303,10 @@ def test_a_comfort_weighted_design_does_not_hide_body_acceleration_between_sampl
 
 def test_a_computation_delay_holds_each_force_late():
     """With ``computation_delay=d`` the force acting over sample k is the one the same
-    gains computed at sample k - d (zero before): the run equals the sampled car driven
-    by a law written here that queues the design's state feedback.  (The study's delayed
-    figures have their own second route: augmented-state feedback by hand,
+    gains computed at sample k - d (zero before).  This checks the wiring only: the run
+    equals the sampled car driven by a queue law written here, the first d forces are
+    zero, and the delay changes the forces.  (The study's delayed figures have an
+    independent second route: augmented-state feedback by hand with the forces late,
     tests/figure_checks.py.)"""
     from suspctl.design.preview.simulate import simulate_sampled
 
