@@ -359,8 +359,10 @@ def add_implementation(rep, label, s, ds, ideal_rms) -> None:
                       f"discrete time at {dt_ms:g} ms with the force held "
                       "(suspctl.implement.disk_margins); below "
                       f"{DISK_MARGIN_THRESHOLD_DB:g} dB is marked low. A margin measures "
-                      "robustness to actuator gain and phase, not comfort: a delay can "
-                      "raise it while it costs comfort.")
+                      "robustness to actuator gain and phase, not comfort: the loss column "
+                      "is the delay's cost in comfort, the margins its cost in robustness "
+                      "(none where the margin is set at 0 Hz, where a delay changes "
+                      "nothing).")
     if static:
         rep.text(f"{label} car: the margins of " + ", ".join(v[0] for v in static)
                  + " are smallest at 0 Hz, in the static loop: the smallest return "
