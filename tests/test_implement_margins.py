@@ -220,8 +220,10 @@ def test_a_delay_is_a_phase_lag_at_the_nyquist_frequency():
 
     k = 0.4
     for delay in (0, 1, 2):
-        assert disk_margins(Feedthrough(k, 1.0), delay=delay).all_loops["disk_margin"] == (
-            pytest.approx(2 * (1 - k) / (1 + k), rel=1e-9))
+        m = disk_margins(Feedthrough(k, 1.0), delay=delay)
+        assert m.all_loops["disk_margin"] == pytest.approx(2 * (1 - k) / (1 + k), rel=1e-9)
+        if delay < 2:  # where z^-(1+d) = -1 first: ω dt = π / (1 + d) (one such ω up to π)
+            assert m.all_loops["frequency_hz"] == pytest.approx(1 / (2 * (1 + delay)), rel=1e-4)
     for delay in (0, 1):
         with pytest.raises(UnstableSystemError, match="computation delay"):
             disk_margins(Feedthrough(1.5, 1.0), delay=delay)
