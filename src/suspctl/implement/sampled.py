@@ -106,7 +106,17 @@ def with_output_delay(ctrl_d: control.StateSpace, delay: int) -> control.StateSp
     control.StateSpace
         The same inputs and outputs, with ``delay`` shift registers of the outputs added
         as states ``delay<j>_<output>``.
+
+    Raises
+    ------
+    SampleTimeError
+        A continuous controller, or a delay that is no whole number of samples >= 0.
     """
+    if not ctrl_d.isdtime(strict=True):
+        raise SampleTimeError(f"controller {ctrl_d.name!r} is continuous: a computation delay "
+                              "needs a discrete controller (dt > 0)")
+    if isinstance(delay, bool) or not isinstance(delay, (int, np.integer)) or delay < 0:
+        raise SampleTimeError(f"delay = {delay!r}: must be a whole number of samples >= 0")
     A, B, C, D = (np.asarray(x, dtype=float) for x in (ctrl_d.A, ctrl_d.B, ctrl_d.C, ctrl_d.D))
     if ctrl_d.nstates == 0:
         A, B, C = np.zeros((0, 0)), np.zeros((0, ctrl_d.ninputs)), np.zeros((ctrl_d.noutputs, 0))
