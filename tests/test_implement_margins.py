@@ -267,7 +267,15 @@ def test_an_accelerometer_in_a_discrete_loop_reads_the_force_held_until_the_samp
 
 
 def test_bad_delays_and_frequencies_are_refused():
+    from suspctl.errors import SampleTimeError
+    from suspctl.implement.sampled import with_output_delay
+
     d = _preview_designs()["quarter"]
+    for bad in (-1, 0.5, True):
+        with pytest.raises(SampleTimeError, match="whole number"):
+            with_output_delay(d.controller, bad)
+    with pytest.raises(SampleTimeError, match="continuous"):
+        with_output_delay(control.ss([], [], [], [[1.0]]), 1)
     with pytest.raises(ValueError, match="whole number"):
         disk_margins(d, delay=-1)
     with pytest.raises(ValueError, match="whole number"):
