@@ -1587,23 +1587,14 @@ def _pv_disk_margin(ctx, fig):
     car's state matrices sampled with the force held (scipy expm), the design's state
     gain at its published comfort scale, the delay a shift register, on a dense grid
     from 0 to the Nyquist frequency; the loop must be stable."""
-    from scipy.linalg import expm
-
     label, design, key = fig["id"].split(".")
     delay = ctx.module.DELAY if key.startswith("delayed") else 0
 
     def build():
         d = _pv_design(ctx, label, design)
-        p, dt = d.plant, d.dt
-        ins = list(p.input_labels)
-        A = np.asarray(p.A, dtype=float)
-        B = np.asarray(p.B, dtype=float)[:, [ins.index(a) for a in d.actuators]]
-        n, m = B.shape
-        E = expm(np.block([[A, B], [np.zeros((m, n + m))]]) * dt)
-        L = control.ss(E[:n, :n], E[:n, n:], d.gains["Kx"], np.zeros((m, m)), dt)
-        for _ in range(delay):
-            L = control.ss(np.zeros((m, m)), np.eye(m), np.eye(m), np.zeros((m, m)), dt) * L
-        cl = control.feedback(L, np.eye(m))
+        dt = d.dt
+        L = _impl.state_feedback_loop(d, delay)
+        cl = control.feedback(L, np.eye(L.ninputs))
         assert np.abs(np.linalg.eigvals(np.asarray(cl.A))).max() < 1, "unstable loop"
         omega = np.union1d(np.linspace(0.0, np.pi / dt, 6001), np.geomspace(1e-3, 10.0, 300))
         return float(control.disk_margins(L, omega, skew=0.0)[1])

@@ -343,3 +343,20 @@ def disk_margin(ctx, fig):
         _dm, dgm, _dpm = control.disk_margins(L, omega, skew=0.0)
         return float(dgm)
     return ctx.cached(("impl-disk", fid, car), build)
+
+
+def state_feedback_loop(d, delay: int = 0) -> control.StateSpace:
+    """``K_x (zI - A_d)⁻¹ B_d z^-delay`` of a discrete state-feedback design (a preview
+    LQR), built here: the car's state matrices sampled with the force held (scipy
+    expm), the design's state gain, the delay as a shift register; no sensors, no
+    controller realisation (the second route of the discrete disk margins)."""
+    p, dt = d.plant, d.dt
+    ins = list(p.input_labels)
+    A = np.asarray(p.A, dtype=float)
+    B = np.asarray(p.B, dtype=float)[:, [ins.index(a) for a in d.actuators]]
+    n, m = B.shape
+    E = scipy.linalg.expm(np.block([[A, B], [np.zeros((m, n + m))]]) * dt)
+    L = control.ss(E[:n, :n], E[:n, n:], d.gains["Kx"], np.zeros((m, m)), dt)
+    for _ in range(delay):
+        L = control.ss(np.zeros((m, m)), np.eye(m), np.eye(m), np.zeros((m, m)), dt) * L
+    return L

@@ -8,6 +8,7 @@ import control
 import numpy as np
 import pytest
 from cars import QC
+from implementation_checks import state_feedback_loop
 
 from suspctl import presets
 from suspctl.design import lqr_design, rules, skyhook_design
@@ -164,24 +165,6 @@ def _preview_designs():
             "full_own": preview_lqr_design(own, fw, 1e-6, 0.02, preview_time=0.3)}
 
 
-def _state_feedback_loop(d, delay):
-    """``K_x (zI - A_d)⁻¹ B_d z^-delay``, built here: the car's state matrices sampled
-    with the force held (scipy expm), the preview LQR's state gain, the delay as a
-    shift register; no sensors, no controller realisation."""
-    from scipy.linalg import expm
-
-    p, dt = d.plant, d.dt
-    ins = list(p.input_labels)
-    A = np.asarray(p.A, dtype=float)
-    B = np.asarray(p.B, dtype=float)[:, [ins.index(a) for a in d.actuators]]
-    n, m = B.shape
-    E = expm(np.block([[A, B], [np.zeros((m, n + m))]]) * dt)
-    L = control.ss(E[:n, :n], E[:n, n:], d.gains["Kx"], np.zeros((m, m)), dt)
-    for _ in range(delay):
-        L = control.ss(np.zeros((m, m)), np.eye(m), np.eye(m), np.zeros((m, m)), dt) * L
-    return L
-
-
 @pytest.mark.parametrize("which", ["quarter", "full_own"])
 @pytest.mark.parametrize("delay", [0, 1, 2])
 def test_a_discrete_loop_equals_control_disk_margins_of_its_state_feedback(which, delay):
@@ -193,7 +176,7 @@ def test_a_discrete_loop_equals_control_disk_margins_of_its_state_feedback(which
     assert m.omega.max() == pytest.approx(nyquist) and 2 * np.pi * m.all_loops[
         "frequency_hz"] <= nyquist * (1 + 1e-12)
     dense = np.union1d(np.linspace(0.0, nyquist, 6001), np.geomspace(1e-3, 10.0, 300))
-    dm, dgm, dpm = control.disk_margins(_state_feedback_loop(d, delay), dense)
+    dm, dgm, dpm = control.disk_margins(state_feedback_loop(d, delay), dense)
     assert m.all_loops["disk_margin"] == pytest.approx(dm, rel=2e-4)
     assert m.all_loops["gain_margin_db"] == pytest.approx(dgm, rel=2e-3)
     assert m.all_loops["phase_margin_deg"] == pytest.approx(dpm, rel=2e-3)
@@ -308,3 +291,19 @@ def test_a_delay_leaves_the_static_loop_alone():
     m0, m1 = disk_margins(d), disk_margins(d, delay=1)
     assert m0.all_loops["frequency_hz"] == m1.all_loops["frequency_hz"] == 0.0
     assert m1.all_loops["disk_margin"] == pytest.approx(m0.all_loops["disk_margin"], rel=1e-12)
+
+
+def test_a_velocity_form_car_has_the_discrete_margins_of_its_displacement_form():
+    """The loop from the forces to the states a preview LQR reads does not depend on how
+    the road enters: the own full car in velocity form (with its road-warp integrator,
+    which the forces cannot move) gives the displacement form's margins, with and
+    without delay."""
+    d = _preview_designs()["full_own"]
+    velocity = car_model(presets.get("study001").params, road="velocity").replace(
+        sprung_mass=1350.0, front_distance=1.25, rear_distance=1.45, rl__damping=1400.0,
+        rr__spring_stiffness=41_000.0).plant
+    for delay in (0, 1):
+        a = disk_margins(d, delay=delay).all_loops
+        b = disk_margins(d, delay=delay, plant=velocity).all_loops
+        assert b["disk_margin"] == pytest.approx(a["disk_margin"], rel=1e-9)
+        assert b["frequency_hz"] == pytest.approx(a["frequency_hz"], abs=1e-9)
