@@ -18,6 +18,8 @@ delay, disk margins at the plant input, and export as C source and an FMU.
   :func:`control.disk_margins`);
 * :mod:`.export` -- :func:`export_design`: a sampled controller as dependency-free C
   (header and source) and an FMI 2.0 co-simulation FMU built by the system compiler;
+* :mod:`.preview_estimated` -- :func:`estimated_preview_design`: a preview design's state
+  feedback fed by a discrete Kalman filter at its rate, the previewed road a known input;
 * :mod:`.structure` -- the velocity-form full car's road-warp integrator in stability
   checks;
 """
@@ -26,6 +28,11 @@ from .estimator import EstimatedDesign, RoadModel, estimated_design, estimator_m
 from .export import c_identifier, discrete_controller_run, export_design, write_c, write_fmu
 from .margins import DISK_MARGIN_THRESHOLD_DB, DiskMargins, disk_margins, input_loop
 from .output_feedback import hinf_on_sensors
+from .preview_estimated import (
+    DEFAULT_PREVIEW_ERROR,
+    EstimatedPreviewDesign,
+    estimated_preview_design,
+)
 from .rates import (
     ideal_metrics,
     rate_grid,
@@ -59,4 +66,5 @@ __all__ = ["EstimatedDesign", "RoadModel", "estimated_design", "DEFAULT_NOISE", 
            "rate_grid", "slowest_rate_on_grid",
            "DISK_MARGIN_THRESHOLD_DB", "DiskMargins", "disk_margins", "input_loop",
            "c_identifier", "discrete_controller_run", "export_design", "write_c", "write_fmu",
-           "hinf_on_sensors", "estimator_model", "sampled_estimated_design"]
+           "hinf_on_sensors", "estimator_model", "sampled_estimated_design",
+           "DEFAULT_PREVIEW_ERROR", "EstimatedPreviewDesign", "estimated_preview_design"]

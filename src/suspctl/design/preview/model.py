@@ -23,7 +23,8 @@ from ..lqr import (
 )
 
 __all__ = ["PreviewModel", "preview_model", "preview_samples", "check_sample_time",
-           "solve_preview", "held_force_cost", "sample_cost", "SampleCost", "PREVIEW_MODES"]
+           "solve_preview", "held_force_cost", "sample_cost", "SampleCost", "PREVIEW_MODES",
+           "RegisterMaps", "register_maps"]
 
 #: Where the preview comes from (see the module docstring).
 PREVIEW_MODES = ("lookahead", "wheelbase")
@@ -521,3 +522,70 @@ def _height_map(pm: PreviewModel):
             j, off = wheel[r]
             return (j, off + i), (j, off + i + 1)
     return channels, wheel, slot_heights
+
+
+class RegisterMaps(NamedTuple):
+    """The implemented controller's road delay lines as linear maps.
+
+    Every map acts on ``[lines, channels]``: the delay lines' states (the stacked
+    windows of road heights [m]) and the channel inputs at the sample.
+
+    Attributes
+    ----------
+    channels : tuple of str
+        The channel inputs (``preview_<road>``, or the front roads in wheelbase mode).
+    states : tuple of str
+        The delay lines' state names.
+    heights : numpy.ndarray
+        ``(n_roads, nh + n_ch)``: the heights under the wheels now, in ``pm.roads``'s
+        order [m].
+    slopes : numpy.ndarray
+        ``(n_slots, nh + n_ch)``: the register's slopes ``v`` in ``pm.slots``'s order
+        [m/s].
+    shift : numpy.ndarray
+        ``(nh, nh + n_ch)``: the lines' next state.
+    """
+
+    channels: tuple
+    states: tuple
+    heights: np.ndarray
+    slopes: np.ndarray
+    shift: np.ndarray
+
+
+def register_maps(pm: PreviewModel) -> RegisterMaps:
+    """The delay lines, wheel heights and previewed slopes of a preview design's
+    controller as matrices (:class:`RegisterMaps`), for code that builds a controller
+    around the same road record (an estimator in front of the state feedback).
+
+    Parameters
+    ----------
+    pm : PreviewModel
+        The design model (its roads, preview samples, mode and ``dt``).
+
+    Returns
+    -------
+    RegisterMaps
+    """
+    channels, wheel, slot_heights = _height_map(pm)
+    lens = [L for _, _, L in channels]
+    nh, nch = sum(lens), len(channels)
+    start = np.cumsum([0] + lens[:-1]).tolist()
+
+    def height(j, pos):
+        row = np.zeros(nh + nch)
+        row[start[j] + pos if pos < lens[j] else nh + j] = 1.0
+        return row
+
+    slopes = np.zeros((len(pm.slots), nh + nch))
+    for s, (c, i) in enumerate(pm.slots):
+        a, b = slot_heights(c, i)
+        slopes[s] = (height(*b) - height(*a)) / pm.dt
+    shift = np.zeros((nh, nh + nch))
+    for j, L in enumerate(lens):
+        for p in range(L):
+            shift[start[j] + p] = height(j, p + 1)
+    return RegisterMaps(tuple(ch for ch, _, _ in channels),
+                        tuple(f"line_{ch}_{p}" for (ch, _, L) in channels for p in range(L)),
+                        np.array([height(*wheel[r]) for r in pm.roads]).reshape(
+                            len(pm.roads), nh + nch), slopes, shift)
