@@ -2,7 +2,8 @@
 
 :func:`write_c` writes ``<name>.h`` and ``<name>.c``: the discrete controller of a
 :class:`~suspctl.implement.sampled.SampledDesign` (its computation delay among its
-states) as constant matrices (``%.17g``: the doubles round-trip exactly), a state
+states), or of a design made in discrete time (a preview design, whose inputs end with
+the road heights it previews) as constant matrices (``%.17g``: the doubles round-trip exactly), a state
 struct and three functions::
 
     void <name>_reset(<name>_state *s);                        /* x = 0 */
@@ -33,12 +34,15 @@ import tempfile
 import uuid
 import zipfile
 from pathlib import Path
+from typing import NamedTuple
 from xml.sax.saxutils import quoteattr
 
+import control
 import numpy as np
 
 from ..errors import CompilerNotFoundError, ExportError
 from ..signals import unit
+from .sampled import SampledDesign
 from .sensors import SENSOR_KINDS
 
 __all__ = ["c_identifier", "write_c", "write_fmu", "export_design", "find_compiler",
@@ -65,7 +69,14 @@ def c_identifier(name: str) -> str:
     return out
 
 
+def _is_road_channel(name: str) -> bool:
+    """A preview design's road input: a previewed road or a front road at its wheel."""
+    return name.startswith(("preview_road", "road"))
+
+
 def _unit(name: str) -> str:
+    if name.startswith("preview_"):
+        name = name[len("preview_"):]
     base = name.split("_")[0]
     for kind, (u, _d) in SENSOR_KINDS.items():
         if name == kind or name.startswith(kind + "_"):
@@ -74,6 +85,13 @@ def _unit(name: str) -> str:
         return unit(name)
     except (KeyError, ValueError):
         return {"state": "state"}.get(base, "-")
+
+
+def _role(name: str) -> str:
+    """What an input is, for the FMU's description."""
+    if name.startswith("preview_"):
+        return "road height ahead of the wheel"
+    return "road height at the wheel" if _is_road_channel(name) else "sensor"
 
 
 def _ascii_unit(name: str) -> str:
@@ -115,8 +133,33 @@ def _write_atomic(path: Path, text: str | bytes) -> None:
         raise ExportError(f"cannot write {str(path)!r}: {err}") from err
 
 
+class _Exported(NamedTuple):
+    """What the C comments and the FMU's description say of the exported controller."""
+
+    design: str
+    dt: float
+    delay: int
+    method: str
+
+
+def _exported(sampled) -> _Exported:
+    """A :class:`SampledDesign`, or a design made in discrete time (a preview design,
+    an estimated preview design: its ``controller`` discrete at its sample time)."""
+    if isinstance(sampled, SampledDesign):
+        return _Exported(sampled.design.name, sampled.dt, sampled.delay, sampled.method)
+    ctrl = getattr(sampled, "controller", None)
+    if isinstance(ctrl, control.StateSpace) and ctrl.isdtime(strict=True) \
+            and ctrl.dt is not True:
+        return _Exported(getattr(sampled, "name", ctrl.name), float(ctrl.dt), 0,
+                         "none (designed in discrete time)")
+    raise TypeError(f"cannot export {type(sampled).__name__}: give a sampled design "
+                    "(suspctl.implement.sampled_design(design, dt)) or a design whose "
+                    "controller is discrete with its sample time")
+
+
 def _c_texts(sampled, name: str) -> tuple[str, str]:
     ctrl = sampled.controller
+    about = _exported(sampled)
     A, B, C, D = (np.asarray(x, dtype=float) for x in (ctrl.A, ctrl.B, ctrl.C, ctrl.D))
     n, p, m = A.shape[0], B.shape[1], C.shape[0]
     up = name.upper()
@@ -128,13 +171,13 @@ def _c_texts(sampled, name: str) -> tuple[str, str]:
 
     head = f"""/* {name}: discrete controller exported by suspctl {__version__}.
  *
- * Design: {sampled.design.name}; sample time dt = {sampled.dt:.17g} s
- * ({1 / sampled.dt:.6g} Hz); computation delay {sampled.delay} sample(s) (in the state);
- * controller discretised by {sampled.method}.
+ * Design: {about.design}; sample time dt = {about.dt:.17g} s
+ * ({1 / about.dt:.6g} Hz); computation delay {about.delay} sample(s) (in the state);
+ * controller discretised by {about.method}.
  * Every {name}_step call is one sample: read the sensors y at t_k, get the forces u
  * to apply from t_k, advance the state to t_(k+1).
  *
- * Inputs (sensors):
+ * Inputs (sensors; a preview design's road heights last):
 {ins}
  * Outputs (actuator forces, push the body up and the wheel down):
 {outs}
@@ -148,7 +191,7 @@ def _c_texts(sampled, name: str) -> tuple[str, str]:
 #define {up}_N_STATES {n}
 #define {up}_N_INPUTS {p}
 #define {up}_N_OUTPUTS {m}
-#define {up}_DT {sampled.dt:.17g}
+#define {up}_DT {about.dt:.17g}
 
 typedef struct {{
     double x[{max(n, 1)}];  /* state ({n} used) */
@@ -207,8 +250,10 @@ def write_c(sampled, out_dir, name: str | None = None) -> tuple[Path, Path]:
 
     Parameters
     ----------
-    sampled : SampledDesign
-        The sampled design (:func:`~suspctl.implement.sampled.sampled_design`).
+    sampled : SampledDesign or a discrete design
+        The sampled design (:func:`~suspctl.implement.sampled.sampled_design`), or a
+        design made in discrete time (a preview design,
+        :func:`~suspctl.implement.estimated_preview_design`).
     out_dir : str or Path
         Folder (created if missing).
     name : str, optional
@@ -224,7 +269,7 @@ def write_c(sampled, out_dir, name: str | None = None) -> tuple[Path, Path]:
     ExportError
         The folder cannot be written, or ``name`` is not a C identifier.
     """
-    name = c_identifier(sampled.design.name) if name is None else name
+    name = c_identifier(_exported(sampled).design) if name is None else name
     if not _IDENT.match(name):
         raise ExportError(f"name {name!r} is not a C identifier (letters, digits, _; not "
                           "starting with a digit)")
@@ -423,12 +468,13 @@ EXPORT fmi2Status fmi2GetStringStatus(fmi2Component c, const fmi2StatusKind k, f
 
 def _model_description(sampled, name: str, guid: str) -> str:
     ctrl = sampled.controller
+    about = _exported(sampled)
     D = np.asarray(ctrl.D)
     vars_, idx = [], 1
     for s in ctrl.input_labels:
         vars_.append(f'    <ScalarVariable name={quoteattr(s)} valueReference="{idx - 1}" '
                      f'causality="input" variability="continuous" description='
-                     f'{quoteattr("sensor [" + _unit(s) + "]")}>\n'
+                     f'{quoteattr(_role(s) + " [" + _unit(s) + "]")}>\n'
                      f'      <Real start="0.0" unit={quoteattr(_unit(s))}/>\n'
                      '    </ScalarVariable>')
         idx += 1
@@ -447,14 +493,14 @@ def _model_description(sampled, name: str, guid: str) -> str:
     out_xml = "\n".join(f'      <Unknown index="{i}" dependencies="{d}"/>' for i, d in outs)
     return f"""<?xml version="1.0" encoding="UTF-8"?>
 <fmiModelDescription fmiVersion="2.0" modelName={quoteattr(name)} guid="{guid}"
-  description={quoteattr(f"suspctl controller {sampled.design.name}, dt = {sampled.dt:g} s, delay {sampled.delay} sample(s)")}
+  description={quoteattr(f"suspctl controller {about.design}, dt = {about.dt:g} s, delay {about.delay} sample(s)")}
   generationTool="suspctl" variableNamingConvention="flat" numberOfEventIndicators="0">
   <CoSimulation modelIdentifier={quoteattr(name)} canHandleVariableCommunicationStepSize="false"
     canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true"/>
   <UnitDefinitions>
 {unit_defs}
   </UnitDefinitions>
-  <DefaultExperiment startTime="0.0" stepSize="{sampled.dt:.17g}"/>
+  <DefaultExperiment startTime="0.0" stepSize="{about.dt:.17g}"/>
   <ModelVariables>
 {chr(10).join(vars_)}
   </ModelVariables>
@@ -475,8 +521,9 @@ def write_fmu(sampled, out_dir, name: str | None = None, compiler: str | None = 
 
     Parameters
     ----------
-    sampled : SampledDesign
-        The sampled design.
+    sampled : SampledDesign or a discrete design
+        The sampled design, or a design made in discrete time (a preview design,
+        :func:`~suspctl.implement.estimated_preview_design`).
     out_dir : str or Path
         Folder (created if missing).
     name : str, optional
@@ -496,7 +543,7 @@ def write_fmu(sampled, out_dir, name: str | None = None, compiler: str | None = 
     ExportError
         The folder cannot be written, or the compiler fails (its message quoted).
     """
-    name = c_identifier(sampled.design.name) if name is None else name
+    name = c_identifier(_exported(sampled).design) if name is None else name
     if not _IDENT.match(name):
         raise ExportError(f"name {name!r} is not a C identifier")
     out = _checked_dir(out_dir)
@@ -542,8 +589,9 @@ def export_design(sampled, out_dir, name: str | None = None, fmu: bool = True) -
 
     Parameters
     ----------
-    sampled : SampledDesign
-        The sampled design.
+    sampled : SampledDesign or a discrete design
+        The sampled design, or a design made in discrete time (a preview design,
+        :func:`~suspctl.implement.estimated_preview_design`).
     out_dir : str or Path
         Folder.
     name : str, optional
@@ -571,8 +619,9 @@ def discrete_controller_run(sampled, y: np.ndarray) -> np.ndarray:
 
     Parameters
     ----------
-    sampled : SampledDesign
-        The sampled design.
+    sampled : SampledDesign or a discrete design
+        The sampled design, or a design made in discrete time (a preview design,
+        :func:`~suspctl.implement.estimated_preview_design`).
     y : ndarray, shape (n_sensors, T)
         Sensor samples, one column per sample [SI units].
 
