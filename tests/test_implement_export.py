@@ -12,8 +12,16 @@ from cars import QC
 from suspctl import presets
 from suspctl.cli import main as cli
 from suspctl.design import lqr_design, rules, skyhook_design
+from suspctl.design.preview import preview_lqr_design
 from suspctl.errors import CompilerNotFoundError, ExportError
-from suspctl.implement import estimated_design, road_table, sampled_design, sensor_set
+from suspctl.implement import (
+    EstimatedPreviewDesign,
+    estimated_design,
+    estimated_preview_design,
+    road_table,
+    sampled_design,
+    sensor_set,
+)
 from suspctl.implement.export import (
     discrete_controller_run,
     export_design,
@@ -23,6 +31,7 @@ from suspctl.implement.export import (
 from suspctl.model import car_model
 from suspctl.plants import plant
 from suspctl.roads import ISO8608
+from suspctl.sim import time_vector
 
 CC = shutil.which("cc") or shutil.which("gcc")
 needs_cc = pytest.mark.skipif(CC is None, reason="no C compiler (cc/gcc) on this machine")
@@ -34,8 +43,11 @@ def _designs():
                      force_weight=1 / 2500.0**2)
     est = estimated_design(lqr, sensor_set(lqr.plant, "all"))
     sky = skyhook_design(plant(presets.get("study000").params, road="velocity"), 2000.0)
+    preview = preview_lqr_design(model, {"heave_acc": 1.0, "travel": 1e3, "tyre_defl": 1e4},
+                                 1e-6, 0.01, preview_time=0.05)
     return {"lqr": sampled_design(lqr, 1e-3, 0), "lqr_est": sampled_design(est, 1e-3, 1),
-            "skyhook_full": sampled_design(sky, 2e-3, 1)}
+            "skyhook_full": sampled_design(sky, 2e-3, 1),
+            "preview_est": estimated_preview_design(preview, ["body_acc", "travel"])}
 
 
 @pytest.fixture(scope="module")
@@ -47,7 +59,17 @@ def exported(tmp_path_factory):
 
 
 def _trace(sd, seconds=1.0):
-    """A recorded sensor trace: the sampled loop on an ISO 8608 road, its sensors."""
+    """A recorded sensor trace: the sampled loop on an ISO 8608 road, its sensors (a
+    preview design: its sensors from the car, then the road ahead, 5 samples on)."""
+    if isinstance(sd, EstimatedPreviewDesign):
+        t = time_vector(seconds, sd.dt)
+        road = ISO8608("C", seed=3, fade_in=0.2)
+        res = sd.simulate(road, t, speed=20.0)
+        ahead = sd.ideal.road_samples(road, t, speed=20.0)[:, 5:5 + t.size]
+        acc = np.asarray(res["heave_acc"])
+        y = np.vstack([acc + np.gradient(acc), res["travel"], ahead])  # (not the loop's)
+        assert y.shape[0] == sd.controller.ninputs and np.abs(y).max() > 0
+        return y
     road = road_table(ISO8608("C", seed=3, fade_in=0.2), seconds, speed=20.0,
                       **({"wheelbase": presets.get("study000").params.wheelbase}
                          if sd.controller.ninputs == 4 and "body_vel_fl" in
@@ -59,7 +81,7 @@ def _trace(sd, seconds=1.0):
 
 
 @needs_cc
-@pytest.mark.parametrize("which", ["lqr", "lqr_est", "skyhook_full"])
+@pytest.mark.parametrize("which", ["lqr", "lqr_est", "skyhook_full", "preview_est"])
 def test_c_compiled_alone_equals_suspctl(exported, which, tmp_path):
     out, files = exported
     sd, res = files[which]
@@ -96,7 +118,7 @@ int main(void) {{
 
 
 @needs_cc
-@pytest.mark.parametrize("which", ["lqr", "lqr_est", "skyhook_full"])
+@pytest.mark.parametrize("which", ["lqr", "lqr_est", "skyhook_full", "preview_est"])
 def test_fmpy_validates_and_runs_the_fmu_like_suspctl(exported, which):
     fmpy = pytest.importorskip("fmpy", reason="FMPy (the test extra) runs the FMU")
     from fmpy.fmi2 import FMU2Slave
@@ -136,6 +158,21 @@ def test_the_header_names_sensors_actuators_and_units(tmp_path):
               "dt = 0.001 s", "computation delay 1 sample"):
         assert s in text
     assert "#include <" not in c.read_text()  # dependency-free
+
+
+def test_a_preview_design_exports_with_its_road_inputs_named(tmp_path):
+    """A design made in discrete time exports as it is (no delay, not re-discretised);
+    its road channels are named as roads in the header, the FMU as inputs in metres."""
+    sd = _designs()["preview_est"]
+    h, _c = write_c(sd, tmp_path, name="pv")
+    text = h.read_text()
+    for s in ("body_acc  [m/s^2]", "travel  [m]", "preview_road  [m]", "dt = 0.01 s",
+              "computation delay 0 sample", "designed in discrete time",
+              f"Design: {sd.name}"):
+        assert s in text, s
+    continuous = lqr_design(car_model(QC).plant, {"heave_acc": 1.0}, force_weight=1e-6)
+    with pytest.raises(TypeError, match="sampled_design"):
+        write_c(continuous, tmp_path)
 
 
 def test_bad_targets_are_named(tmp_path):
