@@ -360,3 +360,90 @@ def state_feedback_loop(d, delay: int = 0) -> control.StateSpace:
     for _ in range(delay):
         L = control.ss(np.zeros((m, m)), np.eye(m), np.eye(m), np.zeros((m, m)), dt) * L
     return L
+
+
+#: ISO 8608's class C road, typed here: Gd(n0) [m³] at n0 [cycles/m]
+ISO_C_GD, ISO_N0 = 256e-6, 0.1
+
+
+def sensor_rows_by_hand(plant, names):
+    """``(C, D)`` rows of measured sensors on ``plant``, typed here: a body
+    accelerometer is the time derivative of the body velocity at its corner
+    (``C_bv A``, ``C_bv B``; ``heave_acc`` on a quarter car), a travel or wheel
+    accelerometer the plant's output of its name."""
+    A, B = np.asarray(plant.A, dtype=float), np.asarray(plant.B, dtype=float)
+    C, D = np.asarray(plant.C, dtype=float), np.asarray(plant.D, dtype=float)
+    labels = list(plant.output_labels)
+    rows_c, rows_d = [], []
+    for s in names:
+        if s == "body_acc":
+            k = labels.index("heave_acc")
+            rows_c.append(C[k])
+            rows_d.append(D[k])
+        elif s.startswith("body_acc_"):
+            k = labels.index("body_vel_" + s[len("body_acc_"):])
+            assert not np.any(D[k]), "a body velocity with feedthrough"
+            rows_c.append(C[k] @ A)
+            rows_d.append(C[k] @ B)
+        else:
+            k = labels.index(s)
+            rows_c.append(C[k])
+            rows_d.append(D[k])
+    return np.array(rows_c), np.array(rows_d)
+
+
+def preview_filter_by_hand(d, names, preview_error: float = 0.1, speed: float = 20.0):
+    """The current-estimate Kalman filter of a preview design, from its stated model
+    (issue 22's: the design's dt, slopes constant over each sample, unknown slopes of
+    variance ``q / dt`` with ``q = 2π² Gd(n0) n0² v`` of an ISO 8608 class C road at
+    ``speed``, previewed ones ``preview_error² q / dt``, sensor noise of density ``ρ``
+    as variance ``ρ² / (2 dt)``), sampled by scipy's expm and solved by scipy's DARE.
+
+    Returns
+    -------
+    dict
+        ``Ad, Bd, Gd`` (``x̃(k+1) = Ad x̃ + Bd F + Gd v``), ``G`` (``x̃ = x + G r``),
+        ``Cm, Dr, Du`` (``y = Cm x + Dr r + Du F_held`` on the car's own state),
+        ``M`` the current-estimate gain, ``known`` the roads with preview.
+    """
+    from suspctl.implement import DEFAULT_NOISE
+    from suspctl.signals import base_of
+
+    plant, pm = d.plant, d.model
+    dt = pm.dt
+    A, B = np.asarray(plant.A, dtype=float), np.asarray(plant.B, dtype=float)
+    ri = [plant.input_labels.index(r) for r in pm.roads]
+    fi = [plant.input_labels.index(f) for f in pm.forces]
+    n, m, nr = A.shape[0], len(fi), len(ri)
+    G = np.linalg.solve(A, B[:, ri])
+    blk = np.zeros((n + m + nr, n + m + nr))
+    blk[:n, :n], blk[:n, n:n + m], blk[:n, n + m:] = A, B[:, fi], G
+    E = scipy.linalg.expm(blk * dt)
+    Ad, Bd, Gd = E[:n, :n], E[:n, n:n + m], E[:n, n + m:]
+    Cy, Dy = sensor_rows_by_hand(plant, names)
+    Cm, Dr, Du = Cy, Dy[:, ri], Dy[:, fi]
+    q = 2 * np.pi ** 2 * ISO_C_GD * ISO_N0 ** 2 * speed
+    known = [c for c, r in enumerate(pm.roads) if pm.samples[r] > 0]
+    var = np.array([(preview_error ** 2 if c in known else 1.0) * q / dt for c in range(nr)])
+    Qd = Gd @ np.diag(var) @ Gd.T
+    Rd = np.diag([DEFAULT_NOISE[base_of(s)] ** 2 / 2 for s in names]) / dt
+    P = scipy.linalg.solve_discrete_are(Ad.T, Cm.T, Qd, Rd)
+    M = P @ Cm.T @ np.linalg.inv(Cm @ P @ Cm.T + Rd)
+    return {"Ad": Ad, "Bd": Bd, "Gd": Gd, "G": G, "Cm": Cm, "Dr": Dr, "Du": Du, "M": M,
+            "known": known}
+
+
+def preview_estimate_step(f, xp, y, r, h, v):
+    """One sample of the filter ``f`` (:func:`preview_filter_by_hand`): the corrected
+    estimate of ``x̃`` from the a-priori ``xp``, the sensors ``y``, the heights under the
+    wheels ``r`` and the force held until now ``h``; and the function that predicts
+    the next a-priori estimate from the force computed and the slopes ``v`` of this
+    sample (only the previewed ones used)."""
+    G0 = f["Dr"] - f["Cm"] @ f["G"]  # the sensors' static response to the heights
+    xf = xp + f["M"] @ (y - f["Cm"] @ xp - G0 @ r - f["Du"] @ h)
+    v_known = np.zeros_like(v)
+    v_known[f["known"]] = v[f["known"]]
+
+    def predict(force):
+        return f["Ad"] @ xf + f["Bd"] @ force + f["Gd"] @ v_known
+    return xf, predict

@@ -4,22 +4,19 @@ properties that can fail, against a filter and a car written here."""
 import control
 import numpy as np
 import pytest
-from scipy.linalg import expm, solve_discrete_are
 
 from suspctl.design.preview import preview_lqr_design
 from suspctl.errors import InvalidNoiseError, UnknownNameError
 from suspctl.implement import (
-    DEFAULT_NOISE,
-    RoadModel,
     disk_margins,
     estimated_preview_design,
     sensor_set,
 )
 from suspctl.model import car_model
 from suspctl.roads import ISO8608, CosineBump
-from suspctl.signals import base_of
 from suspctl.sim import time_vector
 from tests.cars import QC, suv
+from tests.implementation_checks import preview_estimate_step, preview_filter_by_hand
 
 QW = {"heave_acc": 1.0, "travel": 1e3, "tyre_defl": 1e4}
 FULL = ("fl", "fr", "rl", "rr")
@@ -45,74 +42,27 @@ def _road_kw(car):
             "right": ISO8608("C", seed=9, fade_in=0.5)}
 
 
-def _sensor_rows(plant, names):
-    """(C, D) of measured sensors typed here: a body accelerometer is the derivative of
-    the body velocity at its corner (``heave_acc`` on the quarter car)."""
-    A, B, C, D = (np.asarray(x, float) for x in (plant.A, plant.B, plant.C, plant.D))
-    labels = list(plant.output_labels)
-    rows_c, rows_d = [], []
-    for s in names:
-        if s in labels and base_of(s) != "body_acc":
-            k = labels.index(s)
-            rows_c.append(C[k])
-            rows_d.append(D[k])
-        elif s == "body_acc":
-            k = labels.index("heave_acc")
-            rows_c.append(C[k])
-            rows_d.append(D[k])
-        else:
-            k = labels.index("body_vel_" + s.rsplit("_", 1)[1])
-            rows_c.append(C[k] @ A)
-            rows_d.append(C[k] @ B)
-    return np.array(rows_c), np.array(rows_d)
-
-
-def _by_hand(d, names, R, T, preview_error=0.1, road=None):
-    """The preview LQR with a current-estimate Kalman filter written here: the car and
-    the filter's model sampled by scipy's expm at ``dt`` (road linear between the
-    samples), the filter's Riccati equation by scipy, sensors noise-free.  Forces (m, T)
-    and the estimation error's norm at each sample."""
-    plant, pm = d.plant, d.model
-    road = RoadModel() if road is None else road
-    dt = pm.dt
-    A, B = np.asarray(plant.A, float), np.asarray(plant.B, float)
-    ri = [plant.input_labels.index(r) for r in pm.roads]
-    fi = [plant.input_labels.index(f) for f in pm.forces]
-    n, m, nr = A.shape[0], len(fi), len(ri)
-    G = np.linalg.solve(A, B[:, ri])
-    # x̃' = A x̃ + B_f F + G ṙ, ṙ constant over each sample
-    M = np.zeros((n + m + nr, n + m + nr))
-    M[:n, :n], M[:n, n:n + m], M[:n, n + m:] = A, B[:, fi], G
-    E = expm(M * dt)
-    Ad, Bd, Gd = E[:n, :n], E[:n, n:n + m], E[:n, n + m:]
-    Cy, Dy = _sensor_rows(plant, names)
-    Cm, Du, Dr = Cy, Dy[:, fi], Dy[:, ri]
-    G0 = Dr - Cm @ G  # the sensors' static response to the road under the wheels
-    q = road.intensity
-    known = [c for c, r in enumerate(pm.roads) if pm.samples[r] > 0]
-    var = np.array([(preview_error ** 2 if c in known else 1.0) * q / dt for c in range(nr)])
-    Qd = Gd @ np.diag(var) @ Gd.T
-    Rd = np.diag([DEFAULT_NOISE[base_of(s)] ** 2 / 2 for s in names]) / dt
-    P = solve_discrete_are(Ad.T, Cm.T, Qd, Rd)
-    Mk = P @ Cm.T @ np.linalg.inv(Cm @ P @ Cm.T + Rd)
+def _by_hand(d, names, R, T):
+    """The preview LQR with the current-estimate Kalman filter written in the tests
+    (:func:`preview_filter_by_hand`: its own model, expm and Riccati solve) on a car
+    stepped by the same expm (road linear between the samples), sensors noise-free.
+    Forces (m, T) and the estimation error's norm at each sample."""
+    pm = d.model
+    f = preview_filter_by_hand(d, names)
+    n, m = pm.n, len(pm.forces)
     K = d.gains["K"]
     x = np.zeros(n)  # the car's x̃, from the static equilibrium on the road's start
-    xp = np.zeros(n)
-    h = np.zeros(m)
-    F = np.zeros((m, T))
-    err = np.zeros(T)
+    xp, h = np.zeros(n), np.zeros(m)
+    F, err = np.zeros((m, T)), np.zeros(T)
     for k in range(T):
-        slopes = [(R[c, k + i + 1] - R[c, k + i]) / dt for c, i in pm.slots]
-        y = Cm @ x + G0 @ R[:, k] + Du @ h
-        xf = xp + Mk @ (y - Cm @ xp - G0 @ R[:, k] - Du @ h)
+        slopes = [(R[c, k + i + 1] - R[c, k + i]) / pm.dt for c, i in pm.slots]
+        v = (R[:, k + 1] - R[:, k]) / pm.dt
+        y = f["Cm"] @ (x - f["G"] @ R[:, k]) + f["Dr"] @ R[:, k] + f["Du"] @ h
+        xf, predict = preview_estimate_step(f, xp, y, R[:, k], h, v)
         err[k] = np.linalg.norm(xf - x)
         F[:, k] = -K @ np.concatenate([xf, slopes])
-        v = (R[:, k + 1] - R[:, k]) / dt
-        x = Ad @ x + Bd @ F[:, k] + Gd @ v
-        v_known = np.zeros(nr)
-        v_known[known] = v[known]
-        xp = Ad @ xf + Bd @ F[:, k] + Gd @ v_known
-        h = F[:, k]
+        x = f["Ad"] @ x + f["Bd"] @ F[:, k] + f["Gd"] @ v
+        xp, h = predict(F[:, k]), F[:, k]
     return F, err
 
 
