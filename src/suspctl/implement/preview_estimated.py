@@ -12,14 +12,22 @@ of its state feedback, designed at the design's own sample time on its own model
 with ``y`` the measured sensors (:mod:`~suspctl.implement.sensors`) at the sample,
 read with the force held until then, ``r(k)`` the heights under the wheels and
 ``G0_m`` the sensors' static response to them (a full car's travel sees the road warp
-statically).  The controller already knows the road under the wheels and its current
-slope wherever it has preview (its delay lines): the filter takes them as *known
-inputs*, so it needs no road states.  Unknown to it are
+statically).  The controller already knows, from its delay lines, the height under a
+wheel and its current slope wherever it has preview (in ``"wheelbase"`` mode the
+front heights are measured at their wheels, so every height is known): the filter
+takes them as *known inputs*.  Unknown to it are
 
 * the current slope of every road the design does not preview (the front roads in
-  ``"wheelbase"`` mode): white, of variance ``q / dt`` per sample, ``q`` the ISO 8608
-  road-velocity intensity of :class:`~suspctl.implement.RoadModel` (the design's own
-  road model: slope constant over each sample);
+  ``"wheelbase"`` mode, every road of an LQR without preview): white, of variance
+  ``q / dt`` per sample, ``q`` the ISO 8608 road-velocity intensity of
+  :class:`~suspctl.implement.RoadModel` (the design's own road model: slope constant
+  over each sample);
+* the height under a wheel with no preview (an LQR without preview): where the sensors
+  see it statically (a full car's travel sees the warp) its seen combinations
+  ``ρ = Qᵀ r`` are added to the filter's state as random walks driven by the same
+  slopes, ``ρ(k+1) = ρ(k) + dt Qᵀ v(k)`` (as :func:`~suspctl.implement.estimated_design`
+  does in continuous time); the rest no sensor sees and the state feedback does not
+  need (it feeds back ``x̃``);
 * the error of each previewed slope: white, of variance ``preview_error² q / dt``
   (an assumption, default 10 % of the road's slope in RMS: a preview sensor's and the
   model's error).  Its static effect on travel is not modelled.
@@ -171,6 +179,14 @@ class EstimatedPreviewDesign:
         return simulate_sampled(ideal, law, road, t, substeps, **road_kwargs)
 
 
+def _row_space(M, tol: float = 1e-9) -> np.ndarray:
+    """Orthonormal columns spanning the row space of ``M``."""
+    if M.size == 0:
+        return np.zeros((M.shape[1], 0))
+    _u, sv, vt = np.linalg.svd(M, full_matrices=False)
+    return vt[sv > tol * max(1.0, sv.max())].T
+
+
 def _check_ratio(preview_error) -> float:
     if isinstance(preview_error, bool) or not isinstance(preview_error, (int, float)) \
             or not np.isfinite(preview_error) or preview_error < 0:
@@ -252,30 +268,43 @@ def estimated_preview_design(design, sensors, noise=None, road_model: RoadModel 
         raise UnknownNameError(f"the design's roads {list(pm.roads)} are not the plant's "
                                f"road inputs {road_names}")
     G0m = road_dc_gain(meas, ridx)[rows]
-    n, m, p = pm.n, len(pm.forces), len(names)
-    # the slopes the controller knows now (slot (c, 0) of a previewed road) and the rest
+    n, m, p, nr = pm.n, len(pm.forces), len(names), len(pm.roads)
     maps = register_maps(pm)
+    # the slopes the controller knows now (slot (c, 0) of a previewed road), and the
+    # heights it knows (a previewed road's; every road's in wheelbase mode, where the
+    # front roads are measured at their wheels and the rear ones are their record)
     known = [c for c, r in enumerate(pm.roads) if pm.samples[r] > 0]
-    unknown = [c for c in range(len(pm.roads)) if c not in known]
-    variance = np.array([(ratio ** 2 if c in known else 1.0) * q / dt
-                         for c in range(len(pm.roads))])
-    Qd = pm.Gd @ np.diag(variance) @ pm.Gd.T
+    unknown = [c for c in range(nr) if c not in known]
+    seen = list(range(nr)) if pm.mode == "wheelbase" else known
+    hidden = [c for c in range(nr) if c not in seen]
+    # the unknown heights' combinations the sensors see statically (a full car's travel:
+    # the warp), estimated as random walks ρ = Qᵀ r_hidden driven by the same slopes
+    Q = _row_space(G0m[:, hidden])
+    k = Q.shape[1]
+    na = n + k
+    variance = np.array([(ratio ** 2 if c in known else 1.0) * q / dt for c in range(nr)])
+    Gam = np.zeros((na, nr))  # ζ(k+1) = Ad_a ζ + Bd_a F + Gam v
+    Gam[:n] = pm.Gd
+    Gam[n:, hidden] = dt * Q.T
+    Ad = np.block([[pm.Ad, np.zeros((n, k))], [np.zeros((k, n)), np.eye(k)]])
+    Bd = np.vstack([pm.Bd, np.zeros((k, m))])
+    Ca = np.hstack([Cm, G0m[:, hidden] @ Q])
+    Qd = Gam @ np.diag(variance) @ Gam.T
     Qd = 0.5 * (Qd + Qd.T)
     Rd = np.diag([s.intensity for s in measured]) / dt
-    Ad, Bd = pm.Ad, pm.Bd
     try:
-        _L, P, _E = control.dlqe(Ad, np.eye(n), Cm, Qd, Rd)
+        _L, P, _E = control.dlqe(Ad, np.eye(na), Ca, Qd, Rd)
     except (ArithmeticError, ValueError, np.linalg.LinAlgError) as err:
         raise UnobservableError(f"no discrete Kalman filter on sensors {names} at dt = "
                                 f"{dt:g} s ({err})") from err
     P = np.asarray(P)
-    Mk = P @ Cm.T @ np.linalg.inv(Cm @ P @ Cm.T + Rd)
-    # signals σ = [xp (n), h (m), lines (nh), y (p), channels (nch)]
+    Mk = P @ Ca.T @ np.linalg.inv(Ca @ P @ Ca.T + Rd)
+    # signals σ = [ζp (na), h (m), lines (nh), y (p), channels (nch)]
     nh, nch = maps.shift.shape[0], len(maps.channels)
-    nz = n + m + nh
+    nz = na + m + nh
     ns = nz + p + nch
-    xp, hs, ls = slice(0, n), slice(n, n + m), slice(n + m, nz)
-    ys, road_part = slice(nz, nz + p), np.r_[n + m:nz, nz + p:ns]
+    zp, hs, ls = slice(0, na), slice(na, na + m), slice(na + m, nz)
+    ys, road_part = slice(nz, nz + p), np.r_[na + m:nz, nz + p:ns]
 
     def on_road(M):  # a map of [lines, channels] as a map of σ
         out = np.zeros((M.shape[0], ns))
@@ -283,28 +312,29 @@ def estimated_preview_design(design, sensors, noise=None, road_model: RoadModel 
         return out
 
     heights, slopes = on_road(maps.heights), on_road(maps.slopes)
-    # innovation e = y - Cm xp - G0m r - Dmu h;  xf = xp + Mk e
-    innov = -G0m @ heights
-    innov[:, xp] -= Cm
+    # innovation e = y - Ca ζp - G0m r_seen - Dmu h;  ζf = ζp + Mk e
+    innov = -G0m[:, seen] @ heights[seen]
+    innov[:, zp] -= Ca
     innov[:, hs] -= Dmu
     innov[:, ys] += np.eye(p)
-    Xf = Mk @ innov
-    Xf[:, xp] += np.eye(n)
+    Zf = Mk @ innov
+    Zf[:, zp] += np.eye(na)
     K = design.gains["K"]
-    F = -K[:, :n] @ Xf - K[:, n:] @ slopes
-    current = np.zeros((len(pm.roads), ns))
+    F = -K[:, :n] @ Zf[:n] - K[:, n:] @ slopes
+    current = np.zeros((nr, ns))
     for c in known:
         current[c] = slopes[pm.slots.index((c, 0))]
     nxt = np.zeros((nz, ns))
-    nxt[xp] = Ad @ Xf + Bd @ F + pm.Gd @ current
+    nxt[zp] = Ad @ Zf + Bd @ F + Gam @ current
     nxt[hs] = F
     nxt[ls] = on_road(maps.shift)
     dname = name or f"{design.name}_est"
     ctrl = control.ss(nxt[:, :nz], nxt[:, nz:], F[:, :nz], F[:, nz:], dt,
                       inputs=names + list(maps.channels), outputs=list(pm.forces),
                       states=[f"est_{s}_dev" for s in plant.state_labels]
+                      + [f"est_road_static_{j}" for j in range(k)]
                       + [f"held_{f}" for f in pm.forces] + list(maps.states), name=dname)
-    eig = np.linalg.eigvals(Ad - Ad @ Mk @ Cm)
+    eig = np.linalg.eigvals(Ad - Ad @ Mk @ Ca)
     info = {
         "ideal": design.name,
         "ideal_sensors": list(design.sensors),
@@ -316,16 +346,21 @@ def estimated_preview_design(design, sensors, noise=None, road_model: RoadModel 
             "preview_error": ratio,
             "known_slopes": [pm.roads[c] for c in known],
             "unknown_slopes": [pm.roads[c] for c in unknown],
+            "known_heights": [pm.roads[c] for c in seen],
+            "road_states": k,
             "eigenvalues": eig.tolist(),
             "spectral_radius": float(np.abs(eig).max()),
-            "notes": ["the road heights under the wheels and the previewed slopes are the "
-                      "design's own road record, taken as known inputs",
-                      "the previewed slopes' error is white in the filter's model; its "
-                      "static effect on travel (the warp) is not modelled"],
+            "notes": ["the previewed road heights and slopes are the design's own road "
+                      "record, taken as known inputs"]
+            + ([f"{k} static combination(s) of the unknown road heights seen by the "
+                "sensors (a full car's travel: the road warp) estimated as random walks"]
+               if k else [])
+            + ["the previewed slopes' error is white in the filter's model; its static "
+               "effect on travel (the warp) is not modelled"],
         },
         "sensors": [{"name": s.name, "unit": s.unit, "noise_density": s.noise_density,
                      "kind": s.kind} for s in measured],
-        "measurement": {"Cm": Cm, "G0m": G0m, "Dmu": Dmu},  # the filter's model of y
+        "measurement": {"Cm": Cm, "G0m": G0m, "Dmu": Dmu, "Q": Q},  # the filter's y
     }
     gains = {"M": Mk, "P": P, **{k: design.gains[k] for k in ("K", "Kx", "Kv")}}
     return EstimatedPreviewDesign(
