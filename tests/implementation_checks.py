@@ -397,14 +397,17 @@ def preview_filter_by_hand(d, names, preview_error: float = 0.1, speed: float = 
     (issue 22's: the design's dt, slopes constant over each sample, unknown slopes of
     variance ``q / dt`` with ``q = 2π² Gd(n0) n0² v`` of an ISO 8608 class C road at
     ``speed``, previewed ones ``preview_error² q / dt``, sensor noise of density ``ρ``
-    as variance ``ρ² / (2 dt)``), sampled by scipy's expm and solved by scipy's DARE.
+    as variance ``ρ² / (2 dt)``; the heights of roads with no preview unknown, those
+    combinations of them the sensors see statically random walks in the state), sampled
+    by scipy's expm and solved by scipy's DARE.
 
     Returns
     -------
     dict
-        ``Ad, Bd, Gd`` (``x̃(k+1) = Ad x̃ + Bd F + Gd v``), ``G`` (``x̃ = x + G r``),
-        ``Cm, Dr, Du`` (``y = Cm x + Dr r + Du F_held`` on the car's own state),
-        ``M`` the current-estimate gain, ``known`` the roads with preview.
+        ``Ad, Bd, Gam`` (``ζ(k+1) = Ad ζ + Bd F + Gam v``, ``ζ = [x̃, ρ]``), ``n``,
+        ``G`` (``x̃ = x + G r``), ``Cm, Dr, Du`` (``y = Cm x + Dr r + Du F_held`` on the
+        car's own state), ``Ca`` (``y`` from ``ζ``), ``M`` the current-estimate gain,
+        ``known`` the roads with previewed slopes, ``seen`` those with known heights.
     """
     from suspctl.implement import DEFAULT_NOISE
     from suspctl.signals import base_of
@@ -419,31 +422,43 @@ def preview_filter_by_hand(d, names, preview_error: float = 0.1, speed: float = 
     blk = np.zeros((n + m + nr, n + m + nr))
     blk[:n, :n], blk[:n, n:n + m], blk[:n, n + m:] = A, B[:, fi], G
     E = scipy.linalg.expm(blk * dt)
-    Ad, Bd, Gd = E[:n, :n], E[:n, n:n + m], E[:n, n + m:]
     Cy, Dy = sensor_rows_by_hand(plant, names)
     Cm, Dr, Du = Cy, Dy[:, ri], Dy[:, fi]
-    q = 2 * np.pi ** 2 * ISO_C_GD * ISO_N0 ** 2 * speed
+    G0 = Dr - Cm @ G  # the sensors' static response to the heights
+    G0[np.abs(G0) < 1e-9 * max(1.0, np.abs(G0).max())] = 0.0  # round-off of a zero
     known = [c for c, r in enumerate(pm.roads) if pm.samples[r] > 0]
+    seen = list(range(nr)) if pm.mode == "wheelbase" else known
+    hidden = [c for c in range(nr) if c not in seen]
+    Qh = (scipy.linalg.orth(G0[:, hidden].T) if hidden and np.any(G0[:, hidden])
+          else np.zeros((len(hidden), 0)))
+    k = Qh.shape[1]
+    Ad = scipy.linalg.block_diag(E[:n, :n], np.eye(k))
+    Bd = np.vstack([E[:n, n:n + m], np.zeros((k, m))])
+    Gam = np.zeros((n + k, nr))
+    Gam[:n] = E[:n, n + m:]
+    Gam[n:, hidden] = dt * Qh.T
+    Ca = np.hstack([Cm, G0[:, hidden] @ Qh])
+    q = 2 * np.pi ** 2 * ISO_C_GD * ISO_N0 ** 2 * speed
     var = np.array([(preview_error ** 2 if c in known else 1.0) * q / dt for c in range(nr)])
-    Qd = Gd @ np.diag(var) @ Gd.T
+    Qd = Gam @ np.diag(var) @ Gam.T
     Rd = np.diag([DEFAULT_NOISE[base_of(s)] ** 2 / 2 for s in names]) / dt
-    P = scipy.linalg.solve_discrete_are(Ad.T, Cm.T, Qd, Rd)
-    M = P @ Cm.T @ np.linalg.inv(Cm @ P @ Cm.T + Rd)
-    return {"Ad": Ad, "Bd": Bd, "Gd": Gd, "G": G, "Cm": Cm, "Dr": Dr, "Du": Du, "M": M,
-            "known": known}
+    P = scipy.linalg.solve_discrete_are(Ad.T, Ca.T, Qd, Rd)
+    M = P @ Ca.T @ np.linalg.inv(Ca @ P @ Ca.T + Rd)
+    return {"Ad": Ad, "Bd": Bd, "Gam": Gam, "n": n, "G": G, "G0": G0, "Cm": Cm, "Dr": Dr,
+            "Du": Du, "Ca": Ca, "M": M, "known": known, "seen": seen, "road_states": k}
 
 
-def preview_estimate_step(f, xp, y, r, h, v):
+def preview_estimate_step(f, zp, y, r, h, v):
     """One sample of the filter ``f`` (:func:`preview_filter_by_hand`): the corrected
-    estimate of ``x̃`` from the a-priori ``xp``, the sensors ``y``, the heights under the
-    wheels ``r`` and the force held until now ``h``; and the function that predicts
-    the next a-priori estimate from the force computed and the slopes ``v`` of this
-    sample (only the previewed ones used)."""
-    G0 = f["Dr"] - f["Cm"] @ f["G"]  # the sensors' static response to the heights
-    xf = xp + f["M"] @ (y - f["Cm"] @ xp - G0 @ r - f["Du"] @ h)
+    estimate ``ζ`` from the a-priori ``zp``, the sensors ``y``, the heights under the
+    wheels ``r`` (those it knows used) and the force held until now ``h``; and the
+    function that predicts the next a-priori estimate from the force computed and the
+    slopes ``v`` of this sample (the previewed ones used)."""
+    seen = f["seen"]
+    zf = zp + f["M"] @ (y - f["Ca"] @ zp - f["G0"][:, seen] @ r[seen] - f["Du"] @ h)
     v_known = np.zeros_like(v)
     v_known[f["known"]] = v[f["known"]]
 
     def predict(force):
-        return f["Ad"] @ xf + f["Bd"] @ force + f["Gd"] @ v_known
-    return xf, predict
+        return f["Ad"] @ zf + f["Bd"] @ force + f["Gam"] @ v_known
+    return zf, predict

@@ -27,8 +27,11 @@ SPEED = SUV.params.wheelbase / 0.16  # 8 samples of 20 ms from the front to the 
 
 
 def _design(car: str, mode: str = "lookahead", preview: float = 0.2):
+    """A preview LQR (``preview`` 0: the discrete LQR, no road known)."""
     if car == "quarter":
         return preview_lqr_design(car_model(QC), QW, 1e-6, 0.01, preview_time=preview)
+    if mode == "lqr":
+        mode, preview = "lookahead", 0.0
     kw = {"preview_time": preview} if mode == "lookahead" else {}
     return preview_lqr_design(SUV, FW, 1e-6, 0.02, mode=mode, speed=SPEED, **kw)
 
@@ -52,21 +55,22 @@ def _by_hand(d, names, R, T):
     n, m = pm.n, len(pm.forces)
     K = d.gains["K"]
     x = np.zeros(n)  # the car's x̃, from the static equilibrium on the road's start
-    xp, h = np.zeros(n), np.zeros(m)
+    xp, h = np.zeros(n + f["road_states"]), np.zeros(m)
     F, err = np.zeros((m, T)), np.zeros(T)
     for k in range(T):
         slopes = [(R[c, k + i + 1] - R[c, k + i]) / pm.dt for c, i in pm.slots]
         v = (R[:, k + 1] - R[:, k]) / pm.dt
         y = f["Cm"] @ (x - f["G"] @ R[:, k]) + f["Dr"] @ R[:, k] + f["Du"] @ h
         xf, predict = preview_estimate_step(f, xp, y, R[:, k], h, v)
-        err[k] = np.linalg.norm(xf - x)
-        F[:, k] = -K @ np.concatenate([xf, slopes])
-        x = f["Ad"] @ x + f["Bd"] @ F[:, k] + f["Gd"] @ v
+        err[k] = np.linalg.norm(xf[:n] - x)
+        F[:, k] = -K @ np.concatenate([xf[:n], slopes])
+        x = f["Ad"][:n, :n] @ x + f["Bd"][:n] @ F[:, k] + f["Gam"][:n] @ v
         xp, h = predict(F[:, k]), F[:, k]
     return F, err
 
 
-CASES = [("quarter", "lookahead"), ("full", "lookahead"), ("full", "wheelbase")]
+CASES = [("quarter", "lookahead"), ("full", "lookahead"), ("full", "wheelbase"),
+         ("full", "lqr")]
 
 
 @pytest.mark.parametrize("car,mode", CASES, ids=[f"{c}-{m}" for c, m in CASES])
@@ -91,10 +95,10 @@ def test_the_estimated_controller_is_a_kalman_filter_in_front_of_the_gains(car, 
         np.testing.assert_allclose(res[f][:upto], F[j, :upto], rtol=0,
                                    atol=1e-7 * np.abs(F).max())
     assert np.abs(F).max() > 50.0
-    if mode == "wheelbase":  # the front slopes are unknown: the estimate works for its keep
+    if mode == "lookahead":  # every slope known, sensors noise-free, the model exact:
+        assert err.max() < 1e-9 * np.abs(R).max() / d.dt  # the estimate is exact
+    else:  # some slopes are unknown: the estimate works for its keep
         assert err.max() > 1e-6
-    else:  # every slope known, sensors noise-free, the model exact: the estimate is exact
-        assert err.max() < 1e-9 * np.abs(R).max() / d.dt
 
 
 @pytest.mark.parametrize("car,mode", CASES, ids=[f"{c}-{m}" for c, m in CASES])
@@ -133,8 +137,24 @@ def test_the_controller_reads_the_sensors_and_the_road_channels():
     assert est["unknown_slopes"] == [r for r in d.model.roads if d.model.samples[r] == 0]
     assert est["unknown_slopes"] and est["known_slopes"]
     assert est["spectral_radius"] < 1
+    assert est["known_heights"] == list(d.model.roads) and est["road_states"] == 0
     travel = [s for s in e.info["sensors"] if s["kind"] == "travel"]
     assert {s["noise_density"] for s in travel} == {1e-3}
+
+
+@pytest.mark.parametrize("kinds,states", [("body_acc+travel", 1), ("body_acc", 0)])
+def test_without_preview_the_warp_the_travel_sees_is_estimated(kinds, states):
+    """An LQR knows no road: the warp, which the full car's travel sees statically, is
+    one random-walk state of the filter (none when no travel sensor sees it)."""
+    d = _design("full", "lqr")
+    names = [s for s in sensor_set(d.plant, "body_acc+travel")
+             if kinds != "body_acc" or s.startswith("body_acc")]
+    e = estimated_preview_design(d, names)
+    est = e.info["estimator"]
+    assert est["known_heights"] == [] and est["known_slopes"] == []
+    assert est["road_states"] == states
+    assert sum(s.startswith("est_road_static") for s in e.controller.state_labels) == states
+    assert est["spectral_radius"] < 1
 
 
 def test_noisier_sensors_trust_the_model_more():
