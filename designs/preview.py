@@ -26,7 +26,10 @@ computation delay (:func:`suspctl.implement.disk_margins`), and its rough-road c
 with that delay (the same gains).  Ids ``<car>.<design>.disk_margin_db``,
 ``<car>.<design>.delayed_disk_margin_db`` [dB] and
 ``<car>.<design>.delayed_rms_heave_acc`` [m/s²], ``<design>`` in {``lqr``,
-``preview``, ``wheelbase_preview``}.
+``preview``, ``wheelbase_preview``}; then the same designs fed by a discrete Kalman
+filter on a car's sensors (:func:`suspctl.implement.estimated_preview_design`), the
+previewed road a known input: ``<car>.<design>.estimated_rms_heave_acc`` [m/s²] on
+:data:`ESTIMATED_SET`.
 """
 
 from __future__ import annotations
@@ -39,8 +42,16 @@ from suspctl import presets, roads, simulate
 from suspctl.design import LimitCheck, LimitSet, tune_to_limits
 from suspctl.design.preview import preview_lqr_design
 from suspctl.design.preview.mpc import MpcLimits, PreviewMpc, preview_mpc
-from suspctl.errors import InfeasibleDesignError, UnstableSystemError
-from suspctl.implement import DISK_MARGIN_THRESHOLD_DB, SENSOR_KINDS, disk_margins, input_loop
+from suspctl.errors import InfeasibleDesignError, UnknownNameError, UnstableSystemError
+from suspctl.implement import (
+    DEFAULT_PREVIEW_ERROR,
+    DISK_MARGIN_THRESHOLD_DB,
+    SENSOR_KINDS,
+    disk_margins,
+    estimated_preview_design,
+    input_loop,
+    sensor_set,
+)
 from suspctl.model import car_model
 from suspctl.nonlinear import Limits, Stop
 from suspctl.nonlinear import simulate as nonlinear_simulate
@@ -80,6 +91,10 @@ BOUNDS = (1e-3, 1e4)
 ACTIVE = ("lqr", "preview", "wheelbase_preview", "mpc")
 LINEAR = ("lqr", "preview", "wheelbase_preview")  # the designs with a linear loop
 DELAY = 1  # samples of computation delay in the implementation section
+#: the sensor sets the estimated designs are fed by (suspctl.implement.SENSOR_SETS)
+ESTIMATOR_SETS = ("body_acc+travel", "accelerometers", "all")
+#: the set of the ``<car>.<design>.estimated_rms_heave_acc`` ids
+ESTIMATED_SET = "body_acc+travel"
 
 
 def weights(label: str, comfort: float = 1.0) -> dict:
@@ -380,13 +395,65 @@ def add_implementation(rep, label, s, ds, ideal_rms) -> None:
                  f"would leave, the all-loop disk gain margin from {DYNAMIC_FROM_HZ:g} Hz "
                  "to Nyquist: " + "; ".join(f"{v[0]} {away_text(v[3])}" for v in static)
                  + ".")
-    rep.text(f"{label} car: every preview design feeds back the car's states (the "
-             "signals in the table), of which suspctl's sensor vocabulary (body and wheel "
-             "accelerometers, travel sensors) measures travel only: an estimator is needed "
-             "for the rest. suspctl's estimators "
-             "(suspctl.implement.estimated_design, sampled_estimated_design) take "
-             "continuous designs; a Kalman filter for the discrete preview designs, fed "
-             "the previewed road as a known input, is not offered yet.")
+    add_estimation(rep, label, s, ds, ideal_rms)
+
+
+def add_estimation(rep, label, s, ds, ideal_rms) -> None:
+    """Each linear design fed by a discrete Kalman filter on the sensor sets of
+    :data:`ESTIMATOR_SETS` (:func:`suspctl.implement.estimated_preview_design`): its
+    rough-road figures beside the ideal's; the id
+    ``<car>.<design>.estimated_rms_heave_acc`` on :data:`ESTIMATED_SET`."""
+    rows, unmeasurable = [], {}
+    for name in LINEAR:
+        if name not in ds:
+            continue
+        d = ds[name][0]
+        cells, limits = [], ["—"] * 4
+        for set_name in ESTIMATOR_SETS:
+            try:
+                e = estimated_preview_design(d, sensor_set(d.plant, set_name))
+            except UnknownNameError as err:
+                unmeasurable[set_name] = str(err).split(":")[0]
+                cells.append("not measurable")
+                continue
+            res, R, _t = run(s, e, "rough")
+            v = metrics(res, R, s["params"])
+            cells.append(f"{v['rms_heave_acc']:.4f} "
+                         f"({v['rms_heave_acc'] / ideal_rms[name] - 1:+.1%})")
+            if set_name == ESTIMATED_SET:
+                rep.compare(f"{label}.{name}.estimated_rms_heave_acc",
+                            f"{label} car, rough road, {name} fed by a Kalman filter on "
+                            f"{set_name}: RMS heave acc", "m/s²", v["rms_heave_acc"], None)
+                limits = [round(v["peak_travel"], 4), round(v["peak_tyre_load_ratio"], 3),
+                          round(v["peak_force"], 1),
+                          "within" if v["within_limits"] else "outside"]
+        row = [name, round(ideal_rms[name], 4), *cells, *limits]
+        rows.append(row)
+    rep.table(["design", "ideal: RMS heave acc [m/s²]",
+               *(f"estimated on {n}: RMS heave acc [m/s²] (loss)" for n in ESTIMATOR_SETS),
+               f"on {ESTIMATED_SET}: peak travel [m]", "peak tyre ratio [-]", "peak force [N]",
+               "limit set"], rows,
+              caption=f"{label} car, designs fed by what a car measures, on the rough road: "
+                      "each linear design's state feedback fed by a steady-state discrete "
+                      "Kalman filter at its own sample time (suspctl.implement."
+                      "estimated_preview_design; current estimate). The heights and "
+                      "slopes a design previews are its own road record, taken as known; "
+                      "the LQR knows no road, and its filter estimates the static road "
+                      "warp its travel sensors see. The filter expects the unknown slopes "
+                      "(the front wheels' in wheelbase mode, every wheel's for the LQR) "
+                      "of an ISO 8608 class C road at 20 m/s and, on a previewed slope, an "
+                      "error of "
+                      f"{DEFAULT_PREVIEW_ERROR:.0%} of the road's (an assumption); sensor "
+                      "noise suspctl.implement.DEFAULT_NOISE in the filter, none on the "
+                      "road (the loss is the estimator's dynamics, not its noise). The "
+                      "same gains as the ideal design, not re-tuned.")
+    if unmeasurable:
+        damped = any(c.tyre_damping > 0 for c in s["params"].corners.values())
+        rep.text(f"{label} car, sensor sets {', '.join(unmeasurable)}: "
+                 + "; ".join(sorted(set(unmeasurable.values())))
+                 + (" (the tyres are damped, so the wheel's acceleration depends on the "
+                    "road's velocity, which this displacement-input model does not give)."
+                    if damped else "."))
 
 
 def nonlinear_limits(params) -> Limits:

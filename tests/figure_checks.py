@@ -1487,7 +1487,7 @@ def _pv_design(ctx, label, design):
                       lambda: ctx.module.build(label, s, design, scale))
 
 
-def _pv_run(ctx, label, road_name, design, delay: int = 0):
+def _pv_run(ctx, label, road_name, design, delay: int = 0, sensors=None):
     """Second routes per design, at the car's integration steps: passive by
     control.forced_response; the discrete LQR and preview LQR as full augmented-state
     feedback at the samples on a plant discretised here at the finer step (scipy expm);
@@ -1523,17 +1523,24 @@ def _pv_run(ctx, label, road_name, design, delay: int = 0):
                     if pm.source[nm] != nm:
                         f = names.index(pm.source[nm])
                         Rf[j] = np.concatenate([np.full(D, Rf[f, 0]), Rf[f, :-D]])
-            out = _preview_by_hand(p, d, names, Rf, sub, T, delay)
+            names_s = None
+            if sensors is not None:  # the study's sensor set, named here
+                names_s = [f"{kind}{'_' + c if c else ''}" for c in s["params"].corners
+                           for kind in sensors]
+            out = _preview_by_hand(p, d, names, Rf, sub, T, delay, names_s)
         return _pv_metrics(ctx, s["params"], out, Rf[:, :nf], h)
 
-    return ctx.cached(("pv_run", label, road_name, design, delay), build)
+    return ctx.cached(("pv_run", label, road_name, design, delay, sensors), build)
 
 
-def _preview_by_hand(p, d, names, Rf, sub, T, delay: int = 0) -> dict:
+def _preview_by_hand(p, d, names, Rf, sub, T, delay: int = 0, sensors=None) -> dict:
     """A preview LQR as full augmented-state feedback at its samples on the plant ``p``
     discretised here (scipy expm) at ``dt / sub``, on the heights ``Rf`` at those steps,
     each force acting ``delay`` samples after it is computed (zero before):
-    ``{output or force: samples}`` at the ``(T - 1) sub + 1`` steps."""
+    ``{output or force: samples}`` at the ``(T - 1) sub + 1`` steps.  With ``sensors``
+    the state fed back is the estimate of the Kalman filter written in the tests
+    (:func:`implementation_checks.preview_filter_by_hand`) on those sensors, read at
+    each sample from the car's state with the force held until then."""
     from scipy.linalg import expm
 
     pm = d.model
@@ -1560,10 +1567,22 @@ def _preview_by_hand(p, d, names, Rf, sub, T, delay: int = 0) -> dict:
     K = d.gains["K"]
     f_k = np.zeros(m)
     computed = [np.zeros(m)] * delay
+    if sensors is not None:
+        assert delay == 0, "the estimated designs run without delay"
+        filt = _impl.preview_filter_by_hand(d, sensors)
+        zp = np.zeros(filt["Ad"].shape[0])
     for k in range(T):
         before[:, k] = C @ x + Dm[:, ri] @ Rf[:, k * sub] + Dm[:, fi] @ f_k
         slots = [(R[c, k + i + 1] - R[c, k + i]) / dt for c, i in pm.slots]
-        computed = [*computed, -K @ np.concatenate([x + G @ Rf[:, k * sub], slots])]
+        state = x + G @ Rf[:, k * sub]
+        if sensors is not None:
+            y = filt["Cm"] @ x + filt["Dr"] @ Rf[:, k * sub] + filt["Du"] @ f_k
+            zf, predict = _impl.preview_estimate_step(filt, zp, y, R[:, k], f_k,
+                                                      (R[:, k + 1] - R[:, k]) / dt)
+            state = zf[:n]
+        computed = [*computed, -K @ np.concatenate([state, slots])]
+        if sensors is not None:
+            zp = predict(computed[-1])
         f_k = computed[-1 - delay]
         for j in range(k * sub, min((k + 1) * sub, nf)):
             F[:, j] = f_k
@@ -1580,6 +1599,18 @@ def _pv_delayed(ctx, fig):
     augmented-state feedback by hand, each force acting DELAY samples late."""
     label, design = fig["id"].split(".")[:2]
     return _pv_run(ctx, label, "rough", design, ctx.module.DELAY)["rms_heave_acc"]
+
+
+#: the sensor kinds of the study's sensor set at every corner, typed here
+_PV_SENSOR_KINDS = {"body_acc+travel": ("body_acc", "travel")}
+
+
+def _pv_estimated(ctx, fig):
+    """The rough road's RMS body acceleration of a design fed by the Kalman filter
+    written in the tests on the study's sensor set, on the car and roads typed here."""
+    label, design = fig["id"].split(".")[:2]
+    kinds = _PV_SENSOR_KINDS[ctx.module.ESTIMATED_SET]
+    return _pv_run(ctx, label, "rough", design, 0, kinds)["rms_heave_acc"]
 
 
 def _pv_disk_margin(ctx, fig):
@@ -1659,6 +1690,12 @@ ROUTES: list[Route] = [
           "the rough road's RMS at the car's integration steps with the forces one sample "
           "late: augmented-state feedback at the samples, by hand, on a plant discretised "
           "here by scipy expm and on roads typed here", _pv_delayed, rtol=1e-4, atol=1e-9),
+    Route(("preview:*.estimated_rms_heave_acc",),
+          "the rough road's RMS at the car's integration steps with the state fed back "
+          "estimated by a Kalman filter written here (its model typed: ISO 8608 class C "
+          "at 20 m/s, expm, scipy's DARE) on the study's sensor set, the sensors read "
+          "from the car's state, on a plant discretised here and roads typed here",
+          _pv_estimated, rtol=1e-6, atol=1e-9),
     Route(("preview:*.disk_margin_db", "preview:*.delayed_disk_margin_db"),
           "control.disk_margins (slycot's mu bound, ab13md) of K_x (zI - A_d)^-1 B_d z^-d "
           "built here from the design's state gain and the car sampled by scipy expm, on a "
