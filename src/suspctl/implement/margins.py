@@ -50,7 +50,7 @@ from scipy.optimize import minimize
 from ..closedloop import loop_transfer
 from ..errors import UnknownNameError
 from ..sim import discretise
-from .sampled import sensor_plant, with_output_delay
+from .sampled import anti_aliased_sensor_plant, sensor_plant, with_output_delay
 from .structure import require_stable_modulo, silent_integrators
 
 __all__ = ["DISK_MARGIN_THRESHOLD_DB", "DiskMargins", "input_loop", "disk_margins",
@@ -89,7 +89,8 @@ def _loop_parts(design, plant, delay: int):
         if delay:
             raise ValueError(f"delay = {delay!r} samples on the continuous controller of "
                              f"{name!r}: a computation delay belongs to a discrete "
-                             "controller; give delay=0")
+                             "controller; give delay=0, or sample it first "
+                             "(suspctl.implement.sampled_design(design, dt, delay))")
         return sensor_plant(plant, ctrl.input_labels), ctrl
     outside = set(getattr(design, "channels", ()))
     inputs = list(ctrl.input_labels)
@@ -106,7 +107,9 @@ def _loop_parts(design, plant, delay: int):
         K = control.ss(A, B[:, idx], C, D[:, idx], ctrl.dt, inputs=fb,
                        outputs=list(ctrl.output_labels), states=list(ctrl.state_labels),
                        name=ctrl.name)
-    sp = sensor_plant(plant, fb)
+    aa_hz = getattr(design, "anti_alias_hz", None)  # a SampledDesign's analog filters
+    sp = (sensor_plant(plant, fb) if aa_hz is None
+          else anti_aliased_sensor_plant(plant, K, aa_hz))
     forces = list(ctrl.output_labels)
     fi = [list(sp.input_labels).index(f) for f in forces]
     Ad, Bd, _ = discretise(np.asarray(sp.A, dtype=float), np.asarray(sp.B, dtype=float)[:, fi],
@@ -349,9 +352,11 @@ def disk_margins(design, skew: float = 0.0, omega=None, plant=None,
 
     Parameters
     ----------
-    design : DesignResult or PreviewDesign
+    design : DesignResult, PreviewDesign, SampledDesign ...
         A linear design: a continuous controller, or a discrete one (the loop is then
-        broken in discrete time on the car sampled at its ``dt``, force held).
+        broken in discrete time on the car sampled at its ``dt``, force held; a
+        :class:`~suspctl.implement.SampledDesign`'s own computation delay and
+        anti-aliasing filters are in its loop).
     skew : float
         Skew σ of the disk (0 balanced, 1 sensitivity, -1 complementary sensitivity).
     omega : array_like, optional
@@ -364,7 +369,8 @@ def disk_margins(design, skew: float = 0.0, omega=None, plant=None,
         All-loop gain margin below which the design is flagged [dB].
     delay : int
         Computation delay of a discrete controller [samples]: the force computed at a
-        sample acts ``delay`` samples later (0 for a continuous controller).
+        sample acts ``delay`` samples later (0 for a continuous controller); added to
+        a delay the controller already has (a SampledDesign's).
     static : bool
         Also evaluate the static loop (ω = 0) when ``omega`` starts above it (default);
         False gives the margins over ``omega`` alone, e.g. a band away from a peak at DC.

@@ -137,6 +137,32 @@ def with_output_delay(ctrl_d: control.StateSpace, delay: int) -> control.StateSp
                       outputs=list(ctrl_d.output_labels), states=states, name=ctrl_d.name)
 
 
+def anti_aliased_sensor_plant(plant, ctrl_d, anti_alias_hz) -> control.StateSpace:
+    """The car from the forces to the sensors a discrete controller reads, through the
+    analog first-order anti-aliasing filters on every sensor (none: ``None``); the
+    roads left out.
+
+    Parameters
+    ----------
+    plant : control.StateSpace
+        The continuous car.
+    ctrl_d : control.StateSpace
+        The controller (its inputs the sensors, its outputs the forces).
+    anti_alias_hz : float or None
+        The filters' cut-off [Hz].
+
+    Returns
+    -------
+    control.StateSpace
+        Continuous: inputs the forces, outputs the (filtered) sensors.
+    """
+    sp, A, _B_r, B_u, _C, _D_r, _D_u, Cs, _Dsr, Dsu, _roads, aa = _pieces(
+        plant, ctrl_d, anti_alias_hz)
+    return control.ss(A, B_u, Cs, Dsu, inputs=list(ctrl_d.output_labels),
+                      outputs=list(ctrl_d.input_labels),
+                      states=list(sp.state_labels) + aa, name=f"{sp.name}_sensed")
+
+
 def _pieces(plant, ctrl_d, anti_alias_hz):
     """The continuous car (with its anti-aliasing filters) split by road, force and
     sensor: ``(sp, A, B_r, B_u, C, D_r, D_u, Cs, Dsr, Dsu, road_names, aa_states)``."""
@@ -249,6 +275,11 @@ class SampledDesign:
     def name(self) -> str:
         """``<design>_dt<µs>us_d<delay>`` (the sample time in whole microseconds)."""
         return self.controller.name
+
+    @property
+    def plant(self) -> control.StateSpace:
+        """The continuous car (the design's)."""
+        return self.design.plant
 
     def close(self, plant) -> control.StateSpace:
         """The same sampled controller closed exactly on another car.
