@@ -307,3 +307,68 @@ def test_a_velocity_form_car_has_the_discrete_margins_of_its_displacement_form()
         b = disk_margins(d, delay=delay, plant=velocity).all_loops
         assert b["disk_margin"] == pytest.approx(a["disk_margin"], rel=1e-9)
         assert b["frequency_hz"] == pytest.approx(a["frequency_hz"], abs=1e-9)
+
+
+def _suv_lqr():
+    from cars import suv
+
+    return _lqr(suv(seat=False))
+
+
+@pytest.mark.parametrize("which", ["quarter", "suv"])
+@pytest.mark.parametrize("delay", [0, 1])
+def test_a_sampled_design_has_the_margins_of_its_sampled_state_feedback(which, delay):
+    """A SampledDesign of an LQR is the loop ``K (zI - A_d)⁻¹ B_d z^-delay`` (its delay
+    in its controller): control.disk_margins of that loop built here, on the quarter
+    car and a user's SUV; the same margins as the undelayed SampledDesign given the
+    delay; and, sampled fast, the continuous design's margins."""
+    pytest.importorskip("slycot", reason="control.disk_margins needs slycot for MIMO loops")
+    from suspctl.implement import sampled_design
+
+    lqr = _lqr(QC) if which == "quarter" else _suv_lqr()
+    dt = 2e-3
+    sd = sampled_design(lqr, dt, delay)
+    m = disk_margins(sd)
+    assert m.dt == dt
+    shim = dataclasses.make_dataclass("Shim", ["plant", "dt", "actuators", "gains"])(
+        lqr.plant, dt, lqr.actuators, {"Kx": lqr.gains["K"]})
+    nyquist = np.pi / dt
+    dense = np.union1d(np.linspace(0.0, nyquist, 6001), np.geomspace(1e-3, 10.0, 300))
+    dm, _dgm, _dpm = control.disk_margins(state_feedback_loop(shim, delay), dense)
+    assert m.all_loops["disk_margin"] == pytest.approx(dm, rel=2e-4)
+    given = disk_margins(sampled_design(lqr, dt, 0), delay=delay)
+    assert given.all_loops["disk_margin"] == pytest.approx(m.all_loops["disk_margin"],
+                                                           rel=1e-12)
+    fast = disk_margins(sampled_design(lqr, 1e-5, 0)).all_loops["disk_margin"]
+    assert fast == pytest.approx(disk_margins(lqr).all_loops["disk_margin"], rel=2e-3)
+
+
+@pytest.mark.parametrize("cutoff", [500.0, 100.0])
+def test_a_sampled_designs_anti_aliasing_filters_are_in_its_loop(cutoff):
+    """With analog first-order filters on its sensors, the quarter car's sampled LQR has
+    the margins of ``K c2d(F P_u)``, the filters ``wc / (s + wc)`` and the car cascaded
+    and sampled (zoh) here by python-control; they differ from the unfiltered loop's,
+    and a cut-off far above the loop's band leaves those."""
+    pytest.importorskip("slycot", reason="control.disk_margins needs slycot for MIMO loops")
+    from suspctl.implement import sampled_design
+
+    lqr, dt = _lqr(QC), 1e-3
+    m = disk_margins(sampled_design(lqr, dt, 0, anti_alias_hz=cutoff)).all_loops
+    p = lqr.plant
+    outs = [list(p.output_labels).index(s) for s in lqr.controller.input_labels]
+    fi = [list(p.input_labels).index(a) for a in lqr.actuators]
+    car = control.ss(p.A, np.asarray(p.B)[:, fi], np.asarray(p.C)[outs],
+                     np.asarray(p.D)[np.ix_(outs, fi)])
+    wc, k = 2 * np.pi * cutoff, len(outs)
+    filt = control.ss(-wc * np.eye(k), wc * np.eye(k), np.eye(k), np.zeros((k, k)))
+    gain = -np.asarray(lqr.controller.D)  # u = D y: the loop L = -D P
+    loop = control.ss(np.zeros((0, 0)), np.zeros((0, k)), np.zeros((1, 0)), gain, dt) \
+        * control.c2d(filt * car, dt, "zoh")
+    dense = np.union1d(np.linspace(0.0, np.pi / dt, 6001), np.geomspace(1e-3, 10.0, 300))
+    dense = np.union1d(dense, 2 * np.pi * np.linspace(5.0, 30.0, 10001))  # the wheel hop
+    dm = control.disk_margins(loop, dense)[0]
+    assert m["disk_margin"] == pytest.approx(dm, rel=2e-4)
+    plain = disk_margins(sampled_design(lqr, dt, 0)).all_loops["disk_margin"]
+    assert abs(m["disk_margin"] / plain - 1) > 1e-2
+    far = disk_margins(sampled_design(lqr, dt, 0, anti_alias_hz=5e4)).all_loops
+    assert far["disk_margin"] == pytest.approx(plain, rel=1e-3)
