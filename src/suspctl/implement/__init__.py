@@ -13,6 +13,8 @@ delay, disk margins at the plant input, and export as C source and an FMU.
   with computation delay, closed exactly on the continuous car; stability limit and
   the slowest rate within 5 % of the ideal figures; :func:`sampled_estimated_design`
   (a discrete-time Kalman filter, dlqe, at the sample rate);
+* :mod:`.redesign_rates` -- :func:`slowest_redesigned_rate`: how slowly a design made in
+  discrete time (a preview LQR) may run, redesigned at each rate;
 * :mod:`.margins` -- :func:`disk_margins`: disk margins at the plant input, loop at a
   time and all loops at once (μ by diagonal scaling, checked against
   :func:`control.disk_margins`);
@@ -41,6 +43,7 @@ from .rates import (
     slowest_rate_within,
     stability_limit,
 )
+from .redesign_rates import slowest_redesigned_rate
 from .sampled import (
     METRICS,
     SampledDesign,
@@ -67,4 +70,5 @@ __all__ = ["EstimatedDesign", "RoadModel", "estimated_design", "DEFAULT_NOISE", 
            "DISK_MARGIN_THRESHOLD_DB", "DiskMargins", "disk_margins", "input_loop",
            "c_identifier", "discrete_controller_run", "export_design", "write_c", "write_fmu",
            "hinf_on_sensors", "estimator_model", "sampled_estimated_design",
-           "DEFAULT_PREVIEW_ERROR", "EstimatedPreviewDesign", "estimated_preview_design"]
+           "DEFAULT_PREVIEW_ERROR", "EstimatedPreviewDesign", "estimated_preview_design",
+           "slowest_redesigned_rate"]
