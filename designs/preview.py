@@ -36,6 +36,7 @@ from __future__ import annotations
 
 import itertools
 
+import control
 import numpy as np
 
 from suspctl import presets, roads, simulate
@@ -51,6 +52,7 @@ from suspctl.implement import (
     estimated_preview_design,
     input_loop,
     sensor_set,
+    slowest_redesigned_rate,
 )
 from suspctl.model import car_model
 from suspctl.nonlinear import Limits, Stop
@@ -95,6 +97,15 @@ DELAY = 1  # samples of computation delay in the implementation section
 ESTIMATOR_SETS = ("body_acc+travel", "accelerometers", "all")
 #: the set of the ``<car>.<design>.estimated_rms_heave_acc`` ids
 ESTIMATED_SET = "body_acc+travel"
+#: the rate grid of the redesigns, from the study's rate down: dt = RATE_BASE / D for
+#: every whole D from the study's rate's (16 quarter, 8 full car) down to 2 (RATE_BASE the
+#: full car's wheelbase delay, which its wheelbase preview needs a whole number of
+#: samples of; 12.5 Hz the slowest)
+RATE_BASE = 0.16
+#: the figures no redesign may worsen by more than RATE_TOLERANCE against the study's
+#: design (larger is worse for each)
+RATE_FIGURES = ("rms_heave_acc", "peak_travel", "peak_force", "peak_tyre_load_ratio")
+RATE_TOLERANCE = 0.05
 
 
 def weights(label: str, comfort: float = 1.0) -> dict:
@@ -117,6 +128,12 @@ def setup(label: str, fast: bool) -> dict:
     duration = {"bump": 2.0, "pothole": 2.0, "rough": 4.0 if fast else 10.0}
     return {"params": params, "model": car_model(params), "dt": dt, "road_kw": kw,
             "duration": duration, "substeps": round(dt / PLANT_STEP), "fast": fast}
+
+
+def at_rate(s: dict, dt: float) -> dict:
+    """The set-up ``s`` with the controllers at ``dt`` [s] (the car still integrated at
+    steps of at most :data:`PLANT_STEP`)."""
+    return {**s, "dt": dt, "substeps": max(1, int(np.ceil(dt / PLANT_STEP - 1e-9)))}
 
 
 def build(label: str, s: dict, name: str, scale: float):
@@ -396,6 +413,99 @@ def add_implementation(rep, label, s, ds, ideal_rms) -> None:
                  "to Nyquist: " + "; ".join(f"{v[0]} {away_text(v[3])}" for v in static)
                  + ".")
     add_estimation(rep, label, s, ds, ideal_rms)
+    add_rates(rep, label, s, ds)
+
+
+def stable_with_delay(design, delay: int) -> bool:
+    """The discrete loop of ``design`` with ``delay`` samples of computation delay has
+    every pole inside the unit circle."""
+    L = input_loop(design, delay=delay)
+    loop = control.feedback(L, np.eye(L.ninputs))
+    return bool(np.abs(np.linalg.eigvals(np.asarray(loop.A))).max() < 1.0)
+
+
+def rate_figures(label, s, name, scale, delay: int = 0):
+    """``(build, evaluate)`` of one family member for
+    :func:`suspctl.implement.slowest_redesigned_rate`: the member redesigned at ``dt``
+    (same weights), and its :data:`RATE_FIGURES` on the rough road with ``delay``
+    samples of computation delay (an unstable delayed loop raises)."""
+    def make(dt):
+        return build(label, at_rate(s, dt), name, scale)
+
+    def evaluate(d):
+        if delay and not stable_with_delay(d, delay):
+            raise UnstableSystemError(f"{name} at {1 / d.dt:g} Hz with {delay} sample(s) of "
+                                      "delay")
+        res, R, _t = run(at_rate(s, d.dt), d, "rough", delay=delay)
+        v = metrics(res, R, s["params"])
+        return {k: v[k] for k in RATE_FIGURES}
+    return make, evaluate
+
+
+def stop_words(result) -> str:
+    """What ended a redesign walk, in words."""
+    st = result["stopped_by"]
+    if st["reason"] == "end of grid":
+        return "the end of the grid"
+    rate = f"{1 / st['dt_s']:.4g} Hz"
+    if st["reason"] == "worse":
+        return f"{st['figure']} {st['excess']:.1%} worse at {rate}"
+    if st["reason"] == "unstable":
+        return f"unstable at {rate}"
+    return f"the design refuses {rate} ({st['message'].split(';')[0]})"
+
+
+def add_rates(rep, label, s, ds) -> None:
+    """How slowly each linear design may run: redesigned (same weights) at every rate of
+    the grid, with and without :data:`DELAY` samples of delay; ids
+    ``<car>.<design>.slowest_rate_hz`` and ``<car>.<design>.delayed_slowest_rate_hz``."""
+    first = round(RATE_BASE / s["dt"])
+    assert abs(RATE_BASE / first / s["dt"] - 1) < 1e-9, "the study's rate is on the grid"
+    dts = [RATE_BASE / D for D in range(first, 1, -1)]
+    rows = []
+    for name in LINEAR:
+        if name not in ds:
+            continue
+        d, tuned = ds[name]
+        evaluate = rate_figures(label, s, name, tuned.scale)[1]
+        reference = evaluate(d)  # the study's design at its rate: the ideal figures
+        cells = [name]
+        for delay, key in ((0, "slowest_rate_hz"), (DELAY, "delayed_slowest_rate_hz")):
+            mk, ev = rate_figures(label, s, name, tuned.scale, delay)
+            r = slowest_redesigned_rate(mk, ev, dts, reference, RATE_TOLERANCE)
+            edge = ""
+            if r["dt_s"] == dts[0] and r["stopped_by"]["dt_s"] is not None:
+                edge = (f"; the study's rate, the grid's first: the slowest rate within lies "
+                        f"between it and {1 / r['stopped_by']['dt_s']:.4g} Hz")
+            if r["rate_hz"] is not None:
+                rep.compare(f"{label}.{name}.{key}",
+                            f"{label} car, {name} redesigned at each rate, {delay} sample(s) "
+                            f"of delay: slowest rate no figure {RATE_TOLERANCE:.0%} worse "
+                            "than the study's design", "Hz", r["rate_hz"], None,
+                            note=f"stopped by: {stop_words(r)}{edge}")
+            cells += [f"{r['rate_hz']:.4g}" if r["rate_hz"] else "none (already at the "
+                      "study's rate)", stop_words(r)]
+        rows.append(cells)
+    rep.table(["design", "slowest rate within [Hz]", "stopped by",
+               f"with {DELAY} sample of delay: slowest rate [Hz]", "stopped by"], rows,
+              caption=f"{label} car, how slowly each linear design may run: a design made in "
+                      "discrete time has no continuous law to sample, so at each rate it is "
+                      "redesigned with the same weights (suspctl.implement."
+                      "slowest_redesigned_rate), from the study's rate down: "
+                      + ", ".join(f"{1 / dt:.4g}" for dt in dts)
+                      + f" Hz (dt = {RATE_BASE:g} s / D, D whole: the wheelbase preview needs "
+                      "its delay in whole samples). The slowest rate is the last down to "
+                      f"which no figure ({', '.join(RATE_FIGURES)}, rough road; larger is "
+                      f"worse for each) is more than {RATE_TOLERANCE:.0%} worse than the "
+                      f"study's design at its {1 / s['dt']:g} Hz without delay; 'stopped "
+                      "by' is what happened at the next rate. With the delay the same "
+                      "gains run one sample late (none: already worse at the study's rate, "
+                      "as the delay's loss above says). Faster rates are not tried: with "
+                      "the same weights they are other designs, not the study's design run "
+                      "faster. The preview "
+                      "LQR refuses a rate with fewer than four samples per period "
+                      "of the car's fastest "
+                      "mode.")
 
 
 def add_estimation(rep, label, s, ds, ideal_rms) -> None:

@@ -1487,7 +1487,7 @@ def _pv_design(ctx, label, design):
                       lambda: ctx.module.build(label, s, design, scale))
 
 
-def _pv_run(ctx, label, road_name, design, delay: int = 0, sensors=None):
+def _pv_run(ctx, label, road_name, design, delay: int = 0, sensors=None, dt=None):
     """Second routes per design, at the car's integration steps: passive by
     control.forced_response; the discrete LQR and preview LQR as full augmented-state
     feedback at the samples on a plant discretised here at the finer step (scipy expm);
@@ -1496,9 +1496,11 @@ def _pv_run(ctx, label, road_name, design, delay: int = 0, sensors=None):
 
     def build():
         s = _pv_setup(ctx, label)
-        dt, sub = s["dt"], s["substeps"]
-        h = dt / sub
-        t = np.arange(round(s["duration"][road_name] / dt) + 1) * dt
+        if dt is not None:  # the design redesigned at another rate (same weights)
+            s = ctx.module.at_rate(s, dt)
+        dt_, sub = s["dt"], s["substeps"]
+        h = dt_ / sub
+        t = np.arange(round(s["duration"][road_name] / dt_) + 1) * dt_
         Rf, names = _pv_roads(ctx, label, road_name, t, s)
         T = t.size
         nf = (T - 1) * sub + 1
@@ -1516,6 +1518,9 @@ def _pv_run(ctx, label, road_name, design, delay: int = 0, sensors=None):
                 res.output_names.index("heave_acc"), 1:]
         else:
             d = _pv_design(ctx, label, design)
+            if dt is not None:
+                d = ctx.module.build(label, s, design,
+                                     ctx.value(f"{label}.{design}.limit_scale"))
             pm = d.model
             if pm.mode == "wheelbase":  # the rear roads: the front ones D samples later
                 D = d.info["delay_samples"] * sub
@@ -1530,7 +1535,7 @@ def _pv_run(ctx, label, road_name, design, delay: int = 0, sensors=None):
             out = _preview_by_hand(p, d, names, Rf, sub, T, delay, names_s)
         return _pv_metrics(ctx, s["params"], out, Rf[:, :nf], h)
 
-    return ctx.cached(("pv_run", label, road_name, design, delay, sensors), build)
+    return ctx.cached(("pv_run", label, road_name, design, delay, sensors, dt), build)
 
 
 def _preview_by_hand(p, d, names, Rf, sub, T, delay: int = 0, sensors=None) -> dict:
@@ -1599,6 +1604,43 @@ def _pv_delayed(ctx, fig):
     augmented-state feedback by hand, each force acting DELAY samples late."""
     label, design = fig["id"].split(".")[:2]
     return _pv_run(ctx, label, "rough", design, ctx.module.DELAY)["rms_heave_acc"]
+
+
+#: the redesign walk the study states: dt = 0.16 s / D for whole D from the study's rate
+#: down to D = 2; no figure of these more than 5 % above the study's design (typed here)
+_PV_RATE_BASE, _PV_RATE_TOL = 0.16, 0.05
+_PV_RATE_FIGURES = ("rms_heave_acc", "peak_travel", "peak_force", "peak_tyre_load_ratio")
+
+
+def _pv_slowest(ctx, fig):
+    """The slowest rate of the walk, done here: the design rebuilt at each rate (same
+    weights), its figures by the augmented-state feedback by hand on the plant
+    discretised here and the roads typed here, against the study's design's; with the
+    delay, its loop's poles (the state feedback sampled here, a shift register for the
+    delay) must be inside the unit circle."""
+    label, design, key = fig["id"].split(".")
+    delay = ctx.module.DELAY if key.startswith("delayed") else 0
+    s = _pv_setup(ctx, label)
+    ref = _pv_run(ctx, label, "rough", design)
+    slowest = None
+    for D in range(round(_PV_RATE_BASE / s["dt"]), 1, -1):
+        dt = _PV_RATE_BASE / D
+        try:
+            d = ctx.module.build(label, ctx.module.at_rate(s, dt), design,
+                                 ctx.value(f"{label}.{design}.limit_scale"))
+        except ValueError:  # the design refuses the rate
+            break
+        if delay:
+            L = _impl.state_feedback_loop(d, delay)
+            cl = control.feedback(L, np.eye(L.ninputs))
+            if np.abs(np.linalg.eigvals(np.asarray(cl.A))).max() >= 1:
+                break
+        f = _pv_run(ctx, label, "rough", design, delay, dt=dt)
+        if any(f[k] > (1 + _PV_RATE_TOL) * ref[k] for k in _PV_RATE_FIGURES if ref[k] > 0):
+            break
+        slowest = 1 / dt
+    assert slowest is not None, "not within even at the study's rate"
+    return slowest
 
 
 #: the sensor kinds of the study's sensor set at every corner, typed here
@@ -1696,6 +1738,11 @@ ROUTES: list[Route] = [
           "at 20 m/s, expm, scipy's DARE) on the study's sensor set, the sensors read "
           "from the car's state, on a plant discretised here and roads typed here",
           _pv_estimated, rtol=1e-6, atol=1e-9),
+    Route(("preview:*.slowest_rate_hz", "preview:*.delayed_slowest_rate_hz"),
+          "the redesign walk done here: each rate's design (same weights) run by "
+          "augmented-state feedback by hand on a plant discretised here (scipy expm) and "
+          "roads typed here, no figure 5 % above the study's design's; with the delay, "
+          "the sampled loop's poles inside the unit circle", _pv_slowest, rtol=1e-12),
     Route(("preview:*.disk_margin_db", "preview:*.delayed_disk_margin_db"),
           "control.disk_margins (slycot's mu bound, ab13md) of K_x (zI - A_d)^-1 B_d z^-d "
           "built here from the design's state gain and the car sampled by scipy expm, on a "
