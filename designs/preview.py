@@ -29,7 +29,10 @@ with that delay (the same gains).  Ids ``<car>.<design>.disk_margin_db``,
 ``preview``, ``wheelbase_preview``}; then the same designs fed by a discrete Kalman
 filter on a car's sensors (:func:`suspctl.implement.estimated_preview_design`), the
 previewed road a known input: ``<car>.<design>.estimated_rms_heave_acc`` [m/s²] on
-:data:`ESTIMATED_SET`.
+:data:`ESTIMATED_SET`; and how slowly each may run, redesigned with the same weights at
+each rate from the study's down (:func:`suspctl.implement.slowest_redesigned_rate`):
+``<car>.<design>.slowest_rate_hz`` and, where the delayed design is within at all,
+``<car>.<design>.delayed_slowest_rate_hz`` [Hz].
 """
 
 from __future__ import annotations
