@@ -224,7 +224,7 @@ def _cmd_export(args) -> int:
     check_out_dir(args.out)  # before anything heavy is imported or built (minutes)
     (study,) = select_studies(find_studies(args.designs), [args.study])
     from .errors import CompilerNotFoundError, ExportError, SampleTimeError
-    from .implement.export import c_identifier, export_design
+    from .implement.export import c_identifier, delayed_discrete_design, export_design
     from .implement.sampled import sampled_design
     from .report.runner import load_study
 
@@ -240,15 +240,25 @@ def _cmd_export(args) -> int:
     if args.design not in designs:
         raise UnknownNameError(f"study {args.study!r} has no design {args.design!r}; its "
                                f"designs: {', '.join(designs)}")
+    design = designs[args.design]
+    ctrl = getattr(design, "controller", None)
     try:
-        sampled = sampled_design(designs[args.design], args.dt, args.delay)
+        if getattr(ctrl, "isdtime", lambda strict: False)(strict=True):
+            # made in discrete time: exported at its own rate, not resampled
+            if abs(args.dt - float(ctrl.dt)) > 1e-9 * float(ctrl.dt):
+                raise SampleTimeError(
+                    f"{args.design} is made in discrete time at dt = {float(ctrl.dt):g} s; "
+                    f"give --dt {float(ctrl.dt):g} (at another rate it is another design)")
+            sampled = delayed_discrete_design(design, args.delay)
+        else:
+            sampled = sampled_design(design, args.dt, args.delay)
         out = export_design(sampled, args.out, name=c_identifier(args.design))
     except (SampleTimeError, ExportError, CompilerNotFoundError) as err:
         print(f"suspctl: {err}", file=sys.stderr)
         return 2
     print(f"{args.study} {args.design}: dt = {sampled.dt:g} s ({1 / sampled.dt:g} Hz), "
           f"{sampled.delay} sample(s) of delay, {sampled.controller.nstates} states")
-    print("inputs (sensors):")
+    print("inputs (sensors, then any road channels):")
     for name, u in out["inputs"]:
         print(f"  {name:<24} [{u}]")
     print("outputs (forces):")

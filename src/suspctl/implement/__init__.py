@@ -27,7 +27,15 @@ delay, disk margins at the plant input, and export as C source and an FMU.
 """
 
 from .estimator import EstimatedDesign, RoadModel, estimated_design, estimator_model
-from .export import c_identifier, discrete_controller_run, export_design, write_c, write_fmu
+from .export import (
+    DelayedDiscreteDesign,
+    c_identifier,
+    delayed_discrete_design,
+    discrete_controller_run,
+    export_design,
+    write_c,
+    write_fmu,
+)
 from .margins import DISK_MARGIN_THRESHOLD_DB, DiskMargins, disk_margins, input_loop
 from .output_feedback import hinf_on_sensors
 from .preview_estimated import (
@@ -71,4 +79,4 @@ __all__ = ["EstimatedDesign", "RoadModel", "estimated_design", "DEFAULT_NOISE", 
            "c_identifier", "discrete_controller_run", "export_design", "write_c", "write_fmu",
            "hinf_on_sensors", "estimator_model", "sampled_estimated_design",
            "DEFAULT_PREVIEW_ERROR", "EstimatedPreviewDesign", "estimated_preview_design",
-           "slowest_redesigned_rate"]
+           "slowest_redesigned_rate", "DelayedDiscreteDesign", "delayed_discrete_design"]

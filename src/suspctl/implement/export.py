@@ -33,6 +33,7 @@ import subprocess
 import tempfile
 import uuid
 import zipfile
+from dataclasses import dataclass
 from pathlib import Path
 from typing import NamedTuple
 from xml.sax.saxutils import quoteattr
@@ -40,13 +41,13 @@ from xml.sax.saxutils import quoteattr
 import control
 import numpy as np
 
-from ..errors import CompilerNotFoundError, ExportError
+from ..errors import CompilerNotFoundError, ExportError, SampleTimeError
 from ..signals import unit
 from .sampled import SampledDesign
 from .sensors import SENSOR_KINDS
 
 __all__ = ["c_identifier", "write_c", "write_fmu", "export_design", "find_compiler",
-           "discrete_controller_run"]
+           "discrete_controller_run", "DelayedDiscreteDesign", "delayed_discrete_design"]
 
 _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
 
@@ -133,6 +134,78 @@ def _write_atomic(path: Path, text: str | bytes) -> None:
         raise ExportError(f"cannot write {str(path)!r}: {err}") from err
 
 
+@dataclass(frozen=True)
+class DelayedDiscreteDesign:
+    """A design made in discrete time with a computation delay on its outputs, as
+    :func:`export_design` exports it (:func:`delayed_discrete_design`).
+
+    Attributes
+    ----------
+    design : object
+        The design (its ``controller`` discrete at its sample time).
+    delay : int
+        Computation delay [samples].
+    controller : control.StateSpace
+        The design's controller with ``delay`` shift registers on its outputs.
+    """
+
+    design: object
+    delay: int
+    controller: control.StateSpace
+
+    @property
+    def dt(self) -> float:
+        """Sample time [s]."""
+        return float(self.controller.dt)
+
+    @property
+    def name(self) -> str:
+        """The design's name."""
+        return getattr(self.design, "name", self.controller.name)
+
+
+def delayed_discrete_design(design, delay: int = 0) -> DelayedDiscreteDesign:
+    """A design made in discrete time (a preview design, an estimated preview design)
+    with ``delay`` samples of computation delay, for :func:`export_design`: the same
+    gains, the force computed at a sample acting ``delay`` samples later.
+
+    Parameters
+    ----------
+    design : object
+        Its ``controller`` a discrete ``control.StateSpace`` with its sample time.
+    delay : int
+        Computation delay [samples], a whole number >= 0.
+
+    Returns
+    -------
+    DelayedDiscreteDesign
+
+    Raises
+    ------
+    TypeError
+        A design whose controller is not discrete with a sample time (sample a
+        continuous one with :func:`~suspctl.implement.sampled_design`).
+    SampleTimeError
+        A delay that is no whole number of samples >= 0, or any delay on an estimated
+        preview design (its filter would not know it).
+    """
+    from .preview_estimated import EstimatedPreviewDesign
+    from .sampled import with_output_delay
+
+    if isinstance(design, EstimatedPreviewDesign) and delay:
+        raise SampleTimeError(
+            f"{design.name}: its Kalman filter predicts with the force it computes, so a "
+            f"delay of {delay!r} sample(s) after it would mislead the filter; export it "
+            "with --delay 0 (a filter that knows the delay is not offered)")
+    ctrl = getattr(design, "controller", None)
+    if not (isinstance(ctrl, control.StateSpace) and ctrl.isdtime(strict=True)
+            and ctrl.dt is not True):
+        raise TypeError(f"{type(design).__name__} {getattr(design, 'name', '')!r} has no "
+                        "discrete controller with a sample time: sample a continuous design "
+                        "with suspctl.implement.sampled_design(design, dt, delay)")
+    return DelayedDiscreteDesign(design, int(delay), with_output_delay(ctrl, delay))
+
+
 class _Exported(NamedTuple):
     """What the C comments and the FMU's description say of the exported controller."""
 
@@ -147,6 +220,9 @@ def _exported(sampled) -> _Exported:
     an estimated preview design: its ``controller`` discrete at its sample time)."""
     if isinstance(sampled, SampledDesign):
         return _Exported(sampled.design.name, sampled.dt, sampled.delay, sampled.method)
+    if isinstance(sampled, DelayedDiscreteDesign):
+        return _Exported(sampled.name, sampled.dt, sampled.delay,
+                         "none (designed in discrete time)")
     ctrl = getattr(sampled, "controller", None)
     if isinstance(ctrl, control.StateSpace) and ctrl.isdtime(strict=True) \
             and ctrl.dt is not True:
