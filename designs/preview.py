@@ -32,7 +32,8 @@ previewed road a known input: ``<car>.<design>.estimated_rms_heave_acc`` [m/s²]
 :data:`ESTIMATED_SET`; and how slowly each may run, redesigned with the same weights at
 each rate from the study's down (:func:`suspctl.implement.slowest_redesigned_rate`):
 ``<car>.<design>.slowest_rate_hz`` and, where the delayed design is within at all,
-``<car>.<design>.delayed_slowest_rate_hz`` [Hz].
+``<car>.<design>.delayed_slowest_rate_hz`` [Hz].  :func:`export_designs` hands the
+linear designs (and their estimated versions) to ``suspctl export`` at their own rate.
 """
 
 from __future__ import annotations
@@ -191,18 +192,57 @@ def limit_check(v: dict) -> LimitCheck:
     return LimitCheck(pt, pr, pf, v["rms_heave_acc"], not failing, failing, worst)
 
 
+def tune_family(label: str, s: dict, name: str):
+    """One active family tuned to :data:`LIMITS` on :data:`TUNING_ROAD`: the tuning
+    (its ``design.design`` the member kept)."""
+    grid, refine = (5, 3) if s["fast"] else (9, 6)
+    return tune_to_limits(lambda c: Member(build(label, s, name, c)), OnTuningRoad(s), None,
+                          {}, bounds=BOUNDS, grid=grid, refine=refine,
+                          no_design=(InfeasibleDesignError,))
+
+
 def tuned_designs(label: str, s: dict) -> dict:
     """``{design: (object, tuned or None)}``: passive (None, not tuned) and every active
     family tuned to :data:`LIMITS` on :data:`TUNING_ROAD`."""
     out = {"passive": (None, None)}
-    grid, refine = (5, 3) if s["fast"] else (9, 6)
     for name in ACTIVE:
         if name == "wheelbase_preview" and label == "quarter":
             continue
-        tuned = tune_to_limits(lambda c, name=name: Member(build(label, s, name, c)),
-                               OnTuningRoad(s), None, {}, bounds=BOUNDS, grid=grid,
-                               refine=refine, no_design=(InfeasibleDesignError,))
+        tuned = tune_family(label, s, name)
         out[name] = (tuned.design.design, tuned)
+    return out
+
+
+def export_designs(fast: bool = False, names=None) -> dict:
+    """The hook of ``suspctl export``: each car's linear designs by their results name,
+    ``<car>.<design>`` (``quarter.preview``, ``full.wheelbase_preview`` ...), tuned as
+    :func:`main` tunes them, and each fed by its Kalman filter on :data:`ESTIMATED_SET`,
+    ``<car>.<design>.estimated``.  They are made in discrete time: ``suspctl export``
+    takes them at their own sample time (10 ms quarter, 20 ms full car).
+
+    ``names`` (optional) limits the work to those designs; an unknown one raises
+    UnknownNameError listing the valid ones."""
+    from suspctl.errors import unknown
+
+    cars = {"quarter": [n for n in LINEAR if n != "wheelbase_preview"], "full": list(LINEAR)}
+    valid = [f"{label}.{n}{sfx}" for label, ns in cars.items() for n in ns
+             for sfx in ("", ".estimated")]
+    for n in names or ():
+        if n not in valid:
+            raise unknown("design", n, valid)
+    out = {}
+    for label, family in cars.items():
+        s = None
+        for name in family:
+            want = [f"{label}.{name}{sfx}" for sfx in ("", ".estimated")
+                    if names is None or f"{label}.{name}{sfx}" in names]
+            if not want:
+                continue
+            s = s or setup(label, fast)
+            d = tune_family(label, s, name).design.design
+            for key in want:
+                out[key] = (d if not key.endswith(".estimated") else
+                            estimated_preview_design(d, sensor_set(d.plant, ESTIMATED_SET)))
     return out
 
 
