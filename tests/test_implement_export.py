@@ -216,3 +216,43 @@ def test_cli_exports_the_comparisons_quarter_car_lqr(tmp_path, capsys):
         cli(["export", "comparison", "lqr.quarter", "--dt", "-1", "--out", str(tmp_path),
              "--fast"])
     assert info.value.code == 2
+
+
+def test_a_discrete_design_exports_with_its_delay_in_the_state(tmp_path):
+    """delayed_discrete_design: the same gains acting ``delay`` samples late (suspctl's
+    run of the export shifted by a sample); refused for a continuous design, a bad
+    delay, and any delay on an estimated preview design (its filter would not know)."""
+    from suspctl.errors import SampleTimeError
+    from suspctl.implement import delayed_discrete_design
+
+    sd = _designs()["preview_est"]
+    ideal = sd.ideal
+    y = np.random.default_rng(3).normal(size=(ideal.controller.ninputs, 40))
+    now = discrete_controller_run(delayed_discrete_design(ideal, 0), y)
+    late = delayed_discrete_design(ideal, 2)
+    assert late.dt == ideal.dt and late.name == ideal.name
+    np.testing.assert_allclose(discrete_controller_run(late, y)[:, 2:], now[:, :-2],
+                               atol=1e-12 * np.abs(now).max())
+    assert not np.any(discrete_controller_run(late, y)[:, :2])
+    h, _c = write_c(late, tmp_path, name="late")
+    assert "computation delay 2 sample" in h.read_text()
+    with pytest.raises(SampleTimeError, match="filter"):
+        delayed_discrete_design(sd, 1)
+    with pytest.raises(SampleTimeError, match="whole number"):
+        delayed_discrete_design(ideal, -1)
+    with pytest.raises(TypeError, match="sampled_design"):
+        delayed_discrete_design(_designs()["lqr"].design, 0)
+
+
+@needs_cc
+def test_cli_exports_the_preview_studys_estimated_design_at_its_own_rate(tmp_path, capsys):
+    assert cli(["export", "preview", "quarter.preview.estimated", "--dt", "0.01",
+                "--out", str(tmp_path), "--fast"]) == 0
+    out = capsys.readouterr().out
+    assert "body_acc" in out and "preview_road" in out and "[N]" in out
+    for ext in ("c", "h", "fmu"):
+        assert (tmp_path / f"quarter_preview_estimated.{ext}").is_file()
+    # another rate is another design: refused with the design's own
+    assert cli(["export", "preview", "quarter.lqr", "--dt", "0.02", "--out", str(tmp_path),
+                "--fast"]) == 2
+    assert "give --dt 0.01" in capsys.readouterr().err
