@@ -339,6 +339,13 @@ def test_a_sampled_design_has_the_margins_of_its_sampled_state_feedback(which, d
     given = disk_margins(sampled_design(lqr, dt, 0), delay=delay)
     assert given.all_loops["disk_margin"] == pytest.approx(m.all_loops["disk_margin"],
                                                            rel=1e-12)
+    assert m.delay == given.delay == delay  # the loop's delay, the design's own counted
+    # its own delay and one more given: the loop with both
+    more = disk_margins(sd, delay=1)
+    assert more.delay == delay + 1
+    both = disk_margins(sampled_design(lqr, dt, 0), delay=delay + 1)
+    assert more.all_loops["disk_margin"] == pytest.approx(both.all_loops["disk_margin"],
+                                                          rel=1e-12)
     fast = disk_margins(sampled_design(lqr, 1e-5, 0)).all_loops["disk_margin"]
     assert fast == pytest.approx(disk_margins(lqr).all_loops["disk_margin"], rel=2e-3)
 

@@ -425,12 +425,13 @@ def disk_margins(design, skew: float = 0.0, omega=None, plant=None,
                     "classical_phase_margin_deg": (float(pm) if np.isfinite(pm) or np.isnan(pm)
                                                    else float("inf"))}
     name = getattr(design, "name", "design")
+    total = int(delay) + int(getattr(design, "delay", 0) or 0)  # with a SampledDesign's own
     L = _input_loop(sp, ctrl, name)
     if dt:  # a delay can destabilise a discrete loop: no margin then
         car = design.plant if plant is None else plant
         require_stable_modulo(
             control.feedback(L, np.eye(L.ninputs)).A, silent_integrators(car),
-            f"loop of {name!r} at dt = {dt:g} s with {delay} sample(s) of computation delay "
+            f"loop of {name!r} at dt = {dt:g} s with {total} sample(s) of computation delay "
             "(it has no margin: sample faster, or design for the delay)", dt)
     peak, w_peak = _refined_peak(L, omega, skew, static=static)
     alpha = 1.0 / peak
@@ -438,7 +439,7 @@ def disk_margins(design, skew: float = 0.0, omega=None, plant=None,
     return DiskMargins(name, float(skew), loops,
                        {"disk_margin": float(alpha), "gain_margin_db": gm,
                         "phase_margin_deg": pm, "frequency_hz": float(w_peak / (2 * np.pi))},
-                       threshold_db, omega, dt, int(delay))
+                       threshold_db, omega, dt, total)
 
 
 def _loop_response(L, omega) -> np.ndarray:

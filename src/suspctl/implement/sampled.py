@@ -26,6 +26,7 @@ goes unstable, and
 
 from __future__ import annotations
 
+import re
 import time
 from dataclasses import dataclass, field
 
@@ -122,7 +123,10 @@ def with_output_delay(ctrl_d: control.StateSpace, delay: int) -> control.StateSp
         A, B, C = np.zeros((0, 0)), np.zeros((0, ctrl_d.ninputs)), np.zeros((ctrl_d.noutputs, 0))
     states = list(ctrl_d.state_labels)
     m = ctrl_d.noutputs
-    for j in range(delay):
+    # a controller with a delay already (a SampledDesign's) continues its stage numbers
+    stages = [int(mt.group(1)) for st in states if (mt := re.match(r"delay(\d+)_", st))]
+    first = max(stages, default=0)
+    for j in range(first, first + delay):
         # shift register: q_j(k+1) = (output of the stage before)(k); the force is the last
         n = A.shape[0]
         A2 = np.zeros((n + m, n + m))
