@@ -172,3 +172,22 @@ def test_hinf_output_feedback_on_the_same_sensors():
     assert full_information.gamma_achieved <= d.gamma_achieved * (1 + 1e-3)
     with pytest.raises(InvalidNoiseError):
         hinf_on_sensors(pv, ["body_acc"], ["road_vel"], perf, noise=-1.0)
+
+
+def test_a_discrete_controller_is_refused_with_the_way_to_estimate_it():
+    """A sampled or preview design's controller is discrete: the continuous filter would
+    read it as continuous (a regression once SampledDesign gained a plant)."""
+    from suspctl.design.preview import preview_lqr_design
+    from suspctl.implement import sampled_design, sampled_estimated_design
+
+    model = car_model(QC)
+    lqr = lqr_design(model.plant, rules.bryson_weights(model, 0.08, comfort=1.0),
+                     force_weight=1 / 2500.0**2)
+    names = sensor_set(lqr.plant, "body_acc+travel")
+    for d in (sampled_design(lqr, 1e-3, 0), sampled_design(lqr, 1e-3, 1),
+              preview_lqr_design(model, {"heave_acc": 1.0, "travel": 1e3}, 1e-6, 0.01,
+                                 preview_time=0.1)):
+        with pytest.raises(TypeError, match="discrete controller"):
+            estimated_design(d, names)
+        with pytest.raises(TypeError, match="discrete controller"):
+            sampled_estimated_design(d, names, 1e-3)

@@ -303,6 +303,11 @@ def estimator_model(design, sensors, noise=None, road_model: RoadModel | None = 
     if ctrl.ninputs == 0:
         raise TypeError(f"design {getattr(design, 'name', '?')!r} has no sensors (a passive "
                         "car): nothing to estimate")
+    if ctrl.isdtime(strict=True) or ctrl.dt is True:
+        raise TypeError(f"design {getattr(design, 'name', '?')!r} has a discrete controller: "
+                        "estimate the continuous design and sample it "
+                        "(sampled_estimated_design(design, sensors, dt)), or, for a preview "
+                        "design, use estimated_preview_design")
     road_model = RoadModel() if road_model is None else road_model
     if not isinstance(road_model, RoadModel):
         raise TypeError(f"road_model must be a RoadModel, got {type(road_model).__name__}")
