@@ -1618,6 +1618,8 @@ def _pv_slowest(ctx, fig):
     discretised here and the roads typed here, against the study's design's; with the
     delay, its loop's poles (the state feedback sampled here, a shift register for the
     delay) must be inside the unit circle."""
+    from suspctl.errors import SampleTimeError
+
     label, design, key = fig["id"].split(".")
     delay = ctx.module.DELAY if key.startswith("delayed") else 0
     s = _pv_setup(ctx, label)
@@ -1628,7 +1630,7 @@ def _pv_slowest(ctx, fig):
         try:
             d = ctx.module.build(label, ctx.module.at_rate(s, dt), design,
                                  ctx.value(f"{label}.{design}.limit_scale"))
-        except ValueError:  # the design refuses the rate
+        except SampleTimeError:  # the design refuses the rate
             break
         if delay:
             L = _impl.state_feedback_loop(d, delay)

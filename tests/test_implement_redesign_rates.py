@@ -4,7 +4,7 @@ are known functions of the sample time, and on a preview LQR of a user's SUV."""
 import numpy as np
 import pytest
 
-from suspctl.errors import InfeasibleDesignError, UnstableSystemError
+from suspctl.errors import InfeasibleDesignError, SampleTimeError, UnstableSystemError
 from suspctl.implement import slowest_redesigned_rate
 
 DTS = [0.01, 0.02, 0.03, 0.04, 0.05]
@@ -13,7 +13,7 @@ DTS = [0.01, 0.02, 0.03, 0.04, 0.05]
 def _walk(figure, refuse_from=None, unstable_from=None, tol=0.05):
     def build(dt):
         if refuse_from is not None and dt >= refuse_from:
-            raise ValueError(f"dt = {dt:g} s cannot resolve the mode")
+            raise SampleTimeError(f"dt = {dt:g} s cannot resolve the mode")
         return dt
 
     def evaluate(dt):
@@ -60,7 +60,23 @@ def test_bad_grids_and_tolerances_are_refused():
         with pytest.raises(ValueError, match="tolerance"):
             slowest_redesigned_rate(lambda dt: dt, lambda d: {}, DTS, {}, tol)
     with pytest.raises(ZeroDivisionError):  # an error that is no refusal is not swallowed
-        slowest_redesigned_rate(lambda dt: 1 / 0, lambda d: {}, DTS, {})
+        slowest_redesigned_rate(lambda dt: 1 / 0, lambda d: {}, DTS, {"a": 1.0})
+
+
+def test_a_fault_is_not_a_result():
+    """A bare ValueError in build (a shape bug, not the design's refusal), a figure that
+    is missing or not finite, and a reference that is empty, negative or not finite are
+    errors, not a slowest rate."""
+    def shape_bug(dt):
+        raise ValueError("matmul: Input operand 1 has a mismatch")
+    with pytest.raises(ValueError, match="matmul"):
+        slowest_redesigned_rate(shape_bug, lambda d: {"a": 1.0}, DTS, {"a": 1.0})
+    for figures in ({"a": float("nan")}, {"b": 1.0}):
+        with pytest.raises(ValueError, match="finite"):
+            slowest_redesigned_rate(lambda dt: dt, lambda d, f=figures: f, DTS, {"a": 1.0})
+    for ref in ({}, {"a": -1.0}, {"a": float("nan")}, {"a": float("inf")}):
+        with pytest.raises(ValueError, match="reference"):
+            slowest_redesigned_rate(lambda dt: dt, lambda d: {"a": 1.0}, DTS, ref)
 
 
 def test_a_preview_lqr_of_a_users_suv_is_refused_below_four_samples_per_mode():

@@ -24,14 +24,16 @@ import numpy as np
 
 from ..errors import (
     InfeasibleDesignError,
+    SampleTimeError,
     SimulationDivergedError,
     UnstableSystemError,
 )
 
 __all__ = ["slowest_redesigned_rate", "REFUSED", "UNSTABLE"]
 
-#: What ``build`` raises for a sample time the design cannot take.
-REFUSED = (ValueError, InfeasibleDesignError)
+#: What ``build`` raises for a sample time the design cannot take (any other error is
+#: a fault, not a result, and propagates).
+REFUSED = (SampleTimeError, InfeasibleDesignError)
 #: What ``evaluate`` raises for a loop that does not settle.
 UNSTABLE = (UnstableSystemError, SimulationDivergedError)
 
@@ -82,8 +84,9 @@ def slowest_redesigned_rate(build: Callable, evaluate: Callable, dts: Sequence[f
     Raises
     ------
     ValueError
-        No sample times, a grid that is not shortest first, or a tolerance that is not
-        finite and > 0.
+        No sample times, a grid that is not shortest first, a tolerance that is not
+        finite and > 0, an empty reference or one with a figure that is not finite and
+        >= 0, or a rate whose figures are missing or not finite.
     """
     dts = [float(dt) for dt in dts]
     if not dts or any(not (np.isfinite(dt) and dt > 0) for dt in dts):
@@ -92,6 +95,12 @@ def slowest_redesigned_rate(build: Callable, evaluate: Callable, dts: Sequence[f
         raise ValueError("dts must run from the shortest sample time to the longest")
     if not (np.isfinite(tolerance) and tolerance > 0):
         raise ValueError(f"tolerance = {tolerance!r}: must be finite and > 0")
+    if not reference:
+        raise ValueError("reference: give the figures every rate is held to")
+    bad = {k: v for k, v in reference.items() if not (np.isfinite(v) and v >= 0)}
+    if bad:
+        raise ValueError(f"reference figures {bad}: each must be finite and >= 0 (an RMS "
+                         "or a peak, larger being worse)")
     rows, slowest = [], None
     stopped = {"dt_s": None, "reason": "end of grid"}
     for dt in dts:
@@ -107,6 +116,10 @@ def slowest_redesigned_rate(build: Callable, evaluate: Callable, dts: Sequence[f
             rows.append((dt, None, "unstable"))
             stopped = {"dt_s": dt, "reason": "unstable"}
             break
+        missing = [k for k in reference if k not in figures]
+        if missing or not all(np.isfinite(figures[k]) for k in reference):
+            raise ValueError(f"evaluate gave {figures!r} at dt = {dt:g} s: every figure of "
+                             f"the reference ({', '.join(reference)}) must be finite")
         name, dev = _worst(figures, reference)
         if dev > tolerance:
             rows.append((dt, figures, "worse"))

@@ -12,7 +12,7 @@ import control
 import numpy as np
 import scipy.linalg
 
-from ...errors import InfeasibleDesignError
+from ...errors import InfeasibleDesignError, SampleTimeError
 from ...model import as_plant
 from ...signals import force_inputs_of, front_of, is_velocity_road
 from ...sim import discretise
@@ -54,8 +54,10 @@ def check_sample_time(plant: control.StateSpace, dt: float) -> None:
     Raises
     ------
     ValueError
-        ``dt`` not finite and positive, or too coarse (names the mode and the largest
-        ``dt`` that resolves it).
+        ``dt`` not finite and positive.
+    SampleTimeError
+        ``dt`` too coarse (names the mode and the largest ``dt`` that resolves it; a
+        ValueError too).
     """
     _require_number("dt", dt, "s", "0.01")
     if not (np.isfinite(dt) and dt > 0):
@@ -63,7 +65,7 @@ def check_sample_time(plant: control.StateSpace, dt: float) -> None:
     lam = np.linalg.eigvals(np.asarray(plant.A, float))
     w = float(np.abs(lam.imag).max()) if lam.size else 0.0
     if w * dt >= np.pi / 2:
-        raise ValueError(
+        raise SampleTimeError(
             f"dt = {dt:g} s cannot resolve the car's {w / (2 * np.pi):.3g} Hz mode (fewer "
             f"than four samples per period); use dt < {np.pi / 2 / w:.3g} s")
 
@@ -247,7 +249,7 @@ def preview_samples(plant, mode: str, dt: float, preview_time=None, preview_dist
     tau = wheelbase / speed
     D = round(tau / dt)
     if D < 1 or abs(D * dt - tau) > 0.25 * dt:
-        raise ValueError(
+        raise SampleTimeError(
             f"the wheelbase delay {tau:.4g} s is not resolved by dt = {dt:g} s (nearest "
             f"{D} samples, off by {abs(D * dt - tau):.3g} s); choose dt dividing "
             f"wheelbase/speed, e.g. dt = {tau / max(1, round(tau / dt)):.6g} s")
