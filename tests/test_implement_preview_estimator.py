@@ -182,9 +182,11 @@ def test_bad_input_is_refused_with_the_cause():
         estimated_preview_design(d, ["tyre_defl"])
     with pytest.raises(UnknownNameError, match="empty"):
         estimated_preview_design(d, [])
-    for bad in (-0.1, float("nan"), True, "0.1"):
+    for bad in (-0.1, 0.0, float("nan"), True, "0.1"):
         with pytest.raises(InvalidNoiseError, match="preview_error"):
             estimated_preview_design(d, ["travel"], preview_error=bad)
+    assert estimated_preview_design(d, ["travel"], preview_error=np.float32(0.2)).info[
+        "estimator"]["preview_error"] == pytest.approx(0.2)
     with pytest.raises(InvalidNoiseError, match="travel"):
         estimated_preview_design(d, ["travel"], noise={"travel": -1.0})
     with pytest.raises(TypeError, match="RoadModel"):

@@ -83,7 +83,8 @@ class EstimatedPreviewDesign:
     controller : control.StateSpace
         Discrete (``dt``): inputs the measured sensors, then the ideal's road
         channels; outputs the forces [N]; states the a-priori estimate
-        ``est_<state>_dev`` of ``x̃``, the force it computed last (``held_<force>``) and
+        ``est_<state>_dev`` of ``x̃`` and ``est_road_static_<j>`` of the unknown road
+        heights' seen combinations, the force it computed last (``held_<force>``) and
         the ideal's road delay lines.
     sensors : tuple of str
         The measured sensors.
@@ -188,11 +189,14 @@ def _row_space(M, tol: float = 1e-9) -> np.ndarray:
 
 
 def _check_ratio(preview_error) -> float:
-    if isinstance(preview_error, bool) or not isinstance(preview_error, (int, float)) \
-            or not np.isfinite(preview_error) or preview_error < 0:
+    if isinstance(preview_error, (bool, np.bool_)) or not isinstance(
+            preview_error, (int, float, np.integer, np.floating)) \
+            or not np.isfinite(preview_error) or preview_error <= 0:
         raise InvalidNoiseError(f"preview_error = {preview_error!r}: give the previewed "
-                                "slope's RMS error as a fraction >= 0 of the road's "
-                                f"(default {DEFAULT_PREVIEW_ERROR})")
+                                "slope's RMS error as a fraction > 0 of the road's (default "
+                                f"{DEFAULT_PREVIEW_ERROR}; 0 would leave a look-ahead "
+                                "design's filter no process noise, so it would ignore its "
+                                "sensors and run the model open loop)")
     return float(preview_error)
 
 
@@ -216,7 +220,7 @@ def estimated_preview_design(design, sensors, noise=None, road_model: RoadModel 
         The road whose unknown slopes the filter expects (default ISO 8608 class C at
         20 m/s).
     preview_error : float
-        RMS error of a previewed slope as a fraction of the road's (default 0.1).
+        RMS error of a previewed slope as a fraction (> 0) of the road's (default 0.1).
     name : str, optional
         Default ``"<design>_est"``.
 
@@ -232,8 +236,7 @@ def estimated_preview_design(design, sensors, noise=None, road_model: RoadModel 
     UnknownNameError
         A sensor outside the vocabulary or not measurable on this car.
     InvalidNoiseError
-        A noise density, road intensity or preview error that is not finite (and > 0,
-        >= 0 for the preview error).
+        A noise density, road intensity or preview error that is not finite and > 0.
     UnobservableError
         The filter's Riccati equation has no stabilising solution.
     """
@@ -252,10 +255,7 @@ def estimated_preview_design(design, sensors, noise=None, road_model: RoadModel 
         raise InvalidNoiseError(f"road model {road_model} gives intensity {q!r} m²/s")
     plant, dt = design.plant, pm.dt
     measured = sensors_of(plant, sensors, noise)
-    names = [s.name for s in measured]
-    if not names:
-        raise UnknownNameError("no sensors given: name at least one (e.g. "
-                               "suspctl.implement.sensor_set(plant, 'body_acc+travel'))")
+    names = [s.name for s in measured]  # (sensors_of refuses an empty set)
     meas = with_sensor_outputs(plant, names)
     labels = list(meas.output_labels)
     rows = [labels.index(s) for s in names]
@@ -350,13 +350,15 @@ def estimated_preview_design(design, sensors, noise=None, road_model: RoadModel 
             "road_states": k,
             "eigenvalues": eig.tolist(),
             "spectral_radius": float(np.abs(eig).max()),
-            "notes": ["the previewed road heights and slopes are the design's own road "
-                      "record, taken as known inputs"]
+            "notes": (["the previewed road heights and slopes are the design's own road "
+                       "record, taken as known inputs"] if seen else
+                      ["the design knows no road: every slope and height is unknown to "
+                       "the filter"])
             + ([f"{k} static combination(s) of the unknown road heights seen by the "
                 "sensors (a full car's travel: the road warp) estimated as random walks"]
                if k else [])
-            + ["the previewed slopes' error is white in the filter's model; its static "
-               "effect on travel (the warp) is not modelled"],
+            + (["the previewed slopes' error is white in the filter's model; its static "
+                "effect on travel (the warp) is not modelled"] if known else []),
         },
         "sensors": [{"name": s.name, "unit": s.unit, "noise_density": s.noise_density,
                      "kind": s.kind} for s in measured],
