@@ -170,6 +170,8 @@ def test_a_preview_design_exports_with_its_road_inputs_named(tmp_path):
               "computation delay 0 sample", "designed in discrete time",
               f"Design: {sd.name}"):
         assert s in text, s
+    ideal, _c = write_c(sd.ideal, tmp_path, name="pv_ideal")  # it reads the car's states
+    assert "tyre_defl  [m]  (signal no car measures: needs an estimator)" in ideal.read_text()
     continuous = lqr_design(car_model(QC).plant, {"heave_acc": 1.0}, force_weight=1e-6)
     with pytest.raises(TypeError, match="sampled_design"):
         write_c(continuous, tmp_path)

@@ -92,7 +92,11 @@ def _role(name: str) -> str:
     """What an input is, for the FMU's description."""
     if name.startswith("preview_"):
         return "road height ahead of the wheel"
-    return "road height at the wheel" if _is_road_channel(name) else "sensor"
+    if _is_road_channel(name):
+        return "road height at the wheel"
+    if any(name == k or name.startswith(k + "_") for k in SENSOR_KINDS):
+        return "sensor"
+    return "signal no car measures: needs an estimator"
 
 
 def _ascii_unit(name: str) -> str:
@@ -240,6 +244,7 @@ def _c_texts(sampled, name: str) -> tuple[str, str]:
     n, p, m = A.shape[0], B.shape[1], C.shape[0]
     up = name.upper()
     ins = "\n".join(f" *   y[{i}]  {s}  [{_ascii_unit(s)}]"
+                    + ("" if _role(s) == "sensor" else f"  ({_role(s)})")
                     for i, s in enumerate(ctrl.input_labels))
     outs = "\n".join(f" *   u[{i}]  {a}  [{_ascii_unit(a)}]"
                      for i, a in enumerate(ctrl.output_labels))
@@ -253,7 +258,7 @@ def _c_texts(sampled, name: str) -> tuple[str, str]:
  * Every {name}_step call is one sample: read the sensors y at t_k, get the forces u
  * to apply from t_k, advance the state to t_(k+1).
  *
- * Inputs (sensors; a preview design's road heights last):
+ * Inputs (what the controller reads; a preview design's road heights last):
 {ins}
  * Outputs (actuator forces, push the body up and the wheel down):
 {outs}
