@@ -543,9 +543,9 @@ def add_rates(rep, label, s, ds) -> None:
                       f"study's design at its {1 / s['dt']:g} Hz without delay; 'stopped "
                       "by' is what happened at the next rate. With the delay the same "
                       "gains run one sample late (none: already worse at the study's rate, "
-                      "as the delay's loss above says). Faster rates are not tried: with "
-                      "the same weights they are other designs, not the study's design run "
-                      "faster. The preview "
+                      "as the delay's loss above says). Faster rates are not tried: the "
+                      "question is how much slower than the study's rate its design may "
+                      "run. The preview "
                       "LQR refuses a rate with fewer than four samples per period "
                       "of the car's fastest "
                       "mode.")
@@ -556,7 +556,7 @@ def add_estimation(rep, label, s, ds, ideal_rms) -> None:
     :data:`ESTIMATOR_SETS` (:func:`suspctl.implement.estimated_preview_design`): its
     rough-road figures beside the ideal's; the id
     ``<car>.<design>.estimated_rms_heave_acc`` on :data:`ESTIMATED_SET`."""
-    rows, unmeasurable = [], {}
+    rows, unmeasurable, road_states = [], {}, {}
     for name in LINEAR:
         if name not in ds:
             continue
@@ -574,6 +574,7 @@ def add_estimation(rep, label, s, ds, ideal_rms) -> None:
             cells.append(f"{v['rms_heave_acc']:.4f} "
                          f"({v['rms_heave_acc'] / ideal_rms[name] - 1:+.1%})")
             if set_name == ESTIMATED_SET:
+                road_states[name] = e.info["estimator"]["road_states"]
                 rep.compare(f"{label}.{name}.estimated_rms_heave_acc",
                             f"{label} car, rough road, {name} fed by a Kalman filter on "
                             f"{set_name}: RMS heave acc", "m/s²", v["rms_heave_acc"], None)
@@ -591,8 +592,13 @@ def add_estimation(rep, label, s, ds, ideal_rms) -> None:
                       "Kalman filter at its own sample time (suspctl.implement."
                       "estimated_preview_design; current estimate). The heights and "
                       "slopes a design previews are its own road record, taken as known; "
-                      "the LQR knows no road, and its filter estimates the static road "
-                      "warp its travel sensors see. The filter expects the unknown slopes "
+                      + ("the LQR knows no road, and on " + ESTIMATED_SET + " its filter "
+                         f"adds {road_states['lqr']} random-walk state(s) for the static "
+                         "road height its travel sensors see (the warp). "
+                         if road_states.get("lqr") else
+                         "the LQR knows no road (no sensor of " + ESTIMATED_SET + " sees a "
+                         "static road height on this car). ")
+                      + "The filter expects the unknown slopes "
                       "(the front wheels' in wheelbase mode, every wheel's for the LQR) "
                       "of an ISO 8608 class C road at 20 m/s and, on a previewed slope, an "
                       "error of "
