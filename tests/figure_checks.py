@@ -1841,8 +1841,8 @@ ROUTES: list[Route] = [
           "queue, on the road typed here", _impl.sampled_rms, rtol=1e-4),
     Route(("comparison:*.slowest_rate_hz",),
           "a rate of the grid 10^(j/n) Hz (n = 3 fast, 12 full; 10 kHz to 1 Hz) at which the "
-          "loop simulated here keeps every figure within 5 % of forced_response's ideal, the "
-          "next slower rate of the grid outside 5 % or unstable (eigenvalues of the loop's "
+          "loop simulated here has no figure more than 5 % above forced_response's ideal "
+          "(larger is worse), the next slower rate of the grid beyond or unstable (eigenvalues of the loop's "
           "period map built here)", _impl.slowest_rate, rtol=1e-3),
     Route(("comparison:*.disk_margin_db",),
           "control.disk_margins (slycot's mu bound, ab13md) of -K P built here, on a "

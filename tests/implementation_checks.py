@@ -9,7 +9,7 @@
   simulated here: the car stepped exactly by one block matrix exponential of its own
   (force held, road linear over each step), the controller by
   :func:`scipy.signal.cont2discrete`, the computation delay a queue, on the road typed
-  here; the slowest rate is checked at its own rate (every figure within 5 % of the
+  here; the slowest rate is checked at its own rate (no figure 5 % worse than the
   ideal, the ideal by ``forced_response``) and at the next slower rate of the grid
   typed here (outside the band or unstable);
 * ``D.C.disk_margin_db`` -- ``control.disk_margins`` (slycot's μ bound, ab13md) of the
@@ -240,8 +240,9 @@ def _stable(Phi, Gu, Cs, Dsu, Ac, Bc, Cc, Dc, m, delay) -> bool:
 
 
 def _within(figs, ref) -> float:
-    """The largest relative departure of the figures from the ideal's."""
-    return max(abs(figs[k] - ref[k]) / abs(ref[k]) for k in ref if ref[k] > 0)
+    """How far the worst figure is above the ideal's, relatively (each figure an RMS,
+    larger being worse; <= 0 when every figure is at or below the ideal's)."""
+    return max((figs[k] - ref[k]) / ref[k] for k in ref if ref[k] > 0)
 
 
 def sampled_rms(ctx, fig):

@@ -232,3 +232,16 @@ def test_slowest_rate_on_grid_is_within_and_its_next_slower_rate_is_not():
         slowest_rate_on_grid(d, table, 3.0, 1e-9, delay=1, rates=grid, reference=ref)
     with pytest.raises(SampleTimeError, match="descending"):
         slowest_rate_on_grid(d, table, 3.0, 0.05, rates=grid[::-1], reference=ref)
+
+
+def test_the_rate_band_is_one_sided_a_better_figure_is_within():
+    """Every figure is an RMS (larger is worse): a sampled loop that does better than the
+    ideal on some figure keeps its figures; one more than 5 % worse on any does not."""
+    from suspctl.implement.rates import _within_band
+    from suspctl.implement.sampled import METRICS
+
+    ref = {k: 1.0 for k in METRICS}
+    assert _within_band({k: 0.5 for k in METRICS}, ref, 0.05)
+    assert _within_band({**ref, METRICS[0]: 1.049}, ref, 0.05)
+    assert not _within_band({**{k: 0.5 for k in METRICS}, METRICS[-1]: 1.051}, ref, 0.05)
+    assert _within_band({**ref, "rms_force": 7.0}, {**ref, "rms_force": 0.0}, 0.05)

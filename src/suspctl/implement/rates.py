@@ -85,7 +85,8 @@ def slowest_rate_within(design, road, duration: float, tolerance: float = 0.05,
                         delay: int = 0, anti_alias_hz: float | None = None,
                         method: str = "zoh", reference: dict | None = None,
                         dt_min: float = 1e-4, rtol: float = 0.02, **road_kwargs) -> dict:
-    """The longest sample time whose figures are all within ``tolerance`` of the ideal.
+    """The longest sample time at which no figure is more than ``tolerance`` worse
+    (larger) than the ideal's.
 
     Parameters
     ----------
@@ -96,7 +97,8 @@ def slowest_rate_within(design, road, duration: float, tolerance: float = 0.05,
     duration : float
         Its length [s].
     tolerance : float
-        Allowed relative change of every figure of :data:`METRICS` (0.05: 5 %).
+        How much larger (worse) than the ideal's each figure of :data:`METRICS` may be
+        (0.05: 5 %); a figure better than the ideal's is within.
     delay : int
         Computation delay [samples].
     anti_alias_hz : float, optional
@@ -192,9 +194,9 @@ def slowest_rate_on_grid(design, road, duration: float, tolerance: float = 0.05,
                          delay: int = 0, rates=None, anti_alias_hz: float | None = None,
                          method: str = "zoh", reference: dict | None = None,
                          **road_kwargs) -> dict:
-    """The slowest rate of a grid down to which every figure stays within ``tolerance``
-    of the ideal: the rates are tried fastest first, and the search stops at the first
-    one that is unstable or outside the band.
+    """The slowest rate of a grid down to which no figure is more than ``tolerance``
+    worse (larger) than the ideal's: the rates are tried fastest first, and the search
+    stops at the first one that is unstable or outside the band.
 
     Unlike :func:`slowest_rate_within` (a bisection) the answer is a point of a stated
     grid, and it is checked at every faster rate of the grid; the next slower rate is
@@ -209,7 +211,8 @@ def slowest_rate_on_grid(design, road, duration: float, tolerance: float = 0.05,
     duration : float
         Its length [s].
     tolerance : float
-        Allowed relative change of every figure of :data:`METRICS` (0.05: 5 %).
+        How much larger (worse) than the ideal's each figure of :data:`METRICS` may be
+        (0.05: 5 %); a figure better than the ideal's is within.
     delay : int
         Computation delay [samples].
     rates : array_like, optional
@@ -277,9 +280,11 @@ def slowest_rate_on_grid(design, road, duration: float, tolerance: float = 0.05,
 
 
 def _within_band(figures: dict, reference: dict, tolerance: float) -> bool:
-    """Every figure of :data:`METRICS` within ``tolerance`` of the ideal one (figures
-    whose ideal value is 0, e.g. no force, are not compared)."""
-    return all(abs(figures[k] - reference[k]) <= tolerance * abs(reference[k])
+    """No figure of :data:`METRICS` more than ``tolerance`` above (worse than) the ideal
+    one: each is an RMS, larger being worse, and a sampled loop that does better than
+    the ideal on a figure keeps it (figures whose ideal value is 0, e.g. no force, are
+    not compared)."""
+    return all(figures[k] <= (1.0 + tolerance) * reference[k]
                for k in METRICS if reference[k] > 0)
 
 

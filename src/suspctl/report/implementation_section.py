@@ -10,8 +10,8 @@ One call per study script, after the designs are tuned::
 
 For each design ``D`` it shows the sensors the design needs, its figures (RMS comfort,
 travel, tyre force, force) ideal / estimated on each sensor set / sampled at ``dt``
-with 0 and ``delay`` samples of delay, the slowest rate within 5 % of the ideal figures
-and the rate of instability (both delays), and the disk margins at the plant input
+with 0 and ``delay`` samples of delay, the slowest rate at which no figure is 5 % worse
+than the ideal's and the rate of instability (both delays), and the disk margins at the plant input
 (loop at a time, all loops at once; a design below
 :data:`~suspctl.implement.margins.DISK_MARGIN_THRESHOLD_DB` is flagged).  With
 ``record=True`` it records the results.json ids ``D.estimated.rms_heave_acc`` (the
@@ -178,9 +178,10 @@ def add_implementation_section(report: Report, designs: dict, road, duration: fl
         "on the car discretised exactly at that rate. Slowest rate: the rates "
         f"10^(j/{per_decade}) Hz ({per_decade} per decade, {rates[0]:.4g} Hz down to "
         f"{rates[-1]:.4g} Hz) are tried fastest first; the slowest rate is the last one "
-        f"down to which every figure (RMS body acceleration, travel, tyre force, force) "
-        f"stays within {tolerance:.0%} of the ideal, the next slower rate of the grid "
-        "being outside that band or unstable. Unstable: the fastest rate of the same grid "
+        f"down to which no figure (RMS body acceleration, travel, tyre force, force) "
+        f"is more than {tolerance:.0%} worse (larger) than the ideal's (a figure better "
+        "than the ideal's is within), the next slower rate of the grid being outside "
+        "that band or unstable. Unstable: the fastest rate of the same grid "
         "at which the sampled loop is unstable (eigenvalues). The road: its samples every "
         f"{road_step * 1e3:g} ms, linear between them. Disk "
         "margins at the plant input, balanced disk (skew 0); all loops: every actuator "
