@@ -132,6 +132,35 @@ class EstimatedDesign(DesignResult):
                           name=f"{self.name}_closed_{plant.name}")
 
 
+def checked_road_model(road_model) -> tuple[RoadModel, float]:
+    """The road model (default :class:`RoadModel`) and its road-velocity intensity.
+
+    Parameters
+    ----------
+    road_model : RoadModel or None
+        The road the filter expects.
+
+    Returns
+    -------
+    (RoadModel, float)
+        The model and its intensity [m²/s].
+
+    Raises
+    ------
+    TypeError
+        Not a RoadModel.
+    InvalidNoiseError
+        An intensity that is not finite and > 0.
+    """
+    road_model = RoadModel() if road_model is None else road_model
+    if not isinstance(road_model, RoadModel):
+        raise TypeError(f"road_model must be a RoadModel, got {type(road_model).__name__}")
+    q = road_model.intensity
+    if not (np.isfinite(q) and q > 0):
+        raise InvalidNoiseError(f"road model {road_model} gives intensity {q!r} m²/s")
+    return road_model, q
+
+
 def _rows(system, names):
     labels = list(system.output_labels)
     for n in names:
@@ -308,12 +337,7 @@ def estimator_model(design, sensors, noise=None, road_model: RoadModel | None = 
                         "estimate the continuous design and sample it "
                         "(sampled_estimated_design(design, sensors, dt)), or, for a preview "
                         "design, use estimated_preview_design")
-    road_model = RoadModel() if road_model is None else road_model
-    if not isinstance(road_model, RoadModel):
-        raise TypeError(f"road_model must be a RoadModel, got {type(road_model).__name__}")
-    q = road_model.intensity
-    if not (np.isfinite(q) and q > 0):
-        raise InvalidNoiseError(f"road model {road_model} gives intensity {q!r} m²/s")
+    road_model, q = checked_road_model(road_model)
     measured = sensors_of(plant, sensors, noise)
     names = [s.name for s in measured]
     missing = [s for s in ctrl.input_labels if s not in plant.output_labels]

@@ -58,7 +58,7 @@ from ..design.preview.model import register_maps
 from ..design.preview.simulate import channel_inputs, simulate_sampled
 from ..errors import InvalidNoiseError, UnknownNameError, UnobservableError
 from ..sim import Response
-from .estimator import RoadModel
+from .estimator import RoadModel, checked_road_model
 from .sensors import sensors_of, with_sensor_outputs
 
 __all__ = ["EstimatedPreviewDesign", "estimated_preview_design", "DEFAULT_PREVIEW_ERROR"]
@@ -247,12 +247,7 @@ def estimated_preview_design(design, sensors, noise=None, road_model: RoadModel 
                         f"(preview_lqr_design); got {type(design).__name__}: for a "
                         "continuous design use suspctl.implement.estimated_design")
     ratio = _check_ratio(preview_error)
-    road_model = RoadModel() if road_model is None else road_model
-    if not isinstance(road_model, RoadModel):
-        raise TypeError(f"road_model must be a RoadModel, got {type(road_model).__name__}")
-    q = road_model.intensity
-    if not (np.isfinite(q) and q > 0):
-        raise InvalidNoiseError(f"road model {road_model} gives intensity {q!r} m²/s")
+    road_model, q = checked_road_model(road_model)
     plant, dt = design.plant, pm.dt
     measured = sensors_of(plant, sensors, noise)
     names = [s.name for s in measured]  # (sensors_of refuses an empty set)
