@@ -96,9 +96,11 @@ class EstimatedPreviewDesign:
         ``"M"`` the current-estimate gain, ``"P"`` the a-priori error covariance,
         and the ideal's ``"K"``, ``"Kx"``, ``"Kv"``.
     info : dict
-        ``"estimator"`` (method, road, preview error, known and unknown slopes, the
-        filter's eigenvalues, notes), ``"sensors"`` (name, unit, noise density),
-        ``"ideal"``, ``"ideal_sensors"``.
+        ``"estimator"`` (method, road, preview error, known and unknown slopes, known
+        heights, number of road states, the filter's eigenvalues and spectral radius,
+        notes), ``"measurement"`` (the filter's model of the sensors: ``Cm``, ``G0m``,
+        ``Dmu``, ``Q``), ``"sensors"`` (name, unit, noise density), ``"ideal"``,
+        ``"ideal_sensors"``.
     timings : dict
         ``"wall_s"`` the whole design.
     """
