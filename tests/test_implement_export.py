@@ -238,6 +238,13 @@ def test_a_discrete_design_exports_with_its_delay_in_the_state(tmp_path):
     assert not np.any(discrete_controller_run(late, y)[:, :2])
     h, _c = write_c(late, tmp_path, name="late")
     assert "computation delay 2 sample" in h.read_text()
+    # the delayed design's loop is the design's with the delay given to disk_margins
+    from suspctl.implement import disk_margins
+
+    m = disk_margins(late).all_loops["disk_margin"]
+    assert m == pytest.approx(disk_margins(ideal, delay=2).all_loops["disk_margin"],
+                              rel=1e-12)
+    assert disk_margins(late).delay == 2
     with pytest.raises(SampleTimeError, match="filter"):
         delayed_discrete_design(sd, 1)
     with pytest.raises(SampleTimeError, match="whole number"):

@@ -253,7 +253,7 @@ def _cmd_export(args) -> int:
         else:
             sampled = sampled_design(design, args.dt, args.delay)
         out = export_design(sampled, args.out, name=c_identifier(args.design))
-    except (SampleTimeError, ExportError, CompilerNotFoundError) as err:
+    except (SampleTimeError, ExportError, CompilerNotFoundError, TypeError) as err:
         print(f"suspctl: {err}", file=sys.stderr)
         return 2
     print(f"{args.study} {args.design}: dt = {sampled.dt:g} s ({1 / sampled.dt:g} Hz), "

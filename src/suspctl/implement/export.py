@@ -167,6 +167,16 @@ class DelayedDiscreteDesign:
         """The design's name."""
         return getattr(self.design, "name", self.controller.name)
 
+    @property
+    def plant(self):
+        """The design's continuous car (for :func:`~suspctl.implement.disk_margins`)."""
+        return self.design.plant
+
+    @property
+    def channels(self) -> tuple:
+        """The design's inputs from outside the loop (a preview design's road)."""
+        return tuple(getattr(self.design, "channels", ()))
+
 
 def delayed_discrete_design(design, delay: int = 0) -> DelayedDiscreteDesign:
     """A design made in discrete time (a preview design, an estimated preview design)
