@@ -247,8 +247,9 @@ def test_a_discrete_design_exports_with_its_delay_in_the_state(tmp_path):
     assert disk_margins(late).delay == 2
     with pytest.raises(SampleTimeError, match="filter"):
         delayed_discrete_design(sd, 1)
-    with pytest.raises(SampleTimeError, match="whole number"):
-        delayed_discrete_design(ideal, -1)
+    for bad in (-1, 1.5, "1", None, True):
+        with pytest.raises(SampleTimeError, match="whole number"):
+            delayed_discrete_design(ideal, bad)
     with pytest.raises(TypeError, match="sampled_design"):
         delayed_discrete_design(_designs()["lqr"].design, 0)
 

@@ -28,6 +28,12 @@ FULL = presets.get("study000").params
 W = np.logspace(-2, 4, 300)
 
 
+def _dense_discrete(dt):
+    """A dense grid of a discrete loop's frequencies [rad/s]: 6001 points from 0 to the
+    Nyquist frequency and 300 geometric ones from 1e-3 to 10 rad/s."""
+    return np.union1d(np.linspace(0.0, np.pi / dt, 6001), np.geomspace(1e-3, 10.0, 300))
+
+
 def _lqr(params):
     model = car_model(params)
     return lqr_design(model.plant, rules.bryson_weights(model, 0.08, comfort=1.0),
@@ -175,7 +181,7 @@ def test_a_discrete_loop_equals_control_disk_margins_of_its_state_feedback(which
     nyquist = np.pi / d.dt
     assert m.omega.max() == pytest.approx(nyquist) and 2 * np.pi * m.all_loops[
         "frequency_hz"] <= nyquist * (1 + 1e-12)
-    dense = np.union1d(np.linspace(0.0, nyquist, 6001), np.geomspace(1e-3, 10.0, 300))
+    dense = _dense_discrete(d.dt)
     dm, dgm, dpm = control.disk_margins(state_feedback_loop(d, delay), dense)
     assert m.all_loops["disk_margin"] == pytest.approx(dm, rel=2e-4)
     assert m.all_loops["gain_margin_db"] == pytest.approx(dgm, rel=2e-3)
@@ -332,8 +338,7 @@ def test_a_sampled_design_has_the_margins_of_its_sampled_state_feedback(which, d
     assert m.dt == dt
     shim = dataclasses.make_dataclass("Shim", ["plant", "dt", "actuators", "gains"])(
         lqr.plant, dt, lqr.actuators, {"Kx": lqr.gains["K"]})
-    nyquist = np.pi / dt
-    dense = np.union1d(np.linspace(0.0, nyquist, 6001), np.geomspace(1e-3, 10.0, 300))
+    dense = _dense_discrete(dt)
     dm, _dgm, _dpm = control.disk_margins(state_feedback_loop(shim, delay), dense)
     assert m.all_loops["disk_margin"] == pytest.approx(dm, rel=2e-4)
     given = disk_margins(sampled_design(lqr, dt, 0), delay=delay)
@@ -371,7 +376,7 @@ def test_a_sampled_designs_anti_aliasing_filters_are_in_its_loop(cutoff):
     gain = -np.asarray(lqr.controller.D)  # u = D y: the loop L = -D P
     loop = control.ss(np.zeros((0, 0)), np.zeros((0, k)), np.zeros((1, 0)), gain, dt) \
         * control.c2d(filt * car, dt, "zoh")
-    dense = np.union1d(np.linspace(0.0, np.pi / dt, 6001), np.geomspace(1e-3, 10.0, 300))
+    dense = _dense_discrete(dt)
     dense = np.union1d(dense, 2 * np.pi * np.linspace(5.0, 30.0, 10001))  # the wheel hop
     dm = control.disk_margins(loop, dense)[0]
     assert m["disk_margin"] == pytest.approx(dm, rel=2e-4)

@@ -74,7 +74,7 @@ def test_a_fault_is_not_a_result():
     for figures in ({"a": float("nan")}, {"b": 1.0}):
         with pytest.raises(ValueError, match="finite"):
             slowest_redesigned_rate(lambda dt: dt, lambda d, f=figures: f, DTS, {"a": 1.0})
-    for ref in ({}, {"a": -1.0}, {"a": float("nan")}, {"a": float("inf")}):
+    for ref in ({}, {"a": -1.0}, {"a": float("nan")}, {"a": float("inf")}, {"a": 0.0}):
         with pytest.raises(ValueError, match="reference"):
             slowest_redesigned_rate(lambda dt: dt, lambda d: {"a": 1.0}, DTS, ref)
 

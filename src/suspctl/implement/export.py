@@ -217,7 +217,8 @@ def delayed_discrete_design(design, delay: int = 0) -> DelayedDiscreteDesign:
         raise TypeError(f"{type(design).__name__} {getattr(design, 'name', '')!r} has no "
                         "discrete controller with a sample time: sample a continuous design "
                         "with suspctl.implement.sampled_design(design, dt, delay)")
-    return DelayedDiscreteDesign(design, int(delay), with_output_delay(ctrl, delay))
+    delayed = with_output_delay(ctrl, delay)  # refuses a delay that is no whole number
+    return DelayedDiscreteDesign(design, int(delay), delayed)
 
 
 class _Exported(NamedTuple):

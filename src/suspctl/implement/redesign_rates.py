@@ -85,8 +85,8 @@ def slowest_redesigned_rate(build: Callable, evaluate: Callable, dts: Sequence[f
     ------
     ValueError
         No sample times, a grid that is not shortest first, a tolerance that is not
-        finite and > 0, an empty reference or one with a figure that is not finite and
-        >= 0, or a rate whose figures are missing or not finite.
+        finite and > 0, an empty reference, one with a figure that is not finite and
+        >= 0 or with none > 0, or a rate whose figures are missing or not finite.
     """
     dts = [float(dt) for dt in dts]
     if not dts or any(not (np.isfinite(dt) and dt > 0) for dt in dts):
@@ -101,6 +101,9 @@ def slowest_redesigned_rate(build: Callable, evaluate: Callable, dts: Sequence[f
     if bad:
         raise ValueError(f"reference figures {bad}: each must be finite and >= 0 (an RMS "
                          "or a peak, larger being worse)")
+    if not any(v > 0 for v in reference.values()):
+        raise ValueError(f"reference {reference}: every figure is 0, so no rate could be "
+                         "worse; give at least one figure > 0")
     rows, slowest = [], None
     stopped = {"dt_s": None, "reason": "end of grid"}
     for dt in dts:
